@@ -1,0 +1,156 @@
+//! The commercial VBM's `.dat` airfoil file.
+//!
+//! ```text
+//! naca0015          name (first line)
+//! 2                 number of tables that follow (Cl and Cd tables together)
+//! cl                label of the table: cl, cd (or cm)
+//! 100000.0          Reynolds number
+//! 0.1               Mach number
+//! 41                number of rows
+//! -180.00  0.0000   rows of "alpha_deg value"
+//! ...
+//! cd
+//! ...
+//! ```
+//! Tables may come at any (Re, Mach); Cl and Cd need not share grids. Text after `!` or `#`
+//! on a line is a comment.
+
+use std::path::Path;
+
+use crate::airfoil::{Airfoil, Curve, Provenance};
+use crate::error::{Error, Result};
+
+use super::text::{parse_number, tokens, Token};
+
+/// Reads a `.dat` file's text; `file` names it in errors.
+pub fn read(text: &str, file: &Path) -> Result<Airfoil> {
+    let name_line = text
+        .lines()
+        .position(|l| !l.trim().is_empty())
+        .ok_or_else(|| {
+            Error::parse(
+                file,
+                1,
+                "the file is empty; expected the airfoil name on the first line",
+            )
+        })?;
+    let name = text
+        .lines()
+        .nth(name_line)
+        .unwrap_or_default()
+        .trim()
+        .to_string();
+    let body_start: usize = text.lines().take(name_line + 1).map(|l| l.len() + 1).sum();
+    let body = text.get(body_start.min(text.len())..).unwrap_or_default();
+    let mut stream = tokens(body, &["!", "#"]).map(|t| Token {
+        line: t.line + name_line + 1,
+        ..t
+    });
+    let last_line = text.lines().count().max(1);
+    let mut next = |what: &str| {
+        stream.next().ok_or_else(|| {
+            Error::parse(
+                file,
+                last_line,
+                format!("the file ends before {what} (truncated?)"),
+            )
+        })
+    };
+    let number = |t: Token, what: &str| {
+        parse_number(t.text).ok_or_else(|| {
+            Error::parse(
+                file,
+                t.line,
+                format!("{what} is {:?}, not a number", t.text),
+            )
+        })
+    };
+    let count = |t: Token, what: &str| {
+        t.text.parse::<usize>().map_err(|_| {
+            Error::parse(
+                file,
+                t.line,
+                format!("{what} is {:?}, not a whole number", t.text),
+            )
+        })
+    };
+
+    let n_tables = count(next("the number of tables")?, "the number of tables")?;
+    let [mut cl, mut cd, mut cm] = [Vec::new(), Vec::new(), Vec::new()];
+    for table in 1..=n_tables {
+        let label = next(&format!("table {table} of {n_tables}"))?;
+        let target =
+            match label.text.to_ascii_lowercase().as_str() {
+                "cl" => &mut cl,
+                "cd" => &mut cd,
+                "cm" => &mut cm,
+                other => return Err(Error::parse(
+                    file,
+                    label.line,
+                    format!(
+                        "table {table} of {n_tables}: label is {other:?}, expected cl, cd or cm"
+                    ),
+                )),
+            };
+        let reynolds = number(next("the Reynolds number")?, "the Reynolds number")?;
+        let mach = number(next("the Mach number")?, "the Mach number")?;
+        let rows = count(next("the number of rows")?, "the number of rows")?;
+        let mut curve = Curve {
+            reynolds: Some(reynolds),
+            mach: Some(mach),
+            alpha_deg: Vec::with_capacity(rows),
+            value: Vec::with_capacity(rows),
+        };
+        for row in 1..=rows {
+            let what = format!("row {row} of {rows} of table {table} ({})", label.text);
+            let alpha_token = next(&what)?;
+            let alpha = number(alpha_token, &format!("the angle of attack in {what}")).map_err(
+                |e| match e {
+                    Error::Parse {
+                        file,
+                        line,
+                        message,
+                    } => Error::Parse {
+                        file,
+                        line,
+                        message: format!("{message} (is the row count {rows} right?)"),
+                    },
+                    other => other,
+                },
+            )?;
+            let value_token = next(&what)?;
+            if value_token.line != alpha_token.line {
+                return Err(Error::parse(
+                    file,
+                    alpha_token.line,
+                    format!("{what} has one number; expected \"alpha value\" (is the row count {rows} too large?)"),
+                ));
+            }
+            let value = number(value_token, &format!("the value in {what}"))?;
+            if let Some(&previous) = curve.alpha_deg.last() {
+                if alpha <= previous {
+                    return Err(Error::parse(
+                        file,
+                        alpha_token.line,
+                        format!("{what}: alpha {alpha} deg does not increase (previous row has {previous} deg)"),
+                    ));
+                }
+            }
+            curve.alpha_deg.push(alpha);
+            curve.value.push(value);
+        }
+        target.push(curve);
+    }
+    if let Some(extra) = stream.next() {
+        return Err(Error::parse(
+            file,
+            extra.line,
+            format!("unexpected {:?} after the last of {n_tables} tables; check the table and row counts", extra.text),
+        ));
+    }
+    let provenance = Provenance {
+        source: format!("VBM .dat file {}", file.display()),
+        ..Provenance::default()
+    };
+    Airfoil::new(name, cl, cd, cm, provenance).map_err(|e| Error::invalid(file, e))
+}

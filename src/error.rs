@@ -1,0 +1,55 @@
+//! Errors of the library: values that carry where the problem is and what to do about it.
+
+use std::path::{Path, PathBuf};
+
+/// Result with the crate's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in vbm, with enough context to find and fix it.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// Malformed input at a known line of a file (1-based).
+    #[error("{}:{line}: {message}", file.display())]
+    Parse {
+        file: PathBuf,
+        line: usize,
+        message: String,
+    },
+    /// Well-formed input that cannot be used, with no single line to blame.
+    #[error("{}: {message}", file.display())]
+    Invalid { file: PathBuf, message: String },
+}
+
+impl Error {
+    /// A parse error at `line` of `file`.
+    pub fn parse(file: &Path, line: usize, message: impl Into<String>) -> Self {
+        Error::Parse {
+            file: file.to_path_buf(),
+            line,
+            message: message.into(),
+        }
+    }
+
+    /// A whole-file error in `file`.
+    pub fn invalid(file: &Path, message: impl Into<String>) -> Self {
+        Error::Invalid {
+            file: file.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// An I/O error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

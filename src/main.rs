@@ -1,0 +1,292 @@
+//! The `vbm` command-line program: airfoil tools now; rotor runs as the library grows.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Args, Parser, Subcommand};
+use serde_json::Value;
+
+use vbm::airfoil::format::{self, c81, xfoil, Format};
+use vbm::airfoil::post_stall::{self, PostStall};
+use vbm::airfoil::{summarize, Airfoil, Provenance};
+
+#[derive(Parser)]
+#[command(name = "vbm", version, about = "Open virtual blade model for CFD")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Airfoil tables: inspect, convert, build from XFOIL polars.
+    #[command(subcommand)]
+    Airfoil(AirfoilCommand),
+}
+
+#[derive(Subcommand)]
+enum AirfoilCommand {
+    /// Loads airfoil files and prints their ranges and physical figures per (Re, Mach).
+    Show {
+        /// Airfoil files (vbm JSON, C81, XFOIL polar, VBM .dat, OpenFOAM lookup profile).
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Format of the files (default: detected from the content).
+        #[arg(long)]
+        format: Option<Format>,
+    },
+    /// Converts an airfoil file to vbm JSON or C81.
+    Convert(ConvertArgs),
+    /// Assembles XFOIL polars into one vbm airfoil file, extended to ±180°.
+    Build(BuildArgs),
+}
+
+#[derive(Args)]
+struct ConvertArgs {
+    /// Input file.
+    input: PathBuf,
+    /// Output file.
+    output: PathBuf,
+    /// Input format (default: detected from the content).
+    #[arg(long)]
+    from: Option<Format>,
+    /// Output format (default: c81 for a .c81 output, vbm otherwise).
+    #[arg(long)]
+    to: Option<Format>,
+    /// Extend the tables to ±180° with the post-stall model.
+    #[arg(long)]
+    extend: bool,
+    /// Post-stall Cd at 90° (with --extend).
+    #[arg(long, default_value_t = PostStall::default().cd_max)]
+    cd_max: f64,
+    /// Reynolds number to write to C81 (C81 holds one).
+    #[arg(long)]
+    reynolds: Option<f64>,
+    /// α grid for C81 as comma-separated FROM:TO:STEP ranges [deg], e.g. -180:-20:5,-20:20:1,20:180:5.
+    #[arg(long)]
+    alpha_grid: Option<String>,
+}
+
+#[derive(Args)]
+struct BuildArgs {
+    /// XFOIL polar files (several per (Re, Mach) are merged, e.g. an up and a down sweep).
+    #[arg(required = true)]
+    polars: Vec<PathBuf>,
+    /// Output vbm airfoil file.
+    #[arg(long)]
+    output: PathBuf,
+    /// Airfoil name (default: the name in the first polar).
+    #[arg(long)]
+    name: Option<String>,
+    /// The requested α sweep FROM:TO:STEP [deg], to report the points XFOIL did not converge.
+    #[arg(long, allow_hyphen_values = true)]
+    alpha_sweep: Option<String>,
+    /// A setting of the generating run to record, KEY=VALUE (numbers are stored as numbers).
+    #[arg(long = "setting")]
+    settings: Vec<String>,
+    /// The script or command that generated the polars.
+    #[arg(long)]
+    generator: Option<String>,
+    /// Keep points whose minimum Cp is below the sonic Cp.
+    #[arg(long)]
+    keep_supersonic: bool,
+    /// Do not extend the polars to ±180°.
+    #[arg(long)]
+    no_extend: bool,
+    /// Post-stall Cd at 90°.
+    #[arg(long, default_value_t = PostStall::default().cd_max)]
+    cd_max: f64,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Airfoil(AirfoilCommand::Show { files, format }) => show(&files, format),
+        Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
+        Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("error: {message}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn show(files: &[PathBuf], format: Option<Format>) -> Result<(), String> {
+    let mut failures = Vec::new();
+    for file in files {
+        match format::load(file, format) {
+            Ok(airfoil) => print_airfoil(file, &airfoil),
+            Err(e) => failures.push(e.to_string()),
+        }
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("\nerror: "))
+    }
+}
+
+fn print_airfoil(file: &Path, airfoil: &Airfoil) {
+    let p = airfoil.provenance();
+    println!("{}: {}", file.display(), airfoil.name());
+    if !p.source.is_empty() {
+        println!("  source: {}", p.source);
+    }
+    if !p.settings.is_empty() {
+        let settings: Vec<String> = p.settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
+        println!("  settings: {}", settings.join(", "));
+    }
+    if let Some(model) = &p.post_stall {
+        println!("  post-stall: {model}");
+    }
+    println!(
+        "  Cd floor (table minimum): {:.5}; Cm table: {}",
+        airfoil.min_cd(),
+        if airfoil.cm().is_some() { "yes" } else { "no" }
+    );
+    println!(
+        "  {:>9} {:>5} {:>16} {:>11} {:>8} {:>15} {:>16}  dropped by the source tool",
+        "Re", "Mach", "alpha range deg", "dCl/da /rad", "Cl(0)", "Cl_max (deg)", "Cd_min (deg)"
+    );
+    for s in summarize(airfoil) {
+        let origin = p
+            .tables
+            .iter()
+            .find(|o| o.reynolds == s.reynolds && o.mach == s.mach);
+        let data_range = origin
+            .and_then(|o| o.data_alpha_deg)
+            .map(|[lo, hi]| format!("{lo}..{hi}"))
+            .unwrap_or_else(|| format!("{}..{}", s.alpha_range_deg[0], s.alpha_range_deg[1]));
+        let dropped = origin.map(|o| o.dropped_alpha_deg.len()).unwrap_or(0);
+        println!(
+            "  {:>9} {:>5} {:>16} {:>11.3} {:>8.4} {:>7.4} ({:>5.1}) {:>8.5} ({:>5.1})  {} point(s)",
+            s.reynolds.map_or("-".into(), |r| format!("{r:.3e}")),
+            s.mach.map_or("-".into(), |m| format!("{m}")),
+            data_range,
+            s.lift_slope_per_rad,
+            s.cl_at_zero,
+            s.cl_max.0,
+            s.cl_max.1,
+            s.cd_min.0,
+            s.cd_min.1,
+            dropped
+        );
+    }
+}
+
+fn convert(args: &ConvertArgs) -> Result<(), String> {
+    let mut airfoil = format::load(&args.input, args.from).map_err(|e| e.to_string())?;
+    if args.extend {
+        let model = PostStall {
+            cd_max: args.cd_max,
+            ..PostStall::default()
+        };
+        airfoil = post_stall::extend(&airfoil, &model);
+    }
+    let to = args
+        .to
+        .unwrap_or_else(|| match args.output.extension().and_then(|e| e.to_str()) {
+            Some(ext) if ext.eq_ignore_ascii_case("c81") => Format::C81,
+            _ => Format::Vbm,
+        });
+    let alpha_deg = args.alpha_grid.as_deref().map(parse_grid).transpose()?;
+    let options = c81::WriteOptions {
+        reynolds: args.reynolds,
+        alpha_deg,
+    };
+    format::save(&airfoil, &args.output, to, &options).map_err(|e| e.to_string())?;
+    println!("wrote {} ({to})", args.output.display());
+    Ok(())
+}
+
+/// Parses "FROM:TO:STEP[,FROM:TO:STEP...]" into a sorted list of angles.
+fn parse_grid(text: &str) -> Result<Vec<f64>, String> {
+    let mut grid = Vec::new();
+    for part in text.split(',') {
+        let (from, to, step) = parse_range(part)?;
+        let n = ((to - from) / step + 1e-9).floor() as usize;
+        grid.extend((0..=n).map(|k| from + k as f64 * step));
+    }
+    grid.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+    grid.dedup();
+    Ok(grid)
+}
+
+fn parse_range(text: &str) -> Result<(f64, f64, f64), String> {
+    let parts: Vec<f64> = text
+        .split(':')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("{text:?} is not FROM:TO:STEP"))?;
+    match parts[..] {
+        [from, to, step] if step != 0.0 && from.is_finite() && to.is_finite() => {
+            let (lo, hi) = (from.min(to), from.max(to));
+            Ok((lo, hi, step.abs()))
+        }
+        _ => Err(format!("{text:?} is not FROM:TO:STEP with a non-zero step")),
+    }
+}
+
+fn build(args: &BuildArgs) -> Result<(), String> {
+    let mut polars = Vec::new();
+    for path in &args.polars {
+        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        polars.push((
+            path.clone(),
+            xfoil::read_polar(&text, path).map_err(|e| e.to_string())?,
+        ));
+    }
+    let mut provenance = Provenance {
+        generator: args.generator.clone(),
+        ..Provenance::default()
+    };
+    for setting in &args.settings {
+        let (key, value) = setting
+            .split_once('=')
+            .ok_or_else(|| format!("--setting {setting:?} is not KEY=VALUE"))?;
+        let value = value
+            .parse::<f64>()
+            .ok()
+            .and_then(|v| serde_json::Number::from_f64(v).map(Value::Number))
+            .unwrap_or_else(|| Value::String(value.to_string()));
+        provenance.settings.insert(key.to_string(), value);
+    }
+    let sweep = args.alpha_sweep.as_deref().map(parse_range).transpose()?;
+    let assembly = xfoil::Assembly {
+        name: args.name.clone(),
+        sweep,
+        drop_supersonic: !args.keep_supersonic,
+        post_stall: (!args.no_extend).then_some(PostStall {
+            cd_max: args.cd_max,
+            ..PostStall::default()
+        }),
+        provenance,
+    };
+    let (airfoil, report) = xfoil::assemble(&polars, &assembly).map_err(|e| e.to_string())?;
+    for (label, list) in [
+        ("not converged", &report.not_converged),
+        ("locally supersonic", &report.supersonic),
+    ] {
+        for (re, mach, angles) in list {
+            let angles: Vec<String> = angles.iter().map(|a| format!("{a}")).collect();
+            println!(
+                "dropped ({label}) at Re = {}, M = {mach}: {} point(s): {}",
+                re.map_or("inviscid".into(), |r| format!("{r:e}")),
+                angles.len(),
+                angles.join(" ")
+            );
+        }
+    }
+    format::save(
+        &airfoil,
+        &args.output,
+        Format::Vbm,
+        &c81::WriteOptions::default(),
+    )
+    .map_err(|e| e.to_string())?;
+    println!("wrote {}", args.output.display());
+    Ok(())
+}

@@ -45,7 +45,7 @@ fn assert_parse_error<T>(result: vbm::Result<T>, file: &str, line: usize, needle
 
 fn deg(a: &Airfoil, alpha: f64, re: f64, m: f64) -> (f64, f64, f64) {
     let s = a.lookup_deg(alpha, re, m);
-    (s.cl, s.cd, s.cm)
+    (s.cl, s.cd, a.cm_deg(alpha, re, m).0)
 }
 
 // ---------------------------------------------------------------- C81

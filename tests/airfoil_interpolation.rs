@@ -153,17 +153,15 @@ fn blend_by_span_weight() {
     let a = SectionCoefficients {
         cl: 1.0,
         cd: 0.01,
-        cm: -0.1,
         clamped: Clamped::NONE,
     };
     let b = SectionCoefficients {
         cl: 0.5,
         cd: 0.03,
-        cm: 0.1,
         clamped: Clamped::MACH,
     };
     let m = SectionCoefficients::blend(&a, &b, 0.25);
-    for (got, expected) in [(m.cl, 0.875), (m.cd, 0.015), (m.cm, -0.05)] {
+    for (got, expected) in [(m.cl, 0.875), (m.cd, 0.015)] {
         assert!((got - expected).abs() < 1e-15, "{got} vs {expected}");
     }
     assert_eq!(m.clamped, Clamped::MACH);

@@ -3,6 +3,7 @@
 
 mod coefficient;
 pub mod format;
+mod grid;
 pub mod post_stall;
 mod summary;
 mod table;

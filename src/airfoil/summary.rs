@@ -19,11 +19,13 @@ pub struct CurveSummary {
     pub lift_slope_per_rad: f64,
     /// Cl at α = 0.
     pub cl_at_zero: f64,
-    /// Largest Cl for |α| ≤ 30° and the angle [deg] where it occurs.
+    /// Largest Cl and the angle [deg] where it occurs, searched over |α| ≤ 30° within the
+    /// source data's α range (where the provenance records it: the post-stall extension is
+    /// not searched).
     pub cl_max: (f64, f64),
-    /// Smallest Cl for |α| ≤ 30° and the angle [deg] where it occurs.
+    /// Smallest Cl and its angle [deg], over the same range.
     pub cl_min: (f64, f64),
-    /// Smallest Cd for |α| ≤ 30° and the angle [deg] where it occurs.
+    /// Smallest Cd and its angle [deg], over the same range.
     pub cd_min: (f64, f64),
 }
 
@@ -53,8 +55,20 @@ pub fn summarize(airfoil: &Airfoil) -> Vec<CurveSummary> {
             let (mx, my) = (sx / n, sy / n);
             let sxy: f64 = samples.iter().map(|s| (s.0 - mx) * (s.1 - my)).sum();
             let sxx: f64 = samples.iter().map(|s| (s.0 - mx) * (s.0 - mx)).sum();
+            let data_range = airfoil
+                .provenance()
+                .tables
+                .iter()
+                .find(|o| o.reynolds == curve.reynolds && o.mach == curve.mach)
+                .and_then(|o| o.data_alpha_deg)
+                .unwrap_or([-180.0, 180.0]);
+            let (lo, hi) = (
+                data_range[0].max(-ATTACHED_DEG),
+                data_range[1].min(ATTACHED_DEG),
+            );
             let attached: Vec<f64> = (-(ATTACHED_DEG as i32) * 4..=(ATTACHED_DEG as i32) * 4)
                 .map(|k| k as f64 * 0.25)
+                .filter(|a| (lo..=hi).contains(a))
                 .collect();
             let extreme = |f: &dyn Fn(f64) -> f64, better: fn(f64, f64) -> bool| {
                 attached

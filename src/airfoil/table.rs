@@ -5,16 +5,15 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 use super::coefficient::{Clamped, CoefficientTable, Curve};
+use super::grid::{Grid, GridCurve};
 
-/// Section coefficients at one (α, Re, Mach), with the inputs that had to be clamped.
+/// Lift and drag coefficients at one (α, Re, Mach), with the inputs that had to be clamped.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SectionCoefficients {
     /// Lift coefficient [-].
     pub cl: f64,
     /// Drag coefficient [-].
     pub cd: f64,
-    /// Quarter-chord pitching moment coefficient [-] (0 where the airfoil has no Cm data).
-    pub cm: f64,
     /// Inputs clamped to the tabulated range in any of the lookups.
     pub clamped: Clamped,
 }
@@ -34,7 +33,6 @@ impl SectionCoefficients {
         SectionCoefficients {
             cl: (1.0 - w) * a.cl + w * b.cl,
             cd: (1.0 - w) * a.cd + w * b.cd,
-            cm: (1.0 - w) * a.cm + w * b.cm,
             clamped,
         }
     }
@@ -124,6 +122,8 @@ pub struct Airfoil {
     cl: CoefficientTable,
     cd: CoefficientTable,
     cm: Option<CoefficientTable>,
+    /// Cl and Cd stored together when they share every grid (one α search per curve).
+    fused: Option<Grid<2>>,
     provenance: Provenance,
 }
 
@@ -144,17 +144,19 @@ impl Airfoil {
         } else {
             Some(CoefficientTable::new(cm).map_err(|e| format!("Cm: {e}"))?)
         };
+        let fused = fuse(&cl, &cd);
         Ok(Airfoil {
             name: name.into(),
             cl,
             cd,
             cm,
+            fused,
             provenance,
         })
     }
 
-    /// Section coefficients at angle of attack `alpha` [rad], Reynolds number `reynolds` and
-    /// Mach number `mach`. Allocation-free.
+    /// Lift and drag coefficients at angle of attack `alpha` [rad], Reynolds number `reynolds`
+    /// and Mach number `mach`. Allocation-free; the hot path of blade-element evaluation.
     #[inline]
     pub fn lookup(&self, alpha: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
         self.lookup_deg(alpha.to_degrees(), reynolds, mach)
@@ -164,17 +166,26 @@ impl Airfoil {
     #[inline]
     pub fn lookup_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
         let ln_re = reynolds.max(f64::MIN_POSITIVE).ln();
-        let (cl, c1) = self.cl.lookup(alpha_deg, mach, ln_re);
-        let (cd, c2) = self.cd.lookup(alpha_deg, mach, ln_re);
-        let (cm, c3) = match &self.cm {
-            Some(table) => table.lookup(alpha_deg, mach, ln_re),
-            None => (0.0, Clamped::NONE),
+        let (cl, cd, clamped) = match &self.fused {
+            Some(fused) => {
+                let ([cl, cd], clamped) = fused.lookup(alpha_deg, mach, ln_re);
+                (cl, cd, clamped)
+            }
+            None => {
+                let (cl, c1) = self.cl.lookup(alpha_deg, mach, ln_re);
+                let (cd, c2) = self.cd.lookup(alpha_deg, mach, ln_re);
+                (cl, cd, c1 | c2)
+            }
         };
-        SectionCoefficients {
-            cl,
-            cd,
-            cm,
-            clamped: c1 | c2 | c3,
+        SectionCoefficients { cl, cd, clamped }
+    }
+
+    /// Quarter-chord moment coefficient at `alpha_deg` [deg], `reynolds`, `mach` (0 where the
+    /// airfoil has no Cm data).
+    pub fn cm_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> (f64, Clamped) {
+        match &self.cm {
+            Some(table) => table.lookup(alpha_deg, mach, reynolds.max(f64::MIN_POSITIVE).ln()),
+            None => (0.0, Clamped::NONE),
         }
     }
 
@@ -222,4 +233,26 @@ impl Airfoil {
             self.cm.as_ref().map(own).unwrap_or_default(),
         ]
     }
+}
+
+/// Cl and Cd stored together, if they share their (Re, Mach) points and α grids.
+fn fuse(cl: &CoefficientTable, cd: &CoefficientTable) -> Option<Grid<2>> {
+    let same_grid = cl.curves().count() == cd.curves().count()
+        && cl.curves().zip(cd.curves()).all(|(x, y)| {
+            x.reynolds == y.reynolds && x.mach == y.mach && x.alpha_deg == y.alpha_deg
+        });
+    if !same_grid {
+        return None;
+    }
+    let curves = cl
+        .curves()
+        .zip(cd.curves())
+        .map(|(l, d)| GridCurve {
+            reynolds: l.reynolds,
+            mach: l.mach,
+            alpha_deg: l.alpha_deg.to_vec(),
+            value: l.value.iter().zip(d.value).map(|(&l, &d)| [l, d]).collect(),
+        })
+        .collect();
+    Grid::new(curves).ok()
 }

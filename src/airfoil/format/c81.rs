@@ -220,9 +220,24 @@ fn field_text(chars: &[char], start: usize) -> String {
 pub struct WriteOptions {
     /// Reynolds number to write (C81 holds one); required when the tables depend on Re.
     pub reynolds: Option<f64>,
-    /// α grid [deg] to write; by default the union of the tables' own grids, which must then
-    /// hold at most 99 angles.
+    /// α grid [deg] to write; by default the union of the tables' own grids, or, where that
+    /// holds more than 99 angles, [`rotor_alpha_grid`].
     pub alpha_deg: Option<Vec<f64>>,
+}
+
+/// The α grid [deg] written when a table's own grids hold too many angles for C81: every 1°
+/// over ±20°, every 5° to ±40°, every 10° beyond (77 angles).
+pub fn rotor_alpha_grid() -> Vec<f64> {
+    let fine = (-20..=20).map(f64::from);
+    let medium = (-8..=8)
+        .map(|k| 5.0 * k as f64)
+        .filter(|a: &f64| a.abs() > 20.0);
+    let coarse = (-18..=18)
+        .map(|k| 10.0 * k as f64)
+        .filter(|a: &f64| a.abs() > 40.0);
+    let mut grid: Vec<f64> = fine.chain(medium).chain(coarse).collect();
+    grid.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+    grid
 }
 
 /// Writes an airfoil as C81. Values are written to the 7 characters a field holds (as many
@@ -254,9 +269,12 @@ pub fn write(airfoil: &Airfoil, options: &WriteOptions) -> std::result::Result<S
             list.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
             list.dedup();
         }
+        if options.alpha_deg.is_none() && alphas.len() > MAX_COUNT {
+            alphas = rotor_alpha_grid();
+        }
         if machs.len() > MAX_COUNT || alphas.len() > MAX_COUNT {
             return Err(format!(
-                "C81 holds at most {MAX_COUNT} Mach numbers and {MAX_COUNT} angles per block; this table has {} and {}: give an alpha grid to write",
+                "C81 holds at most {MAX_COUNT} Mach numbers and {MAX_COUNT} angles per block; this table has {} and {}",
                 machs.len(),
                 alphas.len()
             ));

@@ -79,19 +79,20 @@ pub fn read(text: &str, file: &Path) -> Result<Airfoil> {
     let [mut cl, mut cd, mut cm] = [Vec::new(), Vec::new(), Vec::new()];
     for table in 1..=n_tables {
         let label = next(&format!("table {table} of {n_tables}"))?;
-        let target =
-            match label.text.to_ascii_lowercase().as_str() {
-                "cl" => &mut cl,
-                "cd" => &mut cd,
-                "cm" => &mut cm,
-                other => return Err(Error::parse(
+        let target = match label.text.to_ascii_lowercase().as_str() {
+            "cl" => &mut cl,
+            "cd" => &mut cd,
+            "cm" => &mut cm,
+            other => {
+                return Err(Error::parse(
                     file,
                     label.line,
                     format!(
                         "table {table} of {n_tables}: label is {other:?}, expected cl, cd or cm"
                     ),
-                )),
-            };
+                ))
+            }
+        };
         let reynolds = number(next("the Reynolds number")?, "the Reynolds number")?;
         let mach = number(next("the Mach number")?, "the Mach number")?;
         let rows = count(next("the number of rows")?, "the number of rows")?;

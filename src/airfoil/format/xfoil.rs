@@ -225,6 +225,8 @@ pub struct AssemblyReport {
     pub not_converged: Vec<(Option<f64>, f64, Vec<f64>)>,
     /// (Re, Mach, converged angles dropped as locally supersonic [deg]).
     pub supersonic: Vec<(Option<f64>, f64, Vec<f64>)>,
+    /// (Re, Mach) tables left out because fewer than 2 usable points remained.
+    pub empty_tables: Vec<(Option<f64>, f64)>,
 }
 
 /// Merges polars of one airfoil (any number per (Re, Mach), e.g. an upward and a downward
@@ -240,26 +242,37 @@ pub fn assemble(
         ));
     };
     // Group by (Re, Mach) in order of first appearance.
-    let mut groups: Vec<(Option<f64>, f64, Vec<PathBuf>, Vec<PolarRow>)> = Vec::new();
+    let mut groups: Vec<PolarGroup> = Vec::new();
     for (file, polar) in polars {
-        let group = match groups
+        let index = match groups
             .iter()
-            .position(|g| g.0 == polar.reynolds && g.1 == polar.mach)
+            .position(|g| g.reynolds == polar.reynolds && g.mach == polar.mach)
         {
-            Some(i) => &mut groups[i],
+            Some(i) => i,
             None => {
-                groups.push((polar.reynolds, polar.mach, Vec::new(), Vec::new()));
-                groups.last_mut().expect("pushed")
+                groups.push(PolarGroup {
+                    reynolds: polar.reynolds,
+                    mach: polar.mach,
+                    files: Vec::new(),
+                    rows: Vec::new(),
+                });
+                groups.len() - 1
             }
         };
-        group.2.push(file.clone());
-        merge_rows(&mut group.3, polar.rows.clone(), file)?;
+        groups[index].files.push(file.clone());
+        merge_rows(&mut groups[index].rows, polar.rows.clone(), file)?;
     }
 
     let mut report = AssemblyReport::default();
     let mut provenance = assembly.provenance.clone();
     let [mut cl, mut cd, mut cm] = [Vec::new(), Vec::new(), Vec::new()];
-    for (reynolds, mach, files, mut rows) in groups {
+    for PolarGroup {
+        reynolds,
+        mach,
+        files,
+        mut rows,
+    } in groups
+    {
         let mut origin = TableOrigin {
             reynolds,
             mach: Some(mach),
@@ -292,12 +305,8 @@ pub fn assemble(
             }
         }
         if rows.len() < 2 {
-            return Err(Error::invalid(
-                &files[0],
-                format!(
-                    "fewer than 2 usable points remain at Re = {reynolds:?}, Mach = {mach}; drop this polar"
-                ),
-            ));
+            report.empty_tables.push((reynolds, mach));
+            continue;
         }
         origin.data_alpha_deg = Some([rows[0].alpha_deg, rows[rows.len() - 1].alpha_deg]);
         let alpha: Vec<f64> = rows.iter().map(|r| r.alpha_deg).collect();
@@ -313,6 +322,18 @@ pub fn assemble(
         provenance.tables.push(origin);
     }
 
+    if cl.is_empty() {
+        return Err(Error::invalid(
+            first_file,
+            "no table has 2 or more usable points",
+        ));
+    }
+    for (reynolds, mach) in &report.empty_tables {
+        provenance.notes.push(format!(
+            "no table at Re = {}, Mach = {mach}: fewer than 2 usable points",
+            reynolds.map_or("inviscid".to_string(), |r| format!("{r:e}"))
+        ));
+    }
     if provenance.source.is_empty() {
         provenance.source = match &first.version {
             Some(v) => format!("XFOIL {v}"),
@@ -338,6 +359,14 @@ pub fn assemble(
         airfoil = post_stall::extend(&airfoil, model);
     }
     Ok((airfoil, report))
+}
+
+/// The polars of one (Re, Mach) point, merged.
+struct PolarGroup {
+    reynolds: Option<f64>,
+    mach: f64,
+    files: Vec<PathBuf>,
+    rows: Vec<PolarRow>,
 }
 
 fn requested_angles(from: f64, to: f64, step: f64) -> impl Iterator<Item = f64> {

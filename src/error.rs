@@ -25,6 +25,22 @@ pub enum Error {
     /// Well-formed input that cannot be used, with no single line to blame.
     #[error("{}: {message}", file.display())]
     Invalid { file: PathBuf, message: String },
+    /// Problems in a configuration, all of them, each with its JSON path.
+    #[error("{origin}: {} problem(s) in the configuration:{}", problems.len(), list(problems))]
+    Config {
+        origin: String,
+        problems: Vec<crate::config::Problem>,
+    },
+    /// Bad data passed to a call (wrong array size, NaN velocity, negative volume, ...).
+    #[error("{0}")]
+    Input(String),
+    /// A call made before what it needs (e.g. computing sources before the cells are set).
+    #[error("{0}")]
+    Order(String),
+}
+
+fn list(problems: &[crate::config::Problem]) -> String {
+    problems.iter().map(|p| format!("\n  - {p}")).collect()
 }
 
 impl Error {

@@ -4,11 +4,29 @@
 //! source of every rotor from blade-element theory with real airfoil tables. This crate is
 //! organised one concept per module; see `README.md` and the design in `SPEC.md`.
 //!
+//! - [`config`]: the JSON configuration (strict; every problem reported with its path).
+//! - [`frames`]: disk frames (pitch/bank or normal, rotation sense, azimuth).
+//! - [`blade`]: blade stations, pitch and flapping.
 //! - [`airfoil`]: section data (Cl, Cd, Cm over α × Mach × Re), file formats, post-stall model.
+//! - [`tip_loss`]: tip- and root-loss factors.
+//! - [`rotor`]: a rotor with its located disk cells.
+//! - [`sources`]: the blade-element source of one disk cell.
+//! - [`loads`]: rotor loads and coefficients.
+//! - [`model`]: rotors + host cells + per-call evaluation.
 #![deny(unsafe_code)]
 
 pub mod airfoil;
+pub mod blade;
+pub mod config;
 pub mod error;
+pub mod frames;
 pub mod json_line;
+pub mod loads;
+pub mod math;
+pub mod model;
+pub mod rotor;
+pub mod sources;
+pub mod tip_loss;
 
 pub use error::{Error, Result};
+pub use model::{Model, RotorState};

@@ -1,0 +1,191 @@
+//! The blade-element source of one disk cell (SPEC §3), averaged over a revolution.
+//!
+//! Velocity → disk-frame components (tilted into the flapped blade frame) → velocity triangle
+//! U_T = Ωr − u_ψ, U_P = −u_n, φ = atan2(U_P, U_T) → α = θ − φ, Mach, Re → Cl, Cd from the
+//! tables (blended by span), times the loss factor F, Cd kept ≥ the table minimum → lift and
+//! drag per unit span turned through φ into dT' = L'cos φ − D'sin φ and dQ' = L'sin φ + D'cos φ
+//! → the force on the blades F_cell = N_b (dT' n_b − dQ' ψ̂) ΔS / (2πr). The fluid receives
+//! −F_cell; the source per unit volume is S = −F_cell / V.
+
+use std::f64::consts::TAU;
+
+use crate::airfoil::{Clamped, SectionCoefficients};
+use crate::blade::Pitch;
+use crate::math::{Real, Vector3};
+use crate::rotor::{DiskCell, Fluid, Rotor};
+use crate::tip_loss::root_loss_factor;
+
+/// Step in α [rad] of the finite difference for the lift slope of the implicit coefficient.
+const SLOPE_STEP: Real = 0.5 * std::f64::consts::PI / 180.0;
+
+/// What one disk cell gives in one evaluation.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CellResult {
+    /// Force on the blades from this cell's share of the disk [N] (global frame).
+    pub force: Vector3,
+    /// ∂(S·n)/∂(u·n) [kg/(m³·s)], ≤ 0; 0 unless requested.
+    pub implicit: Real,
+    /// The blade-element state, for output.
+    pub record: DiskRecord,
+    /// Inputs clamped in the airfoil lookups.
+    pub clamped: Clamped,
+}
+
+/// The blade-element state of a disk cell (SPEC §3), for disk-loading output.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiskRecord {
+    /// Host cell index.
+    pub cell: usize,
+    /// Radius [m].
+    pub r: Real,
+    /// Azimuth [rad].
+    pub psi: Real,
+    /// Angle of attack [rad].
+    pub alpha: Real,
+    /// Inflow angle φ [rad].
+    pub phi: Real,
+    /// Mach number.
+    pub mach: Real,
+    /// Reynolds number.
+    pub reynolds: Real,
+    /// Lift coefficient after the loss factor.
+    pub cl: Real,
+    /// Drag coefficient after the loss factor and the floor.
+    pub cd: Real,
+    /// Tip (and root) loss factor F.
+    pub loss_factor: Real,
+    /// Thrust force per unit span of one blade [N/m].
+    pub dt: Real,
+    /// In-plane (drag) force per unit span of one blade [N/m].
+    pub dq: Real,
+    /// Disk area of the cell [m²].
+    pub area: Real,
+}
+
+/// The source of one disk cell at velocity `u` [m/s] and density `rho` [kg/m³] with blade
+/// pitch `pitch`; the implicit coefficient only if `implicit`.
+#[inline]
+pub fn cell_source(
+    rotor: &Rotor,
+    fluid: &Fluid,
+    pitch: &Pitch,
+    cell: &DiskCell,
+    u: Vector3,
+    rho: Real,
+    implicit: bool,
+) -> CellResult {
+    let normal = rotor.frame.normal;
+    let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
+    // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
+    // n_b = −sin β r̂ + cos β n.
+    let (blade_normal, u_nb, cos_beta) = if rotor.flapping.is_zero() {
+        (normal, u_n, 1.0)
+    } else {
+        let (sb, cb) = rotor.flapping.at(cell.cos_psi, cell.sin_psi).sin_cos();
+        (normal * cb - cell.radial * sb, cb * u_n - sb * u_r, cb)
+    };
+    let u_t = rotor.omega * cell.r - u_psi;
+    let u_p = -u_nb;
+    let phi = u_p.atan2(u_t);
+    let speed2 = u_t * u_t + u_p * u_p;
+    let speed = speed2.sqrt();
+    let speed_mr = if rotor.radial_in_mach_reynolds {
+        (speed2 + u_r * u_r).sqrt()
+    } else {
+        speed
+    };
+    let theta = pitch.at(cell.twist, cell.cos_psi, cell.sin_psi);
+    let alpha = theta - phi;
+    let mach = speed_mr / fluid.speed_of_sound;
+    let reynolds = rho * speed_mr * cell.chord / fluid.viscosity;
+
+    let section = section_coefficients(rotor, cell, alpha, reynolds, mach);
+    let loss = if cell.radial_loss.is_nan() {
+        let mut f = rotor
+            .tip_loss
+            .factor(cell.r, rotor.tip_radius(), rotor.blades, phi);
+        if let Some(tuning) = rotor.root_loss {
+            f *= root_loss_factor(cell.r, rotor.blade.root_radius, rotor.blades, tuning, phi);
+        }
+        f
+    } else {
+        cell.radial_loss
+    };
+    let (a, b) = (cell.airfoils.0, cell.airfoils.1);
+    let w = cell.airfoils.2;
+    let cd_floor = (1.0 - w) * rotor.min_cd[a] + w * rotor.min_cd[b];
+    let cl = section.cl * loss;
+    let cd = if rotor.loss_on_drag {
+        section.cd * loss
+    } else {
+        section.cd
+    }
+    .max(cd_floor);
+
+    let q = 0.5 * rho * speed2 * cell.chord;
+    let (sin_phi, cos_phi) = phi.sin_cos();
+    let lift = q * cl;
+    let drag = q * cd;
+    let dt = lift * cos_phi - drag * sin_phi;
+    let dq = lift * sin_phi + drag * cos_phi;
+    let share = rotor.blades as Real * cell.area / (TAU * cell.r);
+    let force = (blade_normal * dt - cell.tangential * dq) * share;
+
+    let implicit = if implicit {
+        // ∂dT'/∂U_P = ½ρc [U_T Cl U_P / U − a U_T² / U − Cd (U + U_P² / U)] with the local lift
+        // slope a ≥ 0; then ∂(S·n)/∂u_n = (share cos²β / V) ∂dT'/∂U_P, kept ≤ 0.
+        let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach).cl;
+        let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach).cl;
+        let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
+        let d_dt = if speed > 0.0 {
+            0.5 * rho
+                * cell.chord
+                * (u_t * cl * u_p / speed
+                    - slope * u_t * u_t / speed
+                    - cd * (speed + u_p * u_p / speed))
+        } else {
+            0.0
+        };
+        (share * cos_beta * cos_beta * d_dt / cell.volume).min(0.0)
+    } else {
+        0.0
+    };
+    CellResult {
+        force,
+        implicit,
+        record: DiskRecord {
+            cell: cell.cell,
+            r: cell.r,
+            psi: cell.psi,
+            alpha,
+            phi,
+            mach,
+            reynolds,
+            cl,
+            cd,
+            loss_factor: loss,
+            dt,
+            dq,
+            area: cell.area,
+        },
+        clamped: section.clamped,
+    }
+}
+
+/// Cl and Cd of the cell's section, blended between its two airfoils by span weight.
+#[inline]
+fn section_coefficients(
+    rotor: &Rotor,
+    cell: &DiskCell,
+    alpha: Real,
+    reynolds: Real,
+    mach: Real,
+) -> SectionCoefficients {
+    let (a, b, w) = cell.airfoils;
+    let inner = rotor.airfoils[a].lookup(alpha, reynolds, mach);
+    if a == b || w == 0.0 {
+        return inner;
+    }
+    let outer = rotor.airfoils[b].lookup(alpha, reynolds, mach);
+    SectionCoefficients::blend(&inner, &outer, w)
+}

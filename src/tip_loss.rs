@@ -1,0 +1,67 @@
+//! Tip- and root-loss factors F (SPEC §4) that multiply a blade section's Cl (and Cd on request).
+
+use std::f64::consts::FRAC_2_PI;
+
+use crate::math::Real;
+
+/// Smallest |sin φ| used in the Prandtl exponent, so that F → 1 as φ → 0 without dividing by 0.
+const MIN_SIN_PHI: Real = 1e-12;
+
+/// The tip-loss model of a rotor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TipLoss {
+    /// F = 1.
+    None,
+    /// F = 1 for r/R ≤ B, F = 1 − ((r/R − B)/(1 − B))² beyond; `limit` is B.
+    Quadratic { limit: Real },
+    /// Modified Prandtl: F = (2/π) arccos(exp(−f)), f = C·N_b·(R − r)/(2 r |sin φ|), with the
+    /// tuning coefficient C = `tuning` ≥ 1 (1 is classical Prandtl).
+    Prandtl { tuning: Real },
+}
+
+impl TipLoss {
+    /// The factor F at radius `r` [m] of a rotor of tip radius `tip` [m] with `blades` blades,
+    /// where the inflow angle is `phi` [rad]. In [0, 1].
+    #[inline]
+    pub fn factor(&self, r: Real, tip: Real, blades: u32, phi: Real) -> Real {
+        match *self {
+            TipLoss::None => 1.0,
+            TipLoss::Quadratic { limit } => {
+                let x = r / tip;
+                if x <= limit {
+                    1.0
+                } else {
+                    let s = (x - limit) / (1.0 - limit);
+                    (1.0 - s * s).max(0.0)
+                }
+            }
+            TipLoss::Prandtl { tuning } => {
+                let f = tuning * blades as Real * (tip - r).max(0.0)
+                    / (2.0 * r * phi.sin().abs().max(MIN_SIN_PHI));
+                prandtl(f)
+            }
+        }
+    }
+
+    /// True if the factor depends only on the radius (it can be computed once per cell).
+    pub fn is_radial_only(&self) -> bool {
+        !matches!(self, TipLoss::Prandtl { .. })
+    }
+}
+
+/// Root loss of the Prandtl form about the root radius r₀:
+/// F = (2/π) arccos(exp(−f)), f = C·N_b·(r − r₀)/(2 r₀ |sin φ|) (1 where r₀ = 0).
+#[inline]
+pub fn root_loss_factor(r: Real, root: Real, blades: u32, tuning: Real, phi: Real) -> Real {
+    if root <= 0.0 {
+        return 1.0;
+    }
+    let f = tuning * blades as Real * (r - root).max(0.0)
+        / (2.0 * root * phi.sin().abs().max(MIN_SIN_PHI));
+    prandtl(f)
+}
+
+#[inline]
+fn prandtl(f: Real) -> Real {
+    FRAC_2_PI * (-f).exp().clamp(0.0, 1.0).acos()
+}

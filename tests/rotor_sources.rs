@@ -1,0 +1,525 @@
+//! The blade-element sources of SPEC §3 and the loads of §2: conservation, the closed-form
+//! blade-element integral, mirror and frame symmetry, cyclic sign and phase, tip loss, layers.
+
+mod common;
+
+use std::f64::consts::{PI, TAU};
+
+use common::*;
+use nalgebra::{Rotation3, Vector3};
+use serde_json::json;
+use vbm::Model;
+
+fn model(dir: &std::path::Path, rotors: Vec<serde_json::Value>) -> Model {
+    Model::from_json(&config(rotors), dir, Some(2)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Sources on a polar mesh of `rings × sectors × layers` with velocity `vel(centre)`.
+fn run(
+    m: &mut Model,
+    centres: &[f64],
+    volumes: &[f64],
+    vel: impl Fn([f64; 3]) -> [f64; 3],
+) -> Vec<f64> {
+    m.set_cells(centres, volumes).unwrap();
+    let velocity: Vec<f64> = centres
+        .chunks(3)
+        .flat_map(|c| vel([c[0], c[1], c[2]]))
+        .collect();
+    let mut source = vec![0.0; centres.len()];
+    m.compute_sources(&velocity, None, &mut source, None)
+        .unwrap();
+    source
+}
+
+#[test]
+fn sources_sum_to_minus_the_rotor_force_and_moment() {
+    let dir = scratch("conservation");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut r = rotor_json(&foil, 0.1);
+    patch(
+        &mut r,
+        json!({"centre": [0.3, -0.2, 0.5], "pitch_deg": 12.0, "bank_deg": -7.0,
+        "pitch": {"collective_deg": 6.0, "cyclic_cos_deg": 1.5, "cyclic_sin_deg": -2.0},
+        "flapping": {"coning_deg": 3.0, "cos_deg": 1.0, "sin_deg": -0.5},
+        "tip_loss": {"model": "prandtl", "tuning": 1.2, "root_loss": true}}),
+    );
+    let mut m = model(&dir, vec![r]);
+    // A box of cells around the tilted disk.
+    let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+    let h = 0.05;
+    for i in 0..50 {
+        for j in 0..50 {
+            for k in 0..6 {
+                centres.extend([
+                    -1.0 + 0.3 + (i as f64 + 0.5) * h,
+                    -1.25 - 0.2 + (j as f64 + 0.5) * h,
+                    0.5 - 0.15 + (k as f64 + 0.5) * h,
+                ]);
+                volumes.push(h * h * h);
+            }
+        }
+    }
+    let source = run(&mut m, &centres, &volumes, |x| {
+        [8.0 + x[1], -1.0 + 0.5 * x[0], -3.0 + x[2]]
+    });
+    let state = m.rotor_state(0).unwrap();
+    assert!(
+        state.loads.disk_cells > 500.0,
+        "the disk holds {} cells",
+        state.loads.disk_cells
+    );
+    let hub = Vector3::new(0.3, -0.2, 0.5);
+    let (mut f, mut mom) = (Vector3::zeros(), Vector3::zeros());
+    for (i, v) in volumes.iter().enumerate() {
+        let s = Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
+        let x = Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
+        f += s;
+        mom += (x - hub).cross(&s);
+    }
+    let force = Vector3::from(state.loads.force);
+    let moment = Vector3::from(state.loads.moment);
+    assert!(
+        (f + force).norm() <= 1e-12 * force.norm(),
+        "Σ S·V = {f}, rotor force {force}"
+    );
+    assert!(
+        (mom + moment).norm() <= 1e-12 * moment.norm(),
+        "Σ r × S·V = {mom}, rotor moment {moment}"
+    );
+    // Thrust and hub moments are the components of those vectors in the disk frame.
+    let n = Rotation3::from_axis_angle(&Vector3::y_axis(), 12.0 * DEG)
+        * Rotation3::from_axis_angle(&Vector3::x_axis(), -7.0 * DEG)
+        * Vector3::z();
+    assert!(rel(state.loads.thrust, force.dot(&n)) < 1e-14);
+    assert!(state.loads.thrust > 0.0);
+}
+
+/// Thrust and torque of the closed-form case: uniform axial inflow v, constant chord c,
+/// Cl = 2πα, constant Cd, no tip loss. Per blade and unit span, with U_T = Ωr, U_P = v,
+/// φ = atan(v/Ωr), α = θ0 − φ, U² = U_T² + U_P²:
+///   T = N_b ∫_root^R ½ρU²c (Cl cos φ − Cd sin φ) dr,  Q = N_b ∫_root^R ½ρU²c (Cl sin φ + Cd cos φ) r dr.
+fn closed_form(v: f64) -> (f64, f64) {
+    let (rho, c, nb, omega, theta, cd) = (1.225, 0.08, 3.0, 600.0 * TAU / 60.0, 8.0 * DEG, 0.01);
+    let element = |r: f64| {
+        let (ut, up) = (omega * r, v);
+        let phi = up.atan2(ut);
+        let cl = 2.0 * PI * (theta - phi);
+        let q = 0.5 * rho * (ut * ut + up * up) * c;
+        (
+            q * (cl * phi.cos() - cd * phi.sin()),
+            q * (cl * phi.sin() + cd * phi.cos()),
+        )
+    };
+    let t = nb * integrate(|r| element(r).0, 0.2, 1.0, 400);
+    let q = nb * integrate(|r| element(r).1 * r, 0.2, 1.0, 400);
+    (t, q)
+}
+
+#[test]
+fn uniform_axial_inflow_matches_the_blade_element_integral_and_converges() {
+    let dir = scratch("closed_form");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let v = 4.0;
+    let (t_exact, q_exact) = closed_form(v);
+    let mut errors = Vec::new();
+    let mut values = Vec::new();
+    for rings in [10, 20, 40] {
+        let mut m = model(&dir, vec![rotor_json(&foil, 0.1)]);
+        let (centres, volumes) = polar_mesh(0.2, 1.0, rings, 24, 1, 0.1);
+        run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -v]);
+        let loads = m.rotor_state(0).unwrap().loads;
+        errors.push((rel(loads.thrust, t_exact), rel(loads.torque, q_exact)));
+        values.push((loads.thrust, loads.torque));
+        assert!(rel(loads.power, loads.torque * 600.0 * TAU / 60.0) < 1e-14);
+    }
+    // Midpoint rule in r: the error falls by ~4 per halving of the ring width...
+    for w in errors.windows(2) {
+        assert!(
+            w[1].0 < w[0].0 / 3.5 && w[1].1 < w[0].1 / 3.5,
+            "errors {errors:?}"
+        );
+    }
+    assert!(
+        errors[2].0 < 3e-4 && errors[2].1 < 3e-4,
+        "errors {errors:?}"
+    );
+    // ...and the limit is the integral: Richardson extrapolation of the two finest meshes.
+    let thrust = (4.0 * values[2].0 - values[1].0) / 3.0;
+    let torque = (4.0 * values[2].1 - values[1].1) / 3.0;
+    assert!(
+        rel(thrust, t_exact) < 1e-6 && rel(torque, q_exact) < 1e-6,
+        "{thrust} vs {t_exact}, {torque} vs {q_exact}"
+    );
+    assert!(t_exact > 0.0 && q_exact > 0.0);
+}
+
+#[test]
+fn coefficients_follow_the_spec_definitions() {
+    let dir = scratch("coefficients");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut r = rotor_json(&foil, 0.1);
+    patch(&mut r, json!({"propeller": true, "advance_speed": 4.0}));
+    let mut m = model(&dir, vec![r]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 20, 24, 1, 0.1);
+    run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -4.0]);
+    let l = m.rotor_state(0).unwrap().loads;
+    let (rho, radius, omega) = (1.225, 1.0, 600.0 * TAU / 60.0);
+    let (area, vtip) = (PI * radius * radius, omega * radius);
+    assert!(rel(l.ct, l.thrust / (rho * area * vtip * vtip)) < 1e-14);
+    assert!(rel(l.cq, l.torque / (rho * area * vtip * vtip * radius)) < 1e-14);
+    assert!(rel(l.cp, l.power / (rho * area * vtip.powi(3))) < 1e-14);
+    assert!(rel(l.cq, l.cp) < 1e-14, "CQ = CP with these definitions");
+    let p = l.propeller.unwrap();
+    let (n, d): (f64, f64) = (10.0, 2.0);
+    assert!(rel(p.ct, l.thrust / (rho * n * n * d.powi(4))) < 1e-14);
+    assert!(rel(p.cp, l.power / (rho * n.powi(3) * d.powi(5))) < 1e-14);
+    assert!(rel(p.advance_ratio.unwrap(), 4.0 / (n * d)) < 1e-15);
+    assert!(rel(p.efficiency.unwrap(), l.thrust * 4.0 / l.power) < 1e-14);
+    assert_eq!(l.density, 1.225);
+    // ΔS = V/t sums to the annulus area on this mesh.
+    assert!(rel(l.disk_area, PI * (1.0 - 0.04)) < 1e-12);
+}
+
+#[test]
+fn mirrored_rotor_gives_the_same_thrust_and_the_opposite_torque_vector() {
+    let dir = scratch("mirror");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.012);
+    let mut ccw = rotor_json(&foil, 0.1);
+    patch(
+        &mut ccw,
+        json!({"pitch": {"collective_deg": 7.0, "cyclic_cos_deg": 1.0, "cyclic_sin_deg": 2.0}, "tip_loss": {"model": "prandtl"}}),
+    );
+    let mut cw = ccw.clone();
+    patch(&mut cw, json!({"rotation": "cw"}));
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 36, 1, 0.1);
+    let mirrored: Vec<f64> = centres
+        .chunks(3)
+        .flat_map(|c| [c[0], -c[1], c[2]])
+        .collect();
+    // Forward-flight-like inflow, and its mirror image (y → −y).
+    let flow = |x: [f64; 3]| [10.0 + 2.0 * x[1], 1.5 + x[0], -3.0 - 0.5 * x[0]];
+    let mut a = model(&dir, vec![ccw]);
+    let mut b = model(&dir, vec![cw]);
+    let sa = run(&mut a, &centres, &volumes, flow);
+    let sb = run(&mut b, &mirrored, &volumes, |x| {
+        let u = flow([x[0], -x[1], x[2]]);
+        [u[0], -u[1], u[2]]
+    });
+    let (la, lb) = (
+        a.rotor_state(0).unwrap().loads,
+        b.rotor_state(0).unwrap().loads,
+    );
+    assert!(
+        rel(lb.thrust, la.thrust) < 1e-12,
+        "{} vs {}",
+        lb.thrust,
+        la.thrust
+    );
+    assert!(
+        rel(lb.torque, la.torque) < 1e-12,
+        "shaft torque (positive for both senses)"
+    );
+    // The aerodynamic moment about the axis is opposite; the roll moment flips, pitch stays.
+    assert!(rel(lb.moment[2], -la.moment[2]) < 1e-12);
+    assert!(
+        rel(lb.mx, -la.mx) < 1e-12 && rel(lb.my, la.my) < 1e-12,
+        "Mx {} {}, My {} {}",
+        la.mx,
+        lb.mx,
+        la.my,
+        lb.my
+    );
+    // Sources are mirror images cell by cell.
+    for i in 0..volumes.len() {
+        let (x, y, z) = (sa[3 * i], sa[3 * i + 1], sa[3 * i + 2]);
+        let scale = x.abs() + y.abs() + z.abs() + 1e-9;
+        assert!(
+            (sb[3 * i] - x).abs() < 1e-12 * scale
+                && (sb[3 * i + 1] + y).abs() < 1e-12 * scale
+                && (sb[3 * i + 2] - z).abs() < 1e-12 * scale
+        );
+    }
+}
+
+#[test]
+fn rotating_the_whole_setup_rotates_the_sources_and_keeps_the_loads() {
+    let dir = scratch("frame");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let rot = Rotation3::from_euler_angles(0.4, -1.1, 2.3);
+    let centre = Vector3::new(0.7, -0.3, 1.2);
+    let mut base = rotor_json(&foil, 0.1);
+    patch(
+        &mut base,
+        json!({"centre": [0.7, -0.3, 1.2], "normal": [0.0, 0.0, 1.0], "tip_loss": {"model": "prandtl"}}),
+    );
+    let mut turned = base.clone();
+    let n = rot * Vector3::z();
+    let c2 = rot * centre;
+    patch(
+        &mut turned,
+        json!({"centre": [c2.x, c2.y, c2.z], "normal": [n.x, n.y, n.z]}),
+    );
+    let (local, volumes) = polar_mesh(0.2, 1.0, 12, 30, 2, 0.1);
+    let centres: Vec<f64> = local
+        .chunks(3)
+        .flat_map(|c| [c[0] + centre.x, c[1] + centre.y, c[2] + centre.z])
+        .collect();
+    let rotated: Vec<f64> = centres
+        .chunks(3)
+        .flat_map(|c| {
+            let p = rot * Vector3::new(c[0], c[1], c[2]);
+            [p.x, p.y, p.z]
+        })
+        .collect();
+    let flow = |x: Vector3<f64>| Vector3::new(3.0 + x.y, -2.0 + 0.3 * x.z, -4.0 + x.x);
+    let mut a = model(&dir, vec![base]);
+    let mut b = model(&dir, vec![turned]);
+    let sa = run(&mut a, &centres, &volumes, |x| {
+        flow(Vector3::from(x)).into()
+    });
+    let sb = run(&mut b, &rotated, &volumes, |x| {
+        let back = rot.inverse() * Vector3::from(x);
+        (rot * flow(back)).into()
+    });
+    let (la, lb) = (
+        a.rotor_state(0).unwrap().loads,
+        b.rotor_state(0).unwrap().loads,
+    );
+    for (x, y) in [
+        (la.thrust, lb.thrust),
+        (la.torque, lb.torque),
+        (la.power, lb.power),
+        (la.ct, lb.ct),
+    ] {
+        assert!(rel(y, x) < 1e-12, "{x} vs {y}");
+    }
+    let (fa, fb) = (Vector3::from(la.force), Vector3::from(lb.force));
+    let (ma, mb) = (Vector3::from(la.moment), Vector3::from(lb.moment));
+    assert!((rot * fa - fb).norm() < 1e-12 * fa.norm());
+    assert!((rot * ma - mb).norm() < 1e-12 * ma.norm());
+    for i in 0..volumes.len() {
+        let s = Vector3::new(sa[3 * i], sa[3 * i + 1], sa[3 * i + 2]);
+        let t = Vector3::new(sb[3 * i], sb[3 * i + 1], sb[3 * i + 2]);
+        assert!(
+            (rot * s - t).norm() <= 1e-11 * (s.norm() + 1e-9),
+            "cell {i}: {s} vs {t}"
+        );
+    }
+}
+
+#[test]
+fn cyclic_pitch_in_axial_flow_gives_hub_moments_of_the_expected_sign_and_phase() {
+    // ψ is measured from x' in the sense of rotation. For a ccw rotor ψ = 90° lies on +y':
+    // θ1s > 0 raises the pitch there, the extra thrust (along n) at +y' gives a moment
+    // y' × n = +x', so Mx > 0 and My ≈ 0. θ1c > 0 raises the pitch at ψ = 0 (+x'): the moment
+    // x' × n = −y', so My < 0 and Mx ≈ 0. For a cw rotor ψ = 90° lies on −y': θ1s > 0 gives
+    // Mx < 0; θ1c > 0 still gives My < 0.
+    let dir = scratch("cyclic");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 72, 1, 0.1);
+    let moments = |rotation: &str, cos_deg: f64, sin_deg: f64| {
+        let mut r = rotor_json(&foil, 0.1);
+        patch(
+            &mut r,
+            json!({"rotation": rotation, "pitch": {"collective_deg": 6.0, "cyclic_cos_deg": cos_deg, "cyclic_sin_deg": sin_deg}}),
+        );
+        let mut m = model(&dir, vec![r]);
+        run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -3.0]);
+        let l = m.rotor_state(0).unwrap().loads;
+        (l.mx, l.my, l.thrust)
+    };
+    let (mx0, my0, _) = moments("ccw", 0.0, 0.0);
+    assert!(
+        mx0.abs() < 1e-9 && my0.abs() < 1e-9,
+        "no cyclic, no hub moment: {mx0} {my0}"
+    );
+    let (mx, my, t) = moments("ccw", 0.0, 2.0);
+    assert!(
+        mx > 0.0 && my.abs() < 1e-9 * mx,
+        "ccw θ1s: Mx {mx}, My {my}"
+    );
+    // Size: the first harmonic of thrust per area, ∫ r·dT/dθ·θ1s·sin²ψ ... is of order T·R·θ1s/θ0.
+    assert!(
+        mx > 0.01 * t * 1.0 * (2.0 / 6.0),
+        "Mx {mx} too small for T = {t}"
+    );
+    let (mx, my, _) = moments("ccw", 2.0, 0.0);
+    assert!(
+        my < 0.0 && mx.abs() < 1e-9 * my.abs(),
+        "ccw θ1c: Mx {mx}, My {my}"
+    );
+    let (mx, my, _) = moments("cw", 0.0, 2.0);
+    assert!(
+        mx < 0.0 && my.abs() < 1e-9 * mx.abs(),
+        "cw θ1s: Mx {mx}, My {my}"
+    );
+    let (mx, my, _) = moments("cw", 2.0, 0.0);
+    assert!(
+        my < 0.0 && mx.abs() < 1e-9 * my.abs(),
+        "cw θ1c: Mx {mx}, My {my}"
+    );
+}
+
+#[test]
+fn tip_loss_factors_match_hand_computed_values() {
+    use vbm::tip_loss::{root_loss_factor, TipLoss};
+    assert_eq!(TipLoss::None.factor(0.99, 1.0, 4, 0.1), 1.0);
+    let q = TipLoss::Quadratic { limit: 0.9 };
+    assert_eq!(q.factor(0.85, 1.0, 4, 0.1), 1.0);
+    // r/R = 0.95: 1 − (0.05/0.1)² = 0.75.
+    assert!((q.factor(0.95, 1.0, 4, 0.1) - 0.75).abs() < 1e-12);
+    assert_eq!(q.factor(1.0, 1.0, 4, 0.1), 0.0);
+    // Prandtl, N_b = 4, R = 1, r = 0.9, φ = 0.1 rad, C = 1:
+    // f = 4·0.1/(2·0.9·sin 0.1) = 2.2259302514743940, F = (2/π) acos(e^−f) = 0.93113187184657.
+    let p = TipLoss::Prandtl { tuning: 1.0 };
+    assert!((p.factor(0.9, 1.0, 4, 0.1) - 0.931_131_871_846_574_8).abs() < 1e-14);
+    // C = 1.5, N_b = 3, R = 2, r = 1.8, φ = −0.2 rad (|sin φ|): f = 1.2583723869180858,
+    // F = 0.8165997802808319.
+    let p = TipLoss::Prandtl { tuning: 1.5 };
+    assert!((p.factor(1.8, 2.0, 3, -0.2) - 0.816_599_780_280_831_9).abs() < 1e-14);
+    // φ → 0: F → 1, without NaN; at the tip F = 0.
+    assert_eq!(p.factor(1.8, 2.0, 3, 0.0), 1.0);
+    assert_eq!(p.factor(2.0, 2.0, 3, 0.2), 0.0);
+    // Root loss: r = 0.25, r₀ = 0.2, N_b = 2, C = 1, φ = 0.3: f = 0.8459658404560305,
+    // F = 0.7176315064465777.
+    assert!((root_loss_factor(0.25, 0.2, 2, 1.0, 0.3) - 0.717_631_506_446_577_7).abs() < 1e-14);
+    assert_eq!(root_loss_factor(0.5, 0.0, 2, 1.0, 0.3), 1.0);
+}
+
+#[test]
+fn quadratic_tip_loss_scales_the_lift_of_the_outer_cells() {
+    let dir = scratch("tip_loss_rotor");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.0);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 20, 8, 1, 0.1);
+    let cl_at = |tip: serde_json::Value| {
+        let mut r = rotor_json(&foil, 0.1);
+        patch(&mut r, json!({"tip_loss": tip}));
+        let mut m = model(&dir, vec![r]);
+        run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
+        m.records(0)
+            .unwrap()
+            .map(|rec| (rec.r, rec.cl, rec.loss_factor))
+            .collect::<Vec<_>>()
+    };
+    let plain = cl_at(json!({"model": "none"}));
+    let lossy = cl_at(json!({"model": "quadratic", "limit": 0.9}));
+    for ((r, cl, _), (_, cl_loss, f)) in plain.iter().zip(&lossy) {
+        let expected = if *r <= 0.9 {
+            1.0
+        } else {
+            1.0 - ((r - 0.9) / 0.1).powi(2)
+        };
+        assert!(
+            (f - expected).abs() < 1e-12 && (cl_loss - cl * expected).abs() < 1e-12,
+            "r = {r}"
+        );
+    }
+}
+
+#[test]
+fn one_and_four_layers_give_the_same_loads() {
+    let dir = scratch("layers");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let loads = |layers: usize, vary: f64| {
+        let mut m = model(&dir, vec![rotor_json(&foil, 0.2)]);
+        let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 24, layers, 0.2);
+        run(&mut m, &centres, &volumes, |x| {
+            [0.0, 0.0, -3.0 * (1.0 + vary * x[2] / 0.2)]
+        });
+        m.rotor_state(0).unwrap().loads
+    };
+    // Uniform inflow: the same to round-off (each layer holds a quarter of the area).
+    let (one, four) = (loads(1, 0.0), loads(4, 0.0));
+    assert!(rel(four.thrust, one.thrust) < 1e-12 && rel(four.torque, one.torque) < 1e-12);
+    assert!(rel(four.disk_area, one.disk_area) < 1e-12);
+    // Inflow varying linearly through the slab: 4 layers average it, 1 layer samples the
+    // middle; linear variation averages to the middle value up to the nonlinearity of the loads.
+    let (one, four) = (loads(1, 0.3), loads(4, 0.3));
+    assert!(
+        rel(four.thrust, one.thrust) < 2e-3,
+        "{} vs {}",
+        four.thrust,
+        one.thrust
+    );
+    assert!(
+        rel(four.thrust, one.thrust) > 1e-9,
+        "the layers did see different inflow"
+    );
+}
+
+#[test]
+fn implicit_coefficient_matches_a_finite_difference_of_the_normal_source() {
+    let dir = scratch("implicit");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut m = model(&dir, vec![rotor_json(&foil, 0.1)]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 6, 6, 1, 0.1);
+    m.set_cells(&centres, &volumes).unwrap();
+    let n = volumes.len();
+    let base = uniform([1.0, 0.5, -3.0], n);
+    let mut s0 = vec![0.0; 3 * n];
+    let mut imp = vec![0.0; n];
+    m.compute_sources(&base, None, &mut s0, Some(&mut imp))
+        .unwrap();
+    let du = 1e-5;
+    let mut bumped = base.clone();
+    for i in 0..n {
+        bumped[3 * i + 2] += du;
+    }
+    let mut s1 = vec![0.0; 3 * n];
+    m.compute_sources(&bumped, None, &mut s1, None).unwrap();
+    for i in 0..n {
+        let fd = (s1[3 * i + 2] - s0[3 * i + 2]) / du;
+        assert!(imp[i] < 0.0, "cell {i}: {}", imp[i]);
+        // The linearisation neglects ∂Cd/∂α (Cd is constant here) — it should match closely.
+        assert!(
+            (imp[i] - fd).abs() < 1e-3 * fd.abs(),
+            "cell {i}: implicit {} vs finite difference {fd}",
+            imp[i]
+        );
+    }
+}
+
+#[test]
+fn a_cell_in_two_disks_gets_both_sources() {
+    let dir = scratch("two_rotors");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut second = rotor_json(&foil, 0.1);
+    patch(
+        &mut second,
+        json!({"name": "second", "rotation": "cw", "pitch": {"collective_deg": 4.0}}),
+    );
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 12, 1, 0.1);
+    let single = |r: serde_json::Value| {
+        let mut m = model(&dir, vec![r]);
+        run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0])
+    };
+    let a = single(rotor_json(&foil, 0.1));
+    let b = single(second.clone());
+    let mut both = model(&dir, vec![rotor_json(&foil, 0.1), second]);
+    let s = run(&mut both, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
+    for k in 0..s.len() {
+        assert!((s[k] - (a[k] + b[k])).abs() <= 1e-12 * (a[k].abs() + b[k].abs() + 1e-9));
+    }
+    assert_eq!(both.rotor_count(), 2);
+}
+
+#[test]
+fn results_are_bitwise_identical_for_one_and_two_threads() {
+    let dir = scratch("threads");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut r = rotor_json(&foil, 0.1);
+    patch(
+        &mut r,
+        json!({"tip_loss": {"model": "prandtl"}, "pitch": {"cyclic_sin_deg": 1.0}}),
+    );
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 90, 2, 0.1);
+    let mut out = Vec::new();
+    for threads in [1, 2] {
+        let mut m = Model::from_json(&config(vec![r.clone()]), &dir, Some(threads)).unwrap();
+        let s = run(&mut m, &centres, &volumes, |x| [5.0 + x[0], x[1], -2.0]);
+        out.push((s, m.rotor_state(0).unwrap().loads));
+    }
+    assert_eq!(out[0].0, out[1].0);
+    assert_eq!(out[0].1, out[1].1);
+}

@@ -10,7 +10,7 @@ use std::f64::consts::{PI, TAU};
 use serde::Serialize;
 
 use crate::math::{Real, Vector3};
-use crate::rotor::Rotor;
+use crate::rotor::{DiskCell, Rotor};
 
 /// Number of values in a rotor's partial sums (see [`partial_sums`]).
 pub const PARTIAL_SUMS: usize = 10;
@@ -62,29 +62,47 @@ pub struct RotorLoads {
 
 /// The sums a rotor's loads are made of, in a fixed order, so that parallel hosts can add them
 /// across ranks: force (3), moment (3), torque, Σ ρΔS, Σ ΔS, cell count.
-pub fn partial_sums(rotor: &Rotor, densities: impl Fn(usize) -> Real) -> [Real; PARTIAL_SUMS] {
-    let mut s = [0.0; PARTIAL_SUMS];
-    let blades = rotor.blades as Real;
-    for (cell, result) in rotor.disk.iter().zip(&rotor.results) {
-        let f = result.force;
-        let m = cell.offset.cross(&f);
-        s[0] += f.x;
-        s[1] += f.y;
-        s[2] += f.z;
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PartialSums(pub [Real; PARTIAL_SUMS]);
+
+impl PartialSums {
+    /// Adds one disk cell: its force on the blades `force` [N], in-plane force per unit span
+    /// `dq` [N/m] of one of `blades` blades, at density `rho`.
+    #[inline]
+    pub fn add_cell(
+        &mut self,
+        cell: &DiskCell,
+        force: &Vector3,
+        dq: Real,
+        blades: Real,
+        rho: Real,
+    ) {
+        let s = &mut self.0;
+        let m = cell.offset.cross(force);
+        s[0] += force.x;
+        s[1] += force.y;
+        s[2] += force.z;
         s[3] += m.x;
         s[4] += m.y;
         s[5] += m.z;
-        s[6] += blades * result.record.dq * cell.area / TAU;
-        s[7] += densities(cell.cell) * cell.area;
+        s[6] += blades * dq * cell.area / TAU;
+        s[7] += rho * cell.area;
         s[8] += cell.area;
         s[9] += 1.0;
     }
-    s
+
+    /// Adds another set of sums.
+    pub fn merge(&mut self, other: &PartialSums) {
+        for (a, b) in self.0.iter_mut().zip(&other.0) {
+            *a += b;
+        }
+    }
 }
 
 /// The loads from (globally summed) partial sums. `density`: the reference density when the
 /// host passed none (the configuration's); otherwise the area-weighted mean is used.
-pub fn finish(rotor: &Rotor, s: &[Real; PARTIAL_SUMS], density: Option<Real>) -> RotorLoads {
+pub fn finish(rotor: &Rotor, sums: &PartialSums, density: Option<Real>) -> RotorLoads {
+    let s = &sums.0;
     let frame = &rotor.frame;
     let force = Vector3::new(s[0], s[1], s[2]);
     let moment = Vector3::new(s[3], s[4], s[5]);

@@ -12,7 +12,7 @@ use crate::airfoil::ClampCounts;
 use crate::blade::Pitch;
 use crate::config::{Config, Source};
 use crate::error::{Error, Result};
-use crate::loads::{self, RotorLoads};
+use crate::loads::{self, PartialSums, RotorLoads};
 use crate::math::{vector_at, Real};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
 use crate::sources::{cell_source, DiskRecord};
@@ -37,6 +37,8 @@ pub struct Model {
     /// Number of host cells, once registered.
     cells: Option<usize>,
     pool: rayon::ThreadPool,
+    /// Reused buffer of per-chunk summaries.
+    chunks: Vec<Summary>,
 }
 
 impl Model {
@@ -80,6 +82,7 @@ impl Model {
             rotors,
             cells: None,
             pool,
+            chunks: Vec::new(),
         })
     }
 
@@ -140,47 +143,43 @@ impl Model {
             source.len(),
             implicit.as_ref().map(|s| s.len()),
         )?;
-        self.check_inputs(velocity, density)?;
         let want_implicit = implicit.is_some();
         let fluid = self.fluid;
         let density_at = |c: usize| density.map_or(fluid.density, |d| d[c]);
-        let pool = &self.pool;
+        let reference = if density.is_none() {
+            Some(fluid.density)
+        } else {
+            None
+        };
+        let mut evaluations = Vec::with_capacity(self.rotors.len());
         for rotor in &mut self.rotors {
-            evaluate(
-                pool,
+            let pitch = rotor.pitch;
+            let summary = evaluate(
+                &self.pool,
                 rotor,
                 &fluid,
-                &rotor.pitch.clone(),
+                &pitch,
                 velocity,
                 &density_at,
                 want_implicit,
+                &mut self.chunks,
             );
-        }
-        if let Some((rotor, cell)) = self.rotors.iter().find_map(|r| {
-            r.results
-                .iter()
-                .position(|res| {
-                    !(res.force.iter().all(|v| v.is_finite()) && res.implicit.is_finite())
-                })
-                .map(|k| (r, r.disk[k].cell))
-        }) {
-            return Err(Error::Input(format!(
-                "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
-                rotor.name,
-                [velocity[3 * cell], velocity[3 * cell + 1], velocity[3 * cell + 2]]
-            )));
-        }
-        for rotor in &mut self.rotors {
-            let sums = loads::partial_sums(rotor, density_at);
-            let reference = if density.is_none() {
-                Some(fluid.density)
-            } else {
-                None
-            };
-            rotor.loads = loads::finish(rotor, &sums, reference);
-            for result in &rotor.results {
-                rotor.clamp_counts.record(result.clamped);
+            if let Some(k) = summary.bad_input {
+                return Err(bad_input(rotor, rotor.disk[k].cell, velocity, density));
             }
+            if let Some(k) = summary.non_finite {
+                let cell = rotor.disk[k].cell;
+                return Err(Error::Input(format!(
+                    "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
+                    rotor.name,
+                    [velocity[3 * cell], velocity[3 * cell + 1], velocity[3 * cell + 2]]
+                )));
+            }
+            evaluations.push(summary);
+        }
+        for (rotor, summary) in self.rotors.iter_mut().zip(&evaluations) {
+            rotor.loads = loads::finish(rotor, &summary.sums, reference);
+            rotor.clamp_counts.merge(&summary.clamps);
         }
         source[..3 * n].fill(0.0);
         let mut implicit = implicit;
@@ -188,13 +187,15 @@ impl Model {
             imp.fill(0.0);
         }
         for rotor in &self.rotors {
-            for (cell, result) in rotor.disk.iter().zip(&rotor.results) {
+            for (cell, force) in rotor.disk.iter().zip(&rotor.forces) {
                 let c = cell.cell;
                 for k in 0..3 {
-                    source[3 * c + k] -= result.force[k] / cell.volume;
+                    source[3 * c + k] -= force[k] * cell.inv_volume;
                 }
-                if let Some(imp) = implicit.as_deref_mut() {
-                    imp[c] += result.implicit;
+            }
+            if let Some(imp) = implicit.as_deref_mut() {
+                for (cell, coefficient) in rotor.disk.iter().zip(&rotor.implicit) {
+                    imp[cell.cell] += coefficient;
                 }
             }
         }
@@ -233,32 +234,6 @@ impl Model {
         Ok(n)
     }
 
-    fn check_inputs(&self, velocity: &[Real], density: Option<&[Real]>) -> Result<()> {
-        for rotor in &self.rotors {
-            for cell in &rotor.disk {
-                let c = cell.cell;
-                let u = &velocity[3 * c..3 * c + 3];
-                if let Some(k) = u.iter().position(|v| !v.is_finite()) {
-                    return Err(Error::Input(format!(
-                        "velocity of cell {c} (in the disk of rotor \"{}\") has {} component {}; nothing was written",
-                        rotor.name,
-                        ["x", "y", "z"][k],
-                        u[k]
-                    )));
-                }
-                if let Some(rho) = density.map(|d| d[c]) {
-                    if !(rho.is_finite() && rho > 0.0) {
-                        return Err(Error::Input(format!(
-                            "density of cell {c} (in the disk of rotor \"{}\") is {rho}; it must be finite and > 0; nothing was written",
-                            rotor.name
-                        )));
-                    }
-                }
-            }
-        }
-        Ok(())
-    }
-
     /// Number of rotors.
     pub fn rotor_count(&self) -> usize {
         self.rotors.len()
@@ -286,14 +261,46 @@ impl Model {
 
     /// The per-cell disk-loading records of rotor `index` from the last evaluation.
     pub fn records(&self, index: usize) -> Option<impl Iterator<Item = &DiskRecord> + '_> {
-        self.rotors
-            .get(index)
-            .map(|r| r.results.iter().map(|res| &res.record))
+        self.rotors.get(index).map(|r| r.records.iter())
     }
 }
 
-/// Evaluates every disk cell of `rotor` in parallel into its result buffer (one slot per cell,
-/// so the results do not depend on the thread count).
+/// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
+/// depend on the number of threads.
+const CHUNK: usize = 2048;
+
+/// What one chunk of disk cells (or a whole rotor) adds up to in one evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Summary {
+    sums: PartialSums,
+    clamps: ClampCounts,
+    /// Index (into the rotor's disk) of the first cell with a non-finite velocity or a bad density.
+    bad_input: Option<usize>,
+    /// Index (into the rotor's disk) of the first cell whose result is not finite.
+    non_finite: Option<usize>,
+}
+
+/// The error for the first bad input value at host cell `c` in the disk of `rotor`.
+fn bad_input(rotor: &Rotor, c: usize, velocity: &[Real], density: Option<&[Real]>) -> Error {
+    let u = &velocity[3 * c..3 * c + 3];
+    if let Some(k) = u.iter().position(|v| !v.is_finite()) {
+        return Error::Input(format!(
+            "velocity of cell {c} (in the disk of rotor \"{}\") has {} component {}; nothing was written",
+            rotor.name,
+            ["x", "y", "z"][k],
+            u[k]
+        ));
+    }
+    let rho = density.map_or(Real::NAN, |d| d[c]);
+    Error::Input(format!(
+        "density of cell {c} (in the disk of rotor \"{}\") is {rho}; it must be finite and > 0; nothing was written",
+        rotor.name
+    ))
+}
+
+/// Evaluates every disk cell of `rotor` in parallel chunks into its buffers and returns the
+/// chunk summaries combined in chunk order (deterministic for any thread count).
+#[allow(clippy::too_many_arguments)]
 fn evaluate(
     pool: &rayon::ThreadPool,
     rotor: &mut Rotor,
@@ -302,18 +309,57 @@ fn evaluate(
     velocity: &[Real],
     density: &(impl Fn(usize) -> Real + Sync),
     implicit: bool,
-) {
-    let mut results = std::mem::take(&mut rotor.results);
+    chunks: &mut Vec<Summary>,
+) -> Summary {
+    let mut forces = std::mem::take(&mut rotor.forces);
+    let mut coefficients = std::mem::take(&mut rotor.implicit);
+    let mut records = std::mem::take(&mut rotor.records);
     let shared: &Rotor = rotor;
+    let blades = shared.blades as Real;
     pool.install(|| {
-        results
-            .par_iter_mut()
-            .zip(shared.disk.par_iter())
-            .with_min_len(1024)
-            .for_each(|(out, cell)| {
-                let u = vector_at(velocity, cell.cell);
-                *out = cell_source(shared, fluid, pitch, cell, u, density(cell.cell), implicit);
+        forces
+            .par_chunks_mut(CHUNK)
+            .zip(coefficients.par_chunks_mut(CHUNK))
+            .zip(records.par_chunks_mut(CHUNK))
+            .zip(shared.disk.par_chunks(CHUNK))
+            .enumerate()
+            .map(|(k, (((forces, coefficients), records), cells))| {
+                let mut summary = Summary::default();
+                for (i, cell) in cells.iter().enumerate() {
+                    let rho = density(cell.cell);
+                    let u = vector_at(velocity, cell.cell);
+                    let valid = u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0;
+                    if !valid {
+                        summary.bad_input = summary.bad_input.or(Some(k * CHUNK + i));
+                        continue;
+                    }
+                    let result = cell_source(shared, fluid, pitch, cell, u, rho, implicit);
+                    let finite =
+                        result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
+                    if !finite && summary.non_finite.is_none() {
+                        summary.non_finite = Some(k * CHUNK + i);
+                    }
+                    summary
+                        .sums
+                        .add_cell(cell, &result.force, result.record.dq, blades, rho);
+                    summary.clamps.record(result.clamped);
+                    forces[i] = result.force;
+                    coefficients[i] = result.implicit;
+                    records[i] = result.record;
+                }
+                summary
             })
+            .collect_into_vec(chunks)
     });
-    rotor.results = results;
+    rotor.forces = forces;
+    rotor.implicit = coefficients;
+    rotor.records = records;
+    let mut total = Summary::default();
+    for chunk in chunks.iter() {
+        total.sums.merge(&chunk.sums);
+        total.clamps.merge(&chunk.clamps);
+        total.bad_input = total.bad_input.or(chunk.bad_input);
+        total.non_finite = total.non_finite.or(chunk.non_finite);
+    }
+    total
 }

@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
 use crate::loads::RotorLoads;
 use crate::math::{Point3, Real, Vector3};
-use crate::sources::CellResult;
+use crate::sources::DiskRecord;
 use crate::tip_loss::TipLoss;
 
 /// Fluid properties used by every rotor.
@@ -55,8 +55,8 @@ pub struct DiskCell {
     pub offset: Vector3,
     /// Disk area ΔS that the cell represents [m²].
     pub area: Real,
-    /// Cell volume V [m³].
-    pub volume: Real,
+    /// 1 / cell volume [1/m³].
+    pub inv_volume: Real,
     /// Chord [m].
     pub chord: Real,
     /// Twist relative to the collective's reference station [rad].
@@ -109,8 +109,12 @@ pub struct Rotor {
     pub twist_reference: Real,
     /// Located cells.
     pub disk: Vec<DiskCell>,
-    /// Per-cell results of the last evaluation (same order as `disk`).
-    pub results: Vec<CellResult>,
+    /// Force on the blades of each disk cell in the last evaluation [N] (order of `disk`).
+    pub forces: Vec<Vector3>,
+    /// ∂(S·n)/∂(u·n) of each disk cell in the last evaluation (0 unless requested).
+    pub implicit: Vec<Real>,
+    /// Blade-element state of each disk cell in the last evaluation.
+    pub records: Vec<DiskRecord>,
     /// Loads of the last evaluation.
     pub loads: RotorLoads,
     /// Table clamping counted over all evaluations.
@@ -224,7 +228,9 @@ impl Rotor {
             },
             twist_reference,
             disk: Vec::new(),
-            results: Vec::new(),
+            forces: Vec::new(),
+            implicit: Vec::new(),
+            records: Vec::new(),
             loads: RotorLoads::default(),
             clamp_counts: ClampCounts::default(),
         })
@@ -267,7 +273,10 @@ impl Rotor {
             self.disk
                 .push(self.disk_cell(cell, &x, volumes[cell], volumes[cell] / self.thickness));
         }
-        self.results = vec![CellResult::default(); self.disk.len()];
+        let n = self.disk.len();
+        self.forces = vec![Vector3::zeros(); n];
+        self.implicit = vec![0.0; n];
+        self.records = vec![DiskRecord::default(); n];
         Ok(())
     }
 
@@ -293,7 +302,7 @@ impl Rotor {
             tangential: self.frame.tangential(pos.psi),
             offset: x - self.frame.centre,
             area,
-            volume,
+            inv_volume: 1.0 / volume,
             chord: section.chord,
             twist: section.twist - self.twist_reference,
             airfoils: section.airfoils,

@@ -146,7 +146,7 @@ pub fn cell_source(
         } else {
             0.0
         };
-        (share * cos_beta * cos_beta * d_dt / cell.volume).min(0.0)
+        (share * cos_beta * cos_beta * d_dt * cell.inv_volume).min(0.0)
     } else {
         0.0
     };

@@ -79,6 +79,20 @@ pub enum DiskMode {
     /// (or the cells listed in `cells`); each gets ΔS = V / thickness.
     #[default]
     Embedded,
+    /// The cells the disk surface cuts, found from the cell geometry the host registers (boxes or
+    /// polyhedra); each gets ΔS = the disk area inside it, exactly.
+    Floating,
+}
+
+/// What to do when part of a floating disk lies outside every cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoveragePolicy {
+    /// Record a warning with the uncovered fraction (the model's `warnings`).
+    #[default]
+    Warn,
+    /// Fail the location with an error.
+    Error,
 }
 
 /// One rotor.
@@ -113,9 +127,13 @@ pub struct RotorConfig {
     /// Sense of rotation about the normal: "ccw" (right-handed) or "cw". Default "ccw".
     #[serde(default)]
     pub rotation: RotationSense,
-    /// How the disk cells are found: "embedded". Default "embedded".
+    /// How the disk cells are found: "embedded" or "floating". Default "embedded".
     #[serde(default)]
     pub mode: DiskMode,
+    /// Floating disks only: "warn" or "error" when part of the disk lies outside the mesh
+    /// (a disk entirely outside is always an error). Default "warn".
+    #[serde(default)]
+    pub coverage: CoveragePolicy,
     /// Explicit disk cells (0-based indices into the host's cells) for the embedded mode, instead
     /// of the slab test. Default: none.
     #[serde(default)]
@@ -496,6 +514,13 @@ impl RotorConfig {
                 "is required for an embedded disk (the slab thickness [m])",
             ),
             (_, Some(t)) => p.positive(&at.key("thickness"), t),
+            (DiskMode::Floating, None) => {}
+        }
+        if self.mode == DiskMode::Floating && self.cells.is_some() {
+            p.add(
+                &at.key("cells"),
+                "lists cells of an embedded disk; a floating disk finds its cells from the cell geometry",
+            );
         }
         if self.blades == 0 {
             p.add(&at.key("blades"), "must be ≥ 1, got 0");

@@ -9,6 +9,7 @@
 //! - [`blade`]: blade stations, pitch and flapping.
 //! - [`airfoil`]: section data (Cl, Cd, Cm over α × Mach × Re), file formats, post-stall model.
 //! - [`tip_loss`]: tip- and root-loss factors.
+//! - [`locate`]: floating-disk cell location (BVH, exact disk area per cut cell).
 //! - [`rotor`]: a rotor with its located disk cells.
 //! - [`sources`]: the blade-element source of one disk cell.
 //! - [`loads`]: rotor loads and coefficients.
@@ -22,6 +23,7 @@ pub mod error;
 pub mod frames;
 pub mod json_line;
 pub mod loads;
+pub mod locate;
 pub mod math;
 pub mod model;
 pub mod rotor;

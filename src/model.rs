@@ -13,7 +13,8 @@ use crate::blade::Pitch;
 use crate::config::{Config, Source};
 use crate::error::{Error, Result};
 use crate::loads::{self, PartialSums, RotorLoads};
-use crate::math::{vector_at, Real};
+use crate::locate::CellGeometry;
+use crate::math::{vector_at, Point3, Real};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
 use crate::sources::{cell_source, DiskRecord};
 
@@ -34,8 +35,12 @@ pub struct RotorState {
 pub struct Model {
     fluid: Fluid,
     rotors: Vec<Rotor>,
-    /// Number of host cells, once registered.
-    cells: Option<usize>,
+    /// The host's cells, once registered: centres (3n) and volumes (n).
+    cells: Option<(Vec<Real>, Vec<Real>)>,
+    /// The cells' geometry, for floating disks.
+    geometry: Option<CellGeometry>,
+    /// Warnings from locating the disks (e.g. partial coverage).
+    warnings: Vec<String>,
     pool: rayon::ThreadPool,
     /// Reused buffer of per-chunk summaries.
     chunks: Vec<Summary>,
@@ -81,6 +86,8 @@ impl Model {
             },
             rotors,
             cells: None,
+            geometry: None,
+            warnings: Vec::new(),
             pool,
             chunks: Vec::new(),
         })
@@ -111,18 +118,101 @@ impl Model {
                 ["x", "y", "z"][k % 3]
             )));
         }
+        if let Some(geometry) = &self.geometry {
+            if geometry.len() != n {
+                // New cells: the old geometry no longer describes them.
+                self.geometry = None;
+            }
+        }
+        self.relocate_all(
+            Some((centres.to_vec(), volumes.to_vec())),
+            self.geometry.clone(),
+        )
+    }
+
+    /// Registers the cells' geometry as axis-aligned boxes (3n interleaved min and max
+    /// corners [m]), for floating disks. The cells are the same as those of `set_cells`.
+    pub fn set_cell_boxes(&mut self, min: &[Real], max: &[Real]) -> Result<()> {
+        let geometry = CellGeometry::boxes(min, max)?;
+        self.relocate_all(self.cells.clone(), Some(geometry))
+    }
+
+    /// Registers the cells' geometry as polyhedra in CSR form (see
+    /// [`CellGeometry::polyhedra`]), for floating disks.
+    pub fn set_cell_polyhedra(
+        &mut self,
+        cell_faces: &[usize],
+        face_nodes: &[usize],
+        nodes: &[usize],
+        vertices: &[Real],
+    ) -> Result<()> {
+        let geometry = CellGeometry::polyhedra(cell_faces, face_nodes, nodes, vertices)?;
+        self.relocate_all(self.cells.clone(), Some(geometry))
+    }
+
+    /// Moves rotor `index` to a new pose (centre [m], pitch and bank [rad]) and locates its
+    /// cells again, querying the existing cell index.
+    pub fn set_rotor_pose(
+        &mut self,
+        index: usize,
+        centre: [Real; 3],
+        pitch: Real,
+        bank: Real,
+    ) -> Result<()> {
+        let count = self.rotors.len();
+        let Some(rotor) = self.rotors.get(index) else {
+            return Err(Error::Input(format!(
+                "set_rotor_pose: rotor {index} does not exist (there are {count})"
+            )));
+        };
+        if !(centre.iter().all(|v| v.is_finite()) && pitch.is_finite() && bank.is_finite()) {
+            return Err(Error::Input(format!(
+                "set_rotor_pose: centre {centre:?}, pitch {pitch}, bank {bank} must be finite"
+            )));
+        }
+        let mut moved = rotor.clone();
+        moved.set_pose(Point3::from(centre), pitch, bank);
+        if let Some((centres, volumes)) = &self.cells {
+            let mut warnings = Vec::new();
+            moved.locate(centres, volumes, self.geometry.as_ref(), &mut warnings)?;
+            self.warnings.extend(warnings);
+        }
+        self.rotors[index] = moved;
+        Ok(())
+    }
+
+    /// Locates every rotor's cells in the given cells and geometry; on success they become
+    /// the model's. Floating rotors wait for the geometry.
+    fn relocate_all(
+        &mut self,
+        cells: Option<(Vec<Real>, Vec<Real>)>,
+        geometry: Option<CellGeometry>,
+    ) -> Result<()> {
         let mut rotors = self.rotors.clone();
-        for rotor in &mut rotors {
-            rotor.locate_embedded(centres, volumes)?;
+        let mut warnings = Vec::new();
+        if let Some((centres, volumes)) = &cells {
+            for rotor in &mut rotors {
+                if rotor.is_floating() && geometry.is_none() {
+                    continue;
+                }
+                rotor.locate(centres, volumes, geometry.as_ref(), &mut warnings)?;
+            }
         }
         self.rotors = rotors;
-        self.cells = Some(n);
+        self.cells = cells;
+        self.geometry = geometry;
+        self.warnings = warnings;
         Ok(())
+    }
+
+    /// Warnings from locating the disks (partial coverage of a floating disk).
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Number of cells registered (0 before `set_cells`).
     pub fn cell_count(&self) -> usize {
-        self.cells.unwrap_or(0)
+        self.cells.as_ref().map_or(0, |c| c.1.len())
     }
 
     /// Evaluates every rotor at the host's `velocity` (3n values [m/s]) and `density` (n
@@ -209,11 +299,21 @@ impl Model {
         source: usize,
         implicit: Option<usize>,
     ) -> Result<usize> {
-        let Some(n) = self.cells else {
+        let Some(n) = self.cells.as_ref().map(|c| c.1.len()) else {
             return Err(Error::Order(
                 "compute_sources was called before set_cells: register the cells first".into(),
             ));
         };
+        if let Some(rotor) = self
+            .rotors
+            .iter()
+            .find(|r| r.is_floating() && self.geometry.is_none())
+        {
+            return Err(Error::Order(format!(
+                "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
+                rotor.name
+            )));
+        }
         let expect = |what: &str, got: usize, want: usize, per: &str| {
             if got == want {
                 Ok(())

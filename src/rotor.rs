@@ -8,10 +8,13 @@ use std::sync::Arc;
 use crate::airfoil::format;
 use crate::airfoil::{Airfoil, ClampCounts};
 use crate::blade::{Blade, Flapping, Pitch, Station};
-use crate::config::{Problem, RotorConfig, TipLossModel};
+use serde::Serialize;
+
+use crate::config::{CoveragePolicy, DiskMode, Problem, RotorConfig, TipLossModel};
 use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
 use crate::loads::RotorLoads;
+use crate::locate::CellGeometry;
 use crate::math::{Point3, Real, Vector3};
 use crate::sources::DiskRecord;
 use crate::tip_loss::TipLoss;
@@ -34,7 +37,33 @@ pub enum Selection {
     Slab,
     /// The listed cells (those inside root ≤ r ≤ tip and the slab carry load).
     List(Vec<usize>),
+    /// The cells the disk surface cuts, with the exact disk area inside each.
+    Floating(CoveragePolicy),
 }
+
+/// How well a floating disk is covered by the mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Coverage {
+    /// Cells located.
+    pub cells: usize,
+    /// Σ ΔS over the located cells [m²].
+    pub area: Real,
+    /// The annulus area π(R² − r_root²) [m²].
+    pub annulus_area: Real,
+}
+
+impl Coverage {
+    /// The fraction of the annulus outside every cell.
+    pub fn uncovered_fraction(&self) -> Real {
+        (1.0 - self.area / self.annulus_area).max(0.0)
+    }
+}
+
+/// Smallest radius of a blade element, as a fraction of the tip radius.
+const MIN_RADIUS_FRACTION: Real = 1e-3;
+
+/// Uncovered fractions below this count as full coverage (round-off of the area sums).
+pub const COVERAGE_TOLERANCE: Real = 1e-9;
 
 /// A located disk cell with the geometry that does not change between evaluations.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -105,6 +134,8 @@ pub struct Rotor {
     pub advance_speed: Option<Real>,
     /// Cell selection rule.
     pub selection: Selection,
+    /// Coverage of the disk by the mesh, after locating a floating disk.
+    pub coverage: Option<Coverage>,
     /// Twist at the collective's reference station [rad], subtracted from every twist.
     pub twist_reference: Real,
     /// Located cells.
@@ -222,10 +253,12 @@ impl Rotor {
             radial_in_mach_reynolds: config.radial_velocity_in_mach_reynolds,
             propeller: config.propeller,
             advance_speed: config.advance_speed,
-            selection: match &config.cells {
-                Some(list) => Selection::List(list.clone()),
-                None => Selection::Slab,
+            selection: match (config.mode, &config.cells) {
+                (DiskMode::Floating, _) => Selection::Floating(config.coverage),
+                (DiskMode::Embedded, Some(list)) => Selection::List(list.clone()),
+                (DiskMode::Embedded, None) => Selection::Slab,
             },
+            coverage: None,
             twist_reference,
             disk: Vec::new(),
             forces: Vec::new(),
@@ -241,38 +274,103 @@ impl Rotor {
         self.blade.tip_radius
     }
 
-    /// Finds the embedded disk cells among `n` cells with interleaved `centres` and `volumes`
-    /// (already checked finite and positive), and precomputes their geometry.
-    pub(crate) fn locate_embedded(&mut self, centres: &[Real], volumes: &[Real]) -> Result<()> {
+    /// True if the rotor is a floating disk (it needs the cells' geometry).
+    pub fn is_floating(&self) -> bool {
+        matches!(self.selection, Selection::Floating(_))
+    }
+
+    /// Turns the disk to a new pose: centre [m], pitch and bank [rad]. The cells must be
+    /// located again ([`Rotor::locate`]).
+    pub fn set_pose(&mut self, centre: Point3, pitch: Real, bank: Real) {
+        self.frame = DiskFrame::from_angles(centre, pitch, bank, self.frame.sense);
+    }
+
+    /// Finds the disk cells among `n` host cells with interleaved `centres` and `volumes`
+    /// (checked finite and positive) and precomputes their geometry. A floating disk needs
+    /// `geometry`; warnings (partial coverage) are appended to `warnings`.
+    pub(crate) fn locate(
+        &mut self,
+        centres: &[Real],
+        volumes: &[Real],
+        geometry: Option<&CellGeometry>,
+        warnings: &mut Vec<String>,
+    ) -> Result<()> {
         let n = volumes.len();
-        let candidates: Vec<usize> = match &self.selection {
-            Selection::Slab => (0..n).collect(),
-            Selection::List(list) => {
-                if let Some(&bad) = list.iter().find(|&&c| c >= n) {
+        let centre_of =
+            |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
+        let mut disk = Vec::new();
+        match &self.selection {
+            Selection::Floating(policy) => {
+                let Some(geometry) = geometry else {
+                    return Err(Error::Order(format!(
+                        "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
+                        self.name
+                    )));
+                };
+                if geometry.len() != n {
                     return Err(Error::Input(format!(
-                        "rotor \"{}\": listed cell {bad} does not exist (the host set {n} cells, indices 0..{})",
+                        "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
                         self.name,
-                        n.saturating_sub(1)
+                        geometry.len()
                     )));
                 }
-                list.clone()
+                let (root, tip) = (self.blade.root_radius, self.tip_radius());
+                for cut in geometry.cut(&self.frame, root, tip) {
+                    let (a, b) = cut.centroid;
+                    let at = self.frame.centre + self.frame.x_axis * a + self.frame.y_axis * b;
+                    disk.push(self.disk_cell(
+                        cut.cell,
+                        &at,
+                        &centre_of(cut.cell),
+                        volumes[cut.cell],
+                        cut.area,
+                    ));
+                }
+                let coverage = Coverage {
+                    cells: disk.len(),
+                    area: disk.iter().map(|d| d.area).sum(),
+                    annulus_area: std::f64::consts::PI * (tip * tip - root * root),
+                };
+                self.check_coverage(&coverage, *policy, warnings)?;
+                self.coverage = Some(coverage);
             }
-        };
-        self.disk.clear();
-        for cell in candidates {
-            let x = Point3::new(
-                centres[3 * cell],
-                centres[3 * cell + 1],
-                centres[3 * cell + 2],
-            );
-            let pos = self.frame.position(&x);
-            if pos.h.abs() > 0.5 * self.thickness || !self.blade.carries_load(pos.r) || pos.r <= 0.0
-            {
-                continue;
+            selection => {
+                let candidates: Vec<usize> = match selection {
+                    Selection::List(list) => {
+                        if let Some(&bad) = list.iter().find(|&&c| c >= n) {
+                            return Err(Error::Input(format!(
+                                "rotor \"{}\": listed cell {bad} does not exist (the host set {n} cells, indices 0..{})",
+                                self.name,
+                                n.saturating_sub(1)
+                            )));
+                        }
+                        let mut list = list.clone();
+                        list.sort_unstable();
+                        list.dedup();
+                        list
+                    }
+                    _ => (0..n).collect(),
+                };
+                for cell in candidates {
+                    let x = centre_of(cell);
+                    let pos = self.frame.position(&x);
+                    if pos.h.abs() > 0.5 * self.thickness
+                        || !self.blade.carries_load(pos.r)
+                        || pos.r <= 0.0
+                    {
+                        continue;
+                    }
+                    disk.push(self.disk_cell(
+                        cell,
+                        &x,
+                        &x,
+                        volumes[cell],
+                        volumes[cell] / self.thickness,
+                    ));
+                }
             }
-            self.disk
-                .push(self.disk_cell(cell, &x, volumes[cell], volumes[cell] / self.thickness));
         }
+        self.disk = disk;
         let n = self.disk.len();
         self.forces = vec![Vector3::zeros(); n];
         self.implicit = vec![0.0; n];
@@ -280,10 +378,56 @@ impl Rotor {
         Ok(())
     }
 
-    /// The precomputed geometry of host cell `cell` at centre `x` with volume `volume`,
-    /// representing disk area `area`.
-    pub(crate) fn disk_cell(&self, cell: usize, x: &Point3, volume: Real, area: Real) -> DiskCell {
-        let pos = self.frame.position(x);
+    fn check_coverage(
+        &self,
+        coverage: &Coverage,
+        policy: CoveragePolicy,
+        warnings: &mut Vec<String>,
+    ) -> Result<()> {
+        let uncovered = coverage.uncovered_fraction();
+        if coverage.cells == 0 {
+            return Err(Error::Input(format!(
+                "rotor \"{}\": the floating disk (centre {:?}, radius {}) cuts no cell: it lies entirely outside the mesh",
+                self.name,
+                [self.frame.centre.x, self.frame.centre.y, self.frame.centre.z],
+                self.tip_radius()
+            )));
+        }
+        if uncovered > COVERAGE_TOLERANCE {
+            let message = format!(
+                "rotor \"{}\": {:.6}% of the disk area lies outside the mesh (located {} cells, disk area {} of {} m²)",
+                self.name,
+                100.0 * uncovered,
+                coverage.cells,
+                coverage.area,
+                coverage.annulus_area
+            );
+            match policy {
+                CoveragePolicy::Warn => warnings.push(message),
+                CoveragePolicy::Error => return Err(Error::Input(message)),
+            }
+        }
+        Ok(())
+    }
+
+    /// The precomputed geometry of host cell `cell` (centre `centre`, volume `volume`)
+    /// representing disk area `area` whose blade element sits at `at`.
+    pub(crate) fn disk_cell(
+        &self,
+        cell: usize,
+        at: &Point3,
+        centre: &Point3,
+        volume: Real,
+        area: Real,
+    ) -> DiskCell {
+        let mut pos = self.frame.position(at);
+        // A floating cell's area centroid may sit a hair outside the annulus (or at the axis of
+        // a disk without cut-out); the blade element stays on the loaded span.
+        let min_r = self
+            .blade
+            .root_radius
+            .max(MIN_RADIUS_FRACTION * self.tip_radius());
+        pos.r = pos.r.clamp(min_r, self.tip_radius());
         let section = self.blade.section(pos.r);
         let radial_loss = if self.tip_loss.is_radial_only() && self.root_loss.is_none() {
             self.tip_loss
@@ -300,7 +444,7 @@ impl Rotor {
             sin_psi,
             radial: self.frame.radial(pos.psi),
             tangential: self.frame.tangential(pos.psi),
-            offset: x - self.frame.centre,
+            offset: centre - self.frame.centre,
             area,
             inv_volume: 1.0 / volume,
             chord: section.chord,

@@ -1,0 +1,518 @@
+//! Floating-disk cell location (SPEC §6): which cells the disk surface cuts, and the exact disk
+//! area ΔS inside each.
+//!
+//! Cells are registered once as axis-aligned boxes or as polyhedra (faces as vertex loops).
+//! They are sorted along a Morton curve and grouped in clusters of [`CLUSTER`] cells; a parry3d
+//! BVH over the cluster bounding boxes is queried with the disk's bounding box and plane, then
+//! each candidate cell is cut by the disk plane. Every face the plane crosses gives one segment
+//! of the cell's section (between the points where the face's edges cross the plane), oriented
+//! so that the section lies on its left; ΔS is the area of the section inside the annulus
+//! root ≤ r ≤ tip, summed segment by segment with exact circular arcs. Neighbouring cells share
+//! their faces' segments with opposite orientations, so the areas tile the disk exactly (to
+//! round-off) on any mesh that covers it. A vertex on the plane counts as above it, so a face
+//! lying in the plane belongs to exactly one of its two cells. Re-locating a moved disk queries
+//! the same BVH again; nothing is rebuilt.
+
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::Vector as PVector;
+use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::frames::DiskFrame;
+use crate::math::{Point3, Real, Vector3};
+
+/// Cells per BVH leaf.
+pub const CLUSTER: usize = 16;
+
+/// How the cells' shapes are stored.
+#[derive(Clone, Debug)]
+enum Shapes {
+    /// Axis-aligned boxes: the bounding boxes are the cells.
+    Boxes,
+    /// Polyhedra in CSR form.
+    Polyhedra {
+        cell_faces: Vec<usize>,
+        face_nodes: Vec<usize>,
+        nodes: Vec<usize>,
+        vertices: Vec<Real>,
+    },
+}
+
+/// The cells' geometry and the BVH over them.
+#[derive(Clone)]
+pub struct CellGeometry {
+    shapes: Shapes,
+    /// Per cell: min and max corner of the bounding box.
+    bounds: Vec<[Real; 6]>,
+    /// Cells in Morton order; cluster k is `order[k·CLUSTER ..]`.
+    order: Vec<u32>,
+    bvh: Bvh,
+}
+
+/// One cell cut by a disk: its index, the disk area inside it [m²] and the area centroid (disk
+/// frame in-plane coordinates x', y' [m]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Cut {
+    pub cell: usize,
+    pub area: Real,
+    pub centroid: (Real, Real),
+}
+
+impl CellGeometry {
+    /// Axis-aligned box cells: `min` and `max` hold 3n interleaved corners [m].
+    pub fn boxes(min: &[Real], max: &[Real]) -> Result<Self> {
+        if min.len() != max.len() || min.len() % 3 != 0 {
+            return Err(Error::Input(format!(
+                "set_cell_boxes: {} min and {} max values; expected the same number, 3 per cell",
+                min.len(),
+                max.len()
+            )));
+        }
+        let n = min.len() / 3;
+        let mut bounds = Vec::with_capacity(n);
+        for i in 0..n {
+            let b = [
+                min[3 * i],
+                min[3 * i + 1],
+                min[3 * i + 2],
+                max[3 * i],
+                max[3 * i + 1],
+                max[3 * i + 2],
+            ];
+            if !b.iter().all(|v| v.is_finite()) || (0..3).any(|k| b[k + 3] <= b[k]) {
+                return Err(Error::Input(format!(
+                    "set_cell_boxes: cell {i} has min {:?} and max {:?}; each max must exceed its min, all finite",
+                    &b[..3],
+                    &b[3..]
+                )));
+            }
+            bounds.push(b);
+        }
+        Ok(CellGeometry::build(Shapes::Boxes, bounds))
+    }
+
+    /// Polyhedral cells in CSR form: cell i has faces `cell_faces[i]..cell_faces[i+1]`, face f
+    /// has the vertex loop `nodes[face_nodes[f]..face_nodes[f+1]]`, indices into `vertices`
+    /// (3 coordinates each [m]). Loops may run either way; faces need not be planar.
+    pub fn polyhedra(
+        cell_faces: &[usize],
+        face_nodes: &[usize],
+        nodes: &[usize],
+        vertices: &[Real],
+    ) -> Result<Self> {
+        let fail = |m: String| Err(Error::Input(format!("set_cell_polyhedra: {m}")));
+        if cell_faces.is_empty() || face_nodes.is_empty() || vertices.len() % 3 != 0 {
+            return fail(format!(
+                "need n + 1 cell offsets, f + 1 face offsets and 3 coordinates per vertex; got {}, {} and {} values",
+                cell_faces.len(),
+                face_nodes.len(),
+                vertices.len()
+            ));
+        }
+        let (faces, n_nodes, n_vertices) = (face_nodes.len() - 1, nodes.len(), vertices.len() / 3);
+        if let Some(i) = cell_faces
+            .windows(2)
+            .position(|w| w[1] < w[0] || w[1] > faces)
+        {
+            return fail(format!(
+                "cell {i} has face offsets {}..{}; offsets must not decrease and must not exceed the {faces} faces",
+                cell_faces[i],
+                cell_faces[i + 1]
+            ));
+        }
+        if let Some(f) = face_nodes
+            .windows(2)
+            .position(|w| w[1] < w[0] + 3 || w[1] > n_nodes)
+        {
+            return fail(format!(
+                "face {f} has node offsets {}..{}; a face needs ≥ 3 nodes within the {n_nodes} given",
+                face_nodes[f],
+                face_nodes[f + 1]
+            ));
+        }
+        if let Some(k) = nodes.iter().position(|&v| v >= n_vertices) {
+            return fail(format!(
+                "node entry {k} refers to vertex {}, but there are {n_vertices}",
+                nodes[k]
+            ));
+        }
+        if let Some(k) = vertices.iter().position(|v| !v.is_finite()) {
+            return fail(format!("vertex {} has a non-finite coordinate", k / 3));
+        }
+        let n = cell_faces.len() - 1;
+        let mut bounds = Vec::with_capacity(n);
+        for i in 0..n {
+            let mut b = [
+                Real::INFINITY,
+                Real::INFINITY,
+                Real::INFINITY,
+                Real::NEG_INFINITY,
+                Real::NEG_INFINITY,
+                Real::NEG_INFINITY,
+            ];
+            for f in cell_faces[i]..cell_faces[i + 1] {
+                for &v in &nodes[face_nodes[f]..face_nodes[f + 1]] {
+                    for k in 0..3 {
+                        b[k] = b[k].min(vertices[3 * v + k]);
+                        b[k + 3] = b[k + 3].max(vertices[3 * v + k]);
+                    }
+                }
+            }
+            if cell_faces[i + 1] - cell_faces[i] < 4 {
+                return fail(format!(
+                    "cell {i} has {} faces; a polyhedron needs ≥ 4",
+                    cell_faces[i + 1] - cell_faces[i]
+                ));
+            }
+            bounds.push(b);
+        }
+        let shapes = Shapes::Polyhedra {
+            cell_faces: cell_faces.to_vec(),
+            face_nodes: face_nodes.to_vec(),
+            nodes: nodes.to_vec(),
+            vertices: vertices.to_vec(),
+        };
+        Ok(CellGeometry::build(shapes, bounds))
+    }
+
+    fn build(shapes: Shapes, bounds: Vec<[Real; 6]>) -> Self {
+        let n = bounds.len();
+        let (mut lo, mut hi) = ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]);
+        for b in &bounds {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b[k] + b[k + 3]);
+                hi[k] = hi[k].max(b[k] + b[k + 3]);
+            }
+        }
+        let mut keyed: Vec<(u64, u32)> = bounds
+            .par_iter()
+            .enumerate()
+            .map(|(i, b)| {
+                let q = |k: usize| {
+                    let span = (hi[k] - lo[k]).max(Real::MIN_POSITIVE);
+                    (((b[k] + b[k + 3] - lo[k]) / span) * 1_048_575.0) as u64
+                };
+                (morton(q(0), q(1), q(2)), i as u32)
+            })
+            .collect();
+        keyed.par_sort_unstable();
+        let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let leaves: Vec<Aabb> = order
+            .par_chunks(CLUSTER)
+            .map(|cluster| {
+                let mut b = bounds[cluster[0] as usize];
+                for &c in &cluster[1..] {
+                    let o = &bounds[c as usize];
+                    for k in 0..3 {
+                        b[k] = b[k].min(o[k]);
+                        b[k + 3] = b[k + 3].max(o[k + 3]);
+                    }
+                }
+                Aabb::new(
+                    PVector::new(b[0], b[1], b[2]),
+                    PVector::new(b[3], b[4], b[5]),
+                )
+            })
+            .collect();
+        let bvh = if n == 0 {
+            Bvh::new()
+        } else {
+            Bvh::from_leaves(BvhBuildStrategy::Binned, &leaves)
+        };
+        CellGeometry {
+            shapes,
+            bounds,
+            order,
+            bvh,
+        }
+    }
+
+    /// Number of cells.
+    pub fn len(&self) -> usize {
+        self.bounds.len()
+    }
+
+    /// True if there are no cells.
+    pub fn is_empty(&self) -> bool {
+        self.bounds.is_empty()
+    }
+
+    /// Every cell the disk of `frame` cuts within root ≤ r ≤ tip [m], with the disk area inside
+    /// it, ordered by cell index.
+    pub fn cut(&self, frame: &DiskFrame, root: Real, tip: Real) -> Vec<Cut> {
+        let n = frame.normal;
+        let c = frame.centre;
+        // The disk's bounding box: the circle of radius tip spans tip·√(1 − n_k²) along axis k.
+        let reach: [Real; 3] = std::array::from_fn(|k| {
+            tip * (1.0 - n[k] * n[k]).max(0.0).sqrt() * (1.0 + 1e-12) + 1e-12
+        });
+        let disk_box = [
+            c.x - reach[0],
+            c.y - reach[1],
+            c.z - reach[2],
+            c.x + reach[0],
+            c.y + reach[1],
+            c.z + reach[2],
+        ];
+        let touches = |b: &[Real; 6]| {
+            let overlaps = (0..3).all(|k| b[k] <= disk_box[k + 3] && b[k + 3] >= disk_box[k]);
+            let centre_dist: Real = (0..3)
+                .map(|k| n[k] * (0.5 * (b[k] + b[k + 3]) - c[k]))
+                .sum();
+            let half: Real = (0..3).map(|k| n[k].abs() * 0.5 * (b[k + 3] - b[k])).sum();
+            overlaps && centre_dist.abs() <= half * (1.0 + 1e-12) + 1e-12
+        };
+        let node_touches = |node: &BvhNode| {
+            let (mn, mx) = (node.mins(), node.maxs());
+            touches(&[mn.x, mn.y, mn.z, mx.x, mx.y, mx.z])
+        };
+        let mut candidates: Vec<usize> = Vec::new();
+        if !self.is_empty() {
+            for leaf in self.bvh.leaves(node_touches) {
+                let start = leaf as usize * CLUSTER;
+                let end = (start + CLUSTER).min(self.order.len());
+                candidates.extend(
+                    self.order[start..end]
+                        .iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| touches(&self.bounds[i])),
+                );
+            }
+        }
+        candidates.sort_unstable();
+        candidates
+            .par_iter()
+            .map_init(Vec::new, |segments, &cell| {
+                segments.clear();
+                self.section_segments(cell, frame, segments);
+                let (area, mx, my) = annulus_moments(segments, root, tip);
+                (area > 0.0).then(|| Cut {
+                    cell,
+                    area,
+                    centroid: (mx / area, my / area),
+                })
+            })
+            .flatten()
+            .collect()
+    }
+
+    /// The oriented segments (in-plane coordinates) of the section of `cell` by the disk plane.
+    fn section_segments(&self, cell: usize, frame: &DiskFrame, out: &mut Vec<[Real; 4]>) {
+        let project = |p: &Vector3| {
+            let d = p - frame.centre.coords;
+            (
+                frame.normal.dot(&d),
+                frame.x_axis.dot(&d),
+                frame.y_axis.dot(&d),
+            )
+        };
+        match &self.shapes {
+            Shapes::Boxes => {
+                let b = &self.bounds[cell];
+                let corner = |i: usize| {
+                    Vector3::new(
+                        b[3 * (i & 1)],
+                        b[1 + 3 * ((i >> 1) & 1)],
+                        b[2 + 3 * ((i >> 2) & 1)],
+                    )
+                };
+                let corners: [(Real, Real, Real); 8] = std::array::from_fn(|i| project(&corner(i)));
+                const FACES: [[usize; 4]; 6] = [
+                    [0, 2, 6, 4],
+                    [1, 3, 7, 5],
+                    [0, 1, 5, 4],
+                    [2, 3, 7, 6],
+                    [0, 1, 3, 2],
+                    [4, 5, 7, 6],
+                ];
+                for face in FACES {
+                    face_segments(face.iter().map(|&i| corners[i]), out);
+                }
+            }
+            Shapes::Polyhedra {
+                cell_faces,
+                face_nodes,
+                nodes,
+                vertices,
+            } => {
+                for f in cell_faces[cell]..cell_faces[cell + 1] {
+                    let loop_points = nodes[face_nodes[f]..face_nodes[f + 1]].iter().map(|&v| {
+                        project(&Vector3::new(
+                            vertices[3 * v],
+                            vertices[3 * v + 1],
+                            vertices[3 * v + 2],
+                        ))
+                    });
+                    face_segments(loop_points, out);
+                }
+            }
+        }
+        orient_outward(out);
+    }
+
+    /// The cell centre used for a cut cell's moment arm: the centre of its bounding box.
+    pub fn bounds_centre(&self, cell: usize) -> Point3 {
+        let b = &self.bounds[cell];
+        Point3::new(
+            0.5 * (b[0] + b[3]),
+            0.5 * (b[1] + b[4]),
+            0.5 * (b[2] + b[5]),
+        )
+    }
+}
+
+/// Interleaves the low 21 bits of three integers.
+fn morton(x: u64, y: u64, z: u64) -> u64 {
+    fn spread(mut v: u64) -> u64 {
+        v &= 0x1f_ffff;
+        v = (v | v << 32) & 0x1f_0000_0000_ffff;
+        v = (v | v << 16) & 0x1f_0000_ff00_00ff;
+        v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
+        v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
+        v = (v | v << 2) & 0x1249_2492_4924_9249;
+        v
+    }
+    spread(x) | spread(y) << 1 | spread(z) << 2
+}
+
+/// Adds the segments where one face (its vertex loop as (height, x', y')) crosses the plane.
+/// Walking the loop, each maximal run of vertices at or above the plane starts at one crossing
+/// and ends at another; the segment joins them. Orientation is fixed later.
+fn face_segments(points: impl Iterator<Item = (Real, Real, Real)>, out: &mut Vec<[Real; 4]>) {
+    let mut loop_points: [(Real, Real, Real); 64] = [(0.0, 0.0, 0.0); 64];
+    let mut len = 0;
+    let mut overflow: Vec<(Real, Real, Real)> = Vec::new();
+    for p in points {
+        if len < loop_points.len() {
+            loop_points[len] = p;
+        } else {
+            overflow.push(p);
+        }
+        len += 1;
+    }
+    let all: Vec<(Real, Real, Real)>;
+    let pts: &[(Real, Real, Real)] = if overflow.is_empty() {
+        &loop_points[..len]
+    } else {
+        all = loop_points.iter().copied().chain(overflow).collect();
+        &all
+    };
+    let above = |p: &(Real, Real, Real)| p.0 >= 0.0;
+    let m = pts.len();
+    // Start the walk at a vertex below the plane, if any.
+    let Some(start) = (0..m).find(|&i| !above(&pts[i])) else {
+        return;
+    };
+    if pts.iter().all(|p| !above(p)) {
+        return;
+    }
+    let crossing = |a: &(Real, Real, Real), b: &(Real, Real, Real)| {
+        let t = a.0 / (a.0 - b.0);
+        (a.1 + t * (b.1 - a.1), a.2 + t * (b.2 - a.2))
+    };
+    let mut entry: Option<(Real, Real)> = None;
+    for k in 0..m {
+        let a = &pts[(start + k) % m];
+        let b = &pts[(start + k + 1) % m];
+        match (above(a), above(b)) {
+            (false, true) => entry = Some(crossing(a, b)),
+            (true, false) => {
+                let exit = crossing(a, b);
+                if let Some(e) = entry.take() {
+                    if e != exit {
+                        out.push([e.0, e.1, exit.0, exit.1]);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// Orients every segment so that the section lies on its left (counter-clockwise boundary seen
+/// from +n): the mean of the segment end points is inside a convex section.
+fn orient_outward(segments: &mut [[Real; 4]]) {
+    if segments.is_empty() {
+        return;
+    }
+    let k = 2.0 * segments.len() as Real;
+    let (cx, cy) = segments
+        .iter()
+        .fold((0.0, 0.0), |(x, y), s| (x + s[0] + s[2], y + s[1] + s[3]));
+    let (cx, cy) = (cx / k, cy / k);
+    for s in segments.iter_mut() {
+        let cross = (s[2] - s[0]) * (cy - s[1]) - (s[3] - s[1]) * (cx - s[0]);
+        if cross < 0.0 {
+            *s = [s[2], s[3], s[0], s[1]];
+        }
+    }
+}
+
+/// Area and first moments (about the disk centre, in-plane) of the region bounded by
+/// `segments` inside the annulus root ≤ r ≤ tip.
+pub fn annulus_moments(segments: &[[Real; 4]], root: Real, tip: Real) -> (Real, Real, Real) {
+    let (a, mx, my) = circle_moments(segments, tip);
+    if root <= 0.0 {
+        return (a, mx, my);
+    }
+    let (b, nx, ny) = circle_moments(segments, root);
+    (a - b, mx - nx, my - ny)
+}
+
+/// Area and first moments of the region bounded by counter-clockwise `segments` inside the
+/// circle of radius `radius` about the origin: the sum over segments of (triangle origin–P–Q) ∩
+/// circle, with straight parts inside the circle and circular arcs outside.
+pub fn circle_moments(segments: &[[Real; 4]], radius: Real) -> (Real, Real, Real) {
+    let r2 = radius * radius;
+    let mut total = (0.0, 0.0, 0.0);
+    let mut add = |p: (Real, Real), q: (Real, Real)| {
+        let mid = (0.5 * (p.0 + q.0), 0.5 * (p.1 + q.1));
+        if mid.0 * mid.0 + mid.1 * mid.1 <= r2 {
+            let area = 0.5 * (p.0 * q.1 - p.1 * q.0);
+            total.0 += area;
+            total.1 += area * (p.0 + q.0) / 3.0;
+            total.2 += area * (p.1 + q.1) / 3.0;
+        } else {
+            let theta_p = p.1.atan2(p.0);
+            let dtheta = (p.0 * q.1 - p.1 * q.0).atan2(p.0 * q.0 + p.1 * q.1);
+            let theta_q = theta_p + dtheta;
+            let k = r2 * radius / 3.0;
+            total.0 += 0.5 * r2 * dtheta;
+            total.1 += k * (theta_q.sin() - theta_p.sin());
+            total.2 += k * (theta_p.cos() - theta_q.cos());
+        }
+    };
+    for s in segments {
+        let (p, q) = ((s[0], s[1]), (s[2], s[3]));
+        // Where the segment P + t(Q − P) crosses the circle, for t in (0, 1).
+        let (dx, dy) = (q.0 - p.0, q.1 - p.1);
+        let a = dx * dx + dy * dy;
+        if a == 0.0 {
+            continue;
+        }
+        let b = p.0 * dx + p.1 * dy;
+        let c = p.0 * p.0 + p.1 * p.1 - r2;
+        let disc = b * b - a * c;
+        let mut cuts = [0.0, 1.0, 1.0, 1.0];
+        let mut count = 1;
+        if disc > 0.0 {
+            let root = disc.sqrt();
+            for t in [(-b - root) / a, (-b + root) / a] {
+                if t > 0.0 && t < 1.0 {
+                    cuts[count] = t;
+                    count += 1;
+                }
+            }
+        }
+        cuts[count] = 1.0;
+        for w in 0..count {
+            let (t0, t1) = (cuts[w], cuts[w + 1]);
+            add(
+                (p.0 + t0 * dx, p.1 + t0 * dy),
+                (p.0 + t1 * dx, p.1 + t1 * dy),
+            );
+        }
+    }
+    total
+}

@@ -15,6 +15,7 @@ use serde::Deserialize;
 use crate::error::{Error, Result};
 use crate::frames::RotationSense;
 use crate::json_line::{line_of, Step};
+use crate::trim::TrimMode;
 
 /// The whole configuration.
 #[derive(Clone, Debug, Deserialize)]
@@ -152,6 +153,9 @@ pub struct RotorConfig {
     /// Tip and root loss. Default: no loss.
     #[serde(default)]
     pub tip_loss: TipLossConfig,
+    /// Trim to target coefficients. Default: no trim.
+    #[serde(default)]
+    pub trim: TrimConfig,
     /// Report propeller coefficients (CT = T/(ρn²D⁴), CP, J, η) as well. Default false.
     #[serde(default)]
     pub propeller: bool,
@@ -268,6 +272,93 @@ impl Default for TipLossConfig {
             root_loss: false,
         }
     }
+}
+
+/// Trim (SPEC §7).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimConfig {
+    /// "none", "thrust" (collective to the CT target) or "full" (collective and cyclic to CT,
+    /// CMx, CMy). Default "none".
+    #[serde(default)]
+    pub mode: TrimMode,
+    /// Target coefficients. Default all 0.
+    #[serde(default)]
+    pub target: TrimTarget,
+    /// Source evaluations between trim updates (≥ 1). Default 20.
+    #[serde(default = "default_update_frequency")]
+    pub update_frequency: u32,
+    /// Relaxation ω of each step, 0 < ω ≤ 1. Default 0.8.
+    #[serde(default = "default_relaxation")]
+    pub relaxation: f64,
+    /// Perturbation δ of the central-difference Jacobian [deg] (> 0). Default 0.1.
+    #[serde(default = "default_perturbation")]
+    pub perturbation_deg: f64,
+    /// Largest change of any angle per update [deg] (> 0). Default 2.
+    #[serde(default = "default_max_step")]
+    pub max_step_deg: f64,
+    /// Collective limits [deg]. Default [-10, 30].
+    #[serde(default = "default_collective_limits")]
+    pub collective_limits_deg: [f64; 2],
+    /// Largest |cyclic| [deg]. Default 15.
+    #[serde(default = "default_cyclic_limit")]
+    pub cyclic_limit_deg: f64,
+    /// L2 norm of the coefficient error below which the trim is converged. Default 1e-6.
+    #[serde(default = "default_trim_tolerance")]
+    pub tolerance: f64,
+}
+
+impl Default for TrimConfig {
+    fn default() -> Self {
+        TrimConfig {
+            mode: TrimMode::None,
+            target: TrimTarget::default(),
+            update_frequency: default_update_frequency(),
+            relaxation: default_relaxation(),
+            perturbation_deg: default_perturbation(),
+            max_step_deg: default_max_step(),
+            collective_limits_deg: default_collective_limits(),
+            cyclic_limit_deg: default_cyclic_limit(),
+            tolerance: default_trim_tolerance(),
+        }
+    }
+}
+
+/// Trim targets, in the SPEC's coefficient definitions (tip-speed based).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimTarget {
+    /// Thrust coefficient CT = T/(ρπR²(ΩR)²). Default 0.
+    #[serde(default)]
+    pub ct: f64,
+    /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R). Default 0.
+    #[serde(default)]
+    pub cmx: f64,
+    /// Hub moment coefficient about y'. Default 0.
+    #[serde(default)]
+    pub cmy: f64,
+}
+
+fn default_update_frequency() -> u32 {
+    20
+}
+fn default_relaxation() -> f64 {
+    0.8
+}
+fn default_perturbation() -> f64 {
+    0.1
+}
+fn default_max_step() -> f64 {
+    2.0
+}
+fn default_collective_limits() -> [f64; 2] {
+    [-10.0, 30.0]
+}
+fn default_cyclic_limit() -> f64 {
+    15.0
+}
+fn default_trim_tolerance() -> f64 {
+    1e-6
 }
 
 /// A path into the configuration, e.g. `rotors[0].blade.stations[2].chord`.
@@ -552,6 +643,35 @@ impl RotorConfig {
         p.finite(&flapping.key("coning_deg"), self.flapping.coning_deg);
         p.finite(&flapping.key("cos_deg"), self.flapping.cos_deg);
         p.finite(&flapping.key("sin_deg"), self.flapping.sin_deg);
+        let trim = at.key("trim");
+        let t = &self.trim;
+        if t.update_frequency == 0 {
+            p.add(&trim.key("update_frequency"), "must be ≥ 1, got 0");
+        }
+        if !(t.relaxation > 0.0 && t.relaxation <= 1.0) {
+            p.add(
+                &trim.key("relaxation"),
+                format!("must lie in (0, 1], got {}", t.relaxation),
+            );
+        }
+        p.positive(&trim.key("perturbation_deg"), t.perturbation_deg);
+        p.positive(&trim.key("max_step_deg"), t.max_step_deg);
+        p.positive(&trim.key("cyclic_limit_deg"), t.cyclic_limit_deg);
+        p.positive(&trim.key("tolerance"), t.tolerance);
+        let [lo, hi] = t.collective_limits_deg;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            p.add(
+                &trim.key("collective_limits_deg"),
+                format!("must be [low, high] with low < high, got [{lo}, {hi}]"),
+            );
+        }
+        for (key, v) in [
+            ("ct", t.target.ct),
+            ("cmx", t.target.cmx),
+            ("cmy", t.target.cmy),
+        ] {
+            p.finite(&trim.key("target").key(key), v);
+        }
         let tip = at.key("tip_loss");
         if !(self.tip_loss.limit > 0.0 && self.tip_loss.limit < 1.0) {
             p.add(

@@ -13,7 +13,10 @@
 //! - [`rotor`]: a rotor with its located disk cells.
 //! - [`sources`]: the blade-element source of one disk cell.
 //! - [`loads`]: rotor loads and coefficients.
+//! - [`trim`]: trim of collective and cyclic to target coefficients.
 //! - [`model`]: rotors + host cells + per-call evaluation.
+//! - [`inflow`]: built-in inflow models and the standalone runner.
+//! - [`output`]: CSV output of disk loading and trim history.
 #![deny(unsafe_code)]
 
 pub mod airfoil;
@@ -21,14 +24,17 @@ pub mod blade;
 pub mod config;
 pub mod error;
 pub mod frames;
+pub mod inflow;
 pub mod json_line;
 pub mod loads;
 pub mod locate;
 pub mod math;
 pub mod model;
+pub mod output;
 pub mod rotor;
 pub mod sources;
 pub mod tip_loss;
+pub mod trim;
 
 pub use error::{Error, Result};
 pub use model::{Model, RotorState};

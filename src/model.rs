@@ -17,6 +17,7 @@ use crate::locate::CellGeometry;
 use crate::math::{vector_at, Point3, Real};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
 use crate::sources::{cell_source, DiskRecord};
+use crate::trim::{Trim, TrimRecord, TrimStatus};
 
 /// The state of one rotor after the last evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -29,6 +30,12 @@ pub struct RotorState {
     pub pitch: Pitch,
     /// Airfoil clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
+    /// Residual of the latest trim update (L2 norm of target − coefficients).
+    pub trim_residual: Real,
+    /// Trim updates made.
+    pub trim_iterations: usize,
+    /// Status of the latest trim update.
+    pub trim_status: TrimStatus,
 }
 
 /// Rotors, cells and the evaluation of their sources.
@@ -244,7 +251,7 @@ impl Model {
         let mut evaluations = Vec::with_capacity(self.rotors.len());
         for rotor in &mut self.rotors {
             let pitch = rotor.pitch;
-            let summary = evaluate(
+            let mut summary = evaluate(
                 &self.pool,
                 rotor,
                 &fluid,
@@ -254,16 +261,38 @@ impl Model {
                 want_implicit,
                 &mut self.chunks,
             );
-            if let Some(k) = summary.bad_input {
-                return Err(bad_input(rotor, rotor.disk[k].cell, velocity, density));
-            }
-            if let Some(k) = summary.non_finite {
-                let cell = rotor.disk[k].cell;
-                return Err(Error::Input(format!(
-                    "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
-                    rotor.name,
-                    [velocity[3 * cell], velocity[3 * cell + 1], velocity[3 * cell + 2]]
-                )));
+            check_summary(rotor, &summary, velocity, density)?;
+            if rotor.trim.due() {
+                // Trim on the frozen velocity field, then evaluate at the new angles.
+                let settings = rotor.trim.settings;
+                let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
+                let new_pitch = trim.update(pitch, |p| {
+                    let s = evaluate(
+                        &self.pool,
+                        rotor,
+                        &fluid,
+                        p,
+                        velocity,
+                        &density_at,
+                        false,
+                        &mut self.chunks,
+                    );
+                    let l = loads::finish(rotor, &s.sums, reference);
+                    [l.ct, l.cmx, l.cmy]
+                });
+                rotor.trim = trim;
+                rotor.pitch = new_pitch;
+                summary = evaluate(
+                    &self.pool,
+                    rotor,
+                    &fluid,
+                    &new_pitch,
+                    velocity,
+                    &density_at,
+                    want_implicit,
+                    &mut self.chunks,
+                );
+                check_summary(rotor, &summary, velocity, density)?;
             }
             evaluations.push(summary);
         }
@@ -334,6 +363,11 @@ impl Model {
         Ok(n)
     }
 
+    /// The fluid properties.
+    pub fn fluid(&self) -> Fluid {
+        self.fluid
+    }
+
     /// Number of rotors.
     pub fn rotor_count(&self) -> usize {
         self.rotors.len()
@@ -356,7 +390,15 @@ impl Model {
             loads: r.loads,
             pitch: r.pitch,
             clamp_counts: r.clamp_counts,
+            trim_residual: r.trim.latest().0,
+            trim_iterations: r.trim.history.len(),
+            trim_status: r.trim.latest().1,
         })
+    }
+
+    /// The trim history of rotor `index`.
+    pub fn trim_history(&self, index: usize) -> Option<&[TrimRecord]> {
+        self.rotors.get(index).map(|r| r.trim.history.as_slice())
     }
 
     /// The per-cell disk-loading records of rotor `index` from the last evaluation.
@@ -378,6 +420,27 @@ pub(crate) struct Summary {
     bad_input: Option<usize>,
     /// Index (into the rotor's disk) of the first cell whose result is not finite.
     non_finite: Option<usize>,
+}
+
+/// The error for a bad input or a non-finite result found by an evaluation, if any.
+fn check_summary(
+    rotor: &Rotor,
+    summary: &Summary,
+    velocity: &[Real],
+    density: Option<&[Real]>,
+) -> Result<()> {
+    if let Some(k) = summary.bad_input {
+        return Err(bad_input(rotor, rotor.disk[k].cell, velocity, density));
+    }
+    if let Some(k) = summary.non_finite {
+        let cell = rotor.disk[k].cell;
+        return Err(Error::Input(format!(
+            "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
+            rotor.name,
+            [velocity[3 * cell], velocity[3 * cell + 1], velocity[3 * cell + 2]]
+        )));
+    }
+    Ok(())
 }
 
 /// The error for the first bad input value at host cell `c` in the disk of `rotor`.

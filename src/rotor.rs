@@ -18,6 +18,7 @@ use crate::locate::CellGeometry;
 use crate::math::{Point3, Real, Vector3};
 use crate::sources::DiskRecord;
 use crate::tip_loss::TipLoss;
+use crate::trim::{Trim, TrimSettings};
 
 /// Fluid properties used by every rotor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,6 +151,8 @@ pub struct Rotor {
     pub loads: RotorLoads,
     /// Table clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
+    /// Trim controller.
+    pub trim: Trim,
 }
 
 /// Loads airfoil files once per path.
@@ -266,6 +269,21 @@ impl Rotor {
             records: Vec::new(),
             loads: RotorLoads::default(),
             clamp_counts: ClampCounts::default(),
+            trim: Trim::new(TrimSettings {
+                mode: config.trim.mode,
+                target: [
+                    config.trim.target.ct,
+                    config.trim.target.cmx,
+                    config.trim.target.cmy,
+                ],
+                update_frequency: config.trim.update_frequency,
+                relaxation: config.trim.relaxation,
+                perturbation: config.trim.perturbation_deg.to_radians(),
+                max_step: config.trim.max_step_deg.to_radians(),
+                collective_limits: config.trim.collective_limits_deg.map(f64::to_radians),
+                cyclic_limit: config.trim.cyclic_limit_deg.to_radians(),
+                tolerance: config.trim.tolerance,
+            }),
         })
     }
 

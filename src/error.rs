@@ -31,9 +31,15 @@ pub enum Error {
         origin: String,
         problems: Vec<crate::config::Problem>,
     },
-    /// Bad data passed to a call (wrong array size, NaN velocity, negative volume, ...).
+    /// Bad values passed to a call (NaN velocity, negative volume, ...).
     #[error("{0}")]
     Input(String),
+    /// An array whose length does not fit the others (e.g. 3n velocity values for n cells).
+    #[error("{0}")]
+    Size(String),
+    /// An index out of range (e.g. a rotor that does not exist).
+    #[error("{0}")]
+    Range(String),
     /// A call made before what it needs (e.g. computing sources before the cells are set).
     #[error("{0}")]
     Order(String),

@@ -63,7 +63,7 @@ impl CellGeometry {
     /// Axis-aligned box cells: `min` and `max` hold 3n interleaved corners [m].
     pub fn boxes(min: &[Real], max: &[Real]) -> Result<Self> {
         if min.len() != max.len() || min.len() % 3 != 0 {
-            return Err(Error::Input(format!(
+            return Err(Error::Size(format!(
                 "set_cell_boxes: {} min and {} max values; expected the same number, 3 per cell",
                 min.len(),
                 max.len()

@@ -12,7 +12,7 @@ use crate::airfoil::ClampCounts;
 use crate::blade::Pitch;
 use crate::config::{Config, Source};
 use crate::error::{Error, Result};
-use crate::loads::{self, PartialSums, RotorLoads};
+use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
 use crate::locate::CellGeometry;
 use crate::math::{vector_at, Point3, Real};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
@@ -38,6 +38,9 @@ pub struct RotorState {
     pub trim_status: TrimStatus,
 }
 
+/// Sums a buffer of doubles across the ranks of a parallel host, in place.
+pub type Reducer = Box<dyn Fn(&mut [Real]) + Send + Sync>;
+
 /// Rotors, cells and the evaluation of their sources.
 pub struct Model {
     fluid: Fluid,
@@ -51,6 +54,8 @@ pub struct Model {
     pool: rayon::ThreadPool,
     /// Reused buffer of per-chunk summaries.
     chunks: Vec<Summary>,
+    /// Sum across the ranks of a parallel host, if any.
+    reducer: Option<Reducer>,
 }
 
 impl Model {
@@ -97,6 +102,7 @@ impl Model {
             warnings: Vec::new(),
             pool,
             chunks: Vec::new(),
+            reducer: None,
         })
     }
 
@@ -105,7 +111,7 @@ impl Model {
     pub fn set_cells(&mut self, centres: &[Real], volumes: &[Real]) -> Result<()> {
         let n = volumes.len();
         if centres.len() != 3 * n {
-            return Err(Error::Input(format!(
+            return Err(Error::Size(format!(
                 "set_cells: {} centre values for {n} cells; expected {} (3 × {n})",
                 centres.len(),
                 3 * n
@@ -168,7 +174,7 @@ impl Model {
     ) -> Result<()> {
         let count = self.rotors.len();
         let Some(rotor) = self.rotors.get(index) else {
-            return Err(Error::Input(format!(
+            return Err(Error::Range(format!(
                 "set_rotor_pose: rotor {index} does not exist (there are {count})"
             )));
         };
@@ -180,8 +186,13 @@ impl Model {
         let mut moved = rotor.clone();
         moved.set_pose(Point3::from(centre), pitch, bank);
         if let Some((centres, volumes)) = &self.cells {
+            moved.locate(centres, volumes, self.geometry.as_ref())?;
+            let mut single = [moved];
+            self.reduce_coverage(&mut single);
+            let [located] = single;
+            moved = located;
             let mut warnings = Vec::new();
-            moved.locate(centres, volumes, self.geometry.as_ref(), &mut warnings)?;
+            moved.check_coverage(&mut warnings)?;
             self.warnings.extend(warnings);
         }
         self.rotors[index] = moved;
@@ -202,7 +213,11 @@ impl Model {
                 if rotor.is_floating() && geometry.is_none() {
                     continue;
                 }
-                rotor.locate(centres, volumes, geometry.as_ref(), &mut warnings)?;
+                rotor.locate(centres, volumes, geometry.as_ref())?;
+            }
+            self.reduce_coverage(&mut rotors);
+            for rotor in &rotors {
+                rotor.check_coverage(&mut warnings)?;
             }
         }
         self.rotors = rotors;
@@ -210,6 +225,34 @@ impl Model {
         self.geometry = geometry;
         self.warnings = warnings;
         Ok(())
+    }
+
+    /// Sums the floating disks' coverage (cells, area) across the ranks of a parallel host.
+    fn reduce_coverage(&self, rotors: &mut [Rotor]) {
+        let mut buffer: Vec<Real> = rotors
+            .iter()
+            .flat_map(|r| r.coverage.map_or([0.0, 0.0], |c| [c.cells as Real, c.area]))
+            .collect();
+        self.reduce(&mut buffer);
+        for (rotor, pair) in rotors.iter_mut().zip(buffer.chunks(2)) {
+            if let Some(c) = rotor.coverage.as_mut() {
+                c.cells = pair[0] as usize;
+                c.area = pair[1];
+            }
+        }
+    }
+
+    /// Sets the function that sums a buffer across the ranks of a parallel host, in place
+    /// (`None`: serial). Every global quantity (loads, coefficients, trim, coverage, error
+    /// flags) goes through it, in the same order on every rank. Set it before `set_cells`.
+    pub fn set_reducer(&mut self, reducer: Option<Reducer>) {
+        self.reducer = reducer;
+    }
+
+    fn reduce(&self, buffer: &mut [Real]) {
+        if let Some(reduce) = &self.reducer {
+            reduce(buffer);
+        }
     }
 
     /// Warnings from locating the disks (partial coverage of a floating disk).
@@ -248,10 +291,11 @@ impl Model {
         } else {
             None
         };
+        // 1. Every rotor at its current angles; bad input anywhere (on any rank) stops the call.
         let mut evaluations = Vec::with_capacity(self.rotors.len());
         for rotor in &mut self.rotors {
             let pitch = rotor.pitch;
-            let mut summary = evaluate(
+            evaluations.push(evaluate(
                 &self.pool,
                 rotor,
                 &fluid,
@@ -260,45 +304,84 @@ impl Model {
                 &density_at,
                 want_implicit,
                 &mut self.chunks,
-            );
-            check_summary(rotor, &summary, velocity, density)?;
-            if rotor.trim.due() {
-                // Trim on the frozen velocity field, then evaluate at the new angles.
-                let settings = rotor.trim.settings;
-                let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
-                let new_pitch = trim.update(pitch, |p| {
-                    let s = evaluate(
-                        &self.pool,
-                        rotor,
-                        &fluid,
-                        p,
-                        velocity,
-                        &density_at,
-                        false,
-                        &mut self.chunks,
-                    );
-                    let l = loads::finish(rotor, &s.sums, reference);
-                    [l.ct, l.cmx, l.cmy]
-                });
-                rotor.trim = trim;
-                rotor.pitch = new_pitch;
-                summary = evaluate(
+            ));
+        }
+        let mut flags: Vec<Real> = evaluations
+            .iter()
+            .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real)
+            .collect();
+        self.reduce(&mut flags);
+        for ((rotor, summary), flag) in self.rotors.iter().zip(&evaluations).zip(&flags) {
+            check_summary(rotor, summary, velocity, density)?;
+            if *flag > 0.0 {
+                return Err(Error::Input(format!(
+                    "rotor \"{}\": bad input on another rank of the parallel host; nothing was written",
+                    rotor.name
+                )));
+            }
+        }
+        // 2. Trim updates on the frozen velocity field, then the rotor at its new angles.
+        let reducer = &self.reducer;
+        for (rotor, summary) in self.rotors.iter_mut().zip(evaluations.iter_mut()) {
+            if !rotor.trim.due() {
+                continue;
+            }
+            let settings = rotor.trim.settings;
+            let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
+            let new_pitch = trim.update(rotor.pitch, |p| {
+                let mut s = evaluate(
                     &self.pool,
                     rotor,
                     &fluid,
-                    &new_pitch,
+                    p,
                     velocity,
                     &density_at,
-                    want_implicit,
+                    false,
                     &mut self.chunks,
                 );
-                check_summary(rotor, &summary, velocity, density)?;
-            }
-            evaluations.push(summary);
+                if let Some(reduce) = reducer {
+                    reduce(&mut s.sums.0);
+                }
+                let l = loads::finish(rotor, &s.sums, reference);
+                [l.ct, l.cmx, l.cmy]
+            });
+            rotor.trim = trim;
+            rotor.pitch = new_pitch;
+            *summary = evaluate(
+                &self.pool,
+                rotor,
+                &fluid,
+                &new_pitch,
+                velocity,
+                &density_at,
+                want_implicit,
+                &mut self.chunks,
+            );
         }
-        for (rotor, summary) in self.rotors.iter_mut().zip(&evaluations) {
-            rotor.loads = loads::finish(rotor, &summary.sums, reference);
-            rotor.clamp_counts.merge(&summary.clamps);
+        // 3. Global loads and clamp counts, in one reduction.
+        const PER_ROTOR: usize = PARTIAL_SUMS + 4;
+        let mut totals: Vec<Real> = Vec::with_capacity(PER_ROTOR * evaluations.len());
+        for e in &evaluations {
+            totals.extend_from_slice(&e.sums.0);
+            let c = &e.clamps;
+            totals.extend([
+                c.lookups as Real,
+                c.alpha as Real,
+                c.mach as Real,
+                c.reynolds as Real,
+            ]);
+        }
+        self.reduce(&mut totals);
+        for (rotor, chunk) in self.rotors.iter_mut().zip(totals.chunks(PER_ROTOR)) {
+            let mut sums = PartialSums::default();
+            sums.0.copy_from_slice(&chunk[..PARTIAL_SUMS]);
+            rotor.loads = loads::finish(rotor, &sums, reference);
+            rotor.clamp_counts.merge(&ClampCounts {
+                lookups: chunk[PARTIAL_SUMS] as u64,
+                alpha: chunk[PARTIAL_SUMS + 1] as u64,
+                mach: chunk[PARTIAL_SUMS + 2] as u64,
+                reynolds: chunk[PARTIAL_SUMS + 3] as u64,
+            });
         }
         source[..3 * n].fill(0.0);
         let mut implicit = implicit;
@@ -347,7 +430,7 @@ impl Model {
             if got == want {
                 Ok(())
             } else {
-                Err(Error::Input(format!(
+                Err(Error::Size(format!(
                     "compute_sources: {got} {what} values for {n} cells; expected {want} ({per})"
                 )))
             }

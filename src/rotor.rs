@@ -305,20 +305,20 @@ impl Rotor {
 
     /// Finds the disk cells among `n` host cells with interleaved `centres` and `volumes`
     /// (checked finite and positive) and precomputes their geometry. A floating disk needs
-    /// `geometry`; warnings (partial coverage) are appended to `warnings`.
+    /// `geometry`; its local coverage is recorded, to be checked (after a parallel host's
+    /// reduction) by [`Rotor::check_coverage`].
     pub(crate) fn locate(
         &mut self,
         centres: &[Real],
         volumes: &[Real],
         geometry: Option<&CellGeometry>,
-        warnings: &mut Vec<String>,
     ) -> Result<()> {
         let n = volumes.len();
         let centre_of =
             |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
         let mut disk = Vec::new();
         match &self.selection {
-            Selection::Floating(policy) => {
+            Selection::Floating(_) => {
                 let Some(geometry) = geometry else {
                     return Err(Error::Order(format!(
                         "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
@@ -326,7 +326,7 @@ impl Rotor {
                     )));
                 };
                 if geometry.len() != n {
-                    return Err(Error::Input(format!(
+                    return Err(Error::Size(format!(
                         "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
                         self.name,
                         geometry.len()
@@ -349,7 +349,6 @@ impl Rotor {
                     area: disk.iter().map(|d| d.area).sum(),
                     annulus_area: std::f64::consts::PI * (tip * tip - root * root),
                 };
-                self.check_coverage(&coverage, *policy, warnings)?;
                 self.coverage = Some(coverage);
             }
             selection => {
@@ -396,12 +395,14 @@ impl Rotor {
         Ok(())
     }
 
-    fn check_coverage(
-        &self,
-        coverage: &Coverage,
-        policy: CoveragePolicy,
-        warnings: &mut Vec<String>,
-    ) -> Result<()> {
+    /// Checks a floating disk's (global) coverage against its policy: a warning appended to
+    /// `warnings`, or an error. No-op for other disks.
+    pub(crate) fn check_coverage(&self, warnings: &mut Vec<String>) -> Result<()> {
+        let (Selection::Floating(policy), Some(coverage)) = (&self.selection, &self.coverage)
+        else {
+            return Ok(());
+        };
+        let policy = *policy;
         let uncovered = coverage.uncovered_fraction();
         if coverage.cells == 0 {
             return Err(Error::Input(format!(

@@ -4,6 +4,7 @@
 //! source of every rotor from blade-element theory with real airfoil tables. This crate is
 //! organised one concept per module; see `README.md` and the design in `SPEC.md`.
 //!
+//! - [`capi`]: the C ABI (the only module with `unsafe` code).
 //! - [`config`]: the JSON configuration (strict; every problem reported with its path).
 //! - [`frames`]: disk frames (pitch/bank or normal, rotation sense, azimuth).
 //! - [`blade`]: blade stations, pitch and flapping.
@@ -21,6 +22,7 @@
 
 pub mod airfoil;
 pub mod blade;
+pub mod capi;
 pub mod config;
 pub mod error;
 pub mod frames;

@@ -1,0 +1,64 @@
+/* A minimal finite-volume "solver dummy" in C: a Cartesian box of cells around a rotor,
+ * uniform inflow, ten source evaluations (the rotor trims every second one), then the
+ * rotor's thrust, torque, CT and collective to full precision.
+ *
+ *   gcc -std=c99 -Iinclude examples/c/host.c -Ltarget/release -lvbm -o host
+ *   ./host examples/host_rotor.json
+ */
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "vbm.h"
+
+enum { NX = 48, NY = 48, NZ = 4 };
+
+static void check(int status, const char *what) {
+    if (status != VBM_OK) {
+        char message[2048];
+        vbm_last_error_message(message, sizeof message);
+        fprintf(stderr, "%s failed with status %d: %s\n", what, status, message);
+        exit(1);
+    }
+}
+
+int main(int argc, char **argv) {
+    const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
+    const size_t n = (size_t)NX * NY * NZ;
+    const double h = 0.05, lo[3] = {-1.2, -1.2, -0.1};
+    double *centres = malloc(3 * n * sizeof *centres);
+    double *volumes = malloc(n * sizeof *volumes);
+    double *velocity = malloc(3 * n * sizeof *velocity);
+    double *source = malloc(3 * n * sizeof *source);
+    double *implicit = malloc(n * sizeof *implicit);
+    if (!centres || !volumes || !velocity || !source || !implicit) return 1;
+    size_t c = 0;
+    for (int k = 0; k < NZ; ++k)
+        for (int j = 0; j < NY; ++j)
+            for (int i = 0; i < NX; ++i, ++c) {
+                centres[3 * c + 0] = lo[0] + (i + 0.5) * h;
+                centres[3 * c + 1] = lo[1] + (j + 0.5) * h;
+                centres[3 * c + 2] = lo[2] + (k + 0.5) * h;
+                volumes[c] = h * h * h;
+                velocity[3 * c + 0] = 0.0;
+                velocity[3 * c + 1] = 0.0;
+                velocity[3 * c + 2] = -2.0;
+            }
+
+    vbm_model *model = NULL;
+    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file");
+    check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells");
+    for (int iteration = 0; iteration < 10; ++iteration)
+        check(vbm_model_compute_sources(model, n, velocity, NULL, source, implicit), "vbm_model_compute_sources");
+    vbm_rotor_state state;
+    check(vbm_model_rotor_state(model, 0, &state), "vbm_model_rotor_state");
+    printf("vbm %s\n", vbm_version());
+    printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
+           state.collective_deg);
+    vbm_model_destroy(model);
+    free(centres);
+    free(volumes);
+    free(velocity);
+    free(source);
+    free(implicit);
+    return 0;
+}

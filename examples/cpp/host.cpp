@@ -1,0 +1,61 @@
+// The C host of examples/c in C++17: RAII for the handle, std::vector for the arrays.
+//
+//   g++ -std=c++17 -Iinclude examples/cpp/host.cpp -Ltarget/release -lvbm -o host_cpp
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vbm.h"
+
+namespace {
+
+void check(int status, const char *what) {
+    if (status != VBM_OK) {
+        std::string message(vbm_last_error_message(nullptr, 0) + 1, '\0');
+        vbm_last_error_message(message.data(), message.size());
+        throw std::runtime_error(std::string(what) + " failed: " + message.c_str());
+    }
+}
+
+struct Destroy {
+    void operator()(vbm_model *m) const { vbm_model_destroy(m); }
+};
+
+}  // namespace
+
+int main(int argc, char **argv) {
+    const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
+    constexpr int nx = 48, ny = 48, nz = 4;
+    const std::size_t n = std::size_t(nx) * ny * nz;
+    const double h = 0.05, lo[3] = {-1.2, -1.2, -0.1};
+    std::vector<double> centres(3 * n), volumes(n), velocity(3 * n), source(3 * n), implicit(n);
+    std::size_t c = 0;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i, ++c) {
+                centres[3 * c + 0] = lo[0] + (i + 0.5) * h;
+                centres[3 * c + 1] = lo[1] + (j + 0.5) * h;
+                centres[3 * c + 2] = lo[2] + (k + 0.5) * h;
+                volumes[c] = h * h * h;
+                velocity[3 * c + 2] = -2.0;
+            }
+    try {
+        vbm_model *raw = nullptr;
+        check(vbm_model_create_from_file(config, &raw), "vbm_model_create_from_file");
+        std::unique_ptr<vbm_model, Destroy> model(raw);
+        check(vbm_model_set_cells(model.get(), n, centres.data(), volumes.data()), "vbm_model_set_cells");
+        for (int iteration = 0; iteration < 10; ++iteration)
+            check(vbm_model_compute_sources(model.get(), n, velocity.data(), nullptr, source.data(), implicit.data()),
+                  "vbm_model_compute_sources");
+        vbm_rotor_state state{};
+        check(vbm_model_rotor_state(model.get(), 0, &state), "vbm_model_rotor_state");
+        std::printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
+                    state.collective_deg);
+    } catch (const std::exception &e) {
+        std::fprintf(stderr, "%s\n", e.what());
+        return 1;
+    }
+    return 0;
+}

@@ -1,0 +1,60 @@
+! The C host of examples/c in Fortran 2003, through the vbm module (include/vbm.f90).
+!
+!   gfortran -Jbuild include/vbm.f90 examples/fortran/host.f90 -Ltarget/release -lvbm -o host_f
+program host
+  use, intrinsic :: iso_c_binding
+  use vbm
+  implicit none
+  integer, parameter :: nx = 48, ny = 48, nz = 4
+  integer(c_size_t), parameter :: n = nx * ny * nz
+  real(c_double), parameter :: h = 0.05d0
+  real(c_double), allocatable, target :: centres(:), volumes(:), velocity(:), source(:), implicit(:)
+  type(c_ptr) :: model
+  type(vbm_rotor_state) :: state
+  character(len=512) :: config
+  integer :: i, j, k, c, iteration
+
+  if (command_argument_count() >= 1) then
+     call get_command_argument(1, config)
+  else
+     config = "examples/host_rotor.json"
+  end if
+  allocate(centres(3 * n), volumes(n), velocity(3 * n), source(3 * n), implicit(n))
+  c = 0
+  do k = 0, nz - 1
+     do j = 0, ny - 1
+        do i = 0, nx - 1
+           centres(3 * c + 1) = -1.2d0 + (i + 0.5d0) * h
+           centres(3 * c + 2) = -1.2d0 + (j + 0.5d0) * h
+           centres(3 * c + 3) = -0.1d0 + (k + 0.5d0) * h
+           volumes(c + 1) = h * h * h
+           velocity(3 * c + 1 : 3 * c + 3) = [0.0d0, 0.0d0, -2.0d0]
+           c = c + 1
+        end do
+     end do
+  end do
+
+  call check(vbm_model_create_from_file(vbm_c_string(config), model), "vbm_model_create_from_file")
+  call check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells")
+  do iteration = 1, 10
+     call check(vbm_model_compute_sources(model, n, velocity, c_null_ptr, source, c_loc(implicit)), &
+          "vbm_model_compute_sources")
+  end do
+  call check(vbm_model_rotor_state(model, 0_c_size_t, state), "vbm_model_rotor_state")
+  write (*, '(a, es25.17e3)') "thrust ", state%thrust
+  write (*, '(a, es25.17e3)') "torque ", state%torque
+  write (*, '(a, es25.17e3)') "ct ", state%ct
+  write (*, '(a, es25.17e3)') "collective ", state%collective_deg
+  call vbm_model_destroy(model)
+
+contains
+
+  subroutine check(status, what)
+    integer(c_int), intent(in) :: status
+    character(len=*), intent(in) :: what
+    if (status /= VBM_OK) then
+       write (*, '(4a)') what, " failed: ", vbm_error_message()
+       error stop 1
+    end if
+  end subroutine check
+end program host

@@ -1,0 +1,164 @@
+!> vbm — open virtual blade model for CFD: Fortran 2003 bindings of the C API (include/vbm.h).
+!>
+!> Every function has the exact C name and returns the C status (VBM_OK = 0). Strings passed to
+!> vbm must be NUL-terminated: use vbm_c_string(). vbm_error_message() returns the message of
+!> the last failure. Arrays are passed as contiguous real(c_double) arrays, interleaved x, y, z.
+module vbm
+  use, intrinsic :: iso_c_binding
+  implicit none
+  private
+
+  integer(c_int), parameter, public :: VBM_OK = 0, VBM_ERR_NULL = 1, VBM_ERR_SIZE = 2, &
+       VBM_ERR_INPUT = 3, VBM_ERR_CONFIG = 4, VBM_ERR_IO = 5, VBM_ERR_PARSE = 6, &
+       VBM_ERR_ORDER = 7, VBM_ERR_RANGE = 8, VBM_ERR_UTF8 = 9, VBM_ERR_PANIC = 10
+
+  !> The state of one rotor (vbm_rotor_state in vbm.h).
+  type, bind(c), public :: vbm_rotor_state
+     real(c_double) :: thrust, torque, power, mx, my, ct, cq, cp, cmx, cmy
+     real(c_double) :: collective_deg, cyclic_cos_deg, cyclic_sin_deg, trim_residual
+     integer(c_int64_t) :: trim_iterations, disk_cells_local, disk_cells_global
+     real(c_double) :: disk_area
+  end type vbm_rotor_state
+
+  public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
+       vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_rotor_pose, &
+       vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_rotor_count, &
+       vbm_model_rotor_state, vbm_model_write_disk_loading_csv, &
+       vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
+       vbm_c_string, vbm_error_message
+
+  interface
+     function vbm_model_create_from_file(json_path, out) bind(c, name="vbm_model_create_from_file") result(status)
+       import :: c_char, c_ptr, c_int
+       character(kind=c_char), dimension(*), intent(in) :: json_path
+       type(c_ptr), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_create_from_file
+
+     function vbm_model_create_from_string(json, base_dir, out) &
+          bind(c, name="vbm_model_create_from_string") result(status)
+       import :: c_char, c_ptr, c_int
+       character(kind=c_char), dimension(*), intent(in) :: json, base_dir
+       type(c_ptr), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_create_from_string
+
+     subroutine vbm_model_destroy(m) bind(c, name="vbm_model_destroy")
+       import :: c_ptr
+       type(c_ptr), value :: m
+     end subroutine vbm_model_destroy
+
+     function vbm_model_set_cells(m, n, centres, volumes) bind(c, name="vbm_model_set_cells") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: n
+       real(c_double), dimension(*), intent(in) :: centres, volumes
+       integer(c_int) :: status
+     end function vbm_model_set_cells
+
+     function vbm_model_set_cell_boxes(m, n, box_min, box_max) bind(c, name="vbm_model_set_cell_boxes") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: n
+       real(c_double), dimension(*), intent(in) :: box_min, box_max
+       integer(c_int) :: status
+     end function vbm_model_set_cell_boxes
+
+     function vbm_model_set_rotor_pose(m, rotor, centre, pitch_deg, bank_deg) &
+          bind(c, name="vbm_model_set_rotor_pose") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), dimension(3), intent(in) :: centre
+       real(c_double), value :: pitch_deg, bank_deg
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_pose
+
+     function vbm_model_set_allreduce(m, sum, ctx) bind(c, name="vbm_model_set_allreduce") result(status)
+       import :: c_ptr, c_funptr, c_int
+       type(c_ptr), value :: m
+       type(c_funptr), value :: sum
+       type(c_ptr), value :: ctx
+       integer(c_int) :: status
+     end function vbm_model_set_allreduce
+
+     function vbm_model_compute_sources(m, n, velocity, density, source, implicit_coeff) &
+          bind(c, name="vbm_model_compute_sources") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: n
+       real(c_double), dimension(*), intent(in) :: velocity
+       type(c_ptr), value :: density          ! c_null_ptr, or c_loc of n densities
+       real(c_double), dimension(*), intent(out) :: source
+       type(c_ptr), value :: implicit_coeff   ! c_null_ptr, or c_loc of n doubles
+       integer(c_int) :: status
+     end function vbm_model_compute_sources
+
+     function vbm_model_rotor_count(m, out) bind(c, name="vbm_model_rotor_count") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_rotor_count
+
+     function vbm_model_rotor_state(m, rotor, out) bind(c, name="vbm_model_rotor_state") result(status)
+       import :: c_ptr, c_size_t, c_int, vbm_rotor_state
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       type(vbm_rotor_state), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_rotor_state
+
+     function vbm_model_write_disk_loading_csv(m, rotor, path) &
+          bind(c, name="vbm_model_write_disk_loading_csv") result(status)
+       import :: c_ptr, c_size_t, c_char, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       character(kind=c_char), dimension(*), intent(in) :: path
+       integer(c_int) :: status
+     end function vbm_model_write_disk_loading_csv
+
+     function vbm_model_write_trim_history_csv(m, rotor, path) &
+          bind(c, name="vbm_model_write_trim_history_csv") result(status)
+       import :: c_ptr, c_size_t, c_char, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       character(kind=c_char), dimension(*), intent(in) :: path
+       integer(c_int) :: status
+     end function vbm_model_write_trim_history_csv
+
+     function vbm_last_error_message(buf, len) bind(c, name="vbm_last_error_message") result(length)
+       import :: c_char, c_size_t
+       character(kind=c_char), dimension(*), intent(out) :: buf
+       integer(c_size_t), value :: len
+       integer(c_size_t) :: length
+     end function vbm_last_error_message
+
+     function vbm_version() bind(c, name="vbm_version") result(version)
+       import :: c_ptr
+       type(c_ptr) :: version
+     end function vbm_version
+  end interface
+
+contains
+
+  !> `s` without trailing blanks, NUL-terminated, for passing to vbm.
+  function vbm_c_string(s) result(c)
+    character(len=*), intent(in) :: s
+    character(kind=c_char, len=len_trim(s) + 1) :: c
+    c = trim(s) // c_null_char
+  end function vbm_c_string
+
+  !> The message of the calling thread's last failure.
+  function vbm_error_message() result(message)
+    character(len=:), allocatable :: message
+    character(kind=c_char) :: buf(4096)
+    integer(c_size_t) :: length, i
+    length = vbm_last_error_message(buf, int(size(buf), c_size_t))
+    length = min(length, int(size(buf) - 1, c_size_t))
+    allocate(character(len=length) :: message)
+    do i = 1, length
+       message(i:i) = buf(i)
+    end do
+  end function vbm_error_message
+end module vbm

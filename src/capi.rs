@@ -1,0 +1,639 @@
+//! The C ABI (SPEC §9). The only module with `unsafe` code: each exported function checks its
+//! arguments, turns pointers into slices, calls one method of [`Model`], and maps the result to
+//! a status code. One guard runs every body under `catch_unwind`, so no panic crosses the
+//! boundary; the detailed message of the last failure is kept per thread.
+//!
+//! Rules for every function: a NULL pointer with a length of 0 is valid (a rank without disk
+//! cells is normal); outputs are written only on success; `vbm_model_destroy(NULL)` is a no-op.
+#![allow(unsafe_code)]
+#![allow(non_camel_case_types)]
+
+use std::cell::RefCell;
+use std::ffi::{c_char, c_int, c_void, CStr};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+
+use crate::error::Error;
+use crate::model::Model;
+use crate::output;
+
+/// Success.
+pub const VBM_OK: c_int = 0;
+/// A required pointer was NULL.
+pub const VBM_ERR_NULL: c_int = 1;
+/// An array length does not fit (e.g. n differs from the n given to set_cells).
+pub const VBM_ERR_SIZE: c_int = 2;
+/// A value is invalid (NaN velocity, negative volume, ...).
+pub const VBM_ERR_INPUT: c_int = 3;
+/// The configuration has problems (unknown key, missing key, value out of range, ...).
+pub const VBM_ERR_CONFIG: c_int = 4;
+/// A file could not be read or written.
+pub const VBM_ERR_IO: c_int = 5;
+/// A file could not be parsed (airfoil table: file and line in the message).
+pub const VBM_ERR_PARSE: c_int = 6;
+/// A call was made out of order (e.g. compute before set_cells).
+pub const VBM_ERR_ORDER: c_int = 7;
+/// An index is out of range (e.g. a rotor that does not exist).
+pub const VBM_ERR_RANGE: c_int = 8;
+/// A string is not valid UTF-8.
+pub const VBM_ERR_UTF8: c_int = 9;
+/// An internal error (a bug in vbm, caught before it crossed the boundary).
+pub const VBM_ERR_PANIC: c_int = 10;
+
+/// An opaque model: rotors, the host's cells and their evaluation.
+pub struct vbm_model {
+    model: Model,
+}
+
+/// Sums `n` doubles of `buf` in place across the ranks of a parallel host (e.g. with
+/// `MPI_Allreduce(MPI_IN_PLACE, buf, n, MPI_DOUBLE, MPI_SUM, comm)`); `ctx` is passed through.
+pub type vbm_allreduce_fn = Option<unsafe extern "C" fn(buf: *mut f64, n: usize, ctx: *mut c_void)>;
+
+/// The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
+/// degrees, coefficients as in SPEC §2).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct vbm_rotor_state {
+    /// Thrust along the disk normal [N].
+    pub thrust: f64,
+    /// Shaft torque (positive: the shaft must supply it) [N·m].
+    pub torque: f64,
+    /// Power [W].
+    pub power: f64,
+    /// Hub moment about x' [N·m].
+    pub mx: f64,
+    /// Hub moment about y' [N·m].
+    pub my: f64,
+    pub ct: f64,
+    pub cq: f64,
+    pub cp: f64,
+    pub cmx: f64,
+    pub cmy: f64,
+    /// Collective and cyclic pitch [deg].
+    pub collective_deg: f64,
+    pub cyclic_cos_deg: f64,
+    pub cyclic_sin_deg: f64,
+    /// L2 norm of the trim's coefficient error at its latest update.
+    pub trim_residual: f64,
+    /// Trim updates made.
+    pub trim_iterations: u64,
+    /// Disk cells on this rank.
+    pub disk_cells_local: u64,
+    /// Disk cells on all ranks.
+    pub disk_cells_global: u64,
+    /// Σ ΔS over all ranks [m²].
+    pub disk_area: f64,
+}
+
+thread_local! {
+    static LAST_ERROR: RefCell<String> = const { RefCell::new(String::new()) };
+}
+
+fn set_error(message: String) {
+    LAST_ERROR.with(|e| *e.borrow_mut() = message);
+}
+
+fn status_of(error: &Error) -> c_int {
+    match error {
+        Error::Io { .. } => VBM_ERR_IO,
+        Error::Parse { .. } | Error::Invalid { .. } => VBM_ERR_PARSE,
+        Error::Config { problems, .. }
+            if problems
+                .iter()
+                .any(|p| p.message.starts_with("cannot load the airfoil")) =>
+        {
+            VBM_ERR_IO
+        }
+        Error::Config { .. } => VBM_ERR_CONFIG,
+        Error::Input(_) => VBM_ERR_INPUT,
+        Error::Size(_) => VBM_ERR_SIZE,
+        Error::Range(_) => VBM_ERR_RANGE,
+        Error::Order(_) => VBM_ERR_ORDER,
+    }
+}
+
+/// A failure of an exported function: the status and its message.
+struct Failure(c_int, String);
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure(status_of(&e), e.to_string())
+    }
+}
+
+/// Runs `body` so that no panic escapes, records the message of a failure, and returns the
+/// status code. Every exported function goes through here.
+fn guard(function: &str, body: impl FnOnce() -> Result<(), Failure>) -> c_int {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(Ok(())) => VBM_OK,
+        Ok(Err(Failure(code, message))) => {
+            set_error(format!("{function}: {message}"));
+            code
+        }
+        Err(panic) => {
+            let what = panic
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| panic.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "unknown panic".into());
+            set_error(format!(
+                "{function}: internal error (please report it): {what}"
+            ));
+            VBM_ERR_PANIC
+        }
+    }
+}
+
+fn null(what: &str) -> Failure {
+    Failure(VBM_ERR_NULL, format!("{what} is NULL"))
+}
+
+/// A slice of `len` values at `ptr`; NULL is accepted only when `len` is 0.
+///
+/// # Safety
+/// `ptr` must point to `len` valid values (or be NULL with `len` 0).
+unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T], Failure> {
+    if len == 0 {
+        return Ok(&[]);
+    }
+    if ptr.is_null() {
+        return Err(Failure(
+            VBM_ERR_NULL,
+            format!("{what} is NULL but {len} values were announced"),
+        ));
+    }
+    Ok(std::slice::from_raw_parts(ptr, len))
+}
+
+/// A mutable slice of `len` values at `ptr`; NULL is accepted only when `len` is 0.
+///
+/// # Safety
+/// `ptr` must point to `len` writable values (or be NULL with `len` 0).
+unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize, what: &str) -> Result<&'a mut [T], Failure> {
+    if len == 0 {
+        return Ok(&mut []);
+    }
+    if ptr.is_null() {
+        return Err(Failure(
+            VBM_ERR_NULL,
+            format!("{what} is NULL but {len} values were announced"),
+        ));
+    }
+    Ok(std::slice::from_raw_parts_mut(ptr, len))
+}
+
+/// A UTF-8 string from a NUL-terminated C string.
+///
+/// # Safety
+/// `ptr` must be NULL or a valid NUL-terminated string.
+unsafe fn string<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Failure> {
+    if ptr.is_null() {
+        return Err(null(what));
+    }
+    CStr::from_ptr(ptr)
+        .to_str()
+        .map_err(|e| Failure(VBM_ERR_UTF8, format!("{what} is not valid UTF-8: {e}")))
+}
+
+/// # Safety
+/// `m` must be NULL or a handle from `vbm_model_create_*` not yet destroyed.
+unsafe fn model<'a>(m: *const vbm_model) -> Result<&'a Model, Failure> {
+    m.as_ref()
+        .map(|h| &h.model)
+        .ok_or_else(|| null("the model handle"))
+}
+
+/// # Safety
+/// As [`model`], and no other reference to the handle may be live.
+unsafe fn model_mut<'a>(m: *mut vbm_model) -> Result<&'a mut Model, Failure> {
+    m.as_mut()
+        .map(|h| &mut h.model)
+        .ok_or_else(|| null("the model handle"))
+}
+
+fn rotor_index(model: &Model, rotor: usize) -> Result<usize, Failure> {
+    if rotor < model.rotor_count() {
+        Ok(rotor)
+    } else {
+        Err(Failure(
+            VBM_ERR_RANGE,
+            format!(
+                "rotor {rotor} does not exist (the model has {} rotors)",
+                model.rotor_count()
+            ),
+        ))
+    }
+}
+
+/// Stores a new handle for `model` in `*out` (checked non-NULL by the caller).
+fn boxed(model: Model, out: *mut *mut vbm_model) {
+    // SAFETY: the caller checked `out` for NULL.
+    unsafe { *out = Box::into_raw(Box::new(vbm_model { model })) };
+}
+
+/// Creates a model from a JSON configuration file; relative airfoil paths resolve against the
+/// file's folder. The handle uses the configuration's `threads` (default 1).
+///
+/// Writes the new handle to `*out` on success. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_UTF8,
+/// VBM_ERR_IO (file or airfoil missing), VBM_ERR_CONFIG, VBM_ERR_PARSE.
+///
+/// # Safety
+/// `json_path` must be a NUL-terminated string; `out` must point to writable storage.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_create_from_file(
+    json_path: *const c_char,
+    out: *mut *mut vbm_model,
+) -> c_int {
+    guard("vbm_model_create_from_file", || {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let path = string(json_path, "json_path")?;
+        let (config, source) = crate::config::Config::from_file(Path::new(path))?;
+        let threads = Some(config.threads.unwrap_or(1));
+        boxed(Model::from_config(&config, &source, threads)?, out);
+        Ok(())
+    })
+}
+
+/// Creates a model from JSON text; relative airfoil paths resolve against `base_dir` (NULL:
+/// the current folder). Otherwise as `vbm_model_create_from_file`.
+///
+/// # Safety
+/// `json` (and `base_dir` if not NULL) must be NUL-terminated strings; `out` writable.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_create_from_string(
+    json: *const c_char,
+    base_dir: *const c_char,
+    out: *mut *mut vbm_model,
+) -> c_int {
+    guard("vbm_model_create_from_string", || {
+        if out.is_null() {
+            return Err(null("out"));
+        }
+        let text = string(json, "json")?;
+        let base = if base_dir.is_null() {
+            "."
+        } else {
+            string(base_dir, "base_dir")?
+        };
+        let config = crate::config::Config::parse(text, "<string>")?;
+        let source = crate::config::Source {
+            origin: "<string>".into(),
+            base_dir: Path::new(base).to_path_buf(),
+        };
+        let threads = Some(config.threads.unwrap_or(1));
+        boxed(Model::from_config(&config, &source, threads)?, out);
+        Ok(())
+    })
+}
+
+/// Destroys a model. NULL is a no-op.
+///
+/// # Safety
+/// `m` must be NULL or a handle from `vbm_model_create_*`, destroyed only once.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_destroy(m: *mut vbm_model) {
+    if !m.is_null() {
+        let _ = catch_unwind(AssertUnwindSafe(|| drop(Box::from_raw(m))));
+    }
+}
+
+/// Registers the host's `n` cells: `centres` holds 3n interleaved coordinates [m], `volumes`
+/// n volumes [m³] (> 0). Locates every rotor's disk cells (floating disks once their geometry
+/// is set). Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (the message names the cell),
+/// VBM_ERR_RANGE (a listed cell beyond n).
+///
+/// # Safety
+/// `centres` and `volumes` must hold 3n and n doubles (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_cells(
+    m: *mut vbm_model,
+    n: usize,
+    centres: *const f64,
+    volumes: *const f64,
+) -> c_int {
+    guard("vbm_model_set_cells", || {
+        let model = model_mut(m)?;
+        let centres = slice(centres, 3 * n, "centres")?;
+        let volumes = slice(volumes, n, "volumes")?;
+        model.set_cells(centres, volumes)?;
+        Ok(())
+    })
+}
+
+/// Registers the cells' geometry as axis-aligned boxes, for floating disks: `box_min` and
+/// `box_max` hold 3n interleaved corners [m]; n must equal the n of `vbm_model_set_cells`.
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_INPUT (disk outside the mesh, or
+/// partly outside with "coverage": "error").
+///
+/// # Safety
+/// `box_min` and `box_max` must hold 3n doubles (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_cell_boxes(
+    m: *mut vbm_model,
+    n: usize,
+    box_min: *const f64,
+    box_max: *const f64,
+) -> c_int {
+    guard("vbm_model_set_cell_boxes", || {
+        let model = model_mut(m)?;
+        check_n(model, n)?;
+        model.set_cell_boxes(
+            slice(box_min, 3 * n, "box_min")?,
+            slice(box_max, 3 * n, "box_max")?,
+        )?;
+        Ok(())
+    })
+}
+
+/// Registers the cells' geometry as convex polyhedra in CSR form, for floating disks: cell i
+/// has the faces `cell_faces[i] .. cell_faces[i+1]` (n + 1 offsets), face f the vertex loop
+/// `nodes[face_nodes[f] .. face_nodes[f+1]]` (n_faces + 1 offsets into `nodes`, n_nodes
+/// entries), each an index into `vertices` (3 doubles per vertex, n_vertices vertices [m]).
+/// Loops may run either way. Returns as `vbm_model_set_cell_boxes`.
+///
+/// # Safety
+/// Every array must hold the stated number of values.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_cell_polyhedra(
+    m: *mut vbm_model,
+    n: usize,
+    cell_faces: *const usize,
+    n_faces: usize,
+    face_nodes: *const usize,
+    n_nodes: usize,
+    nodes: *const usize,
+    n_vertices: usize,
+    vertices: *const f64,
+) -> c_int {
+    guard("vbm_model_set_cell_polyhedra", || {
+        let model = model_mut(m)?;
+        check_n(model, n)?;
+        model.set_cell_polyhedra(
+            slice(cell_faces, n + 1, "cell_faces")?,
+            slice(face_nodes, n_faces + 1, "face_nodes")?,
+            slice(nodes, n_nodes, "nodes")?,
+            slice(vertices, 3 * n_vertices, "vertices")?,
+        )?;
+        Ok(())
+    })
+}
+
+fn check_n(model: &Model, n: usize) -> Result<(), Failure> {
+    let registered = model.cell_count();
+    if n == registered {
+        Ok(())
+    } else {
+        Err(Failure(
+            VBM_ERR_SIZE,
+            format!("n = {n} differs from the {registered} cells given to vbm_model_set_cells; call it first with the same cells"),
+        ))
+    }
+}
+
+/// Moves rotor `rotor` to a new pose — centre (3 doubles [m]), pitch and bank [deg] — and
+/// locates its cells again (re-querying the existing cell index). Returns VBM_OK,
+/// VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT.
+///
+/// # Safety
+/// `centre` must point to 3 doubles.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_pose(
+    m: *mut vbm_model,
+    rotor: usize,
+    centre: *const f64,
+    pitch_deg: f64,
+    bank_deg: f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_pose", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        let c = slice(centre, 3, "centre")?;
+        model.set_rotor_pose(
+            index,
+            [c[0], c[1], c[2]],
+            pitch_deg.to_radians(),
+            bank_deg.to_radians(),
+        )?;
+        Ok(())
+    })
+}
+
+/// A C callback with its context, callable from Rust.
+struct HostSum {
+    sum: unsafe extern "C" fn(*mut f64, usize, *mut c_void),
+    ctx: *mut c_void,
+}
+
+impl HostSum {
+    fn call(&self, buffer: &mut [f64]) {
+        // SAFETY: the host promised a valid callback; the buffer is valid for its length.
+        unsafe { (self.sum)(buffer.as_mut_ptr(), buffer.len(), self.ctx) }
+    }
+}
+
+// SAFETY: the callback is only called from the thread that calls the vbm functions of this
+// handle (never from worker threads); the host owns `ctx` for the handle's lifetime.
+unsafe impl Send for HostSum {}
+unsafe impl Sync for HostSum {}
+
+/// Sets the function that sums a buffer of doubles across ranks in place (NULL: serial).
+/// vbm calls it for every global quantity, in the same order on every rank, so that every
+/// rank holds identical totals and trim angles. Set it right after creating the model, before
+/// `vbm_model_set_cells`. `ctx` is passed to every call. Returns VBM_OK, VBM_ERR_NULL.
+///
+/// # Safety
+/// `sum` must be NULL or a function that may be called until the model is destroyed.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_allreduce(
+    m: *mut vbm_model,
+    sum: vbm_allreduce_fn,
+    ctx: *mut c_void,
+) -> c_int {
+    guard("vbm_model_set_allreduce", || {
+        let model = model_mut(m)?;
+        let reducer = sum.map(|sum| {
+            let host = HostSum { sum, ctx };
+            Box::new(move |buffer: &mut [f64]| host.call(buffer)) as crate::model::Reducer
+        });
+        model.set_reducer(reducer);
+        Ok(())
+    })
+}
+
+/// Evaluates every rotor at the host's velocity and writes the momentum sources.
+///
+/// - `velocity`: 3n doubles [m/s]; `density`: n doubles [kg/m³], or NULL for the
+///   configuration's density;
+/// - `source` (out): 3n doubles, the source per unit volume [N/m³] (add source × volume to an
+///   explicit momentum source in newtons); zero outside every disk;
+/// - `implicit_coeff` (out, may be NULL): n doubles, ∂(S·n)/∂(u·n) ≤ 0 [kg/(m³·s)].
+///
+/// n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
+/// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the cell).
+///
+/// # Safety
+/// The arrays must hold the stated numbers of values (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_compute_sources(
+    m: *mut vbm_model,
+    n: usize,
+    velocity: *const f64,
+    density: *const f64,
+    source: *mut f64,
+    implicit_coeff: *mut f64,
+) -> c_int {
+    guard("vbm_model_compute_sources", || {
+        let model = model_mut(m)?;
+        if model.cell_count() != n && model.cell_count() > 0 {
+            return Err(Failure(
+                VBM_ERR_SIZE,
+                format!(
+                    "n = {n} differs from the {} cells given to vbm_model_set_cells",
+                    model.cell_count()
+                ),
+            ));
+        }
+        let velocity = slice(velocity, 3 * n, "velocity")?;
+        let density = if density.is_null() {
+            None
+        } else {
+            Some(slice(density, n, "density")?)
+        };
+        let source = slice_mut(source, 3 * n, "source")?;
+        let implicit = if implicit_coeff.is_null() {
+            None
+        } else {
+            Some(slice_mut(implicit_coeff, n, "implicit_coeff")?)
+        };
+        model.compute_sources(velocity, density, source, implicit)?;
+        Ok(())
+    })
+}
+
+/// Writes the number of rotors to `*out`. Returns VBM_OK, VBM_ERR_NULL.
+///
+/// # Safety
+/// `out` must point to writable storage.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_count(m: *const vbm_model, out: *mut usize) -> c_int {
+    guard("vbm_model_rotor_count", || {
+        let model = model(m)?;
+        let out = out.as_mut().ok_or_else(|| null("out"))?;
+        *out = model.rotor_count();
+        Ok(())
+    })
+}
+
+/// Writes the state of rotor `rotor` (0-based) to `*out`. Returns VBM_OK, VBM_ERR_NULL,
+/// VBM_ERR_RANGE.
+///
+/// # Safety
+/// `out` must point to a writable `vbm_rotor_state`.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_state(
+    m: *const vbm_model,
+    rotor: usize,
+    out: *mut vbm_rotor_state,
+) -> c_int {
+    guard("vbm_model_rotor_state", || {
+        let model = model(m)?;
+        let index = rotor_index(model, rotor)?;
+        let out = out.as_mut().ok_or_else(|| null("out"))?;
+        let s = model.rotor_state(index).expect("index checked");
+        let l = &s.loads;
+        *out = vbm_rotor_state {
+            thrust: l.thrust,
+            torque: l.torque,
+            power: l.power,
+            mx: l.mx,
+            my: l.my,
+            ct: l.ct,
+            cq: l.cq,
+            cp: l.cp,
+            cmx: l.cmx,
+            cmy: l.cmy,
+            collective_deg: s.pitch.collective.to_degrees(),
+            cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
+            cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
+            trim_residual: s.trim_residual,
+            trim_iterations: s.trim_iterations as u64,
+            disk_cells_local: model.rotors()[index].disk.len() as u64,
+            disk_cells_global: l.disk_cells as u64,
+            disk_area: l.disk_area,
+        };
+        Ok(())
+    })
+}
+
+/// Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to
+/// `path`. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_IO.
+///
+/// # Safety
+/// `path` must be a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_write_disk_loading_csv(
+    m: *const vbm_model,
+    rotor: usize,
+    path: *const c_char,
+) -> c_int {
+    guard("vbm_model_write_disk_loading_csv", || {
+        let model = model(m)?;
+        let index = rotor_index(model, rotor)?;
+        let path = string(path, "path")?;
+        output::write_disk_loading_csv(
+            Path::new(path),
+            model.records(index).expect("index checked"),
+        )?;
+        Ok(())
+    })
+}
+
+/// Writes rotor `rotor`'s trim history as CSV to `path`. Returns as
+/// `vbm_model_write_disk_loading_csv`.
+///
+/// # Safety
+/// `path` must be a NUL-terminated string.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_write_trim_history_csv(
+    m: *const vbm_model,
+    rotor: usize,
+    path: *const c_char,
+) -> c_int {
+    guard("vbm_model_write_trim_history_csv", || {
+        let model = model(m)?;
+        let index = rotor_index(model, rotor)?;
+        let path = string(path, "path")?;
+        output::write_trim_history_csv(
+            Path::new(path),
+            model.trim_history(index).expect("index checked"),
+        )?;
+        Ok(())
+    })
+}
+
+/// Copies the message of the calling thread's last failure into `buf` (at most `len` bytes
+/// including the terminating NUL; always NUL-terminated when `len` > 0) and returns the
+/// message's full length in bytes, as snprintf does. `buf` may be NULL when `len` is 0.
+///
+/// # Safety
+/// `buf` must point to `len` writable bytes (or be NULL with `len` 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_last_error_message(buf: *mut c_char, len: usize) -> usize {
+    let message = LAST_ERROR.with(|e| e.borrow().clone());
+    if !buf.is_null() && len > 0 {
+        let bytes = message.as_bytes();
+        let copied = bytes.len().min(len - 1);
+        std::ptr::copy_nonoverlapping(bytes.as_ptr(), buf.cast::<u8>(), copied);
+        *buf.add(copied) = 0;
+    }
+    message.len()
+}
+
+/// The library version, e.g. "0.1.0" (a static NUL-terminated string).
+#[no_mangle]
+pub extern "C" fn vbm_version() -> *const c_char {
+    concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
+}

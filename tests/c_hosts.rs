@@ -1,0 +1,374 @@
+//! The C API used from real programs: the C, C++ and Fortran solver dummies compiled against
+//! include/vbm.h / include/vbm.f90 and linked against both libvbm.so and libvbm.a, the MPI host
+//! on 1, 2 and 3 ranks, the header compiled as C99 and C++17 and included twice, and the
+//! misuse program (also under valgrind).
+//!
+//! A tool a fresh machine may lack (gcc, g++, gfortran, mpicc/mpirun, valgrind) makes its test
+//! skip with a message; with VBM_REQUIRE_ALL=1 (set by .ci/run) a missing tool fails the test.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// target/<profile>, where cargo put libvbm.so and libvbm.a for this test run.
+fn lib_dir() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    exe.parent().unwrap().parent().unwrap().to_path_buf()
+}
+
+fn build_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("c_hosts");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The tool on PATH, or None after saying the test is skipped (a failure under VBM_REQUIRE_ALL).
+fn tool(name: &str) -> Option<PathBuf> {
+    let found = std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|p| p.join(name))
+            .find(|p| p.is_file())
+    });
+    if found.is_none() {
+        if std::env::var_os("VBM_REQUIRE_ALL").is_some_and(|v| v == "1") {
+            panic!("{name} is required (VBM_REQUIRE_ALL=1) but not on PATH");
+        }
+        eprintln!("SKIPPED: {name} not found on PATH (install it to run this test)");
+    }
+    found
+}
+
+fn run(command: &mut Command) -> String {
+    let output = command
+        .current_dir(root())
+        .output()
+        .unwrap_or_else(|e| panic!("{command:?}: {e}"));
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    assert!(
+        output.status.success(),
+        "{command:?} failed:\n{stdout}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    stdout
+}
+
+fn value(output: &str, key: &str) -> f64 {
+    output
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{key} ")))
+        .unwrap_or_else(|| panic!("no {key} in:\n{output}"))
+        .trim()
+        .parse()
+        .unwrap()
+}
+
+/// What the Rust API gives for the solver dummy (same cells, same 10 calls).
+fn reference() -> (f64, f64, f64, f64) {
+    let mut model =
+        vbm::Model::from_file(&root().join("examples/host_rotor.json"), Some(1)).unwrap();
+    let (nx, ny, nz, h) = (48, 48, 4, 0.05);
+    let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                centres.extend([
+                    -1.2 + (i as f64 + 0.5) * h,
+                    -1.2 + (j as f64 + 0.5) * h,
+                    -0.1 + (k as f64 + 0.5) * h,
+                ]);
+                volumes.push(h * h * h);
+            }
+        }
+    }
+    model.set_cells(&centres, &volumes).unwrap();
+    let velocity: Vec<f64> = (0..volumes.len()).flat_map(|_| [0.0, 0.0, -2.0]).collect();
+    let mut source = vec![0.0; centres.len()];
+    for _ in 0..10 {
+        model
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let s = model.rotor_state(0).unwrap();
+    (
+        s.loads.thrust,
+        s.loads.torque,
+        s.loads.ct,
+        s.pitch.collective.to_degrees(),
+    )
+}
+
+fn assert_matches_reference(output: &str, what: &str) {
+    let (thrust, torque, ct, collective) = reference();
+    for (key, want) in [
+        ("thrust", thrust),
+        ("torque", torque),
+        ("ct", ct),
+        ("collective", collective),
+    ] {
+        let got = value(output, key);
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{what}: {key} {got} vs Rust {want}"
+        );
+    }
+}
+
+fn link_dynamic(cmd: &mut Command) -> &mut Command {
+    let lib = lib_dir();
+    cmd.arg(format!("-L{}", lib.display()))
+        .arg("-lvbm")
+        .arg(format!("-Wl,-rpath,{}", lib.display()))
+}
+
+fn link_static(cmd: &mut Command) -> &mut Command {
+    cmd.arg(lib_dir().join("libvbm.a"))
+        .args(["-lpthread", "-ldl", "-lm"])
+}
+
+#[test]
+fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
+    let Some(cc) = tool("gcc") else { return };
+    let out = build_dir();
+    for (name, link) in [
+        (
+            "host_c_dynamic",
+            link_dynamic as fn(&mut Command) -> &mut Command,
+        ),
+        ("host_c_static", link_static),
+    ] {
+        let exe = out.join(name);
+        let mut cmd = Command::new(&cc);
+        cmd.args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-Iinclude",
+            "examples/c/host.c",
+            "-o",
+        ])
+        .arg(&exe);
+        run(link(&mut cmd));
+        let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+        assert!(
+            output.contains(&format!("vbm {}", env!("CARGO_PKG_VERSION"))),
+            "{output}"
+        );
+        assert_matches_reference(&output, name);
+    }
+}
+
+#[test]
+fn cpp_host_links_dynamically_and_statically_and_matches_the_rust_api() {
+    let Some(cxx) = tool("g++") else { return };
+    let out = build_dir();
+    for (name, link) in [
+        (
+            "host_cpp_dynamic",
+            link_dynamic as fn(&mut Command) -> &mut Command,
+        ),
+        ("host_cpp_static", link_static),
+    ] {
+        let exe = out.join(name);
+        let mut cmd = Command::new(&cxx);
+        cmd.args([
+            "-std=c++17",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-Iinclude",
+            "examples/cpp/host.cpp",
+            "-o",
+        ])
+        .arg(&exe);
+        run(link(&mut cmd));
+        assert_matches_reference(
+            &run(Command::new(&exe).arg("examples/host_rotor.json")),
+            name,
+        );
+    }
+}
+
+#[test]
+fn fortran_host_links_dynamically_and_statically_and_matches_the_rust_api() {
+    let Some(fc) = tool("gfortran") else { return };
+    let out = build_dir().join("fortran");
+    std::fs::create_dir_all(&out).unwrap();
+    for (name, link) in [
+        (
+            "host_f_dynamic",
+            link_dynamic as fn(&mut Command) -> &mut Command,
+        ),
+        ("host_f_static", link_static),
+    ] {
+        let exe = out.join(name);
+        let mut cmd = Command::new(&fc);
+        cmd.args(["-std=f2008", "-Wall", "-Werror", "-fimplicit-none"])
+            .arg(format!("-J{}", out.display()));
+        cmd.args(["include/vbm.f90", "examples/fortran/host.f90", "-o"])
+            .arg(&exe);
+        run(link(&mut cmd));
+        assert_matches_reference(
+            &run(Command::new(&exe).arg("examples/host_rotor.json")),
+            name,
+        );
+    }
+}
+
+#[test]
+fn header_compiles_as_c99_and_cpp17_and_twice_included() {
+    let out = build_dir();
+    let source = out.join("twice.c");
+    std::fs::write(&source, "#include \"vbm.h\"\n#include \"vbm.h\"\nstatic vbm_rotor_state s;\nint main(void) { return VBM_OK + (s.ct != 0.0) + (vbm_version() == 0); }\n").unwrap();
+    if let Some(cc) = tool("gcc") {
+        run(Command::new(&cc)
+            .args([
+                "-std=c99",
+                "-pedantic",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-Iinclude",
+                "-c",
+            ])
+            .arg(&source)
+            .arg("-o")
+            .arg(out.join("twice_c.o")));
+    }
+    if let Some(cxx) = tool("g++") {
+        run(Command::new(&cxx)
+            .args([
+                "-std=c++17",
+                "-pedantic",
+                "-Wall",
+                "-Wextra",
+                "-Werror",
+                "-Iinclude",
+                "-x",
+                "c++",
+                "-c",
+            ])
+            .arg(&source)
+            .arg("-o")
+            .arg(out.join("twice_cpp.o")));
+    }
+}
+
+#[test]
+fn misuse_gives_the_documented_status_codes_and_messages_also_under_valgrind() {
+    let Some(cc) = tool("gcc") else { return };
+    let out = build_dir();
+    let exe = out.join("misuse");
+    let mut cmd = Command::new(&cc);
+    cmd.args([
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-g",
+        "-Iinclude",
+        "tests/c/misuse.c",
+        "-o",
+    ])
+    .arg(&exe);
+    run(link_dynamic(&mut cmd));
+    let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+    assert!(output.contains("0 failed"), "{output}");
+    let Some(valgrind) = tool("valgrind") else {
+        return;
+    };
+    let output = Command::new(valgrind)
+        .args([
+            "--error-exitcode=99",
+            "--leak-check=full",
+            "--errors-for-leak-kinds=definite",
+            "--show-leak-kinds=definite",
+        ])
+        .arg(&exe)
+        .arg("examples/host_rotor.json")
+        .current_dir(root())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        output.status.success(),
+        "valgrind reported errors:\n{stderr}"
+    );
+    assert!(stderr.contains("ERROR SUMMARY: 0 errors"), "{stderr}");
+}
+
+#[test]
+fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
+    let (Some(mpicc), Some(mpirun)) = (tool("mpicc"), tool("mpirun")) else {
+        return;
+    };
+    let out = build_dir();
+    let exe = out.join("host_mpi");
+    let mut cmd = Command::new(&mpicc);
+    cmd.args([
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-Iinclude",
+        "examples/mpi/host_mpi.c",
+        "-o",
+    ])
+    .arg(&exe);
+    run(link_dynamic(&mut cmd));
+    let mut results = Vec::new();
+    for ranks in [1, 2, 3] {
+        let file = out.join(format!("sources_{ranks}.txt"));
+        let output = run(Command::new(&mpirun)
+            .args([
+                "--allow-run-as-root",
+                "--oversubscribe",
+                "-np",
+                &ranks.to_string(),
+            ])
+            .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
+            .env("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1")
+            .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
+            .arg(&exe)
+            .arg("examples/host_rotor.json")
+            .arg(&file));
+        assert_eq!(
+            value(&output, "same_on_all_ranks"),
+            1.0,
+            "ranks disagree:\n{output}"
+        );
+        let sources: Vec<f64> = std::fs::read_to_string(&file)
+            .unwrap()
+            .lines()
+            .map(|l| l.parse().unwrap())
+            .collect();
+        results.push((output, sources));
+    }
+    let (serial, serial_sources) = &results[0];
+    assert_matches_reference(serial, "mpi 1 rank");
+    let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for (output, sources) in &results[1..] {
+        // Totals are sums in a different order on more ranks: equal to round-off (1e-12).
+        for key in ["thrust", "torque", "ct", "collective"] {
+            let (a, b) = (value(serial, key), value(output, key));
+            assert!(
+                (a - b).abs() <= 1e-12 * a.abs(),
+                "{key}: {a} (1 rank) vs {b}\n{output}"
+            );
+        }
+        assert_eq!(value(serial, "disk_cells"), value(output, "disk_cells"));
+        assert_eq!(sources.len(), serial_sources.len());
+        let worst = sources
+            .iter()
+            .zip(serial_sources)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 1e-12 * scale,
+            "largest source difference {worst} (scale {scale})"
+        );
+    }
+}

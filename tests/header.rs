@@ -1,0 +1,38 @@
+//! include/vbm.h is what cbindgen generates from src/capi.rs (CI fails when it drifts), and its
+//! version macros match Cargo.toml. Regenerate with `VBM_BLESS=1 cargo test --test header`.
+
+use std::path::Path;
+
+#[test]
+fn header_is_current_and_versions_match() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).unwrap();
+    let mut generated = Vec::new();
+    cbindgen::Builder::new()
+        .with_src(root.join("src/capi.rs"))
+        .with_config(config)
+        .generate()
+        .expect("cbindgen parses src/capi.rs")
+        .write(&mut generated);
+    let generated = String::from_utf8(generated).unwrap();
+    let path = root.join("include/vbm.h");
+    if std::env::var_os("VBM_BLESS").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(committed == generated, "include/vbm.h differs from what cbindgen generates: run `VBM_BLESS=1 cargo test --test header` and commit it");
+    let version = env!("CARGO_PKG_VERSION");
+    let parts: Vec<&str> = version.split('.').collect();
+    for (name, value) in ["MAJOR", "MINOR", "PATCH"].iter().zip(&parts) {
+        assert!(
+            committed.contains(&format!("#define VBM_VERSION_{name} {value}\n")),
+            "VBM_VERSION_{name} is not {value}: update cbindgen.toml"
+        );
+    }
+    assert!(committed.contains(&format!("#define VBM_VERSION_STRING \"{version}\"")));
+    let pc = std::fs::read_to_string(root.join("packaging/vbm.pc.in")).unwrap();
+    assert!(
+        pc.contains(&format!("Version: {version}\n")),
+        "packaging/vbm.pc.in has another version than {version}"
+    );
+}

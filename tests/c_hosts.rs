@@ -13,10 +13,32 @@ fn root() -> &'static Path {
     Path::new(env!("CARGO_MANIFEST_DIR"))
 }
 
-/// target/<profile>, where cargo put libvbm.so and libvbm.a for this test run.
+/// target/<profile>, with libvbm.so and libvbm.a of this build in it. `cargo test` builds the
+/// library only as an rlib for the tests, so the C libraries are built here, once.
 fn lib_dir() -> PathBuf {
-    let exe = std::env::current_exe().unwrap();
-    exe.parent().unwrap().parent().unwrap().to_path_buf()
+    static BUILT: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let exe = std::env::current_exe().unwrap();
+            let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let mut build = Command::new(cargo);
+            build.args(["build", "--lib"]).current_dir(root());
+            if dir.file_name().is_some_and(|n| n == "release") {
+                build.arg("--release");
+            }
+            if let Some(target) = dir.parent() {
+                build.env("CARGO_TARGET_DIR", target);
+            }
+            let status = build.status().expect("cargo runs");
+            assert!(status.success(), "cargo build --lib failed");
+            assert!(
+                dir.join("libvbm.so").is_file() && dir.join("libvbm.a").is_file(),
+                "no libvbm.so/.a in {dir:?}"
+            );
+            dir
+        })
+        .clone()
 }
 
 fn build_dir() -> PathBuf {

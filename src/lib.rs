@@ -17,6 +17,7 @@
 //! - [`trim`]: trim of collective and cyclic to target coefficients.
 //! - [`model`]: rotors + host cells + per-call evaluation.
 //! - [`inflow`]: built-in inflow models and the standalone runner.
+//! - [`flow`]: the built-in incompressible flow solver.
 //! - [`output`]: CSV output of disk loading and trim history.
 #![deny(unsafe_code)]
 
@@ -25,6 +26,7 @@ pub mod blade;
 pub mod capi;
 pub mod config;
 pub mod error;
+pub mod flow;
 pub mod frames;
 pub mod inflow;
 pub mod json_line;

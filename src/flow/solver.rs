@@ -1,0 +1,575 @@
+//! Incompressible steady flow on a staggered (MAC) rectilinear grid by a projection method
+//! marched in pseudo-time (SPEC §12).
+//!
+//! Velocity components live on the faces normal to them, pressure (divided by ρ) in the cells.
+//! Each step: an explicit predictor with a bounded second-order (minmod TVD) convection scheme,
+//! second-order diffusion, the rotor force and — implicitly — the rotor's normal-velocity
+//! coefficient; then a pressure Poisson equation solved by conjugate gradients (Jacobi
+//! preconditioner, warm start) and the projection onto divergence-free faces. The staggered
+//! layout needs no face interpolation of the momentum, so the body force cannot decouple
+//! pressure and velocity and the steady answer does not depend on the time step.
+//!
+//! Boundaries follow the free stream V∞: a side where it enters is a velocity inlet (V∞), a
+//! side it leaves is a pressure outlet (p = 0, zero-gradient velocity), a side parallel to it is
+//! a slip wall. Hover needs a small co-flow (the driver supplies it).
+
+use rayon::prelude::*;
+
+use super::grid::Grid;
+use crate::error::{Error, Result};
+use crate::math::{Real, Vector3};
+
+/// What a domain side is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Inlet,
+    Outlet,
+    Slip,
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlowSettings {
+    /// Free-stream velocity [m/s] (non-zero).
+    pub freestream: [Real; 3],
+    /// Kinematic viscosity (molecular plus a constant eddy viscosity) [m²/s].
+    pub viscosity: Real,
+    /// Courant number of the pseudo-time step.
+    pub cfl: Real,
+    /// Relative tolerance of the pressure solve.
+    pub pressure_tolerance: Real,
+}
+
+/// The flow field and the solver's state.
+pub struct FlowSolver {
+    pub grid: Grid,
+    /// Face velocities, one array per component: component d has n_d + 1 faces along d.
+    pub u: [Vec<Real>; 3],
+    /// Kinematic pressure p/ρ per cell [m²/s²].
+    pub p: Vec<Real>,
+    sides: [[Side; 2]; 3],
+    freestream: Vector3,
+    settings: FlowSettings,
+    /// Pseudo-time step [s].
+    pub dt: Real,
+    predictor: [Vec<Real>; 3],
+    divergence: Vec<Real>,
+}
+
+/// Per-cell inputs of one step: force per unit mass (3n) and the implicit coefficient of the
+/// normal velocity (n, ≤ 0, per unit mass) with its direction (3n unit vectors, 0 elsewhere).
+pub struct CellForcing<'a> {
+    pub force: &'a [Real],
+    pub implicit: &'a [Real],
+    pub direction: &'a [Real],
+}
+
+/// Size of one step's change, for convergence control.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepResidual {
+    /// max |Δu| / (Δt |V∞|) over the faces [1/s·s/m·m/s → 1/s normalised]: the momentum residual.
+    pub momentum: Real,
+    /// max |∇·u| L/|V∞| over the cells after the projection: the continuity residual.
+    pub continuity: Real,
+    /// Conjugate-gradient iterations of the pressure solve.
+    pub pressure_iterations: usize,
+}
+
+impl FlowSolver {
+    /// A solver on `grid` with the free stream everywhere.
+    pub fn new(grid: Grid, settings: FlowSettings) -> Result<Self> {
+        let freestream = Vector3::from(settings.freestream);
+        let speed = freestream.norm();
+        if speed.is_nan() || speed <= 0.0 {
+            return Err(Error::Input(
+                "the built-in solver needs a non-zero free stream (for hover, a small co-flow along −n)".into(),
+            ));
+        }
+        let dims = grid.dims();
+        let mut sides = [[Side::Slip; 2]; 3];
+        for (a, pair) in sides.iter_mut().enumerate() {
+            let v = freestream[a];
+            let tiny = 1e-12 * freestream.norm();
+            // Low side: outward normal −e_a; high side: +e_a.
+            pair[0] = if v > tiny {
+                Side::Inlet
+            } else if v < -tiny {
+                Side::Outlet
+            } else {
+                Side::Slip
+            };
+            pair[1] = if v > tiny {
+                Side::Outlet
+            } else if v < -tiny {
+                Side::Inlet
+            } else {
+                Side::Slip
+            };
+        }
+        let u = std::array::from_fn(|d| vec![freestream[d]; face_count(dims, d)]);
+        let dt = 0.0;
+        let mut solver = FlowSolver {
+            predictor: std::array::from_fn(|d| vec![0.0; face_count(dims, d)]),
+            divergence: vec![0.0; grid.cell_count()],
+            p: vec![0.0; grid.cell_count()],
+            grid,
+            u,
+            sides,
+            freestream,
+            settings,
+            dt,
+        };
+        solver.dt = solver.time_step();
+        Ok(solver)
+    }
+
+    /// The sides of axis `a` (low, high).
+    pub fn sides(&self, a: usize) -> [Side; 2] {
+        self.sides[a]
+    }
+
+    fn time_step(&self) -> Real {
+        let h = self
+            .grid
+            .axes
+            .iter()
+            .flat_map(|ax| (0..ax.cells()).map(move |i| ax.width(i)))
+            .fold(Real::INFINITY, Real::min);
+        let speed = self
+            .u
+            .iter()
+            .flat_map(|c| c.iter())
+            .fold(self.freestream.norm(), |m, v| m.max(v.abs()));
+        let convective = self.settings.cfl * h / speed;
+        let diffusive = 0.15 * h * h / self.settings.viscosity.max(1e-300);
+        convective.min(diffusive)
+    }
+
+    /// Cell-centre velocities (3n interleaved): the mean of each cell's two faces.
+    pub fn cell_velocity(&self, out: &mut [Real]) {
+        let dims = self.grid.dims();
+        let [nx, ny, _] = dims;
+        out.par_chunks_mut(3).enumerate().for_each(|(c, v)| {
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            for (d, comp) in self.u.iter().enumerate() {
+                let lo = face_index(dims, d, [i, j, k]);
+                let mut hi_q = [i, j, k];
+                hi_q[d] += 1;
+                v[d] = 0.5 * (comp[lo] + comp[face_index(dims, d, hi_q)]);
+            }
+        });
+    }
+
+    /// One pseudo-time step with the given cell forcing.
+    pub fn step(&mut self, forcing: &CellForcing) -> Result<StepResidual> {
+        self.dt = self.time_step();
+        for d in 0..3 {
+            let mut predictor = std::mem::take(&mut self.predictor[d]);
+            predictor.par_iter_mut().enumerate().for_each(|(f, out)| {
+                *out = self.predict(d, f, forcing);
+            });
+            self.predictor[d] = predictor;
+        }
+        let iterations = self.project()?;
+        // Residuals and the update.
+        let mut momentum: Real = 0.0;
+        for d in 0..3 {
+            let change = self.u[d]
+                .par_iter()
+                .zip(self.predictor[d].par_iter())
+                .map(|(a, b)| (a - b).abs())
+                .reduce(|| 0.0, Real::max);
+            momentum = momentum.max(change);
+            std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
+        }
+        let speed = self.freestream.norm();
+        if !momentum.is_finite()
+            || self.u.iter().any(|c| {
+                c.iter()
+                    .any(|v| !v.is_finite() || v.abs() > 1e3 * speed + 1e3)
+            })
+        {
+            return Err(Error::Input(format!(
+                "the flow solution diverged (velocity change {momentum}); lower the CFL number or refine the grid"
+            )));
+        }
+        self.divergence_of_u();
+        let length = self
+            .grid
+            .axes
+            .iter()
+            .map(|a| a.faces[a.cells()] - a.faces[0])
+            .fold(0.0, Real::max);
+        let continuity = self
+            .divergence
+            .iter()
+            .fold(0.0, |m: Real, v| m.max(v.abs()))
+            * length
+            / speed;
+        Ok(StepResidual {
+            momentum: momentum / (self.dt * speed) * length / speed,
+            continuity,
+            pressure_iterations: iterations,
+        })
+    }
+
+    /// The predicted velocity of face `f` of component `d`.
+    fn predict(&self, d: usize, f: usize, forcing: &CellForcing) -> Real {
+        let dims = self.grid.dims();
+        let q = face_position(dims, d, f);
+        let n_d = dims[d];
+        let value = self.u[d][f];
+        // Boundary faces normal to the domain sides.
+        if q[d] == 0 || q[d] == n_d {
+            let side = self.sides[d][(q[d] == n_d) as usize];
+            return match side {
+                Side::Inlet => self.freestream[d],
+                Side::Slip => 0.0,
+                Side::Outlet => {
+                    let mut inner = q;
+                    if q[d] == 0 {
+                        inner[d] = 1
+                    } else {
+                        inner[d] = n_d - 1
+                    }
+                    self.u[d][face_index(dims, d, inner)]
+                }
+            };
+        }
+        let nu = self.settings.viscosity;
+        let mut conv = 0.0;
+        let mut diff = 0.0;
+        for e in 0..3 {
+            let (len, step_minus, step_plus) = self.cv_metrics(d, e, q);
+            let flux = |plus: bool| {
+                let mut base = q;
+                if !plus {
+                    // The minus face of this CV is the plus face of the neighbour along e.
+                    if e == d {
+                        base[e] -= 1;
+                    } else if base[e] == 0 {
+                        return self.boundary_flux(d, e, q, false);
+                    } else {
+                        base[e] -= 1;
+                    }
+                } else if e != d && base[e] + 1 == dims[e] {
+                    return self.boundary_flux(d, e, q, true);
+                }
+                let advecting = self.advecting(d, e, base);
+                let phi = |m: i64| self.value(d, e, base, m);
+                let transported = tvd(advecting, phi(-1), phi(0), phi(1), phi(2));
+                advecting * transported
+            };
+            conv += (flux(true) - flux(false)) / len;
+            let at = |m: i64| self.value(d, e, q, m);
+            diff += ((at(1) - at(0)) / step_plus - (at(0) - at(-1)) / step_minus) / len;
+        }
+        // Forcing at the face: the mean of the two cells it separates.
+        let mut lo = q;
+        lo[d] -= 1;
+        let (ca, cb) = (
+            self.grid.cell(lo[0], lo[1], lo[2]),
+            self.grid.cell(q[0], q[1], q[2]),
+        );
+        let force = 0.5 * (forcing.force[3 * ca + d] + forcing.force[3 * cb + d]);
+        let a = 0.5
+            * (forcing.implicit[ca] * forcing.direction[3 * ca + d].powi(2)
+                + forcing.implicit[cb] * forcing.direction[3 * cb + d].powi(2));
+        let dt = self.dt;
+        (value + dt * (-conv + nu * diff + force - a * value)) / (1.0 - dt * a)
+    }
+
+    /// Flux of component d through a CV face on a tangential domain side (e ≠ d).
+    fn boundary_flux(&self, d: usize, e: usize, q: [usize; 3], plus: bool) -> Real {
+        match self.sides[e][plus as usize] {
+            Side::Slip => 0.0,
+            Side::Inlet => self.freestream[e] * self.freestream[d],
+            Side::Outlet => {
+                // The normal velocity on the boundary face, the transported value from inside.
+                let dims = self.grid.dims();
+                let mut a = q;
+                a[e] = if plus { dims[e] } else { 0 };
+                let b = a;
+                a[d] -= 1;
+                let advecting =
+                    0.5 * (self.u[e][face_index(dims, e, a)] + self.u[e][face_index(dims, e, b)]);
+                advecting * self.u[d][face_index(dims, d, q)]
+            }
+        }
+    }
+
+    /// CV length along e, and the spacings to the previous and next lattice point.
+    fn cv_metrics(&self, d: usize, e: usize, q: [usize; 3]) -> (Real, Real, Real) {
+        let axis = &self.grid.axes[e];
+        let n = axis.cells();
+        if e == d {
+            let i = q[e];
+            let len = axis.centre(i) - axis.centre(i - 1);
+            (len, axis.width(i - 1), axis.width(i))
+        } else {
+            let i = q[e];
+            let len = axis.width(i);
+            let minus = if i > 0 {
+                axis.centre(i) - axis.centre(i - 1)
+            } else {
+                axis.width(i)
+            };
+            let plus = if i + 1 < n {
+                axis.centre(i + 1) - axis.centre(i)
+            } else {
+                axis.width(i)
+            };
+            (len, minus, plus)
+        }
+    }
+
+    /// The advecting velocity (component e) at the plus face along e of the CV of component d
+    /// at lattice position `q`.
+    fn advecting(&self, d: usize, e: usize, q: [usize; 3]) -> Real {
+        let dims = self.grid.dims();
+        if e == d {
+            let mut next = q;
+            next[d] += 1;
+            0.5 * (self.u[d][face_index(dims, d, q)] + self.u[d][face_index(dims, d, next)])
+        } else {
+            // u_e at e-face q_e + 1 of the cells q_d − 1 and q_d along d.
+            let mut a = q;
+            a[e] += 1;
+            let b = a;
+            a[d] -= 1;
+            0.5 * (self.u[e][face_index(dims, e, a)] + self.u[e][face_index(dims, e, b)])
+        }
+    }
+
+    /// Component d at lattice position q shifted by m along e, with boundary ghosts.
+    fn value(&self, d: usize, e: usize, q: [usize; 3], m: i64) -> Real {
+        let dims = self.grid.dims();
+        let extent = if e == d { dims[e] + 1 } else { dims[e] } as i64;
+        let at = q[e] as i64 + m;
+        let mut p = q;
+        if at < 0 || at >= extent {
+            let side = self.sides[e][(at >= extent) as usize];
+            if e != d && side == Side::Inlet {
+                return self.freestream[d];
+            }
+            p[e] = at.clamp(0, extent - 1) as usize;
+        } else {
+            p[e] = at as usize;
+        }
+        self.u[d][face_index(dims, d, p)]
+    }
+
+    /// Solves for the pressure that makes the predicted faces divergence-free, and corrects them.
+    fn project(&mut self) -> Result<usize> {
+        let dims = self.grid.dims();
+        let n = self.grid.cell_count();
+        // Right-hand side: −(divergence of the predictor)/dt, per cell (times volume).
+        let dt = self.dt;
+        let mut rhs = vec![0.0; n];
+        rhs.par_iter_mut().enumerate().for_each(|(c, r)| {
+            *r = -self.cell_divergence(&self.predictor, c) / dt;
+        });
+        let iterations = conjugate_gradients(self, &rhs, dims)?;
+        // Correction of interior and outlet faces.
+        for d in 0..3 {
+            let mut predictor = std::mem::take(&mut self.predictor[d]);
+            predictor.par_iter_mut().enumerate().for_each(|(f, u)| {
+                let q = face_position(dims, d, f);
+                let axis = &self.grid.axes[d];
+                let nd = dims[d];
+                let mut lo = q;
+                if q[d] == 0 || q[d] == nd {
+                    let high = q[d] == nd;
+                    if self.sides[d][high as usize] != Side::Outlet {
+                        return;
+                    }
+                    if high {
+                        lo[d] = nd - 1;
+                        let pc = self.p[self.grid.cell(lo[0], lo[1], lo[2])];
+                        *u -= dt * (0.0 - pc) / (0.5 * axis.width(nd - 1));
+                    } else {
+                        let pc = self.p[self.grid.cell(q[0], q[1], q[2])];
+                        *u -= dt * (pc - 0.0) / (0.5 * axis.width(0));
+                    }
+                    return;
+                }
+                lo[d] -= 1;
+                let (pa, pb) = (
+                    self.p[self.grid.cell(lo[0], lo[1], lo[2])],
+                    self.p[self.grid.cell(q[0], q[1], q[2])],
+                );
+                *u -= dt * (pb - pa) / (axis.centre(q[d]) - axis.centre(q[d] - 1));
+            });
+            self.predictor[d] = predictor;
+        }
+        Ok(iterations)
+    }
+
+    /// Net outflow Σ A u (outward) of cell c through its faces, for face velocities `u`.
+    fn cell_divergence(&self, u: &[Vec<Real>; 3], c: usize) -> Real {
+        let dims = self.grid.dims();
+        let [nx, ny, _] = dims;
+        let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+        let mut total = 0.0;
+        for d in 0..3 {
+            let (e1, e2) = ((d + 1) % 3, (d + 2) % 3);
+            let area = self.grid.axes[e1].width(q[e1]) * self.grid.axes[e2].width(q[e2]);
+            let mut hi = q;
+            hi[d] += 1;
+            total += area * (u[d][face_index(dims, d, hi)] - u[d][face_index(dims, d, q)]);
+        }
+        total
+    }
+
+    fn divergence_of_u(&mut self) {
+        let mut div = std::mem::take(&mut self.divergence);
+        div.par_iter_mut().enumerate().for_each(|(c, v)| {
+            let vol = {
+                let dims = self.grid.dims();
+                let [nx, ny, _] = dims;
+                let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+                (0..3)
+                    .map(|a| self.grid.axes[a].width(q[a]))
+                    .product::<Real>()
+            };
+            *v = self.cell_divergence(&self.u, c) / vol;
+        });
+        self.divergence = div;
+    }
+
+    /// (L p)_c = Σ_faces A/δ (p_c − p_nb), with p_nb = 0 across outlets and no term across
+    /// inlets and walls.
+    fn laplacian(&self, p: &[Real], out: &mut [Real], diag: bool) {
+        let dims = self.grid.dims();
+        let [nx, ny, _] = dims;
+        out.par_iter_mut().enumerate().for_each(|(c, o)| {
+            let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+            let mut sum = 0.0;
+            let mut diagonal = 0.0;
+            for a in 0..3 {
+                let axis = &self.grid.axes[a];
+                let (e1, e2) = ((a + 1) % 3, (a + 2) % 3);
+                let area = self.grid.axes[e1].width(q[e1]) * self.grid.axes[e2].width(q[e2]);
+                for high in [false, true] {
+                    let at_boundary = if high { q[a] + 1 == dims[a] } else { q[a] == 0 };
+                    if at_boundary {
+                        if self.sides[a][high as usize] == Side::Outlet {
+                            let coef = area / (0.5 * axis.width(q[a]));
+                            diagonal += coef;
+                            sum += coef * p[c];
+                        }
+                        continue;
+                    }
+                    let mut nb = q;
+                    if high {
+                        nb[a] += 1
+                    } else {
+                        nb[a] -= 1
+                    }
+                    let delta = (axis.centre(q[a]) - axis.centre(nb[a])).abs();
+                    let coef = area / delta;
+                    diagonal += coef;
+                    sum += coef * (p[c] - p[self.grid.cell(nb[0], nb[1], nb[2])]);
+                }
+            }
+            *o = if diag { diagonal } else { sum };
+        });
+    }
+}
+
+/// Preconditioned conjugate gradients for L p = b, starting from the current pressure.
+fn conjugate_gradients(solver: &mut FlowSolver, b: &[Real], _dims: [usize; 3]) -> Result<usize> {
+    let n = b.len();
+    let mut diag = vec![0.0; n];
+    solver.laplacian(&solver.p.clone(), &mut diag, true);
+    let mut x = std::mem::take(&mut solver.p);
+    let mut ax = vec![0.0; n];
+    solver.laplacian(&x, &mut ax, false);
+    let mut r: Vec<Real> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
+    let norm_b = b.par_iter().map(|v| v * v).sum::<Real>().sqrt().max(1e-300);
+    let mut z: Vec<Real> = r.iter().zip(&diag).map(|(r, d)| r / d).collect();
+    let mut p = z.clone();
+    let mut rz: Real = r.par_iter().zip(z.par_iter()).map(|(a, b)| a * b).sum();
+    let tolerance = solver.settings.pressure_tolerance;
+    let mut iterations = 0;
+    let limit = 20 * (n as f64).cbrt() as usize + 200;
+    while iterations < limit {
+        let rn = r.par_iter().map(|v| v * v).sum::<Real>().sqrt();
+        if rn <= tolerance * norm_b {
+            break;
+        }
+        solver.laplacian(&p, &mut ax, false);
+        let pap: Real = p.par_iter().zip(ax.par_iter()).map(|(a, b)| a * b).sum();
+        if pap.is_nan() || pap <= 0.0 {
+            break;
+        }
+        let alpha = rz / pap;
+        x.par_iter_mut()
+            .zip(p.par_iter())
+            .for_each(|(x, p)| *x += alpha * p);
+        r.par_iter_mut()
+            .zip(ax.par_iter())
+            .for_each(|(r, a)| *r -= alpha * a);
+        z.par_iter_mut()
+            .zip(r.par_iter().zip(diag.par_iter()))
+            .for_each(|(z, (r, d))| *z = r / d);
+        let rz_new: Real = r.par_iter().zip(z.par_iter()).map(|(a, b)| a * b).sum();
+        let beta = rz_new / rz;
+        rz = rz_new;
+        p.par_iter_mut()
+            .zip(z.par_iter())
+            .for_each(|(p, z)| *p = z + beta * *p);
+        iterations += 1;
+    }
+    if x.iter().any(|v| !v.is_finite()) {
+        return Err(Error::Input(
+            "the pressure solve produced non-finite values".into(),
+        ));
+    }
+    solver.p = x;
+    Ok(iterations)
+}
+
+/// Minmod-limited upwind value at a face with advecting velocity `f` between φ0 (upwind side
+/// when f ≥ 0) and φ1, with the next values φm1 (behind φ0) and φ2 (beyond φ1).
+#[inline]
+fn tvd(f: Real, phi_m1: Real, phi_0: Real, phi_1: Real, phi_2: Real) -> Real {
+    let limited = |upwind: Real, far: Real, down: Real| {
+        let back = upwind - far;
+        let ahead = down - upwind;
+        if back * ahead <= 0.0 {
+            upwind
+        } else {
+            let psi = (ahead / back).min(1.0);
+            upwind + 0.5 * psi * back
+        }
+    };
+    if f >= 0.0 {
+        limited(phi_0, phi_m1, phi_1)
+    } else {
+        limited(phi_1, phi_2, phi_0)
+    }
+}
+
+fn face_dims(dims: [usize; 3], d: usize) -> [usize; 3] {
+    let mut f = dims;
+    f[d] += 1;
+    f
+}
+
+fn face_count(dims: [usize; 3], d: usize) -> usize {
+    let f = face_dims(dims, d);
+    f[0] * f[1] * f[2]
+}
+
+#[inline]
+fn face_index(dims: [usize; 3], d: usize, q: [usize; 3]) -> usize {
+    let f = face_dims(dims, d);
+    q[0] + f[0] * (q[1] + f[1] * q[2])
+}
+
+#[inline]
+fn face_position(dims: [usize; 3], d: usize, index: usize) -> [usize; 3] {
+    let f = face_dims(dims, d);
+    [index % f[0], (index / f[0]) % f[1], index / (f[0] * f[1])]
+}

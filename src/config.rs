@@ -29,6 +29,77 @@ pub struct Config {
     pub threads: Option<usize>,
     /// The rotors; at least one.
     pub rotors: Vec<RotorConfig>,
+    /// Case files only (`vbm run`): the flow the rotors run in. A library host ignores it.
+    #[serde(default)]
+    pub flow: Option<FlowConfig>,
+    /// Case files only (`vbm run`): where the outputs go.
+    #[serde(default)]
+    pub output: Option<OutputConfig>,
+}
+
+/// Which flow a standalone case runs in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FlowModel {
+    /// The built-in CFD solver (in progress: not yet available to `vbm run`).
+    Cfd,
+    /// Momentum-theory inflow.
+    Uniform,
+    /// Annulus blade-element momentum theory (axial flight and hover).
+    Bemt,
+    /// Steady Pitt–Peters inflow.
+    PittPeters,
+}
+
+/// The flow of a standalone case.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlowConfig {
+    /// "cfd", "uniform", "bemt" or "pitt-peters". Required.
+    pub model: FlowModel,
+    /// Free-stream velocity of the air relative to the rotors [m/s]. Default [0, 0, 0] (hover).
+    #[serde(default)]
+    pub freestream: [f64; 3],
+    /// Rings of the disk-point grid of each rotor (inflow models). Default 40.
+    #[serde(default = "default_rings")]
+    pub rings: usize,
+    /// Points per ring of the disk-point grid (inflow models). Default 72.
+    #[serde(default = "default_points_per_ring")]
+    pub points_per_ring: usize,
+    /// Uniform model: add the linear longitudinal inflow variation. Default false.
+    #[serde(default)]
+    pub longitudinal: bool,
+    /// BEMT: Prandtl tip loss in the momentum balance. Default true.
+    #[serde(default = "default_true")]
+    pub bemt_tip_loss: bool,
+    /// Most trim updates of a standalone run. Default 30.
+    #[serde(default = "default_trim_updates")]
+    pub trim_updates: usize,
+}
+
+/// Where a case writes its outputs.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Output folder (relative to the case file's folder). Default "out".
+    #[serde(default = "default_output_dir")]
+    pub dir: String,
+}
+
+fn default_rings() -> usize {
+    40
+}
+fn default_points_per_ring() -> usize {
+    72
+}
+fn default_true() -> bool {
+    true
+}
+fn default_trim_updates() -> usize {
+    30
+}
+fn default_output_dir() -> String {
+    "out".into()
 }
 
 /// Fluid properties.
@@ -541,6 +612,18 @@ impl Config {
         }
         if self.rotors.is_empty() {
             p.add(&root.key("rotors"), "must hold at least one rotor");
+        }
+        if let Some(flow) = &self.flow {
+            let at = root.key("flow");
+            for (k, v) in flow.freestream.iter().enumerate() {
+                p.finite(&at.key("freestream").index(k), *v);
+            }
+            if flow.rings == 0 {
+                p.add(&at.key("rings"), "must be ≥ 1, got 0");
+            }
+            if flow.points_per_ring == 0 {
+                p.add(&at.key("points_per_ring"), "must be ≥ 1, got 0");
+            }
         }
         let rotors = root.key("rotors");
         for (i, rotor) in self.rotors.iter().enumerate() {

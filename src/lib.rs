@@ -19,11 +19,13 @@
 //! - [`inflow`]: built-in inflow models and the standalone runner.
 //! - [`flow`]: the built-in incompressible flow solver.
 //! - [`output`]: CSV output of disk loading and trim history.
+//! - [`case`]: standalone cases for `vbm run` and `vbm check`.
 #![deny(unsafe_code)]
 
 pub mod airfoil;
 pub mod blade;
 pub mod capi;
+pub mod case;
 pub mod config;
 pub mod error;
 pub mod flow;

@@ -19,6 +19,23 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Runs a case (rotors + flow + output) and writes summary.json, disk_loading.csv and
+    /// trim_history.csv into the output folder.
+    Run {
+        /// The case file (a configuration with "flow" and "output" sections).
+        case: PathBuf,
+        /// Output folder (default: the case's output.dir, relative to the case file).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Checks a configuration and its airfoil tables and prints what vbm will do.
+    Check {
+        /// The configuration or case file.
+        config: PathBuf,
+    },
     /// Airfoil tables: inspect, convert, build from XFOIL polars.
     #[command(subcommand)]
     Airfoil(AirfoilCommand),
@@ -101,6 +118,12 @@ struct BuildArgs {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Run {
+            case,
+            output,
+            quiet,
+        } => run_case(&case, output.as_deref(), quiet),
+        Command::Check { config } => check(&config),
         Command::Airfoil(AirfoilCommand::Show { files, format }) => show(&files, format),
         Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
         Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),
@@ -112,6 +135,31 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
+}
+
+fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), String> {
+    let summary = vbm::case::run(case, output).map_err(|e| e.to_string())?;
+    if !quiet {
+        for r in &summary.rotors {
+            println!(
+                "{}: T = {:.4} N, Q = {:.4} N·m, P = {:.2} W, CT = {:.6}, CMx = {:.2e}, CMy = {:.2e}, θ0 = {:.4}°, θ1c = {:.4}°, θ1s = {:.4}°, trim {:?} ({} updates, residual {:.2e})",
+                r.name, r.thrust, r.torque, r.power, r.ct, r.cmx, r.cmy, r.collective_deg, r.cyclic_cos_deg, r.cyclic_sin_deg,
+                r.trim.status, r.trim.iterations, r.trim.residual
+            );
+        }
+        for f in &summary.files {
+            println!("wrote {f}");
+        }
+    }
+    Ok(())
+}
+
+fn check(path: &Path) -> Result<(), String> {
+    let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
+    let text = vbm::case::describe(&config, &source).map_err(|e| e.to_string())?;
+    print!("{text}");
+    println!("{}: OK", path.display());
+    Ok(())
 }
 
 fn show(files: &[PathBuf], format: Option<Format>) -> Result<(), String> {

@@ -583,10 +583,12 @@ pub unsafe extern "C" fn vbm_model_write_disk_loading_csv(
         let model = model(m)?;
         let index = rotor_index(model, rotor)?;
         let path = string(path, "path")?;
-        output::write_disk_loading_csv(
-            Path::new(path),
-            model.records(index).expect("index checked"),
-        )?;
+        let name = model.rotors()[index].name.as_str();
+        let rows = model
+            .records(index)
+            .expect("index checked")
+            .map(|r| (name, r));
+        output::write_disk_loading_csv(Path::new(path), rows)?;
         Ok(())
     })
 }
@@ -606,10 +608,13 @@ pub unsafe extern "C" fn vbm_model_write_trim_history_csv(
         let model = model(m)?;
         let index = rotor_index(model, rotor)?;
         let path = string(path, "path")?;
-        output::write_trim_history_csv(
-            Path::new(path),
-            model.trim_history(index).expect("index checked"),
-        )?;
+        let name = model.rotors()[index].name.as_str();
+        let rows = model
+            .trim_history(index)
+            .expect("index checked")
+            .iter()
+            .map(|t| (name, t));
+        output::write_trim_history_csv(Path::new(path), rows)?;
         Ok(())
     })
 }

@@ -4,7 +4,7 @@
 //! Outputs: `summary.json` (per rotor: loads, coefficients, angles, trim, clamping, inflow),
 //! `disk_loading.csv` (every disk point of every rotor), `trim_history.csv`.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Serialize;
 use serde_json::json;
@@ -15,6 +15,7 @@ use crate::error::{Error, Result};
 use crate::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
 use crate::loads::RotorLoads;
 use crate::model::Model;
+use crate::output;
 use crate::trim::TrimStatus;
 
 /// One rotor's results.
@@ -153,88 +154,23 @@ fn write_outputs(run: &Standalone, summary: &RunSummary, dir: &Path) -> Result<(
     let json_path = dir.join("summary.json");
     let text = serde_json::to_string_pretty(summary).expect("serialisable");
     std::fs::write(&json_path, text + "\n").map_err(|e| Error::io(&json_path, e))?;
-    let csv_error = |path: &PathBuf| {
-        let path = path.clone();
-        move |e: csv::Error| Error::Io {
-            path: path.clone(),
-            source: std::io::Error::other(e.to_string()),
-        }
-    };
-    let disk = dir.join("disk_loading.csv");
-    let mut w = csv::Writer::from_path(&disk).map_err(csv_error(&disk))?;
-    w.write_record([
-        "rotor",
-        "r",
-        "psi_deg",
-        "alpha_deg",
-        "phi_deg",
-        "mach",
-        "reynolds",
-        "cl",
-        "cd",
-        "loss_factor",
-        "dt",
-        "dq",
-        "area",
-    ])
-    .map_err(csv_error(&disk))?;
-    for i in 0..model.rotor_count() {
-        let name = &summary.rotors[i].name;
-        for r in model.records(i).expect("in range") {
-            let row = [
-                r.r,
-                r.psi.to_degrees(),
-                r.alpha.to_degrees(),
-                r.phi.to_degrees(),
-                r.mach,
-                r.reynolds,
-                r.cl,
-                r.cd,
-                r.loss_factor,
-                r.dt,
-                r.dq,
-                r.area,
-            ];
-            let mut record = vec![name.clone()];
-            record.extend(row.iter().map(|v| v.to_string()));
-            w.write_record(&record).map_err(csv_error(&disk))?;
-        }
-    }
-    w.flush().map_err(|e| Error::io(&disk, e))?;
-    let trim = dir.join("trim_history.csv");
-    let mut w = csv::Writer::from_path(&trim).map_err(csv_error(&trim))?;
-    w.write_record([
-        "rotor",
-        "iteration",
-        "collective_deg",
-        "cyclic_cos_deg",
-        "cyclic_sin_deg",
-        "ct",
-        "cmx",
-        "cmy",
-        "residual",
-        "status",
-    ])
-    .map_err(csv_error(&trim))?;
-    for i in 0..model.rotor_count() {
-        for record in model.trim_history(i).expect("in range") {
-            let status = serde_json::to_value(record.status).expect("serialisable");
-            w.write_record([
-                summary.rotors[i].name.clone(),
-                record.iteration.to_string(),
-                record.collective_deg.to_string(),
-                record.cyclic_cos_deg.to_string(),
-                record.cyclic_sin_deg.to_string(),
-                record.ct.to_string(),
-                record.cmx.to_string(),
-                record.cmy.to_string(),
-                record.residual.to_string(),
-                status.as_str().unwrap_or_default().to_string(),
-            ])
-            .map_err(csv_error(&trim))?;
-        }
-    }
-    w.flush().map_err(|e| Error::io(&trim, e))
+    let names: Vec<&str> = summary.rotors.iter().map(|r| r.name.as_str()).collect();
+    let names = &names;
+    let disk = (0..model.rotor_count()).flat_map(|i| {
+        model
+            .records(i)
+            .expect("in range")
+            .map(move |r| (names[i], r))
+    });
+    output::write_disk_loading_csv(&dir.join("disk_loading.csv"), disk)?;
+    let trim = (0..model.rotor_count()).flat_map(|i| {
+        model
+            .trim_history(i)
+            .expect("in range")
+            .iter()
+            .map(move |t| (names[i], t))
+    });
+    output::write_trim_history_csv(&dir.join("trim_history.csv"), trim)
 }
 
 /// A description of what a configuration will do, for `vbm check`: rotors, frames, tables.

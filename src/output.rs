@@ -1,5 +1,6 @@
 //! Output files written from the records of the last evaluation (no physics recomputed here):
-//! disk loading and trim history as CSV.
+//! disk loading and trim history as CSV, one row per disk cell or trim update, with the rotor's
+//! name in the first column.
 
 use std::path::Path;
 
@@ -7,63 +8,108 @@ use crate::error::{Error, Result};
 use crate::sources::DiskRecord;
 use crate::trim::TrimRecord;
 
-/// Writes disk-loading records as CSV: cell, r [m], psi [deg], alpha [deg], phi [deg], mach,
-/// reynolds, cl, cd, loss_factor, dt [N/m], dq [N/m], area [m²].
+/// Header of the disk-loading CSV.
+pub const DISK_LOADING_HEADER: [&str; 13] = [
+    "rotor",
+    "r",
+    "psi_deg",
+    "alpha_deg",
+    "phi_deg",
+    "mach",
+    "reynolds",
+    "cl",
+    "cd",
+    "loss_factor",
+    "dt",
+    "dq",
+    "area",
+];
+
+/// Header of the trim-history CSV.
+pub const TRIM_HISTORY_HEADER: [&str; 10] = [
+    "rotor",
+    "iteration",
+    "collective_deg",
+    "cyclic_cos_deg",
+    "cyclic_sin_deg",
+    "ct",
+    "cmx",
+    "cmy",
+    "residual",
+    "status",
+];
+
+/// Writes disk-loading rows (rotor name, record) as CSV: r [m], ψ, α, φ [deg], Mach, Re, Cl,
+/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS [m²].
 pub fn write_disk_loading_csv<'a>(
     path: &Path,
-    records: impl Iterator<Item = &'a DiskRecord>,
+    rows: impl IntoIterator<Item = (&'a str, &'a DiskRecord)>,
 ) -> Result<()> {
-    let io = |e: csv::Error| Error::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    };
-    let mut w = csv::Writer::from_path(path).map_err(io)?;
-    w.write_record([
-        "cell",
-        "r",
-        "psi_deg",
-        "alpha_deg",
-        "phi_deg",
-        "mach",
-        "reynolds",
-        "cl",
-        "cd",
-        "loss_factor",
-        "dt",
-        "dq",
-        "area",
-    ])
-    .map_err(io)?;
-    for r in records {
-        w.write_record(&[
-            r.cell.to_string(),
-            r.r.to_string(),
-            r.psi.to_degrees().to_string(),
-            r.alpha.to_degrees().to_string(),
-            r.phi.to_degrees().to_string(),
-            r.mach.to_string(),
-            r.reynolds.to_string(),
-            r.cl.to_string(),
-            r.cd.to_string(),
-            r.loss_factor.to_string(),
-            r.dt.to_string(),
-            r.dq.to_string(),
-            r.area.to_string(),
-        ])
-        .map_err(io)?;
-    }
-    w.flush().map_err(|e| Error::io(path, e))
+    write_csv(
+        path,
+        &DISK_LOADING_HEADER,
+        rows.into_iter().map(|(rotor, r)| {
+            let values = [
+                r.r,
+                r.psi.to_degrees(),
+                r.alpha.to_degrees(),
+                r.phi.to_degrees(),
+                r.mach,
+                r.reynolds,
+                r.cl,
+                r.cd,
+                r.loss_factor,
+                r.dt,
+                r.dq,
+                r.area,
+            ];
+            std::iter::once(rotor.to_string())
+                .chain(values.iter().map(|v| v.to_string()))
+                .collect()
+        }),
+    )
 }
 
-/// Writes a trim history as CSV: iteration, angles [deg], coefficients, residual, status.
-pub fn write_trim_history_csv(path: &Path, history: &[TrimRecord]) -> Result<()> {
+/// Writes trim-history rows (rotor name, record) as CSV: update, angles [deg], coefficients,
+/// residual, status.
+pub fn write_trim_history_csv<'a>(
+    path: &Path,
+    rows: impl IntoIterator<Item = (&'a str, &'a TrimRecord)>,
+) -> Result<()> {
+    write_csv(
+        path,
+        &TRIM_HISTORY_HEADER,
+        rows.into_iter().map(|(rotor, t)| {
+            let status = serde_json::to_value(t.status).expect("serialisable");
+            let values = [
+                t.collective_deg,
+                t.cyclic_cos_deg,
+                t.cyclic_sin_deg,
+                t.ct,
+                t.cmx,
+                t.cmy,
+                t.residual,
+            ];
+            std::iter::once(rotor.to_string())
+                .chain(std::iter::once(t.iteration.to_string()))
+                .chain(values.iter().map(|v| v.to_string()))
+                .chain(std::iter::once(
+                    status.as_str().unwrap_or_default().to_string(),
+                ))
+                .collect()
+        }),
+    )
+}
+
+fn write_csv(path: &Path, header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<()> {
     let io = |e: csv::Error| Error::Io {
         path: path.to_path_buf(),
         source: std::io::Error::other(e.to_string()),
     };
     let mut w = csv::Writer::from_path(path).map_err(io)?;
-    for record in history {
-        w.serialize(record).map_err(io)?;
+    w.write_record(header).map_err(io)?;
+    for row in rows {
+        w.write_record(&row).map_err(io)?;
     }
     w.flush().map_err(|e| Error::io(path, e))
 }

@@ -190,12 +190,21 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         assert!(history.iter().all(|h| h.residual.is_finite()));
         // The history as CSV: a header and one line per update.
         let csv = dir.join("trim_history.csv");
-        vbm::output::write_trim_history_csv(&csv, history).unwrap();
+        vbm::output::write_trim_history_csv(&csv, history.iter().map(|h| ("main", h))).unwrap();
         let text = std::fs::read_to_string(&csv).unwrap();
-        assert!(text.starts_with("iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,residual,status\n"), "{text}");
+        assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,residual,status\n"), "{text}");
+        assert!(
+            text.lines().nth(1).unwrap().starts_with("test,1,")
+                || text.lines().nth(1).unwrap().starts_with("main,1,"),
+            "{text}"
+        );
         assert_eq!(text.lines().count(), history.len() + 1);
         let disk = dir.join("disk_loading.csv");
-        vbm::output::write_disk_loading_csv(&disk, run.model().records(0).unwrap()).unwrap();
+        vbm::output::write_disk_loading_csv(
+            &disk,
+            run.model().records(0).unwrap().map(|r| ("main", r)),
+        )
+        .unwrap();
         assert_eq!(
             std::fs::read_to_string(&disk).unwrap().lines().count(),
             30 * 48 + 1

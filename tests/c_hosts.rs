@@ -138,6 +138,9 @@ fn assert_matches_reference(output: &str, what: &str) {
     }
 }
 
+/// Adds the link arguments for one of the two libraries to a compiler command.
+type Link = fn(&mut Command) -> &mut Command;
+
 fn link_dynamic(cmd: &mut Command) -> &mut Command {
     let lib = lib_dir();
     cmd.arg(format!("-L{}", lib.display()))
@@ -150,94 +153,72 @@ fn link_static(cmd: &mut Command) -> &mut Command {
         .args(["-lpthread", "-ldl", "-lm"])
 }
 
+/// Builds a host with `compiler` and `args` (sources and flags, before `-o`) twice — linked
+/// against libvbm.so and against libvbm.a — runs both on the example rotor, and checks their
+/// output against the Rust API. Returns the outputs.
+fn build_both_and_compare(compiler: &Path, args: &[String], name: &str) -> Vec<String> {
+    let out = build_dir();
+    let links: [(&str, Link); 2] = [("dynamic", link_dynamic), ("static", link_static)];
+    links
+        .iter()
+        .map(|(kind, link)| {
+            let exe = out.join(format!("{name}_{kind}"));
+            let mut cmd = Command::new(compiler);
+            cmd.args(args).arg("-o").arg(&exe);
+            run(link(&mut cmd));
+            let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+            assert_matches_reference(&output, &format!("{name} ({kind})"));
+            output
+        })
+        .collect()
+}
+
+fn strings(args: &[&str]) -> Vec<String> {
+    args.iter().map(|a| a.to_string()).collect()
+}
+
 #[test]
 fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
     let Some(cc) = tool("gcc") else { return };
-    let out = build_dir();
-    for (name, link) in [
-        (
-            "host_c_dynamic",
-            link_dynamic as fn(&mut Command) -> &mut Command,
-        ),
-        ("host_c_static", link_static),
-    ] {
-        let exe = out.join(name);
-        let mut cmd = Command::new(&cc);
-        cmd.args([
-            "-std=c99",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-Iinclude",
-            "examples/c/host.c",
-            "-o",
-        ])
-        .arg(&exe);
-        run(link(&mut cmd));
-        let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+    let args = strings(&[
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-Iinclude",
+        "examples/c/host.c",
+    ]);
+    for output in build_both_and_compare(&cc, &args, "host_c") {
         assert!(
             output.contains(&format!("vbm {}", env!("CARGO_PKG_VERSION"))),
             "{output}"
         );
-        assert_matches_reference(&output, name);
     }
 }
 
 #[test]
 fn cpp_host_links_dynamically_and_statically_and_matches_the_rust_api() {
     let Some(cxx) = tool("g++") else { return };
-    let out = build_dir();
-    for (name, link) in [
-        (
-            "host_cpp_dynamic",
-            link_dynamic as fn(&mut Command) -> &mut Command,
-        ),
-        ("host_cpp_static", link_static),
-    ] {
-        let exe = out.join(name);
-        let mut cmd = Command::new(&cxx);
-        cmd.args([
-            "-std=c++17",
-            "-Wall",
-            "-Wextra",
-            "-Werror",
-            "-Iinclude",
-            "examples/cpp/host.cpp",
-            "-o",
-        ])
-        .arg(&exe);
-        run(link(&mut cmd));
-        assert_matches_reference(
-            &run(Command::new(&exe).arg("examples/host_rotor.json")),
-            name,
-        );
-    }
+    let args = strings(&[
+        "-std=c++17",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        "-Iinclude",
+        "examples/cpp/host.cpp",
+    ]);
+    build_both_and_compare(&cxx, &args, "host_cpp");
 }
 
 #[test]
 fn fortran_host_links_dynamically_and_statically_and_matches_the_rust_api() {
     let Some(fc) = tool("gfortran") else { return };
-    let out = build_dir().join("fortran");
-    std::fs::create_dir_all(&out).unwrap();
-    for (name, link) in [
-        (
-            "host_f_dynamic",
-            link_dynamic as fn(&mut Command) -> &mut Command,
-        ),
-        ("host_f_static", link_static),
-    ] {
-        let exe = out.join(name);
-        let mut cmd = Command::new(&fc);
-        cmd.args(["-std=f2008", "-Wall", "-Werror", "-fimplicit-none"])
-            .arg(format!("-J{}", out.display()));
-        cmd.args(["include/vbm.f90", "examples/fortran/host.f90", "-o"])
-            .arg(&exe);
-        run(link(&mut cmd));
-        assert_matches_reference(
-            &run(Command::new(&exe).arg("examples/host_rotor.json")),
-            name,
-        );
-    }
+    let modules = build_dir().join("fortran");
+    std::fs::create_dir_all(&modules).unwrap();
+    let mut args = strings(&["-std=f2008", "-Wall", "-Werror", "-fimplicit-none"]);
+    args.push(format!("-J{}", modules.display()));
+    args.extend(strings(&["include/vbm.f90", "examples/fortran/host.f90"]));
+    build_both_and_compare(&fc, &args, "host_f");
 }
 
 #[test]

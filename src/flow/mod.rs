@@ -2,6 +2,7 @@
 //! that hosts the rotors through the same public model API a C host uses.
 
 pub mod grid;
+pub mod poisson;
 pub mod solver;
 
 pub use grid::{Axis, Grid};

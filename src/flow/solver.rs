@@ -4,8 +4,8 @@
 //! Velocity components live on the faces normal to them, pressure (divided by ρ) in the cells.
 //! Each step: an explicit predictor with a bounded second-order (minmod TVD) convection scheme,
 //! second-order diffusion, the rotor force and — implicitly — the rotor's normal-velocity
-//! coefficient; then a pressure Poisson equation solved by conjugate gradients (Jacobi
-//! preconditioner, warm start) and the projection onto divergence-free faces. The staggered
+//! coefficient; then a pressure Poisson equation solved by multigrid-preconditioned conjugate
+//! gradients (warm start; see `poisson`) and the projection onto divergence-free faces. The staggered
 //! layout needs no face interpolation of the momentum, so the body force cannot decouple
 //! pressure and velocity and the steady answer does not depend on the time step.
 //!
@@ -16,6 +16,7 @@
 use rayon::prelude::*;
 
 use super::grid::Grid;
+use super::poisson::Poisson;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector3};
 
@@ -54,6 +55,7 @@ pub struct FlowSolver {
     pub dt: Real,
     predictor: [Vec<Real>; 3],
     divergence: Vec<Real>,
+    poisson: Poisson,
 }
 
 /// Per-cell inputs of one step: force per unit mass (3n) and the implicit coefficient of the
@@ -108,7 +110,9 @@ impl FlowSolver {
         }
         let u = std::array::from_fn(|d| vec![freestream[d]; face_count(dims, d)]);
         let dt = 0.0;
+        let poisson = Poisson::new(&grid, sides);
         let mut solver = FlowSolver {
+            poisson,
             predictor: std::array::from_fn(|d| vec![0.0; face_count(dims, d)]),
             divergence: vec![0.0; grid.cell_count()],
             p: vec![0.0; grid.cell_count()],
@@ -369,7 +373,14 @@ impl FlowSolver {
         rhs.par_iter_mut().enumerate().for_each(|(c, r)| {
             *r = -self.cell_divergence(&self.predictor, c) / dt;
         });
-        let iterations = conjugate_gradients(self, &rhs, dims)?;
+        let limit = 400;
+        let iterations = self
+            .poisson
+            .solve(&rhs, &mut self.p, self.settings.pressure_tolerance, limit)
+            .filter(|_| self.p.iter().all(|v| v.is_finite()))
+            .ok_or_else(|| {
+                Error::Input("the pressure solve did not converge; lower the CFL number".into())
+            })?;
         // Correction of interior and outlet faces.
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
@@ -436,98 +447,6 @@ impl FlowSolver {
         });
         self.divergence = div;
     }
-
-    /// (L p)_c = Σ_faces A/δ (p_c − p_nb), with p_nb = 0 across outlets and no term across
-    /// inlets and walls.
-    fn laplacian(&self, p: &[Real], out: &mut [Real], diag: bool) {
-        let dims = self.grid.dims();
-        let [nx, ny, _] = dims;
-        out.par_iter_mut().enumerate().for_each(|(c, o)| {
-            let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
-            let mut sum = 0.0;
-            let mut diagonal = 0.0;
-            for a in 0..3 {
-                let axis = &self.grid.axes[a];
-                let (e1, e2) = ((a + 1) % 3, (a + 2) % 3);
-                let area = self.grid.axes[e1].width(q[e1]) * self.grid.axes[e2].width(q[e2]);
-                for high in [false, true] {
-                    let at_boundary = if high { q[a] + 1 == dims[a] } else { q[a] == 0 };
-                    if at_boundary {
-                        if self.sides[a][high as usize] == Side::Outlet {
-                            let coef = area / (0.5 * axis.width(q[a]));
-                            diagonal += coef;
-                            sum += coef * p[c];
-                        }
-                        continue;
-                    }
-                    let mut nb = q;
-                    if high {
-                        nb[a] += 1
-                    } else {
-                        nb[a] -= 1
-                    }
-                    let delta = (axis.centre(q[a]) - axis.centre(nb[a])).abs();
-                    let coef = area / delta;
-                    diagonal += coef;
-                    sum += coef * (p[c] - p[self.grid.cell(nb[0], nb[1], nb[2])]);
-                }
-            }
-            *o = if diag { diagonal } else { sum };
-        });
-    }
-}
-
-/// Preconditioned conjugate gradients for L p = b, starting from the current pressure.
-fn conjugate_gradients(solver: &mut FlowSolver, b: &[Real], _dims: [usize; 3]) -> Result<usize> {
-    let n = b.len();
-    let mut diag = vec![0.0; n];
-    solver.laplacian(&solver.p.clone(), &mut diag, true);
-    let mut x = std::mem::take(&mut solver.p);
-    let mut ax = vec![0.0; n];
-    solver.laplacian(&x, &mut ax, false);
-    let mut r: Vec<Real> = b.iter().zip(&ax).map(|(b, a)| b - a).collect();
-    let norm_b = b.par_iter().map(|v| v * v).sum::<Real>().sqrt().max(1e-300);
-    let mut z: Vec<Real> = r.iter().zip(&diag).map(|(r, d)| r / d).collect();
-    let mut p = z.clone();
-    let mut rz: Real = r.par_iter().zip(z.par_iter()).map(|(a, b)| a * b).sum();
-    let tolerance = solver.settings.pressure_tolerance;
-    let mut iterations = 0;
-    let limit = 20 * (n as f64).cbrt() as usize + 200;
-    while iterations < limit {
-        let rn = r.par_iter().map(|v| v * v).sum::<Real>().sqrt();
-        if rn <= tolerance * norm_b {
-            break;
-        }
-        solver.laplacian(&p, &mut ax, false);
-        let pap: Real = p.par_iter().zip(ax.par_iter()).map(|(a, b)| a * b).sum();
-        if pap.is_nan() || pap <= 0.0 {
-            break;
-        }
-        let alpha = rz / pap;
-        x.par_iter_mut()
-            .zip(p.par_iter())
-            .for_each(|(x, p)| *x += alpha * p);
-        r.par_iter_mut()
-            .zip(ax.par_iter())
-            .for_each(|(r, a)| *r -= alpha * a);
-        z.par_iter_mut()
-            .zip(r.par_iter().zip(diag.par_iter()))
-            .for_each(|(z, (r, d))| *z = r / d);
-        let rz_new: Real = r.par_iter().zip(z.par_iter()).map(|(a, b)| a * b).sum();
-        let beta = rz_new / rz;
-        rz = rz_new;
-        p.par_iter_mut()
-            .zip(z.par_iter())
-            .for_each(|(p, z)| *p = z + beta * *p);
-        iterations += 1;
-    }
-    if x.iter().any(|v| !v.is_finite()) {
-        return Err(Error::Input(
-            "the pressure solve produced non-finite values".into(),
-        ));
-    }
-    solver.p = x;
-    Ok(iterations)
 }
 
 /// Minmod-limited upwind value at a face with advecting velocity `f` between φ0 (upwind side

@@ -11,6 +11,9 @@ use super::grid::{Axis, Grid};
 use super::solver::Side;
 use crate::math::Real;
 
+/// Fewest values per parallel task: smaller arrays (coarse levels) stay on one thread, where
+/// splitting them would cost more in scheduling than it saves.
+const MIN_LEN: usize = 8192;
 /// Smallest number of cells of a level worth coarsening further.
 const COARSEST: usize = 64;
 /// Jacobi damping and sweeps per level (before and after the coarse correction).
@@ -94,9 +97,11 @@ impl Poisson {
             let alpha = rz / pap;
             x.par_iter_mut()
                 .zip(p.par_iter())
+                .with_min_len(MIN_LEN)
                 .for_each(|(x, p)| *x += alpha * p);
             r.par_iter_mut()
                 .zip(ax.par_iter())
+                .with_min_len(MIN_LEN)
                 .for_each(|(r, a)| *r -= alpha * a);
             self.precondition(&r, &mut z);
             let rz_new = dot(&r, &z);
@@ -104,6 +109,7 @@ impl Poisson {
             rz = rz_new;
             p.par_iter_mut()
                 .zip(z.par_iter())
+                .with_min_len(MIN_LEN)
                 .for_each(|(p, z)| *p = z + beta * *p);
         }
         (norm(&r) <= tolerance * norm_b).then_some(max_iterations)
@@ -140,6 +146,7 @@ impl Poisson {
         // one (4 fine faces of area A/4 at half the spacing per coarse face): halve the correction.
         x.par_iter_mut()
             .zip(level.parent.par_iter())
+            .with_min_len(MIN_LEN)
             .for_each(|(x, &p)| *x += 0.5 * coarse_x[p as usize]);
         for _ in 0..SWEEPS {
             jacobi(level, b, x);
@@ -148,7 +155,11 @@ impl Poisson {
 }
 
 fn dot(a: &[Real], b: &[Real]) -> Real {
-    a.par_iter().zip(b.par_iter()).map(|(a, b)| a * b).sum()
+    a.par_iter()
+        .zip(b.par_iter())
+        .with_min_len(MIN_LEN)
+        .map(|(a, b)| a * b)
+        .sum()
 }
 
 fn norm(a: &[Real]) -> Real {
@@ -170,32 +181,38 @@ fn neighbour(dims: [usize; 3], c: usize, m: usize) -> usize {
 
 fn apply(level: &Level, x: &[Real], out: &mut [Real]) {
     let dims = level.dims;
-    out.par_iter_mut().enumerate().for_each(|(c, o)| {
-        let coefficients = &level.coefficients[c];
-        let mut sum = level.diagonal[c] * x[c];
-        for (m, &a) in coefficients.iter().enumerate() {
-            if a != 0.0 {
-                sum -= a * x[neighbour(dims, c, m)];
+    out.par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(c, o)| {
+            let coefficients = &level.coefficients[c];
+            let mut sum = level.diagonal[c] * x[c];
+            for (m, &a) in coefficients.iter().enumerate() {
+                if a != 0.0 {
+                    sum -= a * x[neighbour(dims, c, m)];
+                }
             }
-        }
-        *o = sum;
-    });
+            *o = sum;
+        });
 }
 
 /// One damped Jacobi sweep on L x = b.
 fn jacobi(level: &Level, b: &[Real], x: &mut [Real]) {
     let dims = level.dims;
     let old = x.to_vec();
-    x.par_iter_mut().enumerate().for_each(|(c, x)| {
-        let mut off = 0.0;
-        for (m, &a) in level.coefficients[c].iter().enumerate() {
-            if a != 0.0 {
-                off += a * old[neighbour(dims, c, m)];
+    x.par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_LEN)
+        .for_each(|(c, x)| {
+            let mut off = 0.0;
+            for (m, &a) in level.coefficients[c].iter().enumerate() {
+                if a != 0.0 {
+                    off += a * old[neighbour(dims, c, m)];
+                }
             }
-        }
-        let jacobi = (b[c] + off) / level.diagonal[c];
-        *x = (1.0 - OMEGA) * old[c] + OMEGA * jacobi;
-    });
+            let jacobi = (b[c] + off) / level.diagonal[c];
+            *x = (1.0 - OMEGA) * old[c] + OMEGA * jacobi;
+        });
 }
 
 /// The operator's coefficients on `grid`.
@@ -209,6 +226,7 @@ fn discretise(grid: &Grid, sides: [[Side; 2]; 3]) -> Level {
         .par_iter_mut()
         .zip(diagonal.par_iter_mut())
         .enumerate()
+        .with_min_len(MIN_LEN)
         .for_each(|(c, (coef, diag))| {
             let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
             for a in 0..3 {

@@ -169,9 +169,13 @@ impl FlowSolver {
         self.dt = self.time_step();
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
-            predictor.par_iter_mut().enumerate().for_each(|(f, out)| {
-                *out = self.predict(d, f, forcing);
-            });
+            predictor
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(f, out)| {
+                    *out = self.predict(d, f, forcing);
+                });
             self.predictor[d] = predictor;
         }
         let iterations = self.project()?;

@@ -58,6 +58,14 @@ impl Blade {
     pub fn section(&self, r: Real) -> Section {
         let x = r / self.tip_radius;
         let s = &self.stations;
+        if s.is_empty() {
+            // A prescribed-loading disk has no blade sections.
+            return Section {
+                chord: 0.0,
+                twist: 0.0,
+                airfoils: (0, 0, 0.0),
+            };
+        }
         let last = s.len() - 1;
         let i = s[..last]
             .iter()

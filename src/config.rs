@@ -210,10 +210,19 @@ pub struct RotorConfig {
     /// of the slab test. Default: none.
     #[serde(default)]
     pub cells: Option<Vec<usize>>,
-    /// Blade geometry. Required.
-    pub blade: BladeConfig,
+    /// How the disk is loaded: "bet" (blade elements with airfoil tables) or "prescribed" (an
+    /// actuator disk with the loading of `prescribed`). Default "bet".
+    #[serde(default)]
+    pub loading: LoadingKind,
+    /// The loading of a prescribed disk: a radial table or a uniform CT.
+    #[serde(default)]
+    pub prescribed: Option<PrescribedConfig>,
+    /// Blade geometry. Required for "bet" loading.
+    #[serde(default)]
+    pub blade: Option<BladeConfig>,
     /// Airfoil files by name (relative paths resolve against the configuration's folder).
-    /// Required: every station's airfoil must be listed.
+    /// Required for "bet" loading: every station's airfoil must be listed.
+    #[serde(default)]
     pub airfoils: BTreeMap<String, String>,
     /// Blade pitch. Default: all zero.
     #[serde(default)]
@@ -238,6 +247,36 @@ pub struct RotorConfig {
     /// the forces). Default false.
     #[serde(default)]
     pub radial_velocity_in_mach_reynolds: bool,
+}
+
+/// How a rotor disk is loaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadingKind {
+    /// Blade-element theory with airfoil tables (SPEC §3).
+    #[default]
+    Bet,
+    /// An actuator disk with a prescribed loading.
+    Prescribed,
+}
+
+/// Prescribed loading: either `uniform_ct` (thrust spread evenly over the annulus, no torque) or
+/// a radial table of dCT/d(r/R) and dCQ/d(r/R), linear between its points and zero outside.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrescribedConfig {
+    /// Thrust coefficient spread uniformly over the annulus.
+    #[serde(default)]
+    pub uniform_ct: Option<f64>,
+    /// Stations r/R of the table, strictly increasing in [0, 1].
+    #[serde(default, rename = "r_over_R")]
+    pub r_over_r: Vec<f64>,
+    /// dCT/d(r/R) at the stations.
+    #[serde(default)]
+    pub dct_dr: Vec<f64>,
+    /// dCQ/d(r/R) at the stations (default: zero torque).
+    #[serde(default)]
+    pub dcq_dr: Vec<f64>,
 }
 
 /// Blade geometry.
@@ -709,7 +748,16 @@ impl RotorConfig {
                 "is used only with \"propeller\": true",
             );
         }
-        self.check_blade(at, p);
+        match self.loading {
+            LoadingKind::Bet => match &self.blade {
+                Some(blade) => self.check_blade(blade, at, p),
+                None => p.add(
+                    &at.key("blade"),
+                    "is required for \"bet\" loading (or set \"loading\": \"prescribed\")",
+                ),
+            },
+            LoadingKind::Prescribed => self.check_prescribed(at, p),
+        }
         let pitch = at.key("pitch");
         p.finite(&pitch.key("collective_deg"), self.pitch.collective_deg);
         p.finite(&pitch.key("cyclic_cos_deg"), self.pitch.cyclic_cos_deg);
@@ -773,9 +821,64 @@ impl RotorConfig {
         }
     }
 
-    fn check_blade(&self, at: &JsonPath, p: &mut Problems) {
+    fn check_prescribed(&self, at: &JsonPath, p: &mut Problems) {
+        let here = at.key("prescribed");
+        let Some(table) = &self.prescribed else {
+            p.add(&here, "is required for \"prescribed\" loading: {\"uniform_ct\": CT} or {\"r_over_R\": [...], \"dct_dr\": [...], \"dcq_dr\": [...]}");
+            return;
+        };
+        match table.uniform_ct {
+            Some(ct) => {
+                p.finite(&here.key("uniform_ct"), ct);
+                if !table.r_over_r.is_empty() {
+                    p.add(
+                        &here.key("r_over_R"),
+                        "give either uniform_ct or a radial table, not both",
+                    );
+                }
+            }
+            None => {
+                let n = table.r_over_r.len();
+                if n < 2 {
+                    p.add(
+                        &here.key("r_over_R"),
+                        format!("needs at least 2 stations, got {n}"),
+                    );
+                }
+                if table.dct_dr.len() != n {
+                    p.add(
+                        &here.key("dct_dr"),
+                        format!("has {} values for {n} stations", table.dct_dr.len()),
+                    );
+                }
+                if !table.dcq_dr.is_empty() && table.dcq_dr.len() != n {
+                    p.add(
+                        &here.key("dcq_dr"),
+                        format!("has {} values for {n} stations", table.dcq_dr.len()),
+                    );
+                }
+                for (k, &x) in table.r_over_r.iter().enumerate() {
+                    if !(x.is_finite() && (0.0..=1.0).contains(&x))
+                        || (k > 0 && x <= table.r_over_r[k - 1])
+                    {
+                        p.add(
+                            &here.key("r_over_R").index(k),
+                            format!("must increase strictly within [0, 1], got {x}"),
+                        );
+                    }
+                }
+                for (key, values) in [("dct_dr", &table.dct_dr), ("dcq_dr", &table.dcq_dr)] {
+                    for (k, &v) in values.iter().enumerate() {
+                        p.finite(&here.key(key).index(k), v);
+                    }
+                }
+            }
+        }
+    }
+
+    fn check_blade(&self, blade: &BladeConfig, at: &JsonPath, p: &mut Problems) {
         let stations = at.key("blade").key("stations");
-        let list = &self.blade.stations;
+        let list = &blade.stations;
         if list.len() < 2 {
             p.add(
                 &stations,

@@ -10,7 +10,7 @@ use crate::airfoil::{Airfoil, ClampCounts};
 use crate::blade::{Blade, Flapping, Pitch, Station};
 use serde::Serialize;
 
-use crate::config::{CoveragePolicy, DiskMode, Problem, RotorConfig, TipLossModel};
+use crate::config::{CoveragePolicy, DiskMode, LoadingKind, Problem, RotorConfig, TipLossModel};
 use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
 use crate::loads::RotorLoads;
@@ -153,6 +153,23 @@ pub struct Rotor {
     pub clamp_counts: ClampCounts,
     /// Trim controller.
     pub trim: Trim,
+    /// How the disk is loaded.
+    pub loading: Loading,
+}
+
+/// How a rotor's disk is loaded.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Loading {
+    /// Blade elements with airfoil tables.
+    Bet,
+    /// Thrust coefficient spread evenly over the annulus.
+    UniformCt(Real),
+    /// dCT/d(r/R) and dCQ/d(r/R) tabulated over r/R, linear between points, zero outside.
+    Radial {
+        r_over_r: Vec<Real>,
+        dct_dr: Vec<Real>,
+        dcq_dr: Vec<Real>,
+    },
 }
 
 /// Loads airfoil files once per path.
@@ -196,8 +213,8 @@ impl Rotor {
         }
         let stations = config
             .blade
-            .stations
             .iter()
+            .flat_map(|b| &b.stations)
             .map(|s| Station {
                 r_over_r: s.r_over_r,
                 chord: s.chord,
@@ -269,6 +286,21 @@ impl Rotor {
             records: Vec::new(),
             loads: RotorLoads::default(),
             clamp_counts: ClampCounts::default(),
+            loading: match (config.loading, &config.prescribed) {
+                (LoadingKind::Prescribed, Some(p)) => match p.uniform_ct {
+                    Some(ct) => Loading::UniformCt(ct),
+                    None => Loading::Radial {
+                        r_over_r: p.r_over_r.clone(),
+                        dct_dr: p.dct_dr.clone(),
+                        dcq_dr: if p.dcq_dr.is_empty() {
+                            vec![0.0; p.r_over_r.len()]
+                        } else {
+                            p.dcq_dr.clone()
+                        },
+                    },
+                },
+                _ => Loading::Bet,
+            },
             trim: Trim::new(TrimSettings {
                 mode: config.trim.mode,
                 target: [

@@ -12,7 +12,7 @@ use std::f64::consts::TAU;
 use crate::airfoil::{Clamped, SectionCoefficients};
 use crate::blade::Pitch;
 use crate::math::{Real, Vector3};
-use crate::rotor::{DiskCell, Fluid, Rotor};
+use crate::rotor::{DiskCell, Fluid, Loading, Rotor};
 use crate::tip_loss::root_loss_factor;
 
 /// Step in α [rad] of the finite difference for the lift slope of the implicit coefficient.
@@ -74,6 +74,9 @@ pub fn cell_source(
     rho: Real,
     implicit: bool,
 ) -> CellResult {
+    if !matches!(rotor.loading, Loading::Bet) {
+        return prescribed_source(rotor, cell, rho);
+    }
     let normal = rotor.frame.normal;
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
     // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
@@ -170,6 +173,66 @@ pub fn cell_source(
         },
         clamped: section.clamped,
     }
+}
+
+/// The source of a prescribed-loading disk (an actuator disk): with q = ρπR²(ΩR)², uniform
+/// CT gives the pressure jump Δp = CT q / (π(R² − r₀²)) over ΔS; a radial table gives
+/// dT/dr = q (dCT/dx)/R and dQ/dr = q R (dCQ/dx)/R, shared as ΔS/(2πr) of the annulus.
+fn prescribed_source(rotor: &Rotor, cell: &DiskCell, rho: Real) -> CellResult {
+    let radius = rotor.tip_radius();
+    let q = rho * std::f64::consts::PI * radius * radius * (rotor.omega * radius).powi(2);
+    let blades = rotor.blades as Real;
+    let share = cell.area / (TAU * cell.r);
+    // Per unit span and blade, as the blade-element records: dT' and dQ' [N/m].
+    let (dt, dq) = match &rotor.loading {
+        Loading::UniformCt(ct) => {
+            let root = rotor.blade.root_radius;
+            let pressure = ct * q / (std::f64::consts::PI * (radius * radius - root * root));
+            (pressure * TAU * cell.r / blades, 0.0)
+        }
+        Loading::Radial {
+            r_over_r,
+            dct_dr,
+            dcq_dr,
+        } => {
+            let x = cell.r / radius;
+            let at = |values: &[Real]| interpolate(r_over_r, values, x);
+            (
+                q * at(dct_dr) / radius / blades,
+                q * at(dcq_dr) / cell.r / blades,
+            )
+        }
+        Loading::Bet => unreachable!("handled by cell_source"),
+    };
+    let force = (rotor.frame.normal * dt - cell.tangential * dq) * (blades * share);
+    CellResult {
+        force,
+        implicit: 0.0,
+        record: DiskRecord {
+            cell: cell.cell,
+            r: cell.r,
+            psi: cell.psi,
+            loss_factor: 1.0,
+            dt,
+            dq,
+            area: cell.area,
+            ..DiskRecord::default()
+        },
+        clamped: Clamped::NONE,
+    }
+}
+
+/// Linear interpolation of `values` over ascending `xs` at `x`; zero outside [xs₀, xs_last].
+fn interpolate(xs: &[Real], values: &[Real], x: Real) -> Real {
+    if x < xs[0] || x > xs[xs.len() - 1] {
+        return 0.0;
+    }
+    let i = xs
+        .windows(2)
+        .position(|w| x <= w[1])
+        .unwrap_or(xs.len() - 2);
+    let t = (x - xs[i]) / (xs[i + 1] - xs[i]);
+    (1.0 - t) * values[i] + t * values[i + 1]
 }
 
 /// Cl and Cd of the cell's section, blended between its two airfoils by span weight.

@@ -523,3 +523,80 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
     assert_eq!(out[0].0, out[1].0);
     assert_eq!(out[0].1, out[1].1);
 }
+
+/// A prescribed-loading rotor (an actuator disk) of radius 1, root 0.2: no blade, no airfoils.
+fn actuator(prescribed: serde_json::Value) -> serde_json::Value {
+    json!({"name": "disk", "centre": [0.0, 0.0, 0.0], "tip_radius": 1.0, "root_radius": 0.2,
+           "thickness": 0.1, "blades": 3, "rpm": 600.0, "loading": "prescribed", "prescribed": prescribed})
+}
+
+#[test]
+fn prescribed_uniform_ct_spreads_the_thrust_evenly_over_the_annulus() {
+    let dir = scratch("prescribed_uniform");
+    let mut m = model(&dir, vec![actuator(json!({"uniform_ct": 0.005}))]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 12, 24, 1, 0.1);
+    let s = run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
+    let l = m.rotor_state(0).unwrap().loads;
+    assert!(rel(l.ct, 0.005) < 1e-12 && l.torque == 0.0, "CT {}", l.ct);
+    // Δp = CT ρπR²(ΩR)² / (π(R² − r₀²)) on every cell: S_z V / ΔS = −Δp (ΔS = V/t).
+    let omega_r = 600.0 * TAU / 60.0;
+    let dp = 0.005 * 1.225 * PI * omega_r * omega_r / (PI * (1.0 - 0.04));
+    for (i, v) in volumes.iter().enumerate() {
+        let per_area = s[3 * i + 2] * v / (v / 0.1);
+        assert!(
+            rel(per_area, -dp) < 1e-12,
+            "cell {i}: {per_area} vs {}",
+            -dp
+        );
+    }
+}
+
+#[test]
+fn prescribed_radial_table_integrates_to_its_coefficients() {
+    // dCT/dx = 0.01 x and dCQ/dx = 0.001 over x = r/R in [0, 1], the disk from x = 0.2:
+    // CT = 0.01 (1 − 0.2²)/2 = 0.0048, CQ = 0.001·0.8 = 0.0008 (the ring midpoint rule is exact
+    // for these linear integrands).
+    let dir = scratch("prescribed_radial");
+    let table = json!({"r_over_R": [0.0, 1.0], "dct_dr": [0.0, 0.01], "dcq_dr": [0.001, 0.001]});
+    let mut m = model(&dir, vec![actuator(table)]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 24, 1, 0.1);
+    run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
+    let l = m.rotor_state(0).unwrap().loads;
+    assert!(rel(l.ct, 0.0048) < 1e-12, "CT {}", l.ct);
+    assert!(rel(l.cq, 0.0008) < 1e-12, "CQ {}", l.cq);
+    assert!(l.thrust > 0.0 && l.torque > 0.0);
+}
+
+#[test]
+fn prescribed_and_bet_loading_need_their_own_keys() {
+    let err =
+        vbm::config::Config::parse(&config(vec![actuator(serde_json::Value::Null)]), "c.json")
+            .unwrap_err()
+            .to_string();
+    assert!(
+        err.contains("rotors[0].prescribed")
+            && err.contains("is required for \"prescribed\" loading"),
+        "{err}"
+    );
+    let mut r = actuator(json!({"r_over_R": [0.0, 1.0], "dct_dr": [0.0]}));
+    r.as_object_mut().unwrap().remove("loading");
+    let err = vbm::config::Config::parse(&config(vec![r]), "c.json")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("rotors[0].blade") && err.contains("is required for \"bet\" loading"),
+        "{err}"
+    );
+    let err = vbm::config::Config::parse(
+        &config(vec![actuator(
+            json!({"r_over_R": [0.0, 1.0], "dct_dr": [0.0]}),
+        )]),
+        "c.json",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("rotors[0].prescribed.dct_dr") && err.contains("has 1 values for 2 stations"),
+        "{err}"
+    );
+}

@@ -171,6 +171,23 @@ fn box_mesh(lo: [f64; 3], hi: [f64; 3], n: [usize; 3]) -> (Vec<f64>, Vec<f64>, V
     (c, v, mn, mx)
 }
 
+/// A model of one floating rotor (see `floating_rotor`) on `threads` threads.
+fn floating_model(
+    dir: &std::path::Path,
+    foil: &str,
+    centre: [f64; 3],
+    pitch: f64,
+    bank: f64,
+    threads: usize,
+) -> Model {
+    Model::from_json(
+        &config(vec![floating_rotor(foil, centre, pitch, bank)]),
+        dir,
+        Some(threads),
+    )
+    .unwrap()
+}
+
 const ANNULUS: f64 = PI * (1.0 - 0.04);
 
 fn located_area(m: &Model) -> f64 {
@@ -203,12 +220,7 @@ fn disk_areas_sum_to_the_annulus_on_a_tilted_offset_disk_in_a_box_mesh() {
     assert!(m.warnings().is_empty(), "{:?}", m.warnings());
     // The same disk exactly on a grid plane (z = 0 is a node plane of a 30-cell grid over
     // [-1.5, 1.5]): every section belongs to exactly one of the two cells sharing the face.
-    let mut flat = Model::from_json(
-        &config(vec![floating_rotor(&foil, [0.0, 0.0, 0.0], 0.0, 0.0)]),
-        &dir,
-        Some(2),
-    )
-    .unwrap();
+    let mut flat = floating_model(&dir, &foil, [0.0, 0.0, 0.0], 0.0, 0.0, 2);
     flat.set_cells(&c, &v).unwrap();
     flat.set_cell_boxes(&mn, &mx).unwrap();
     assert!(
@@ -264,12 +276,7 @@ fn cells_straddling_the_tip_and_root_get_the_exact_partial_area() {
     //    minus ∫_{−b}^{b} (√(r₀² − y²) − 0.15) dy = b√(r₀² − b²) + r₀² asin(b/r₀) − 2b·0.15, b = 0.05.
     let dir = scratch("float_partial");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
-    let mut m = Model::from_json(
-        &config(vec![floating_rotor(&foil, [0.0; 3], 0.0, 0.0)]),
-        &dir,
-        Some(1),
-    )
-    .unwrap();
+    let mut m = floating_model(&dir, &foil, [0.0; 3], 0.0, 0.0, 1);
     let min = [0.9, -0.1, -0.05, 0.15, -0.05, -0.05];
     let max = [1.1, 0.1, 0.05, 0.25, 0.05, 0.05];
     let centres = [1.0, 0.0, 0.0, 0.2, 0.0, 0.0];
@@ -317,12 +324,7 @@ fn partly_outside_warns_with_the_fraction_and_entirely_outside_is_an_error() {
     let (c, v, mn, mx) = box_mesh([-0.5, -1.2, -0.2], [1.2, 1.2, 0.2], [34, 48, 4]);
     let segment = (0.5f64).acos() - 0.5 * (0.75f64).sqrt();
     let fraction = segment / ANNULUS;
-    let mut m = Model::from_json(
-        &config(vec![floating_rotor(&foil, [0.0, 0.0, 0.013], 0.0, 0.0)]),
-        &dir,
-        Some(1),
-    )
-    .unwrap();
+    let mut m = floating_model(&dir, &foil, [0.0, 0.0, 0.013], 0.0, 0.0, 1);
     m.set_cells(&c, &v).unwrap();
     m.set_cell_boxes(&mn, &mx).unwrap();
     let cov = m.rotors()[0].coverage.unwrap();
@@ -348,12 +350,7 @@ fn partly_outside_warns_with_the_fraction_and_entirely_outside_is_an_error() {
     let err = m.set_cell_boxes(&mn, &mx).unwrap_err().to_string();
     assert!(err.contains("lies outside the mesh"), "{err}");
     // Entirely outside: an error, whatever the policy.
-    let mut m = Model::from_json(
-        &config(vec![floating_rotor(&foil, [5.0, 0.0, 0.0], 0.0, 0.0)]),
-        &dir,
-        Some(1),
-    )
-    .unwrap();
+    let mut m = floating_model(&dir, &foil, [5.0, 0.0, 0.0], 0.0, 0.0, 1);
     m.set_cells(&c, &v).unwrap();
     let err = m.set_cell_boxes(&mn, &mx).unwrap_err().to_string();
     assert!(
@@ -367,12 +364,7 @@ fn a_moved_disk_locates_the_same_cells_as_a_fresh_build() {
     let dir = scratch("float_move");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
     let (c, v, mn, mx) = box_mesh([-1.6; 3], [1.6; 3], [24, 24, 24]);
-    let mut moving = Model::from_json(
-        &config(vec![floating_rotor(&foil, [0.0; 3], 0.0, 0.0)]),
-        &dir,
-        Some(2),
-    )
-    .unwrap();
+    let mut moving = floating_model(&dir, &foil, [0.0; 3], 0.0, 0.0, 2);
     moving.set_cells(&c, &v).unwrap();
     moving.set_cell_boxes(&mn, &mx).unwrap();
     for (centre, pitch, bank) in [
@@ -383,12 +375,7 @@ fn a_moved_disk_locates_the_same_cells_as_a_fresh_build() {
         moving
             .set_rotor_pose(0, centre, f64::to_radians(pitch), f64::to_radians(bank))
             .unwrap();
-        let mut fresh = Model::from_json(
-            &config(vec![floating_rotor(&foil, centre, pitch, bank)]),
-            &dir,
-            Some(2),
-        )
-        .unwrap();
+        let mut fresh = floating_model(&dir, &foil, centre, pitch, bank, 2);
         fresh.set_cells(&c, &v).unwrap();
         fresh.set_cell_boxes(&mn, &mx).unwrap();
         let (a, b) = (&moving.rotors()[0].disk, &fresh.rotors()[0].disk);
@@ -471,12 +458,7 @@ fn floating_and_embedded_agree_and_floating_loads_are_mesh_independent() {
 fn floating_disk_without_geometry_is_a_call_order_error() {
     let dir = scratch("float_order");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
-    let mut m = Model::from_json(
-        &config(vec![floating_rotor(&foil, [0.0; 3], 0.0, 0.0)]),
-        &dir,
-        Some(1),
-    )
-    .unwrap();
+    let mut m = floating_model(&dir, &foil, [0.0; 3], 0.0, 0.0, 1);
     let (c, v, mn, _) = box_mesh([-1.2; 3], [1.2; 3], [6, 6, 6]);
     m.set_cells(&c, &v).unwrap();
     let mut s = vec![0.0; c.len()];
@@ -506,7 +488,7 @@ proptest! {
     ) {
         let dir = scratch("float_prop");
         let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
-        let mut m = Model::from_json(&config(vec![floating_rotor(&foil, centre, pitch, bank)]), &dir, Some(1)).unwrap();
+        let mut m = floating_model(&dir, &foil, centre, pitch, bank, 1);
         let (c, v, mn, mx) = box_mesh([-1.45, -1.5, -1.55], [1.55, 1.5, 1.45], [cells, cells + 1, cells + 2]);
         m.set_cells(&c, &v).unwrap();
         m.set_cell_boxes(&mn, &mx).unwrap();

@@ -1,22 +1,32 @@
-//! Standalone cases (`vbm run`): a configuration with a `flow` and an `output` section, run on a
-//! built-in inflow model, with the results written to the output folder.
+//! Standalone cases (`vbm run`): a configuration with a `flow` and an `output` section, run on
+//! the built-in flow solver (`"model": "cfd"`) or a built-in inflow model, with the results
+//! written to the output folder.
 //!
-//! Outputs: `summary.json` (per rotor: loads, coefficients, angles, trim, clamping, inflow),
-//! `disk_loading.csv` (every disk point of every rotor), `trim_history.csv`.
+//! Outputs: `summary.json` (per rotor: loads, coefficients, angles, trim, clamping, inflow; run
+//! statistics), `disk_loading.csv` (every disk point of every rotor), `trim_history.csv`,
+//! `disk.vtk` (disk points with their loads), PNG plots (`disk_loading.png` per rotor,
+//! `radial_loads.png`, `trim_convergence.png`); on the flow solver also `convergence.csv`,
+//! `flow.vtk` (velocity, pressure, source) and `residuals.png`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
+use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::json;
 
 use crate::airfoil::ClampCounts;
-use crate::config::{Config, FlowModel, Source};
+use crate::config::{Config, FlowConfig, FlowModel, Source};
 use crate::error::{Error, Result};
+use crate::flow::{ConvergenceRecord, Coupled};
 use crate::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
 use crate::loads::RotorLoads;
+use crate::math::Real;
 use crate::model::Model;
 use crate::output;
+use crate::plot::{self, Series};
 use crate::trim::TrimStatus;
+use crate::vtk::{self, Field};
 
 /// One rotor's results.
 #[derive(Clone, Debug, Serialize)]
@@ -51,31 +61,21 @@ pub struct TrimSummary {
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
     pub rotors: Vec<RotorSummary>,
-    pub flow: serde_json::Value,
-    pub trim_updates: usize,
+    /// Run statistics: flow model, grid, iterations, convergence, wall time.
+    pub run: serde_json::Value,
+    /// Files written.
     pub files: Vec<String>,
 }
 
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
-/// relative to the case's folder).
-pub fn run(path: &Path, output: Option<&Path>) -> Result<RunSummary> {
+/// relative to the case's folder); `progress` shows a progress bar on the terminal.
+pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSummary> {
     let (config, source) = Config::from_file(path)?;
     let Some(flow) = config.flow.clone() else {
         return Err(Error::Input(format!(
             "{}: a case needs a \"flow\" section, e.g. \"flow\": {{\"model\": \"bemt\", \"freestream\": [0, 0, 0]}}",
             path.display()
         )));
-    };
-    let inflow = match flow.model {
-        FlowModel::Uniform => InflowModel::Uniform { longitudinal: flow.longitudinal },
-        FlowModel::Bemt => InflowModel::Bemt { tip_loss: flow.bemt_tip_loss },
-        FlowModel::PittPeters => InflowModel::PittPeters,
-        FlowModel::Cfd => {
-            return Err(Error::Input(format!(
-                "{}: \"model\": \"cfd\" — the built-in flow solver is not yet available to vbm run; use \"uniform\", \"bemt\" or \"pitt-peters\"",
-                path.display()
-            )))
-        }
     };
     let dir = match output {
         Some(dir) => dir.to_path_buf(),
@@ -85,26 +85,124 @@ pub fn run(path: &Path, output: Option<&Path>) -> Result<RunSummary> {
     };
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let model = Model::from_config(&config, &source, config.threads)?;
+    let start = Instant::now();
+    let inflow = match flow.model {
+        FlowModel::Uniform => InflowModel::Uniform {
+            longitudinal: flow.longitudinal,
+        },
+        FlowModel::Bemt => InflowModel::Bemt {
+            tip_loss: flow.bemt_tip_loss,
+        },
+        FlowModel::PittPeters => InflowModel::PittPeters,
+        FlowModel::Cfd => return run_cfd(model, &flow, &dir, progress, start),
+    };
     let grid = DiskGrid {
         radial: flow.rings,
         azimuthal: flow.points_per_ring,
     };
     let mut run = Standalone::new(model, inflow, flow.freestream, grid)?;
     let updates = run.run(flow.trim_updates)?;
-    let summary = summarize(&run, &flow, updates, &dir)?;
-    write_outputs(&run, &summary, &dir)?;
+    let statistics = json!({
+        "model": model_name(flow.model),
+        "freestream": flow.freestream,
+        "rings": flow.rings,
+        "points_per_ring": flow.points_per_ring,
+        "inflow_iterations": run.inflow_iterations,
+        "trim_updates": updates,
+        "wall_time_s": start.elapsed().as_secs_f64(),
+    });
+    let inflow: Vec<Option<InflowState>> = (0..run.model().rotor_count())
+        .map(|i| run.inflow_state(i).cloned())
+        .collect();
+    let marker = 1.0 / flow.rings as Real;
+    let mut summary = summarize(run.model(), inflow, statistics);
+    write_common(run.model(), &mut summary, &dir, marker)?;
+    write_summary(&mut summary, &dir)?;
+    Ok(summary)
+}
+
+fn model_name(model: FlowModel) -> &'static str {
+    match model {
+        FlowModel::Cfd => "cfd",
+        FlowModel::Uniform => "uniform",
+        FlowModel::Bemt => "bemt",
+        FlowModel::PittPeters => "pitt-peters",
+    }
+}
+
+fn run_cfd(
+    model: Model,
+    flow: &FlowConfig,
+    dir: &Path,
+    progress: bool,
+    start: Instant,
+) -> Result<RunSummary> {
+    let mut coupled = Coupled::new(model, flow)?;
+    let bar = if progress {
+        let bar = ProgressBar::new(flow.max_iterations as u64);
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:30}] {pos}/{len} {msg}")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let outcome = coupled.run(|r: &ConvergenceRecord| {
+        bar.set_position(r.iteration as u64);
+        let ct: Vec<String> = r.ct.iter().map(|c| format!("{c:.5}")).collect();
+        bar.set_message(format!(
+            "momentum {:.2e} continuity {:.2e} load change {:.1e} CT {}",
+            r.residual.momentum,
+            r.residual.continuity,
+            r.load_change,
+            ct.join(" ")
+        ));
+    });
+    bar.finish_and_clear();
+    let outcome = outcome?;
+    let solver = coupled.solver();
+    let grid = &solver.grid;
+    let statistics = json!({
+        "model": "cfd",
+        "freestream": solver.freestream(),
+        "grid_cells": grid.cell_count(),
+        "grid_dims": grid.dims(),
+        "cells_per_radius": flow.grid.cells_per_radius,
+        "iterations": outcome.iterations,
+        "converged": outcome.converged,
+        "tolerance": flow.tolerance,
+        "final_load_change": coupled.history().last().map(|r| r.load_change),
+        "pressure_iterations": coupled.history().iter().map(|r| r.residual.pressure_iterations).sum::<usize>(),
+        "viscosity": solver.viscosity(),
+        "wall_time_s": start.elapsed().as_secs_f64(),
+    });
+    let rotors = coupled.model().rotor_count();
+    let mut summary = summarize(coupled.model(), vec![None; rotors], statistics);
+    let marker = 1.0 / flow.grid.cells_per_radius;
+    write_common(coupled.model(), &mut summary, dir, marker)?;
+    write_flow(&coupled, &mut summary, dir)?;
+    write_summary(&mut summary, dir)?;
+    if !outcome.converged {
+        eprintln!(
+            "warning: the flow did not converge in {} iterations (load change {:.2e} > tolerance {:.1e}); results written anyway",
+            outcome.iterations,
+            coupled.history().last().map_or(Real::NAN, |r| r.load_change),
+            flow.tolerance
+        );
+    }
     Ok(summary)
 }
 
 fn summarize(
-    run: &Standalone,
-    flow: &crate::config::FlowConfig,
-    updates: usize,
-    dir: &Path,
-) -> Result<RunSummary> {
-    let model = run.model();
+    model: &Model,
+    inflow: Vec<Option<InflowState>>,
+    statistics: serde_json::Value,
+) -> RunSummary {
     let rotors = (0..model.rotor_count())
-        .map(|i| {
+        .zip(inflow)
+        .map(|(i, inflow)| {
             let s = model.rotor_state(i).expect("in range");
             let l = s.loads;
             RotorSummary {
@@ -127,42 +225,64 @@ fn summarize(
                 },
                 loads: l,
                 clamping: s.clamp_counts,
-                inflow: run.inflow_state(i).cloned(),
+                inflow,
             }
         })
         .collect();
-    let files = ["summary.json", "disk_loading.csv", "trim_history.csv"]
-        .iter()
-        .map(|f| dir.join(f).display().to_string())
-        .collect();
-    Ok(RunSummary {
+    RunSummary {
         rotors,
-        flow: json!({
-            "model": format!("{:?}", flow.model).to_lowercase(),
-            "freestream": flow.freestream,
-            "rings": flow.rings,
-            "points_per_ring": flow.points_per_ring,
-            "inflow_iterations": run.inflow_iterations,
-        }),
-        trim_updates: updates,
-        files,
-    })
+        run: statistics,
+        files: Vec::new(),
+    }
 }
 
-fn write_outputs(run: &Standalone, summary: &RunSummary, dir: &Path) -> Result<()> {
-    let model = run.model();
-    let json_path = dir.join("summary.json");
+fn write_summary(summary: &mut RunSummary, dir: &Path) -> Result<()> {
+    let path = dir.join("summary.json");
+    summary.files.insert(0, path.display().to_string());
     let text = serde_json::to_string_pretty(summary).expect("serialisable");
-    std::fs::write(&json_path, text + "\n").map_err(|e| Error::io(&json_path, e))?;
+    std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))
+}
+
+/// Per disk point of every rotor: global position and thrust and torque per unit disk area.
+struct DiskPoints {
+    position: Vec<Real>,
+    /// Thrust per unit disk area B dT′ / (2π r) [Pa].
+    thrust_per_area: Vec<Real>,
+    /// Torque per unit disk area B dQ′ r / (2π r) [N/m].
+    torque_per_area: Vec<Real>,
+}
+
+fn disk_points(model: &Model, rotor: usize) -> DiskPoints {
+    let r = &model.rotors()[rotor];
+    let blades = r.blades as Real;
+    let mut points = DiskPoints {
+        position: Vec::new(),
+        thrust_per_area: Vec::new(),
+        torque_per_area: Vec::new(),
+    };
+    for record in model.records(rotor).expect("in range") {
+        let x = r.frame.centre + r.frame.radial(record.psi) * record.r;
+        points.position.extend_from_slice(x.coords.as_slice());
+        let per_area = blades / (2.0 * std::f64::consts::PI * record.r.max(1e-12));
+        points.thrust_per_area.push(record.dt * per_area);
+        points.torque_per_area.push(record.dq * record.r * per_area);
+    }
+    points
+}
+
+/// Outputs every run writes: CSV tables, the disk points as VTK, loading and trim plots.
+fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Real) -> Result<()> {
     let names: Vec<&str> = summary.rotors.iter().map(|r| r.name.as_str()).collect();
     let names = &names;
+    let mut files: Vec<PathBuf> = Vec::new();
     let disk = (0..model.rotor_count()).flat_map(|i| {
         model
             .records(i)
             .expect("in range")
             .map(move |r| (names[i], r))
     });
-    output::write_disk_loading_csv(&dir.join("disk_loading.csv"), disk)?;
+    files.push(dir.join("disk_loading.csv"));
+    output::write_disk_loading_csv(files.last().expect("pushed"), disk)?;
     let trim = (0..model.rotor_count()).flat_map(|i| {
         model
             .trim_history(i)
@@ -170,7 +290,234 @@ fn write_outputs(run: &Standalone, summary: &RunSummary, dir: &Path) -> Result<(
             .iter()
             .map(move |t| (names[i], t))
     });
-    output::write_trim_history_csv(&dir.join("trim_history.csv"), trim)
+    files.push(dir.join("trim_history.csv"));
+    output::write_trim_history_csv(files.last().expect("pushed"), trim)?;
+
+    // Disk points with their loads, all rotors in one file.
+    let (mut position, mut thrust, mut torque, mut rotor_index) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut fields: Vec<Vec<Real>> = vec![Vec::new(); 6];
+    let mut radial = Vec::new();
+    let mut torque_radial = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let points = disk_points(model, i);
+        let rotor = &model.rotors()[i];
+        let radius = rotor.tip_radius();
+        for record in model.records(i).expect("in range") {
+            let values = [
+                record.alpha.to_degrees(),
+                record.mach,
+                record.reynolds,
+                record.cl,
+                record.cd,
+                record.loss_factor,
+            ];
+            for (f, v) in fields.iter_mut().zip(values) {
+                f.push(v);
+            }
+            rotor_index.push(i as Real);
+        }
+        // Map in the disk frame: x′ toward ψ = 0, y′ = n × x′.
+        let map: Vec<(Real, Real, Real)> = model
+            .records(i)
+            .expect("in range")
+            .zip(&points.thrust_per_area)
+            .map(|(r, &t)| {
+                let d = rotor.frame.radial(r.psi) * r.r;
+                (d.dot(&rotor.frame.x_axis), d.dot(&rotor.frame.y_axis), t)
+            })
+            .collect();
+        files.push(dir.join(format!("disk_loading_{name}.png")));
+        plot::disk_map(
+            files.last().expect("pushed"),
+            &format!("{name}: thrust per unit disk area"),
+            "dT/dA [Pa]",
+            &map,
+            radius,
+            marker * radius,
+        )?;
+        let (thrust_curve, torque_curve) = radial_distribution(model, i);
+        radial.push(Series {
+            name: name.to_string(),
+            points: thrust_curve,
+        });
+        torque_radial.push(Series {
+            name: name.to_string(),
+            points: torque_curve,
+        });
+        position.extend(points.position);
+        thrust.extend(points.thrust_per_area);
+        torque.extend(points.torque_per_area);
+    }
+    files.push(dir.join("disk.vtk"));
+    let names_of_fields = ["alpha_deg", "mach", "reynolds", "cl", "cd", "loss_factor"];
+    let mut vtk_fields = vec![
+        Field {
+            name: "thrust_per_area",
+            components: 1,
+            values: &thrust,
+        },
+        Field {
+            name: "torque_per_area",
+            components: 1,
+            values: &torque,
+        },
+        Field {
+            name: "rotor",
+            components: 1,
+            values: &rotor_index,
+        },
+    ];
+    for (name, values) in names_of_fields.iter().zip(&fields) {
+        vtk_fields.push(Field {
+            name,
+            components: 1,
+            values,
+        });
+    }
+    vtk::write_points(
+        files.last().expect("pushed"),
+        "vbm rotor disks",
+        &position,
+        &vtk_fields,
+    )?;
+    files.push(dir.join("radial_thrust.png"));
+    plot::line_chart(
+        files.last().expect("pushed"),
+        "Radial thrust distribution",
+        "r/R",
+        "dT/dr [N/m]",
+        &radial,
+        false,
+    )?;
+    files.push(dir.join("radial_torque.png"));
+    plot::line_chart(
+        files.last().expect("pushed"),
+        "Radial torque distribution",
+        "r/R",
+        "dQ/dr [N]",
+        &torque_radial,
+        false,
+    )?;
+    let trim: Vec<Series> = names
+        .iter()
+        .enumerate()
+        .map(|(i, name)| Series {
+            name: format!("{name} residual"),
+            points: model
+                .trim_history(i)
+                .expect("in range")
+                .iter()
+                .map(|t| (t.iteration as Real, t.residual))
+                .collect(),
+        })
+        .collect();
+    files.push(dir.join("trim_convergence.png"));
+    plot::line_chart(
+        files.last().expect("pushed"),
+        "Trim convergence",
+        "trim update",
+        "|target − coefficients|",
+        &trim,
+        true,
+    )?;
+    summary
+        .files
+        .extend(files.iter().map(|f| f.display().to_string()));
+    Ok(())
+}
+
+/// Points (x, y) of a curve.
+type Curve = Vec<(Real, Real)>;
+
+/// Radial distributions of rotor `index`: dT/dr [N/m] and dQ/dr [N] against r/R, from the
+/// disk records binned in rings.
+fn radial_distribution(model: &Model, index: usize) -> (Curve, Curve) {
+    let rotor = &model.rotors()[index];
+    let (root, tip) = (rotor.blade.root_radius, rotor.tip_radius());
+    let bins = 40;
+    let width = (tip - root) / bins as Real;
+    let mut thrust = vec![0.0; bins];
+    let mut torque = vec![0.0; bins];
+    let blades = rotor.blades as Real;
+    for r in model.records(index).expect("in range") {
+        let k = (((r.r - root) / width) as usize).min(bins - 1);
+        // A disk point carries B dT′ ΔS / (2π r) of thrust and B dQ′ ΔS / (2π) of torque.
+        let share = blades * r.area / (2.0 * std::f64::consts::PI);
+        thrust[k] += share * r.dt / r.r.max(1e-12) / width;
+        torque[k] += share * r.dq / width;
+    }
+    let x = |k: usize| (root + (k as Real + 0.5) * width) / tip;
+    (
+        (0..bins).map(|k| (x(k), thrust[k])).collect(),
+        (0..bins).map(|k| (x(k), torque[k])).collect(),
+    )
+}
+
+/// Outputs of the flow solver: convergence history, the field as VTK, residual plot.
+fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result<()> {
+    let names: Vec<&str> = summary.rotors.iter().map(|r| r.name.as_str()).collect();
+    let mut files = Vec::new();
+    files.push(dir.join("convergence.csv"));
+    output::write_convergence_csv(files.last().expect("pushed"), &names, coupled.history())?;
+    let solver = coupled.solver();
+    files.push(dir.join("flow.vtk"));
+    vtk::write_rectilinear(
+        files.last().expect("pushed"),
+        "vbm built-in flow solver",
+        &solver.grid,
+        &[
+            Field {
+                name: "velocity",
+                components: 3,
+                values: coupled.velocity(),
+            },
+            Field {
+                name: "pressure",
+                components: 1,
+                values: &coupled.pressure(),
+            },
+            Field {
+                name: "source",
+                components: 3,
+                values: coupled.source(),
+            },
+        ],
+    )?;
+    let history = coupled.history();
+    let curve = |f: &dyn Fn(&ConvergenceRecord) -> Real| -> Vec<(Real, Real)> {
+        history
+            .iter()
+            .map(|r| (r.iteration as Real, f(r)))
+            .collect()
+    };
+    let series = vec![
+        Series {
+            name: "momentum".into(),
+            points: curve(&|r| r.residual.momentum),
+        },
+        Series {
+            name: "continuity".into(),
+            points: curve(&|r| r.residual.continuity),
+        },
+        Series {
+            name: "load change".into(),
+            points: curve(&|r| r.load_change),
+        },
+    ];
+    files.push(dir.join("residuals.png"));
+    plot::line_chart(
+        files.last().expect("pushed"),
+        "Flow solver convergence",
+        "iteration",
+        "residual",
+        &series,
+        true,
+    )?;
+    summary
+        .files
+        .extend(files.iter().map(|f| f.display().to_string()));
+    Ok(())
 }
 
 /// A description of what a configuration will do, for `vbm check`: rotors, frames, tables.

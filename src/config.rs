@@ -75,6 +75,76 @@ pub struct FlowConfig {
     /// Most trim updates of a standalone run. Default 30.
     #[serde(default = "default_trim_updates")]
     pub trim_updates: usize,
+    /// Built-in solver: the generated grid.
+    #[serde(default)]
+    pub grid: GridConfig,
+    /// Built-in solver: most iterations. Default 2000.
+    #[serde(default = "default_max_iterations")]
+    pub max_iterations: usize,
+    /// Built-in solver: converged when every rotor's thrust and torque change by less than this
+    /// (relative) per iteration for 20 iterations in a row. Default 1e-5.
+    #[serde(default = "default_tolerance")]
+    pub tolerance: f64,
+    /// Built-in solver: constant eddy viscosity [m²/s] added to the fluid's. Default: 2e-4 ×
+    /// tip speed × R of the largest rotor (a wake Reynolds number of 5000).
+    #[serde(default)]
+    pub eddy_viscosity: Option<f64>,
+    /// Built-in solver: Courant number of the local pseudo-time step. Default 0.5.
+    #[serde(default = "default_cfl")]
+    pub cfl: f64,
+    /// Built-in solver, hover (zero free stream): a co-flow along the rotors' mean wake
+    /// direction (−n), as a fraction of the largest tip speed. Default 0.01.
+    #[serde(default = "default_hover_coflow")]
+    pub hover_coflow: f64,
+}
+
+/// The built-in solver's grid: uniform spacing R / `cells_per_radius` around the rotors,
+/// stretched by `growth` per cell to the domain sides.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridConfig {
+    /// Domain extent along x, y, z in radii of the largest rotor, relative to the mean of the
+    /// rotor centres. Default [[-8, 8], [-8, 8], [-8, 8]].
+    #[serde(default = "default_extent")]
+    pub extent_radii: [[f64; 2]; 3],
+    /// Cells per radius in the uniform core. Default 8.
+    #[serde(default = "default_cells_per_radius")]
+    pub cells_per_radius: f64,
+    /// Growth ratio of neighbouring cells outside the core. Default 1.15.
+    #[serde(default = "default_growth")]
+    pub growth: f64,
+}
+
+impl Default for GridConfig {
+    fn default() -> Self {
+        GridConfig {
+            extent_radii: default_extent(),
+            cells_per_radius: default_cells_per_radius(),
+            growth: default_growth(),
+        }
+    }
+}
+
+fn default_extent() -> [[f64; 2]; 3] {
+    [[-8.0, 8.0]; 3]
+}
+fn default_cells_per_radius() -> f64 {
+    8.0
+}
+fn default_growth() -> f64 {
+    1.15
+}
+fn default_max_iterations() -> usize {
+    2000
+}
+fn default_tolerance() -> f64 {
+    1e-5
+}
+fn default_cfl() -> f64 {
+    0.5
+}
+fn default_hover_coflow() -> f64 {
+    0.01
 }
 
 /// Where a case writes its outputs.
@@ -662,6 +732,47 @@ impl Config {
             }
             if flow.points_per_ring == 0 {
                 p.add(&at.key("points_per_ring"), "must be ≥ 1, got 0");
+            }
+            let grid = at.key("grid");
+            for (a, [lo, hi]) in flow.grid.extent_radii.iter().enumerate() {
+                let key = grid.key("extent_radii").index(a);
+                if !(*lo < -1.0 && *hi > 1.0) {
+                    p.add(
+                        &key,
+                        format!("must reach beyond the rotors, [lo < -1, hi > 1] radii; got [{lo}, {hi}]"),
+                    );
+                }
+            }
+            p.positive(&grid.key("cells_per_radius"), flow.grid.cells_per_radius);
+            if !(flow.grid.growth >= 1.0 && flow.grid.growth <= 1.5) {
+                p.add(
+                    &grid.key("growth"),
+                    format!("must be in [1, 1.5], got {}", flow.grid.growth),
+                );
+            }
+            if flow.max_iterations == 0 {
+                p.add(&at.key("max_iterations"), "must be ≥ 1, got 0");
+            }
+            p.positive(&at.key("tolerance"), flow.tolerance);
+            if let Some(nu) = flow.eddy_viscosity {
+                if !(nu >= 0.0 && nu.is_finite()) {
+                    p.add(&at.key("eddy_viscosity"), format!("must be ≥ 0, got {nu}"));
+                }
+            }
+            if !(flow.cfl > 0.0 && flow.cfl <= 1.0) {
+                p.add(
+                    &at.key("cfl"),
+                    format!("must be in (0, 1], got {}", flow.cfl),
+                );
+            }
+            if !(flow.hover_coflow > 0.0 && flow.hover_coflow <= 0.05) {
+                p.add(
+                    &at.key("hover_coflow"),
+                    format!(
+                        "must be in (0, 0.05] of the tip speed, got {}",
+                        flow.hover_coflow
+                    ),
+                );
             }
         }
         let rotors = root.key("rotors");

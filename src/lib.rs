@@ -37,10 +37,12 @@ pub mod locate;
 pub mod math;
 pub mod model;
 pub mod output;
+pub mod plot;
 pub mod rotor;
 pub mod sources;
 pub mod tip_loss;
 pub mod trim;
+pub mod vtk;
 
 pub use error::{Error, Result};
 pub use model::{Model, RotorState};

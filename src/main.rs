@@ -138,7 +138,7 @@ fn main() -> ExitCode {
 }
 
 fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let summary = vbm::case::run(case, output).map_err(|e| e.to_string())?;
+    let summary = vbm::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
     if !quiet {
         for r in &summary.rotors {
             println!(

@@ -98,6 +98,9 @@ pub struct DiskCell {
     pub radial_loss: Real,
 }
 
+/// Disk area of a cut cell, per (cell volume)^(2/3), below which the cell is left out.
+const SLIVER_AREA: Real = 1e-9;
+
 /// A rotor.
 #[derive(Clone, Debug)]
 pub struct Rotor {
@@ -366,6 +369,10 @@ impl Rotor {
                 }
                 let (root, tip) = (self.blade.root_radius, self.tip_radius());
                 for cut in geometry.cut(&self.frame, root, tip) {
+                    // Cells the disk only grazes (an edge or a corner) carry no load.
+                    if cut.area <= SLIVER_AREA * volumes[cut.cell].powf(2.0 / 3.0) {
+                        continue;
+                    }
                     let (a, b) = cut.centroid;
                     let at = self.frame.centre + self.frame.x_axis * a + self.frame.y_axis * b;
                     disk.push(self.disk_cell(

@@ -66,7 +66,7 @@ fn actuator_disk(h: f64, thrust: f64, steps: usize) -> (f64, f64, f64) {
             freestream: [0.0, 0.0, -speed],
             viscosity: 2e-3,
             cfl: 0.5,
-            pressure_tolerance: 1e-8,
+            pressure_tolerance: 1e-3,
         },
     )
     .unwrap();

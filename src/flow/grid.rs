@@ -120,3 +120,30 @@ impl Grid {
         (centres, volumes, min, max)
     }
 }
+
+/// Faces per axis of the velocity component `d` (n_d + 1 along d).
+pub(crate) fn face_dims(dims: [usize; 3], d: usize) -> [usize; 3] {
+    let mut f = dims;
+    f[d] += 1;
+    f
+}
+
+/// Number of faces of component `d`.
+pub(crate) fn face_count(dims: [usize; 3], d: usize) -> usize {
+    let f = face_dims(dims, d);
+    f[0] * f[1] * f[2]
+}
+
+/// Index of the `d`-face at lattice position `q`.
+#[inline]
+pub(crate) fn face_index(dims: [usize; 3], d: usize, q: [usize; 3]) -> usize {
+    let f = face_dims(dims, d);
+    q[0] + f[0] * (q[1] + f[1] * q[2])
+}
+
+/// Lattice position of `d`-face `index`.
+#[inline]
+pub(crate) fn face_position(dims: [usize; 3], d: usize, index: usize) -> [usize; 3] {
+    let f = face_dims(dims, d);
+    [index % f[0], (index / f[0]) % f[1], index / (f[0] * f[1])]
+}

@@ -1,9 +1,11 @@
 //! The built-in flow solver (SPEC §12): a rectilinear grid and an incompressible steady solver
 //! that hosts the rotors through the same public model API a C host uses.
 
+pub mod coupled;
 pub mod grid;
 pub mod poisson;
 pub mod solver;
 
+pub use coupled::{ConvergenceRecord, Coupled, Outcome};
 pub use grid::{Axis, Grid};
 pub use solver::{CellForcing, FlowSettings, FlowSolver, Side, StepResidual};

@@ -1,28 +1,28 @@
-//! The pressure Poisson equation of the flow solver, L p = b on a rectilinear grid, with
-//! (L p)_c = Σ_faces A/δ (p_c − p_nb): no term across inlet and wall faces (Neumann), p_nb = 0
-//! across outlet faces at half a cell (Dirichlet). Solved by conjugate gradients preconditioned
-//! with one geometric multigrid V-cycle: cells paired along every axis (an odd last cell joins
-//! its neighbour's pair), the operator rediscretised on each coarse grid, residuals summed into
-//! coarse cells, corrections injected back; damped Jacobi smoothing.
+//! The pressure equation of the flow solver, L p = b on a rectilinear grid, with
+//! (L p)_c = Σ_faces w A/δ (p_c − p_nb) for a per-face weight w (the local pseudo-time step):
+//! no term across inlet and wall faces (Neumann), p_nb = 0 across outlet faces at half a cell
+//! (Dirichlet). Solved by conjugate gradients preconditioned with one geometric multigrid
+//! V-cycle: cells paired along every axis (an odd last cell joins its neighbour's pair), coarse
+//! operators by aggregation of the fine one (halved, which is the rediscretised operator on a
+//! uniform grid), red-black Gauss–Seidel smoothing (red–black before the coarse correction,
+//! black–red after, so the cycle is symmetric) and a dense Cholesky solve on the coarsest level.
+//! All work arrays are allocated once.
 
 use rayon::prelude::*;
 
-use super::grid::{Axis, Grid};
+use super::grid::{face_index, Axis, Grid};
 use super::solver::Side;
 use crate::math::Real;
 
 /// Fewest values per parallel task: smaller arrays (coarse levels) stay on one thread, where
 /// splitting them would cost more in scheduling than it saves.
 const MIN_LEN: usize = 8192;
-/// Smallest number of cells of a level worth coarsening further.
-const COARSEST: usize = 64;
-/// Jacobi damping and sweeps per level (before and after the coarse correction).
-const OMEGA: Real = 0.8;
-/// Jacobi sweeps standing in for a solve on the coarsest level (at most 64 cells).
-const COARSE_SWEEPS: usize = 300;
-const SWEEPS: usize = 3;
+/// Largest level solved directly.
+const COARSEST: usize = 100;
+/// Gauss–Seidel sweeps per level before and after the coarse correction.
+const SWEEPS: usize = 2;
 
-/// One level: the operator's coefficients per cell and the map to the next coarser level.
+/// One level: the operator per cell, the map to the next coarser level and work arrays.
 #[derive(Clone, Debug)]
 struct Level {
     dims: [usize; 3],
@@ -31,31 +31,76 @@ struct Level {
     diagonal: Vec<Real>,
     /// Coarse cell of each cell (empty on the coarsest level).
     parent: Vec<u32>,
+    rhs: Vec<Real>,
+    solution: Vec<Real>,
+    scratch: Vec<Real>,
 }
 
-/// The Poisson operator on a grid and its multigrid hierarchy.
+/// The Poisson operator on a grid, its multigrid hierarchy and the solver's work arrays.
 #[derive(Clone, Debug)]
 pub struct Poisson {
+    grid: Grid,
+    sides: [[Side; 2]; 3],
     levels: Vec<Level>,
+    /// Cholesky factor (row-major lower triangle) of the coarsest operator.
+    coarse_factor: Vec<Real>,
+    cg: [Vec<Real>; 4],
 }
 
 impl Poisson {
-    /// The operator on `grid` with the given domain sides.
+    /// The operator on `grid` with the given domain sides and unit face weights.
     pub fn new(grid: &Grid, sides: [[Side; 2]; 3]) -> Self {
         let mut levels = Vec::new();
         let mut current = grid.clone();
         loop {
-            let mut level = discretise(&current, sides);
+            let n = current.cell_count();
             let coarse = coarsen(&current);
-            if current.cell_count() <= COARSEST || coarse.cell_count() == current.cell_count() {
-                levels.push(level);
+            let last = n <= COARSEST || coarse.cell_count() == n;
+            levels.push(Level {
+                dims: current.dims(),
+                coefficients: vec![[0.0; 6]; n],
+                diagonal: vec![0.0; n],
+                parent: if last {
+                    Vec::new()
+                } else {
+                    parents(&current, &coarse)
+                },
+                rhs: vec![0.0; n],
+                solution: vec![0.0; n],
+                scratch: vec![0.0; n],
+            });
+            if last {
                 break;
             }
-            level.parent = parents(&current, &coarse);
-            levels.push(level);
             current = coarse;
         }
-        Poisson { levels }
+        let n = grid.cell_count();
+        let mut poisson = Poisson {
+            grid: grid.clone(),
+            sides,
+            levels,
+            coarse_factor: Vec::new(),
+            cg: std::array::from_fn(|_| vec![0.0; n]),
+        };
+        let dims = grid.dims();
+        let ones: [Vec<Real>; 3] = std::array::from_fn(|d| {
+            let mut f = dims;
+            f[d] += 1;
+            vec![1.0; f[0] * f[1] * f[2]]
+        });
+        poisson.set_weights(&ones);
+        poisson
+    }
+
+    /// Rebuilds the operator for face weights `weights[d][face]` (layout of the solver's face
+    /// arrays).
+    pub fn set_weights(&mut self, weights: &[Vec<Real>; 3]) {
+        discretise(&self.grid, self.sides, weights, &mut self.levels[0]);
+        for k in 1..self.levels.len() {
+            let (fine, coarse) = self.levels.split_at_mut(k);
+            aggregate(&fine[k - 1], &mut coarse[0]);
+        }
+        self.coarse_factor = cholesky(self.levels.last().expect("≥ 1 level"));
     }
 
     /// (L x)
@@ -66,31 +111,41 @@ impl Poisson {
     /// Solves L x = b to `tolerance` × |b| by multigrid-preconditioned conjugate gradients,
     /// starting from `x`. Returns the iterations, or None if the iteration broke down.
     pub fn solve(
-        &self,
+        &mut self,
         b: &[Real],
         x: &mut [Real],
         tolerance: Real,
         max_iterations: usize,
     ) -> Option<usize> {
-        let n = b.len();
-        let mut ax = vec![0.0; n];
-        self.apply(x, &mut ax);
-        let mut r: Vec<Real> = b
-            .par_iter()
-            .zip(ax.par_iter())
-            .map(|(b, a)| b - a)
-            .collect();
+        let mut cg = std::mem::take(&mut self.cg);
+        let result = self.conjugate_gradients(b, x, tolerance, max_iterations, &mut cg);
+        self.cg = cg;
+        result
+    }
+
+    fn conjugate_gradients(
+        &mut self,
+        b: &[Real],
+        x: &mut [Real],
+        tolerance: Real,
+        max_iterations: usize,
+        [r, z, p, ax]: &mut [Vec<Real>; 4],
+    ) -> Option<usize> {
+        self.apply(x, ax);
+        r.par_iter_mut()
+            .zip(b.par_iter().zip(ax.par_iter()))
+            .with_min_len(MIN_LEN)
+            .for_each(|(r, (b, a))| *r = b - a);
         let norm_b = norm(b).max(1e-300);
-        let mut z = vec![0.0; n];
-        self.precondition(&r, &mut z);
-        let mut p = z.clone();
-        let mut rz = dot(&r, &z);
+        self.precondition(r, z);
+        p.copy_from_slice(z);
+        let mut rz = dot(r, z);
         for iteration in 0..max_iterations {
-            if norm(&r) <= tolerance * norm_b {
+            if norm(r) <= tolerance * norm_b {
                 return Some(iteration);
             }
-            self.apply(&p, &mut ax);
-            let pap = dot(&p, &ax);
+            self.apply(p, ax);
+            let pap = dot(p, ax);
             if pap.is_nan() || pap <= 0.0 {
                 return None;
             }
@@ -103,8 +158,8 @@ impl Poisson {
                 .zip(ax.par_iter())
                 .with_min_len(MIN_LEN)
                 .for_each(|(r, a)| *r -= alpha * a);
-            self.precondition(&r, &mut z);
-            let rz_new = dot(&r, &z);
+            self.precondition(r, z);
+            let rz_new = dot(r, z);
             let beta = rz_new / rz;
             rz = rz_new;
             p.par_iter_mut()
@@ -112,45 +167,51 @@ impl Poisson {
                 .with_min_len(MIN_LEN)
                 .for_each(|(p, z)| *p = z + beta * *p);
         }
-        (norm(&r) <= tolerance * norm_b).then_some(max_iterations)
+        (norm(r) <= tolerance * norm_b).then_some(max_iterations)
     }
 
     /// z ≈ L⁻¹ r by one V-cycle from z = 0 (a symmetric cycle, so CG stays valid).
-    fn precondition(&self, r: &[Real], z: &mut [Real]) {
-        z.fill(0.0);
-        self.cycle(0, r, z);
+    fn precondition(&mut self, r: &[Real], z: &mut [Real]) {
+        self.levels[0].rhs.copy_from_slice(r);
+        v_cycle(&mut self.levels, &self.coarse_factor);
+        z.copy_from_slice(&self.levels[0].solution);
     }
+}
 
-    fn cycle(&self, k: usize, b: &[Real], x: &mut [Real]) {
-        let level = &self.levels[k];
-        if k + 1 == self.levels.len() {
-            for _ in 0..COARSE_SWEEPS {
-                jacobi(level, b, x);
-            }
-            return;
-        }
-        for _ in 0..SWEEPS {
-            jacobi(level, b, x);
-        }
-        let n = b.len();
-        let mut ax = vec![0.0; n];
-        apply(level, x, &mut ax);
-        let coarse_n = self.levels[k + 1].diagonal.len();
-        let mut coarse_b = vec![0.0; coarse_n];
-        for c in 0..n {
-            coarse_b[level.parent[c] as usize] += b[c] - ax[c];
-        }
-        let mut coarse_x = vec![0.0; coarse_n];
-        self.cycle(k + 1, &coarse_b, &mut coarse_x);
-        // With constant interpolation the Galerkin coarse operator is twice the rediscretised
-        // one (4 fine faces of area A/4 at half the spacing per coarse face): halve the correction.
-        x.par_iter_mut()
-            .zip(level.parent.par_iter())
-            .with_min_len(MIN_LEN)
-            .for_each(|(x, &p)| *x += 0.5 * coarse_x[p as usize]);
-        for _ in 0..SWEEPS {
-            jacobi(level, b, x);
-        }
+fn v_cycle(levels: &mut [Level], coarse_factor: &[Real]) {
+    let (level, rest) = levels.split_first_mut().expect("≥ 1 level");
+    if rest.is_empty() {
+        cholesky_solve(coarse_factor, &level.rhs, &mut level.solution);
+        return;
+    }
+    level.solution.fill(0.0);
+    for _ in 0..SWEEPS {
+        gauss_seidel(level, 0);
+        gauss_seidel(level, 1);
+    }
+    apply_operator(
+        level.dims,
+        &level.coefficients,
+        &level.diagonal,
+        &level.solution,
+        &mut level.scratch,
+    );
+    let coarse = &mut rest[0];
+    coarse.rhs.fill(0.0);
+    for ((&p, b), ax) in level.parent.iter().zip(&level.rhs).zip(&level.scratch) {
+        coarse.rhs[p as usize] += b - ax;
+    }
+    v_cycle(rest, coarse_factor);
+    let correction = &rest[0].solution;
+    level
+        .solution
+        .par_iter_mut()
+        .zip(level.parent.par_iter())
+        .with_min_len(MIN_LEN)
+        .for_each(|(x, &p)| *x += correction[p as usize]);
+    for _ in 0..SWEEPS {
+        gauss_seidel(level, 1);
+        gauss_seidel(level, 0);
     }
 }
 
@@ -167,6 +228,7 @@ fn norm(a: &[Real]) -> Real {
 }
 
 /// Neighbour offsets in the order of `Level::coefficients`.
+#[inline]
 fn neighbour(dims: [usize; 3], c: usize, m: usize) -> usize {
     let (nx, ny) = (dims[0], dims[1]);
     match m {
@@ -179,80 +241,161 @@ fn neighbour(dims: [usize; 3], c: usize, m: usize) -> usize {
     }
 }
 
+/// Σ_nb a_nb x_nb of cell c.
+#[inline]
+fn off_diagonal(dims: [usize; 3], coefficients: &[Real; 6], x: &[Real], c: usize) -> Real {
+    let mut sum = 0.0;
+    for (m, &a) in coefficients.iter().enumerate() {
+        if a != 0.0 {
+            sum += a * x[neighbour(dims, c, m)];
+        }
+    }
+    sum
+}
+
 fn apply(level: &Level, x: &[Real], out: &mut [Real]) {
-    let dims = level.dims;
+    apply_operator(level.dims, &level.coefficients, &level.diagonal, x, out);
+}
+
+fn apply_operator(
+    dims: [usize; 3],
+    coefficients: &[[Real; 6]],
+    diagonal: &[Real],
+    x: &[Real],
+    out: &mut [Real],
+) {
     out.par_iter_mut()
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(c, o)| {
-            let coefficients = &level.coefficients[c];
-            let mut sum = level.diagonal[c] * x[c];
-            for (m, &a) in coefficients.iter().enumerate() {
-                if a != 0.0 {
-                    sum -= a * x[neighbour(dims, c, m)];
-                }
-            }
-            *o = sum;
-        });
+        .for_each(|(c, o)| *o = diagonal[c] * x[c] - off_diagonal(dims, &coefficients[c], x, c));
 }
 
-/// One damped Jacobi sweep on L x = b.
-fn jacobi(level: &Level, b: &[Real], x: &mut [Real]) {
+/// Gauss–Seidel update of the cells of one colour ((i + j + k) mod 2 = `colour`) of
+/// L x = rhs, x = `solution`; the other colour is copied.
+fn gauss_seidel(level: &mut Level, colour: usize) {
     let dims = level.dims;
-    let old = x.to_vec();
-    x.par_iter_mut()
+    let [nx, ny, _] = dims;
+    let Level {
+        coefficients,
+        diagonal,
+        rhs,
+        solution,
+        scratch,
+        ..
+    } = level;
+    scratch
+        .par_iter_mut()
         .enumerate()
         .with_min_len(MIN_LEN)
-        .for_each(|(c, x)| {
-            let mut off = 0.0;
-            for (m, &a) in level.coefficients[c].iter().enumerate() {
-                if a != 0.0 {
-                    off += a * old[neighbour(dims, c, m)];
-                }
-            }
-            let jacobi = (b[c] + off) / level.diagonal[c];
-            *x = (1.0 - OMEGA) * old[c] + OMEGA * jacobi;
+        .for_each(|(c, out)| {
+            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+            *out = if (i + j + k) % 2 == colour {
+                (rhs[c] + off_diagonal(dims, &coefficients[c], solution, c)) / diagonal[c]
+            } else {
+                solution[c]
+            };
         });
+    std::mem::swap(solution, scratch);
 }
 
-/// The operator's coefficients on `grid`.
-fn discretise(grid: &Grid, sides: [[Side; 2]; 3]) -> Level {
+/// The fine operator on `grid` with face weights into `level`.
+fn discretise(grid: &Grid, sides: [[Side; 2]; 3], weights: &[Vec<Real>; 3], level: &mut Level) {
     let dims = grid.dims();
     let [nx, ny, _] = dims;
-    let n = grid.cell_count();
-    let mut coefficients = vec![[0.0; 6]; n];
-    let mut diagonal = vec![0.0; n];
-    coefficients
+    level
+        .coefficients
         .par_iter_mut()
-        .zip(diagonal.par_iter_mut())
+        .zip(level.diagonal.par_iter_mut())
         .enumerate()
         .with_min_len(MIN_LEN)
         .for_each(|(c, (coef, diag))| {
             let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+            *coef = [0.0; 6];
+            *diag = 0.0;
             for a in 0..3 {
                 let axis = &grid.axes[a];
                 let (e1, e2) = ((a + 1) % 3, (a + 2) % 3);
                 let area = grid.axes[e1].width(q[e1]) * grid.axes[e2].width(q[e2]);
                 for high in [false, true] {
+                    let mut face = q;
+                    face[a] += high as usize;
+                    let w = weights[a][face_index(dims, a, face)];
                     let at_boundary = if high { q[a] + 1 == dims[a] } else { q[a] == 0 };
                     if at_boundary {
                         if sides[a][high as usize] == Side::Outlet {
-                            *diag += area / (0.5 * axis.width(q[a]));
+                            *diag += w * area / (0.5 * axis.width(q[a]));
                         }
                         continue;
                     }
                     let nb = if high { q[a] + 1 } else { q[a] - 1 };
-                    let k = area / (axis.centre(q[a]) - axis.centre(nb)).abs();
+                    let k = w * area / (axis.centre(q[a]) - axis.centre(nb)).abs();
                     coef[2 * a + high as usize] = k;
                     *diag += k;
                 }
             }
         });
-    Level {
-        dims,
-        coefficients,
-        diagonal,
-        parent: Vec::new(),
+}
+
+/// The coarse operator: half the sum of the fine operator over each pair of aggregates.
+fn aggregate(fine: &Level, coarse: &mut Level) {
+    coarse.coefficients.fill([0.0; 6]);
+    coarse.diagonal.fill(0.0);
+    for (c, (coef, &diag)) in fine.coefficients.iter().zip(&fine.diagonal).enumerate() {
+        let parent = fine.parent[c] as usize;
+        coarse.diagonal[parent] += 0.5 * diag;
+        for (m, &a) in coef.iter().enumerate() {
+            if a == 0.0 {
+                continue;
+            }
+            if fine.parent[neighbour(fine.dims, c, m)] as usize == parent {
+                coarse.diagonal[parent] -= 0.5 * a;
+            } else {
+                coarse.coefficients[parent][m] += 0.5 * a;
+            }
+        }
+    }
+}
+
+/// Dense Cholesky factor of a (small) level's operator.
+fn cholesky(level: &Level) -> Vec<Real> {
+    let n = level.diagonal.len();
+    let mut a = vec![0.0; n * n];
+    for c in 0..n {
+        a[c * n + c] = level.diagonal[c];
+        for (m, &k) in level.coefficients[c].iter().enumerate() {
+            if k != 0.0 {
+                a[c * n + neighbour(level.dims, c, m)] = -k;
+            }
+        }
+    }
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        // A pure-Neumann operator is singular; a tiny floor keeps the factor usable.
+        let d = d.max(1e-12 * a[j * n + j].abs()).max(1e-300).sqrt();
+        a[j * n + j] = d;
+        for i in j + 1..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    a
+}
+
+fn cholesky_solve(factor: &[Real], b: &[Real], x: &mut [Real]) {
+    let n = b.len();
+    for i in 0..n {
+        let s: Real = (0..i).map(|k| factor[i * n + k] * x[k]).sum();
+        x[i] = (b[i] - s) / factor[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let s: Real = (i + 1..n).map(|k| factor[k * n + i] * x[k]).sum();
+        x[i] = (x[i] - s) / factor[i * n + i];
     }
 }
 
@@ -294,9 +437,10 @@ fn parents(fine: &Grid, coarse: &Grid) -> Vec<u32> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::flow::grid::face_count;
 
     #[test]
-    fn recovers_a_known_solution_on_a_stretched_grid() {
+    fn recovers_a_known_solution_on_a_stretched_grid_with_varying_weights() {
         let axis = |lo, hi| Axis::stretched(lo, hi, -1.0, 1.0, 0.2, 1.2).unwrap();
         let grid = Grid {
             axes: [axis(-4.0, 4.0), axis(-3.0, 3.5), axis(-5.0, 2.0)],
@@ -306,8 +450,15 @@ mod tests {
             [Side::Inlet, Side::Slip],
             [Side::Inlet, Side::Outlet],
         ];
-        let poisson = Poisson::new(&grid, sides);
+        let mut poisson = Poisson::new(&grid, sides);
         assert!(poisson.levels.len() >= 3, "{} levels", poisson.levels.len());
+        let dims = grid.dims();
+        let weights = std::array::from_fn(|d| {
+            (0..face_count(dims, d))
+                .map(|f| 0.5 + ((f * 31) % 17) as Real / 10.0)
+                .collect()
+        });
+        poisson.set_weights(&weights);
         let n = grid.cell_count();
         let exact: Vec<Real> = (0..n)
             .map(|c| ((c * 7919) % 1000) as Real / 1000.0 - 0.5)
@@ -325,6 +476,6 @@ mod tests {
             error < 1e-8,
             "max error {error} after {iterations} iterations"
         );
-        assert!(iterations < 120, "{iterations} iterations");
+        assert!(iterations < 60, "{iterations} iterations");
     }
 }

@@ -15,7 +15,7 @@
 
 use rayon::prelude::*;
 
-use super::grid::Grid;
+use super::grid::{face_count, face_index, face_position, Grid};
 use super::poisson::Poisson;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector3};
@@ -51,8 +51,12 @@ pub struct FlowSolver {
     sides: [[Side; 2]; 3],
     freestream: Vector3,
     settings: FlowSettings,
-    /// Pseudo-time step [s].
-    pub dt: Real,
+    /// Local pseudo-time step of each face, per component [s].
+    dt: [Vec<Real>; 3],
+    /// Scratch: the local pseudo-time step per cell [s].
+    cell_dt: Vec<Real>,
+    /// Scratch: the pressure increment of a step [m²/s²].
+    increment: Vec<Real>,
     predictor: [Vec<Real>; 3],
     divergence: Vec<Real>,
     poisson: Poisson,
@@ -69,9 +73,10 @@ pub struct CellForcing<'a> {
 /// Size of one step's change, for convergence control.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct StepResidual {
-    /// max |Δu| / (Δt |V∞|) over the faces [1/s·s/m·m/s → 1/s normalised]: the momentum residual.
+    /// The momentum residual: RMS over the faces of |Δu|/Δt (the unbalanced acceleration),
+    /// times L/U², with L the longest domain side and U the largest face speed.
     pub momentum: Real,
-    /// max |∇·u| L/|V∞| over the cells after the projection: the continuity residual.
+    /// max |∇·u| L/U over the cells after the projection: the continuity residual.
     pub continuity: Real,
     /// Conjugate-gradient iterations of the pressure solve.
     pub pressure_iterations: usize,
@@ -109,13 +114,15 @@ impl FlowSolver {
             };
         }
         let u = std::array::from_fn(|d| vec![freestream[d]; face_count(dims, d)]);
-        let dt = 0.0;
+        let dt = std::array::from_fn(|d| vec![0.0; face_count(dims, d)]);
         let poisson = Poisson::new(&grid, sides);
         let mut solver = FlowSolver {
             poisson,
             predictor: std::array::from_fn(|d| vec![0.0; face_count(dims, d)]),
             divergence: vec![0.0; grid.cell_count()],
             p: vec![0.0; grid.cell_count()],
+            cell_dt: vec![0.0; grid.cell_count()],
+            increment: vec![0.0; grid.cell_count()],
             grid,
             u,
             sides,
@@ -123,8 +130,18 @@ impl FlowSolver {
             settings,
             dt,
         };
-        solver.dt = solver.time_step();
+        solver.update_time_steps();
         Ok(solver)
+    }
+
+    /// The free stream (the inlet velocity) [m/s].
+    pub fn freestream(&self) -> [Real; 3] {
+        self.freestream.into()
+    }
+
+    /// The kinematic viscosity (molecular plus eddy) [m²/s].
+    pub fn viscosity(&self) -> Real {
+        self.settings.viscosity
     }
 
     /// The sides of axis `a` (low, high).
@@ -132,21 +149,57 @@ impl FlowSolver {
         self.sides[a]
     }
 
-    fn time_step(&self) -> Real {
-        let h = self
-            .grid
-            .axes
-            .iter()
-            .flat_map(|ax| (0..ax.cells()).map(move |i| ax.width(i)))
-            .fold(Real::INFINITY, Real::min);
-        let speed = self
-            .u
-            .iter()
-            .flat_map(|c| c.iter())
-            .fold(self.freestream.norm(), |m, v| m.max(v.abs()));
-        let convective = self.settings.cfl * h / speed;
-        let diffusive = 0.15 * h * h / self.settings.viscosity.max(1e-300);
-        convective.min(diffusive)
+    /// The local pseudo-time steps: per cell the Courant and diffusion limit
+    /// Δt = CFL / (Σ_d |u_d|/h_d + 2ν Σ_d 1/h_d²) (speeds no lower than |V∞|), per face the
+    /// smaller of its two cells'; the pressure operator is rebuilt with them as face weights.
+    fn update_time_steps(&mut self) {
+        let dims = self.grid.dims();
+        let [nx, ny, _] = dims;
+        let (cfl, nu) = (self.settings.cfl, self.settings.viscosity);
+        let floor = self.freestream.norm();
+        let (axes, u) = (&self.grid.axes, &self.u);
+        self.cell_dt
+            .par_iter_mut()
+            .enumerate()
+            .with_min_len(1024)
+            .for_each(|(c, dt)| {
+                let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+                let (mut convective, mut diffusive, mut h_min) = (0.0, 0.0, Real::INFINITY);
+                for d in 0..3 {
+                    let h = axes[d].width(q[d]);
+                    let mut hi = q;
+                    hi[d] += 1;
+                    let speed = u[d][face_index(dims, d, q)]
+                        .abs()
+                        .max(u[d][face_index(dims, d, hi)].abs());
+                    convective += speed / h;
+                    diffusive += 2.0 * nu / (h * h);
+                    h_min = h_min.min(h);
+                }
+                *dt = cfl / (convective.max(floor / h_min) + diffusive);
+            });
+        let cell_dt = &self.cell_dt;
+        for (d, faces) in self.dt.iter_mut().enumerate() {
+            faces
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(f, dt)| {
+                    let q = face_position(dims, d, f);
+                    let mut lo = q;
+                    lo[d] = lo[d].saturating_sub(1);
+                    let mut hi = q;
+                    hi[d] = hi[d].min(dims[d] - 1);
+                    let cell = |p: [usize; 3]| p[0] + nx * (p[1] + ny * p[2]);
+                    *dt = cell_dt[cell(lo)].min(cell_dt[cell(hi)]);
+                });
+        }
+        self.poisson.set_weights(&self.dt);
+    }
+
+    /// The smallest local pseudo-time step [s].
+    pub fn min_time_step(&self) -> Real {
+        self.cell_dt.iter().copied().fold(Real::INFINITY, Real::min)
     }
 
     /// Cell-centre velocities (3n interleaved): the mean of each cell's two faces.
@@ -166,7 +219,7 @@ impl FlowSolver {
 
     /// One pseudo-time step with the given cell forcing.
     pub fn step(&mut self, forcing: &CellForcing) -> Result<StepResidual> {
-        self.dt = self.time_step();
+        self.update_time_steps();
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
             predictor
@@ -180,16 +233,20 @@ impl FlowSolver {
         }
         let iterations = self.project()?;
         // Residuals and the update.
-        let mut momentum: Real = 0.0;
+        let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.freestream.norm());
         for d in 0..3 {
-            let change = self.u[d]
+            let (sum, fastest) = self.u[d]
                 .par_iter()
                 .zip(self.predictor[d].par_iter())
-                .map(|(a, b)| (a - b).abs())
-                .reduce(|| 0.0, Real::max);
-            momentum = momentum.max(change);
+                .zip(self.dt[d].par_iter())
+                .map(|((a, b), dt)| (((a - b) / dt).powi(2), b.abs()))
+                .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1.max(y.1)));
+            squares += sum;
+            faces += self.u[d].len();
+            top_speed = top_speed.max(fastest);
             std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
         }
+        let momentum = (squares / faces as Real).sqrt();
         let speed = self.freestream.norm();
         if !momentum.is_finite()
             || self.u.iter().any(|c| {
@@ -213,9 +270,9 @@ impl FlowSolver {
             .iter()
             .fold(0.0, |m: Real, v| m.max(v.abs()))
             * length
-            / speed;
+            / top_speed;
         Ok(StepResidual {
-            momentum: momentum / (self.dt * speed) * length / speed,
+            momentum: momentum * length / (top_speed * top_speed),
             continuity,
             pressure_iterations: iterations,
         })
@@ -240,7 +297,8 @@ impl FlowSolver {
                     } else {
                         inner[d] = n_d - 1
                     }
-                    self.u[d][face_index(dims, d, inner)]
+                    let gradient = self.pressure_gradient(&self.p, d, f).unwrap_or(0.0);
+                    self.u[d][face_index(dims, d, inner)] - self.dt[d][f] * gradient
                 }
             };
         }
@@ -283,8 +341,9 @@ impl FlowSolver {
         let a = 0.5
             * (forcing.implicit[ca] * forcing.direction[3 * ca + d].powi(2)
                 + forcing.implicit[cb] * forcing.direction[3 * cb + d].powi(2));
-        let dt = self.dt;
-        (value + dt * (-conv + nu * diff + force - a * value)) / (1.0 - dt * a)
+        let dt = self.dt[d][f];
+        let gradient = self.pressure_gradient(&self.p, d, f).unwrap_or(0.0);
+        (value + dt * (-conv + nu * diff + force - gradient - a * value)) / (1.0 - dt * a)
     }
 
     /// Flux of component d through a CV face on a tangential domain side (e ≠ d).
@@ -367,57 +426,71 @@ impl FlowSolver {
         self.u[d][face_index(dims, d, p)]
     }
 
-    /// Solves for the pressure that makes the predicted faces divergence-free, and corrects them.
+    /// Solves for the pressure increment δp that makes the predicted faces divergence-free
+    /// (L δp = −∇·u* with the Δt-weighted operator), and corrects pressure and faces.
     fn project(&mut self) -> Result<usize> {
-        let dims = self.grid.dims();
-        let n = self.grid.cell_count();
-        // Right-hand side: −(divergence of the predictor)/dt, per cell (times volume).
-        let dt = self.dt;
-        let mut rhs = vec![0.0; n];
+        // Right-hand side: −(divergence of the predictor), per cell (times volume).
+        let mut rhs = std::mem::take(&mut self.divergence);
         rhs.par_iter_mut().enumerate().for_each(|(c, r)| {
-            *r = -self.cell_divergence(&self.predictor, c) / dt;
+            *r = -self.cell_divergence(&self.predictor, c);
         });
         let limit = 400;
+        self.increment.fill(0.0);
         let iterations = self
             .poisson
-            .solve(&rhs, &mut self.p, self.settings.pressure_tolerance, limit)
-            .filter(|_| self.p.iter().all(|v| v.is_finite()))
-            .ok_or_else(|| {
-                Error::Input("the pressure solve did not converge; lower the CFL number".into())
-            })?;
-        // Correction of interior and outlet faces.
+            .solve(
+                &rhs,
+                &mut self.increment,
+                self.settings.pressure_tolerance,
+                limit,
+            )
+            .filter(|_| self.increment.iter().all(|v| v.is_finite()));
+        self.divergence = rhs;
+        let iterations = iterations.ok_or_else(|| {
+            Error::Input("the pressure solve did not converge; lower the CFL number".into())
+        })?;
+        // p += δp, and the correction of interior and outlet faces by −Δt ∇δp.
+        self.p
+            .par_iter_mut()
+            .zip(self.increment.par_iter())
+            .for_each(|(p, dp)| *p += dp);
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
+            let dt = &self.dt[d];
             predictor.par_iter_mut().enumerate().for_each(|(f, u)| {
-                let q = face_position(dims, d, f);
-                let axis = &self.grid.axes[d];
-                let nd = dims[d];
-                let mut lo = q;
-                if q[d] == 0 || q[d] == nd {
-                    let high = q[d] == nd;
-                    if self.sides[d][high as usize] != Side::Outlet {
-                        return;
-                    }
-                    if high {
-                        lo[d] = nd - 1;
-                        let pc = self.p[self.grid.cell(lo[0], lo[1], lo[2])];
-                        *u -= dt * (0.0 - pc) / (0.5 * axis.width(nd - 1));
-                    } else {
-                        let pc = self.p[self.grid.cell(q[0], q[1], q[2])];
-                        *u -= dt * (pc - 0.0) / (0.5 * axis.width(0));
-                    }
-                    return;
+                if let Some(gradient) = self.pressure_gradient(&self.increment, d, f) {
+                    *u -= dt[f] * gradient;
                 }
-                lo[d] -= 1;
-                let (pa, pb) = (
-                    self.p[self.grid.cell(lo[0], lo[1], lo[2])],
-                    self.p[self.grid.cell(q[0], q[1], q[2])],
-                );
-                *u -= dt * (pb - pa) / (axis.centre(q[d]) - axis.centre(q[d] - 1));
             });
             self.predictor[d] = predictor;
         }
         Ok(iterations)
+    }
+
+    /// ∂p/∂x_d at face f of component d for the cell field `p`, with p = 0 outside outlets;
+    /// None on inlet and slip faces (their velocity is fixed).
+    fn pressure_gradient(&self, p: &[Real], d: usize, f: usize) -> Option<Real> {
+        let dims = self.grid.dims();
+        let q = face_position(dims, d, f);
+        let axis = &self.grid.axes[d];
+        let nd = dims[d];
+        let cell = |q: [usize; 3]| self.grid.cell(q[0], q[1], q[2]);
+        if q[d] == 0 || q[d] == nd {
+            let high = q[d] == nd;
+            if self.sides[d][high as usize] != Side::Outlet {
+                return None;
+            }
+            return Some(if high {
+                let mut inner = q;
+                inner[d] = nd - 1;
+                -p[cell(inner)] / (0.5 * axis.width(nd - 1))
+            } else {
+                p[cell(q)] / (0.5 * axis.width(0))
+            });
+        }
+        let mut lo = q;
+        lo[d] -= 1;
+        Some((p[cell(q)] - p[cell(lo)]) / (axis.centre(q[d]) - axis.centre(q[d] - 1)))
     }
 
     /// Net outflow Σ A u (outward) of cell c through its faces, for face velocities `u`.
@@ -472,27 +545,4 @@ fn tvd(f: Real, phi_m1: Real, phi_0: Real, phi_1: Real, phi_2: Real) -> Real {
     } else {
         limited(phi_1, phi_2, phi_0)
     }
-}
-
-fn face_dims(dims: [usize; 3], d: usize) -> [usize; 3] {
-    let mut f = dims;
-    f[d] += 1;
-    f
-}
-
-fn face_count(dims: [usize; 3], d: usize) -> usize {
-    let f = face_dims(dims, d);
-    f[0] * f[1] * f[2]
-}
-
-#[inline]
-fn face_index(dims: [usize; 3], d: usize, q: [usize; 3]) -> usize {
-    let f = face_dims(dims, d);
-    q[0] + f[0] * (q[1] + f[1] * q[2])
-}
-
-#[inline]
-fn face_position(dims: [usize; 3], d: usize, index: usize) -> [usize; 3] {
-    let f = face_dims(dims, d);
-    [index % f[0], (index / f[0]) % f[1], index / (f[0] * f[1])]
 }

@@ -1,0 +1,269 @@
+//! The built-in solver hosting rotors: a grid generated around them, its cells registered with
+//! the [`Model`] as boxes (the calls a C host makes), the rotor sources evaluated at the cell
+//! velocities every iteration (with trim updates as the rotors' trim settings say), and
+//! convergence control on the rotor loads.
+//!
+//! Hover (zero free stream) runs with a small co-flow along the rotors' mean wake direction −n,
+//! a fraction `hover_coflow` of the tip speed (default 1 %): the solver's boundaries need a
+//! through-flow to tell inlets from outlets. The thrust is insensitive to it (tested).
+
+use super::grid::{Axis, Grid};
+use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
+use crate::config::FlowConfig;
+use crate::error::{Error, Result};
+use crate::math::{Real, Vector3};
+use crate::model::Model;
+
+/// Consecutive iterations the load change must stay under the tolerance.
+const CONVERGED_RUN: usize = 20;
+/// Eddy viscosity by default, per (tip speed × R).
+const EDDY_VISCOSITY_PER_TIP_SPEED_RADIUS: Real = 2e-4;
+
+/// One iteration's convergence figures.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConvergenceRecord {
+    pub iteration: usize,
+    pub residual: StepResidual,
+    /// Largest relative change of a rotor's thrust or torque since the previous iteration.
+    pub load_change: Real,
+    /// Thrust per rotor [N].
+    pub thrust: Vec<Real>,
+    /// Thrust coefficient per rotor.
+    pub ct: Vec<Real>,
+    /// Torque per rotor [N·m].
+    pub torque: Vec<Real>,
+}
+
+/// How a run ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outcome {
+    pub iterations: usize,
+    pub converged: bool,
+}
+
+/// Rotors in the built-in flow solver.
+pub struct Coupled {
+    model: Model,
+    solver: FlowSolver,
+    /// Cell-centre velocity (3n) [m/s].
+    velocity: Vec<Real>,
+    /// Momentum source per unit volume (3n) [N/m³].
+    source: Vec<Real>,
+    /// ∂(S·n)/∂(u·n) per cell (n) [kg/(m³ s)].
+    implicit: Vec<Real>,
+    force_per_mass: Vec<Real>,
+    implicit_per_mass: Vec<Real>,
+    /// Per cell the normal of the rotor whose implicit term acts there (3n; 0 elsewhere).
+    direction: Vec<Real>,
+    density: Real,
+    tolerance: Real,
+    max_iterations: usize,
+    history: Vec<ConvergenceRecord>,
+    quiet_run: usize,
+}
+
+impl Coupled {
+    /// Generates the grid of `flow` around the rotors of `model`, registers its cells and sets
+    /// up the solver.
+    pub fn new(mut model: Model, flow: &FlowConfig) -> Result<Coupled> {
+        let rotors = model.rotors();
+        let radius = rotors.iter().map(|r| r.tip_radius()).fold(0.0, Real::max);
+        let tip_speed = rotors
+            .iter()
+            .map(|r| r.omega.abs() * r.tip_radius())
+            .fold(0.0, Real::max);
+        let count = rotors.len() as Real;
+        let centre = rotors
+            .iter()
+            .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
+            / count;
+        let h = radius / flow.grid.cells_per_radius;
+        let mut freestream = Vector3::from(flow.freestream);
+        if freestream.norm() == 0.0 {
+            let wake = -rotors
+                .iter()
+                .fold(Vector3::zeros(), |s, r| s + r.frame.normal);
+            if wake.norm() < 1e-9 || tip_speed == 0.0 {
+                return Err(Error::Input(
+                    "hover on the built-in solver: the rotors' normals cancel (or Ω = 0), so there is no wake direction for the co-flow; give \"flow.freestream\"".into(),
+                ));
+            }
+            freestream = wake.normalize() * flow.hover_coflow * tip_speed;
+        }
+        let mut axes = Vec::with_capacity(3);
+        for a in 0..3 {
+            // The uniform core covers every disk with two cells to spare.
+            let (mut core_lo, mut core_hi) = (Real::INFINITY, Real::NEG_INFINITY);
+            for r in rotors {
+                let n = r.frame.normal[a];
+                let half = r.tip_radius() * (1.0 - n * n).max(0.0).sqrt() + 2.0 * h;
+                core_lo = core_lo.min(r.frame.centre[a] - half);
+                core_hi = core_hi.max(r.frame.centre[a] + half);
+            }
+            let [lo, hi] = flow.grid.extent_radii[a];
+            let (lo, hi) = (centre[a] + lo * radius, centre[a] + hi * radius);
+            if !(lo < core_lo && core_hi < hi) {
+                return Err(Error::Input(format!(
+                    "flow.grid.extent_radii[{a}]: the domain [{lo:.3}, {hi:.3}] m does not contain the rotors' region [{core_lo:.3}, {core_hi:.3}] m; widen it"
+                )));
+            }
+            axes.push(Axis::stretched(
+                lo,
+                hi,
+                core_lo,
+                core_hi,
+                h,
+                flow.grid.growth,
+            )?);
+        }
+        let grid = Grid {
+            axes: [axes.remove(0), axes.remove(0), axes.remove(0)],
+        };
+        let (centres, volumes, min, max) = grid.cell_arrays();
+        model.set_cells(&centres, &volumes)?;
+        if model.rotors().iter().any(|r| r.is_floating()) {
+            model.set_cell_boxes(&min, &max)?;
+        }
+        let fluid = model.fluid();
+        let eddy = flow
+            .eddy_viscosity
+            .unwrap_or(EDDY_VISCOSITY_PER_TIP_SPEED_RADIUS * tip_speed * radius);
+        let settings = FlowSettings {
+            freestream: freestream.into(),
+            viscosity: fluid.viscosity / fluid.density + eddy,
+            cfl: flow.cfl,
+            pressure_tolerance: 1e-3,
+        };
+        let n = grid.cell_count();
+        let mut direction = vec![0.0; 3 * n];
+        for rotor in model.rotors().iter().rev() {
+            for cell in &rotor.disk {
+                let c = cell.cell;
+                direction[3 * c..3 * c + 3].copy_from_slice(rotor.frame.normal.as_slice());
+            }
+        }
+        let solver = FlowSolver::new(grid, settings)?;
+        Ok(Coupled {
+            model,
+            solver,
+            velocity: vec![0.0; 3 * n],
+            source: vec![0.0; 3 * n],
+            implicit: vec![0.0; n],
+            force_per_mass: vec![0.0; 3 * n],
+            implicit_per_mass: vec![0.0; n],
+            direction,
+            density: fluid.density,
+            tolerance: flow.tolerance,
+            max_iterations: flow.max_iterations,
+            history: Vec::new(),
+            quiet_run: 0,
+        })
+    }
+
+    /// The rotors.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The flow solver (grid, face velocities, pressure).
+    pub fn solver(&self) -> &FlowSolver {
+        &self.solver
+    }
+
+    /// The latest momentum source per unit volume (3n) [N/m³].
+    pub fn source(&self) -> &[Real] {
+        &self.source
+    }
+
+    /// The latest cell-centre velocity (3n) [m/s].
+    pub fn velocity(&self) -> &[Real] {
+        &self.velocity
+    }
+
+    /// The pressure per cell (n) [Pa].
+    pub fn pressure(&self) -> Vec<Real> {
+        self.solver.p.iter().map(|p| p * self.density).collect()
+    }
+
+    /// The convergence record of every iteration so far.
+    pub fn history(&self) -> &[ConvergenceRecord] {
+        &self.history
+    }
+
+    /// One iteration: sources at the current velocity, one solver step.
+    pub fn iterate(&mut self) -> Result<&ConvergenceRecord> {
+        self.solver.cell_velocity(&mut self.velocity);
+        self.model.compute_sources(
+            &self.velocity,
+            None,
+            &mut self.source,
+            Some(&mut self.implicit),
+        )?;
+        let inv_rho = 1.0 / self.density;
+        for (f, s) in self.force_per_mass.iter_mut().zip(&self.source) {
+            *f = s * inv_rho;
+        }
+        for (a, s) in self.implicit_per_mass.iter_mut().zip(&self.implicit) {
+            *a = s * inv_rho;
+        }
+        let residual = self.solver.step(&CellForcing {
+            force: &self.force_per_mass,
+            implicit: &self.implicit_per_mass,
+            direction: &self.direction,
+        })?;
+        let rotors = self.model.rotor_count();
+        let state = |i| self.model.rotor_state(i).expect("in range").loads;
+        let thrust: Vec<Real> = (0..rotors).map(|i| state(i).thrust).collect();
+        let torque: Vec<Real> = (0..rotors).map(|i| state(i).torque).collect();
+        let ct: Vec<Real> = (0..rotors).map(|i| state(i).ct).collect();
+        let load_change = match self.history.last() {
+            None => Real::INFINITY,
+            Some(previous) => {
+                let change = |new: &[Real], old: &[Real]| {
+                    new.iter()
+                        .zip(old)
+                        .map(|(a, b)| (a - b).abs() / a.abs().max(1e-12))
+                        .fold(0.0, Real::max)
+                };
+                change(&thrust, &previous.thrust).max(change(&torque, &previous.torque))
+            }
+        };
+        self.quiet_run = if load_change < self.tolerance {
+            self.quiet_run + 1
+        } else {
+            0
+        };
+        self.history.push(ConvergenceRecord {
+            iteration: self.history.len() + 1,
+            residual,
+            load_change,
+            thrust,
+            ct,
+            torque,
+        });
+        Ok(self.history.last().expect("just pushed"))
+    }
+
+    /// Iterates until the loads converge or the iteration cap; `progress` sees every record.
+    pub fn run(&mut self, mut progress: impl FnMut(&ConvergenceRecord)) -> Result<Outcome> {
+        while self.history.len() < self.max_iterations {
+            let record = self.iterate()?;
+            progress(record);
+            if self.quiet_run >= CONVERGED_RUN {
+                break;
+            }
+        }
+        // The returned sources and loads belong to the final velocity field.
+        self.solver.cell_velocity(&mut self.velocity);
+        self.model.compute_sources(
+            &self.velocity,
+            None,
+            &mut self.source,
+            Some(&mut self.implicit),
+        )?;
+        Ok(Outcome {
+            iterations: self.history.len(),
+            converged: self.quiet_run >= CONVERGED_RUN,
+        })
+    }
+}

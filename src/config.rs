@@ -82,7 +82,8 @@ pub struct FlowConfig {
     #[serde(default = "default_max_iterations")]
     pub max_iterations: usize,
     /// Built-in solver: converged when every rotor's thrust and torque change by less than this
-    /// (relative) per iteration for 20 iterations in a row. Default 1e-5.
+    /// (relative) per iteration, averaged over 20 iterations, for 20 iterations in a row.
+    /// Default 1e-5.
     #[serde(default = "default_tolerance")]
     pub tolerance: f64,
     /// Built-in solver: constant eddy viscosity [m²/s] added to the fluid's. Default: 2e-4 ×
@@ -92,10 +93,6 @@ pub struct FlowConfig {
     /// Built-in solver: Courant number of the local pseudo-time step. Default 0.5.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
-    /// Built-in solver, hover (zero free stream): a co-flow along the rotors' mean wake
-    /// direction (−n), as a fraction of the largest tip speed. Default 0.01.
-    #[serde(default = "default_hover_coflow")]
-    pub hover_coflow: f64,
 }
 
 /// The built-in solver's grid: uniform spacing R / `cells_per_radius` around the rotors,
@@ -142,9 +139,6 @@ fn default_tolerance() -> f64 {
 }
 fn default_cfl() -> f64 {
     0.5
-}
-fn default_hover_coflow() -> f64 {
-    0.01
 }
 
 /// Where a case writes its outputs.
@@ -763,15 +757,6 @@ impl Config {
                 p.add(
                     &at.key("cfl"),
                     format!("must be in (0, 1], got {}", flow.cfl),
-                );
-            }
-            if !(flow.hover_coflow > 0.0 && flow.hover_coflow <= 0.05) {
-                p.add(
-                    &at.key("hover_coflow"),
-                    format!(
-                        "must be in (0, 0.05] of the tip speed, got {}",
-                        flow.hover_coflow
-                    ),
                 );
             }
         }

@@ -103,7 +103,8 @@ pub fn write_trim_history_csv<'a>(
 }
 
 /// Writes the flow solver's convergence history: iteration, residuals, pressure iterations,
-/// load change, then thrust [N], CT and torque [N·m] of each rotor (columns named after it).
+/// load change, then thrust [N], CT, torque [N·m] and mean inflow u·n [m/s] of each rotor
+/// (columns named after it).
 pub fn write_convergence_csv(
     path: &Path,
     rotors: &[&str],
@@ -120,7 +121,7 @@ pub fn write_convergence_csv(
     .map(|s| s.to_string())
     .collect();
     for name in rotors {
-        header.extend(["thrust", "ct", "torque"].map(|q| format!("{q}_{name}")));
+        header.extend(["thrust", "ct", "torque", "inflow"].map(|q| format!("{q}_{name}")));
     }
     let header: Vec<&str> = header.iter().map(String::as_str).collect();
     write_csv(
@@ -135,7 +136,7 @@ pub fn write_convergence_csv(
                 r.load_change.to_string(),
             ];
             for k in 0..r.thrust.len() {
-                row.extend([r.thrust[k], r.ct[k], r.torque[k]].map(|v| v.to_string()));
+                row.extend([r.thrust[k], r.ct[k], r.torque[k], r.inflow[k]].map(|v| v.to_string()));
             }
             row
         }),

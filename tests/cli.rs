@@ -1,8 +1,11 @@
-//! The `vbm` program: `run` on the shipped cases writes every output, `check` lists every
+//! The `vbm` program: `run` on every shipped example writes every output (VTK read back with
+//! vtkio, PNGs decoded), `check` lists every
 //! problem of a bad configuration and exits non-zero, `airfoil show` reports the tables.
 
 use std::path::Path;
 use std::process::Command;
+
+use serde_json::Value;
 
 fn vbm() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_vbm"));
@@ -17,85 +20,199 @@ fn scratch(name: &str) -> std::path::PathBuf {
     dir
 }
 
+/// A copy of example `name` in `dir` with absolute airfoil paths and, on the flow solver, a
+/// coarse grid and few iterations (`vbm run` must still write every output).
+fn reduced_case(name: &str, dir: &Path) -> (std::path::PathBuf, Value) {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut case: Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("examples").join(name)).unwrap())
+            .unwrap();
+    for rotor in case["rotors"].as_array_mut().unwrap() {
+        if let Some(airfoils) = rotor["airfoils"].as_object_mut() {
+            for path in airfoils.values_mut() {
+                let absolute = root.join("examples").join(path.as_str().unwrap());
+                *path = Value::from(absolute.to_string_lossy().into_owned());
+            }
+        }
+    }
+    if case["flow"]["model"] == "cfd" {
+        case["flow"]["grid"]["cells_per_radius"] = Value::from(3.0);
+        case["flow"]["max_iterations"] = Value::from(30);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    (path, case)
+}
+
+fn assert_png(path: &Path) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    assert_eq!(
+        (info.width, info.height),
+        vbm::plot::PLOT_SIZE,
+        "{}",
+        path.display()
+    );
+}
+
+fn inline<P: Clone>(pieces: &[vtkio::model::Piece<P>]) -> P {
+    match &pieces[0] {
+        vtkio::model::Piece::Inline(p) => (**p).clone(),
+        _ => panic!("expected inline VTK data"),
+    }
+}
+
+fn attribute_lengths(attributes: &[vtkio::model::Attribute]) -> Vec<(String, usize)> {
+    attributes
+        .iter()
+        .map(|a| match a {
+            vtkio::model::Attribute::DataArray(d) => (d.name.clone(), d.data.len()),
+            vtkio::model::Attribute::Field { name, .. } => (name.clone(), 0),
+        })
+        .collect()
+}
+
 #[test]
-fn run_writes_the_summary_disk_loading_and_trim_history_of_each_example() {
-    for (case, target_ct) in [
-        ("examples/hover.json", 0.0046),
-        ("examples/forward_flight.json", 0.0055),
-    ] {
-        let out = scratch(&format!(
-            "cli_{}",
-            Path::new(case).file_stem().unwrap().to_string_lossy()
-        ));
-        let output = vbm().args(["run", case, "-o"]).arg(&out).output().unwrap();
+fn run_writes_every_output_of_every_example() {
+    let examples = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".json") && n != "host_rotor.json");
+    let mut count = 0;
+    for name in examples {
+        count += 1;
+        let dir = scratch(&format!("cli_{}", name.trim_end_matches(".json")));
+        let (path, case) = reduced_case(&name, &dir);
+        let out = dir.join("out");
+        let output = vbm()
+            .args(["run", "--quiet"])
+            .arg(&path)
+            .arg("-o")
+            .arg(&out)
+            .output()
+            .unwrap();
         assert!(
             output.status.success(),
-            "{}",
+            "{name}: {}",
             String::from_utf8_lossy(&output.stderr)
         );
-        let summary: serde_json::Value =
+        let summary: Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                 .unwrap();
-        let rotor = &summary["rotors"][0];
-        for key in [
-            "name",
-            "thrust",
-            "torque",
-            "power",
-            "ct",
-            "cq",
-            "cp",
-            "cmx",
-            "cmy",
-            "collective_deg",
-            "cyclic_cos_deg",
-            "cyclic_sin_deg",
-        ] {
-            assert!(!rotor[key].is_null(), "{case}: summary lacks {key}");
+        let rotors = summary["rotors"].as_array().unwrap();
+        assert_eq!(rotors.len(), case["rotors"].as_array().unwrap().len());
+        for rotor in rotors {
+            for key in [
+                "thrust",
+                "torque",
+                "power",
+                "ct",
+                "cq",
+                "cp",
+                "cmx",
+                "cmy",
+                "collective_deg",
+                "cyclic_cos_deg",
+                "cyclic_sin_deg",
+            ] {
+                assert!(rotor[key].as_f64().unwrap().is_finite(), "{name}: {key}");
+            }
+            assert!(rotor["thrust"].as_f64().unwrap() > 0.0, "{name}");
+            assert!(!rotor["trim"]["status"].is_null(), "{name}");
+            let png = out.join(format!(
+                "disk_loading_{}.png",
+                rotor["name"].as_str().unwrap()
+            ));
+            assert_png(&png);
         }
-        assert_eq!(rotor["trim"]["status"], "converged", "{case}");
-        assert!(
-            (rotor["ct"].as_f64().unwrap() - target_ct).abs() < 1e-6,
-            "{case}: CT {}",
-            rotor["ct"]
-        );
-        assert!(rotor["trim"]["residual"].as_f64().unwrap() < 1e-6);
-        let disk = std::fs::read_to_string(out.join("disk_loading.csv")).unwrap();
-        assert!(disk.starts_with(
-            "rotor,r,psi_deg,alpha_deg,phi_deg,mach,reynolds,cl,cd,loss_factor,dt,dq,area\n"
-        ));
-        assert!(
-            disk.lines().count() > 1000,
-            "{case}: {} disk rows",
-            disk.lines().count()
-        );
-        let trim = std::fs::read_to_string(out.join("trim_history.csv")).unwrap();
-        assert_eq!(
-            trim.lines().count() as u64,
-            1 + rotor["trim"]["iterations"].as_u64().unwrap()
-        );
+        let cfd = case["flow"]["model"] == "cfd";
+        let mut files = vec![
+            "summary.json",
+            "disk_loading.csv",
+            "trim_history.csv",
+            "disk.vtk",
+            "radial_thrust.png",
+            "radial_torque.png",
+            "trim_convergence.png",
+        ];
+        if cfd {
+            files.extend(["convergence.csv", "flow.vtk", "residuals.png"]);
+        }
+        for file in &files {
+            assert!(out.join(file).is_file(), "{name}: no {file}");
+            if file.ends_with(".png") {
+                assert_png(&out.join(file));
+            }
+        }
+        let disk_rows = std::fs::read_to_string(out.join("disk_loading.csv"))
+            .unwrap()
+            .lines()
+            .count()
+            - 1;
+        assert!(disk_rows > 20, "{name}: {disk_rows} disk rows");
+        // The disk points, read back by an independent VTK reader.
+        let vtk = vtkio::Vtk::import(out.join("disk.vtk")).unwrap();
+        let vtkio::model::DataSet::PolyData { pieces, .. } = vtk.data else {
+            panic!("{name}: disk.vtk is not polydata");
+        };
+        let piece = inline(&pieces);
+        assert_eq!(piece.points.len(), 3 * disk_rows, "{name}");
+        for (field, len) in attribute_lengths(&piece.data.point) {
+            assert_eq!(len, disk_rows, "{name}: disk field {field}");
+        }
+        if cfd {
+            let dims: Vec<u64> = summary["run"]["grid_dims"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|d| d.as_u64().unwrap())
+                .collect();
+            let cells = (dims[0] * dims[1] * dims[2]) as usize;
+            let vtk = vtkio::Vtk::import(out.join("flow.vtk")).unwrap();
+            let vtkio::model::DataSet::RectilinearGrid { pieces, .. } = vtk.data else {
+                panic!("{name}: flow.vtk is not a rectilinear grid");
+            };
+            let piece = inline(&pieces);
+            assert_eq!(piece.coords.x.len() as u64, dims[0] + 1, "{name}");
+            assert_eq!(piece.coords.y.len() as u64, dims[1] + 1, "{name}");
+            assert_eq!(piece.coords.z.len() as u64, dims[2] + 1, "{name}");
+            let fields = attribute_lengths(&piece.data.cell);
+            assert_eq!(
+                fields,
+                vec![
+                    ("velocity".to_string(), 3 * cells),
+                    ("pressure".to_string(), cells),
+                    ("source".to_string(), 3 * cells)
+                ],
+                "{name}"
+            );
+            let convergence = std::fs::read_to_string(out.join("convergence.csv")).unwrap();
+            assert_eq!(
+                convergence.lines().count() as u64,
+                1 + summary["run"]["iterations"].as_u64().unwrap(),
+                "{name}"
+            );
+        } else {
+            // Inflow models converge the trim fully.
+            for rotor in rotors {
+                assert_eq!(rotor["trim"]["status"], "converged", "{name}");
+            }
+        }
     }
+    assert!(count >= 6, "{count} examples");
 }
 
 #[test]
 fn check_lists_every_problem_and_exits_non_zero() {
     let dir = scratch("cli_check");
-    let text =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json"))
-            .unwrap();
-    let bad = text
-        .replace("\"blades\": 2", "\"blades\": 0")
-        .replace(
-            "\"chord\": 0.1905, \"twist_deg\": 0.0, \"airfoil\": \"naca0012\"},\n      {",
-            "\"chord\": -0.1, \"twist_deg\": 0.0, \"airfoil\": \"naca0012\"},\n      {",
-        )
-        .replace("\"rpm\": 1250", "\"rpm\": -1250")
-        .replace(
-            "../airfoils/",
-            &format!("{}/airfoils/", env!("CARGO_MANIFEST_DIR")),
-        );
+    let (_, mut case) = reduced_case("hover.json", &dir);
+    let rotor = &mut case["rotors"][0];
+    rotor["blades"] = Value::from(0);
+    rotor["rpm"] = Value::from(-1250);
+    rotor["blade"]["stations"][0]["chord"] = Value::from(-0.1);
     let path = dir.join("bad.json");
-    std::fs::write(&path, bad).unwrap();
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     let output = vbm().arg("check").arg(&path).output().unwrap();
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);

@@ -30,6 +30,7 @@ fn a_uniform_free_stream_stays_uniform() {
             viscosity: 1e-3,
             cfl: 0.5,
             pressure_tolerance: 1e-10,
+            reference_speed: 2.0,
         },
     )
     .unwrap();
@@ -67,6 +68,7 @@ fn actuator_disk(h: f64, thrust: f64, steps: usize) -> (f64, f64, f64) {
             viscosity: 2e-3,
             cfl: 0.5,
             pressure_tolerance: 1e-3,
+            reference_speed: 2.0,
         },
     )
     .unwrap();

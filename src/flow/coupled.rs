@@ -3,9 +3,14 @@
 //! velocities every iteration (with trim updates as the rotors' trim settings say), and
 //! convergence control on the rotor loads.
 //!
-//! Hover (zero free stream) runs with a small co-flow along the rotors' mean wake direction −n,
-//! a fraction `hover_coflow` of the tip speed (default 1 %): the solver's boundaries need a
-//! through-flow to tell inlets from outlets. The thrust is insensitive to it (tested).
+//! Hover (zero free stream) runs with open boundaries: p = 0 on every side, the wake leaves
+//! and the entrained air comes in wherever the flow takes it. A co-flow would be a climb: at
+//! 1 % of the tip speed the Caradonna–Tung rotor loses 6 % of its thrust at fixed pitch. The
+//! hover thrust is insensitive to the size of the domain (tested).
+//!
+//! Convergence: every rotor's thrust, torque and mean inflow (area-weighted u·n over the disk)
+//! change per iteration, averaged over 20 iterations, by less than the tolerance, for 20
+//! iterations in a row.
 
 use super::grid::{Axis, Grid};
 use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
@@ -14,8 +19,11 @@ use crate::error::{Error, Result};
 use crate::math::{Real, Vector3};
 use crate::model::Model;
 
-/// Consecutive iterations the load change must stay under the tolerance.
-const CONVERGED_RUN: usize = 20;
+/// Window [iterations] of the load change, and the consecutive iterations it must stay under
+/// the tolerance.
+const WINDOW: usize = 20;
+/// Hover: the reference speed of the solver (time-step floor), per tip speed.
+const HOVER_REFERENCE_SPEED: Real = 0.02;
 /// Eddy viscosity by default, per (tip speed × R).
 const EDDY_VISCOSITY_PER_TIP_SPEED_RADIUS: Real = 2e-4;
 
@@ -24,7 +32,8 @@ const EDDY_VISCOSITY_PER_TIP_SPEED_RADIUS: Real = 2e-4;
 pub struct ConvergenceRecord {
     pub iteration: usize,
     pub residual: StepResidual,
-    /// Largest relative change of a rotor's thrust or torque since the previous iteration.
+    /// Largest relative change of a rotor's thrust or torque per iteration, averaged over the
+    /// last `WINDOW` (20) iterations (infinite before that): |L_n − L_{n−20}| / (20 |L_n|).
     pub load_change: Real,
     /// Thrust per rotor [N].
     pub thrust: Vec<Real>,
@@ -32,6 +41,8 @@ pub struct ConvergenceRecord {
     pub ct: Vec<Real>,
     /// Torque per rotor [N·m].
     pub torque: Vec<Real>,
+    /// Mean inflow per rotor: the area-weighted u·n over its disk cells [m/s].
+    pub inflow: Vec<Real>,
 }
 
 /// How a run ended.
@@ -78,18 +89,12 @@ impl Coupled {
             .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
             / count;
         let h = radius / flow.grid.cells_per_radius;
-        let mut freestream = Vector3::from(flow.freestream);
-        if freestream.norm() == 0.0 {
-            let wake = -rotors
-                .iter()
-                .fold(Vector3::zeros(), |s, r| s + r.frame.normal);
-            if wake.norm() < 1e-9 || tip_speed == 0.0 {
-                return Err(Error::Input(
-                    "hover on the built-in solver: the rotors' normals cancel (or Ω = 0), so there is no wake direction for the co-flow; give \"flow.freestream\"".into(),
-                ));
-            }
-            freestream = wake.normalize() * flow.hover_coflow * tip_speed;
-        }
+        let freestream = Vector3::from(flow.freestream);
+        let reference_speed = if freestream.norm() > 0.0 {
+            freestream.norm()
+        } else {
+            HOVER_REFERENCE_SPEED * tip_speed
+        };
         let mut axes = Vec::with_capacity(3);
         for a in 0..3 {
             // The uniform core covers every disk with two cells to spare.
@@ -133,6 +138,7 @@ impl Coupled {
             viscosity: fluid.viscosity / fluid.density + eddy,
             cfl: flow.cfl,
             pressure_tolerance: 1e-3,
+            reference_speed,
         };
         let n = grid.cell_count();
         let mut direction = vec![0.0; 3 * n];
@@ -216,16 +222,40 @@ impl Coupled {
         let thrust: Vec<Real> = (0..rotors).map(|i| state(i).thrust).collect();
         let torque: Vec<Real> = (0..rotors).map(|i| state(i).torque).collect();
         let ct: Vec<Real> = (0..rotors).map(|i| state(i).ct).collect();
-        let load_change = match self.history.last() {
+        let inflow: Vec<Real> = self
+            .model
+            .rotors()
+            .iter()
+            .map(|r| {
+                let (mut flux, mut area) = (0.0, 0.0);
+                for cell in &r.disk {
+                    let c = cell.cell;
+                    let u = Vector3::new(
+                        self.velocity[3 * c],
+                        self.velocity[3 * c + 1],
+                        self.velocity[3 * c + 2],
+                    );
+                    flux += u.dot(&r.frame.normal) * cell.area;
+                    area += cell.area;
+                }
+                flux / area.max(Real::MIN_POSITIVE)
+            })
+            .collect();
+        let load_change = match self.history.len().checked_sub(WINDOW) {
             None => Real::INFINITY,
-            Some(previous) => {
-                let change = |new: &[Real], old: &[Real]| {
+            Some(earlier) => {
+                let previous = &self.history[earlier];
+                let change = |new: &[Real], old: &[Real], floor: Real| {
                     new.iter()
                         .zip(old)
-                        .map(|(a, b)| (a - b).abs() / a.abs().max(1e-12))
+                        .map(|(a, b)| (a - b).abs() / a.abs().max(floor))
                         .fold(0.0, Real::max)
                 };
-                change(&thrust, &previous.thrust).max(change(&torque, &previous.torque))
+                let speed_floor = 1e-3 * self.solver.reference_speed();
+                change(&thrust, &previous.thrust, 1e-12)
+                    .max(change(&torque, &previous.torque, 1e-12))
+                    .max(change(&inflow, &previous.inflow, speed_floor))
+                    / WINDOW as Real
             }
         };
         self.quiet_run = if load_change < self.tolerance {
@@ -240,6 +270,7 @@ impl Coupled {
             thrust,
             ct,
             torque,
+            inflow,
         });
         Ok(self.history.last().expect("just pushed"))
     }
@@ -249,7 +280,7 @@ impl Coupled {
         while self.history.len() < self.max_iterations {
             let record = self.iterate()?;
             progress(record);
-            if self.quiet_run >= CONVERGED_RUN {
+            if self.quiet_run >= WINDOW {
                 break;
             }
         }
@@ -263,7 +294,7 @@ impl Coupled {
         )?;
         Ok(Outcome {
             iterations: self.history.len(),
-            converged: self.quiet_run >= CONVERGED_RUN,
+            converged: self.quiet_run >= WINDOW,
         })
     }
 }

@@ -11,7 +11,8 @@
 //!
 //! Boundaries follow the free stream V∞: a side where it enters is a velocity inlet (V∞), a
 //! side it leaves is a pressure outlet (p = 0, zero-gradient velocity), a side parallel to it is
-//! a slip wall. Hover needs a small co-flow (the driver supplies it).
+//! a slip wall. Without a free stream (hover) every side is open: p = 0, and the flow leaves or
+//! is drawn in with the velocity it has inside.
 
 use rayon::prelude::*;
 
@@ -39,6 +40,9 @@ pub struct FlowSettings {
     pub cfl: Real,
     /// Relative tolerance of the pressure solve.
     pub pressure_tolerance: Real,
+    /// Speed scale [m/s] (> 0): the floor of the local Courant speeds and of the residual
+    /// normalisation (the free-stream speed; in hover a fraction of the tip speed).
+    pub reference_speed: Real,
 }
 
 /// The flow field and the solver's state.
@@ -86,33 +90,30 @@ impl FlowSolver {
     /// A solver on `grid` with the free stream everywhere.
     pub fn new(grid: Grid, settings: FlowSettings) -> Result<Self> {
         let freestream = Vector3::from(settings.freestream);
-        let speed = freestream.norm();
-        if speed.is_nan() || speed <= 0.0 {
-            return Err(Error::Input(
-                "the built-in solver needs a non-zero free stream (for hover, a small co-flow along −n)".into(),
-            ));
+        if !(settings.reference_speed > 0.0 && settings.reference_speed.is_finite())
+            || freestream.iter().any(|v| !v.is_finite())
+        {
+            return Err(Error::Input(format!(
+                "the built-in solver needs a finite free stream and a reference speed > 0; got {:?} and {}",
+                settings.freestream, settings.reference_speed
+            )));
         }
         let dims = grid.dims();
-        let mut sides = [[Side::Slip; 2]; 3];
-        for (a, pair) in sides.iter_mut().enumerate() {
+        let tiny = 1e-12 * freestream.norm();
+        let sides = std::array::from_fn(|a| {
             let v = freestream[a];
-            let tiny = 1e-12 * freestream.norm();
-            // Low side: outward normal −e_a; high side: +e_a.
-            pair[0] = if v > tiny {
-                Side::Inlet
+            if freestream.norm() == 0.0 {
+                // Hover: open on every side (p = 0, the flow leaves or is drawn in freely).
+                [Side::Outlet; 2]
+            } else if v > tiny {
+                // Low side (outward normal −e_a), high side (+e_a).
+                [Side::Inlet, Side::Outlet]
             } else if v < -tiny {
-                Side::Outlet
+                [Side::Outlet, Side::Inlet]
             } else {
-                Side::Slip
-            };
-            pair[1] = if v > tiny {
-                Side::Outlet
-            } else if v < -tiny {
-                Side::Inlet
-            } else {
-                Side::Slip
-            };
-        }
+                [Side::Slip; 2]
+            }
+        });
         let u = std::array::from_fn(|d| vec![freestream[d]; face_count(dims, d)]);
         let dt = std::array::from_fn(|d| vec![0.0; face_count(dims, d)]);
         let poisson = Poisson::new(&grid, sides);
@@ -139,6 +140,11 @@ impl FlowSolver {
         self.freestream.into()
     }
 
+    /// The speed scale of the time-step floor and the residuals [m/s].
+    pub fn reference_speed(&self) -> Real {
+        self.settings.reference_speed
+    }
+
     /// The kinematic viscosity (molecular plus eddy) [m²/s].
     pub fn viscosity(&self) -> Real {
         self.settings.viscosity
@@ -156,7 +162,7 @@ impl FlowSolver {
         let dims = self.grid.dims();
         let [nx, ny, _] = dims;
         let (cfl, nu) = (self.settings.cfl, self.settings.viscosity);
-        let floor = self.freestream.norm();
+        let floor = self.settings.reference_speed;
         let (axes, u) = (&self.grid.axes, &self.u);
         self.cell_dt
             .par_iter_mut()
@@ -233,7 +239,7 @@ impl FlowSolver {
         }
         let iterations = self.project()?;
         // Residuals and the update.
-        let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.freestream.norm());
+        let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.settings.reference_speed);
         for d in 0..3 {
             let (sum, fastest) = self.u[d]
                 .par_iter()
@@ -247,11 +253,10 @@ impl FlowSolver {
             std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
         }
         let momentum = (squares / faces as Real).sqrt();
-        let speed = self.freestream.norm();
         if !momentum.is_finite()
             || self.u.iter().any(|c| {
                 c.iter()
-                    .any(|v| !v.is_finite() || v.abs() > 1e3 * speed + 1e3)
+                    .any(|v| !v.is_finite() || v.abs() > 1e3 * self.settings.reference_speed)
             })
         {
             return Err(Error::Input(format!(

@@ -336,7 +336,7 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
             radius,
             marker * radius,
         )?;
-        let (thrust_curve, torque_curve) = radial_distribution(model, i);
+        let (thrust_curve, torque_curve) = radial_distribution(model, i, marker * radius);
         radial.push(Series {
             name: name.to_string(),
             points: thrust_curve,
@@ -431,23 +431,30 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
 type Curve = Vec<(Real, Real)>;
 
 /// Radial distributions of rotor `index`: dT/dr [N/m] and dQ/dr [N] against r/R, from the
-/// disk records binned in rings.
-fn radial_distribution(model: &Model, index: usize) -> (Curve, Curve) {
+/// disk records, each spread evenly over the radial width `width` [m] of its cell or ring
+/// and binned in 40 rings (so that disk cells coarser than the bins leave no gaps).
+fn radial_distribution(model: &Model, index: usize, width: Real) -> (Curve, Curve) {
     let rotor = &model.rotors()[index];
     let (root, tip) = (rotor.blade.root_radius, rotor.tip_radius());
     let bins = 40;
-    let width = (tip - root) / bins as Real;
+    let bin = (tip - root) / bins as Real;
     let mut thrust = vec![0.0; bins];
     let mut torque = vec![0.0; bins];
     let blades = rotor.blades as Real;
     for r in model.records(index).expect("in range") {
-        let k = (((r.r - root) / width) as usize).min(bins - 1);
         // A disk point carries B dT′ ΔS / (2π r) of thrust and B dQ′ ΔS / (2π) of torque.
         let share = blades * r.area / (2.0 * std::f64::consts::PI);
-        thrust[k] += share * r.dt / r.r.max(1e-12) / width;
-        torque[k] += share * r.dq / width;
+        let (t, q) = (share * r.dt / r.r.max(1e-12), share * r.dq);
+        let (lo, hi) = ((r.r - 0.5 * width).max(root), (r.r + 0.5 * width).min(tip));
+        let span = (hi - lo).max(1e-12 * tip);
+        for k in 0..bins {
+            let (a, b) = (root + k as Real * bin, root + (k + 1) as Real * bin);
+            let overlap = (b.min(hi) - a.max(lo)).max(0.0) / span;
+            thrust[k] += overlap * t / bin;
+            torque[k] += overlap * q / bin;
+        }
     }
-    let x = |k: usize| (root + (k as Real + 0.5) * width) / tip;
+    let x = |k: usize| (root + (k as Real + 0.5) * bin) / tip;
     (
         (0..bins).map(|k| (x(k), thrust[k])).collect(),
         (0..bins).map(|k| (x(k), torque[k])).collect(),
@@ -568,10 +575,34 @@ pub fn describe(config: &Config, source: &Source) -> Result<String> {
         }
     }
     if let Some(flow) = &config.flow {
-        out.push_str(&format!(
-            "flow: {:?}, free stream {:?}, disk grid {} rings × {} points per rotor\n",
-            flow.model, flow.freestream, flow.rings, flow.points_per_ring
-        ));
+        if flow.model == FlowModel::Cfd {
+            let coupled = Coupled::new(model, flow)?;
+            let grid = &coupled.solver().grid;
+            out.push_str(&format!(
+                "flow: built-in solver, free stream {:?}, grid {:?} = {} cells, h = R/{}, viscosity {:.3e} m²/s\n",
+                flow.freestream,
+                grid.dims(),
+                grid.cell_count(),
+                flow.grid.cells_per_radius,
+                coupled.solver().viscosity()
+            ));
+            for rotor in coupled.model().rotors() {
+                out.push_str(&format!(
+                    "  rotor \"{}\": {} disk cells, disk area {:.4} m²\n",
+                    rotor.name,
+                    rotor.disk.len(),
+                    rotor.disk.iter().map(|c| c.area).sum::<Real>()
+                ));
+            }
+        } else {
+            out.push_str(&format!(
+                "flow: {}, free stream {:?}, disk grid {} rings × {} points per rotor\n",
+                model_name(flow.model),
+                flow.freestream,
+                flow.rings,
+                flow.points_per_ring
+            ));
+        }
     }
     Ok(out)
 }

@@ -44,7 +44,7 @@ fn actuator_disk(cells_per_radius: f64) -> (f64, f64) {
             "model": "cfd", "freestream": [0.0, 0.0, -2.0],
             "grid": {"extent_radii": [[-12, 12], [-12, 12], [-24, 12]],
                      "cells_per_radius": cells_per_radius},
-            "eddy_viscosity": 2e-3, "max_iterations": 400, "tolerance": 1e-6
+            "eddy_viscosity": 2e-3, "max_iterations": 600, "tolerance": 3e-6
         }
     });
     let mut run = coupled(&case);
@@ -75,8 +75,8 @@ fn actuator_disk(cells_per_radius: f64) -> (f64, f64) {
 }
 
 /// Momentum theory: v = 0.5 m/s at the disk, 2v = 1 m/s in the far wake. Measured (`cargo test
-/// --release --test flow_cases -- --nocapture`): R/4: disk 0.4875 (−2.5 %), wake 0.9512 (−4.9 %);
-/// R/6: 0.4923 (−1.5 %), 0.9684 (−3.2 %).
+/// --release --test flow_cases -- --nocapture`): R/4: disk 0.4897 (−2.1 %), wake 0.9967 (−0.3 %);
+/// R/6: 0.4935 (−1.3 %), 0.9968 (−0.3 %).
 #[test]
 fn actuator_disk_matches_momentum_theory_better_on_the_finer_grid() {
     let mut errors = Vec::new();
@@ -165,4 +165,26 @@ fn hover_thrust_is_insensitive_to_the_open_boundaries() {
     println!("hover thrust, open boundaries at 6 R and 10 R: {thrusts:?} N");
     let change = (thrusts[1] - thrusts[0]).abs() / thrusts[0];
     assert!(change < 0.01, "thrust changed by {:.2} %", 100.0 * change);
+}
+
+/// The steady answer must not depend on the pseudo-time step (the peer solver's thrust moved
+/// by 4.8 % with its relaxation factor): the propeller at CFL 0.5 and 0.25, 5 cells per radius.
+#[test]
+fn converged_loads_do_not_depend_on_the_pseudo_time_step() {
+    let mut loads = Vec::new();
+    for cfl in [0.5, 0.25] {
+        let mut case = example("propeller.json");
+        case["flow"]["cfl"] = Value::from(cfl);
+        case["flow"]["tolerance"] = Value::from(2e-6);
+        case["flow"]["grid"]["cells_per_radius"] = Value::from(5.0);
+        let mut run = coupled(&case);
+        let outcome = run.run(|_| {}).unwrap();
+        assert!(outcome.converged, "CFL {cfl}: {outcome:?}");
+        let l = run.model().rotor_state(0).unwrap().loads;
+        loads.push((l.thrust, l.torque, outcome.iterations));
+    }
+    println!("(thrust, torque, iterations) at CFL 0.5 and 0.25: {loads:?}");
+    let (a, b) = (loads[0], loads[1]);
+    assert!((a.0 - b.0).abs() < 5e-4 * a.0, "thrust {} vs {}", a.0, b.0);
+    assert!((a.1 - b.1).abs() < 5e-4 * a.1, "torque {} vs {}", a.1, b.1);
 }

@@ -1,0 +1,179 @@
+#!/usr/bin/env python3
+"""Writes an OpenFOAM v1912 simpleFoam + rotorDisk case of examples/propeller.json on the grid
+the built-in solver uses for it (same stretched axes, from `grid_axes`), for a by-hand
+time-to-solution comparison. Usage: propeller_case.py CASE_DIR; then run.sh in CASE_DIR."""
+import json, math, os, sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+case_dir = sys.argv[1]
+prop = json.load(open(os.path.join(ROOT, "examples/propeller.json")))
+rotor = prop["rotors"][0]
+R = rotor["tip_radius"]
+cpr = prop["flow"]["grid"]["cells_per_radius"]
+h = R / cpr
+growth = 1.15
+
+
+def stretched(lo, hi, core_lo, core_hi):
+    """The face coordinates of vbm's Axis::stretched."""
+    cells = math.ceil((core_hi - core_lo) / h)
+    start = 0.5 * (core_lo + core_hi) - 0.5 * cells * h
+    faces = [start + i * h for i in range(cells + 1)]
+    left, step, x = [], h, faces[0]
+    while x > lo:
+        step *= growth
+        x = max(x - step, lo)
+        if x - lo < 0.3 * step:
+            x = lo
+        left.append(x)
+    step, x = h, faces[-1]
+    while x < hi:
+        step *= growth
+        x = min(x + step, hi)
+        if hi - x < 0.3 * step:
+            x = hi
+        faces.append(x)
+    return list(reversed(left)) + faces
+
+
+# Normal along +x: the core is ±2h in x and ±(R + 2h) in y and z (vbm's Coupled::new).
+ext = prop["flow"]["grid"]["extent_radii"]
+axes = [
+    stretched(ext[0][0] * R, ext[0][1] * R, -2 * h, 2 * h),
+    stretched(ext[1][0] * R, ext[1][1] * R, -(R + 2 * h), R + 2 * h),
+    stretched(ext[2][0] * R, ext[2][1] * R, -(R + 2 * h), R + 2 * h),
+]
+dims = [len(a) - 1 for a in axes]
+
+header = """FoamFile
+{{
+    version 2.0; format ascii; class {cls}; object {obj};
+}}
+"""
+
+
+def write(path, cls, obj, body):
+    full = os.path.join(case_dir, path)
+    os.makedirs(os.path.dirname(full), exist_ok=True)
+    with open(full, "w") as f:
+        f.write(header.format(cls=cls, obj=obj) + body)
+
+
+def grading(faces):
+    """blockMesh multi-grading reproducing the face list cell by cell: one section per cell."""
+    total = faces[-1] - faces[0]
+    n = len(faces) - 1
+    return "(" + " ".join(f"({(faces[i+1]-faces[i])/total:.10g} {1.0/n:.10g} 1)" for i in range(n)) + ")"
+
+
+x, y, z = axes
+verts = [(x[0], y[0], z[0]), (x[-1], y[0], z[0]), (x[-1], y[-1], z[0]), (x[0], y[-1], z[0]),
+         (x[0], y[0], z[-1]), (x[-1], y[0], z[-1]), (x[-1], y[-1], z[-1]), (x[0], y[-1], z[-1])]
+write("system/blockMeshDict", "dictionary", "blockMeshDict", f"""
+convertToMeters 1;
+vertices ( {' '.join('(%g %g %g)' % v for v in verts)} );
+blocks ( hex (0 1 2 3 4 5 6 7) ({dims[0]} {dims[1]} {dims[2]})
+         simpleGrading ({grading(x)} {grading(y)} {grading(z)}) );
+boundary
+(
+    inlet  {{ type patch; faces ((1 2 6 5)); }}
+    outlet {{ type patch; faces ((0 4 7 3)); }}
+    sides  {{ type patch; faces ((0 1 5 4) (3 7 6 2) (0 3 2 1) (4 5 6 7)); }}
+);
+""")
+V = -prop["flow"]["freestream"][0]
+write("0/U", "volVectorField", "U", f"""
+dimensions [0 1 -1 0 0 0 0];
+internalField uniform (-{V} 0 0);
+boundaryField
+{{
+    inlet  {{ type fixedValue; value uniform (-{V} 0 0); }}
+    outlet {{ type zeroGradient; }}
+    sides  {{ type slip; }}
+}}
+""")
+write("0/p", "volScalarField", "p", """
+dimensions [0 2 -2 0 0 0 0];
+internalField uniform 0;
+boundaryField
+{
+    inlet  { type zeroGradient; }
+    outlet { type fixedValue; value uniform 0; }
+    sides  { type slip; }
+}
+""")
+fluid = prop["fluid"]
+tip_speed = rotor["rpm"] * math.pi / 30 * R
+nu = fluid["viscosity"] / fluid["density"] + 2e-4 * tip_speed * R
+write("constant/transportProperties", "dictionary", "transportProperties",
+      f"transportModel Newtonian;\nnu {nu:.8g};\n")
+write("constant/turbulenceProperties", "dictionary", "turbulenceProperties", "simulationType laminar;\n")
+write("system/controlDict", "dictionary", "controlDict", """
+application simpleFoam; startFrom startTime; startTime 0; stopAt endTime; endTime 3000;
+deltaT 1; writeControl timeStep; writeInterval 3000; purgeWrite 0; writeFormat binary;
+writePrecision 8; runTimeModifiable false;
+""")
+write("system/fvSchemes", "dictionary", "fvSchemes", """
+ddtSchemes { default steadyState; }
+gradSchemes { default Gauss linear; }
+divSchemes { default none; div(phi,U) bounded Gauss linearUpwind grad(U);
+             div((nuEff*dev2(T(grad(U))))) Gauss linear; }
+laplacianSchemes { default Gauss linear corrected; }
+interpolationSchemes { default linear; }
+snGradSchemes { default corrected; }
+""")
+write("system/fvSolution", "dictionary", "fvSolution", """
+solvers
+{
+    p { solver GAMG; smoother GaussSeidel; tolerance 1e-8; relTol 0.05; }
+    U { solver smoothSolver; smoother symGaussSeidel; tolerance 1e-8; relTol 0.1; }
+}
+SIMPLE { nNonOrthogonalCorrectors 0; consistent yes; residualControl { p 1e-5; U 1e-6; } }
+relaxationFactors { equations { U 0.9; } }
+""")
+t = 2 * h
+write("system/topoSetDict", "dictionary", "topoSetDict", f"""
+actions
+(
+    {{ name disk; type cellSet; action new; source cylinderToCell;
+       sourceInfo {{ p1 ({-t/2} 0 0); p2 ({t/2} 0 0); radius {R}; }} }}
+    {{ name disk; type cellZoneSet; action new; source setToCellZone; sourceInfo {{ set disk; }} }}
+);
+""")
+# Blade: absolute pitch at each station = collective (at 0.75 R) + twist; chord.
+theta0 = rotor["pitch"]["collective_deg"]
+stations = rotor["blade"]["stations"]
+blade = "\n".join(
+    f"            (naca0012 ({s['r_over_R']*R:.6g} {theta0 + s['twist_deg']:.6g} {s['chord']:.6g}))"
+    for s in stations)
+foil = json.load(open(os.path.join(ROOT, "airfoils/naca0012.json")))
+
+
+def table_at(re, mach):
+    for t in foil["tables"]:
+        if abs(t.get("reynolds", 0) - re) < 1 and abs(t.get("mach", 0) - mach) < 1e-9:
+            return t
+    raise SystemExit(f"no table at Re {re}, M {mach}")
+
+
+tab = table_at(1e6, 0.3)
+cd = dict((a, v) for a, v in tab["cd"])
+rows = "\n".join(f"                ({a:g} {cd[a]:.6g} {cl:.6g})" for a, cl in tab["cl"] if a in cd)
+write("system/fvOptions", "dictionary", "fvOptions", f"""
+propeller
+{{
+    type rotorDisk; selectionMode cellZone; cellZone disk; fields (U);
+    nBlades {rotor['blades']}; tipEffect 0.97; inletFlowType local;
+    geometryMode specified; origin (0 0 0); axis (1 0 0); refDirection (0 0 1);
+    rpm {rotor['rpm']}; trimModel fixedTrim; rhoRef {fluid['density']}; rhoInf {fluid['density']};
+    fixedTrimCoeffs {{ theta0 0; theta1c 0; theta1s 0; }}
+    flapCoeffs {{ beta0 0; beta1c 0; beta2s 0; }}
+    blade {{ data (
+{blade}
+    ); }}
+    profiles {{ naca0012 {{ type lookup; data (
+{rows}
+    ); }} }}
+}}
+""")
+print(f"{case_dir}: {dims} = {dims[0]*dims[1]*dims[2]} cells, h = {h}, nu = {nu:.5g}")

@@ -10,7 +10,7 @@
 //!
 //! Convergence: every rotor's thrust, torque and mean inflow (area-weighted u·n over the disk)
 //! change per iteration, averaged over 20 iterations, by less than the tolerance, for 20
-//! iterations in a row.
+//! iterations in a row, and every trimmed rotor's latest trim update met its tolerance.
 
 use super::grid::{Axis, Grid};
 use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
@@ -18,6 +18,7 @@ use crate::config::FlowConfig;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector3};
 use crate::model::Model;
+use crate::trim::TrimStatus;
 
 /// Window [iterations] of the load change, and the consecutive iterations it must stay under
 /// the tolerance.
@@ -277,12 +278,11 @@ impl Coupled {
 
     /// Iterates until the loads converge or the iteration cap; `progress` sees every record.
     pub fn run(&mut self, mut progress: impl FnMut(&ConvergenceRecord)) -> Result<Outcome> {
-        while self.history.len() < self.max_iterations {
+        let mut converged = false;
+        while !converged && self.history.len() < self.max_iterations {
             let record = self.iterate()?;
             progress(record);
-            if self.quiet_run >= WINDOW {
-                break;
-            }
+            converged = self.quiet_run >= WINDOW && self.trims_converged();
         }
         // The returned sources and loads belong to the final velocity field.
         self.solver.cell_velocity(&mut self.velocity);
@@ -294,7 +294,15 @@ impl Coupled {
         )?;
         Ok(Outcome {
             iterations: self.history.len(),
-            converged: self.quiet_run >= WINDOW,
+            converged,
+        })
+    }
+
+    /// Whether every trimmed rotor's latest trim update met its tolerance.
+    fn trims_converged(&self) -> bool {
+        (0..self.model.rotor_count()).all(|i| {
+            let state = self.model.rotor_state(i).expect("in range");
+            matches!(state.trim_status, TrimStatus::Idle | TrimStatus::Converged)
         })
     }
 }

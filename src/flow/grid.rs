@@ -61,11 +61,13 @@ impl Axis {
     }
 
     /// Centre of cell i.
+    #[inline]
     pub fn centre(&self, i: usize) -> Real {
         0.5 * (self.faces[i] + self.faces[i + 1])
     }
 
     /// Width of cell i.
+    #[inline]
     pub fn width(&self, i: usize) -> Real {
         self.faces[i + 1] - self.faces[i]
     }
@@ -122,6 +124,7 @@ impl Grid {
 }
 
 /// Faces per axis of the velocity component `d` (n_d + 1 along d).
+#[inline(always)]
 pub(crate) fn face_dims(dims: [usize; 3], d: usize) -> [usize; 3] {
     let mut f = dims;
     f[d] += 1;
@@ -135,14 +138,14 @@ pub(crate) fn face_count(dims: [usize; 3], d: usize) -> usize {
 }
 
 /// Index of the `d`-face at lattice position `q`.
-#[inline]
+#[inline(always)]
 pub(crate) fn face_index(dims: [usize; 3], d: usize, q: [usize; 3]) -> usize {
     let f = face_dims(dims, d);
     q[0] + f[0] * (q[1] + f[1] * q[2])
 }
 
 /// Lattice position of `d`-face `index`.
-#[inline]
+#[inline(always)]
 pub(crate) fn face_position(dims: [usize; 3], d: usize, index: usize) -> [usize; 3] {
     let f = face_dims(dims, d);
     [index % f[0], (index / f[0]) % f[1], index / (f[0] * f[1])]

@@ -241,16 +241,17 @@ fn neighbour(dims: [usize; 3], c: usize, m: usize) -> usize {
     }
 }
 
-/// Σ_nb a_nb x_nb of cell c.
-#[inline]
-fn off_diagonal(dims: [usize; 3], coefficients: &[Real; 6], x: &[Real], c: usize) -> Real {
-    let mut sum = 0.0;
-    for (m, &a) in coefficients.iter().enumerate() {
-        if a != 0.0 {
-            sum += a * x[neighbour(dims, c, m)];
-        }
-    }
-    sum
+/// Σ_nb a_nb x_nb of cell c, without branches: a missing neighbour has a zero coefficient,
+/// and its index is clamped into the array.
+#[inline(always)]
+fn off_diagonal(dims: [usize; 3], a: &[Real; 6], x: &[Real], c: usize) -> Real {
+    let (plane, last) = (dims[0] * dims[1], x.len() - 1);
+    a[0] * x[c.saturating_sub(1)]
+        + a[1] * x[(c + 1).min(last)]
+        + a[2] * x[c.saturating_sub(dims[0])]
+        + a[3] * x[(c + dims[0]).min(last)]
+        + a[4] * x[c.saturating_sub(plane)]
+        + a[5] * x[(c + plane).min(last)]
 }
 
 fn apply(level: &Level, x: &[Real], out: &mut [Real]) {
@@ -264,10 +265,16 @@ fn apply_operator(
     x: &[Real],
     out: &mut [Real],
 ) {
-    out.par_iter_mut()
+    out.par_chunks_mut(dims[0])
         .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(c, o)| *o = diagonal[c] * x[c] - off_diagonal(dims, &coefficients[c], x, c));
+        .with_min_len(MIN_LEN / dims[0] + 1)
+        .for_each(|(row, out)| {
+            let first = row * dims[0];
+            for (i, o) in out.iter_mut().enumerate() {
+                let c = first + i;
+                *o = diagonal[c] * x[c] - off_diagonal(dims, &coefficients[c], x, c);
+            }
+        });
 }
 
 /// Gauss–Seidel update of the cells of one colour ((i + j + k) mod 2 = `colour`) of
@@ -284,16 +291,19 @@ fn gauss_seidel(level: &mut Level, colour: usize) {
         ..
     } = level;
     scratch
-        .par_iter_mut()
+        .par_chunks_mut(nx)
         .enumerate()
-        .with_min_len(MIN_LEN)
-        .for_each(|(c, out)| {
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            *out = if (i + j + k) % 2 == colour {
-                (rhs[c] + off_diagonal(dims, &coefficients[c], solution, c)) / diagonal[c]
-            } else {
-                solution[c]
-            };
+        .with_min_len(MIN_LEN / nx + 1)
+        .for_each(|(row, out)| {
+            let (j, k) = (row % ny, row / ny);
+            let first = row * nx;
+            out.copy_from_slice(&solution[first..first + nx]);
+            // The first cell of this colour in the row, then every other one.
+            let start = (colour + 2 - (j + k) % 2) % 2;
+            for i in (start..nx).step_by(2) {
+                let c = first + i;
+                out[i] = (rhs[c] + off_diagonal(dims, &coefficients[c], solution, c)) / diagonal[c];
+            }
         });
     std::mem::swap(solution, scratch);
 }

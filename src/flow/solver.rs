@@ -351,6 +351,7 @@ impl FlowSolver {
         (value + dt * (-conv + nu * diff + force - gradient - a * value)) / (1.0 - dt * a)
     }
 
+    #[inline(always)]
     /// Flux of component d through a CV face on a tangential domain side (e ≠ d).
     fn boundary_flux(&self, d: usize, e: usize, q: [usize; 3], plus: bool) -> Real {
         match self.sides[e][plus as usize] {
@@ -370,6 +371,7 @@ impl FlowSolver {
         }
     }
 
+    #[inline(always)]
     /// CV length along e, and the spacings to the previous and next lattice point.
     fn cv_metrics(&self, d: usize, e: usize, q: [usize; 3]) -> (Real, Real, Real) {
         let axis = &self.grid.axes[e];
@@ -395,6 +397,7 @@ impl FlowSolver {
         }
     }
 
+    #[inline(always)]
     /// The advecting velocity (component e) at the plus face along e of the CV of component d
     /// at lattice position `q`.
     fn advecting(&self, d: usize, e: usize, q: [usize; 3]) -> Real {
@@ -413,6 +416,7 @@ impl FlowSolver {
         }
     }
 
+    #[inline(always)]
     /// Component d at lattice position q shifted by m along e, with boundary ghosts.
     fn value(&self, d: usize, e: usize, q: [usize; 3], m: i64) -> Real {
         let dims = self.grid.dims();
@@ -472,6 +476,7 @@ impl FlowSolver {
         Ok(iterations)
     }
 
+    #[inline(always)]
     /// ∂p/∂x_d at face f of component d for the cell field `p`, with p = 0 outside outlets;
     /// None on inlet and slip faces (their velocity is fixed).
     fn pressure_gradient(&self, p: &[Real], d: usize, f: usize) -> Option<Real> {

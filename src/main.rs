@@ -3,6 +3,22 @@
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// Writes a line to standard output, ignoring a closed pipe (`vbm … | head` must not panic).
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// As `say!`, without the newline.
+macro_rules! say_raw {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = write!(std::io::stdout(), $($arg)*);
+    }};
+}
+
 use clap::{Args, Parser, Subcommand};
 use serde_json::Value;
 
@@ -141,14 +157,14 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
     let summary = vbm::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
     if !quiet {
         for r in &summary.rotors {
-            println!(
+            say!(
                 "{}: T = {:.4} N, Q = {:.4} N·m, P = {:.2} W, CT = {:.6}, CMx = {:.2e}, CMy = {:.2e}, θ0 = {:.4}°, θ1c = {:.4}°, θ1s = {:.4}°, trim {:?} ({} updates, residual {:.2e})",
                 r.name, r.thrust, r.torque, r.power, r.ct, r.cmx, r.cmy, r.collective_deg, r.cyclic_cos_deg, r.cyclic_sin_deg,
                 r.trim.status, r.trim.iterations, r.trim.residual
             );
         }
         for f in &summary.files {
-            println!("wrote {f}");
+            say!("wrote {f}");
         }
     }
     Ok(())
@@ -157,8 +173,8 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
 fn check(path: &Path) -> Result<(), String> {
     let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
     let text = vbm::case::describe(&config, &source).map_err(|e| e.to_string())?;
-    print!("{text}");
-    println!("{}: OK", path.display());
+    say_raw!("{text}");
+    say!("{}: OK", path.display());
     Ok(())
 }
 
@@ -179,25 +195,31 @@ fn show(files: &[PathBuf], format: Option<Format>) -> Result<(), String> {
 
 fn print_airfoil(file: &Path, airfoil: &Airfoil) {
     let p = airfoil.provenance();
-    println!("{}: {}", file.display(), airfoil.name());
+    say!("{}: {}", file.display(), airfoil.name());
     if !p.source.is_empty() {
-        println!("  source: {}", p.source);
+        say!("  source: {}", p.source);
     }
     if !p.settings.is_empty() {
         let settings: Vec<String> = p.settings.iter().map(|(k, v)| format!("{k}={v}")).collect();
-        println!("  settings: {}", settings.join(", "));
+        say!("  settings: {}", settings.join(", "));
     }
     if let Some(model) = &p.post_stall {
-        println!("  post-stall: {model}");
+        say!("  post-stall: {model}");
     }
-    println!(
+    say!(
         "  Cd floor (table minimum): {:.5}; Cm table: {}",
         airfoil.min_cd(),
         if airfoil.cm().is_some() { "yes" } else { "no" }
     );
-    println!(
+    say!(
         "  {:>9} {:>5} {:>16} {:>11} {:>8} {:>15} {:>16}  dropped by the source tool",
-        "Re", "Mach", "alpha range deg", "dCl/da /rad", "Cl(0)", "Cl_max (deg)", "Cd_min (deg)"
+        "Re",
+        "Mach",
+        "alpha range deg",
+        "dCl/da /rad",
+        "Cl(0)",
+        "Cl_max (deg)",
+        "Cd_min (deg)"
     );
     for s in summarize(airfoil) {
         let origin = p
@@ -209,7 +231,7 @@ fn print_airfoil(file: &Path, airfoil: &Airfoil) {
             .map(|[lo, hi]| format!("{lo}..{hi}"))
             .unwrap_or_else(|| format!("{}..{}", s.alpha_range_deg[0], s.alpha_range_deg[1]));
         let dropped = origin.map(|o| o.dropped_alpha_deg.len()).unwrap_or(0);
-        println!(
+        say!(
             "  {:>9} {:>5} {:>16} {:>11.3} {:>8.4} {:>7.4} ({:>5.1}) {:>8.5} ({:>5.1})  {} point(s)",
             s.reynolds.map_or("-".into(), |r| format!("{r:.3e}")),
             s.mach.map_or("-".into(), |m| format!("{m}")),
@@ -246,7 +268,7 @@ fn convert(args: &ConvertArgs) -> Result<(), String> {
         alpha_deg,
     };
     format::save(&airfoil, &args.output, to, &options).map_err(|e| e.to_string())?;
-    println!("wrote {} ({to})", args.output.display());
+    say!("wrote {} ({to})", args.output.display());
     Ok(())
 }
 
@@ -320,7 +342,7 @@ fn build(args: &BuildArgs) -> Result<(), String> {
     ] {
         for (re, mach, angles) in list {
             let angles: Vec<String> = angles.iter().map(|a| format!("{a}")).collect();
-            println!(
+            say!(
                 "dropped ({label}) at Re = {}, M = {mach}: {} point(s): {}",
                 re.map_or("inviscid".into(), |r| format!("{r:e}")),
                 angles.len(),
@@ -335,6 +357,6 @@ fn build(args: &BuildArgs) -> Result<(), String> {
         &c81::WriteOptions::default(),
     )
     .map_err(|e| e.to_string())?;
-    println!("wrote {}", args.output.display());
+    say!("wrote {}", args.output.display());
     Ok(())
 }

@@ -1,0 +1,175 @@
+/*
+ * vbm inside Code_Saturne 6.0: the rotor momentum source of every cell, each iteration.
+ *
+ * Once (first call): create the vbm model from VBM_CONFIG (environment variable, default
+ * "rotor.json" in the run folder), set the MPI sum on Code_Saturne's communicator, register the
+ * cells of this rank (centres, volumes, and bounding boxes for a floating disk).
+ * Each call for the velocity: pass the cell velocities, get the source per unit volume S and
+ * the implicit coefficient a = d(S.n)/d(u.n) <= 0, and add, per cell of volume V,
+ *     st_exp += V (S - a n (n.u)),   st_imp += V a n n^T
+ * (the linearised source; Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp).
+ * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration.
+ */
+
+#include "cs_defs.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#if defined(HAVE_MPI)
+#include <mpi.h>
+#endif
+
+#include "bft_error.h"
+#include "bft_mem.h"
+#include "bft_printf.h"
+#include "cs_base.h"
+#include "cs_field.h"
+#include "cs_field_pointer.h"
+#include "cs_mesh.h"
+#include "cs_mesh_quantities.h"
+#include "cs_prototypes.h"
+#include "cs_time_step.h"
+
+#include "vbm.h"
+
+BEGIN_C_DECLS
+
+/* The rotor's disk normal (the propeller's thrust axis): the direction of the implicit term. */
+static const double rotor_normal[3] = {1.0, 0.0, 0.0};
+
+static vbm_model *model = NULL;
+static double *velocity = NULL, *source = NULL, *implicit_coeff = NULL;
+
+static void check(int status, const char *call)
+{
+  if (status != VBM_OK) {
+    char message[2048];
+    vbm_last_error_message(message, sizeof message);
+    bft_error(__FILE__, __LINE__, 0, "vbm: %s failed (status %d): %s\n", call, status, message);
+  }
+}
+
+#if defined(HAVE_MPI)
+static void mpi_sum(double *buf, size_t n, void *ctx)
+{
+  (void)ctx;
+  if (cs_glob_n_ranks > 1)
+    MPI_Allreduce(MPI_IN_PLACE, buf, (int)n, MPI_DOUBLE, MPI_SUM, cs_glob_mpi_comm);
+}
+#endif
+
+/* Bounding boxes of the cells from their faces' vertices (any polyhedral mesh). */
+static void cell_boxes(const cs_mesh_t *m, double *lo, double *hi)
+{
+  const cs_lnum_t n = m->n_cells;
+  for (cs_lnum_t c = 0; c < n; c++)
+    for (int k = 0; k < 3; k++) {
+      lo[3 * c + k] = HUGE_VAL;
+      hi[3 * c + k] = -HUGE_VAL;
+    }
+  const cs_real_t *x = m->vtx_coord;
+#define GROW(cell, v)                                         \
+  do {                                                        \
+    for (int k = 0; k < 3; k++) {                             \
+      double xv = x[3 * (v) + k];                             \
+      if (xv < lo[3 * (cell) + k]) lo[3 * (cell) + k] = xv;   \
+      if (xv > hi[3 * (cell) + k]) hi[3 * (cell) + k] = xv;   \
+    }                                                         \
+  } while (0)
+  for (cs_lnum_t f = 0; f < m->n_i_faces; f++)
+    for (cs_lnum_t s = 0; s < 2; s++) {
+      cs_lnum_t c = m->i_face_cells[f][s];
+      if (c >= n) continue; /* ghost cell */
+      for (cs_lnum_t j = m->i_face_vtx_idx[f]; j < m->i_face_vtx_idx[f + 1]; j++)
+        GROW(c, m->i_face_vtx_lst[j]);
+    }
+  for (cs_lnum_t f = 0; f < m->n_b_faces; f++) {
+    cs_lnum_t c = m->b_face_cells[f];
+    for (cs_lnum_t j = m->b_face_vtx_idx[f]; j < m->b_face_vtx_idx[f + 1]; j++)
+      GROW(c, m->b_face_vtx_lst[j]);
+  }
+#undef GROW
+}
+
+static void setup(void)
+{
+  const cs_mesh_t *m = cs_glob_mesh;
+  const cs_mesh_quantities_t *q = cs_glob_mesh_quantities;
+  const cs_lnum_t n = m->n_cells;
+  const char *config = getenv("VBM_CONFIG");
+  check(vbm_model_create_from_file(config ? config : "rotor.json", &model), "create");
+#if defined(HAVE_MPI)
+  check(vbm_model_set_allreduce(model, mpi_sum, NULL), "set_allreduce");
+#endif
+  double *lo, *hi;
+  BFT_MALLOC(lo, 3 * n, double);
+  BFT_MALLOC(hi, 3 * n, double);
+  cell_boxes(m, lo, hi);
+  check(vbm_model_set_cells(model, (size_t)n, q->cell_cen, q->cell_vol), "set_cells");
+  check(vbm_model_set_cell_boxes(model, (size_t)n, lo, hi), "set_cell_boxes");
+  BFT_FREE(lo);
+  BFT_FREE(hi);
+  BFT_MALLOC(velocity, 3 * n, double);
+  BFT_MALLOC(source, 3 * n, double);
+  BFT_MALLOC(implicit_coeff, n, double);
+  bft_printf("vbm %s: %ld cells registered on this rank\n", vbm_version(), (long)n);
+}
+
+static void report(void)
+{
+  vbm_rotor_state s;
+  check(vbm_model_rotor_state(model, 0, &s), "rotor_state");
+  if (cs_glob_rank_id > 0) return;
+  static FILE *out = NULL;
+  if (out == NULL) {
+    out = fopen("rotor.csv", "w");
+    fprintf(out, "iteration,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
+                 "trim_iterations,disk_cells,disk_area\n");
+  }
+  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g\n",
+          cs_glob_time_step->nt_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
+          s.collective_deg, s.trim_residual, (unsigned long long)s.trim_iterations,
+          (unsigned long long)s.disk_cells_global, s.disk_area);
+  fflush(out);
+}
+
+void
+cs_user_source_terms(cs_domain_t  *domain,
+                     int           f_id,
+                     cs_real_t    *st_exp,
+                     cs_real_t    *st_imp)
+{
+  CS_UNUSED(domain);
+  if (f_id != CS_F_(vel)->id) return;
+  /* VBM_DISABLE=1: the same case without the rotor, to time what vbm adds. */
+  static int disabled = -1;
+  if (disabled < 0) disabled = getenv("VBM_DISABLE") != NULL;
+  if (disabled) return;
+  if (model == NULL) setup();
+
+  const cs_lnum_t n = cs_glob_mesh->n_cells;
+  const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;
+  const cs_real_3_t *u = (const cs_real_3_t *)CS_F_(vel)->val;
+  for (cs_lnum_t c = 0; c < n; c++)
+    for (int k = 0; k < 3; k++) velocity[3 * c + k] = u[c][k];
+  const cs_real_t *rho = CS_F_(rho)->val;
+  check(vbm_model_compute_sources(model, (size_t)n, velocity, rho, source, implicit_coeff),
+        "compute_sources");
+
+  cs_real_3_t *exp3 = (cs_real_3_t *)st_exp;
+  cs_real_33_t *imp33 = (cs_real_33_t *)st_imp;
+  const double *nv = rotor_normal;
+  for (cs_lnum_t c = 0; c < n; c++) {
+    const double a = implicit_coeff[c];
+    const double un = nv[0] * u[c][0] + nv[1] * u[c][1] + nv[2] * u[c][2];
+    for (int i = 0; i < 3; i++) {
+      exp3[c][i] += vol[c] * (source[3 * c + i] - a * nv[i] * un);
+      for (int j = 0; j < 3; j++) imp33[c][i][j] += vol[c] * a * nv[i] * nv[j];
+    }
+  }
+  report();
+}
+
+END_C_DECLS

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# vbm inside Code_Saturne 6.0: builds libvbm, creates the case (box mesh, XML setup, user
+# sources), runs it serial and on 2 MPI ranks with the propeller of rotor.json trimmed to its CT
+# target, runs the same rotor on vbm's built-in solver, and compares. Exits non-zero on any
+# failure or disagreement.
+#
+#   examples/code_saturne/run.sh [CELLS_PER_RADIUS [ITERATIONS]]     (default 4 and 150)
+#
+# Needs the Debian packages code-saturne-bin, code-saturne-data, code-saturne-include (and
+# Open MPI). Work folder: $VBM_CS_WORK, default target/code_saturne (Code_Saturne rewrites its XML in place, so the
+# case is created there, never in this tracked folder). VBM_CS_NO_ROTOR=1 also runs the case
+# without the rotor to time what vbm adds.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+cells_per_radius="${1:-4}"
+iterations="${2:-150}"
+work="${VBM_CS_WORK:-$root/target/code_saturne}"
+
+command -v code_saturne > /dev/null || { echo "code_saturne not found: apt-get install code-saturne-bin code-saturne-data code-saturne-include"; exit 1; }
+export USER="${USER:-$(id -un)}"
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+
+echo "== building libvbm"
+(cd "$root" && cargo build --release --lib --quiet)
+export VBM_INCLUDE="$root/include" VBM_LIB="$root/target/release"
+export VBM_CONFIG="$here/rotor.json"
+
+echo "== creating the case in $work"
+rm -rf "$work"
+mkdir -p "$work"
+cd "$work"
+code_saturne create -s study -c case > create.log
+case_dir="$work/study/case"
+/usr/bin/python3 "$here/make_mesh.py" "$VBM_CONFIG" "$cells_per_radius" "$work/study/MESH/box.msh"
+/usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$iterations" "$case_dir/DATA/setup.xml"
+cp "$here/DATA/cs_user_scripts.py" "$case_dir/DATA/"
+cp "$here"/SRC/*.c "$case_dir/SRC/"
+
+run() { # run ID NPROCS
+  (cd "$case_dir/DATA" && code_saturne run --param setup.xml --id "$1" --nprocs "$2" > "$work/run_$1.log" 2>&1) || {
+    echo "Code_Saturne run $1 failed; see $work/run_$1.log and $case_dir/RESU/$1/"
+    tail -30 "$work/run_$1.log"
+    exit 1
+  }
+}
+
+echo "== Code_Saturne, serial"
+run serial 1
+echo "== Code_Saturne, 2 ranks"
+run mpi2 2
+if [ "${VBM_CS_NO_ROTOR:-0}" = 1 ]; then
+  echo "== Code_Saturne, serial, without the rotor"
+  VBM_DISABLE=1 run norotor 1
+fi
+
+echo "== the same rotor on vbm's built-in solver (same grid)"
+/usr/bin/python3 - "$VBM_CONFIG" "$cells_per_radius" "$work/builtin.json" <<'PY'
+import json, os, sys
+case = json.load(open(sys.argv[1]))
+base = os.path.dirname(os.path.abspath(sys.argv[1]))
+for rotor in case["rotors"]:
+    rotor["airfoils"] = {k: os.path.join(base, v) for k, v in rotor["airfoils"].items()}
+case["flow"]["grid"]["cells_per_radius"] = float(sys.argv[2])
+json.dump(case, open(sys.argv[3], "w"), indent=2)
+PY
+(cd "$root" && cargo run --release --quiet -- run "$work/builtin.json" --quiet -o "$work/builtin")
+
+/usr/bin/python3 "$here/compare.py" "$VBM_CONFIG" "$case_dir/RESU" "$work/builtin/summary.json"

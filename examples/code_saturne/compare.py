@@ -66,11 +66,15 @@ print(f"momentum balance of the Code_Saturne flow: {balance['thrust_from_balance
       f"vbm thrust {serial['thrust']:.3f} N ({100 * balance_error:.2f} %)")
 if balance_error > 0.02:
     failures.append(f"momentum balance and rotor thrust differ by {100 * balance_error:.2f} % (> 2 %)")
-print(f"Code_Saturne {balance['seconds_per_iteration'] * 1e3:.1f} ms per iteration (serial, with the rotor)")
+per_iteration = balance["seconds_per_iteration"]
+in_vbm = serial["vbm_seconds"] / len(history["serial"])
+print(f"Code_Saturne {per_iteration * 1e3:.1f} ms per iteration (serial), of which the vbm source "
+      f"term {in_vbm * 1e3:.3f} ms ({100 * in_vbm / per_iteration:.2f} %)")
 norotor = os.path.join(resu, "norotor", "balance.csv")
 if os.path.exists(norotor):
     bare = last_row("norotor", "balance.csv")["seconds_per_iteration"]
-    print(f"  without the rotor {bare * 1e3:.1f} ms: vbm adds {(balance['seconds_per_iteration'] - bare) * 1e3:.1f} ms per iteration")
+    print(f"  the same case without the rotor: {bare * 1e3:.1f} ms per iteration (a uniform flow: "
+          f"its linear solves converge at once)")
 builtin_error = (serial["thrust"] - builtin["thrust"]) / builtin["thrust"]
 print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['collective_deg']:.4f} deg; "
       f"Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg ({100 * builtin_error:+.2f} % thrust)")

@@ -4,7 +4,7 @@
 # target, runs the same rotor on vbm's built-in solver, and compares. Exits non-zero on any
 # failure or disagreement.
 #
-#   examples/code_saturne/run.sh [CELLS_PER_RADIUS [ITERATIONS]]     (default 4 and 150)
+#   examples/code_saturne/run.sh [CELLS_PER_RADIUS [ITERATIONS]]     (default 4 and 200)
 #
 # Needs the Debian packages code-saturne-bin, code-saturne-data, code-saturne-include (and
 # Open MPI). Work folder: $VBM_CS_WORK, default target/code_saturne (Code_Saturne rewrites its XML in place, so the
@@ -14,7 +14,7 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 cells_per_radius="${1:-4}"
-iterations="${2:-150}"
+iterations="${2:-200}"
 work="${VBM_CS_WORK:-$root/target/code_saturne}"
 
 command -v code_saturne > /dev/null || { echo "code_saturne not found: apt-get install code-saturne-bin code-saturne-data code-saturne-include"; exit 1; }

@@ -31,6 +31,7 @@
 #include "cs_mesh_quantities.h"
 #include "cs_prototypes.h"
 #include "cs_time_step.h"
+#include "cs_timer.h"
 
 #include "vbm.h"
 
@@ -41,6 +42,8 @@ static const double rotor_normal[3] = {1.0, 0.0, 0.0};
 
 static vbm_model *model = NULL;
 static double *velocity = NULL, *source = NULL, *implicit_coeff = NULL;
+/* Wall time spent in this function (vbm's share of an iteration) [s]; setup excluded. */
+static double vbm_seconds = 0.0;
 
 static void check(int status, const char *call)
 {
@@ -126,12 +129,12 @@ static void report(void)
   if (out == NULL) {
     out = fopen("rotor.csv", "w");
     fprintf(out, "iteration,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
-                 "trim_iterations,disk_cells,disk_area\n");
+                 "trim_iterations,disk_cells,disk_area,vbm_seconds\n");
   }
-  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g\n",
+  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.6g\n",
           cs_glob_time_step->nt_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
           s.collective_deg, s.trim_residual, (unsigned long long)s.trim_iterations,
-          (unsigned long long)s.disk_cells_global, s.disk_area);
+          (unsigned long long)s.disk_cells_global, s.disk_area, vbm_seconds);
   fflush(out);
 }
 
@@ -148,6 +151,7 @@ cs_user_source_terms(cs_domain_t  *domain,
   if (disabled < 0) disabled = getenv("VBM_DISABLE") != NULL;
   if (disabled) return;
   if (model == NULL) setup();
+  const double start = cs_timer_wtime();
 
   const cs_lnum_t n = cs_glob_mesh->n_cells;
   const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;
@@ -169,6 +173,7 @@ cs_user_source_terms(cs_domain_t  *domain,
       for (int j = 0; j < 3; j++) imp33[c][i][j] += vol[c] * a * nv[i] * nv[j];
     }
   }
+  vbm_seconds += cs_timer_wtime() - start;
   report();
 }
 

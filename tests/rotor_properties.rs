@@ -1,10 +1,11 @@
-//! Property tests of the rotor model (SPEC §13): conservation for random rotors and flows, and
-//! invariance under rotation of the whole flow about the rotor axis.
+//! Property tests of the rotor model (SPEC §13): conservation for random rotors and flows,
+//! invariance under rotation of the whole flow about the rotor axis, and finite output for any
+//! finite flow on the shipped airfoil table.
 
 mod common;
 
 use std::f64::consts::PI;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
 use common::*;
@@ -96,5 +97,57 @@ proptest! {
             let t = Vector3::new(sb[3 * i], sb[3 * i + 1], sb[3 * i + 2]);
             prop_assert!((s - t).norm() <= 1e-10 * s.norm().max(1e-3));
         }
+    }
+}
+
+fn shipped_foil() -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("airfoils/naca0012.json")
+        .to_string_lossy()
+        .into_owned()
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 32, .. ProptestConfig::default() })]
+
+    /// Never NaN out: the shipped XFOIL table (with its post-stall extension) at any finite
+    /// flow — zero, reversed, edgewise, far above the tip speed — and tip Mach numbers up to 1.6
+    /// gives finite sources, a finite implicit coefficient ≤ 0, finite loads, and sources that
+    /// still sum to minus the rotor force.
+    #[test]
+    fn sources_stay_finite_for_any_finite_flow(
+        rpm in 0.5f64..9000.0, collective in -30.0f64..60.0,
+        scale in prop::sample::select(vec![0.0, 1e-6, 1.0, 30.0, 300.0, 3000.0]),
+        direction in prop::array::uniform3(-1.0f64..1.0), swirl in -2.0f64..2.0,
+        tip in 0usize..2,
+    ) {
+        let mut r = rotor_json(&shipped_foil(), 0.15);
+        let tip_loss = [json!({"model": "none"}), json!({"model": "prandtl", "root_loss": true})];
+        patch(&mut r, json!({"rpm": rpm, "pitch": {"collective_deg": collective},
+                             "tip_loss": tip_loss[tip].clone()}));
+        let mut m = Model::from_json(&config(vec![r]), Path::new("/"), Some(1)).unwrap();
+        let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 24, 1, 0.15);
+        m.set_cells(&centres, &volumes).unwrap();
+        let velocity: Vec<f64> = centres
+            .chunks(3)
+            .flat_map(|x| {
+                let d = Vector3::from(direction) * scale;
+                [d.x - swirl * scale * x[1], d.y + swirl * scale * x[0], d.z]
+            })
+            .collect();
+        let mut source = vec![f64::NAN; centres.len()];
+        let mut implicit = vec![f64::NAN; volumes.len()];
+        m.compute_sources(&velocity, None, &mut source, Some(&mut implicit)).unwrap();
+        prop_assert!(source.iter().all(|s| s.is_finite()));
+        prop_assert!(implicit.iter().all(|a| a.is_finite() && *a <= 0.0));
+        let loads = m.rotor_state(0).unwrap().loads;
+        let force = Vector3::from(loads.force);
+        prop_assert!(force.iter().chain(&loads.moment).all(|v| v.is_finite()));
+        prop_assert!([loads.thrust, loads.torque, loads.power, loads.ct, loads.cq].iter().all(|v| v.is_finite()));
+        let mut sum = Vector3::zeros();
+        for (i, v) in volumes.iter().enumerate() {
+            sum += Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
+        }
+        prop_assert!((sum + force).norm() <= 1e-11 * force.norm().max(1e-9), "{sum} vs {force}");
     }
 }

@@ -505,7 +505,7 @@ fn a_cell_in_two_disks_gets_both_sources() {
 }
 
 #[test]
-fn results_are_bitwise_identical_for_one_and_two_threads() {
+fn results_are_bitwise_identical_for_one_two_and_four_threads_and_run_to_run() {
     let dir = scratch("threads");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
     let mut r = rotor_json(&foil, 0.1);
@@ -515,13 +515,15 @@ fn results_are_bitwise_identical_for_one_and_two_threads() {
     );
     let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 90, 2, 0.1);
     let mut out = Vec::new();
-    for threads in [1, 2] {
+    for threads in [1, 2, 4, 1, 4] {
         let mut m = Model::from_json(&config(vec![r.clone()]), &dir, Some(threads)).unwrap();
         let s = run(&mut m, &centres, &volumes, |x| [5.0 + x[0], x[1], -2.0]);
         out.push((s, m.rotor_state(0).unwrap().loads));
     }
-    assert_eq!(out[0].0, out[1].0);
-    assert_eq!(out[0].1, out[1].1);
+    for other in &out[1..] {
+        assert_eq!(out[0].0, other.0);
+        assert_eq!(out[0].1, other.1);
+    }
 }
 
 /// A prescribed-loading rotor (an actuator disk) of radius 1, root 0.2: no blade, no airfoils.

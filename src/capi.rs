@@ -642,3 +642,27 @@ pub unsafe extern "C" fn vbm_last_error_message(buf: *mut c_char, len: usize) ->
 pub extern "C" fn vbm_version() -> *const c_char {
     concat!(env!("CARGO_PKG_VERSION"), "\0").as_ptr().cast()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_panic_becomes_a_status_and_a_message_and_does_not_unwind() {
+        let status = guard("vbm_test", || panic!("boom at cell {}", 7));
+        assert_eq!(status, VBM_ERR_PANIC);
+        let message = LAST_ERROR.with(|e| e.borrow().clone());
+        assert_eq!(
+            message,
+            "vbm_test: internal error (please report it): boom at cell 7"
+        );
+        let status = guard("vbm_test", || {
+            Err(Failure(VBM_ERR_SIZE, "3 values for 2 cells".into()))
+        });
+        assert_eq!(status, VBM_ERR_SIZE);
+        assert_eq!(
+            LAST_ERROR.with(|e| e.borrow().clone()),
+            "vbm_test: 3 values for 2 cells"
+        );
+    }
+}

@@ -225,6 +225,7 @@ impl Standalone {
             rotor.trim = Trim {
                 settings: trim.settings.switched_off(),
                 history: trim.history.clone(),
+                updates: trim.updates,
                 calls: 0,
             };
         }

@@ -474,7 +474,7 @@ impl Model {
             pitch: r.pitch,
             clamp_counts: r.clamp_counts,
             trim_residual: r.trim.latest().0,
-            trim_iterations: r.trim.history.len(),
+            trim_iterations: r.trim.updates as usize,
             trim_status: r.trim.latest().1,
         })
     }

@@ -109,10 +109,16 @@ pub struct TrimRecord {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trim {
     pub settings: TrimSettings,
+    /// The latest `HISTORY_LIMIT` updates (a run of days must not grow without bound).
     pub history: Vec<TrimRecord>,
+    /// Updates made since the start.
+    pub updates: u64,
     /// Source evaluations since the start.
     pub calls: u64,
 }
+
+/// Most trim updates kept in the history.
+pub const HISTORY_LIMIT: usize = 10_000;
 
 /// Condition number above which the Jacobian counts as ill-conditioned.
 const MAX_CONDITION: Real = 1e10;
@@ -123,6 +129,7 @@ impl Trim {
         Trim {
             settings,
             history: Vec::new(),
+            updates: 0,
             calls: 0,
         }
     }
@@ -136,6 +143,15 @@ impl Trim {
     pub fn due(&mut self) -> bool {
         self.calls += 1;
         self.is_active() && self.calls % u64::from(self.settings.update_frequency.max(1)) == 0
+    }
+
+    /// Appends an update to the history, dropping the oldest beyond `HISTORY_LIMIT`.
+    fn record(&mut self, record: TrimRecord) {
+        self.updates += 1;
+        if self.history.len() == HISTORY_LIMIT {
+            self.history.remove(0);
+        }
+        self.history.push(record);
     }
 
     /// The latest residual and status (Idle, residual 0 before any update).
@@ -158,7 +174,7 @@ impl Trim {
         let residual_vec: Vec<Real> = (0..k).map(|i| s.target[i] - current[i]).collect();
         let residual = residual_vec.iter().map(|r| r * r).sum::<Real>().sqrt();
         let mut record = TrimRecord {
-            iteration: self.history.len() as u32 + 1,
+            iteration: (self.updates + 1).min(u64::from(u32::MAX)) as u32,
             collective_deg: pitch.collective.to_degrees(),
             cyclic_cos_deg: pitch.cyclic_cos.to_degrees(),
             cyclic_sin_deg: pitch.cyclic_sin.to_degrees(),
@@ -169,12 +185,12 @@ impl Trim {
             status: TrimStatus::Failed,
         };
         if k == 0 || !current.iter().all(|c| c.is_finite()) {
-            self.history.push(record);
+            self.record(record);
             return pitch;
         }
         if residual <= s.tolerance {
             record.status = TrimStatus::Converged;
-            self.history.push(record);
+            self.record(record);
             return pitch;
         }
         // Jacobian by central differences.
@@ -183,7 +199,7 @@ impl Trim {
             let up = coefficients(&angles(&pitch, j, s.perturbation));
             let down = coefficients(&angles(&pitch, j, -s.perturbation));
             if !(up.iter().chain(&down).all(|c| c.is_finite())) {
-                self.history.push(record);
+                self.record(record);
                 return pitch;
             }
             for i in 0..k {
@@ -220,7 +236,7 @@ impl Trim {
         record.collective_deg = clamped.collective.to_degrees();
         record.cyclic_cos_deg = clamped.cyclic_cos.to_degrees();
         record.cyclic_sin_deg = clamped.cyclic_sin.to_degrees();
-        self.history.push(record);
+        self.record(record);
         clamped
     }
 }

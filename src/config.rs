@@ -41,7 +41,7 @@ pub struct Config {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FlowModel {
-    /// The built-in CFD solver (in progress: not yet available to `vbm run`).
+    /// The built-in CFD solver.
     Cfd,
     /// Momentum-theory inflow.
     Uniform,

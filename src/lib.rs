@@ -27,6 +27,7 @@ pub mod blade;
 pub mod capi;
 pub mod case;
 pub mod config;
+pub mod config_reference;
 pub mod error;
 pub mod flow;
 pub mod frames;

@@ -52,6 +52,8 @@ enum Command {
         /// The configuration or case file.
         config: PathBuf,
     },
+    /// Prints the configuration reference (every key, type and meaning) as Markdown.
+    ConfigReference,
     /// Airfoil tables: inspect, convert, build from XFOIL polars.
     #[command(subcommand)]
     Airfoil(AirfoilCommand),
@@ -140,6 +142,10 @@ fn main() -> ExitCode {
             quiet,
         } => run_case(&case, output.as_deref(), quiet),
         Command::Check { config } => check(&config),
+        Command::ConfigReference => {
+            say_raw!("{}", vbm::config_reference::markdown());
+            Ok(())
+        }
         Command::Airfoil(AirfoilCommand::Show { files, format }) => show(&files, format),
         Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
         Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),

@@ -266,3 +266,19 @@ fn airfoil_show_reports_every_shipped_table() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("no/such.json"));
 }
+
+#[test]
+fn the_committed_config_reference_is_current() {
+    let output = vbm().arg("config-reference").output().unwrap();
+    assert!(output.status.success());
+    let generated = String::from_utf8(output.stdout).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/config-reference.md");
+    if std::env::var_os("VBM_BLESS").is_some() {
+        std::fs::write(&path, &generated).unwrap();
+    }
+    let committed = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        committed == generated,
+        "docs/config-reference.md is out of date: regenerate with `VBM_BLESS=1 cargo test --release --test cli`"
+    );
+}

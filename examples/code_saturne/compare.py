@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Compares the Code_Saturne runs of run.sh: serial against 2 ranks (vbm on the same flow to
-1e-12; the coupled runs at the end to 1e-3, since Code_Saturne's own flow differs by partition),
+1e-12; the coupled runs at the end to 1e-6, since Code_Saturne's own flow differs by partition),
 the trim against its CT target, vbm's thrust against the momentum balance of the Code_Saturne
 flow, and Code_Saturne against vbm's built-in solver. Exits 1 on a disagreement.
 
@@ -30,6 +30,10 @@ serial, mpi2 = history["serial"][-1], history["mpi2"][-1]
 balance = last_row("serial", "balance.csv")
 failures = []
 keys = ("thrust", "ct", "collective_deg", "torque")
+# How far the coupled serial and 2-rank results may differ at the end (relative). Code_Saturne's
+# partitioned solves round differently; 200 iterations on the small mesh give ~2e-9, the
+# unconverged 100-iteration full-size run ~4e-5 (run it with VBM_CS_PARTITION_TOLERANCE=1e-4).
+partition_tolerance = float(os.environ.get("VBM_CS_PARTITION_TOLERANCE", "1e-6"))
 
 
 def difference(a, b):
@@ -53,8 +57,8 @@ for key in keys:
     a, b = serial[key], mpi2[key]
     rel = abs(a - b) / max(abs(a), 1e-300)
     print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}")
-    if rel > 1e-3:
-        failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> 1e-3)")
+    if rel > partition_tolerance:
+        failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {partition_tolerance:g})")
 print(f"disk cells {serial['disk_cells']:.0f}, disk area {serial['disk_area']:.6f} m2, trim updates {serial['trim_iterations']:.0f}")
 trim_error = abs(serial["ct"] - target) / target
 print(f"trim: CT {serial['ct']:.8f} against the target {target} ({trim_error:.2e} relative)")

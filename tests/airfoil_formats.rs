@@ -504,3 +504,17 @@ fn missing_file_is_an_io_error_naming_the_path() {
         "{err}"
     );
 }
+
+/// Found by the `airfoil_c81` fuzz target: a wide-format header announcing 5.3e11 Mach numbers
+/// made the reader reserve 4 GB before reading a single value. Counts from a file are never
+/// trusted for an allocation; the file is simply too short.
+#[test]
+fn absurd_counts_are_errors_not_allocations() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/fuzz/c81_huge_count.c81");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let error = format::parse(&text, &path, Format::C81).unwrap_err();
+    assert!(error.to_string().contains("c81_huge_count.c81"), "{error}");
+    let dat = "huge\n1\ncl\n1e6\n0.3\n4000000000\n0 0\n";
+    let error = format::parse(dat, Path::new("huge.dat"), Format::FluentDat).unwrap_err();
+    assert!(error.to_string().contains("huge.dat"), "{error}");
+}

@@ -16,7 +16,7 @@ use std::path::Path;
 use crate::airfoil::{Airfoil, Curve, Provenance};
 use crate::error::{Error, Result};
 
-use super::text::{parse_number, Lines};
+use super::text::{parse_number, Lines, MAX_RESERVED};
 
 const FIELD: usize = 7;
 const PER_LINE: usize = 9;
@@ -112,8 +112,8 @@ fn read_block(lines: &mut Lines, label: &str, n_mach: usize, n_alpha: usize) -> 
             ));
         }
     }
-    let mut alphas = Vec::with_capacity(n_alpha);
-    let mut rows = Vec::with_capacity(n_alpha);
+    let mut alphas = Vec::with_capacity(n_alpha.min(MAX_RESERVED));
+    let mut rows = Vec::with_capacity(n_alpha.min(MAX_RESERVED));
     for i in 0..n_alpha {
         let what = format!("{label} row {} of {n_alpha}", i + 1);
         let mut alpha = 0.0;
@@ -156,7 +156,7 @@ fn read_values(
     what: &str,
     mut alpha: Option<&mut f64>,
 ) -> Result<(usize, Vec<f64>)> {
-    let mut values = Vec::with_capacity(n);
+    let mut values = Vec::with_capacity(n.min(MAX_RESERVED));
     let mut first = 0;
     while values.len() < n {
         let (line_no, line) = lines.next_line(what)?;

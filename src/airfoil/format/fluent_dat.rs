@@ -20,7 +20,7 @@ use std::path::Path;
 use crate::airfoil::{Airfoil, Curve, Provenance};
 use crate::error::{Error, Result};
 
-use super::text::{parse_number, tokens, Token};
+use super::text::{parse_number, tokens, Token, MAX_RESERVED};
 
 /// Reads a `.dat` file's text; `file` names it in errors.
 pub fn read(text: &str, file: &Path) -> Result<Airfoil> {
@@ -99,8 +99,8 @@ pub fn read(text: &str, file: &Path) -> Result<Airfoil> {
         let mut curve = Curve {
             reynolds: Some(reynolds),
             mach: Some(mach),
-            alpha_deg: Vec::with_capacity(rows),
-            value: Vec::with_capacity(rows),
+            alpha_deg: Vec::with_capacity(rows.min(MAX_RESERVED)),
+            value: Vec::with_capacity(rows.min(MAX_RESERVED)),
         };
         for row in 1..=rows {
             let what = format!("row {row} of {rows} of table {table} ({})", label.text);

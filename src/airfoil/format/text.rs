@@ -4,6 +4,10 @@ use std::path::Path;
 
 use crate::error::Error;
 
+/// Most values reserved ahead from a count read in a file (a count is checked against the
+/// values that follow, never trusted for an allocation).
+pub const MAX_RESERVED: usize = 4096;
+
 /// Lines of a text (CR of CRLF endings removed) with 1-based line numbers.
 pub struct Lines<'a> {
     file: &'a Path,

@@ -109,3 +109,32 @@ fn a_hundred_thousand_calls_with_trim_and_pose_changes_keep_memory_flat_and_repe
     assert_eq!(a.0, b.0, "sources differ between two identical runs");
     assert_eq!(a.1, b.1, "trim angles differ between two identical runs");
 }
+
+/// Creating and dropping models (each with its own worker pool) does not accumulate memory:
+/// the pools' threads end shortly after their model (LeakSanitizer in the `c_api` fuzz target
+/// reports the last pool's thread handles at exit, which this shows are not a growing leak).
+#[test]
+fn creating_and_dropping_models_keeps_memory_flat() {
+    let make = || {
+        let text = config(vec![
+            json!({"name": "d", "centre": [0.0, 0.0, 0.0], "tip_radius": 1.0,
+            "blades": 2, "rpm": 300.0, "thickness": 0.1, "loading": "prescribed",
+            "prescribed": {"uniform_ct": 0.004}}),
+        ]);
+        Model::from_json(&text, std::path::Path::new("/"), Some(2)).unwrap()
+    };
+    // Warm up: glibc gives new threads their own malloc arenas, up to a fixed number.
+    for _ in 0..1000 {
+        drop(make());
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let early = resident_kb();
+    for _ in 0..5000 {
+        drop(make());
+    }
+    std::thread::sleep(std::time::Duration::from_millis(200));
+    let late = resident_kb();
+    println!("resident memory after 1000 models: {early} kB, after 6000: {late} kB");
+    // A leaked model would cost kilobytes each (> 10 MB here); arenas settle within 1 MB.
+    assert!(late <= early + 1024, "grew from {early} kB to {late} kB");
+}

@@ -243,33 +243,6 @@ fn write_summary(summary: &mut RunSummary, dir: &Path) -> Result<()> {
     std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))
 }
 
-/// Per disk point of every rotor: global position and thrust and torque per unit disk area.
-struct DiskPoints {
-    position: Vec<Real>,
-    /// Thrust per unit disk area B dT′ / (2π r) [Pa].
-    thrust_per_area: Vec<Real>,
-    /// Torque per unit disk area B dQ′ r / (2π r) [N/m].
-    torque_per_area: Vec<Real>,
-}
-
-fn disk_points(model: &Model, rotor: usize) -> DiskPoints {
-    let r = &model.rotors()[rotor];
-    let blades = r.blades as Real;
-    let mut points = DiskPoints {
-        position: Vec::new(),
-        thrust_per_area: Vec::new(),
-        torque_per_area: Vec::new(),
-    };
-    for record in model.records(rotor).expect("in range") {
-        let x = r.frame.centre + r.frame.radial(record.psi) * record.r;
-        points.position.extend_from_slice(x.coords.as_slice());
-        let per_area = blades / (2.0 * std::f64::consts::PI * record.r.max(1e-12));
-        points.thrust_per_area.push(record.dt * per_area);
-        points.torque_per_area.push(record.dq * record.r * per_area);
-    }
-    points
-}
-
 /// Outputs every run writes: CSV tables, the disk points as VTK, loading and trim plots.
 fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Real) -> Result<()> {
     let names: Vec<&str> = summary.rotors.iter().map(|r| r.name.as_str()).collect();
@@ -300,10 +273,24 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
     let mut radial = Vec::new();
     let mut torque_radial = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        let points = disk_points(model, i);
         let rotor = &model.rotors()[i];
         let radius = rotor.tip_radius();
+        let blades = rotor.blades as Real;
+        // One pass over the disk points: global position, loads per unit disk area, section
+        // data, and the map in the disk frame (x′ toward ψ = 0, y′ = n × x′).
+        let mut map: Vec<(Real, Real, Real)> = Vec::new();
         for record in model.records(i).expect("in range") {
+            let d = rotor.frame.radial(record.psi) * record.r;
+            position.extend_from_slice((rotor.frame.centre + d).coords.as_slice());
+            // Thrust per unit disk area B dT′ / (2π r) [Pa], torque B dQ′ r / (2π r) [N/m].
+            let per_area = blades / (2.0 * std::f64::consts::PI * record.r.max(1e-12));
+            thrust.push(record.dt * per_area);
+            torque.push(record.dq * record.r * per_area);
+            map.push((
+                d.dot(&rotor.frame.x_axis),
+                d.dot(&rotor.frame.y_axis),
+                record.dt * per_area,
+            ));
             let values = [
                 record.alpha.to_degrees(),
                 record.mach,
@@ -317,16 +304,6 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
             }
             rotor_index.push(i as Real);
         }
-        // Map in the disk frame: x′ toward ψ = 0, y′ = n × x′.
-        let map: Vec<(Real, Real, Real)> = model
-            .records(i)
-            .expect("in range")
-            .zip(&points.thrust_per_area)
-            .map(|(r, &t)| {
-                let d = rotor.frame.radial(r.psi) * r.r;
-                (d.dot(&rotor.frame.x_axis), d.dot(&rotor.frame.y_axis), t)
-            })
-            .collect();
         files.push(dir.join(format!("disk_loading_{name}.png")));
         plot::disk_map(
             files.last().expect("pushed"),
@@ -345,9 +322,6 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
             name: name.to_string(),
             points: torque_curve,
         });
-        position.extend(points.position);
-        thrust.extend(points.thrust_per_area);
-        torque.extend(points.torque_per_area);
     }
     files.push(dir.join("disk.vtk"));
     let names_of_fields = ["alpha_deg", "mach", "reynolds", "cl", "cd", "loss_factor"];

@@ -5,6 +5,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
@@ -63,12 +64,10 @@ pub fn line_chart(
 ) -> Result<()> {
     register_font()?;
     let err = |e| plot_error(path, e);
-    let finite =
-        |(x, y): &(Real, Real)| x.is_finite() && y.is_finite() && (!log_y || y.abs() > 0.0);
     let points = || {
         series
             .iter()
-            .flat_map(|s| s.points.iter().filter(|p| finite(p)))
+            .flat_map(|s| s.points.iter().filter(|p| drawable(p, log_y)))
     };
     let (mut x0, mut x1, mut y0, mut y1) = (
         Real::INFINITY,
@@ -107,27 +106,7 @@ pub fn line_chart(
             .y_label_formatter(&|v| format!("{v:.0e}"))
             .draw()
             .map_err(err)?;
-        for (k, s) in series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    s.points
-                        .iter()
-                        .filter(|p| finite(p))
-                        .map(|&(x, y)| (x, y.abs())),
-                    colour.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour));
-        }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 16))
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(err)?;
+        draw_curves(&mut chart, series, log_y, path)?;
     } else {
         let pad = 0.05 * (y1 - y0).max(1e-12 * y1.abs().max(1.0));
         let mut chart = builder
@@ -140,26 +119,46 @@ pub fn line_chart(
             .label_style((FONT, 16))
             .draw()
             .map_err(err)?;
-        for (k, s) in series.iter().enumerate() {
-            let colour = COLOURS[k % COLOURS.len()];
-            chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().copied().filter(finite),
-                    colour.stroke_width(2),
-                ))
-                .map_err(err)?
-                .label(s.name.as_str())
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour));
-        }
-        chart
-            .configure_series_labels()
-            .label_font((FONT, 16))
-            .border_style(BLACK)
-            .background_style(WHITE.mix(0.8))
-            .draw()
-            .map_err(err)?;
+        draw_curves(&mut chart, series, log_y, path)?;
     }
     root.present().map_err(err)
+}
+
+/// The curves of a line chart (|y| on a logarithmic axis, non-finite points and, on a
+/// logarithmic axis, zeros left out) and their legend.
+fn draw_curves<'a, DB, Y>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    series: &[Series],
+    log_y: bool,
+    path: &Path,
+) -> Result<()>
+where
+    DB: DrawingBackend + 'a,
+    Y: Ranged<ValueType = Real>,
+{
+    let err = |e| plot_error(path, e);
+    for (k, s) in series.iter().enumerate() {
+        let colour = COLOURS[k % COLOURS.len()];
+        let points = s.points.iter().filter(|p| drawable(p, log_y));
+        let points = points.map(|&(x, y)| (x, if log_y { y.abs() } else { y }));
+        chart
+            .draw_series(LineSeries::new(points, colour.stroke_width(2)))
+            .map_err(err)?
+            .label(s.name.as_str())
+            .legend(move |(x, y)| PathElement::new([(x, y), (x + 24, y)], colour));
+    }
+    chart
+        .configure_series_labels()
+        .label_font((FONT, 16))
+        .border_style(BLACK)
+        .background_style(WHITE.mix(0.8))
+        .draw()
+        .map_err(err)
+}
+
+/// Whether a point can be drawn: finite, and non-zero on a logarithmic axis.
+fn drawable(&(x, y): &(Real, Real), log_y: bool) -> bool {
+    x.is_finite() && y.is_finite() && (!log_y || y.abs() > 0.0)
 }
 
 /// A colour map of `values` at disk points (x′, y′) [m] (x′ toward ψ = 0) of a disk of radius

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Writes an OpenFOAM v1912 simpleFoam + rotorDisk case of examples/propeller.json on the grid
-the built-in solver uses for it (same stretched axes, from `grid_axes`), for a by-hand
+the built-in solver uses for it (same stretched axes, from examples/vbm_grid.py), for a by-hand
 time-to-solution comparison. Usage: propeller_case.py CASE_DIR; then run.sh in CASE_DIR."""
 import json, math, os, sys
 
@@ -11,38 +11,10 @@ rotor = prop["rotors"][0]
 R = rotor["tip_radius"]
 cpr = prop["flow"]["grid"]["cells_per_radius"]
 h = R / cpr
-growth = 1.15
+sys.path.insert(0, os.path.join(ROOT, "examples"))
+from vbm_grid import axes as grid_axes  # noqa: E402
 
-
-def stretched(lo, hi, core_lo, core_hi):
-    """The face coordinates of vbm's Axis::stretched."""
-    cells = math.ceil((core_hi - core_lo) / h)
-    start = 0.5 * (core_lo + core_hi) - 0.5 * cells * h
-    faces = [start + i * h for i in range(cells + 1)]
-    left, step, x = [], h, faces[0]
-    while x > lo:
-        step *= growth
-        x = max(x - step, lo)
-        if x - lo < 0.3 * step:
-            x = lo
-        left.append(x)
-    step, x = h, faces[-1]
-    while x < hi:
-        step *= growth
-        x = min(x + step, hi)
-        if hi - x < 0.3 * step:
-            x = hi
-        faces.append(x)
-    return list(reversed(left)) + faces
-
-
-# Normal along +x: the core is ±2h in x and ±(R + 2h) in y and z (vbm's Coupled::new).
-ext = prop["flow"]["grid"]["extent_radii"]
-axes = [
-    stretched(ext[0][0] * R, ext[0][1] * R, -2 * h, 2 * h),
-    stretched(ext[1][0] * R, ext[1][1] * R, -(R + 2 * h), R + 2 * h),
-    stretched(ext[2][0] * R, ext[2][1] * R, -(R + 2 * h), R + 2 * h),
-]
+axes = grid_axes(prop, cpr)
 dims = [len(a) - 1 for a in axes]
 
 header = """FoamFile

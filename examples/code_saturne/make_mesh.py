@@ -6,46 +6,16 @@ free stream comes from +x), "outlet" (x low) and "sides".
 
 Usage: make_mesh.py CASE.json CELLS_PER_RADIUS OUT.msh"""
 import json
-import math
+import os
 import sys
+
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
+from vbm_grid import axes as grid_axes  # noqa: E402
 
 case = json.load(open(sys.argv[1]))
 cells_per_radius = float(sys.argv[2])
-rotor = case["rotors"][0]
-R = rotor["tip_radius"]
-h = R / cells_per_radius
-extent = case["flow"]["grid"]["extent_radii"]
-growth = case["flow"]["grid"].get("growth", 1.15)
-
-
-def stretched(lo, hi, core_lo, core_hi):
-    """The face coordinates of vbm's Axis::stretched."""
-    cells = math.ceil((core_hi - core_lo) / h)
-    start = 0.5 * (core_lo + core_hi) - 0.5 * cells * h
-    faces = [start + i * h for i in range(cells + 1)]
-    left, step, x = [], h, faces[0]
-    while x > lo:
-        step *= growth
-        x = max(x - step, lo)
-        if x - lo < 0.3 * step:
-            x = lo
-        left.append(x)
-    step, x = h, faces[-1]
-    while x < hi:
-        step *= growth
-        x = min(x + step, hi)
-        if hi - x < 0.3 * step:
-            x = hi
-        faces.append(x)
-    return list(reversed(left)) + faces
-
-
-# The rotor's normal is along x: the core is ±2h in x and ±(R + 2h) in y and z.
-axes = [
-    stretched(extent[0][0] * R, extent[0][1] * R, -2 * h, 2 * h),
-    stretched(extent[1][0] * R, extent[1][1] * R, -(R + 2 * h), R + 2 * h),
-    stretched(extent[2][0] * R, extent[2][1] * R, -(R + 2 * h), R + 2 * h),
-]
+h = case["rotors"][0]["tip_radius"] / cells_per_radius
+axes = grid_axes(case, cells_per_radius)
 nx, ny, nz = (len(a) - 1 for a in axes)
 
 

@@ -11,43 +11,16 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use vbm::airfoil::format;
-
-/// A small deterministic generator (xorshift64*), so every run probes the same points.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let bits = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        lo + (hi - lo) * (bits as f64 / (1u64 << 53) as f64)
-    }
-}
+use vbm::benchmark::{lookup_all, lookup_points};
 
 fn lookups(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils/naca0012.json");
     let airfoil = format::load(&path, None).expect("shipped airfoil loads");
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
-    let points: Vec<(f64, f64, f64)> = (0..1024)
-        .map(|_| {
-            let alpha = rng.uniform(-25f64.to_radians(), 25f64.to_radians());
-            let reynolds = 10f64.powf(rng.uniform(5.0, 6.7));
-            let mach = rng.uniform(0.0, 0.7);
-            (alpha, reynolds, mach)
-        })
-        .collect();
+    let points = lookup_points();
     let mut group = c.benchmark_group("airfoil");
     group.throughput(Throughput::Elements(points.len() as u64));
     group.bench_function("lookup_cl_cd_3d", |b| {
-        b.iter(|| {
-            let mut sum = 0.0;
-            for &(alpha, re, m) in &points {
-                let s = airfoil.lookup(black_box(alpha), black_box(re), black_box(m));
-                sum += s.cl + s.cd;
-            }
-            sum
-        })
+        b.iter(|| lookup_all(&airfoil, &points))
     });
     group.bench_function("lookup_cl_only_3d", |b| {
         b.iter(|| {
@@ -76,14 +49,7 @@ fn lookups(c: &mut Criterion) {
         })
         .collect();
     group.bench_function("lookup_cl_cd_3d_blade_sweep", |b| {
-        b.iter(|| {
-            let mut sum = 0.0;
-            for &(alpha, re, m) in &sweep {
-                let s = airfoil.lookup(black_box(alpha), black_box(re), black_box(m));
-                sum += s.cl + s.cd;
-            }
-            sum
-        })
+        b.iter(|| lookup_all(&airfoil, &sweep))
     });
     group.finish();
 }

@@ -9,19 +9,11 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use vbm::config::Config;
-use vbm::flow::Coupled;
-use vbm::Model;
-
-fn hover() -> Coupled {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json");
-    let (config, source) = Config::from_file(&path).unwrap();
-    let model = Model::from_config(&config, &source, None).unwrap();
-    Coupled::new(model, config.flow.as_ref().unwrap()).unwrap()
-}
+use vbm::benchmark::hover;
 
 fn iteration(c: &mut Criterion) {
-    let mut run = hover();
+    let mut run =
+        hover(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json")).unwrap();
     // A developed flow: the pressure solve of the first steps is not typical.
     for _ in 0..100 {
         run.iterate().unwrap();

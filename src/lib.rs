@@ -20,9 +20,11 @@
 //! - [`flow`]: the built-in incompressible flow solver.
 //! - [`output`]: CSV output of disk loading and trim history.
 //! - [`case`]: standalone cases for `vbm run` and `vbm check`.
+//! - [`benchmark`]: the performance report of `vbm bench` and the benches' scenarios.
 #![deny(unsafe_code)]
 
 pub mod airfoil;
+pub mod benchmark;
 pub mod blade;
 pub mod capi;
 pub mod case;

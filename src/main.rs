@@ -54,9 +54,25 @@ enum Command {
     },
     /// Prints the configuration reference (every key, type and meaning) as Markdown.
     ConfigReference,
+    /// Measures vbm's hot paths and prints the performance report as a Markdown table.
+    Bench(BenchArgs),
     /// Airfoil tables: inspect, convert, build from XFOIL polars.
     #[command(subcommand)]
     Airfoil(AirfoilCommand),
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    /// 1/16 of the sizes, 0.2 s per measurement: checks the command in seconds (figures not
+    /// to quote).
+    #[arg(long)]
+    quick: bool,
+    /// Only these parts (lookups, sources, locate, trim, flow); all by default.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<vbm::benchmark::Part>,
+    /// The vbm repository (for airfoils/naca0012.json and examples/hover.json).
+    #[arg(long, default_value = env!("CARGO_MANIFEST_DIR"))]
+    root: PathBuf,
 }
 
 #[derive(Subcommand)]
@@ -146,6 +162,7 @@ fn main() -> ExitCode {
             say_raw!("{}", vbm::config_reference::markdown());
             Ok(())
         }
+        Command::Bench(args) => bench(&args),
         Command::Airfoil(AirfoilCommand::Show { files, format }) => show(&files, format),
         Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
         Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),
@@ -173,6 +190,37 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
             say!("wrote {f}");
         }
     }
+    Ok(())
+}
+
+fn bench(args: &BenchArgs) -> Result<(), String> {
+    use vbm::benchmark::{self, Settings};
+    let mut settings = if args.quick {
+        Settings::quick(&args.root)
+    } else {
+        Settings::full(&args.root)
+    };
+    settings.only = args.only.clone();
+    if cfg!(debug_assertions) {
+        eprintln!("warning: a debug build; build with --release for figures worth quoting");
+    }
+    say!(
+        "vbm {} on {}",
+        env!("CARGO_PKG_VERSION"),
+        benchmark::machine()
+    );
+    say!("");
+    say_raw!("{}", benchmark::markdown(&[]));
+    benchmark::run(&settings, |row| {
+        say!(
+            "| {} | {} | {} | {} |",
+            row.what,
+            row.size,
+            row.time,
+            row.rate
+        )
+    })
+    .map_err(|e| e.to_string())?;
     Ok(())
 }
 

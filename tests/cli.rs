@@ -282,3 +282,50 @@ fn the_committed_config_reference_is_current() {
         "docs/config-reference.md is out of date: regenerate with `VBM_BLESS=1 cargo test --release --test cli`"
     );
 }
+
+/// `vbm bench --quick` measures every part of the report and prints one Markdown row per
+/// measurement, each with a size, a time and a rate (the figures themselves are not checked:
+/// timings belong to benchmarks, not tests); an unknown part is refused with the valid names.
+#[test]
+fn bench_prints_every_row_of_the_report() {
+    let output = vbm().args(["bench", "--quick"]).output().unwrap();
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let rows: Vec<Vec<&str>> = text
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| benchmark") && !l.starts_with("| ---"))
+        .map(|l| l.trim_matches('|').split(" | ").map(str::trim).collect())
+        .collect();
+    let starts = [
+        ("airfoil lookup", 1),
+        ("source evaluation, forward flight, 1 thread", 1),
+        ("cell location: register boxes", 3),
+        ("cell location: re-locate", 3),
+        ("trim update", 1),
+        ("flow solver", 1),
+    ];
+    for (start, count) in starts {
+        let found: Vec<_> = rows.iter().filter(|r| r[0].starts_with(start)).collect();
+        assert_eq!(found.len(), count, "{start}:\n{text}");
+        for row in found {
+            assert_eq!(row.len(), 4, "{row:?}");
+            let time: f64 = row[2].split(' ').next().unwrap().parse().unwrap();
+            assert!(time > 0.0, "{row:?}");
+        }
+    }
+    assert!(
+        text.lines().next().unwrap().contains("hardware threads"),
+        "{text}"
+    );
+    let bad = vbm().args(["bench", "--only", "lookup"]).output().unwrap();
+    assert!(!bad.status.success());
+    let error = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        error.contains("lookups, sources, locate, trim, flow"),
+        "{error}"
+    );
+}

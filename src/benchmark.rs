@@ -402,9 +402,11 @@ fn locate(settings: &Settings, side: usize) -> Result<Vec<Row>> {
     let base = settings.airfoil.parent().unwrap_or(Path::new("."));
     let mut model = Model::from_json(&floating_rotor(&settings.airfoil), base, None)?;
     model.set_cells(&mesh.centres, &mesh.volumes)?;
-    let start = Instant::now();
-    model.set_cell_boxes(&mesh.min, &mesh.max)?;
-    let build = start.elapsed();
+    let build = median_time(settings.budget, 1, || {
+        model
+            .set_cell_boxes(&mesh.min, &mesh.max)
+            .expect("valid boxes");
+    });
     let cut = model.rotors()[0].disk.len();
     let mut step = 0;
     let relocate = median_time(settings.budget, 3, || {
@@ -580,7 +582,9 @@ mod tests {
         assert_eq!(mesh.len(), 27);
         assert!((mesh.volumes.iter().sum::<Real>() - 1.0).abs() < 1e-14);
         assert_eq!(&mesh.min[3..6], &[1.0 / 3.0, 0.0, 0.0]);
-        assert_eq!(&mesh.centres[78..81], &[5.0 / 6.0; 3]);
+        for x in &mesh.centres[78..81] {
+            assert!((x - 5.0 / 6.0).abs() < 1e-15, "{x}");
+        }
     }
 
     #[test]

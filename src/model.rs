@@ -49,8 +49,8 @@ pub struct Model {
     cells: Option<(Vec<Real>, Vec<Real>)>,
     /// The cells' geometry, for floating disks.
     geometry: Option<CellGeometry>,
-    /// Warnings from locating the disks (e.g. partial coverage).
-    warnings: Vec<String>,
+    /// Per rotor, the warning from locating its disk (partial coverage), if any.
+    warnings: Vec<Option<String>>,
     pool: rayon::ThreadPool,
     /// Reused buffer of per-chunk summaries.
     chunks: Vec<Summary>,
@@ -90,6 +90,7 @@ impl Model {
             .num_threads(threads)
             .build()
             .map_err(|e| Error::Input(format!("cannot start {threads} worker threads: {e}")))?;
+        let warnings = vec![None; rotors.len()];
         Ok(Model {
             fluid: Fluid {
                 density: config.fluid.density,
@@ -99,7 +100,7 @@ impl Model {
             rotors,
             cells: None,
             geometry: None,
-            warnings: Vec::new(),
+            warnings,
             pool,
             chunks: Vec::new(),
             reducer: None,
@@ -131,23 +132,23 @@ impl Model {
                 ["x", "y", "z"][k % 3]
             )));
         }
-        if let Some(geometry) = &self.geometry {
-            if geometry.len() != n {
-                // New cells: the old geometry no longer describes them.
-                self.geometry = None;
-            }
+        // A geometry of another cell count no longer describes the cells.
+        let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
+        let keeps_geometry = geometry.is_some();
+        let (rotors, warnings) = self.locate_all(centres, volumes, geometry)?;
+        if !keeps_geometry {
+            self.geometry = None;
         }
-        self.relocate_all(
-            Some((centres.to_vec(), volumes.to_vec())),
-            self.geometry.clone(),
-        )
+        self.rotors = rotors;
+        self.warnings = warnings;
+        self.cells = Some((centres.to_vec(), volumes.to_vec()));
+        Ok(())
     }
 
     /// Registers the cells' geometry as axis-aligned boxes (3n interleaved min and max
     /// corners [m]), for floating disks. The cells are the same as those of `set_cells`.
     pub fn set_cell_boxes(&mut self, min: &[Real], max: &[Real]) -> Result<()> {
-        let geometry = CellGeometry::boxes(min, max)?;
-        self.relocate_all(self.cells.clone(), Some(geometry))
+        self.set_geometry(CellGeometry::boxes(min, max)?)
     }
 
     /// Registers the cells' geometry as polyhedra in CSR form (see
@@ -159,8 +160,21 @@ impl Model {
         nodes: &[usize],
         vertices: &[Real],
     ) -> Result<()> {
-        let geometry = CellGeometry::polyhedra(cell_faces, face_nodes, nodes, vertices)?;
-        self.relocate_all(self.cells.clone(), Some(geometry))
+        self.set_geometry(CellGeometry::polyhedra(
+            cell_faces, face_nodes, nodes, vertices,
+        )?)
+    }
+
+    /// Locates the rotors in the registered cells with `geometry`; on success it becomes the
+    /// model's (nothing changes on an error).
+    fn set_geometry(&mut self, geometry: CellGeometry) -> Result<()> {
+        if let Some((centres, volumes)) = &self.cells {
+            let (rotors, warnings) = self.locate_all(centres, volumes, Some(&geometry))?;
+            self.rotors = rotors;
+            self.warnings = warnings;
+        }
+        self.geometry = Some(geometry);
+        Ok(())
     }
 
     /// Moves rotor `index` to a new pose (centre [m], pitch and bank [rad]) and locates its
@@ -191,40 +205,34 @@ impl Model {
             self.reduce_coverage(&mut single);
             let [located] = single;
             moved = located;
-            let mut warnings = Vec::new();
-            moved.check_coverage(&mut warnings)?;
-            self.warnings.extend(warnings);
+            self.warnings[index] = moved.check_coverage()?;
         }
         self.rotors[index] = moved;
         Ok(())
     }
 
-    /// Locates every rotor's cells in the given cells and geometry; on success they become
-    /// the model's. Floating rotors wait for the geometry.
-    fn relocate_all(
-        &mut self,
-        cells: Option<(Vec<Real>, Vec<Real>)>,
-        geometry: Option<CellGeometry>,
-    ) -> Result<()> {
+    /// Every rotor located in the cells (`centres` 3n [m], `volumes` n [m³]) and `geometry`,
+    /// with the coverage warnings; the model itself is left as it is. Floating rotors wait
+    /// for the geometry.
+    fn locate_all(
+        &self,
+        centres: &[Real],
+        volumes: &[Real],
+        geometry: Option<&CellGeometry>,
+    ) -> Result<(Vec<Rotor>, Vec<Option<String>>)> {
         let mut rotors = self.rotors.clone();
-        let mut warnings = Vec::new();
-        if let Some((centres, volumes)) = &cells {
-            for rotor in &mut rotors {
-                if rotor.is_floating() && geometry.is_none() {
-                    continue;
-                }
-                rotor.locate(centres, volumes, geometry.as_ref())?;
+        for rotor in &mut rotors {
+            if rotor.is_floating() && geometry.is_none() {
+                continue;
             }
-            self.reduce_coverage(&mut rotors);
-            for rotor in &rotors {
-                rotor.check_coverage(&mut warnings)?;
-            }
+            rotor.locate(centres, volumes, geometry)?;
         }
-        self.rotors = rotors;
-        self.cells = cells;
-        self.geometry = geometry;
-        self.warnings = warnings;
-        Ok(())
+        self.reduce_coverage(&mut rotors);
+        let warnings = rotors
+            .iter()
+            .map(Rotor::check_coverage)
+            .collect::<Result<_>>()?;
+        Ok((rotors, warnings))
     }
 
     /// Sums the floating disks' coverage (cells, area) across the ranks of a parallel host.
@@ -255,9 +263,10 @@ impl Model {
         }
     }
 
-    /// Warnings from locating the disks (partial coverage of a floating disk).
-    pub fn warnings(&self) -> &[String] {
-        &self.warnings
+    /// Warnings from the disks' current location (partial coverage of a floating disk), at
+    /// most one per rotor.
+    pub fn warnings(&self) -> Vec<&str> {
+        self.warnings.iter().flatten().map(String::as_str).collect()
     }
 
     /// Number of cells registered (0 before `set_cells`).

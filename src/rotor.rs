@@ -434,12 +434,12 @@ impl Rotor {
         Ok(())
     }
 
-    /// Checks a floating disk's (global) coverage against its policy: a warning appended to
-    /// `warnings`, or an error. No-op for other disks.
-    pub(crate) fn check_coverage(&self, warnings: &mut Vec<String>) -> Result<()> {
+    /// Checks a floating disk's (global) coverage against its policy: a warning, or an
+    /// error. None for other disks.
+    pub(crate) fn check_coverage(&self) -> Result<Option<String>> {
         let (Selection::Floating(policy), Some(coverage)) = (&self.selection, &self.coverage)
         else {
-            return Ok(());
+            return Ok(None);
         };
         let policy = *policy;
         let uncovered = coverage.uncovered_fraction();
@@ -460,12 +460,12 @@ impl Rotor {
                 coverage.area,
                 coverage.annulus_area
             );
-            match policy {
-                CoveragePolicy::Warn => warnings.push(message),
-                CoveragePolicy::Error => return Err(Error::Input(message)),
-            }
+            return match policy {
+                CoveragePolicy::Warn => Ok(Some(message)),
+                CoveragePolicy::Error => Err(Error::Input(message)),
+            };
         }
-        Ok(())
+        Ok(None)
     }
 
     /// The precomputed geometry of host cell `cell` (centre `centre`, volume `volume`)

@@ -92,6 +92,12 @@ pub fn cell_source(
     let phi = u_p.atan2(u_t);
     let speed2 = u_t * u_t + u_p * u_p;
     let speed = speed2.sqrt();
+    // sin φ and cos φ from the components (no trigonometry); φ = 0 where U = 0.
+    let (sin_phi, cos_phi) = if speed > 0.0 {
+        (u_p / speed, u_t / speed)
+    } else {
+        (0.0, 1.0)
+    };
     let speed_mr = if rotor.radial_in_mach_reynolds {
         (speed2 + u_r * u_r).sqrt()
     } else {
@@ -106,9 +112,15 @@ pub fn cell_source(
     let loss = if cell.radial_loss.is_nan() {
         let mut f = rotor
             .tip_loss
-            .factor(cell.r, rotor.tip_radius(), rotor.blades, phi);
+            .factor(cell.r, rotor.tip_radius(), rotor.blades, sin_phi);
         if let Some(tuning) = rotor.root_loss {
-            f *= root_loss_factor(cell.r, rotor.blade.root_radius, rotor.blades, tuning, phi);
+            f *= root_loss_factor(
+                cell.r,
+                rotor.blade.root_radius,
+                rotor.blades,
+                tuning,
+                sin_phi,
+            );
         }
         f
     } else {
@@ -126,7 +138,6 @@ pub fn cell_source(
     .max(cd_floor);
 
     let q = 0.5 * rho * speed2 * cell.chord;
-    let (sin_phi, cos_phi) = phi.sin_cos();
     let lift = q * cl;
     let drag = q * cd;
     let dt = lift * cos_phi - drag * sin_phi;

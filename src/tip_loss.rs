@@ -21,9 +21,9 @@ pub enum TipLoss {
 
 impl TipLoss {
     /// The factor F at radius `r` [m] of a rotor of tip radius `tip` [m] with `blades` blades,
-    /// where the inflow angle is `phi` [rad]. In [0, 1].
+    /// where the inflow angle φ has |sin φ| = `sin_phi` (the caller has it as U_P/U). In [0, 1].
     #[inline]
-    pub fn factor(&self, r: Real, tip: Real, blades: u32, phi: Real) -> Real {
+    pub fn factor(&self, r: Real, tip: Real, blades: u32, sin_phi: Real) -> Real {
         match *self {
             TipLoss::None => 1.0,
             TipLoss::Quadratic { limit } => {
@@ -37,7 +37,7 @@ impl TipLoss {
             }
             TipLoss::Prandtl { tuning } => {
                 let f = tuning * blades as Real * (tip - r).max(0.0)
-                    / (2.0 * r * phi.sin().abs().max(MIN_SIN_PHI));
+                    / (2.0 * r * sin_phi.abs().max(MIN_SIN_PHI));
                 prandtl(f)
             }
         }
@@ -50,14 +50,15 @@ impl TipLoss {
 }
 
 /// Root loss of the Prandtl form about the root radius r₀:
-/// F = (2/π) arccos(exp(−f)), f = C·N_b·(r − r₀)/(2 r₀ |sin φ|) (1 where r₀ = 0).
+/// F = (2/π) arccos(exp(−f)), f = C·N_b·(r − r₀)/(2 r₀ |sin φ|) (1 where r₀ = 0), with
+/// |sin φ| = `sin_phi`.
 #[inline]
-pub fn root_loss_factor(r: Real, root: Real, blades: u32, tuning: Real, phi: Real) -> Real {
+pub fn root_loss_factor(r: Real, root: Real, blades: u32, tuning: Real, sin_phi: Real) -> Real {
     if root <= 0.0 {
         return 1.0;
     }
     let f = tuning * blades as Real * (r - root).max(0.0)
-        / (2.0 * root * phi.sin().abs().max(MIN_SIN_PHI));
+        / (2.0 * root * sin_phi.abs().max(MIN_SIN_PHI));
     prandtl(f)
 }
 

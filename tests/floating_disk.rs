@@ -342,6 +342,21 @@ fn partly_outside_warns_with_the_fraction_and_entirely_outside_is_an_error() {
         "{}",
         m.warnings()[0]
     );
+    // The warning describes where the disk is now: pose changes replace it (a host moving a
+    // disk for days must not pile them up). Moved 0.1 along x, the segment beyond x = −0.5
+    // has d = 0.6.
+    for _ in 0..3 {
+        m.set_rotor_pose(0, [0.0, 0.0, 0.013], 0.0, 0.0).unwrap();
+    }
+    assert_eq!(m.warnings().len(), 1, "{:?}", m.warnings());
+    m.set_rotor_pose(0, [0.1, 0.0, 0.013], 0.0, 0.0).unwrap();
+    let moved = ((0.6f64).acos() - 0.6 * (0.64f64).sqrt()) / ANNULUS;
+    assert_eq!(m.warnings().len(), 1, "{:?}", m.warnings());
+    assert!(
+        m.warnings()[0].contains(&format!("{:.6}% of the disk area", 100.0 * moved)),
+        "{}",
+        m.warnings()[0]
+    );
     // The same with "coverage": "error".
     let mut strict = floating_rotor(&foil, [0.0, 0.0, 0.013], 0.0, 0.0);
     patch(&mut strict, json!({"coverage": "error"}));

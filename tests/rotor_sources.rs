@@ -373,17 +373,19 @@ fn tip_loss_factors_match_hand_computed_values() {
     // Prandtl, N_b = 4, R = 1, r = 0.9, φ = 0.1 rad, C = 1:
     // f = 4·0.1/(2·0.9·sin 0.1) = 2.2259302514743940, F = (2/π) acos(e^−f) = 0.93113187184657.
     let p = TipLoss::Prandtl { tuning: 1.0 };
-    assert!((p.factor(0.9, 1.0, 4, 0.1) - 0.931_131_871_846_574_8).abs() < 1e-14);
+    assert!((p.factor(0.9, 1.0, 4, 0.1f64.sin()) - 0.931_131_871_846_574_8).abs() < 1e-14);
     // C = 1.5, N_b = 3, R = 2, r = 1.8, φ = −0.2 rad (|sin φ|): f = 1.2583723869180858,
     // F = 0.8165997802808319.
     let p = TipLoss::Prandtl { tuning: 1.5 };
-    assert!((p.factor(1.8, 2.0, 3, -0.2) - 0.816_599_780_280_831_9).abs() < 1e-14);
+    assert!((p.factor(1.8, 2.0, 3, (-0.2f64).sin()) - 0.816_599_780_280_831_9).abs() < 1e-14);
     // φ → 0: F → 1, without NaN; at the tip F = 0.
     assert_eq!(p.factor(1.8, 2.0, 3, 0.0), 1.0);
-    assert_eq!(p.factor(2.0, 2.0, 3, 0.2), 0.0);
+    assert_eq!(p.factor(2.0, 2.0, 3, 0.2f64.sin()), 0.0);
     // Root loss: r = 0.25, r₀ = 0.2, N_b = 2, C = 1, φ = 0.3: f = 0.8459658404560305,
     // F = 0.7176315064465777.
-    assert!((root_loss_factor(0.25, 0.2, 2, 1.0, 0.3) - 0.717_631_506_446_577_7).abs() < 1e-14);
+    assert!(
+        (root_loss_factor(0.25, 0.2, 2, 1.0, 0.3f64.sin()) - 0.717_631_506_446_577_7).abs() < 1e-14
+    );
     assert_eq!(root_loss_factor(0.5, 0.0, 2, 1.0, 0.3), 1.0);
 }
 

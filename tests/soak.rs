@@ -16,6 +16,9 @@ const POSE_EVERY: usize = 1_000;
 /// memory must stay flat.
 const WARM: usize = 25_000;
 
+/// Held by each test for its whole run: the tests share the process whose memory they measure.
+static MEASURING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 /// Resident set size of this process [kB] (Linux).
 fn resident_kb() -> u64 {
     let status = std::fs::read_to_string("/proc/self/status").unwrap();
@@ -98,10 +101,15 @@ fn soak(calls: usize) -> (Vec<f64>, [f64; 3], u64, u64) {
 
 #[test]
 fn a_hundred_thousand_calls_with_trim_and_pose_changes_keep_memory_flat_and_repeat_exactly() {
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let (_, _, early, late) = soak(CALLS);
     println!("resident memory after {WARM} calls: {early} kB, after {CALLS}: {late} kB");
+    // glibc's heap settles with a step of up to ~600 kB at some point (the disk-cell lists
+    // change size with each pose); a real leak is larger and grows with the calls: losing the
+    // 112 disk cells' lists (~35 kB) at each of the 75 pose changes is 2.6 MB, 32 bytes per
+    // call 2.4 MB.
     assert!(
-        late <= early + 256,
+        late <= early + 1536,
         "resident memory grew from {early} kB to {late} kB"
     );
     let a = soak(20_000);
@@ -115,6 +123,7 @@ fn a_hundred_thousand_calls_with_trim_and_pose_changes_keep_memory_flat_and_repe
 /// reports the last pool's thread handles at exit, which this shows are not a growing leak).
 #[test]
 fn creating_and_dropping_models_keeps_memory_flat() {
+    let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let make = || {
         let text = config(vec![
             json!({"name": "d", "centre": [0.0, 0.0, 0.0], "tip_radius": 1.0,

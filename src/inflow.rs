@@ -201,7 +201,8 @@ impl Standalone {
                 }
                 all_done = false;
                 let pitch = self.model.rotors()[index].pitch;
-                let next = trim.update(pitch, |p| self.coefficients_at(index, p));
+                let current = self.coefficients_at(index, &pitch);
+                let next = trim.update(pitch, current, |p| self.coefficients_at(index, p));
                 self.model.rotor_mut(index).expect("in range").pitch = next;
             }
             if all_done {
@@ -214,7 +215,8 @@ impl Standalone {
         for (index, trim) in trims.iter_mut().enumerate() {
             if trim.is_active() && trim.latest().1 != TrimStatus::Converged {
                 let pitch = self.model.rotors()[index].pitch;
-                let _ = trim.update(pitch, |p| self.coefficients_at(index, p));
+                let current = self.coefficients_at(index, &pitch);
+                let _ = trim.update(pitch, current, |p| self.coefficients_at(index, p));
                 self.model.rotor_mut(index).expect("in range").pitch = pitch;
             }
         }

@@ -337,7 +337,13 @@ impl Model {
             }
             let settings = rotor.trim.settings;
             let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
-            let new_pitch = trim.update(rotor.pitch, |p| {
+            // The coefficients at the current angles are those of step 1 (summed over ranks).
+            let mut sums = summary.sums;
+            if let Some(reduce) = reducer {
+                reduce(&mut sums.0);
+            }
+            let l = loads::finish(rotor, &sums, reference);
+            let new_pitch = trim.update(rotor.pitch, [l.ct, l.cmx, l.cmy], |p| {
                 let mut s = evaluate(
                     &self.pool,
                     rotor,

@@ -161,16 +161,17 @@ impl Trim {
             .map_or((0.0, TrimStatus::Idle), |r| (r.residual, r.status))
     }
 
-    /// One update from `pitch`, with `coefficients(pitch) = [CT, CMx, CMy]`. Returns the new
-    /// pitch (the same pitch if the update failed) and records it.
+    /// One update from `pitch`, where the coefficients are `current` = [CT, CMx, CMy] and
+    /// `coefficients(p)` gives them at other angles (for the Jacobian). Returns the new pitch
+    /// (the same pitch if the update failed) and records it.
     pub fn update(
         &mut self,
         pitch: Pitch,
+        current: [Real; 3],
         mut coefficients: impl FnMut(&Pitch) -> [Real; 3],
     ) -> Pitch {
         let s = self.settings;
         let k = s.mode.unknowns();
-        let current = coefficients(&pitch);
         let residual_vec: Vec<Real> = (0..k).map(|i| s.target[i] - current[i]).collect();
         let residual = residual_vec.iter().map(|r| r * r).sum::<Real>().sqrt();
         let mut record = TrimRecord {
@@ -312,14 +313,14 @@ mod tests {
             max_step: 1.0,
             ..settings(TrimMode::Full)
         });
-        let p = trim.update(Pitch::default(), c);
+        let p = trim.update(Pitch::default(), c(&Pitch::default()), c);
         let r = c(&p);
         assert!(
             (r[0] - 0.005).abs() < 1e-12 && r[1].abs() < 1e-12 && r[2].abs() < 1e-12,
             "{r:?}"
         );
         assert_eq!(trim.history[0].status, TrimStatus::Converging);
-        let _ = trim.update(p, c);
+        let _ = trim.update(p, c(&p), c);
         assert_eq!(trim.latest().1, TrimStatus::Converged);
     }
 
@@ -331,7 +332,7 @@ mod tests {
             max_step: 1.0,
             ..settings(TrimMode::Full)
         });
-        let p = trim.update(Pitch::default(), c);
+        let p = trim.update(Pitch::default(), c(&Pitch::default()), c);
         assert_eq!(trim.history[0].status, TrimStatus::Damped);
         assert!(p.collective.is_finite() && p.cyclic_cos == 0.0 && p.cyclic_sin == 0.0);
         assert!(
@@ -347,7 +348,7 @@ mod tests {
             ..Pitch::default()
         };
         let mut trim = Trim::new(settings(TrimMode::Thrust));
-        let p = trim.update(start, |_| [f64::NAN, 0.0, 0.0]);
+        let p = trim.update(start, [f64::NAN, 0.0, 0.0], |_| [f64::NAN, 0.0, 0.0]);
         assert_eq!(p, start);
         assert_eq!(trim.latest().1, TrimStatus::Failed);
     }
@@ -360,7 +361,7 @@ mod tests {
         let mut trim = Trim::new(settings(TrimMode::Thrust));
         let mut p = Pitch::default();
         for _ in 0..40 {
-            p = trim.update(p, c);
+            p = trim.update(p, c(&p), c);
             assert!(p.collective <= 0.5 && p.collective.is_finite());
         }
         assert_eq!(trim.history[0].status, TrimStatus::Limited);

@@ -16,7 +16,7 @@
 
 use rayon::prelude::*;
 
-use super::grid::{face_count, face_index, face_position, Grid};
+use super::grid::{face_count, face_dims, face_index, face_position, Grid};
 use super::poisson::Poisson;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector3};
@@ -287,6 +287,16 @@ impl FlowSolver {
     fn predict(&self, d: usize, f: usize, forcing: &CellForcing) -> Real {
         let dims = self.grid.dims();
         let q = face_position(dims, d, f);
+        if stencil_inside(dims, d, q) {
+            self.predict_interior(d, f, q, forcing)
+        } else {
+            self.predict_general(d, f, q, forcing)
+        }
+    }
+
+    /// [`FlowSolver::predict`] for any face at lattice position `q`, boundaries included.
+    fn predict_general(&self, d: usize, f: usize, q: [usize; 3], forcing: &CellForcing) -> Real {
+        let dims = self.grid.dims();
         let n_d = dims[d];
         let value = self.u[d][f];
         // Boundary faces normal to the domain sides.
@@ -348,6 +358,54 @@ impl FlowSolver {
                 + forcing.implicit[cb] * forcing.direction[3 * cb + d].powi(2));
         let dt = self.dt[d][f];
         let gradient = self.pressure_gradient(&self.p, d, f).unwrap_or(0.0);
+        (value + dt * (-conv + nu * diff + force - gradient - a * value)) / (1.0 - dt * a)
+    }
+
+    /// [`FlowSolver::predict`] for a face whose whole stencil (two faces either way along
+    /// every axis) lies inside the domain: the same arithmetic with neighbours found by
+    /// strides instead of lattice positions and boundary checks (most faces are interior).
+    #[inline(always)]
+    fn predict_interior(&self, d: usize, f: usize, q: [usize; 3], forcing: &CellForcing) -> Real {
+        let dims = self.grid.dims();
+        let strides = |c: usize| {
+            let n = face_dims(dims, c);
+            [1, n[0], n[0] * n[1]]
+        };
+        let u = &self.u[d];
+        let s = strides(d);
+        let value = u[f];
+        let nu = self.settings.viscosity;
+        let mut conv = 0.0;
+        let mut diff = 0.0;
+        for e in 0..3 {
+            let (len, step_minus, step_plus) = self.cv_metrics(d, e, q);
+            let se = s[e];
+            let (advecting_plus, advecting_minus) = if e == d {
+                (0.5 * (u[f] + u[f + se]), 0.5 * (u[f - se] + u[f]))
+            } else {
+                let w = &self.u[e];
+                let t = strides(e);
+                let g = face_index(dims, e, q);
+                (
+                    0.5 * (w[g + t[e] - t[d]] + w[g + t[e]]),
+                    0.5 * (w[g - t[d]] + w[g]),
+                )
+            };
+            let (m2, m1, p1, p2) = (u[f - 2 * se], u[f - se], u[f + se], u[f + 2 * se]);
+            let flux_plus = advecting_plus * tvd(advecting_plus, m1, value, p1, p2);
+            let flux_minus = advecting_minus * tvd(advecting_minus, m2, m1, value, p1);
+            conv += (flux_plus - flux_minus) / len;
+            diff += ((p1 - value) / step_plus - (value - m1) / step_minus) / len;
+        }
+        let cb = self.grid.cell(q[0], q[1], q[2]);
+        let ca = cb - [1, dims[0], dims[0] * dims[1]][d];
+        let force = 0.5 * (forcing.force[3 * ca + d] + forcing.force[3 * cb + d]);
+        let a = 0.5
+            * (forcing.implicit[ca] * forcing.direction[3 * ca + d].powi(2)
+                + forcing.implicit[cb] * forcing.direction[3 * cb + d].powi(2));
+        let dt = self.dt[d][f];
+        let axis = &self.grid.axes[d];
+        let gradient = (self.p[cb] - self.p[ca]) / (axis.centre(q[d]) - axis.centre(q[d] - 1));
         (value + dt * (-conv + nu * diff + force - gradient - a * value)) / (1.0 - dt * a)
     }
 
@@ -536,6 +594,16 @@ impl FlowSolver {
     }
 }
 
+/// True if the predictor's stencil of the `d`-face at `q` (two faces either way along every
+/// axis) lies inside the domain.
+#[inline(always)]
+fn stencil_inside(dims: [usize; 3], d: usize, q: [usize; 3]) -> bool {
+    (0..3).all(|e| {
+        let extent = if e == d { dims[e] + 1 } else { dims[e] };
+        q[e] >= 2 && q[e] + 3 <= extent
+    })
+}
+
 /// Minmod-limited upwind value at a face with advecting velocity `f` between φ0 (upwind side
 /// when f ≥ 0) and φ1, with the next values φm1 (behind φ0) and φ2 (beyond φ1).
 #[inline]
@@ -554,5 +622,67 @@ fn tvd(f: Real, phi_m1: Real, phi_0: Real, phi_1: Real, phi_2: Real) -> Real {
         limited(phi_0, phi_m1, phi_1)
     } else {
         limited(phi_1, phi_2, phi_0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::flow::grid::Axis;
+
+    /// The interior fast path is the general predictor with strides: on every face where it
+    /// applies, both give bitwise the same value, on a stretched grid with a swirling field,
+    /// a pressure field, forcing and the implicit term.
+    #[test]
+    fn interior_predictor_equals_the_general_one_bitwise() {
+        let axis = |n: usize, lo: Real| Axis {
+            faces: (0..=n)
+                .map(|i| lo + i as Real * 0.1 + 0.004 * (i * i) as Real)
+                .collect(),
+        };
+        let grid = Grid {
+            axes: [axis(9, -0.5), axis(8, -0.4), axis(10, -0.6)],
+        };
+        let settings = FlowSettings {
+            freestream: [1.0, 0.2, -0.3],
+            viscosity: 1e-3,
+            cfl: 0.5,
+            pressure_tolerance: 1e-6,
+            reference_speed: 1.0,
+        };
+        let mut solver = FlowSolver::new(grid, settings).unwrap();
+        for d in 0..3 {
+            for (f, v) in solver.u[d].iter_mut().enumerate() {
+                *v = (0.37 * f as Real + d as Real).sin() + 0.3 * (1.3 * f as Real).cos();
+            }
+        }
+        let n = solver.grid.cell_count();
+        for (c, p) in solver.p.iter_mut().enumerate() {
+            *p = 0.2 * (0.11 * c as Real).cos();
+        }
+        solver.update_time_steps();
+        let force: Vec<Real> = (0..3 * n).map(|k| (0.7 * k as Real).sin()).collect();
+        let implicit: Vec<Real> = (0..n).map(|c| -0.5 * (c % 3) as Real).collect();
+        let direction: Vec<Real> = (0..3 * n).map(|k| [0.6, 0.0, 0.8][k % 3]).collect();
+        let forcing = CellForcing {
+            force: &force,
+            implicit: &implicit,
+            direction: &direction,
+        };
+        let dims = solver.grid.dims();
+        let mut interior = 0;
+        for d in 0..3 {
+            for f in 0..solver.u[d].len() {
+                let q = face_position(dims, d, f);
+                if stencil_inside(dims, d, q) {
+                    interior += 1;
+                    let fast = solver.predict_interior(d, f, q, &forcing);
+                    let general = solver.predict_general(d, f, q, &forcing);
+                    assert_eq!(fast.to_bits(), general.to_bits(), "d {d}, face {q:?}");
+                }
+            }
+        }
+        // 3 components, (extent − 4) interior positions per axis.
+        assert_eq!(interior, 6 * 4 * 6 + 5 * 5 * 6 + 5 * 4 * 7);
     }
 }

@@ -2,7 +2,8 @@
 //! area ΔS inside each.
 //!
 //! Cells are registered once as axis-aligned boxes or as polyhedra (faces as vertex loops).
-//! They are sorted along a Morton curve and grouped in clusters of [`CLUSTER`] cells; a parry3d
+//! They are sorted along a Morton curve and grouped in clusters of [`MIN_CLUSTER`] cells or more
+//! (at most [`MAX_LEAVES`] clusters, so that the tree of a huge mesh stays cache-sized); a parry3d
 //! BVH over the cluster bounding boxes is queried with the disk's bounding box and plane, then
 //! each candidate cell is cut by the disk plane. Every face the plane crosses gives one segment
 //! of the cell's section (between the points where the face's edges cross the plane), oriented
@@ -22,8 +23,12 @@ use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
 use crate::math::{Point3, Real, Vector3};
 
-/// Cells per BVH leaf.
-pub const CLUSTER: usize = 16;
+/// Fewest cells per BVH leaf.
+pub const MIN_CLUSTER: usize = 16;
+
+/// Most BVH leaves: beyond 16 × 2¹⁸ ≈ 4 M cells the clusters grow (a power of two) instead of
+/// the tree (building a tree of 1 M leaves took 9 times as long as one of 250 k).
+pub const MAX_LEAVES: usize = 1 << 18;
 
 /// How the cells' shapes are stored.
 #[derive(Clone, Debug)]
@@ -45,8 +50,10 @@ pub struct CellGeometry {
     shapes: Shapes,
     /// Per cell: min and max corner of the bounding box.
     bounds: Vec<[Real; 6]>,
-    /// Cells in Morton order; cluster k is `order[k·CLUSTER ..]`.
+    /// Cells in Morton order; cluster k is `order[k·cluster ..]`.
     order: Vec<u32>,
+    /// Cells per BVH leaf.
+    cluster: usize,
     bvh: Bvh,
 }
 
@@ -177,6 +184,10 @@ impl CellGeometry {
     }
 
     fn build(shapes: Shapes, bounds: Vec<[Real; 6]>) -> Self {
+        Self::build_with_leaves(shapes, bounds, MAX_LEAVES)
+    }
+
+    fn build_with_leaves(shapes: Shapes, bounds: Vec<[Real; 6]>, max_leaves: usize) -> Self {
         let n = bounds.len();
         let (mut lo, mut hi) = ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]);
         for b in &bounds {
@@ -198,8 +209,9 @@ impl CellGeometry {
             .collect();
         keyed.par_sort_unstable();
         let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let cluster = n.div_ceil(max_leaves).next_power_of_two().max(MIN_CLUSTER);
         let leaves: Vec<Aabb> = order
-            .par_chunks(CLUSTER)
+            .par_chunks(cluster)
             .map(|cluster| {
                 let mut b = bounds[cluster[0] as usize];
                 for &c in &cluster[1..] {
@@ -224,6 +236,7 @@ impl CellGeometry {
             shapes,
             bounds,
             order,
+            cluster,
             bvh,
         }
     }
@@ -270,8 +283,8 @@ impl CellGeometry {
         let mut candidates: Vec<usize> = Vec::new();
         if !self.is_empty() {
             for leaf in self.bvh.leaves(node_touches) {
-                let start = leaf as usize * CLUSTER;
-                let end = (start + CLUSTER).min(self.order.len());
+                let start = leaf as usize * self.cluster;
+                let end = (start + self.cluster).min(self.order.len());
                 candidates.extend(
                     self.order[start..end]
                         .iter()
@@ -515,4 +528,46 @@ pub fn circle_moments(segments: &[[Real; 4]], radius: Real) -> (Real, Real, Real
         }
     }
     total
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::RotationSense;
+
+    /// Large clusters (the layout of meshes beyond 4 M cells) find exactly the cells and
+    /// areas that the default 16-cell clusters find.
+    #[test]
+    fn cluster_size_does_not_change_the_cut() {
+        let side = 24;
+        let h = 1.0 / side as Real;
+        let mut min = Vec::new();
+        let mut max = Vec::new();
+        for k in 0..side {
+            for j in 0..side {
+                for i in 0..side {
+                    let lo = [i, j, k].map(|q| q as Real * h);
+                    min.extend(lo);
+                    max.extend(lo.map(|x| x + h));
+                }
+            }
+        }
+        let bounds = |min: &[Real], max: &[Real]| -> Vec<[Real; 6]> {
+            (0..min.len() / 3)
+                .map(|i| {
+                    let (a, b) = (&min[3 * i..3 * i + 3], &max[3 * i..3 * i + 3]);
+                    [a[0], a[1], a[2], b[0], b[1], b[2]]
+                })
+                .collect()
+        };
+        let small = CellGeometry::build(Shapes::Boxes, bounds(&min, &max));
+        let large = CellGeometry::build_with_leaves(Shapes::Boxes, bounds(&min, &max), 64);
+        assert_eq!(small.cluster, MIN_CLUSTER);
+        assert_eq!(large.cluster, 256);
+        let frame =
+            DiskFrame::from_angles(Point3::new(0.5, 0.5, 0.5), 0.7, 0.4, RotationSense::Ccw);
+        let a = small.cut(&frame, 0.05, 0.4);
+        assert!(a.len() > 500, "{} cells", a.len());
+        assert_eq!(a, large.cut(&frame, 0.05, 0.4));
+    }
 }

@@ -374,6 +374,36 @@ fn partly_outside_warns_with_the_fraction_and_entirely_outside_is_an_error() {
     );
 }
 
+/// A registration or a move that fails changes nothing: the disk cells, the warning and the
+/// sources stay those of the last successful call.
+#[test]
+fn a_failed_registration_or_move_leaves_the_model_as_it_was() {
+    let dir = scratch("float_unchanged");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let (c, v, mn, mx) = box_mesh([-0.5, -1.2, -0.2], [1.2, 1.2, 0.2], [34, 48, 4]);
+    let mut m = floating_model(&dir, &foil, [0.0, 0.0, 0.013], 0.0, 0.0, 1);
+    m.set_cells(&c, &v).unwrap();
+    m.set_cell_boxes(&mn, &mx).unwrap();
+    let velocity: Vec<f64> = (0..c.len()).map(|k| [0.5, -0.2, -3.0][k % 3]).collect();
+    let mut before = vec![0.0; c.len()];
+    m.compute_sources(&velocity, None, &mut before, None).unwrap();
+    let disk = m.rotors()[0].disk.clone();
+    let warnings: Vec<String> = m.warnings().iter().map(|w| w.to_string()).collect();
+    // A move off the mesh, degenerate boxes, new cells with a bad volume: all refused.
+    assert!(m.set_rotor_pose(0, [9.0, 0.0, 0.0], 0.0, 0.0).is_err());
+    let mut flat = mx.clone();
+    flat[5] = mn[5];
+    assert!(m.set_cell_boxes(&mn, &flat).is_err());
+    let mut bad = v.clone();
+    bad[7] = -1.0;
+    assert!(m.set_cells(&c, &bad).is_err());
+    assert_eq!(m.rotors()[0].disk, disk);
+    assert_eq!(m.warnings(), warnings);
+    let mut after = vec![0.0; c.len()];
+    m.compute_sources(&velocity, None, &mut after, None).unwrap();
+    assert_eq!(before, after);
+}
+
 #[test]
 fn a_moved_disk_locates_the_same_cells_as_a_fresh_build() {
     let dir = scratch("float_move");

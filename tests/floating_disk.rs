@@ -386,7 +386,8 @@ fn a_failed_registration_or_move_leaves_the_model_as_it_was() {
     m.set_cell_boxes(&mn, &mx).unwrap();
     let velocity: Vec<f64> = (0..c.len()).map(|k| [0.5, -0.2, -3.0][k % 3]).collect();
     let mut before = vec![0.0; c.len()];
-    m.compute_sources(&velocity, None, &mut before, None).unwrap();
+    m.compute_sources(&velocity, None, &mut before, None)
+        .unwrap();
     let disk = m.rotors()[0].disk.clone();
     let warnings: Vec<String> = m.warnings().iter().map(|w| w.to_string()).collect();
     // A move off the mesh, degenerate boxes, new cells with a bad volume: all refused.
@@ -400,7 +401,8 @@ fn a_failed_registration_or_move_leaves_the_model_as_it_was() {
     assert_eq!(m.rotors()[0].disk, disk);
     assert_eq!(m.warnings(), warnings);
     let mut after = vec![0.0; c.len()];
-    m.compute_sources(&velocity, None, &mut after, None).unwrap();
+    m.compute_sources(&velocity, None, &mut after, None)
+        .unwrap();
     assert_eq!(before, after);
 }
 

@@ -56,6 +56,12 @@ enum Command {
     ConfigReference,
     /// Measures vbm's hot paths and prints the performance report as a Markdown table.
     Bench(BenchArgs),
+    /// Prints the built-in solver's grid for a CFD case as JSON (the face coordinates of each
+    /// axis [m]), for writing the same grid for another solver.
+    Grid {
+        /// The case file (with a "flow" section).
+        case: PathBuf,
+    },
     /// Airfoil tables: inspect, convert, build from XFOIL polars.
     #[command(subcommand)]
     Airfoil(AirfoilCommand),
@@ -163,6 +169,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Bench(args) => bench(&args),
+        Command::Grid { case } => grid(&case),
         Command::Airfoil(AirfoilCommand::Show { files, format }) => show(&files, format),
         Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
         Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),
@@ -221,6 +228,29 @@ fn bench(args: &BenchArgs) -> Result<(), String> {
         )
     })
     .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn grid(path: &Path) -> Result<(), String> {
+    let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
+    let flow = config
+        .flow
+        .as_ref()
+        .ok_or_else(|| format!("{}: has no \"flow\" section", path.display()))?;
+    let model = vbm::Model::from_config(&config, &source, None).map_err(|e| e.to_string())?;
+    let grid = vbm::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
+    let faces: Vec<&[f64]> = grid.axes.iter().map(|a| a.faces.as_slice()).collect();
+    let radius = model
+        .rotors()
+        .iter()
+        .map(|r| r.tip_radius())
+        .fold(0.0, f64::max);
+    let json = serde_json::json!({
+        "cells": grid.dims(),
+        "h": radius / flow.grid.cells_per_radius,
+        "faces": faces,
+    });
+    say!("{json}");
     Ok(())
 }
 

@@ -329,3 +329,33 @@ fn bench_prints_every_row_of_the_report() {
         "{error}"
     );
 }
+
+/// `vbm grid` prints exactly the grid the built-in solver runs on (the Code_Saturne mesh and
+/// the OpenFOAM case are written from it): the same face coordinates, bit for bit.
+#[test]
+fn grid_prints_the_solver_grid() {
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/propeller.json");
+    let output = vbm().arg("grid").arg(&case).output().unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
+    let (config, source) = vbm::config::Config::from_file(&case).unwrap();
+    let model = vbm::Model::from_config(&config, &source, Some(1)).unwrap();
+    let run = vbm::flow::Coupled::new(model, config.flow.as_ref().unwrap()).unwrap();
+    let grid = &run.solver().grid;
+    assert_eq!(printed["cells"], serde_json::json!(grid.dims()));
+    for (a, axis) in grid.axes.iter().enumerate() {
+        let faces: Vec<f64> = serde_json::from_value(printed["faces"][a].clone()).unwrap();
+        assert_eq!(faces, axis.faces, "axis {a}");
+    }
+    assert_eq!(printed["h"], serde_json::json!(0.09375));
+    let bad = vbm()
+        .args(["grid", "examples/host_rotor.json"])
+        .output()
+        .unwrap();
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("has no \"flow\" section"));
+}

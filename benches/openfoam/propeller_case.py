@@ -1,20 +1,19 @@
 #!/usr/bin/env python3
 """Writes an OpenFOAM v1912 simpleFoam + rotorDisk case of examples/propeller.json on the grid
-the built-in solver uses for it (same stretched axes, from examples/vbm_grid.py), for a by-hand
+the built-in solver uses for it (the axes `vbm grid examples/propeller.json` prints), for a by-hand
 time-to-solution comparison. Usage: propeller_case.py CASE_DIR; then run.sh in CASE_DIR."""
-import json, math, os, sys
+import json, math, os, subprocess, sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 case_dir = sys.argv[1]
 prop = json.load(open(os.path.join(ROOT, "examples/propeller.json")))
 rotor = prop["rotors"][0]
 R = rotor["tip_radius"]
-cpr = prop["flow"]["grid"]["cells_per_radius"]
-h = R / cpr
-sys.path.insert(0, os.path.join(ROOT, "examples"))
-from vbm_grid import axes as grid_axes  # noqa: E402
-
-axes = grid_axes(prop, cpr)
+grid = json.loads(subprocess.run(
+    ["cargo", "run", "--release", "--quiet", "--", "grid", "examples/propeller.json"],
+    cwd=ROOT, check=True, capture_output=True, text=True).stdout)
+h = grid["h"]
+axes = grid["faces"]
 dims = [len(a) - 1 for a in axes]
 
 header = """FoamFile

@@ -1,21 +1,16 @@
 #!/usr/bin/env python3
-"""Writes a Gmsh 2.2 ASCII box mesh for the Code_Saturne case: hexahedra on the stretched
-rectilinear axes vbm's built-in solver uses (uniform spacing R / cells_per_radius around the
-rotor, growing by 1.15 per cell to the sides), with the boundary groups "inlet" (x high, the
-free stream comes from +x), "outlet" (x low) and "sides".
+"""Writes a Gmsh 2.2 ASCII box mesh for the Code_Saturne case: hexahedra on the rectilinear axes
+of vbm's built-in solver grid, as `vbm grid CASE.json` prints them (uniform spacing
+R / cells_per_radius around the rotor, growing by 1.15 per cell to the sides), with the boundary
+groups "inlet" (x high, the free stream comes from +x), "outlet" (x low) and "sides".
 
-Usage: make_mesh.py CASE.json CELLS_PER_RADIUS OUT.msh"""
+Usage: make_mesh.py GRID.json OUT.msh    (GRID.json: the output of `vbm grid`)"""
 import json
-import os
 import sys
 
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-from vbm_grid import axes as grid_axes  # noqa: E402
-
-case = json.load(open(sys.argv[1]))
-cells_per_radius = float(sys.argv[2])
-h = case["rotors"][0]["tip_radius"] / cells_per_radius
-axes = grid_axes(case, cells_per_radius)
+grid = json.load(open(sys.argv[1]))
+h = grid["h"]
+axes = grid["faces"]
 nx, ny, nz = (len(a) - 1 for a in axes)
 
 
@@ -55,5 +50,5 @@ lines += ["$Elements", str(len(elements))]
 for e, (kind, group, nodes) in enumerate(elements, 1):
     lines.append(f"{e} {kind} 2 {group} {group} " + " ".join(map(str, nodes)))
 lines.append("$EndElements")
-open(sys.argv[3], "w").write("\n".join(lines) + "\n")
-print(f"{sys.argv[3]}: {nx} x {ny} x {nz} = {nx * ny * nz} hexahedra, h = {h:g} m")
+open(sys.argv[2], "w").write("\n".join(lines) + "\n")
+print(f"{sys.argv[2]}: {nx} x {ny} x {nz} = {nx * ny * nz} hexahedra, h = {h:g} m")

@@ -32,7 +32,19 @@ mkdir -p "$work"
 cd "$work"
 code_saturne create -s study -c case > create.log
 case_dir="$work/study/case"
-/usr/bin/python3 "$here/make_mesh.py" "$VBM_CONFIG" "$cells_per_radius" "$work/study/MESH/box.msh"
+# The rotor on vbm's built-in solver at the same resolution: its case file, and its grid as
+# the Code_Saturne mesh.
+/usr/bin/python3 - "$VBM_CONFIG" "$cells_per_radius" "$work/builtin.json" <<'PY'
+import json, os, sys
+case = json.load(open(sys.argv[1]))
+base = os.path.dirname(os.path.abspath(sys.argv[1]))
+for rotor in case["rotors"]:
+    rotor["airfoils"] = {k: os.path.join(base, v) for k, v in rotor["airfoils"].items()}
+case["flow"]["grid"]["cells_per_radius"] = float(sys.argv[2])
+json.dump(case, open(sys.argv[3], "w"), indent=2)
+PY
+(cd "$root" && cargo run --release --quiet -- grid "$work/builtin.json") > "$work/grid.json"
+/usr/bin/python3 "$here/make_mesh.py" "$work/grid.json" "$work/study/MESH/box.msh"
 /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$iterations" "$case_dir/DATA/setup.xml"
 cp "$here/DATA/cs_user_scripts.py" "$case_dir/DATA/"
 cp "$here"/SRC/*.c "$case_dir/SRC/"
@@ -55,15 +67,6 @@ if [ "${VBM_CS_NO_ROTOR:-0}" = 1 ]; then
 fi
 
 echo "== the same rotor on vbm's built-in solver (same grid)"
-/usr/bin/python3 - "$VBM_CONFIG" "$cells_per_radius" "$work/builtin.json" <<'PY'
-import json, os, sys
-case = json.load(open(sys.argv[1]))
-base = os.path.dirname(os.path.abspath(sys.argv[1]))
-for rotor in case["rotors"]:
-    rotor["airfoils"] = {k: os.path.join(base, v) for k, v in rotor["airfoils"].items()}
-case["flow"]["grid"]["cells_per_radius"] = float(sys.argv[2])
-json.dump(case, open(sys.argv[3], "w"), indent=2)
-PY
 (cd "$root" && cargo run --release --quiet -- run "$work/builtin.json" --quiet -o "$work/builtin")
 
 /usr/bin/python3 "$here/compare.py" "$VBM_CONFIG" "$case_dir/RESU" "$work/builtin/summary.json"

@@ -53,6 +53,48 @@ pub struct Outcome {
     pub converged: bool,
 }
 
+/// The grid of `flow` around the rotors of `model` (what `vbm grid` prints): spacing
+/// h = R / `cells_per_radius` (R the largest tip radius) over a core covering every disk with
+/// two cells to spare, stretched by `growth` to the sides at `extent_radii` × R from the mean
+/// of the rotor centres.
+pub fn solver_grid(model: &Model, flow: &FlowConfig) -> Result<Grid> {
+    let rotors = model.rotors();
+    let radius = rotors.iter().map(|r| r.tip_radius()).fold(0.0, Real::max);
+    let centre = rotors
+        .iter()
+        .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
+        / rotors.len() as Real;
+    let h = radius / flow.grid.cells_per_radius;
+    let mut axes = Vec::with_capacity(3);
+    for a in 0..3 {
+        let (mut core_lo, mut core_hi) = (Real::INFINITY, Real::NEG_INFINITY);
+        for r in rotors {
+            let n = r.frame.normal[a];
+            let half = r.tip_radius() * (1.0 - n * n).max(0.0).sqrt() + 2.0 * h;
+            core_lo = core_lo.min(r.frame.centre[a] - half);
+            core_hi = core_hi.max(r.frame.centre[a] + half);
+        }
+        let [lo, hi] = flow.grid.extent_radii[a];
+        let (lo, hi) = (centre[a] + lo * radius, centre[a] + hi * radius);
+        if !(lo < core_lo && core_hi < hi) {
+            return Err(Error::Input(format!(
+                "flow.grid.extent_radii[{a}]: the domain [{lo:.3}, {hi:.3}] m does not contain the rotors' region [{core_lo:.3}, {core_hi:.3}] m; widen it"
+            )));
+        }
+        axes.push(Axis::stretched(
+            lo,
+            hi,
+            core_lo,
+            core_hi,
+            h,
+            flow.grid.growth,
+        )?);
+    }
+    Ok(Grid {
+        axes: [axes.remove(0), axes.remove(0), axes.remove(0)],
+    })
+}
+
 /// Rotors in the built-in flow solver.
 pub struct Coupled {
     model: Model,
@@ -78,52 +120,18 @@ impl Coupled {
     /// Generates the grid of `flow` around the rotors of `model`, registers its cells and sets
     /// up the solver.
     pub fn new(mut model: Model, flow: &FlowConfig) -> Result<Coupled> {
+        let grid = solver_grid(&model, flow)?;
         let rotors = model.rotors();
         let radius = rotors.iter().map(|r| r.tip_radius()).fold(0.0, Real::max);
         let tip_speed = rotors
             .iter()
             .map(|r| r.omega.abs() * r.tip_radius())
             .fold(0.0, Real::max);
-        let count = rotors.len() as Real;
-        let centre = rotors
-            .iter()
-            .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
-            / count;
-        let h = radius / flow.grid.cells_per_radius;
         let freestream = Vector3::from(flow.freestream);
         let reference_speed = if freestream.norm() > 0.0 {
             freestream.norm()
         } else {
             HOVER_REFERENCE_SPEED * tip_speed
-        };
-        let mut axes = Vec::with_capacity(3);
-        for a in 0..3 {
-            // The uniform core covers every disk with two cells to spare.
-            let (mut core_lo, mut core_hi) = (Real::INFINITY, Real::NEG_INFINITY);
-            for r in rotors {
-                let n = r.frame.normal[a];
-                let half = r.tip_radius() * (1.0 - n * n).max(0.0).sqrt() + 2.0 * h;
-                core_lo = core_lo.min(r.frame.centre[a] - half);
-                core_hi = core_hi.max(r.frame.centre[a] + half);
-            }
-            let [lo, hi] = flow.grid.extent_radii[a];
-            let (lo, hi) = (centre[a] + lo * radius, centre[a] + hi * radius);
-            if !(lo < core_lo && core_hi < hi) {
-                return Err(Error::Input(format!(
-                    "flow.grid.extent_radii[{a}]: the domain [{lo:.3}, {hi:.3}] m does not contain the rotors' region [{core_lo:.3}, {core_hi:.3}] m; widen it"
-                )));
-            }
-            axes.push(Axis::stretched(
-                lo,
-                hi,
-                core_lo,
-                core_hi,
-                h,
-                flow.grid.growth,
-            )?);
-        }
-        let grid = Grid {
-            axes: [axes.remove(0), axes.remove(0), axes.remove(0)],
         };
         let (centres, volumes, min, max) = grid.cell_arrays();
         model.set_cells(&centres, &volumes)?;

@@ -5,8 +5,8 @@
 //! Each step: an explicit predictor with a bounded second-order (minmod TVD) convection scheme,
 //! second-order diffusion, the rotor force and — implicitly — the rotor's normal-velocity
 //! coefficient; then a pressure Poisson equation solved by multigrid-preconditioned conjugate
-//! gradients (warm start; see `poisson`) and the projection onto divergence-free faces. The staggered
-//! layout needs no face interpolation of the momentum, so the body force cannot decouple
+//! gradients, started from the last step's pressure increment, and the projection onto
+//! divergence-free faces. The staggered layout needs no face interpolation of the momentum, so the body force cannot decouple
 //! pressure and velocity and the steady answer does not depend on the time step.
 //!
 //! Boundaries follow the free stream V∞: a side where it enters is a velocity inlet (V∞), a
@@ -59,7 +59,8 @@ pub struct FlowSolver {
     dt: [Vec<Real>; 3],
     /// Scratch: the local pseudo-time step per cell [s].
     cell_dt: Vec<Real>,
-    /// Scratch: the pressure increment of a step [m²/s²].
+    /// The pressure increment of the last step [m²/s²]: the start of the next pressure solve
+    /// (a warm start: 18–19 instead of 23–24 CG iterations per hover step).
     increment: Vec<Real>,
     predictor: [Vec<Real>; 3],
     divergence: Vec<Real>,
@@ -502,7 +503,6 @@ impl FlowSolver {
             *r = -self.cell_divergence(&self.predictor, c);
         });
         let limit = 400;
-        self.increment.fill(0.0);
         let iterations = self
             .poisson
             .solve(

@@ -18,6 +18,7 @@ module vbm
      real(c_double) :: collective_deg, cyclic_cos_deg, cyclic_sin_deg, trim_residual
      integer(c_int64_t) :: trim_iterations, disk_cells_local, disk_cells_global
      real(c_double) :: disk_area
+     real(c_double) :: centre(3), normal(3)
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &

@@ -93,6 +93,10 @@ typedef struct vbm_rotor_state {
   uint64_t disk_cells_global;
   // Σ ΔS over all ranks [m²].
   double disk_area;
+  // Disk centre (hub) [m].
+  double centre[3];
+  // Unit disk normal n (the thrust direction; the implicit coefficient is ∂(S·n)/∂(u·n)).
+  double normal[3];
 } vbm_rotor_state;
 
 #ifdef __cplusplus

@@ -83,6 +83,10 @@ pub struct vbm_rotor_state {
     pub disk_cells_global: u64,
     /// Σ ΔS over all ranks [m²].
     pub disk_area: f64,
+    /// Disk centre (hub) [m].
+    pub centre: [f64; 3],
+    /// Unit disk normal n (the thrust direction; the implicit coefficient is ∂(S·n)/∂(u·n)).
+    pub normal: [f64; 3],
 }
 
 thread_local! {
@@ -544,6 +548,7 @@ pub unsafe extern "C" fn vbm_model_rotor_state(
         let out = out.as_mut().ok_or_else(|| null("out"))?;
         let s = model.rotor_state(index).expect("index checked");
         let l = &s.loads;
+        let frame = &model.rotors()[index].frame;
         *out = vbm_rotor_state {
             thrust: l.thrust,
             torque: l.torque,
@@ -563,6 +568,8 @@ pub unsafe extern "C" fn vbm_model_rotor_state(
             disk_cells_local: model.rotors()[index].disk.len() as u64,
             disk_cells_global: l.disk_cells as u64,
             disk_area: l.disk_area,
+            centre: frame.centre.coords.into(),
+            normal: frame.normal.into(),
         };
         Ok(())
     })
@@ -664,5 +671,41 @@ mod tests {
             LAST_ERROR.with(|e| e.borrow().clone()),
             "vbm_test: 3 values for 2 cells"
         );
+    }
+
+    /// The state carries the disk's current centre and unit normal (what a host needs to
+    /// apply the implicit coefficient along n): pitch 30° about y turns +z into
+    /// (sin 30°, 0, cos 30°).
+    #[test]
+    fn rotor_state_gives_the_current_centre_and_normal() {
+        let json = std::ffi::CString::new(
+            r#"{"rotors": [{"name": "d", "centre": [0, 0, 0], "tip_radius": 1, "blades": 2,
+                "rpm": 300, "thickness": 0.1, "loading": "prescribed",
+                "prescribed": {"uniform_ct": 0.004}}]}"#,
+        )
+        .unwrap();
+        let mut m = std::ptr::null_mut();
+        let mut state = vbm_rotor_state::default();
+        // SAFETY: valid strings, a handle slot, a 3-value centre and a state to write.
+        unsafe {
+            assert_eq!(
+                vbm_model_create_from_string(json.as_ptr(), std::ptr::null(), &mut m),
+                VBM_OK
+            );
+            assert_eq!(vbm_model_rotor_state(m, 0, &mut state), VBM_OK);
+            assert_eq!((state.centre, state.normal), ([0.0; 3], [0.0, 0.0, 1.0]));
+            let centre = [1.0, -2.0, 0.5];
+            assert_eq!(
+                vbm_model_set_rotor_pose(m, 0, centre.as_ptr(), 30.0, 0.0),
+                VBM_OK
+            );
+            assert_eq!(vbm_model_rotor_state(m, 0, &mut state), VBM_OK);
+            vbm_model_destroy(m);
+        }
+        assert_eq!(state.centre, [1.0, -2.0, 0.5]);
+        let expected = [0.5, 0.0, 3f64.sqrt() / 2.0];
+        for (got, want) in state.normal.iter().zip(expected) {
+            assert!((got - want).abs() < 1e-15, "{:?}", state.normal);
+        }
     }
 }

@@ -87,8 +87,10 @@ fn value(output: &str, key: &str) -> f64 {
         .unwrap()
 }
 
-/// What the Rust API gives for the solver dummy (same cells, same 10 calls).
-fn reference() -> (f64, f64, f64, f64) {
+/// What the Rust API gives for the solver dummy (same cells, same 10 calls): the values each
+/// host prints, by key (the disk area and the normal's z come after the integer fields of
+/// `vbm_rotor_state`, so they also check the Fortran type's layout).
+fn reference() -> Vec<(&'static str, f64)> {
     let mut model =
         vbm::Model::from_file(&root().join("examples/host_rotor.json"), Some(1)).unwrap();
     let (nx, ny, nz, h) = (48, 48, 4, 0.05);
@@ -114,22 +116,19 @@ fn reference() -> (f64, f64, f64, f64) {
             .unwrap();
     }
     let s = model.rotor_state(0).unwrap();
-    (
-        s.loads.thrust,
-        s.loads.torque,
-        s.loads.ct,
-        s.pitch.collective.to_degrees(),
-    )
+    assert_eq!(model.rotors()[0].frame.normal.z, 1.0);
+    vec![
+        ("thrust", s.loads.thrust),
+        ("torque", s.loads.torque),
+        ("ct", s.loads.ct),
+        ("collective", s.pitch.collective.to_degrees()),
+        ("disk_area", s.loads.disk_area),
+        ("normal_z", 1.0),
+    ]
 }
 
 fn assert_matches_reference(output: &str, what: &str) {
-    let (thrust, torque, ct, collective) = reference();
-    for (key, want) in [
-        ("thrust", thrust),
-        ("torque", torque),
-        ("ct", ct),
-        ("collective", collective),
-    ] {
+    for (key, want) in reference() {
         let got = value(output, key);
         assert!(
             (got - want).abs() <= 1e-12 * want.abs(),

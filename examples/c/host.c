@@ -54,6 +54,8 @@ int main(int argc, char **argv) {
     printf("vbm %s\n", vbm_version());
     printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
            state.collective_deg);
+    /* The implicit coefficient acts on the velocity along the disk normal. */
+    printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
     vbm_model_destroy(model);
     free(centres);
     free(volumes);

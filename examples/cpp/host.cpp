@@ -53,6 +53,7 @@ int main(int argc, char **argv) {
         check(vbm_model_rotor_state(model.get(), 0, &state), "vbm_model_rotor_state");
         std::printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
                     state.collective_deg);
+        std::printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

@@ -45,6 +45,8 @@ program host
   write (*, '(a, es25.17e3)') "torque ", state%torque
   write (*, '(a, es25.17e3)') "ct ", state%ct
   write (*, '(a, es25.17e3)') "collective ", state%collective_deg
+  write (*, '(a, es25.17e3)') "disk_area ", state%disk_area
+  write (*, '(a, es25.17e3)') "normal_z ", state%normal(3)
   call vbm_model_destroy(model)
 
 contains

@@ -37,9 +37,6 @@
 
 BEGIN_C_DECLS
 
-/* The rotor's disk normal (the propeller's thrust axis): the direction of the implicit term. */
-static const double rotor_normal[3] = {1.0, 0.0, 0.0};
-
 static vbm_model *model = NULL;
 static double *velocity = NULL, *source = NULL, *implicit_coeff = NULL;
 /* Wall time spent in this function (vbm's share of an iteration) [s]; setup excluded. */
@@ -162,9 +159,12 @@ cs_user_source_terms(cs_domain_t  *domain,
   check(vbm_model_compute_sources(model, (size_t)n, velocity, rho, source, implicit_coeff),
         "compute_sources");
 
+  /* The implicit term acts along the disk normal, as the rotor stands now (one rotor). */
+  vbm_rotor_state state;
+  check(vbm_model_rotor_state(model, 0, &state), "rotor_state");
+  const double *nv = state.normal;
   cs_real_3_t *exp3 = (cs_real_3_t *)st_exp;
   cs_real_33_t *imp33 = (cs_real_33_t *)st_imp;
-  const double *nv = rotor_normal;
   for (cs_lnum_t c = 0; c < n; c++) {
     const double a = implicit_coeff[c];
     const double un = nv[0] * u[c][0] + nv[1] * u[c][1] + nv[2] * u[c][2];

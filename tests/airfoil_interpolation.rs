@@ -324,3 +324,53 @@ fn extended_curves_span_the_circle_and_keep_the_data() {
     assert_eq!(ext.alpha_deg[k + 4], 16.0);
     assert_eq!(ext.alpha_deg[k - 1], -14.0);
 }
+
+/// Linear interpolation of (x, y) nodes at `x` (inside the nodes), written out for the check.
+fn linear(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let k = xs
+        .windows(2)
+        .position(|w| x <= w[1])
+        .unwrap_or(xs.len() - 2);
+    let t = (x - xs[k]) / (xs[k + 1] - xs[k]);
+    ys[k] + t * (ys[k + 1] - ys[k])
+}
+
+proptest! {
+    /// Across Mach and Reynolds: four curves (2 Re × 2 Mach) on α grids of their own; a lookup
+    /// at any (α, M, Re) inside equals each curve interpolated in α, then linearly in Mach and
+    /// in ln Re, and nothing is clamped.
+    #[test]
+    fn random_curves_interpolate_linearly_in_mach_and_log_reynolds(
+        grids in prop::collection::vec(prop::collection::vec(0.5f64..15.0, 3..12), 4),
+        values in prop::collection::vec(prop::collection::vec(-2.0f64..2.0, 13), 4),
+        alpha in -20.0f64..20.0,
+        mach_t in 0.0f64..1.0,
+        re_t in 0.0f64..1.0,
+    ) {
+        let corners = [(2e5, 0.1), (2e5, 0.6), (4e6, 0.1), (4e6, 0.6)];
+        let curves: Vec<Curve> = corners
+            .iter()
+            .zip(&grids)
+            .zip(&values)
+            .map(|((&(re, m), steps), v)| {
+                let mut alpha_deg = vec![-25.0];
+                for s in steps {
+                    alpha_deg.push(alpha_deg.last().unwrap() + s);
+                }
+                alpha_deg.push(alpha_deg.last().unwrap().max(25.0) + 1.0);
+                let value = v[..alpha_deg.len()].to_vec();
+                Curve { reynolds: Some(re), mach: Some(m), alpha_deg, value }
+            })
+            .collect();
+        let a = Airfoil::new("p", curves.clone(), curves.clone(), Vec::new(), Provenance::default()).unwrap();
+        let mach = 0.1 + mach_t * 0.5;
+        let ln_re = 2e5f64.ln() + re_t * (4e6f64.ln() - 2e5f64.ln());
+        let at = |k: usize| linear(&curves[k].alpha_deg, &curves[k].value, alpha);
+        let low_re = at(0) + mach_t * (at(1) - at(0));
+        let high_re = at(2) + mach_t * (at(3) - at(2));
+        let expected = low_re + re_t * (high_re - low_re);
+        let got = a.lookup_deg(alpha, ln_re.exp(), mach);
+        prop_assert!((got.cl - expected).abs() < 1e-9, "{} vs {expected}", got.cl);
+        prop_assert!(got.clamped.is_none(), "{:?}", got.clamped);
+    }
+}

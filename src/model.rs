@@ -398,25 +398,50 @@ impl Model {
                 reynolds: chunk[PARTIAL_SUMS + 3] as u64,
             });
         }
-        source[..3 * n].fill(0.0);
-        let mut implicit = implicit;
-        if let Some(imp) = implicit.as_deref_mut() {
-            imp.fill(0.0);
-        }
-        for rotor in &self.rotors {
-            for (cell, force) in rotor.disk.iter().zip(&rotor.forces) {
-                let c = cell.cell;
-                for k in 0..3 {
-                    source[3 * c + k] -= force[k] * cell.inv_volume;
-                }
-            }
-            if let Some(imp) = implicit.as_deref_mut() {
-                for (cell, coefficient) in rotor.disk.iter().zip(&rotor.implicit) {
-                    imp[cell.cell] += coefficient;
-                }
-            }
-        }
+        self.write_sources(&mut source[..3 * n], implicit);
         Ok(())
+    }
+
+    /// Writes every host cell's source (0 outside the disks) and implicit coefficient from the
+    /// rotors' latest forces: in parallel blocks of host cells, each block finding its disk
+    /// cells by binary search (disks are sorted by cell), rotors added in order — the same sums
+    /// in the same order as a serial loop.
+    fn write_sources(&self, source: &mut [Real], implicit: Option<&mut [Real]>) {
+        let rotors = &self.rotors;
+        let block = |first: usize, source: &mut [Real], implicit: Option<&mut [Real]>| {
+            let end = first + source.len() / 3;
+            source.fill(0.0);
+            let mut implicit = implicit;
+            if let Some(imp) = implicit.as_deref_mut() {
+                imp.fill(0.0);
+            }
+            for rotor in rotors {
+                let lo = rotor.disk.partition_point(|d| d.cell < first);
+                let hi = rotor.disk.partition_point(|d| d.cell < end);
+                for (cell, force) in rotor.disk[lo..hi].iter().zip(&rotor.forces[lo..hi]) {
+                    let c = cell.cell - first;
+                    for k in 0..3 {
+                        source[3 * c + k] -= force[k] * cell.inv_volume;
+                    }
+                }
+                if let Some(imp) = implicit.as_deref_mut() {
+                    for (cell, a) in rotor.disk[lo..hi].iter().zip(&rotor.implicit[lo..hi]) {
+                        imp[cell.cell - first] += a;
+                    }
+                }
+            }
+        };
+        self.pool.install(|| match implicit {
+            Some(imp) => source
+                .par_chunks_mut(3 * SOURCE_BLOCK)
+                .zip(imp.par_chunks_mut(SOURCE_BLOCK))
+                .enumerate()
+                .for_each(|(b, (s, i))| block(b * SOURCE_BLOCK, s, Some(i))),
+            None => source
+                .par_chunks_mut(3 * SOURCE_BLOCK)
+                .enumerate()
+                .for_each(|(b, s)| block(b * SOURCE_BLOCK, s, None)),
+        });
     }
 
     fn check_arrays(
@@ -508,6 +533,9 @@ impl Model {
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
 /// depend on the number of threads.
 const CHUNK: usize = 2048;
+
+/// Host cells per parallel work item when the sources are written.
+const SOURCE_BLOCK: usize = 8192;
 
 /// What one chunk of disk cells (or a whole rotor) adds up to in one evaluation.
 #[derive(Clone, Copy, Debug, Default)]

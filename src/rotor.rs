@@ -142,7 +142,7 @@ pub struct Rotor {
     pub coverage: Option<Coverage>,
     /// Twist at the collective's reference station [rad], subtracted from every twist.
     pub twist_reference: Real,
-    /// Located cells.
+    /// Located cells, sorted by host cell index.
     pub disk: Vec<DiskCell>,
     /// Force on the blades of each disk cell in the last evaluation [N] (order of `disk`).
     pub forces: Vec<Vector3>,

@@ -604,3 +604,67 @@ fn prescribed_and_bet_loading_need_their_own_keys() {
         "{err}"
     );
 }
+
+/// Two rotors sharing cells, on a mesh of several write blocks (40 000 cells): the sources and
+/// implicit coefficients written for both are bitwise those of each rotor alone, added in
+/// rotor order; a cell list given unsorted and with repeats selects each cell once, in order.
+#[test]
+fn overlapping_rotors_add_their_sources_cell_by_cell() {
+    let dir = scratch("overlap");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let (centres, volumes) = polar_mesh(0.1, 1.2, 50, 200, 4, 0.1);
+    let n = volumes.len();
+    let whole = rotor_json(&foil, 0.1);
+    let mut listed = rotor_json(&foil, 0.1);
+    // Ring 20 (r = 0.55 m) starts at cell 16 000: repeats there, and cells outside the blade.
+    let list: Vec<usize> = (0..n)
+        .rev()
+        .step_by(7)
+        .chain([16_005, 16_005, 16_003, 5, n - 1])
+        .collect();
+    patch(
+        &mut listed,
+        json!({"name": "listed", "cells": list, "rpm": 450.0, "rotation": "cw",
+               "pitch": {"collective_deg": 5.0}}),
+    );
+    let velocity: Vec<f64> = centres
+        .chunks(3)
+        .flat_map(|c| [1.0 + c[1], -0.5 * c[0], -3.0])
+        .collect();
+    let sources = |rotors: Vec<serde_json::Value>| {
+        let mut m = model(&dir, rotors);
+        m.set_cells(&centres, &volumes).unwrap();
+        let (mut source, mut implicit) = (vec![f64::NAN; 3 * n], vec![f64::NAN; n]);
+        m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
+            .unwrap();
+        let cells: Vec<Vec<usize>> = m
+            .rotors()
+            .iter()
+            .map(|r| r.disk.iter().map(|d| d.cell).collect())
+            .collect();
+        (source, implicit, cells)
+    };
+    let (both, both_implicit, cells) = sources(vec![whole.clone(), listed.clone()]);
+    let (first, first_implicit, _) = sources(vec![whole]);
+    let (second, second_implicit, _) = sources(vec![listed]);
+    assert_eq!(cells[0].len(), 28_800);
+    for disk in &cells {
+        assert!(
+            disk.windows(2).all(|w| w[0] < w[1]),
+            "disk cells sorted, once each"
+        );
+    }
+    assert!(cells[1].contains(&16_005) && cells[1].contains(&16_003));
+    assert!(!cells[1].contains(&5) && !cells[1].contains(&(n - 1)));
+    for k in 0..3 * n {
+        assert_eq!(
+            both[k].to_bits(),
+            (first[k] + second[k]).to_bits(),
+            "value {k}"
+        );
+    }
+    for c in 0..n {
+        let sum = first_implicit[c] + second_implicit[c];
+        assert_eq!(both_implicit[c].to_bits(), sum.to_bits(), "cell {c}");
+    }
+}

@@ -54,6 +54,8 @@ pub struct Model {
     pool: rayon::ThreadPool,
     /// Reused buffer of per-chunk summaries.
     chunks: Vec<Summary>,
+    /// Reused per-call buffers.
+    scratch: Scratch,
     /// Sum across the ranks of a parallel host, if any.
     reducer: Option<Reducer>,
 }
@@ -103,6 +105,7 @@ impl Model {
             warnings,
             pool,
             chunks: Vec::new(),
+            scratch: Scratch::default(),
             reducer: None,
         })
     }
@@ -300,8 +303,15 @@ impl Model {
         } else {
             None
         };
+        // Buffers reused from call to call (an early error return drops them; the next call
+        // allocates them again).
+        let Scratch {
+            mut evaluations,
+            mut flags,
+            mut totals,
+        } = std::mem::take(&mut self.scratch);
         // 1. Every rotor at its current angles; bad input anywhere (on any rank) stops the call.
-        let mut evaluations = Vec::with_capacity(self.rotors.len());
+        evaluations.clear();
         for rotor in &mut self.rotors {
             let pitch = rotor.pitch;
             evaluations.push(evaluate(
@@ -315,10 +325,12 @@ impl Model {
                 &mut self.chunks,
             ));
         }
-        let mut flags: Vec<Real> = evaluations
-            .iter()
-            .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real)
-            .collect();
+        flags.clear();
+        flags.extend(
+            evaluations
+                .iter()
+                .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real),
+        );
         self.reduce(&mut flags);
         for ((rotor, summary), flag) in self.rotors.iter().zip(&evaluations).zip(&flags) {
             check_summary(rotor, summary, velocity, density)?;
@@ -375,7 +387,7 @@ impl Model {
         }
         // 3. Global loads and clamp counts, in one reduction.
         const PER_ROTOR: usize = PARTIAL_SUMS + 4;
-        let mut totals: Vec<Real> = Vec::with_capacity(PER_ROTOR * evaluations.len());
+        totals.clear();
         for e in &evaluations {
             totals.extend_from_slice(&e.sums.0);
             let c = &e.clamps;
@@ -399,6 +411,11 @@ impl Model {
             });
         }
         self.write_sources(&mut source[..3 * n], implicit);
+        self.scratch = Scratch {
+            evaluations,
+            flags,
+            totals,
+        };
         Ok(())
     }
 
@@ -466,22 +483,29 @@ impl Model {
                 rotor.name
             )));
         }
-        let expect = |what: &str, got: usize, want: usize, per: &str| {
-            if got == want {
-                Ok(())
-            } else {
-                Err(Error::Size(format!(
-                    "compute_sources: {got} {what} values for {n} cells; expected {want} ({per})"
-                )))
+        // `per` values per cell; the message is only formatted on a mismatch (this runs in
+        // every call, which allocates nothing).
+        let expect = |what: &str, got: usize, per: usize| {
+            if got == per * n {
+                return Ok(());
             }
+            let counted = if per == 1 {
+                "one per cell".to_string()
+            } else {
+                format!("{per} × {n}")
+            };
+            Err(Error::Size(format!(
+                "compute_sources: {got} {what} values for {n} cells; expected {} ({counted})",
+                per * n
+            )))
         };
-        expect("velocity", velocity.len(), 3 * n, &format!("3 × {n}"))?;
-        expect("source", source, 3 * n, &format!("3 × {n}"))?;
+        expect("velocity", velocity.len(), 3)?;
+        expect("source", source, 3)?;
         if let Some(d) = density {
-            expect("density", d.len(), n, "one per cell")?;
+            expect("density", d.len(), 1)?;
         }
         if let Some(len) = implicit {
-            expect("implicit-coefficient", len, n, "one per cell")?;
+            expect("implicit-coefficient", len, 1)?;
         }
         Ok(n)
     }
@@ -533,6 +557,15 @@ impl Model {
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
 /// depend on the number of threads.
 const CHUNK: usize = 2048;
+
+/// The per-call buffers of `compute_sources`: per rotor its evaluation, its bad-input flag,
+/// and the sums sent through the reduction.
+#[derive(Default)]
+struct Scratch {
+    evaluations: Vec<Summary>,
+    flags: Vec<Real>,
+    totals: Vec<Real>,
+}
 
 /// Host cells per parallel work item when the sources are written.
 const SOURCE_BLOCK: usize = 8192;

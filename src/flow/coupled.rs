@@ -227,7 +227,7 @@ impl Coupled {
             direction: &self.direction,
         })?;
         let rotors = self.model.rotor_count();
-        let state = |i| self.model.rotor_state(i).expect("in range").loads;
+        let state = |i: usize| self.model.rotors()[i].loads;
         let thrust: Vec<Real> = (0..rotors).map(|i| state(i).thrust).collect();
         let torque: Vec<Real> = (0..rotors).map(|i| state(i).torque).collect();
         let ct: Vec<Real> = (0..rotors).map(|i| state(i).ct).collect();

@@ -100,7 +100,10 @@ impl Poisson {
             let (fine, coarse) = self.levels.split_at_mut(k);
             aggregate(&fine[k - 1], &mut coarse[0]);
         }
-        self.coarse_factor = cholesky(self.levels.last().expect("≥ 1 level"));
+        cholesky(
+            self.levels.last().expect("≥ 1 level"),
+            &mut self.coarse_factor,
+        );
     }
 
     /// (L x)
@@ -366,10 +369,11 @@ fn aggregate(fine: &Level, coarse: &mut Level) {
     }
 }
 
-/// Dense Cholesky factor of a (small) level's operator.
-fn cholesky(level: &Level) -> Vec<Real> {
+/// The dense Cholesky factor of a (small) level's operator, into `a` (n × n, row-major).
+fn cholesky(level: &Level, a: &mut Vec<Real>) {
     let n = level.diagonal.len();
-    let mut a = vec![0.0; n * n];
+    a.clear();
+    a.resize(n * n, 0.0);
     for c in 0..n {
         a[c * n + c] = level.diagonal[c];
         for (m, &k) in level.coefficients[c].iter().enumerate() {
@@ -394,7 +398,6 @@ fn cholesky(level: &Level) -> Vec<Real> {
             a[i * n + j] = s / d;
         }
     }
-    a
 }
 
 fn cholesky_solve(factor: &[Real], b: &[Real], x: &mut [Real]) {

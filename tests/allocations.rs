@@ -1,0 +1,88 @@
+//! The hot paths allocate nothing per cell and (almost) nothing per call: a counting global
+//! allocator around `compute_sources` (1 and 2 worker threads) and around iterations of the
+//! built-in solver. One allocation per call would count 1.0 per call; the little that remains
+//! is rayon's job queue (a block every few dozen jobs) and, per flow iteration, the convergence
+//! record kept in the history.
+
+mod common;
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use common::*;
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: the caller's contract is System's.
+        unsafe { System.alloc(layout) }
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: as above.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static COUNTING: Counting = Counting;
+
+/// Allocations per call of `f`, over `calls` calls after 10 warm-up calls.
+fn per_call(calls: usize, mut f: impl FnMut()) -> f64 {
+    for _ in 0..10 {
+        f();
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..calls {
+        f();
+    }
+    (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / calls as f64
+}
+
+/// One test, so that nothing else allocates in this process while it counts.
+#[test]
+fn hot_paths_do_not_allocate_per_call() {
+    let dir = scratch("allocations");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * std::f64::consts::PI, 0.01);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 128, 2, 0.1);
+    let velocity = uniform([3.0, 0.5, -2.0], volumes.len());
+    let mut source = vec![0.0; centres.len()];
+    let mut implicit = vec![0.0; volumes.len()];
+    for threads in [1, 2] {
+        let mut rotor = rotor_json(&foil, 0.1);
+        patch(
+            &mut rotor,
+            serde_json::json!({"tip_loss": {"model": "prandtl"}}),
+        );
+        let mut m = vbm::Model::from_json(&config(vec![rotor]), &dir, Some(threads)).unwrap();
+        m.set_cells(&centres, &volumes).unwrap();
+        let rate = per_call(1000, || {
+            m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
+                .unwrap();
+        });
+        println!(
+            "compute_sources, {threads} threads, 10 240 disk cells: {rate} allocations per call"
+        );
+        assert!(
+            rate < 0.1,
+            "{rate} allocations per call on {threads} threads"
+        );
+    }
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json");
+    let (mut case, source_file) = vbm::config::Config::from_file(&path).unwrap();
+    let flow = case.flow.as_mut().unwrap();
+    flow.grid.cells_per_radius = 3.0;
+    let model = vbm::Model::from_config(&case, &source_file, None).unwrap();
+    let mut run = vbm::flow::Coupled::new(model, case.flow.as_ref().unwrap()).unwrap();
+    let cells = run.solver().grid.cell_count();
+    let rate = per_call(50, || {
+        run.iterate().unwrap();
+    });
+    println!("flow iteration, {cells} cells: {rate} allocations per iteration");
+    assert!(rate < 12.0, "{rate} allocations per flow iteration");
+}

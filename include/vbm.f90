@@ -22,7 +22,8 @@ module vbm
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
-       vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_rotor_pose, &
+       vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_cell_polyhedra, &
+       vbm_model_set_rotor_pose, &
        vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_rotor_count, &
        vbm_model_rotor_state, vbm_model_write_disk_loading_csv, &
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
@@ -64,6 +65,18 @@ module vbm
        real(c_double), dimension(*), intent(in) :: box_min, box_max
        integer(c_int) :: status
      end function vbm_model_set_cell_boxes
+
+     ! Offsets and indices are 0-based, as in C: cell i has the faces cell_faces(i+1) ..
+     ! cell_faces(i+2)-1, face f the vertices nodes(face_nodes(f+1)+1 .. face_nodes(f+2)).
+     function vbm_model_set_cell_polyhedra(m, n, cell_faces, n_faces, face_nodes, n_nodes, nodes, &
+          n_vertices, vertices) bind(c, name="vbm_model_set_cell_polyhedra") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: n, n_faces, n_nodes, n_vertices
+       integer(c_size_t), dimension(*), intent(in) :: cell_faces, face_nodes, nodes
+       real(c_double), dimension(*), intent(in) :: vertices
+       integer(c_int) :: status
+     end function vbm_model_set_cell_polyhedra
 
      function vbm_model_set_rotor_pose(m, rotor, centre, pitch_deg, bank_deg) &
           bind(c, name="vbm_model_set_rotor_pose") result(status)

@@ -217,7 +217,10 @@ fn fortran_host_links_dynamically_and_statically_and_matches_the_rust_api() {
     let mut args = strings(&["-std=f2008", "-Wall", "-Werror", "-fimplicit-none"]);
     args.push(format!("-J{}", modules.display()));
     args.extend(strings(&["include/vbm.f90", "examples/fortran/host.f90"]));
-    build_both_and_compare(&fc, &args, "host_f");
+    for output in build_both_and_compare(&fc, &args, "host_f") {
+        // The host also registers its cells as hexahedra through the polyhedra binding.
+        assert!(output.contains("polyhedra 9216 registered"), "{output}");
+    }
 }
 
 #[test]

@@ -36,3 +36,30 @@ fn header_is_current_and_versions_match() {
         "packaging/vbm.pc.in has another version than {version}"
     );
 }
+
+/// The Fortran module binds every function of the C header, by its exact C name.
+#[test]
+fn fortran_module_binds_every_c_function() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let header = std::fs::read_to_string(root.join("include/vbm.h")).unwrap();
+    let module = std::fs::read_to_string(root.join("include/vbm.f90")).unwrap();
+    // Every `vbm_name(` in a declaration (not in a comment).
+    let mut functions: Vec<&str> = header
+        .lines()
+        .filter(|line| !line.trim_start().starts_with("//"))
+        .flat_map(|line| line.match_indices("vbm_").map(move |(at, _)| &line[at..]))
+        .filter_map(|rest| {
+            let end = rest.find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))?;
+            rest[end..].starts_with('(').then(|| &rest[..end])
+        })
+        .collect();
+    functions.sort_unstable();
+    functions.dedup();
+    assert!(functions.len() >= 15, "{functions:?}");
+    for name in functions {
+        assert!(
+            module.contains(&format!("bind(c, name=\"{name}\")")),
+            "include/vbm.f90 has no binding for {name}"
+        );
+    }
+}

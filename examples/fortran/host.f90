@@ -9,6 +9,9 @@ program host
   integer(c_size_t), parameter :: n = nx * ny * nz
   real(c_double), parameter :: h = 0.05d0
   real(c_double), allocatable, target :: centres(:), volumes(:), velocity(:), source(:), implicit(:)
+  real(c_double), allocatable :: vertices(:)
+  integer(c_size_t), allocatable :: cell_faces(:), face_nodes(:), nodes(:)
+  integer(c_size_t) :: n_vertices, n_faces, n_nodes, f
   type(c_ptr) :: model
   type(vbm_rotor_state) :: state
   character(len=512) :: config
@@ -36,6 +39,46 @@ program host
 
   call check(vbm_model_create_from_file(vbm_c_string(config), model), "vbm_model_create_from_file")
   call check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells")
+
+  ! The same cells as polyhedra, as a host with a general mesh registers them for floating disks
+  ! (this rotor is embedded and does not need them): 6 faces of 4 vertices per hexahedron, CSR
+  ! offsets and 0-based indices as in C.
+  n_vertices = (nx + 1) * (ny + 1) * (nz + 1)
+  n_faces = 6 * n
+  n_nodes = 4 * n_faces
+  allocate(vertices(3 * n_vertices), cell_faces(n + 1), face_nodes(n_faces + 1), nodes(n_nodes))
+  do k = 0, nz
+     do j = 0, ny
+        do i = 0, nx
+           vertices(3 * vertex(i, j, k) + 1 : 3 * vertex(i, j, k) + 3) = &
+                [-1.2d0 + i * h, -1.2d0 + j * h, -0.1d0 + k * h]
+        end do
+     end do
+  end do
+  c = 0
+  f = 0
+  do k = 0, nz - 1
+     do j = 0, ny - 1
+        do i = 0, nx - 1
+           cell_faces(c + 1) = f
+           call face(vertex(i, j, k), vertex(i, j + 1, k), vertex(i, j + 1, k + 1), vertex(i, j, k + 1))
+           call face(vertex(i + 1, j, k), vertex(i + 1, j + 1, k), vertex(i + 1, j + 1, k + 1), &
+                vertex(i + 1, j, k + 1))
+           call face(vertex(i, j, k), vertex(i + 1, j, k), vertex(i + 1, j, k + 1), vertex(i, j, k + 1))
+           call face(vertex(i, j + 1, k), vertex(i + 1, j + 1, k), vertex(i + 1, j + 1, k + 1), &
+                vertex(i, j + 1, k + 1))
+           call face(vertex(i, j, k), vertex(i + 1, j, k), vertex(i + 1, j + 1, k), vertex(i, j + 1, k))
+           call face(vertex(i, j, k + 1), vertex(i + 1, j, k + 1), vertex(i + 1, j + 1, k + 1), &
+                vertex(i, j + 1, k + 1))
+           c = c + 1
+        end do
+     end do
+  end do
+  cell_faces(n + 1) = f
+  face_nodes(n_faces + 1) = 4 * f
+  call check(vbm_model_set_cell_polyhedra(model, n, cell_faces, n_faces, face_nodes, n_nodes, nodes, &
+       n_vertices, vertices), "vbm_model_set_cell_polyhedra")
+  write (*, '(a, i0, a)') "polyhedra ", n, " registered"
   do iteration = 1, 10
      call check(vbm_model_compute_sources(model, n, velocity, c_null_ptr, source, c_loc(implicit)), &
           "vbm_model_compute_sources")
@@ -50,6 +93,20 @@ program host
   call vbm_model_destroy(model)
 
 contains
+
+  ! The 0-based index of lattice vertex (i, j, k).
+  integer(c_size_t) function vertex(i, j, k)
+    integer, intent(in) :: i, j, k
+    vertex = i + (nx + 1) * (j + (ny + 1) * k)
+  end function vertex
+
+  ! Appends the face with the vertex loop (a, b, c, d).
+  subroutine face(a, b, c, d)
+    integer(c_size_t), intent(in) :: a, b, c, d
+    face_nodes(f + 1) = 4 * f
+    nodes(4 * f + 1 : 4 * f + 4) = [a, b, c, d]
+    f = f + 1
+  end subroutine face
 
   subroutine check(status, what)
     integer(c_int), intent(in) :: status

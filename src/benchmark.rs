@@ -314,8 +314,11 @@ pub fn run(settings: &Settings, mut progress: impl FnMut(&Row)) -> Result<Vec<Ro
     if settings.runs(Part::Lookups) {
         push(lookups(settings)?);
     }
+    // The 1 M-cell disk of the source and trim rows, built once.
+    let mut disk = None;
     if settings.runs(Part::Sources) {
-        for row in sources(settings, threads)? {
+        let disk = disk.get_or_insert_with(|| DiskCase::new(settings));
+        for row in sources(settings, disk, threads)? {
             push(row);
         }
     }
@@ -327,7 +330,8 @@ pub fn run(settings: &Settings, mut progress: impl FnMut(&Row)) -> Result<Vec<Ro
         }
     }
     if settings.runs(Part::Trim) {
-        push(trim(settings, threads)?);
+        let disk = disk.get_or_insert_with(|| DiskCase::new(settings));
+        push(trim(settings, disk, threads)?);
     }
     if settings.runs(Part::Flow) {
         push(flow(settings, threads)?);
@@ -350,11 +354,56 @@ fn lookups(settings: &Settings) -> Result<Row> {
     })
 }
 
-fn sources(settings: &Settings, threads: usize) -> Result<Vec<Row>> {
-    let (centres, volumes) = polar_disk(settings.disk.0, settings.disk.1);
-    let velocity = forward_flight_velocity(&centres);
-    let n = volumes.len();
-    let mut source = vec![0.0; 3 * n];
+/// The forward-flight rotor's polar disk with its inflow: the cells of the source and trim rows.
+struct DiskCase {
+    centres: Vec<Real>,
+    volumes: Vec<Real>,
+    velocity: Vec<Real>,
+    source: Vec<Real>,
+}
+
+impl DiskCase {
+    fn new(settings: &Settings) -> DiskCase {
+        let (centres, volumes) = polar_disk(settings.disk.0, settings.disk.1);
+        let velocity = forward_flight_velocity(&centres);
+        let source = vec![0.0; centres.len()];
+        DiskCase {
+            centres,
+            volumes,
+            velocity,
+            source,
+        }
+    }
+
+    fn cells(&self) -> usize {
+        self.volumes.len()
+    }
+
+    /// The median time of one `compute_sources` call of the rotor (with full trim at every
+    /// call if `trimmed`, each update from the same angles, so a full Newton step) on
+    /// `threads` worker threads (None: all).
+    fn time(
+        &mut self,
+        settings: &Settings,
+        trimmed: bool,
+        threads: Option<usize>,
+    ) -> Result<Duration> {
+        let config = forward_flight_rotor(&settings.airfoil, trimmed);
+        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
+        let mut model = Model::from_json(&config, base, threads)?;
+        model.set_cells(&self.centres, &self.volumes)?;
+        let start_pitch = model.rotors()[0].pitch;
+        Ok(median_time(settings.budget, 3, || {
+            model.rotor_mut(0).expect("one rotor").pitch = start_pitch;
+            model
+                .compute_sources(&self.velocity, None, &mut self.source, None)
+                .expect("valid inputs");
+        }))
+    }
+}
+
+fn sources(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<Row>> {
+    let n = disk.cells();
     let mut rows = Vec::new();
     let mut single = 0.0;
     let mut counts = vec![1];
@@ -362,15 +411,7 @@ fn sources(settings: &Settings, threads: usize) -> Result<Vec<Row>> {
         counts.push(threads);
     }
     for count in counts {
-        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
-        let config = forward_flight_rotor(&settings.airfoil, false);
-        let mut model = Model::from_json(&config, base, Some(count))?;
-        model.set_cells(&centres, &volumes)?;
-        let time = median_time(settings.budget, 3, || {
-            model
-                .compute_sources(&velocity, None, &mut source, None)
-                .expect("valid inputs");
-        });
+        let time = disk.time(settings, false, Some(count))?;
         let rate = n as f64 / time.as_secs_f64();
         if count == 1 {
             single = rate;
@@ -441,26 +482,12 @@ fn locate(settings: &Settings, side: usize) -> Result<Vec<Row>> {
     ])
 }
 
-fn trim(settings: &Settings, threads: usize) -> Result<Row> {
-    let (centres, volumes) = polar_disk(settings.disk.0, settings.disk.1);
-    let velocity = forward_flight_velocity(&centres);
-    let n = volumes.len();
-    let mut source = vec![0.0; 3 * n];
-    let base = settings.airfoil.parent().unwrap_or(Path::new("."));
-    let mut time = [Duration::ZERO; 2];
-    for (k, trimmed) in [false, true].into_iter().enumerate() {
-        let config = forward_flight_rotor(&settings.airfoil, trimmed);
-        let mut model = Model::from_json(&config, base, None)?;
-        model.set_cells(&centres, &volumes)?;
-        let start_pitch = model.rotors()[0].pitch;
-        time[k] = median_time(settings.budget, 3, || {
-            // From the same angles each time: every update is a full Newton step.
-            model.rotor_mut(0).expect("one rotor").pitch = start_pitch;
-            model
-                .compute_sources(&velocity, None, &mut source, None)
-                .expect("valid inputs");
-        });
-    }
+fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Row> {
+    let n = disk.cells();
+    let time = [
+        disk.time(settings, false, None)?,
+        disk.time(settings, true, None)?,
+    ];
     let update = time[1].saturating_sub(time[0]);
     Ok(Row {
         what: format!(

@@ -240,14 +240,9 @@ fn grid(path: &Path) -> Result<(), String> {
     let model = vbm::Model::from_config(&config, &source, None).map_err(|e| e.to_string())?;
     let grid = vbm::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
     let faces: Vec<&[f64]> = grid.axes.iter().map(|a| a.faces.as_slice()).collect();
-    let radius = model
-        .rotors()
-        .iter()
-        .map(|r| r.tip_radius())
-        .fold(0.0, f64::max);
     let json = serde_json::json!({
         "cells": grid.dims(),
-        "h": radius / flow.grid.cells_per_radius,
+        "h": vbm::flow::largest_tip_radius(&model) / flow.grid.cells_per_radius,
         "faces": faces,
     });
     say!("{json}");

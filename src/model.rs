@@ -349,14 +349,10 @@ impl Model {
             }
             let settings = rotor.trim.settings;
             let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
-            // The coefficients at the current angles are those of step 1 (summed over ranks).
-            let mut sums = summary.sums;
-            if let Some(reduce) = reducer {
-                reduce(&mut sums.0);
-            }
-            let l = loads::finish(rotor, &sums, reference);
-            let new_pitch = trim.update(rotor.pitch, [l.ct, l.cmx, l.cmy], |p| {
-                let mut s = evaluate(
+            // The coefficients at the current angles are those of step 1.
+            let current = trim_coefficients(rotor, summary.sums, reducer, reference);
+            let new_pitch = trim.update(rotor.pitch, current, |p| {
+                let s = evaluate(
                     &self.pool,
                     rotor,
                     &fluid,
@@ -366,11 +362,7 @@ impl Model {
                     false,
                     &mut self.chunks,
                 );
-                if let Some(reduce) = reducer {
-                    reduce(&mut s.sums.0);
-                }
-                let l = loads::finish(rotor, &s.sums, reference);
-                [l.ct, l.cmx, l.cmy]
+                trim_coefficients(rotor, s.sums, reducer, reference)
             });
             rotor.trim = trim;
             rotor.pitch = new_pitch;
@@ -557,6 +549,20 @@ impl Model {
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
 /// depend on the number of threads.
 const CHUNK: usize = 2048;
+
+/// [CT, CMx, CMy] of a rotor from this rank's `sums`, summed over the ranks first.
+fn trim_coefficients(
+    rotor: &Rotor,
+    mut sums: PartialSums,
+    reducer: &Option<Reducer>,
+    reference: Option<Real>,
+) -> [Real; 3] {
+    if let Some(reduce) = reducer {
+        reduce(&mut sums.0);
+    }
+    let l = loads::finish(rotor, &sums, reference);
+    [l.ct, l.cmx, l.cmy]
+}
 
 /// The per-call buffers of `compute_sources`: per rotor its evaluation, its bad-input flag,
 /// and the sums sent through the reduction.

@@ -53,13 +53,22 @@ pub struct Outcome {
     pub converged: bool,
 }
 
+/// The largest tip radius R of the rotors [m]: the grid spacing is R / `cells_per_radius`.
+pub fn largest_tip_radius(model: &Model) -> Real {
+    model
+        .rotors()
+        .iter()
+        .map(|r| r.tip_radius())
+        .fold(0.0, Real::max)
+}
+
 /// The grid of `flow` around the rotors of `model` (what `vbm grid` prints): spacing
 /// h = R / `cells_per_radius` (R the largest tip radius) over a core covering every disk with
 /// two cells to spare, stretched by `growth` to the sides at `extent_radii` × R from the mean
 /// of the rotor centres.
 pub fn solver_grid(model: &Model, flow: &FlowConfig) -> Result<Grid> {
     let rotors = model.rotors();
-    let radius = rotors.iter().map(|r| r.tip_radius()).fold(0.0, Real::max);
+    let radius = largest_tip_radius(model);
     let centre = rotors
         .iter()
         .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
@@ -121,8 +130,8 @@ impl Coupled {
     /// up the solver.
     pub fn new(mut model: Model, flow: &FlowConfig) -> Result<Coupled> {
         let grid = solver_grid(&model, flow)?;
+        let radius = largest_tip_radius(&model);
         let rotors = model.rotors();
-        let radius = rotors.iter().map(|r| r.tip_radius()).fold(0.0, Real::max);
         let tip_speed = rotors
             .iter()
             .map(|r| r.omega.abs() * r.tip_radius())

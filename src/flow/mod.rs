@@ -6,6 +6,6 @@ pub mod grid;
 pub mod poisson;
 pub mod solver;
 
-pub use coupled::{solver_grid, ConvergenceRecord, Coupled, Outcome};
+pub use coupled::{largest_tip_radius, solver_grid, ConvergenceRecord, Coupled, Outcome};
 pub use grid::{Axis, Grid};
 pub use solver::{CellForcing, FlowSettings, FlowSolver, Side, StepResidual};

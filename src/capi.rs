@@ -548,7 +548,8 @@ pub unsafe extern "C" fn vbm_model_rotor_state(
         let out = out.as_mut().ok_or_else(|| null("out"))?;
         let s = model.rotor_state(index).expect("index checked");
         let l = &s.loads;
-        let frame = &model.rotors()[index].frame;
+        let disk = model.disk(index).expect("index checked");
+        let frame = disk.frame();
         *out = vbm_rotor_state {
             thrust: l.thrust,
             torque: l.torque,
@@ -565,7 +566,7 @@ pub unsafe extern "C" fn vbm_model_rotor_state(
             cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
             trim_residual: s.trim_residual,
             trim_iterations: s.trim_iterations as u64,
-            disk_cells_local: model.rotors()[index].disk.len() as u64,
+            disk_cells_local: disk.cells().len() as u64,
             disk_cells_global: l.disk_cells as u64,
             disk_area: l.disk_area,
             centre: frame.centre.coords.into(),
@@ -590,10 +591,11 @@ pub unsafe extern "C" fn vbm_model_write_disk_loading_csv(
         let model = model(m)?;
         let index = rotor_index(model, rotor)?;
         let path = string(path, "path")?;
-        let name = model.rotors()[index].name.as_str();
+        let name = model.rotors()[index].name();
         let rows = model
             .records(index)
             .expect("index checked")
+            .iter()
             .map(|r| (name, r));
         output::write_disk_loading_csv(Path::new(path), rows)?;
         Ok(())
@@ -615,7 +617,7 @@ pub unsafe extern "C" fn vbm_model_write_trim_history_csv(
         let model = model(m)?;
         let index = rotor_index(model, rotor)?;
         let path = string(path, "path")?;
-        let name = model.rotors()[index].name.as_str();
+        let name = model.rotors()[index].name();
         let rows = model
             .trim_history(index)
             .expect("index checked")

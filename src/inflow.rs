@@ -11,8 +11,13 @@
 //! λ are inflow ratios v/(ΩR), positive for air moving along −n. The standalone runner
 //! converges the inflow at the current pitch and trims each rotor with coefficients taken
 //! with the inflow re-converged at each trial angle.
+//!
+//! The runner is a host like any other: it names each rotor's disk points with
+//! `Model::set_rotor_cells`, sets their velocity, calls `compute_sources` and reads the rotor
+//! states, records and cell forces; it trims with its own controllers and sets the pitch with
+//! `Model::set_rotor_pitch`.
 
-use std::f64::consts::{FRAC_2_PI, PI, TAU};
+use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
@@ -20,8 +25,7 @@ use crate::blade::Pitch;
 use crate::error::{Error, Result};
 use crate::math::{Point3, Real, Vector3};
 use crate::model::Model;
-use crate::rotor::{Rotor, Selection};
-use crate::sources::cell_source;
+use crate::tip_loss::TipLoss;
 use crate::trim::{Trim, TrimStatus};
 
 /// An inflow model.
@@ -106,21 +110,25 @@ impl Standalone {
             )));
         }
         let freestream = Vector3::from(freestream);
-        let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+        let (mut centres, mut volumes, mut areas) = (Vec::new(), Vec::new(), Vec::new());
         let mut rotors = Vec::new();
         let mut trims = Vec::new();
         for index in 0..model.rotor_count() {
-            let rotor = model.rotor_mut(index).expect("index in range");
-            let settings = rotor.trim.settings;
-            trims.push(std::mem::replace(
-                &mut rotor.trim,
-                Trim::new(settings.switched_off()),
-            ));
+            // The runner trims; the model's own controller is switched off.
+            let trim = model.trim(index).expect("index in range").clone();
+            model.set_trim(index, Trim::new(trim.settings.switched_off()))?;
+            trims.push(trim);
+            let rotor = model.rotor(index).expect("index in range");
+            let frame = *model.disk(index).expect("index in range").frame();
             let first = volumes.len();
-            if rotor.thickness <= 0.0 {
-                rotor.thickness = 1.0;
-            }
-            let (root, tip, t) = (rotor.blade.root_radius, rotor.tip_radius(), rotor.thickness);
+            // Each point stands for the disk area of its ring segment, stored as the volume of
+            // a slab of the rotor's thickness (1 m without one) over it.
+            let t = if rotor.thickness() > 0.0 {
+                rotor.thickness()
+            } else {
+                1.0
+            };
+            let (root, tip) = (rotor.root_radius(), rotor.tip_radius());
             let dr = (tip - root) / grid.radial as Real;
             let dpsi = TAU / grid.azimuthal as Real;
             for i in 0..grid.radial {
@@ -128,22 +136,23 @@ impl Standalone {
                 let r = 0.5 * (a + b);
                 for j in 0..grid.azimuthal {
                     let psi = (j as Real + 0.5) * dpsi;
-                    let x: Point3 = rotor.frame.centre + rotor.frame.radial(psi) * r;
+                    let x: Point3 = frame.centre + frame.radial(psi) * r;
                     centres.extend([x.x, x.y, x.z]);
-                    volumes.push(0.5 * (b * b - a * a) * dpsi * t);
+                    let volume = 0.5 * (b * b - a * a) * dpsi * t;
+                    volumes.push(volume);
+                    areas.push(volume / t);
                 }
             }
-            rotor.selection = Selection::List((first..volumes.len()).collect());
-            let omega_r = rotor.omega * tip;
-            let n = rotor.frame.normal;
+            let omega_r = rotor.tip_speed();
+            let n = frame.normal;
             let in_plane = freestream - n * freestream.dot(&n);
-            let psi_downstream = (rotor.frame.sense.sign() * in_plane.dot(&rotor.frame.y_axis))
-                .atan2(in_plane.dot(&rotor.frame.x_axis));
+            let psi_downstream = (frame.sense.sign() * in_plane.dot(&frame.y_axis))
+                .atan2(in_plane.dot(&frame.x_axis));
             let mu = in_plane.norm() / omega_r;
             if matches!(inflow, InflowModel::Bemt { .. }) && mu > 1e-6 {
                 return Err(Error::Input(format!(
                     "rotor \"{}\": the bemt inflow model is for axial flight and hover, but the free stream has an in-plane advance ratio μ = {mu:.4}; use uniform or pitt-peters",
-                    rotor.name
+                    rotor.name()
                 )));
             }
             rotors.push(RotorGrid {
@@ -158,6 +167,18 @@ impl Standalone {
             });
         }
         model.set_cells(&centres, &volumes)?;
+        let mut first = 0;
+        for (index, next) in rotors
+            .iter()
+            .map(|g| g.first)
+            .skip(1)
+            .chain([volumes.len()])
+            .enumerate()
+        {
+            let cells: Vec<usize> = (first..next).collect();
+            model.set_rotor_cells(index, &cells, &areas[first..next])?;
+            first = next;
+        }
         let n = volumes.len();
         Ok(Standalone {
             model,
@@ -182,11 +203,6 @@ impl Standalone {
         self.rotors.get(index).map(|r| &r.state)
     }
 
-    /// The velocity at every grid point [m/s] and the sources of the last evaluation.
-    pub fn fields(&self) -> (&[Real], &[Real]) {
-        (&self.velocity, &self.source)
-    }
-
     /// Converges the inflow, then trims every trimming rotor (up to `max_updates` updates
     /// each), converging the inflow at each trial angle. Returns the number of trim updates.
     pub fn run(&mut self, max_updates: usize) -> Result<usize> {
@@ -200,10 +216,10 @@ impl Standalone {
                     continue;
                 }
                 all_done = false;
-                let pitch = self.model.rotors()[index].pitch;
+                let pitch = self.pitch(index);
                 let current = self.coefficients_at(index, &pitch);
                 let next = trim.update(pitch, current, |p| self.coefficients_at(index, p));
-                self.model.rotor_mut(index).expect("in range").pitch = next;
+                self.model.set_rotor_pitch(index, next)?;
             }
             if all_done {
                 break;
@@ -214,22 +230,24 @@ impl Standalone {
         // A last check of the residual at the final angles, recorded as the closing update.
         for (index, trim) in trims.iter_mut().enumerate() {
             if trim.is_active() && trim.latest().1 != TrimStatus::Converged {
-                let pitch = self.model.rotors()[index].pitch;
+                let pitch = self.pitch(index);
                 let current = self.coefficients_at(index, &pitch);
                 let _ = trim.update(pitch, current, |p| self.coefficients_at(index, p));
-                self.model.rotor_mut(index).expect("in range").pitch = pitch;
+                self.model.set_rotor_pitch(index, pitch)?;
             }
         }
         self.converge_inflow()?;
         for (index, trim) in trims.iter().enumerate() {
             // The model reports the history; its own trim stays off.
-            let rotor = self.model.rotor_mut(index).expect("in range");
-            rotor.trim = Trim {
-                settings: trim.settings.switched_off(),
-                history: trim.history.clone(),
-                updates: trim.updates,
-                calls: 0,
-            };
+            self.model.set_trim(
+                index,
+                Trim {
+                    settings: trim.settings.switched_off(),
+                    history: trim.history.clone(),
+                    updates: trim.updates,
+                    calls: 0,
+                },
+            )?;
         }
         self.trims = trims;
         Ok(updates)
@@ -238,16 +256,26 @@ impl Standalone {
     /// CT, CMx, CMy of rotor `index` at pitch `pitch` with its inflow converged there (the
     /// rotor's pitch and inflow are restored afterwards). NaN if the evaluation fails.
     fn coefficients_at(&mut self, index: usize, pitch: &Pitch) -> [Real; 3] {
-        let saved_pitch = self.model.rotors()[index].pitch;
+        let saved_pitch = self.pitch(index);
         let saved_state = self.rotors[index].state.clone();
-        self.model.rotor_mut(index).expect("in range").pitch = *pitch;
-        let result = self.converge_rotor(index).map(|()| {
-            let l = self.model.rotor_state(index).expect("in range").loads;
-            [l.ct, l.cmx, l.cmy]
-        });
-        self.model.rotor_mut(index).expect("in range").pitch = saved_pitch;
+        let result = self
+            .model
+            .set_rotor_pitch(index, *pitch)
+            .and_then(|()| self.converge_rotor(index))
+            .map(|()| {
+                let l = self.model.rotor_state(index).expect("in range").loads;
+                [l.ct, l.cmx, l.cmy]
+            });
+        self.model
+            .set_rotor_pitch(index, saved_pitch)
+            .expect("the saved pitch is finite");
         self.rotors[index].state = saved_state;
         result.unwrap_or([Real::NAN; 3])
+    }
+
+    /// Rotor `index`'s current pitch.
+    fn pitch(&self, index: usize) -> Pitch {
+        self.model.rotor_state(index).expect("in range").pitch
     }
 
     /// Converges every rotor's inflow at its current pitch.
@@ -269,11 +297,12 @@ impl Standalone {
     /// Sets the velocity at rotor `index`'s grid points from its inflow state.
     fn set_velocity(&mut self, index: usize) {
         let g = &self.rotors[index];
-        let rotor = &self.model.rotors()[index];
-        let omega_r = rotor.omega * rotor.tip_radius();
-        let n = rotor.frame.normal;
+        let rotor = self.model.rotor(index).expect("in range");
+        let disk = self.model.disk(index).expect("in range");
+        let omega_r = rotor.tip_speed();
+        let n = disk.frame().normal;
         let per_ring = self.grid.azimuthal;
-        for (k, cell) in rotor.disk.iter().enumerate() {
+        for (k, cell) in disk.cells().iter().enumerate() {
             let ring = k / per_ring;
             let x = cell.r / rotor.tip_radius();
             let psi_w = cell.psi - g.psi_downstream;
@@ -354,7 +383,7 @@ impl Standalone {
         if !x.iter().all(|v| v.is_finite()) {
             return Err(Error::Input(format!(
                 "rotor \"{}\": the inflow iteration diverged",
-                self.model.rotors()[index].name
+                self.model.rotors()[index].name()
             )));
         }
         self.set_state(index, x);
@@ -411,15 +440,14 @@ impl Standalone {
     /// C_M = −Σ T r cos ψ_w / (ρA(ΩR)²R) of rotor `index` (positive C_L: more thrust on the
     /// retreating side; positive C_M: more thrust upstream).
     fn wind_coefficients(&self, index: usize) -> (Real, Real, Real) {
-        let rotor = &self.model.rotors()[index];
+        let rotor = self.model.rotor(index).expect("in range");
         let state = self.model.rotor_state(index).expect("in range");
         let radius = rotor.tip_radius();
-        let q =
-            state.loads.density * PI * radius * radius * (rotor.omega * radius).powi(2) * radius;
+        let q = state.loads.density * PI * radius * radius * rotor.tip_speed().powi(2) * radius;
         let psi_down = self.rotors[index].psi_downstream;
         let (mut cl, mut cm) = (0.0, 0.0);
         for rec in self.model.records(index).expect("in range") {
-            let thrust = rotor.blades as Real * rec.dt * rec.area / (TAU * rec.r);
+            let thrust = rec.dt * rec.share;
             let psi_w = rec.psi - psi_down;
             cl -= thrust * rec.r * psi_w.sin();
             cm -= thrust * rec.r * psi_w.cos();
@@ -428,40 +456,53 @@ impl Standalone {
     }
 
     /// BEMT: for each ring, the induced velocity v where the ring's blade-element thrust
-    /// equals 4πρ r F (V_c + v) v Δr, bracketed and bisected.
+    /// equals 4πρ r F (V_c + v) v Δr, bracketed and bisected — all rings at once, each
+    /// evaluation one `compute_sources` with every ring at its trial velocity (the ring's
+    /// blade-element thrust is its first point's times the points per ring).
     fn converge_bemt(&mut self, index: usize, tip_loss: bool) -> Result<()> {
-        let rotor: &Rotor = &self.model.rotors()[index];
-        let fluid = self.model.fluid();
-        let rho = fluid.density;
-        let climb = self.rotors[index].lambda_c * rotor.omega * rotor.tip_radius();
+        let rotor = self.model.rotor(index).expect("in range");
+        let disk = self.model.disk(index).expect("in range");
+        let rho = self.model.fluid().density;
+        let (tip, blades) = (rotor.tip_radius(), rotor.blades());
+        let climb = self.rotors[index].lambda_c * rotor.tip_speed();
         let per_ring = self.grid.azimuthal;
-        let dr = (rotor.tip_radius() - rotor.blade.root_radius) / self.grid.radial as Real;
-        let n = rotor.frame.normal;
-        let mut velocities = Vec::with_capacity(self.grid.radial);
-        for ring in 0..self.grid.radial {
-            let cell = &rotor.disk[ring * per_ring];
-            let r = cell.r;
-            let gap = |v: Real| {
-                let u = self.freestream - n * v;
-                let result = cell_source(rotor, &fluid, &rotor.pitch, cell, u, rho, false);
-                let bet = result.force.dot(&n) * per_ring as Real;
-                let f = if tip_loss {
-                    let phi = result.record.phi;
-                    let exponent = rotor.blades as Real * (rotor.tip_radius() - r)
-                        / (2.0 * r * phi.sin().abs().max(1e-12));
-                    FRAC_2_PI * (-exponent).exp().acos()
-                } else {
-                    1.0
-                };
-                bet - 4.0 * PI * rho * r * f * (climb + v) * v * dr
-            };
-            velocities.push(bracketed_root(gap, climb).ok_or_else(|| {
-                Error::Input(format!(
-                    "rotor \"{}\": no BEMT solution at r = {r:.4} m (ring {ring}): the ring's thrust and momentum do not balance for any inflow",
-                    rotor.name
-                ))
-            })?);
+        let dr = (tip - rotor.root_radius()) / self.grid.radial as Real;
+        let n = disk.frame().normal;
+        let radii: Vec<Real> = (0..self.grid.radial)
+            .map(|ring| disk.cells()[ring * per_ring].r)
+            .collect();
+        let name = rotor.name().to_string();
+        let prandtl = TipLoss::Prandtl { tuning: 1.0 };
+        let mut bisection = RingBisection::new(self.grid.radial, climb);
+        while let Some(trial) = bisection.trial() {
+            self.rotors[index]
+                .state
+                .ring_velocity
+                .copy_from_slice(trial);
+            self.set_velocity(index);
+            self.evaluate()?;
+            let forces = self.model.cell_forces(index).expect("in range");
+            let records = self.model.records(index).expect("in range");
+            let gaps: Vec<Real> = (0..radii.len())
+                .map(|ring| {
+                    let (k, r, v) = (ring * per_ring, radii[ring], trial[ring]);
+                    let bet = forces[k].dot(&n) * per_ring as Real;
+                    let f = if tip_loss {
+                        prandtl.factor(r, tip, blades, records[k].phi.sin())
+                    } else {
+                        1.0
+                    };
+                    bet - 4.0 * PI * rho * r * f * (climb + v) * v * dr
+                })
+                .collect();
+            bisection.take(&gaps);
         }
+        let velocities = bisection.roots().map_err(|ring| {
+            Error::Input(format!(
+                "rotor \"{name}\": no BEMT solution at r = {:.4} m (ring {ring}): the ring's thrust and momentum do not balance for any inflow",
+                radii[ring]
+            ))
+        })?;
         self.rotors[index].state.ring_velocity = velocities;
         self.evaluate()
     }
@@ -471,42 +512,138 @@ fn norm(v: &[Real; 3]) -> Real {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
-/// The root of `gap(v)` for the induced velocity v ≥ −climb/2 (momentum's valid branch),
-/// bracketed by doubling from the start and refined by bisection to round-off.
-fn bracketed_root(gap: impl Fn(Real) -> Real, climb: Real) -> Option<Real> {
-    let lo = (-0.5 * climb).min(0.0);
-    let g_lo = gap(lo);
-    if g_lo == 0.0 {
-        return Some(lo);
-    }
-    let mut step = 1.0f64.max(climb.abs());
-    let (mut a, mut b) = (lo, lo + step);
-    let mut g_a = g_lo;
-    let mut g_b = gap(b);
-    let mut tries = 0;
-    while g_a.signum() == g_b.signum() {
-        if tries > 60 {
-            return None;
+/// Where one ring's root search stands.
+#[derive(Clone, Copy, Debug)]
+enum Search {
+    /// Waiting for the gap at the lower end `lo`.
+    Start,
+    /// Doubling the bracket [a, b] from `lo` until the gap changes sign (`tries` so far).
+    Bracketing {
+        a: Real,
+        g_a: Real,
+        step: Real,
+        tries: usize,
+    },
+    /// Bisecting [a, b] (`steps` so far).
+    Bisecting {
+        a: Real,
+        g_a: Real,
+        b: Real,
+        steps: usize,
+    },
+    /// Found.
+    Done(Real),
+    /// No sign change within the doubling limit.
+    Failed,
+}
+
+/// The root of each ring's gap(v) for the induced velocity v ≥ −climb/2 (momentum's valid
+/// branch), bracketed by doubling from the start and refined by bisection to round-off; all
+/// rings advance together, one trial velocity each per step.
+struct RingBisection {
+    lo: Real,
+    climb: Real,
+    searches: Vec<Search>,
+    trial: Vec<Real>,
+}
+
+impl RingBisection {
+    fn new(rings: usize, climb: Real) -> Self {
+        let lo = (-0.5 * climb).min(0.0);
+        RingBisection {
+            lo,
+            climb,
+            searches: vec![Search::Start; rings],
+            trial: vec![lo; rings],
         }
-        a = b;
-        g_a = g_b;
-        step *= 2.0;
-        b = lo + step;
-        g_b = gap(b);
-        tries += 1;
     }
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if m == a || m == b {
-            break;
-        }
-        let g_m = gap(m);
-        if g_m.signum() == g_a.signum() {
-            a = m;
-            g_a = g_m;
-        } else {
-            b = m;
+
+    /// The velocities to evaluate next (finished rings keep their root), or None when every
+    /// ring is done.
+    fn trial(&self) -> Option<&[Real]> {
+        let pending = self
+            .searches
+            .iter()
+            .any(|s| !matches!(s, Search::Done(_) | Search::Failed));
+        pending.then_some(self.trial.as_slice())
+    }
+
+    /// Takes the gaps at the trial velocities and moves every ring's search on.
+    fn take(&mut self, gaps: &[Real]) {
+        for ((search, trial), &g) in self.searches.iter_mut().zip(&mut self.trial).zip(gaps) {
+            let v = *trial;
+            *search = match *search {
+                Search::Start if g == 0.0 => Search::Done(self.lo),
+                Search::Start => {
+                    let step = 1.0f64.max(self.climb.abs());
+                    Search::Bracketing {
+                        a: self.lo,
+                        g_a: g,
+                        step,
+                        tries: 0,
+                    }
+                }
+                Search::Bracketing { a, g_a, .. } if g_a.signum() != g.signum() => {
+                    Search::Bisecting {
+                        a,
+                        g_a,
+                        b: v,
+                        steps: 0,
+                    }
+                }
+                Search::Bracketing { tries, .. } if tries > 60 => Search::Failed,
+                Search::Bracketing { step, tries, .. } => Search::Bracketing {
+                    a: v,
+                    g_a: g,
+                    step: 2.0 * step,
+                    tries: tries + 1,
+                },
+                Search::Bisecting { a, g_a, b, steps } => {
+                    let (a, g_a, b) = if g.signum() == g_a.signum() {
+                        (v, g, b)
+                    } else {
+                        (a, g_a, v)
+                    };
+                    Search::Bisecting {
+                        a,
+                        g_a,
+                        b,
+                        steps: steps + 1,
+                    }
+                }
+                done => done,
+            };
+            // The next trial, or the root where the interval can shrink no further.
+            *search = match *search {
+                Search::Bisecting { a, b, steps, .. } => {
+                    let m = 0.5 * (a + b);
+                    if steps >= 200 || m == a || m == b {
+                        Search::Done(0.5 * (a + b))
+                    } else {
+                        *search
+                    }
+                }
+                other => other,
+            };
+            *trial = match *search {
+                Search::Start => self.lo,
+                Search::Bracketing { step, .. } => self.lo + step,
+                Search::Bisecting { a, b, .. } => 0.5 * (a + b),
+                Search::Done(root) => root,
+                Search::Failed => v,
+            };
         }
     }
-    Some(0.5 * (a + b))
+
+    /// The roots, or the first ring without one.
+    fn roots(&self) -> std::result::Result<Vec<Real>, usize> {
+        self.searches
+            .iter()
+            .enumerate()
+            .map(|(ring, s)| match s {
+                Search::Done(root) => Ok(*root),
+                _ => Err(ring),
+            })
+            .collect()
+    }
 }

@@ -11,27 +11,28 @@
 //! - [`airfoil`]: section data (Cl, Cd, Cm over α × Mach × Re), file formats, post-stall model.
 //! - [`tip_loss`]: tip- and root-loss factors.
 //! - [`locate`]: floating-disk cell location (BVH, exact disk area per cut cell).
-//! - [`rotor`]: a rotor with its located disk cells.
+//! - [`rotor`]: a rotor as configured (immutable).
+//! - [`disk`]: a rotor's located disk: frame at the current pose, disk cells and their geometry.
+//! - [`evaluation`]: what a rotor's evaluations leave (pitch, per-cell results, loads, trim).
 //! - [`sources`]: the blade-element source of one disk cell.
 //! - [`loads`]: rotor loads and coefficients.
 //! - [`trim`]: trim of collective and cyclic to target coefficients.
 //! - [`model`]: rotors + host cells + per-call evaluation.
 //! - [`inflow`]: built-in inflow models and the standalone runner.
-//! - [`flow`]: the built-in incompressible flow solver.
 //! - [`output`]: CSV output of disk loading and trim history.
-//! - [`case`]: standalone cases for `vbm run` and `vbm check`.
-//! - [`benchmark`]: the performance report of `vbm bench` and the benches' scenarios.
+//!
+//! The `vbm` program (case runner, built-in flow solver, plots, VTK, benchmarks) is the
+//! `vbm-cli` package in `cli/`, built on this crate's public API only.
 #![deny(unsafe_code)]
 
 pub mod airfoil;
-pub mod benchmark;
 pub mod blade;
 pub mod capi;
-pub mod case;
 pub mod config;
 pub mod config_reference;
+pub mod disk;
 pub mod error;
-pub mod flow;
+mod evaluation;
 pub mod frames;
 pub mod inflow;
 pub mod json_line;
@@ -40,12 +41,10 @@ pub mod locate;
 pub mod math;
 pub mod model;
 pub mod output;
-pub mod plot;
 pub mod rotor;
 pub mod sources;
 pub mod tip_loss;
 pub mod trim;
-pub mod vtk;
 
 pub use error::{Error, Result};
 pub use model::{Model, RotorState};

@@ -9,10 +9,12 @@ use std::f64::consts::{PI, TAU};
 
 use serde::Serialize;
 
+use crate::disk::DiskCell;
+use crate::frames::DiskFrame;
 use crate::math::{Real, Vector3};
-use crate::rotor::{DiskCell, Rotor};
+use crate::rotor::Rotor;
 
-/// Number of values in a rotor's partial sums (see [`partial_sums`]).
+/// Number of values in a rotor's partial sums as they cross ranks ([`PartialSums::to_array`]).
 pub const PARTIAL_SUMS: usize = 10;
 
 /// Propeller-style coefficients (n in rev/s, D = 2R).
@@ -60,55 +62,90 @@ pub struct RotorLoads {
     pub disk_area: Real,
 }
 
-/// The sums a rotor's loads are made of, in a fixed order, so that parallel hosts can add them
-/// across ranks: force (3), moment (3), torque, Σ ρΔS, Σ ΔS, cell count.
+/// The sums a rotor's loads are made of, so that parallel hosts can add them across ranks.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PartialSums(pub [Real; PARTIAL_SUMS]);
+pub struct PartialSums {
+    /// Σ force on the blades (global frame) [N].
+    pub force: Vector3,
+    /// Σ moment about the hub (global frame) [N·m].
+    pub moment: Vector3,
+    /// Σ shaft torque [N·m].
+    pub torque: Real,
+    /// Σ ρ ΔS [kg/m].
+    pub density_area: Real,
+    /// Σ ΔS [m²].
+    pub area: Real,
+    /// Number of disk cells.
+    pub cells: Real,
+}
 
 impl PartialSums {
-    /// Adds one disk cell: its force on the blades `force` [N], in-plane force per unit span
-    /// `dq` [N/m] of one of `blades` blades, at density `rho`.
+    /// Adds one disk cell: its force on the blades `force` [N] and in-plane force per unit span
+    /// `dq` [N/m] of one blade, at density `rho`.
     #[inline]
-    pub fn add_cell(
-        &mut self,
-        cell: &DiskCell,
-        force: &Vector3,
-        dq: Real,
-        blades: Real,
-        rho: Real,
-    ) {
-        let s = &mut self.0;
-        let m = cell.offset.cross(force);
-        s[0] += force.x;
-        s[1] += force.y;
-        s[2] += force.z;
-        s[3] += m.x;
-        s[4] += m.y;
-        s[5] += m.z;
-        s[6] += blades * dq * cell.area / TAU;
-        s[7] += rho * cell.area;
-        s[8] += cell.area;
-        s[9] += 1.0;
+    pub fn add_cell(&mut self, cell: &DiskCell, force: &Vector3, dq: Real, rho: Real) {
+        self.force += force;
+        self.moment += cell.offset.cross(force);
+        self.torque += dq * cell.r * cell.share;
+        self.density_area += rho * cell.area;
+        self.area += cell.area;
+        self.cells += 1.0;
     }
 
     /// Adds another set of sums.
     pub fn merge(&mut self, other: &PartialSums) {
-        for (a, b) in self.0.iter_mut().zip(&other.0) {
-            *a += b;
+        self.force += other.force;
+        self.moment += other.moment;
+        self.torque += other.torque;
+        self.density_area += other.density_area;
+        self.area += other.area;
+        self.cells += other.cells;
+    }
+
+    /// The sums in the fixed order they are reduced across ranks: force (3), moment (3),
+    /// torque, Σ ρΔS, Σ ΔS, cell count.
+    pub fn to_array(&self) -> [Real; PARTIAL_SUMS] {
+        let (f, m) = (self.force, self.moment);
+        [
+            f.x,
+            f.y,
+            f.z,
+            m.x,
+            m.y,
+            m.z,
+            self.torque,
+            self.density_area,
+            self.area,
+            self.cells,
+        ]
+    }
+
+    /// The sums from the order of [`PartialSums::to_array`].
+    pub fn from_array(s: &[Real; PARTIAL_SUMS]) -> Self {
+        PartialSums {
+            force: Vector3::new(s[0], s[1], s[2]),
+            moment: Vector3::new(s[3], s[4], s[5]),
+            torque: s[6],
+            density_area: s[7],
+            area: s[8],
+            cells: s[9],
         }
     }
 }
 
-/// The loads from (globally summed) partial sums. `density`: the reference density when the
-/// host passed none (the configuration's); otherwise the area-weighted mean is used.
-pub fn finish(rotor: &Rotor, sums: &PartialSums, density: Option<Real>) -> RotorLoads {
-    let s = &sums.0;
-    let frame = &rotor.frame;
-    let force = Vector3::new(s[0], s[1], s[2]);
-    let moment = Vector3::new(s[3], s[4], s[5]);
+/// The loads of `rotor` with its disk at `frame` from (globally summed) partial sums.
+/// `density`: the reference density when the host passed none (the configuration's); otherwise
+/// the area-weighted mean is used.
+pub fn finish(
+    rotor: &Rotor,
+    frame: &DiskFrame,
+    sums: &PartialSums,
+    density: Option<Real>,
+) -> RotorLoads {
+    let (force, moment) = (sums.force, sums.moment);
     let density = match density {
         Some(rho) => rho,
-        None if s[8] > 0.0 => s[7] / s[8],
+        None if sums.area > 0.0 => sums.density_area / sums.area,
         None => 0.0,
     };
     let radius = rotor.tip_radius();
@@ -116,7 +153,7 @@ pub fn finish(rotor: &Rotor, sums: &PartialSums, density: Option<Real>) -> Rotor
     let tip_speed = rotor.omega * radius;
     let q_ref = density * area * tip_speed * tip_speed;
     let thrust = force.dot(&frame.normal);
-    let torque = s[6];
+    let torque = sums.torque;
     let power = rotor.omega * torque;
     let (mx, my) = (moment.dot(&frame.x_axis), moment.dot(&frame.y_axis));
     let propeller = rotor.propeller.then(|| {
@@ -148,7 +185,7 @@ pub fn finish(rotor: &Rotor, sums: &PartialSums, density: Option<Real>) -> Rotor
         cmy: my / (q_ref * radius),
         propeller,
         density,
-        disk_cells: s[9],
-        disk_area: s[8],
+        disk_cells: sums.cells,
+        disk_area: sums.area,
     }
 }

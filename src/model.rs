@@ -11,12 +11,15 @@ use rayon::prelude::*;
 use crate::airfoil::ClampCounts;
 use crate::blade::Pitch;
 use crate::config::{Config, Source};
+use crate::disk::{Disk, Selection};
 use crate::error::{Error, Result};
+use crate::evaluation::{evaluate, Evaluation, Flow, Summary};
+use crate::frames::DiskFrame;
 use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
 use crate::locate::CellGeometry;
-use crate::math::{vector_at, Point3, Real};
+use crate::math::{Point3, Real, Vector3};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
-use crate::sources::{cell_source, DiskRecord};
+use crate::sources::DiskRecord;
 use crate::trim::{Trim, TrimRecord, TrimStatus};
 
 /// The state of one rotor after the last evaluation.
@@ -44,7 +47,14 @@ pub type Reducer = Box<dyn Fn(&mut [Real]) + Send + Sync>;
 /// Rotors, cells and the evaluation of their sources.
 pub struct Model {
     fluid: Fluid,
+    /// The rotors as configured (never changed after creation).
     rotors: Vec<Rotor>,
+    /// Per rotor, how its cells are selected (the configuration's rule, or the host's cells).
+    selections: Vec<Selection>,
+    /// Per rotor, its disk at the current pose with the located cells.
+    disks: Vec<Disk>,
+    /// Per rotor, the state its evaluations leave (pitch, per-cell results, loads, trim).
+    evaluations: Vec<Evaluation>,
     /// The host's cells, once registered: centres (3n) and volumes (n).
     cells: Option<(Vec<Real>, Vec<Real>)>,
     /// The cells' geometry, for floating disks.
@@ -94,6 +104,9 @@ impl Model {
             .map_err(|e| Error::Input(format!("cannot start {threads} worker threads: {e}")))?;
         let warnings = vec![None; rotors.len()];
         Ok(Model {
+            selections: rotors.iter().map(|r| r.selection.clone()).collect(),
+            disks: rotors.iter().map(|r| Disk::unlocated(r.frame)).collect(),
+            evaluations: rotors.iter().map(Evaluation::new).collect(),
             fluid: Fluid {
                 density: config.fluid.density,
                 viscosity: config.fluid.viscosity,
@@ -138,12 +151,11 @@ impl Model {
         // A geometry of another cell count no longer describes the cells.
         let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
         let keeps_geometry = geometry.is_some();
-        let (rotors, warnings) = self.locate_all(centres, volumes, geometry)?;
+        let (disks, warnings) = self.locate_all(centres, volumes, geometry)?;
         if !keeps_geometry {
             self.geometry = None;
         }
-        self.rotors = rotors;
-        self.warnings = warnings;
+        self.set_disks(disks, warnings);
         self.cells = Some((centres.to_vec(), volumes.to_vec()));
         Ok(())
     }
@@ -172,12 +184,20 @@ impl Model {
     /// model's (nothing changes on an error).
     fn set_geometry(&mut self, geometry: CellGeometry) -> Result<()> {
         if let Some((centres, volumes)) = &self.cells {
-            let (rotors, warnings) = self.locate_all(centres, volumes, Some(&geometry))?;
-            self.rotors = rotors;
-            self.warnings = warnings;
+            let (disks, warnings) = self.locate_all(centres, volumes, Some(&geometry))?;
+            self.set_disks(disks, warnings);
         }
         self.geometry = Some(geometry);
         Ok(())
+    }
+
+    /// Makes `disks` the rotors' located disks (per-cell buffers sized to them).
+    fn set_disks(&mut self, disks: Vec<Disk>, warnings: Vec<Option<String>>) {
+        for (evaluation, disk) in self.evaluations.iter_mut().zip(&disks) {
+            evaluation.resize(disk);
+        }
+        self.disks = disks;
+        self.warnings = warnings;
     }
 
     /// Moves rotor `index` to a new pose (centre [m], pitch and bank [rad]) and locates its
@@ -189,29 +209,116 @@ impl Model {
         pitch: Real,
         bank: Real,
     ) -> Result<()> {
-        let count = self.rotors.len();
-        let Some(rotor) = self.rotors.get(index) else {
-            return Err(Error::Range(format!(
-                "set_rotor_pose: rotor {index} does not exist (there are {count})"
-            )));
-        };
+        self.check_rotor("set_rotor_pose", index)?;
         if !(centre.iter().all(|v| v.is_finite()) && pitch.is_finite() && bank.is_finite()) {
             return Err(Error::Input(format!(
                 "set_rotor_pose: centre {centre:?}, pitch {pitch}, bank {bank} must be finite"
             )));
         }
-        let mut moved = rotor.clone();
-        moved.set_pose(Point3::from(centre), pitch, bank);
-        if let Some((centres, volumes)) = &self.cells {
-            moved.locate(centres, volumes, self.geometry.as_ref())?;
-            let mut single = [moved];
-            self.reduce_coverage(&mut single);
-            let [located] = single;
-            moved = located;
-            self.warnings[index] = moved.check_coverage()?;
-        }
-        self.rotors[index] = moved;
+        let sense = self.disks[index].frame().sense;
+        let frame = DiskFrame::from_angles(Point3::from(centre), pitch, bank, sense);
+        self.relocate(index, frame)
+    }
+
+    /// Locates rotor `index` again with its disk at `frame` (or only moves the disk before
+    /// `set_cells`); nothing changes on an error.
+    fn relocate(&mut self, index: usize, frame: DiskFrame) -> Result<()> {
+        let Some((centres, volumes)) = &self.cells else {
+            self.disks[index] = Disk::unlocated(frame);
+            return Ok(());
+        };
+        let (rotor, selection) = (&self.rotors[index], &self.selections[index]);
+        let mut disk = Disk::locate(
+            rotor,
+            selection,
+            frame,
+            centres,
+            volumes,
+            self.geometry.as_ref(),
+        )?;
+        self.reduce_coverage(std::slice::from_mut(&mut disk));
+        let warning = disk.check_coverage(rotor, selection)?;
+        self.evaluations[index].resize(&disk);
+        self.disks[index] = disk;
+        self.warnings[index] = warning;
         Ok(())
+    }
+
+    /// Names rotor `index`'s disk cells instead of its configured selection: `cells` are host
+    /// cell indices (ascending, each once) and `areas` the disk area ΔS [m²] each stands for
+    /// (finite, > 0); the blade element of each sits at the cell's centre. For hosts that find
+    /// their disk cells themselves (a marked zone, a disk-point grid). The cells are located
+    /// at once if `set_cells` was called, and again after every `set_cells` and pose change.
+    pub fn set_rotor_cells(&mut self, index: usize, cells: &[usize], areas: &[Real]) -> Result<()> {
+        self.check_rotor("set_rotor_cells", index)?;
+        if cells.len() != areas.len() {
+            return Err(Error::Size(format!(
+                "set_rotor_cells: {} cells but {} areas; give one area per cell",
+                cells.len(),
+                areas.len()
+            )));
+        }
+        if let Some(k) = areas.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
+            return Err(Error::Input(format!(
+                "set_rotor_cells: the area of cell {} is {}; areas must be finite and > 0",
+                cells[k], areas[k]
+            )));
+        }
+        if let Some(k) = cells.windows(2).position(|w| w[0] >= w[1]) {
+            return Err(Error::Input(format!(
+                "set_rotor_cells: cells must be ascending without repeats; {} is followed by {}",
+                cells[k],
+                cells[k + 1]
+            )));
+        }
+        let named = Selection::Named {
+            cells: cells.to_vec(),
+            areas: areas.to_vec(),
+        };
+        let previous = std::mem::replace(&mut self.selections[index], named);
+        let frame = *self.disks[index].frame();
+        self.relocate(index, frame).inspect_err(|_| {
+            self.selections[index] = previous;
+        })
+    }
+
+    /// Sets rotor `index`'s blade pitch (collective, cyclic [rad], finite); the next
+    /// `compute_sources` evaluates it there (a trimming rotor's controller goes on from it).
+    pub fn set_rotor_pitch(&mut self, index: usize, pitch: Pitch) -> Result<()> {
+        self.check_rotor("set_rotor_pitch", index)?;
+        let angles = [pitch.collective, pitch.cyclic_cos, pitch.cyclic_sin];
+        if !angles.iter().all(|a| a.is_finite()) {
+            return Err(Error::Input(format!(
+                "set_rotor_pitch: collective, cosine and sine cyclic {angles:?} rad must be finite"
+            )));
+        }
+        self.evaluations[index].pitch = pitch;
+        Ok(())
+    }
+
+    /// Rotor `index`'s trim controller: settings, history, update counts.
+    pub fn trim(&self, index: usize) -> Option<&Trim> {
+        self.evaluations.get(index).map(|e| &e.trim)
+    }
+
+    /// Replaces rotor `index`'s trim controller: new settings (e.g. a new target, or switched
+    /// off for a host that trims on its own), or a host's controller whose history
+    /// `rotor_state` and `trim_history` then report.
+    pub fn set_trim(&mut self, index: usize, trim: Trim) -> Result<()> {
+        self.check_rotor("set_trim", index)?;
+        self.evaluations[index].trim = trim;
+        Ok(())
+    }
+
+    fn check_rotor(&self, function: &str, index: usize) -> Result<()> {
+        let count = self.rotors.len();
+        if index < count {
+            Ok(())
+        } else {
+            Err(Error::Range(format!(
+                "{function}: rotor {index} does not exist (there are {count})"
+            )))
+        }
     }
 
     /// Every rotor located in the cells (`centres` 3n [m], `volumes` n [m³]) and `geometry`,
@@ -222,33 +329,43 @@ impl Model {
         centres: &[Real],
         volumes: &[Real],
         geometry: Option<&CellGeometry>,
-    ) -> Result<(Vec<Rotor>, Vec<Option<String>>)> {
-        let mut rotors = self.rotors.clone();
-        for rotor in &mut rotors {
-            if rotor.is_floating() && geometry.is_none() {
-                continue;
-            }
-            rotor.locate(centres, volumes, geometry)?;
+    ) -> Result<(Vec<Disk>, Vec<Option<String>>)> {
+        let mut disks = Vec::with_capacity(self.rotors.len());
+        for ((rotor, selection), disk) in self.rotors.iter().zip(&self.selections).zip(&self.disks)
+        {
+            let frame = *disk.frame();
+            disks.push(if selection.is_floating() && geometry.is_none() {
+                Disk::unlocated(frame)
+            } else {
+                Disk::locate(rotor, selection, frame, centres, volumes, geometry)?
+            });
         }
-        self.reduce_coverage(&mut rotors);
-        let warnings = rotors
+        self.reduce_coverage(&mut disks);
+        let warnings = self
+            .rotors
             .iter()
-            .map(Rotor::check_coverage)
+            .zip(&self.selections)
+            .zip(&disks)
+            .map(|((rotor, selection), disk)| disk.check_coverage(rotor, selection))
             .collect::<Result<_>>()?;
-        Ok((rotors, warnings))
+        Ok((disks, warnings))
     }
 
     /// Sums the floating disks' coverage (cells, area) across the ranks of a parallel host.
-    fn reduce_coverage(&self, rotors: &mut [Rotor]) {
-        let mut buffer: Vec<Real> = rotors
+    fn reduce_coverage(&self, disks: &mut [Disk]) {
+        let mut buffer: Vec<Real> = disks
             .iter()
-            .flat_map(|r| r.coverage.map_or([0.0, 0.0], |c| [c.cells as Real, c.area]))
+            .flat_map(|d| {
+                d.coverage()
+                    .map_or([0.0, 0.0], |c| [c.cells as Real, c.area])
+            })
             .collect();
         self.reduce(&mut buffer);
-        for (rotor, pair) in rotors.iter_mut().zip(buffer.chunks(2)) {
-            if let Some(c) = rotor.coverage.as_mut() {
+        for (disk, pair) in disks.iter_mut().zip(buffer.chunks(2)) {
+            if let Some(mut c) = disk.coverage() {
                 c.cells = pair[0] as usize;
                 c.area = pair[1];
+                disk.set_coverage(c);
             }
         }
     }
@@ -310,17 +427,27 @@ impl Model {
             mut flags,
             mut totals,
         } = std::mem::take(&mut self.scratch);
+        let flow = Flow {
+            fluid: &fluid,
+            velocity,
+            density: &density_at,
+        };
         // 1. Every rotor at its current angles; bad input anywhere (on any rank) stops the call.
         evaluations.clear();
-        for rotor in &mut self.rotors {
-            let pitch = rotor.pitch;
+        for ((rotor, disk), evaluation) in self
+            .rotors
+            .iter()
+            .zip(&self.disks)
+            .zip(&mut self.evaluations)
+        {
+            let pitch = evaluation.pitch;
             evaluations.push(evaluate(
                 &self.pool,
                 rotor,
-                &fluid,
+                disk,
+                evaluation,
                 &pitch,
-                velocity,
-                &density_at,
+                &flow,
                 want_implicit,
                 &mut self.chunks,
             ));
@@ -332,8 +459,14 @@ impl Model {
                 .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real),
         );
         self.reduce(&mut flags);
-        for ((rotor, summary), flag) in self.rotors.iter().zip(&evaluations).zip(&flags) {
-            check_summary(rotor, summary, velocity, density)?;
+        for (((rotor, disk), summary), flag) in self
+            .rotors
+            .iter()
+            .zip(&self.disks)
+            .zip(&evaluations)
+            .zip(&flags)
+        {
+            check_summary(rotor, disk, summary, velocity, density)?;
             if *flag > 0.0 {
                 return Err(Error::Input(format!(
                     "rotor \"{}\": bad input on another rank of the parallel host; nothing was written",
@@ -343,36 +476,43 @@ impl Model {
         }
         // 2. Trim updates on the frozen velocity field, then the rotor at its new angles.
         let reducer = &self.reducer;
-        for (rotor, summary) in self.rotors.iter_mut().zip(evaluations.iter_mut()) {
-            if !rotor.trim.due() {
+        for (((rotor, disk), evaluation), summary) in self
+            .rotors
+            .iter()
+            .zip(&self.disks)
+            .zip(&mut self.evaluations)
+            .zip(evaluations.iter_mut())
+        {
+            if !evaluation.trim.due() {
                 continue;
             }
-            let settings = rotor.trim.settings;
-            let mut trim = std::mem::replace(&mut rotor.trim, Trim::new(settings));
+            let settings = evaluation.trim.settings;
+            let mut trim = std::mem::replace(&mut evaluation.trim, Trim::new(settings));
             // The coefficients at the current angles are those of step 1.
-            let current = trim_coefficients(rotor, summary.sums, reducer, reference);
-            let new_pitch = trim.update(rotor.pitch, current, |p| {
+            let frame = disk.frame();
+            let current = trim_coefficients(rotor, frame, summary.sums, reducer, reference);
+            let new_pitch = trim.update(evaluation.pitch, current, |p| {
                 let s = evaluate(
                     &self.pool,
                     rotor,
-                    &fluid,
+                    disk,
+                    evaluation,
                     p,
-                    velocity,
-                    &density_at,
+                    &flow,
                     false,
                     &mut self.chunks,
                 );
-                trim_coefficients(rotor, s.sums, reducer, reference)
+                trim_coefficients(rotor, frame, s.sums, reducer, reference)
             });
-            rotor.trim = trim;
-            rotor.pitch = new_pitch;
+            evaluation.trim = trim;
+            evaluation.pitch = new_pitch;
             *summary = evaluate(
                 &self.pool,
                 rotor,
-                &fluid,
+                disk,
+                evaluation,
                 &new_pitch,
-                velocity,
-                &density_at,
+                &flow,
                 want_implicit,
                 &mut self.chunks,
             );
@@ -381,7 +521,7 @@ impl Model {
         const PER_ROTOR: usize = PARTIAL_SUMS + 4;
         totals.clear();
         for e in &evaluations {
-            totals.extend_from_slice(&e.sums.0);
+            totals.extend_from_slice(&e.sums.to_array());
             let c = &e.clamps;
             totals.extend([
                 c.lookups as Real,
@@ -391,11 +531,20 @@ impl Model {
             ]);
         }
         self.reduce(&mut totals);
-        for (rotor, chunk) in self.rotors.iter_mut().zip(totals.chunks(PER_ROTOR)) {
-            let mut sums = PartialSums::default();
-            sums.0.copy_from_slice(&chunk[..PARTIAL_SUMS]);
-            rotor.loads = loads::finish(rotor, &sums, reference);
-            rotor.clamp_counts.merge(&ClampCounts {
+        for (((rotor, disk), evaluation), chunk) in self
+            .rotors
+            .iter()
+            .zip(&self.disks)
+            .zip(&mut self.evaluations)
+            .zip(totals.chunks(PER_ROTOR))
+        {
+            let sums = PartialSums::from_array(
+                chunk[..PARTIAL_SUMS]
+                    .try_into()
+                    .expect("PARTIAL_SUMS values"),
+            );
+            evaluation.loads = loads::finish(rotor, disk.frame(), &sums, reference);
+            evaluation.clamp_counts.merge(&ClampCounts {
                 lookups: chunk[PARTIAL_SUMS] as u64,
                 alpha: chunk[PARTIAL_SUMS + 1] as u64,
                 mach: chunk[PARTIAL_SUMS + 2] as u64,
@@ -416,7 +565,7 @@ impl Model {
     /// cells by binary search (disks are sorted by cell), rotors added in order — the same sums
     /// in the same order as a serial loop.
     fn write_sources(&self, source: &mut [Real], implicit: Option<&mut [Real]>) {
-        let rotors = &self.rotors;
+        let rotors = || self.disks.iter().zip(&self.evaluations);
         let block = |first: usize, source: &mut [Real], implicit: Option<&mut [Real]>| {
             let end = first + source.len() / 3;
             source.fill(0.0);
@@ -424,17 +573,18 @@ impl Model {
             if let Some(imp) = implicit.as_deref_mut() {
                 imp.fill(0.0);
             }
-            for rotor in rotors {
-                let lo = rotor.disk.partition_point(|d| d.cell < first);
-                let hi = rotor.disk.partition_point(|d| d.cell < end);
-                for (cell, force) in rotor.disk[lo..hi].iter().zip(&rotor.forces[lo..hi]) {
+            for (disk, evaluation) in rotors() {
+                let cells = disk.cells();
+                let lo = cells.partition_point(|d| d.cell < first);
+                let hi = cells.partition_point(|d| d.cell < end);
+                for (cell, force) in cells[lo..hi].iter().zip(&evaluation.forces[lo..hi]) {
                     let c = cell.cell - first;
                     for k in 0..3 {
                         source[3 * c + k] -= force[k] * cell.inv_volume;
                     }
                 }
                 if let Some(imp) = implicit.as_deref_mut() {
-                    for (cell, a) in rotor.disk[lo..hi].iter().zip(&rotor.implicit[lo..hi]) {
+                    for (cell, a) in cells[lo..hi].iter().zip(&evaluation.implicit[lo..hi]) {
                         imp[cell.cell - first] += a;
                     }
                 }
@@ -465,10 +615,11 @@ impl Model {
                 "compute_sources was called before set_cells: register the cells first".into(),
             ));
         };
-        if let Some(rotor) = self
+        if let Some((rotor, _)) = self
             .rotors
             .iter()
-            .find(|r| r.is_floating() && self.geometry.is_none())
+            .zip(&self.selections)
+            .find(|(_, s)| s.is_floating() && self.geometry.is_none())
         {
             return Err(Error::Order(format!(
                 "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
@@ -512,55 +663,74 @@ impl Model {
         self.rotors.len()
     }
 
-    /// The rotors.
+    /// The rotors as configured.
     pub fn rotors(&self) -> &[Rotor] {
         &self.rotors
     }
 
-    /// Mutable access to rotor `index` (pitch, for example), if it exists.
-    pub fn rotor_mut(&mut self, index: usize) -> Option<&mut Rotor> {
-        self.rotors.get_mut(index)
+    /// Rotor `index` as configured, if it exists.
+    pub fn rotor(&self, index: usize) -> Option<&Rotor> {
+        self.rotors.get(index)
+    }
+
+    /// Rotor `index`'s disk at its current pose with the cells located on this rank.
+    pub fn disk(&self, index: usize) -> Option<&Disk> {
+        self.disks.get(index)
     }
 
     /// The state of rotor `index` after the last evaluation, if the rotor exists.
     pub fn rotor_state(&self, index: usize) -> Option<RotorState> {
-        self.rotors.get(index).map(|r| RotorState {
-            name: r.name.clone(),
-            loads: r.loads,
-            pitch: r.pitch,
-            clamp_counts: r.clamp_counts,
-            trim_residual: r.trim.latest().0,
-            trim_iterations: r.trim.updates as usize,
-            trim_status: r.trim.latest().1,
+        let (rotor, e) = (self.rotors.get(index)?, &self.evaluations[index]);
+        Some(RotorState {
+            name: rotor.name.clone(),
+            loads: e.loads,
+            pitch: e.pitch,
+            clamp_counts: e.clamp_counts,
+            trim_residual: e.trim.latest().0,
+            trim_iterations: e.trim.updates as usize,
+            trim_status: e.trim.latest().1,
         })
+    }
+
+    /// The loads of rotor `index` from the last evaluation (as in `rotor_state`, without
+    /// copying the name).
+    pub fn rotor_loads(&self, index: usize) -> Option<RotorLoads> {
+        self.evaluations.get(index).map(|e| e.loads)
     }
 
     /// The trim history of rotor `index`.
     pub fn trim_history(&self, index: usize) -> Option<&[TrimRecord]> {
-        self.rotors.get(index).map(|r| r.trim.history.as_slice())
+        self.evaluations
+            .get(index)
+            .map(|e| e.trim.history.as_slice())
     }
 
-    /// The per-cell disk-loading records of rotor `index` from the last evaluation.
-    pub fn records(&self, index: usize) -> Option<impl Iterator<Item = &DiskRecord> + '_> {
-        self.rotors.get(index).map(|r| r.records.iter())
+    /// The per-cell disk-loading records of rotor `index` from the last evaluation, in the
+    /// order of its disk's cells (before the first evaluation: each cell's geometry only).
+    pub fn records(&self, index: usize) -> Option<&[DiskRecord]> {
+        self.evaluations.get(index).map(|e| e.records.as_slice())
+    }
+
+    /// The force on the blades [N] (global frame) of each of rotor `index`'s disk cells in the
+    /// last evaluation, in the order of its disk's cells; the fluid receives the opposite.
+    pub fn cell_forces(&self, index: usize) -> Option<&[Vector3]> {
+        self.evaluations.get(index).map(|e| e.forces.as_slice())
     }
 }
-
-/// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
-/// depend on the number of threads.
-const CHUNK: usize = 2048;
 
 /// [CT, CMx, CMy] of a rotor from this rank's `sums`, summed over the ranks first.
 fn trim_coefficients(
     rotor: &Rotor,
-    mut sums: PartialSums,
+    frame: &DiskFrame,
+    sums: PartialSums,
     reducer: &Option<Reducer>,
     reference: Option<Real>,
 ) -> [Real; 3] {
+    let mut sums = sums.to_array();
     if let Some(reduce) = reducer {
-        reduce(&mut sums.0);
+        reduce(&mut sums);
     }
-    let l = loads::finish(rotor, &sums, reference);
+    let l = loads::finish(rotor, frame, &PartialSums::from_array(&sums), reference);
     [l.ct, l.cmx, l.cmy]
 }
 
@@ -576,29 +746,19 @@ struct Scratch {
 /// Host cells per parallel work item when the sources are written.
 const SOURCE_BLOCK: usize = 8192;
 
-/// What one chunk of disk cells (or a whole rotor) adds up to in one evaluation.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Summary {
-    sums: PartialSums,
-    clamps: ClampCounts,
-    /// Index (into the rotor's disk) of the first cell with a non-finite velocity or a bad density.
-    bad_input: Option<usize>,
-    /// Index (into the rotor's disk) of the first cell whose result is not finite.
-    non_finite: Option<usize>,
-}
-
 /// The error for a bad input or a non-finite result found by an evaluation, if any.
 fn check_summary(
     rotor: &Rotor,
+    disk: &Disk,
     summary: &Summary,
     velocity: &[Real],
     density: Option<&[Real]>,
 ) -> Result<()> {
     if let Some(k) = summary.bad_input {
-        return Err(bad_input(rotor, rotor.disk[k].cell, velocity, density));
+        return Err(bad_input(rotor, disk.cells()[k].cell, velocity, density));
     }
     if let Some(k) = summary.non_finite {
-        let cell = rotor.disk[k].cell;
+        let cell = disk.cells()[k].cell;
         return Err(Error::Input(format!(
             "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
             rotor.name,
@@ -624,70 +784,4 @@ fn bad_input(rotor: &Rotor, c: usize, velocity: &[Real], density: Option<&[Real]
         "density of cell {c} (in the disk of rotor \"{}\") is {rho}; it must be finite and > 0; nothing was written",
         rotor.name
     ))
-}
-
-/// Evaluates every disk cell of `rotor` in parallel chunks into its buffers and returns the
-/// chunk summaries combined in chunk order (deterministic for any thread count).
-#[allow(clippy::too_many_arguments)]
-fn evaluate(
-    pool: &rayon::ThreadPool,
-    rotor: &mut Rotor,
-    fluid: &Fluid,
-    pitch: &Pitch,
-    velocity: &[Real],
-    density: &(impl Fn(usize) -> Real + Sync),
-    implicit: bool,
-    chunks: &mut Vec<Summary>,
-) -> Summary {
-    let mut forces = std::mem::take(&mut rotor.forces);
-    let mut coefficients = std::mem::take(&mut rotor.implicit);
-    let mut records = std::mem::take(&mut rotor.records);
-    let shared: &Rotor = rotor;
-    let blades = shared.blades as Real;
-    pool.install(|| {
-        forces
-            .par_chunks_mut(CHUNK)
-            .zip(coefficients.par_chunks_mut(CHUNK))
-            .zip(records.par_chunks_mut(CHUNK))
-            .zip(shared.disk.par_chunks(CHUNK))
-            .enumerate()
-            .map(|(k, (((forces, coefficients), records), cells))| {
-                let mut summary = Summary::default();
-                for (i, cell) in cells.iter().enumerate() {
-                    let rho = density(cell.cell);
-                    let u = vector_at(velocity, cell.cell);
-                    let valid = u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0;
-                    if !valid {
-                        summary.bad_input = summary.bad_input.or(Some(k * CHUNK + i));
-                        continue;
-                    }
-                    let result = cell_source(shared, fluid, pitch, cell, u, rho, implicit);
-                    let finite =
-                        result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
-                    if !finite && summary.non_finite.is_none() {
-                        summary.non_finite = Some(k * CHUNK + i);
-                    }
-                    summary
-                        .sums
-                        .add_cell(cell, &result.force, result.record.dq, blades, rho);
-                    summary.clamps.record(result.clamped);
-                    forces[i] = result.force;
-                    coefficients[i] = result.implicit;
-                    records[i] = result.record;
-                }
-                summary
-            })
-            .collect_into_vec(chunks)
-    });
-    rotor.forces = forces;
-    rotor.implicit = coefficients;
-    rotor.records = records;
-    let mut total = Summary::default();
-    for chunk in chunks.iter() {
-        total.sums.merge(&chunk.sums);
-        total.clamps.merge(&chunk.clamps);
-        total.bad_input = total.bad_input.or(chunk.bad_input);
-        total.non_finite = total.non_finite.or(chunk.non_finite);
-    }
-    total
 }

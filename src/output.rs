@@ -1,11 +1,10 @@
 //! Output files written from the records of the last evaluation (no physics recomputed here):
 //! disk loading and trim history as CSV, one row per disk cell or trim update, with the rotor's
-//! name in the first column.
+//! name in the first column. (The built-in solver's convergence history is the program's.)
 
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::flow::ConvergenceRecord;
 use crate::sources::DiskRecord;
 use crate::trim::TrimRecord;
 
@@ -98,47 +97,6 @@ pub fn write_trim_history_csv<'a>(
                     status.as_str().unwrap_or_default().to_string(),
                 ))
                 .collect()
-        }),
-    )
-}
-
-/// Writes the flow solver's convergence history: iteration, residuals, pressure iterations,
-/// load change, then thrust [N], CT, torque [N·m] and mean inflow u·n [m/s] of each rotor
-/// (columns named after it).
-pub fn write_convergence_csv(
-    path: &Path,
-    rotors: &[&str],
-    history: &[ConvergenceRecord],
-) -> Result<()> {
-    let mut header: Vec<String> = [
-        "iteration",
-        "momentum_residual",
-        "continuity_residual",
-        "pressure_iterations",
-        "load_change",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
-    for name in rotors {
-        header.extend(["thrust", "ct", "torque", "inflow"].map(|q| format!("{q}_{name}")));
-    }
-    let header: Vec<&str> = header.iter().map(String::as_str).collect();
-    write_csv(
-        path,
-        &header,
-        history.iter().map(|r| {
-            let mut row = vec![
-                r.iteration.to_string(),
-                r.residual.momentum.to_string(),
-                r.residual.continuity.to_string(),
-                r.residual.pressure_iterations.to_string(),
-                r.load_change.to_string(),
-            ];
-            for k in 0..r.thrust.len() {
-                row.extend([r.thrust[k], r.ct[k], r.torque[k], r.inflow[k]].map(|v| v.to_string()));
-            }
-            row
         }),
     )
 }

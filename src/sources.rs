@@ -7,12 +7,11 @@
 //! → the force on the blades F_cell = N_b (dT' n_b − dQ' ψ̂) ΔS / (2πr). The fluid receives
 //! −F_cell; the source per unit volume is S = −F_cell / V.
 
-use std::f64::consts::TAU;
-
 use crate::airfoil::{Clamped, SectionCoefficients};
 use crate::blade::Pitch;
+use crate::disk::DiskCell;
 use crate::math::{Real, Vector3};
-use crate::rotor::{DiskCell, Fluid, Loading, Rotor};
+use crate::rotor::{Fluid, Loading, Rotor};
 use crate::tip_loss::root_loss_factor;
 
 /// Step in α [rad] of the finite difference for the lift slope of the implicit coefficient.
@@ -60,13 +59,18 @@ pub struct DiskRecord {
     pub dq: Real,
     /// Disk area of the cell [m²].
     pub area: Real,
+    /// The cell's share of the rotor, N_b·ΔS/(2πr) [m]: the cell's thrust is `dt · share`, its
+    /// torque `dq · r · share` ([`crate::disk::disk_area_share`]).
+    pub share: Real,
 }
 
-/// The source of one disk cell at velocity `u` [m/s] and density `rho` [kg/m³] with blade
-/// pitch `pitch`; the implicit coefficient only if `implicit`.
+/// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
+/// density `rho` [kg/m³] with blade pitch `pitch`; the implicit coefficient only if `implicit`.
 #[inline]
-pub fn cell_source(
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn cell_source(
     rotor: &Rotor,
+    normal: Vector3,
     fluid: &Fluid,
     pitch: &Pitch,
     cell: &DiskCell,
@@ -75,9 +79,8 @@ pub fn cell_source(
     implicit: bool,
 ) -> CellResult {
     if !matches!(rotor.loading, Loading::Bet) {
-        return prescribed_source(rotor, cell, rho);
+        return prescribed_source(rotor, normal, cell, rho);
     }
-    let normal = rotor.frame.normal;
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
     // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
     // n_b = −sin β r̂ + cos β n.
@@ -142,7 +145,7 @@ pub fn cell_source(
     let drag = q * cd;
     let dt = lift * cos_phi - drag * sin_phi;
     let dq = lift * sin_phi + drag * cos_phi;
-    let share = rotor.blades as Real * cell.area / (TAU * cell.r);
+    let share = cell.share;
     let force = (blade_normal * dt - cell.tangential * dq) * share;
 
     let implicit = if implicit {
@@ -181,6 +184,7 @@ pub fn cell_source(
             dt,
             dq,
             area: cell.area,
+            share,
         },
         clamped: section.clamped,
     }
@@ -189,17 +193,16 @@ pub fn cell_source(
 /// The source of a prescribed-loading disk (an actuator disk): with q = ρπR²(ΩR)², uniform
 /// CT gives the pressure jump Δp = CT q / (π(R² − r₀²)) over ΔS; a radial table gives
 /// dT/dr = q (dCT/dx)/R and dQ/dr = q R (dCQ/dx)/R, shared as ΔS/(2πr) of the annulus.
-fn prescribed_source(rotor: &Rotor, cell: &DiskCell, rho: Real) -> CellResult {
+fn prescribed_source(rotor: &Rotor, normal: Vector3, cell: &DiskCell, rho: Real) -> CellResult {
     let radius = rotor.tip_radius();
     let q = rho * std::f64::consts::PI * radius * radius * (rotor.omega * radius).powi(2);
     let blades = rotor.blades as Real;
-    let share = cell.area / (TAU * cell.r);
     // Per unit span and blade, as the blade-element records: dT' and dQ' [N/m].
     let (dt, dq) = match &rotor.loading {
         Loading::UniformCt(ct) => {
             let root = rotor.blade.root_radius;
             let pressure = ct * q / (std::f64::consts::PI * (radius * radius - root * root));
-            (pressure * TAU * cell.r / blades, 0.0)
+            (pressure * std::f64::consts::TAU * cell.r / blades, 0.0)
         }
         Loading::Radial {
             r_over_r,
@@ -215,7 +218,7 @@ fn prescribed_source(rotor: &Rotor, cell: &DiskCell, rho: Real) -> CellResult {
         }
         Loading::Bet => unreachable!("handled by cell_source"),
     };
-    let force = (rotor.frame.normal * dt - cell.tangential * dq) * (blades * share);
+    let force = (normal * dt - cell.tangential * dq) * cell.share;
     CellResult {
         force,
         implicit: 0.0,
@@ -227,6 +230,7 @@ fn prescribed_source(rotor: &Rotor, cell: &DiskCell, rho: Real) -> CellResult {
             dt,
             dq,
             area: cell.area,
+            share: cell.share,
             ..DiskRecord::default()
         },
         clamped: Clamped::NONE,

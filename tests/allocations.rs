@@ -1,8 +1,7 @@
 //! The hot paths allocate nothing per cell and (almost) nothing per call: a counting global
-//! allocator around `compute_sources` (1 and 2 worker threads) and around iterations of the
-//! built-in solver. One allocation per call would count 1.0 per call; the little that remains
-//! is rayon's job queue (a block every few dozen jobs) and, per flow iteration, the convergence
-//! record kept in the history.
+//! allocator around `compute_sources` (1 and 2 worker threads). One allocation per call would
+//! count 1.0 per call; the little that remains is rayon's job queue (a block every few dozen
+//! jobs). The built-in solver's iterations are counted in `cli/tests/allocations.rs`.
 
 mod common;
 
@@ -73,16 +72,4 @@ fn hot_paths_do_not_allocate_per_call() {
             "{rate} allocations per call on {threads} threads"
         );
     }
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json");
-    let (mut case, source_file) = vbm::config::Config::from_file(&path).unwrap();
-    let flow = case.flow.as_mut().unwrap();
-    flow.grid.cells_per_radius = 3.0;
-    let model = vbm::Model::from_config(&case, &source_file, None).unwrap();
-    let mut run = vbm::flow::Coupled::new(model, case.flow.as_ref().unwrap()).unwrap();
-    let cells = run.solver().grid.cell_count();
-    let rate = per_call(50, || {
-        run.iterate().unwrap();
-    });
-    println!("flow iteration, {cells} cells: {rate} allocations per iteration");
-    assert!(rate < 12.0, "{rate} allocations per flow iteration");
 }

@@ -116,7 +116,7 @@ fn reference() -> Vec<(&'static str, f64)> {
             .unwrap();
     }
     let s = model.rotor_state(0).unwrap();
-    assert_eq!(model.rotors()[0].frame.normal.z, 1.0);
+    assert_eq!(model.disk(0).unwrap().frame().normal.z, 1.0);
     vec![
         ("thrust", s.loads.thrust),
         ("torque", s.loads.torque),

@@ -191,7 +191,7 @@ fn floating_model(
 const ANNULUS: f64 = PI * (1.0 - 0.04);
 
 fn located_area(m: &Model) -> f64 {
-    m.rotors()[0].coverage.unwrap().area
+    m.disk(0).unwrap().coverage().unwrap().area
 }
 
 #[test]
@@ -262,7 +262,7 @@ fn disk_areas_sum_to_the_annulus_on_perturbed_hexahedra_and_on_tetrahedra() {
             rel(area, ANNULUS) < 1e-9,
             "tets = {tets}: Σ ΔS = {area}, annulus {ANNULUS}"
         );
-        assert!(m.rotors()[0].coverage.unwrap().cells > 100);
+        assert!(m.disk(0).unwrap().coverage().unwrap().cells > 100);
     }
 }
 
@@ -291,7 +291,7 @@ fn cells_straddling_the_tip_and_root_get_the_exact_partial_area() {
         0.01 - (b * (r0 * r0 - b * b).sqrt() + r0 * r0 * (b / r0).asin() - 2.0 * b * x0)
     };
     assert!((tip - 0.019_666_164_9).abs() < 1e-9, "hand value {tip}");
-    let cells = &m.rotors()[0].disk;
+    let cells = m.disk(0).unwrap().cells();
     assert_eq!(cells.len(), 2);
     let by_cell = |i: usize| cells.iter().find(|c| c.cell == i).unwrap();
     assert!(
@@ -327,7 +327,7 @@ fn partly_outside_warns_with_the_fraction_and_entirely_outside_is_an_error() {
     let mut m = floating_model(&dir, &foil, [0.0, 0.0, 0.013], 0.0, 0.0, 1);
     m.set_cells(&c, &v).unwrap();
     m.set_cell_boxes(&mn, &mx).unwrap();
-    let cov = m.rotors()[0].coverage.unwrap();
+    let cov = m.disk(0).unwrap().coverage().unwrap();
     assert!(
         (cov.uncovered_fraction() - fraction).abs() < 1e-9,
         "{} vs {fraction}",
@@ -388,7 +388,7 @@ fn a_failed_registration_or_move_leaves_the_model_as_it_was() {
     let mut before = vec![0.0; c.len()];
     m.compute_sources(&velocity, None, &mut before, None)
         .unwrap();
-    let disk = m.rotors()[0].disk.clone();
+    let disk = m.disk(0).unwrap().cells().to_vec();
     let warnings: Vec<String> = m.warnings().iter().map(|w| w.to_string()).collect();
     // A move off the mesh, degenerate boxes, new cells with a bad volume: all refused.
     assert!(m.set_rotor_pose(0, [9.0, 0.0, 0.0], 0.0, 0.0).is_err());
@@ -398,7 +398,7 @@ fn a_failed_registration_or_move_leaves_the_model_as_it_was() {
     let mut bad = v.clone();
     bad[7] = -1.0;
     assert!(m.set_cells(&c, &bad).is_err());
-    assert_eq!(m.rotors()[0].disk, disk);
+    assert_eq!(m.disk(0).unwrap().cells(), disk);
     assert_eq!(m.warnings(), warnings);
     let mut after = vec![0.0; c.len()];
     m.compute_sources(&velocity, None, &mut after, None)
@@ -425,7 +425,10 @@ fn a_moved_disk_locates_the_same_cells_as_a_fresh_build() {
         let mut fresh = floating_model(&dir, &foil, centre, pitch, bank, 2);
         fresh.set_cells(&c, &v).unwrap();
         fresh.set_cell_boxes(&mn, &mx).unwrap();
-        let (a, b) = (&moving.rotors()[0].disk, &fresh.rotors()[0].disk);
+        let (a, b) = (
+            moving.disk(0).unwrap().cells(),
+            fresh.disk(0).unwrap().cells(),
+        );
         assert_eq!(a.len(), b.len());
         for (x, y) in a.iter().zip(b) {
             assert_eq!(x.cell, y.cell);

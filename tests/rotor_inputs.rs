@@ -311,7 +311,7 @@ fn one_cell_reproduces_the_hand_computed_velocity_triangle() {
     let mut source = [0.0; 3];
     m.compute_sources(&[1.0, 2.0, -3.0], None, &mut source, None)
         .unwrap();
-    let rec = *m.records(0).unwrap().next().unwrap();
+    let rec = m.records(0).unwrap()[0];
     // Hand computation, written out:
     let omega = 600.0 * TAU / 60.0;
     let u_psi = -psi.sin() * 1.0 + psi.cos() * 2.0; // ψ̂ = (−sin ψ, cos ψ, 0)
@@ -370,10 +370,16 @@ fn clamping_of_the_real_table_is_counted_per_rotor() {
         )
         .unwrap();
     }
-    let above: u64 = m.records(0).unwrap().filter(|rec| rec.mach > 0.7).count() as u64;
+    let above: u64 = m
+        .records(0)
+        .unwrap()
+        .iter()
+        .filter(|rec| rec.mach > 0.7)
+        .count() as u64;
     let outside_re = m
         .records(0)
         .unwrap()
+        .iter()
         .filter(|rec| !(1e5..=5e6).contains(&rec.reynolds))
         .count() as u64;
     let state = m.rotor_state(0).unwrap();

@@ -401,6 +401,7 @@ fn quadratic_tip_loss_scales_the_lift_of_the_outer_cells() {
         run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
         m.records(0)
             .unwrap()
+            .iter()
             .map(|rec| (rec.r, rec.cl, rec.loss_factor))
             .collect::<Vec<_>>()
     };
@@ -637,10 +638,8 @@ fn overlapping_rotors_add_their_sources_cell_by_cell() {
         let (mut source, mut implicit) = (vec![f64::NAN; 3 * n], vec![f64::NAN; n]);
         m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
             .unwrap();
-        let cells: Vec<Vec<usize>> = m
-            .rotors()
-            .iter()
-            .map(|r| r.disk.iter().map(|d| d.cell).collect())
+        let cells: Vec<Vec<usize>> = (0..m.rotor_count())
+            .map(|i| m.disk(i).unwrap().cells().iter().map(|d| d.cell).collect())
             .collect();
         (source, implicit, cells)
     };

@@ -202,7 +202,7 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         let disk = dir.join("disk_loading.csv");
         vbm::output::write_disk_loading_csv(
             &disk,
-            run.model().records(0).unwrap().map(|r| ("main", r)),
+            run.model().records(0).unwrap().iter().map(|r| ("main", r)),
         )
         .unwrap();
         assert_eq!(

@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::grid::{face_index, Axis, Grid};
 use super::solver::Side;
-use crate::math::Real;
+use vbm::math::Real;
 
 /// Fewest values per parallel task: smaller arrays (coarse levels) stay on one thread, where
 /// splitting them would cost more in scheduling than it saves.

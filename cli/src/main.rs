@@ -1,4 +1,5 @@
-//! The `vbm` command-line program: airfoil tools now; rotor runs as the library grows.
+//! The `vbm` command-line program: standalone rotor cases, configuration checks, the built-in
+//! solver's grid, the performance report and airfoil tools.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -75,9 +76,9 @@ struct BenchArgs {
     quick: bool,
     /// Only these parts (lookups, sources, locate, trim, flow); all by default.
     #[arg(long, value_delimiter = ',')]
-    only: Vec<vbm::benchmark::Part>,
+    only: Vec<vbm_cli::benchmark::Part>,
     /// The vbm repository (for airfoils/naca0012.json and examples/hover.json).
-    #[arg(long, default_value = env!("CARGO_MANIFEST_DIR"))]
+    #[arg(long, default_value = concat!(env!("CARGO_MANIFEST_DIR"), "/.."))]
     root: PathBuf,
 }
 
@@ -184,7 +185,7 @@ fn main() -> ExitCode {
 }
 
 fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let summary = vbm::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
+    let summary = vbm_cli::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
     if !quiet {
         for r in &summary.rotors {
             say!(
@@ -201,7 +202,7 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
 }
 
 fn bench(args: &BenchArgs) -> Result<(), String> {
-    use vbm::benchmark::{self, Settings};
+    use vbm_cli::benchmark::{self, Settings};
     let mut settings = if args.quick {
         Settings::quick(&args.root)
     } else {
@@ -238,11 +239,11 @@ fn grid(path: &Path) -> Result<(), String> {
         .as_ref()
         .ok_or_else(|| format!("{}: has no \"flow\" section", path.display()))?;
     let model = vbm::Model::from_config(&config, &source, None).map_err(|e| e.to_string())?;
-    let grid = vbm::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
+    let grid = vbm_cli::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
     let faces: Vec<&[f64]> = grid.axes.iter().map(|a| a.faces.as_slice()).collect();
     let json = serde_json::json!({
         "cells": grid.dims(),
-        "h": vbm::flow::largest_tip_radius(&model) / flow.grid.cells_per_radius,
+        "h": vbm_cli::flow::largest_tip_radius(&model) / flow.grid.cells_per_radius,
         "faces": faces,
     });
     say!("{json}");
@@ -251,7 +252,7 @@ fn grid(path: &Path) -> Result<(), String> {
 
 fn check(path: &Path) -> Result<(), String> {
     let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
-    let text = vbm::case::describe(&config, &source).map_err(|e| e.to_string())?;
+    let text = vbm_cli::case::describe(&config, &source).map_err(|e| e.to_string())?;
     say_raw!("{text}");
     say!("{}: OK", path.display());
     Ok(())

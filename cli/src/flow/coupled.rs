@@ -14,11 +14,12 @@
 
 use super::grid::{Axis, Grid};
 use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
-use crate::config::FlowConfig;
 use crate::error::{Error, Result};
-use crate::math::{Real, Vector3};
-use crate::model::Model;
-use crate::trim::TrimStatus;
+use vbm::config::FlowConfig;
+use vbm::frames::DiskFrame;
+use vbm::math::{Real, Vector3};
+use vbm::trim::TrimStatus;
+use vbm::Model;
 
 /// Window [iterations] of the load change, and the consecutive iterations it must stay under
 /// the tolerance.
@@ -68,25 +69,28 @@ pub fn largest_tip_radius(model: &Model) -> Real {
 /// of the rotor centres.
 pub fn solver_grid(model: &Model, flow: &FlowConfig) -> Result<Grid> {
     let rotors = model.rotors();
+    let frames: Vec<&DiskFrame> = (0..rotors.len())
+        .map(|i| model.disk(i).expect("in range").frame())
+        .collect();
     let radius = largest_tip_radius(model);
-    let centre = rotors
+    let centre = frames
         .iter()
-        .fold(Vector3::zeros(), |s, r| s + r.frame.centre.coords)
+        .fold(Vector3::zeros(), |s, f| s + f.centre.coords)
         / rotors.len() as Real;
     let h = radius / flow.grid.cells_per_radius;
     let mut axes = Vec::with_capacity(3);
     for a in 0..3 {
         let (mut core_lo, mut core_hi) = (Real::INFINITY, Real::NEG_INFINITY);
-        for r in rotors {
-            let n = r.frame.normal[a];
+        for (r, f) in rotors.iter().zip(&frames) {
+            let n = f.normal[a];
             let half = r.tip_radius() * (1.0 - n * n).max(0.0).sqrt() + 2.0 * h;
-            core_lo = core_lo.min(r.frame.centre[a] - half);
-            core_hi = core_hi.max(r.frame.centre[a] + half);
+            core_lo = core_lo.min(f.centre[a] - half);
+            core_hi = core_hi.max(f.centre[a] + half);
         }
         let [lo, hi] = flow.grid.extent_radii[a];
         let (lo, hi) = (centre[a] + lo * radius, centre[a] + hi * radius);
         if !(lo < core_lo && core_hi < hi) {
-            return Err(Error::Input(format!(
+            return Err(Error::Case(format!(
                 "flow.grid.extent_radii[{a}]: the domain [{lo:.3}, {hi:.3}] m does not contain the rotors' region [{core_lo:.3}, {core_hi:.3}] m; widen it"
             )));
         }
@@ -134,7 +138,7 @@ impl Coupled {
         let rotors = model.rotors();
         let tip_speed = rotors
             .iter()
-            .map(|r| r.omega.abs() * r.tip_radius())
+            .map(|r| r.tip_speed().abs())
             .fold(0.0, Real::max);
         let freestream = Vector3::from(flow.freestream);
         let reference_speed = if freestream.norm() > 0.0 {
@@ -160,10 +164,11 @@ impl Coupled {
         };
         let n = grid.cell_count();
         let mut direction = vec![0.0; 3 * n];
-        for rotor in model.rotors().iter().rev() {
-            for cell in &rotor.disk {
+        for i in (0..model.rotor_count()).rev() {
+            let disk = model.disk(i).expect("in range");
+            for cell in disk.cells() {
                 let c = cell.cell;
-                direction[3 * c..3 * c + 3].copy_from_slice(rotor.frame.normal.as_slice());
+                direction[3 * c..3 * c + 3].copy_from_slice(disk.frame().normal.as_slice());
             }
         }
         let solver = FlowSolver::new(grid, settings)?;
@@ -236,24 +241,23 @@ impl Coupled {
             direction: &self.direction,
         })?;
         let rotors = self.model.rotor_count();
-        let state = |i: usize| self.model.rotors()[i].loads;
+        let state = |i: usize| self.model.rotor_loads(i).expect("in range");
         let thrust: Vec<Real> = (0..rotors).map(|i| state(i).thrust).collect();
         let torque: Vec<Real> = (0..rotors).map(|i| state(i).torque).collect();
         let ct: Vec<Real> = (0..rotors).map(|i| state(i).ct).collect();
-        let inflow: Vec<Real> = self
-            .model
-            .rotors()
-            .iter()
-            .map(|r| {
+        let inflow: Vec<Real> = (0..rotors)
+            .map(|i| {
+                let disk = self.model.disk(i).expect("in range");
+                let normal = disk.frame().normal;
                 let (mut flux, mut area) = (0.0, 0.0);
-                for cell in &r.disk {
+                for cell in disk.cells() {
                     let c = cell.cell;
                     let u = Vector3::new(
                         self.velocity[3 * c],
                         self.velocity[3 * c + 1],
                         self.velocity[3 * c + 2],
                     );
-                    flux += u.dot(&r.frame.normal) * cell.area;
+                    flux += u.dot(&normal) * cell.area;
                     area += cell.area;
                 }
                 flux / area.max(Real::MIN_POSITIVE)

@@ -11,10 +11,10 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use vbm::airfoil::format;
-use vbm::benchmark::{lookup_all, lookup_points};
+use vbm_cli::benchmark::{lookup_all, lookup_points};
 
 fn lookups(c: &mut Criterion) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils/naca0012.json");
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("airfoils/naca0012.json");
     let airfoil = format::load(&path, None).expect("shipped airfoil loads");
     let points = lookup_points();
     let mut group = c.benchmark_group("airfoil");

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::flow::Grid;
-use crate::math::Real;
+use vbm::math::Real;
 
 /// A named cell or point field: 1 (scalar) or 3 (vector) values per item.
 pub struct Field<'a> {
@@ -93,7 +93,7 @@ fn check_length(path: &Path, field: &Field, items: usize) -> Result<()> {
     if field.values.len() == field.components * items {
         Ok(())
     } else {
-        Err(Error::Size(format!(
+        Err(Error::Case(format!(
             "{}: field {} has {} values for {items} items of {} components",
             path.display(),
             field.name,

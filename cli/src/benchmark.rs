@@ -9,11 +9,12 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use crate::airfoil::{format, Airfoil};
-use crate::config::Config;
 use crate::flow::Coupled;
-use crate::math::Real;
-use crate::{Model, Result};
+use crate::Result;
+use vbm::airfoil::{format, Airfoil};
+use vbm::config::Config;
+use vbm::math::Real;
+use vbm::Model;
 
 /// A small deterministic generator (xorshift64*), so every run probes the same points.
 pub struct Rng(pub u64);
@@ -169,7 +170,7 @@ pub fn hover(case: &Path) -> Result<Coupled> {
     let (config, source) = Config::from_file(case)?;
     let model = Model::from_config(&config, &source, None)?;
     let flow = config.flow.as_ref().ok_or_else(|| {
-        crate::Error::Input(format!("{}: has no \"flow\" section", case.display()))
+        crate::Error::Case(format!("{}: has no \"flow\" section", case.display()))
     })?;
     Coupled::new(model, flow)
 }
@@ -392,9 +393,9 @@ impl DiskCase {
         let base = settings.airfoil.parent().unwrap_or(Path::new("."));
         let mut model = Model::from_json(&config, base, threads)?;
         model.set_cells(&self.centres, &self.volumes)?;
-        let start_pitch = model.rotors()[0].pitch;
+        let start_pitch = model.rotor_state(0).expect("one rotor").pitch;
         Ok(median_time(settings.budget, 3, || {
-            model.rotor_mut(0).expect("one rotor").pitch = start_pitch;
+            model.set_rotor_pitch(0, start_pitch).expect("one rotor");
             model
                 .compute_sources(&self.velocity, None, &mut self.source, None)
                 .expect("valid inputs");
@@ -448,7 +449,7 @@ fn locate(settings: &Settings, side: usize) -> Result<Vec<Row>> {
             .set_cell_boxes(&mesh.min, &mesh.max)
             .expect("valid boxes");
     });
-    let cut = model.rotors()[0].disk.len();
+    let cut = model.disk(0).expect("one rotor").cells().len();
     let mut step = 0;
     let relocate = median_time(settings.budget, 3, || {
         step += 1;

@@ -8,22 +8,22 @@ use std::path::Path;
 
 use serde_json::{json, Value};
 use vbm::config::{Config, Source};
-use vbm::flow::Coupled;
 use vbm::model::Model;
+use vbm_cli::flow::Coupled;
 
 fn coupled(case: &Value) -> Coupled {
     let text = serde_json::to_string_pretty(case).unwrap();
     let config = Config::parse(&text, "<test>").unwrap();
     let source = Source {
         origin: "<test>".into(),
-        base_dir: Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"),
+        base_dir: Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples"),
     };
     let model = Model::from_config(&config, &source, None).unwrap();
     Coupled::new(model, config.flow.as_ref().unwrap()).unwrap()
 }
 
 fn example(name: &str) -> Value {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .join("examples")
         .join(name);
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -117,7 +117,7 @@ fn propeller_thrust_on_the_flow_solver_agrees_with_bemt() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("flow_cases_propeller");
     std::fs::create_dir_all(&dir).unwrap();
     bemt_case["rotors"][0]["airfoils"]["naca0012"] = Value::from(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
             .join("airfoils/naca0012.json")
             .to_string_lossy()
             .into_owned(),
@@ -125,7 +125,7 @@ fn propeller_thrust_on_the_flow_solver_agrees_with_bemt() {
     bemt_case["output"] = json!({"dir": dir.join("out").to_string_lossy()});
     let path = dir.join("propeller_bemt.json");
     std::fs::write(&path, serde_json::to_string_pretty(&bemt_case).unwrap()).unwrap();
-    let bemt = vbm::case::run(&path, None, false).unwrap();
+    let bemt = vbm_cli::case::run(&path, None, false).unwrap();
     let (t_bemt, q_bemt) = (bemt.rotors[0].thrust, bemt.rotors[0].torque);
     println!(
         "CFD T {:.2} N Q {:.3} N·m; BEMT T {t_bemt:.2} N Q {q_bemt:.3} N·m",

@@ -9,7 +9,7 @@ use serde_json::Value;
 
 fn vbm() -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_vbm"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     c
 }
 
@@ -23,7 +23,7 @@ fn scratch(name: &str) -> std::path::PathBuf {
 /// A copy of example `name` in `dir` with absolute airfoil paths and, on the flow solver, a
 /// coarse grid and few iterations (`vbm run` must still write every output).
 fn reduced_case(name: &str, dir: &Path) -> (std::path::PathBuf, Value) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
     let mut case: Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("examples").join(name)).unwrap())
             .unwrap();
@@ -50,7 +50,7 @@ fn assert_png(path: &Path) {
     let info = reader.info();
     assert_eq!(
         (info.width, info.height),
-        vbm::plot::PLOT_SIZE,
+        vbm_cli::plot::PLOT_SIZE,
         "{}",
         path.display()
     );
@@ -75,10 +75,11 @@ fn attribute_lengths(attributes: &[vtkio::model::Attribute]) -> Vec<(String, usi
 
 #[test]
 fn run_writes_every_output_of_every_example() {
-    let examples = std::fs::read_dir(Path::new(env!("CARGO_MANIFEST_DIR")).join("examples"))
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".json") && n != "host_rotor.json");
+    let examples =
+        std::fs::read_dir(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(".json") && n != "host_rotor.json");
     let mut count = 0;
     for name in examples {
         count += 1;
@@ -272,7 +273,8 @@ fn the_committed_config_reference_is_current() {
     let output = vbm().arg("config-reference").output().unwrap();
     assert!(output.status.success());
     let generated = String::from_utf8(output.stdout).unwrap();
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/config-reference.md");
+    let path =
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("docs/config-reference.md");
     if std::env::var_os("VBM_BLESS").is_some() {
         std::fs::write(&path, &generated).unwrap();
     }
@@ -334,7 +336,8 @@ fn bench_prints_every_row_of_the_report() {
 /// the OpenFOAM case are written from it): the same face coordinates, bit for bit.
 #[test]
 fn grid_prints_the_solver_grid() {
-    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/propeller.json");
+    let case =
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples/propeller.json");
     let output = vbm().arg("grid").arg(&case).output().unwrap();
     assert!(
         output.status.success(),
@@ -344,7 +347,7 @@ fn grid_prints_the_solver_grid() {
     let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
     let (config, source) = vbm::config::Config::from_file(&case).unwrap();
     let model = vbm::Model::from_config(&config, &source, Some(1)).unwrap();
-    let run = vbm::flow::Coupled::new(model, config.flow.as_ref().unwrap()).unwrap();
+    let run = vbm_cli::flow::Coupled::new(model, config.flow.as_ref().unwrap()).unwrap();
     let grid = &run.solver().grid;
     assert_eq!(printed["cells"], serde_json::json!(grid.dims()));
     for (a, axis) in grid.axes.iter().enumerate() {

@@ -9,11 +9,12 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use vbm::benchmark::hover;
+use vbm_cli::benchmark::hover;
 
 fn iteration(c: &mut Criterion) {
     let mut run =
-        hover(&Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/hover.json")).unwrap();
+        hover(&Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples/hover.json"))
+            .unwrap();
     // A developed flow: the pressure solve of the first steps is not typical.
     for _ in 0..100 {
         run.iterate().unwrap();

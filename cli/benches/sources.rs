@@ -9,11 +9,12 @@ use std::path::Path;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
-use vbm::benchmark::{forward_flight_rotor, forward_flight_velocity, polar_disk};
 use vbm::Model;
+use vbm_cli::benchmark::{forward_flight_rotor, forward_flight_velocity, polar_disk};
 
 fn sources(c: &mut Criterion) {
-    let airfoil = Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils/naca0012.json");
+    let airfoil =
+        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("airfoils/naca0012.json");
     let (centres, volumes) = polar_disk(1000, 1000);
     let n = volumes.len();
     let velocity = forward_flight_velocity(&centres);

@@ -15,18 +15,18 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::json;
 
-use crate::airfoil::ClampCounts;
-use crate::config::{Config, FlowConfig, FlowModel, Source};
 use crate::error::{Error, Result};
 use crate::flow::{ConvergenceRecord, Coupled};
-use crate::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
-use crate::loads::RotorLoads;
-use crate::math::Real;
-use crate::model::Model;
-use crate::output;
 use crate::plot::{self, Series};
-use crate::trim::TrimStatus;
 use crate::vtk::{self, Field};
+use vbm::airfoil::ClampCounts;
+use vbm::config::{Config, FlowConfig, FlowModel, Source};
+use vbm::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
+use vbm::loads::RotorLoads;
+use vbm::math::Real;
+use vbm::output;
+use vbm::trim::TrimStatus;
+use vbm::Model;
 
 /// One rotor's results.
 #[derive(Clone, Debug, Serialize)]
@@ -72,7 +72,7 @@ pub struct RunSummary {
 pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSummary> {
     let (config, source) = Config::from_file(path)?;
     let Some(flow) = config.flow.clone() else {
-        return Err(Error::Input(format!(
+        return Err(Error::Case(format!(
             "{}: a case needs a \"flow\" section, e.g. \"flow\": {{\"model\": \"bemt\", \"freestream\": [0, 0, 0]}}",
             path.display()
         )));
@@ -252,6 +252,7 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
         model
             .records(i)
             .expect("in range")
+            .iter()
             .map(move |r| (names[i], r))
     });
     files.push(dir.join("disk_loading.csv"));
@@ -273,22 +274,22 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
     let mut radial = Vec::new();
     let mut torque_radial = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        let rotor = &model.rotors()[i];
-        let radius = rotor.tip_radius();
-        let blades = rotor.blades as Real;
+        let radius = model.rotors()[i].tip_radius();
+        let frame = model.disk(i).expect("in range").frame();
         // One pass over the disk points: global position, loads per unit disk area, section
         // data, and the map in the disk frame (x′ toward ψ = 0, y′ = n × x′).
         let mut map: Vec<(Real, Real, Real)> = Vec::new();
         for record in model.records(i).expect("in range") {
-            let d = rotor.frame.radial(record.psi) * record.r;
-            position.extend_from_slice((rotor.frame.centre + d).coords.as_slice());
-            // Thrust per unit disk area B dT′ / (2π r) [Pa], torque B dQ′ r / (2π r) [N/m].
-            let per_area = blades / (2.0 * std::f64::consts::PI * record.r.max(1e-12));
+            let d = frame.radial(record.psi) * record.r;
+            position.extend_from_slice((frame.centre + d).coords.as_slice());
+            // Thrust per unit disk area dT′·share/ΔS = B dT′ / (2π r) [Pa], torque
+            // dQ′·r·share/ΔS [N/m].
+            let per_area = record.share / record.area;
             thrust.push(record.dt * per_area);
             torque.push(record.dq * record.r * per_area);
             map.push((
-                d.dot(&rotor.frame.x_axis),
-                d.dot(&rotor.frame.y_axis),
+                d.dot(&frame.x_axis),
+                d.dot(&frame.y_axis),
                 record.dt * per_area,
             ));
             let values = [
@@ -409,16 +410,14 @@ type Curve = Vec<(Real, Real)>;
 /// and binned in 40 rings (so that disk cells coarser than the bins leave no gaps).
 fn radial_distribution(model: &Model, index: usize, width: Real) -> (Curve, Curve) {
     let rotor = &model.rotors()[index];
-    let (root, tip) = (rotor.blade.root_radius, rotor.tip_radius());
+    let (root, tip) = (rotor.root_radius(), rotor.tip_radius());
     let bins = 40;
     let bin = (tip - root) / bins as Real;
     let mut thrust = vec![0.0; bins];
     let mut torque = vec![0.0; bins];
-    let blades = rotor.blades as Real;
     for r in model.records(index).expect("in range") {
-        // A disk point carries B dT′ ΔS / (2π r) of thrust and B dQ′ ΔS / (2π) of torque.
-        let share = blades * r.area / (2.0 * std::f64::consts::PI);
-        let (t, q) = (share * r.dt / r.r.max(1e-12), share * r.dq);
+        // A disk point carries dT′·share of thrust and dQ′·r·share of torque.
+        let (t, q) = (r.dt * r.share, r.dq * r.r * r.share);
         let (lo, hi) = ((r.r - 0.5 * width).max(root), (r.r + 0.5 * width).min(tip));
         let span = (hi - lo).max(1e-12 * tip);
         for k in 0..bins {
@@ -440,7 +439,11 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
     let names: Vec<&str> = summary.rotors.iter().map(|r| r.name.as_str()).collect();
     let mut files = Vec::new();
     files.push(dir.join("convergence.csv"));
-    output::write_convergence_csv(files.last().expect("pushed"), &names, coupled.history())?;
+    crate::convergence::write_convergence_csv(
+        files.last().expect("pushed"),
+        &names,
+        coupled.history(),
+    )?;
     let solver = coupled.solver();
     files.push(dir.join("flow.vtk"));
     vtk::write_rectilinear(
@@ -506,26 +509,26 @@ pub fn describe(config: &Config, source: &Source) -> Result<String> {
     let model = Model::from_config(config, source, Some(1))?;
     let mut out = String::new();
     for (i, rotor) in model.rotors().iter().enumerate() {
-        let f = &rotor.frame;
+        let f = model.disk(i).expect("in range").frame();
         let c = &config.rotors[i];
         out.push_str(&format!(
             "rotor {i} \"{}\": centre {:?}, normal [{:.4}, {:.4}, {:.4}], x' [{:.4}, {:.4}, {:.4}], {:?}\n",
-            rotor.name, c.centre, f.normal.x, f.normal.y, f.normal.z, f.x_axis.x, f.x_axis.y, f.x_axis.z, f.sense
+            rotor.name(), c.centre, f.normal.x, f.normal.y, f.normal.z, f.x_axis.x, f.x_axis.y, f.x_axis.z, f.sense
         ));
         out.push_str(&format!(
             "  R = {} m, root {} m, {} blades, {} rpm (tip speed {:.2} m/s), mode {:?}, tip loss {:?}, trim {:?}\n",
             rotor.tip_radius(),
-            rotor.blade.root_radius,
-            rotor.blades,
+            rotor.root_radius(),
+            rotor.blades(),
             c.rpm,
-            rotor.omega * rotor.tip_radius(),
+            rotor.tip_speed(),
             c.mode,
-            rotor.tip_loss,
-            rotor.trim.settings.mode
+            rotor.tip_loss(),
+            rotor.trim_settings().mode
         ));
         for (name, path) in &c.airfoils {
             let index = c.airfoils.keys().position(|k| k == name).expect("own key");
-            let a = &rotor.airfoils[index];
+            let a = &rotor.airfoils()[index];
             let res: Vec<f64> = a.cl().curves().filter_map(|k| k.reynolds).collect();
             let machs: Vec<f64> = a.cl().curves().filter_map(|k| k.mach).collect();
             let range = |v: &[f64]| {
@@ -560,12 +563,14 @@ pub fn describe(config: &Config, source: &Source) -> Result<String> {
                 flow.grid.cells_per_radius,
                 coupled.solver().viscosity()
             ));
-            for rotor in coupled.model().rotors() {
+            let model = coupled.model();
+            for (rotor, i) in model.rotors().iter().zip(0..) {
+                let cells = model.disk(i).expect("in range").cells();
                 out.push_str(&format!(
                     "  rotor \"{}\": {} disk cells, disk area {:.4} m²\n",
-                    rotor.name,
-                    rotor.disk.len(),
-                    rotor.disk.iter().map(|c| c.area).sum::<Real>()
+                    rotor.name(),
+                    cells.len(),
+                    cells.iter().map(|c| c.area).sum::<Real>()
                 ));
             }
         } else {

@@ -19,7 +19,7 @@ use rayon::prelude::*;
 use super::grid::{face_count, face_dims, face_index, face_position, Grid};
 use super::poisson::Poisson;
 use crate::error::{Error, Result};
-use crate::math::{Real, Vector3};
+use vbm::math::{Real, Vector3};
 
 /// What a domain side is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -94,7 +94,7 @@ impl FlowSolver {
         if !(settings.reference_speed > 0.0 && settings.reference_speed.is_finite())
             || freestream.iter().any(|v| !v.is_finite())
         {
-            return Err(Error::Input(format!(
+            return Err(Error::Case(format!(
                 "the built-in solver needs a finite free stream and a reference speed > 0; got {:?} and {}",
                 settings.freestream, settings.reference_speed
             )));
@@ -260,7 +260,7 @@ impl FlowSolver {
                     .any(|v| !v.is_finite() || v.abs() > 1e3 * self.settings.reference_speed)
             })
         {
-            return Err(Error::Input(format!(
+            return Err(Error::Diverged(format!(
                 "the flow solution diverged (velocity change {momentum}); lower the CFL number or refine the grid"
             )));
         }
@@ -514,7 +514,7 @@ impl FlowSolver {
             .filter(|_| self.increment.iter().all(|v| v.is_finite()));
         self.divergence = rhs;
         let iterations = iterations.ok_or_else(|| {
-            Error::Input("the pressure solve did not converge; lower the CFL number".into())
+            Error::Diverged("the pressure solve did not converge; lower the CFL number".into())
         })?;
         // p += δp, and the correction of interior and outlet faces by −Δt ∇δp.
         self.p

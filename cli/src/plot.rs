@@ -9,7 +9,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::math::Real;
+use vbm::math::Real;
 
 /// Size of every plot [pixels].
 pub const PLOT_SIZE: (u32, u32) = (900, 700);
@@ -24,7 +24,7 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(23, 190, 207),
 ];
 
-fn register_font() -> Result<()> {
+fn register_font(path: &Path) -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
         plotters::style::register_font(
@@ -37,14 +37,18 @@ fn register_font() -> Result<()> {
     if ok {
         Ok(())
     } else {
-        Err(Error::Input(
-            "the bundled plot font could not be loaded".into(),
-        ))
+        Err(Error::Plot {
+            path: path.to_path_buf(),
+            message: "the bundled plot font could not be loaded".into(),
+        })
     }
 }
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::io(path, std::io::Error::other(format!("plot: {e}")))
+    Error::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
 }
 
 /// One curve of a line chart.
@@ -62,7 +66,7 @@ pub fn line_chart(
     series: &[Series],
     log_y: bool,
 ) -> Result<()> {
-    register_font()?;
+    register_font(path)?;
     let err = |e| plot_error(path, e);
     let points = || {
         series
@@ -171,7 +175,7 @@ pub fn disk_map(
     radius: Real,
     marker: Real,
 ) -> Result<()> {
-    register_font()?;
+    register_font(path)?;
     let err = |e| plot_error(path, e);
     let (mut lo, mut hi) = (Real::INFINITY, Real::NEG_INFINITY);
     for &(_, _, v) in points.iter().filter(|p| p.2.is_finite()) {

@@ -2,7 +2,7 @@
 //! rotors and stretched geometrically toward the domain boundaries.
 
 use crate::error::{Error, Result};
-use crate::math::Real;
+use vbm::math::Real;
 
 /// The face coordinates of one axis (n cells, n + 1 faces), ascending.
 #[derive(Clone, Debug, PartialEq)]
@@ -22,7 +22,7 @@ impl Axis {
         growth: Real,
     ) -> Result<Axis> {
         if !(lo < core_lo && core_lo < core_hi && core_hi < hi && h > 0.0 && growth >= 1.0) {
-            return Err(Error::Input(format!(
+            return Err(Error::Case(format!(
                 "grid axis: need lo < core_lo < core_hi < hi, h > 0, growth ≥ 1; got {lo}, {core_lo}, {core_hi}, {hi}, h = {h}, growth = {growth}"
             )));
         }

@@ -1,0 +1,341 @@
+//! A located disk: the frame of a rotor's disk at its current pose and the host cells it
+//! covers, each with the geometry that does not change between evaluations (radius, azimuth,
+//! unit vectors, disk area, section). Rebuilt by `set_cells` and by every pose change.
+
+use std::f64::consts::TAU;
+
+use serde::Serialize;
+
+use crate::config::CoveragePolicy;
+use crate::error::{Error, Result};
+use crate::frames::DiskFrame;
+use crate::locate::CellGeometry;
+use crate::math::{Point3, Real, Vector3};
+use crate::rotor::Rotor;
+
+/// How a rotor selects its cells.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Selection {
+    /// Cells whose centre lies in the slab |h| ≤ thickness/2, root ≤ r ≤ tip.
+    Slab,
+    /// The listed cells (those inside root ≤ r ≤ tip and the slab carry load).
+    List(Vec<usize>),
+    /// The cells the disk surface cuts, with the exact disk area inside each.
+    Floating(CoveragePolicy),
+    /// Cells named by the host with the disk area [m²] each stands for (ascending cell
+    /// indices, no repeats; see `Model::set_rotor_cells`).
+    Named {
+        /// Host cell indices.
+        cells: Vec<usize>,
+        /// Disk area ΔS of each [m²].
+        areas: Vec<Real>,
+    },
+}
+
+impl Selection {
+    /// True for a floating disk (its cells are found from the cells' geometry).
+    pub fn is_floating(&self) -> bool {
+        matches!(self, Selection::Floating(_))
+    }
+}
+
+/// How well a floating disk is covered by the mesh.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Coverage {
+    /// Cells located.
+    pub cells: usize,
+    /// Σ ΔS over the located cells [m²].
+    pub area: Real,
+    /// The annulus area π(R² − r_root²) [m²].
+    pub annulus_area: Real,
+}
+
+impl Coverage {
+    /// The fraction of the annulus outside every cell.
+    pub fn uncovered_fraction(&self) -> Real {
+        (1.0 - self.area / self.annulus_area).max(0.0)
+    }
+}
+
+/// Uncovered fractions below this count as full coverage (round-off of the area sums).
+pub const COVERAGE_TOLERANCE: Real = 1e-9;
+
+/// Smallest radius of a blade element, as a fraction of the tip radius.
+const MIN_RADIUS_FRACTION: Real = 1e-3;
+
+/// Disk area of a cut cell, per (cell volume)^(2/3), below which the cell is left out.
+const SLIVER_AREA: Real = 1e-9;
+
+/// A cell's share of the rotor's time-averaged load, N_b·ΔS/(2πr): the force on the blades of
+/// a disk cell is this share times the force per unit span of one blade (SPEC §3.7).
+#[inline]
+pub fn disk_area_share(blades: u32, area: Real, r: Real) -> Real {
+    blades as Real * area / (TAU * r)
+}
+
+/// A located disk cell with the geometry that does not change between evaluations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskCell {
+    /// Index of the host cell.
+    pub cell: usize,
+    /// Radius of the blade element in the disk plane [m].
+    pub r: Real,
+    /// Azimuth ψ [rad].
+    pub psi: Real,
+    /// cos ψ.
+    pub cos_psi: Real,
+    /// sin ψ.
+    pub sin_psi: Real,
+    /// Unit radial vector r̂ (global).
+    pub radial: Vector3,
+    /// Unit tangential vector ψ̂ (global): the direction of blade motion.
+    pub tangential: Vector3,
+    /// Cell centre minus hub [m].
+    pub offset: Vector3,
+    /// Disk area ΔS that the cell represents [m²].
+    pub area: Real,
+    /// The cell's share of the rotor, N_b·ΔS/(2πr) [m] ([`disk_area_share`]).
+    pub share: Real,
+    /// 1 / cell volume [1/m³].
+    pub inv_volume: Real,
+    /// Chord [m].
+    pub chord: Real,
+    /// Twist relative to the collective's reference station [rad].
+    pub twist: Real,
+    /// Inner and outer airfoil (indices into the rotor's airfoils) and the outer weight.
+    pub airfoils: (usize, usize, Real),
+    /// Tip (and root) loss factor where it depends on the radius only; NaN where it depends
+    /// on the inflow angle and is computed per evaluation.
+    pub radial_loss: Real,
+}
+
+/// A rotor's disk at its current pose with the cells it covers.
+#[derive(Clone, Debug)]
+pub struct Disk {
+    frame: DiskFrame,
+    cells: Vec<DiskCell>,
+    coverage: Option<Coverage>,
+}
+
+impl Disk {
+    /// A disk at `frame` with no cells yet.
+    pub(crate) fn unlocated(frame: DiskFrame) -> Disk {
+        Disk {
+            frame,
+            cells: Vec::new(),
+            coverage: None,
+        }
+    }
+
+    /// The disk frame (hub, axes, normal n, rotation sense).
+    pub fn frame(&self) -> &DiskFrame {
+        &self.frame
+    }
+
+    /// The located cells, sorted by host cell index (each at most once).
+    pub fn cells(&self) -> &[DiskCell] {
+        &self.cells
+    }
+
+    /// Coverage of a floating disk by this rank's cells, or after the reduction by all ranks'.
+    pub fn coverage(&self) -> Option<Coverage> {
+        self.coverage
+    }
+
+    pub(crate) fn set_coverage(&mut self, coverage: Coverage) {
+        self.coverage = Some(coverage);
+    }
+
+    /// Finds the disk cells of `rotor`, selected by `selection`, with its disk at `frame`,
+    /// among `n` host cells with interleaved `centres` and `volumes` (checked finite and
+    /// positive), and precomputes their geometry. A floating disk needs `geometry`; its local
+    /// coverage is recorded, to be checked (after a parallel host's reduction) by
+    /// [`Disk::check_coverage`].
+    pub(crate) fn locate(
+        rotor: &Rotor,
+        selection: &Selection,
+        frame: DiskFrame,
+        centres: &[Real],
+        volumes: &[Real],
+        geometry: Option<&CellGeometry>,
+    ) -> Result<Disk> {
+        let n = volumes.len();
+        let centre_of =
+            |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
+        let mut disk = Disk::unlocated(frame);
+        let mut cells = Vec::new();
+        let (root, tip) = (rotor.root_radius(), rotor.tip_radius());
+        match selection {
+            Selection::Floating(_) => {
+                let Some(geometry) = geometry else {
+                    return Err(Error::Order(format!(
+                        "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
+                        rotor.name()
+                    )));
+                };
+                if geometry.len() != n {
+                    return Err(Error::Size(format!(
+                        "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
+                        rotor.name(),
+                        geometry.len()
+                    )));
+                }
+                for cut in geometry.cut(&disk.frame, root, tip) {
+                    // Cells the disk only grazes (an edge or a corner) carry no load.
+                    if cut.area <= SLIVER_AREA * volumes[cut.cell].powf(2.0 / 3.0) {
+                        continue;
+                    }
+                    let (a, b) = cut.centroid;
+                    let at = disk.frame.centre + disk.frame.x_axis * a + disk.frame.y_axis * b;
+                    cells.push(disk.cell(
+                        rotor,
+                        cut.cell,
+                        &at,
+                        &centre_of(cut.cell),
+                        volumes[cut.cell],
+                        cut.area,
+                    ));
+                }
+                disk.coverage = Some(Coverage {
+                    cells: cells.len(),
+                    area: cells.iter().map(|d| d.area).sum(),
+                    annulus_area: std::f64::consts::PI * (tip * tip - root * root),
+                });
+            }
+            Selection::Named {
+                cells: named,
+                areas,
+            } => {
+                check_listed(rotor, named, n)?;
+                for (&cell, &area) in named.iter().zip(areas) {
+                    let x = centre_of(cell);
+                    cells.push(disk.cell(rotor, cell, &x, &x, volumes[cell], area));
+                }
+            }
+            Selection::Slab | Selection::List(_) => {
+                let candidates: Vec<usize> = match selection {
+                    Selection::List(list) => {
+                        check_listed(rotor, list, n)?;
+                        let mut list = list.clone();
+                        list.sort_unstable();
+                        list.dedup();
+                        list
+                    }
+                    _ => (0..n).collect(),
+                };
+                let thickness = rotor.thickness();
+                for cell in candidates {
+                    let x = centre_of(cell);
+                    let pos = disk.frame.position(&x);
+                    if pos.h.abs() > 0.5 * thickness
+                        || !rotor.blade.carries_load(pos.r)
+                        || pos.r <= 0.0
+                    {
+                        continue;
+                    }
+                    cells.push(disk.cell(
+                        rotor,
+                        cell,
+                        &x,
+                        &x,
+                        volumes[cell],
+                        volumes[cell] / thickness,
+                    ));
+                }
+            }
+        }
+        disk.cells = cells;
+        Ok(disk)
+    }
+
+    /// Checks a floating disk's (global) coverage against its policy: a warning, or an
+    /// error. None for other disks.
+    pub(crate) fn check_coverage(
+        &self,
+        rotor: &Rotor,
+        selection: &Selection,
+    ) -> Result<Option<String>> {
+        let (Selection::Floating(policy), Some(coverage)) = (selection, &self.coverage) else {
+            return Ok(None);
+        };
+        let uncovered = coverage.uncovered_fraction();
+        if coverage.cells == 0 {
+            return Err(Error::Input(format!(
+                "rotor \"{}\": the floating disk (centre {:?}, radius {}) cuts no cell: it lies entirely outside the mesh",
+                rotor.name(),
+                [self.frame.centre.x, self.frame.centre.y, self.frame.centre.z],
+                rotor.tip_radius()
+            )));
+        }
+        if uncovered > COVERAGE_TOLERANCE {
+            let message = format!(
+                "rotor \"{}\": {:.6}% of the disk area lies outside the mesh (located {} cells, disk area {} of {} m²)",
+                rotor.name(),
+                100.0 * uncovered,
+                coverage.cells,
+                coverage.area,
+                coverage.annulus_area
+            );
+            return match policy {
+                CoveragePolicy::Warn => Ok(Some(message)),
+                CoveragePolicy::Error => Err(Error::Input(message)),
+            };
+        }
+        Ok(None)
+    }
+
+    /// The precomputed geometry of host cell `cell` (centre `centre`, volume `volume`)
+    /// representing disk area `area` whose blade element sits at `at`.
+    fn cell(
+        &self,
+        rotor: &Rotor,
+        cell: usize,
+        at: &Point3,
+        centre: &Point3,
+        volume: Real,
+        area: Real,
+    ) -> DiskCell {
+        let tip = rotor.tip_radius();
+        let mut pos = self.frame.position(at);
+        // A floating cell's area centroid may sit a hair outside the annulus (or at the axis of
+        // a disk without cut-out); the blade element stays on the loaded span.
+        let min_r = rotor.root_radius().max(MIN_RADIUS_FRACTION * tip);
+        pos.r = pos.r.clamp(min_r, tip);
+        let section = rotor.blade.section(pos.r);
+        let radial_loss = if rotor.tip_loss.is_radial_only() && rotor.root_loss.is_none() {
+            rotor.tip_loss.factor(pos.r, tip, rotor.blades(), 0.0)
+        } else {
+            Real::NAN
+        };
+        let (sin_psi, cos_psi) = pos.psi.sin_cos();
+        DiskCell {
+            cell,
+            r: pos.r,
+            psi: pos.psi,
+            cos_psi,
+            sin_psi,
+            radial: self.frame.radial(pos.psi),
+            tangential: self.frame.tangential(pos.psi),
+            offset: centre - self.frame.centre,
+            area,
+            share: disk_area_share(rotor.blades(), area, pos.r),
+            inv_volume: 1.0 / volume,
+            chord: section.chord,
+            twist: section.twist - rotor.twist_reference,
+            airfoils: section.airfoils,
+            radial_loss,
+        }
+    }
+}
+
+/// Checks that every listed cell exists among the host's `n` cells.
+fn check_listed(rotor: &Rotor, list: &[usize], n: usize) -> Result<()> {
+    match list.iter().find(|&&c| c >= n) {
+        Some(&bad) => Err(Error::Input(format!(
+            "rotor \"{}\": listed cell {bad} does not exist (the host set {n} cells, indices 0..{})",
+            rotor.name(),
+            n.saturating_sub(1)
+        ))),
+        None => Ok(()),
+    }
+}

@@ -25,7 +25,7 @@ module vbm
        vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_cell_polyhedra, &
        vbm_model_set_rotor_pose, &
        vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_rotor_count, &
-       vbm_model_rotor_state, vbm_model_write_disk_loading_csv, &
+       vbm_model_rotor_state, vbm_model_rotor_state_sized, vbm_model_write_disk_loading_csv, &
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
        vbm_c_string, vbm_error_message
 
@@ -122,6 +122,17 @@ module vbm
        type(vbm_rotor_state), intent(out) :: out
        integer(c_int) :: status
      end function vbm_model_rotor_state
+
+     ! Writes at most size bytes: pass c_sizeof(state) of this module's vbm_rotor_state.
+     function vbm_model_rotor_state_sized(m, rotor, out, size) &
+          bind(c, name="vbm_model_rotor_state_sized") result(status)
+       import :: c_ptr, c_size_t, c_int, vbm_rotor_state
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       type(vbm_rotor_state), intent(inout) :: out
+       integer(c_size_t), value :: size
+       integer(c_int) :: status
+     end function vbm_model_rotor_state_sized
 
      function vbm_model_write_disk_loading_csv(m, rotor, path) &
           bind(c, name="vbm_model_write_disk_loading_csv") result(status)

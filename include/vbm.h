@@ -54,6 +54,10 @@
 // An internal error (a bug in vbm, caught before it crossed the boundary).
 #define VBM_ERR_PANIC 10
 
+// Size in bytes of `vbm_rotor_state` in vbm 0.1 (its fields up to `normal`), what
+// `vbm_model_rotor_state` writes: programs built against that header keep working.
+#define VBM_ROTOR_STATE_SIZE_0_1 192
+
 // An opaque model: rotors, the host's cells and their evaluation.
 typedef struct vbm_model vbm_model;
 
@@ -63,6 +67,10 @@ typedef void (*vbm_allreduce_fn)(double *buf, size_t n, void *ctx);
 
 // The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
 // degrees, coefficients as in SPEC §2).
+//
+// Growth policy: fields are only ever appended (never removed, reordered or retyped), each
+// 8 bytes, so the struct of an older header is a prefix of a newer one; read it with
+// `vbm_model_rotor_state_sized(m, i, &s, sizeof s)`, which writes nothing past `sizeof s`.
 typedef struct vbm_rotor_state {
   // Thrust along the disk normal [N].
   double thrust;
@@ -216,12 +224,28 @@ int vbm_model_compute_sources(struct vbm_model *m,
 // `out` must point to writable storage.
 int vbm_model_rotor_count(const struct vbm_model *m, size_t *out);
 
-// Writes the state of rotor `rotor` (0-based) to `*out`. Returns VBM_OK, VBM_ERR_NULL,
-// VBM_ERR_RANGE.
+// Writes the state of rotor `rotor` (0-based) to `*out`: the fields of vbm 0.1 only
+// (`VBM_ROTOR_STATE_SIZE_0_1` bytes, up to `normal`), whatever this library's struct holds
+// beyond them. New programs call `vbm_model_rotor_state_sized(m, rotor, &s, sizeof s)` to
+// get every field their header knows. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE.
 //
 // # Safety
-// `out` must point to a writable `vbm_rotor_state`.
+// `out` must point to at least `VBM_ROTOR_STATE_SIZE_0_1` writable bytes.
 int vbm_model_rotor_state(const struct vbm_model *m, size_t rotor, struct vbm_rotor_state *out);
+
+// Writes the state of rotor `rotor` (0-based) into the `size` bytes at `out`: the first
+// min(size, sizeof(vbm_rotor_state)) bytes of this library's struct, nothing beyond `size`.
+// Pass `sizeof(vbm_rotor_state)` of the header the program was built with; a program built
+// against an older header gets the fields it knows, one built against a newer header gets
+// the fields this library has and its own later fields left as they were. Returns VBM_OK,
+// VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE (`size` below `VBM_ROTOR_STATE_SIZE_0_1`).
+//
+// # Safety
+// `out` must point to `size` writable bytes.
+int vbm_model_rotor_state_sized(const struct vbm_model *m,
+                                size_t rotor,
+                                struct vbm_rotor_state *out,
+                                size_t size);
 
 // Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to
 // `path`. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_IO.

@@ -51,6 +51,10 @@ pub type vbm_allreduce_fn = Option<unsafe extern "C" fn(buf: *mut f64, n: usize,
 
 /// The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
 /// degrees, coefficients as in SPEC §2).
+///
+/// Growth policy: fields are only ever appended (never removed, reordered or retyped), each
+/// 8 bytes, so the struct of an older header is a prefix of a newer one; read it with
+/// `vbm_model_rotor_state_sized(m, i, &s, sizeof s)`, which writes nothing past `sizeof s`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct vbm_rotor_state {
@@ -97,19 +101,14 @@ fn set_error(message: String) {
     LAST_ERROR.with(|e| *e.borrow_mut() = message);
 }
 
+/// The status of an error, by its kind (an airfoil that would not load: the kind of why).
 fn status_of(error: &Error) -> c_int {
     match error {
         Error::Io { .. } => VBM_ERR_IO,
         Error::Parse { .. } | Error::Invalid { .. } => VBM_ERR_PARSE,
-        Error::Config { problems, .. }
-            if problems
-                .iter()
-                .any(|p| p.message.starts_with("cannot load the airfoil")) =>
-        {
-            VBM_ERR_IO
-        }
+        Error::Airfoil { source, .. } => status_of(source),
         Error::Config { .. } => VBM_ERR_CONFIG,
-        Error::Input(_) => VBM_ERR_INPUT,
+        Error::Input(_) | Error::Diverged(_) | Error::System(_) => VBM_ERR_INPUT,
         Error::Size(_) => VBM_ERR_SIZE,
         Error::Range(_) => VBM_ERR_RANGE,
         Error::Order(_) => VBM_ERR_ORDER,
@@ -160,6 +159,7 @@ unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T],
     if len == 0 {
         return Ok(&[]);
     }
+    fits_in_memory::<T>(len, what)?;
     if ptr.is_null() {
         return Err(Failure(
             VBM_ERR_NULL,
@@ -167,6 +167,31 @@ unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T],
         ));
     }
     Ok(std::slice::from_raw_parts(ptr, len))
+}
+
+/// `len` values of `T` fit in one allocation (at most isize::MAX bytes), as a slice needs.
+fn fits_in_memory<T>(len: usize, what: &str) -> Result<(), Failure> {
+    if len <= isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        Ok(())
+    } else {
+        Err(Failure(
+            VBM_ERR_SIZE,
+            format!("{what}: {len} values cannot exist in memory; check the count passed"),
+        ))
+    }
+}
+
+/// `per` × `n` values of `what` (3 per cell for vectors), or a size error where the product
+/// overflows.
+fn values_for(n: usize, per: usize, what: &str) -> Result<usize, Failure> {
+    n.checked_mul(per).ok_or_else(|| {
+        Failure(
+            VBM_ERR_SIZE,
+            format!(
+                "{what}: {per} × {n} values overflow the address space; check the count passed"
+            ),
+        )
+    })
 }
 
 /// A mutable slice of `len` values at `ptr`; NULL is accepted only when `len` is 0.
@@ -177,6 +202,7 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize, what: &str) -> Result<&'a mu
     if len == 0 {
         return Ok(&mut []);
     }
+    fits_in_memory::<T>(len, what)?;
     if ptr.is_null() {
         return Err(Failure(
             VBM_ERR_NULL,
@@ -319,7 +345,7 @@ pub unsafe extern "C" fn vbm_model_set_cells(
 ) -> c_int {
     guard("vbm_model_set_cells", || {
         let model = model_mut(m)?;
-        let centres = slice(centres, 3 * n, "centres")?;
+        let centres = slice(centres, values_for(n, 3, "centres")?, "centres")?;
         let volumes = slice(volumes, n, "volumes")?;
         model.set_cells(centres, volumes)?;
         Ok(())
@@ -344,8 +370,8 @@ pub unsafe extern "C" fn vbm_model_set_cell_boxes(
         let model = model_mut(m)?;
         check_n(model, n)?;
         model.set_cell_boxes(
-            slice(box_min, 3 * n, "box_min")?,
-            slice(box_max, 3 * n, "box_max")?,
+            slice(box_min, values_for(n, 3, "box_min")?, "box_min")?,
+            slice(box_max, values_for(n, 3, "box_max")?, "box_max")?,
         )?;
         Ok(())
     })
@@ -378,7 +404,7 @@ pub unsafe extern "C" fn vbm_model_set_cell_polyhedra(
             slice(cell_faces, n + 1, "cell_faces")?,
             slice(face_nodes, n_faces + 1, "face_nodes")?,
             slice(nodes, n_nodes, "nodes")?,
-            slice(vertices, 3 * n_vertices, "vertices")?,
+            slice(vertices, values_for(n_vertices, 3, "vertices")?, "vertices")?,
         )?;
         Ok(())
     })
@@ -500,13 +526,13 @@ pub unsafe extern "C" fn vbm_model_compute_sources(
                 ),
             ));
         }
-        let velocity = slice(velocity, 3 * n, "velocity")?;
+        let velocity = slice(velocity, values_for(n, 3, "velocity")?, "velocity")?;
         let density = if density.is_null() {
             None
         } else {
             Some(slice(density, n, "density")?)
         };
-        let source = slice_mut(source, 3 * n, "source")?;
+        let source = slice_mut(source, values_for(n, 3, "source")?, "source")?;
         let implicit = if implicit_coeff.is_null() {
             None
         } else {
@@ -531,11 +557,17 @@ pub unsafe extern "C" fn vbm_model_rotor_count(m: *const vbm_model, out: *mut us
     })
 }
 
-/// Writes the state of rotor `rotor` (0-based) to `*out`. Returns VBM_OK, VBM_ERR_NULL,
-/// VBM_ERR_RANGE.
+/// Size in bytes of `vbm_rotor_state` in vbm 0.1 (its fields up to `normal`), what
+/// `vbm_model_rotor_state` writes: programs built against that header keep working.
+pub const VBM_ROTOR_STATE_SIZE_0_1: usize = 192;
+
+/// Writes the state of rotor `rotor` (0-based) to `*out`: the fields of vbm 0.1 only
+/// (`VBM_ROTOR_STATE_SIZE_0_1` bytes, up to `normal`), whatever this library's struct holds
+/// beyond them. New programs call `vbm_model_rotor_state_sized(m, rotor, &s, sizeof s)` to
+/// get every field their header knows. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE.
 ///
 /// # Safety
-/// `out` must point to a writable `vbm_rotor_state`.
+/// `out` must point to at least `VBM_ROTOR_STATE_SIZE_0_1` writable bytes.
 #[no_mangle]
 pub unsafe extern "C" fn vbm_model_rotor_state(
     m: *const vbm_model,
@@ -543,37 +575,87 @@ pub unsafe extern "C" fn vbm_model_rotor_state(
     out: *mut vbm_rotor_state,
 ) -> c_int {
     guard("vbm_model_rotor_state", || {
-        let model = model(m)?;
-        let index = rotor_index(model, rotor)?;
-        let out = out.as_mut().ok_or_else(|| null("out"))?;
-        let s = model.rotor_state(index).expect("index checked");
-        let l = &s.loads;
-        let disk = model.disk(index).expect("index checked");
-        let frame = disk.frame();
-        *out = vbm_rotor_state {
-            thrust: l.thrust,
-            torque: l.torque,
-            power: l.power,
-            mx: l.mx,
-            my: l.my,
-            ct: l.ct,
-            cq: l.cq,
-            cp: l.cp,
-            cmx: l.cmx,
-            cmy: l.cmy,
-            collective_deg: s.pitch.collective.to_degrees(),
-            cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
-            cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
-            trim_residual: s.trim_residual,
-            trim_iterations: s.trim_iterations as u64,
-            disk_cells_local: disk.cells().len() as u64,
-            disk_cells_global: l.disk_cells as u64,
-            disk_area: l.disk_area,
-            centre: frame.centre.coords.into(),
-            normal: frame.normal.into(),
-        };
-        Ok(())
+        write_rotor_state(m, rotor, out, VBM_ROTOR_STATE_SIZE_0_1)
     })
+}
+
+/// Writes the state of rotor `rotor` (0-based) into the `size` bytes at `out`: the first
+/// min(size, sizeof(vbm_rotor_state)) bytes of this library's struct, nothing beyond `size`.
+/// Pass `sizeof(vbm_rotor_state)` of the header the program was built with; a program built
+/// against an older header gets the fields it knows, one built against a newer header gets
+/// the fields this library has and its own later fields left as they were. Returns VBM_OK,
+/// VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE (`size` below `VBM_ROTOR_STATE_SIZE_0_1`).
+///
+/// # Safety
+/// `out` must point to `size` writable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_state_sized(
+    m: *const vbm_model,
+    rotor: usize,
+    out: *mut vbm_rotor_state,
+    size: usize,
+) -> c_int {
+    guard("vbm_model_rotor_state_sized", || {
+        if size < VBM_ROTOR_STATE_SIZE_0_1 {
+            return Err(Failure(
+                VBM_ERR_SIZE,
+                format!(
+                    "size = {size} bytes is smaller than any vbm_rotor_state ({VBM_ROTOR_STATE_SIZE_0_1} bytes in vbm 0.1); pass sizeof(vbm_rotor_state)"
+                ),
+            ));
+        }
+        write_rotor_state(m, rotor, out, size)
+    })
+}
+
+/// The state of rotor `rotor`, its first min(`size`, struct size) bytes copied to `out`.
+///
+/// # Safety
+/// `out` must point to `size` writable bytes (or be NULL: an error).
+unsafe fn write_rotor_state(
+    m: *const vbm_model,
+    rotor: usize,
+    out: *mut vbm_rotor_state,
+    size: usize,
+) -> Result<(), Failure> {
+    let model = model(m)?;
+    let index = rotor_index(model, rotor)?;
+    if out.is_null() {
+        return Err(null("out"));
+    }
+    let s = model.rotor_state(index).expect("index checked");
+    let l = &s.loads;
+    let disk = model.disk(index).expect("index checked");
+    let frame = disk.frame();
+    let state = vbm_rotor_state {
+        thrust: l.thrust,
+        torque: l.torque,
+        power: l.power,
+        mx: l.mx,
+        my: l.my,
+        ct: l.ct,
+        cq: l.cq,
+        cp: l.cp,
+        cmx: l.cmx,
+        cmy: l.cmy,
+        collective_deg: s.pitch.collective.to_degrees(),
+        cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
+        cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
+        trim_residual: s.trim_residual,
+        trim_iterations: s.trim_iterations as u64,
+        disk_cells_local: disk.cells().len() as u64,
+        disk_cells_global: l.disk_cells as u64,
+        disk_area: l.disk_area,
+        centre: frame.centre.coords.into(),
+        normal: frame.normal.into(),
+    };
+    let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
+    std::ptr::copy_nonoverlapping(
+        (&state as *const vbm_rotor_state).cast::<u8>(),
+        out.cast::<u8>(),
+        bytes,
+    );
+    Ok(())
 }
 
 /// Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to
@@ -673,6 +755,49 @@ mod tests {
             LAST_ERROR.with(|e| e.borrow().clone()),
             "vbm_test: 3 values for 2 cells"
         );
+    }
+
+    /// The 0.1 size constant is the struct's size until a field is appended.
+    #[test]
+    fn the_0_1_state_size_is_a_prefix_of_the_struct() {
+        assert!(std::mem::size_of::<vbm_rotor_state>() >= VBM_ROTOR_STATE_SIZE_0_1);
+        assert_eq!(
+            std::mem::offset_of!(vbm_rotor_state, normal) + 24,
+            VBM_ROTOR_STATE_SIZE_0_1
+        );
+    }
+
+    /// Counts whose array sizes overflow are size errors, not undefined behaviour.
+    #[test]
+    fn overflowing_counts_are_size_errors() {
+        let json = std::ffi::CString::new(
+            r#"{"rotors": [{"name": "d", "centre": [0, 0, 0], "tip_radius": 1, "blades": 2,
+                "rpm": 300, "thickness": 0.1, "loading": "prescribed",
+                "prescribed": {"uniform_ct": 0.004}}]}"#,
+        )
+        .unwrap();
+        let mut m = std::ptr::null_mut();
+        let values = [0.0f64; 3];
+        // SAFETY: valid strings and a handle slot; the huge counts are refused before any
+        // pointer is read.
+        unsafe {
+            assert_eq!(
+                vbm_model_create_from_string(json.as_ptr(), std::ptr::null(), &mut m),
+                VBM_OK
+            );
+            let n = usize::MAX / 2;
+            assert_eq!(
+                vbm_model_set_cells(m, n, values.as_ptr(), values.as_ptr()),
+                VBM_ERR_SIZE
+            );
+            let message = LAST_ERROR.with(|e| e.borrow().clone());
+            assert!(message.contains("overflow"), "{message}");
+            assert_eq!(
+                vbm_model_set_cells(m, usize::MAX / 8, values.as_ptr(), values.as_ptr()),
+                VBM_ERR_SIZE
+            );
+            vbm_model_destroy(m);
+        }
     }
 
     /// The state carries the disk's current centre and unit normal (what a host needs to

@@ -11,25 +11,49 @@ pub enum Error {
     /// A file could not be read or written.
     #[error("{}: {source}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the system said.
         #[source]
         source: std::io::Error,
     },
     /// Malformed input at a known line of a file (1-based).
     #[error("{}:{line}: {message}", file.display())]
     Parse {
+        /// The file.
         file: PathBuf,
+        /// Line number (1-based).
         line: usize,
+        /// What was wrong, what was expected.
         message: String,
     },
     /// Well-formed input that cannot be used, with no single line to blame.
     #[error("{}: {message}", file.display())]
-    Invalid { file: PathBuf, message: String },
+    Invalid {
+        /// The file.
+        file: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// Problems in a configuration, all of them, each with its JSON path.
     #[error("{origin}: {} problem(s) in the configuration:{}", problems.len(), list(problems))]
     Config {
+        /// The configuration file, or `<string>`.
         origin: String,
+        /// Every problem found.
         problems: Vec<crate::config::Problem>,
+    },
+    /// An airfoil file named by a configuration could not be loaded; `source` says why (an
+    /// I/O or a parse error).
+    #[error("{origin}: 1 problem(s) in the configuration:\n  - {key}: cannot load the airfoil: {source}")]
+    Airfoil {
+        /// The configuration file, or `<string>`.
+        origin: String,
+        /// JSON path of the airfoil's key, e.g. `rotors[0].airfoils.naca0012`.
+        key: String,
+        /// Why the file could not be loaded.
+        #[source]
+        source: Box<Error>,
     },
     /// Bad values passed to a call (NaN velocity, negative volume, ...).
     #[error("{0}")]
@@ -43,6 +67,12 @@ pub enum Error {
     /// A call made before what it needs (e.g. computing sources before the cells are set).
     #[error("{0}")]
     Order(String),
+    /// An iteration that diverged or found no solution (inflow, momentum balance).
+    #[error("{0}")]
+    Diverged(String),
+    /// The system refused a resource (worker threads).
+    #[error("{0}")]
+    System(String),
 }
 
 fn list(problems: &[crate::config::Problem]) -> String {

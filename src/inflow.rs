@@ -381,7 +381,7 @@ impl Standalone {
             }
         }
         if !x.iter().all(|v| v.is_finite()) {
-            return Err(Error::Input(format!(
+            return Err(Error::Diverged(format!(
                 "rotor \"{}\": the inflow iteration diverged",
                 self.model.rotors()[index].name()
             )));
@@ -498,7 +498,7 @@ impl Standalone {
             bisection.take(&gaps);
         }
         let velocities = bisection.roots().map_err(|ring| {
-            Error::Input(format!(
+            Error::Diverged(format!(
                 "rotor \"{name}\": no BEMT solution at r = {:.4} m (ring {ring}): the ring's thrust and momentum do not balance for any inflow",
                 radii[ring]
             ))

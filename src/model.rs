@@ -101,7 +101,7 @@ impl Model {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| Error::Input(format!("cannot start {threads} worker threads: {e}")))?;
+            .map_err(|e| Error::System(format!("cannot start {threads} worker threads: {e}")))?;
         let warnings = vec![None; rotors.len()];
         Ok(Model {
             selections: rotors.iter().map(|r| r.selection.clone()).collect(),

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use crate::airfoil::format;
 use crate::airfoil::Airfoil;
 use crate::blade::{Blade, Flapping, Pitch, Station};
-use crate::config::{DiskMode, LoadingKind, Problem, RotorConfig, TipLossModel};
+use crate::config::{DiskMode, LoadingKind, RotorConfig, TipLossModel};
 use crate::disk::Selection;
 use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
@@ -118,13 +118,10 @@ impl Rotor {
         let mut airfoils = Vec::with_capacity(names.len());
         for name in &names {
             let path = base_dir.join(&config.airfoils[*name]);
-            let airfoil = cache.get(&path).map_err(|e| Error::Config {
+            let airfoil = cache.get(&path).map_err(|e| Error::Airfoil {
                 origin: origin.to_string(),
-                problems: vec![Problem {
-                    path: format!("rotors[{index}].airfoils.{name}"),
-                    line: None,
-                    message: format!("cannot load the airfoil: {e}"),
-                }],
+                key: format!("rotors[{index}].airfoils.{name}"),
+                source: Box::new(e),
             })?;
             airfoils.push(airfoil);
         }

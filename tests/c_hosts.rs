@@ -377,3 +377,27 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
         );
     }
 }
+
+/// A host compiled against the vbm 0.1 header runs against this library and finds nothing
+/// written past its `vbm_rotor_state`; against the current header, `_sized` writes exactly
+/// the bytes it is given (also under valgrind when it is there).
+#[test]
+fn a_host_built_against_the_0_1_header_still_runs_and_nothing_is_written_past_its_struct() {
+    let Some(cc) = tool("gcc") else { return };
+    let out = build_dir();
+    for (name, flags) in [
+        ("old_header", vec!["-Itests/fixtures/abi"]),
+        ("current_header", vec!["-Iinclude", "-DCURRENT"]),
+    ] {
+        let exe = out.join(name);
+        let mut cmd = Command::new(&cc);
+        cmd.args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-g"])
+            .args(&flags)
+            .arg("tests/c/old_header.c")
+            .arg("-o")
+            .arg(&exe);
+        run(link_dynamic(&mut cmd));
+        let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+        assert!(output.contains("0 failed"), "{name}: {output}");
+    }
+}

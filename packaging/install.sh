@@ -1,15 +1,20 @@
 #!/usr/bin/env bash
 # Builds vbm and installs the C/Fortran interface under PREFIX (default /usr/local):
 #   PREFIX/lib/libvbm.so, PREFIX/lib/libvbm.a, PREFIX/include/vbm.h, PREFIX/include/vbm.f90,
-#   PREFIX/lib/pkgconfig/vbm.pc
+#   PREFIX/lib/pkgconfig/vbm.pc, PREFIX/lib/cmake/vbm/vbmConfig{,Version}.cmake
 # Then:  cc host.c $(pkg-config --cflags --libs vbm)
+#   or, in CMake:  find_package(vbm 0.1 REQUIRED)  target_link_libraries(host vbm::vbm)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 prefix=${1:-/usr/local}
-cargo build --release --lib
-install -d "$prefix/lib/pkgconfig" "$prefix/include"
+cargo build --release -p vbm --lib
+version=$(sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1)
+install -d "$prefix/lib/pkgconfig" "$prefix/lib/cmake/vbm" "$prefix/include"
 install -m 0755 target/release/libvbm.so "$prefix/lib/"
 install -m 0644 target/release/libvbm.a "$prefix/lib/"
 install -m 0644 include/vbm.h include/vbm.f90 "$prefix/include/"
 sed "s|@PREFIX@|$prefix|" packaging/vbm.pc.in > "$prefix/lib/pkgconfig/vbm.pc"
+for f in vbmConfig vbmConfigVersion; do
+  sed "s|@VERSION@|$version|" "packaging/$f.cmake.in" > "$prefix/lib/cmake/vbm/$f.cmake"
+done
 echo "installed vbm into $prefix (pkg-config: PKG_CONFIG_PATH=$prefix/lib/pkgconfig)"

@@ -29,7 +29,6 @@ pub mod airfoil;
 pub mod blade;
 pub mod capi;
 pub mod config;
-pub mod config_reference;
 pub mod disk;
 pub mod error;
 mod evaluation;

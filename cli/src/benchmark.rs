@@ -9,10 +9,10 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use crate::case_file::Case;
 use crate::flow::Coupled;
 use crate::Result;
 use vbm::airfoil::{format, Airfoil};
-use vbm::config::Config;
 use vbm::math::Real;
 use vbm::Model;
 
@@ -167,12 +167,9 @@ impl BoxMesh {
 
 /// The built-in solver on the hover case at `case` (the README example), with its grid.
 pub fn hover(case: &Path) -> Result<Coupled> {
-    let (config, source) = Config::from_file(case)?;
-    let model = Model::from_config(&config, &source, None)?;
-    let flow = config.flow.as_ref().ok_or_else(|| {
-        crate::Error::Case(format!("{}: has no \"flow\" section", case.display()))
-    })?;
-    Coupled::new(model, flow)
+    let case = Case::from_file(case)?;
+    let model = Model::from_config(&case.config, &case.source, None)?;
+    Coupled::new(model, case.flow()?)
 }
 
 /// The median time of `f`, called at least `min_calls` times and until `budget` has passed

@@ -15,12 +15,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::json;
 
+use crate::case_file::{Case, FlowConfig, FlowModel};
 use crate::error::{Error, Result};
 use crate::flow::{ConvergenceRecord, Coupled};
 use crate::plot::{self, Series};
 use crate::vtk::{self, Field};
 use vbm::airfoil::ClampCounts;
-use vbm::config::{Config, FlowConfig, FlowModel, Source};
 use vbm::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
 use vbm::loads::RotorLoads;
 use vbm::math::Real;
@@ -70,21 +70,14 @@ pub struct RunSummary {
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
 /// relative to the case's folder); `progress` shows a progress bar on the terminal.
 pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSummary> {
-    let (config, source) = Config::from_file(path)?;
-    let Some(flow) = config.flow.clone() else {
-        return Err(Error::Case(format!(
-            "{}: a case needs a \"flow\" section, e.g. \"flow\": {{\"model\": \"bemt\", \"freestream\": [0, 0, 0]}}",
-            path.display()
-        )));
-    };
+    let case = Case::from_file(path)?;
+    let flow = case.flow()?.clone();
     let dir = match output {
         Some(dir) => dir.to_path_buf(),
-        None => source
-            .base_dir
-            .join(config.output.as_ref().map_or("out", |o| o.dir.as_str())),
+        None => case.source.base_dir.join(&case.output.dir),
     };
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
-    let model = Model::from_config(&config, &source, config.threads)?;
+    let model = Model::from_config(&case.config, &case.source, case.config.threads)?;
     let start = Instant::now();
     let inflow = match flow.model {
         FlowModel::Uniform => InflowModel::Uniform {
@@ -505,7 +498,8 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
 }
 
 /// A description of what a configuration will do, for `vbm check`: rotors, frames, tables.
-pub fn describe(config: &Config, source: &Source) -> Result<String> {
+pub fn describe(case: &Case) -> Result<String> {
+    let (config, source) = (&case.config, &case.source);
     let model = Model::from_config(config, source, Some(1))?;
     let mut out = String::new();
     for (i, rotor) in model.rotors().iter().enumerate() {
@@ -551,7 +545,7 @@ pub fn describe(config: &Config, source: &Source) -> Result<String> {
             ));
         }
     }
-    if let Some(flow) = &config.flow {
+    if let Some(flow) = &case.flow {
         if flow.model == FlowModel::Cfd {
             let coupled = Coupled::new(model, flow)?;
             let grid = &coupled.solver().grid;

@@ -4,6 +4,7 @@
 
 pub mod benchmark;
 pub mod case;
+pub mod case_file;
 pub mod convergence;
 pub mod error;
 pub mod flow;

@@ -166,7 +166,7 @@ fn main() -> ExitCode {
         } => run_case(&case, output.as_deref(), quiet),
         Command::Check { config } => check(&config),
         Command::ConfigReference => {
-            say_raw!("{}", vbm::config_reference::markdown());
+            say_raw!("{}", vbm_cli::case_file::reference());
             Ok(())
         }
         Command::Bench(args) => bench(&args),
@@ -233,12 +233,10 @@ fn bench(args: &BenchArgs) -> Result<(), String> {
 }
 
 fn grid(path: &Path) -> Result<(), String> {
-    let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
-    let flow = config
-        .flow
-        .as_ref()
-        .ok_or_else(|| format!("{}: has no \"flow\" section", path.display()))?;
-    let model = vbm::Model::from_config(&config, &source, None).map_err(|e| e.to_string())?;
+    let case = vbm_cli::case_file::Case::from_file(path).map_err(|e| e.to_string())?;
+    let flow = case.flow().map_err(|e| e.to_string())?;
+    let model =
+        vbm::Model::from_config(&case.config, &case.source, None).map_err(|e| e.to_string())?;
     let grid = vbm_cli::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
     let faces: Vec<&[f64]> = grid.axes.iter().map(|a| a.faces.as_slice()).collect();
     let json = serde_json::json!({
@@ -251,8 +249,8 @@ fn grid(path: &Path) -> Result<(), String> {
 }
 
 fn check(path: &Path) -> Result<(), String> {
-    let (config, source) = vbm::config::Config::from_file(path).map_err(|e| e.to_string())?;
-    let text = vbm_cli::case::describe(&config, &source).map_err(|e| e.to_string())?;
+    let case = vbm_cli::case_file::Case::from_file(path).map_err(|e| e.to_string())?;
+    let text = vbm_cli::case::describe(&case).map_err(|e| e.to_string())?;
     say_raw!("{text}");
     say!("{}: OK", path.display());
     Ok(())

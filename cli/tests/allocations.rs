@@ -42,11 +42,11 @@ fn per_call(calls: usize, mut f: impl FnMut()) -> f64 {
 fn flow_iterations_do_not_allocate_per_cell() {
     let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .join("examples/hover.json");
-    let (mut case, source_file) = vbm::config::Config::from_file(&path).unwrap();
-    let flow = case.flow.as_mut().unwrap();
+    let case = vbm_cli::case_file::Case::from_file(&path).unwrap();
+    let mut flow = case.flow().unwrap().clone();
     flow.grid.cells_per_radius = 3.0;
-    let model = vbm::Model::from_config(&case, &source_file, None).unwrap();
-    let mut run = vbm_cli::flow::Coupled::new(model, case.flow.as_ref().unwrap()).unwrap();
+    let model = vbm::Model::from_config(&case.config, &case.source, None).unwrap();
+    let mut run = vbm_cli::flow::Coupled::new(model, &flow).unwrap();
     let cells = run.solver().grid.cell_count();
     let rate = per_call(50, || {
         run.iterate().unwrap();

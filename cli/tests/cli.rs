@@ -345,9 +345,9 @@ fn grid_prints_the_solver_grid() {
         String::from_utf8_lossy(&output.stderr)
     );
     let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
-    let (config, source) = vbm::config::Config::from_file(&case).unwrap();
-    let model = vbm::Model::from_config(&config, &source, Some(1)).unwrap();
-    let run = vbm_cli::flow::Coupled::new(model, config.flow.as_ref().unwrap()).unwrap();
+    let case = vbm_cli::case_file::Case::from_file(&case).unwrap();
+    let model = vbm::Model::from_config(&case.config, &case.source, Some(1)).unwrap();
+    let run = vbm_cli::flow::Coupled::new(model, case.flow().unwrap()).unwrap();
     let grid = &run.solver().grid;
     assert_eq!(printed["cells"], serde_json::json!(grid.dims()));
     for (a, axis) in grid.axes.iter().enumerate() {
@@ -360,5 +360,5 @@ fn grid_prints_the_solver_grid() {
         .output()
         .unwrap();
     assert!(!bad.status.success());
-    assert!(String::from_utf8_lossy(&bad.stderr).contains("has no \"flow\" section"));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("needs a \"flow\" section"));
 }

@@ -7,19 +7,20 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use serde_json::{json, Value};
-use vbm::config::{Config, Source};
+use vbm::config::Source;
 use vbm::model::Model;
+use vbm_cli::case_file::Case;
 use vbm_cli::flow::Coupled;
 
 fn coupled(case: &Value) -> Coupled {
     let text = serde_json::to_string_pretty(case).unwrap();
-    let config = Config::parse(&text, "<test>").unwrap();
     let source = Source {
         origin: "<test>".into(),
         base_dir: Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples"),
     };
-    let model = Model::from_config(&config, &source, None).unwrap();
-    Coupled::new(model, config.flow.as_ref().unwrap()).unwrap()
+    let case = Case::parse(&text, source).unwrap();
+    let model = Model::from_config(&case.config, &case.source, None).unwrap();
+    Coupled::new(model, case.flow().unwrap()).unwrap()
 }
 
 fn example(name: &str) -> Value {

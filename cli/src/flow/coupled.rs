@@ -14,8 +14,8 @@
 
 use super::grid::{Axis, Grid};
 use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
+use crate::case_file::FlowConfig;
 use crate::error::{Error, Result};
-use vbm::config::FlowConfig;
 use vbm::frames::DiskFrame;
 use vbm::math::{Real, Vector3};
 use vbm::trim::TrimStatus;

@@ -1,0 +1,302 @@
+//! The checks of a parsed configuration: every value against its range and the keys against
+//! each other, all problems collected with their paths.
+
+use super::problems::{JsonPath, Problems};
+use super::schema::{BladeConfig, Config, DiskMode, LoadingKind, RotorConfig};
+
+impl Config {
+    /// Records every problem of a parsed configuration.
+    pub(super) fn check(&self, p: &mut Problems) {
+        let root = JsonPath::default();
+        let fluid = root.key("fluid");
+        p.positive(&fluid.key("density"), self.fluid.density);
+        p.positive(&fluid.key("viscosity"), self.fluid.viscosity);
+        p.positive(&fluid.key("speed_of_sound"), self.fluid.speed_of_sound);
+        if self.threads == Some(0) {
+            p.add(
+                &root.key("threads"),
+                "must be ≥ 1 (or left out for the default)",
+            );
+        }
+        if self.rotors.is_empty() {
+            p.add(&root.key("rotors"), "must hold at least one rotor");
+        }
+        let rotors = root.key("rotors");
+        for (i, rotor) in self.rotors.iter().enumerate() {
+            rotor.check(&rotors.index(i), p);
+            if let Some(j) = self.rotors[..i].iter().position(|r| r.name == rotor.name) {
+                p.add(
+                    &rotors.index(i).key("name"),
+                    format!(
+                        "\"{}\" is also the name of rotors[{j}]; names must differ",
+                        rotor.name
+                    ),
+                );
+            }
+        }
+    }
+}
+
+impl RotorConfig {
+    fn check(&self, at: &JsonPath, p: &mut Problems) {
+        if self.name.trim().is_empty() {
+            p.add(&at.key("name"), "must not be empty");
+        }
+        for (k, &v) in self.centre.iter().enumerate() {
+            p.finite(&at.key("centre").index(k), v);
+        }
+        if let Some(normal) = self.normal {
+            if self.pitch_deg.is_some() || self.bank_deg.is_some() {
+                p.add(
+                    &at.key("normal"),
+                    "give either normal or pitch_deg/bank_deg, not both",
+                );
+            }
+            let norm = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+            if !(norm.is_finite() && norm > 0.0) {
+                p.add(
+                    &at.key("normal"),
+                    format!("must be a non-zero finite vector, got {normal:?}"),
+                );
+            }
+        }
+        for (key, value) in [("pitch_deg", self.pitch_deg), ("bank_deg", self.bank_deg)] {
+            if let Some(v) = value {
+                p.finite(&at.key(key), v);
+            }
+        }
+        p.positive(&at.key("tip_radius"), self.tip_radius);
+        if !(self.root_radius.is_finite()
+            && self.root_radius >= 0.0
+            && self.root_radius < self.tip_radius)
+        {
+            p.add(
+                &at.key("root_radius"),
+                format!(
+                    "must satisfy 0 ≤ root_radius < tip_radius ({}), got {}",
+                    self.tip_radius, self.root_radius
+                ),
+            );
+        }
+        match (self.mode, self.thickness) {
+            (DiskMode::Embedded, None) => p.add(
+                &at.key("thickness"),
+                "is required for an embedded disk (the slab thickness [m])",
+            ),
+            (_, Some(t)) => p.positive(&at.key("thickness"), t),
+            (DiskMode::Floating, None) => {}
+        }
+        if self.mode == DiskMode::Floating && self.cells.is_some() {
+            p.add(
+                &at.key("cells"),
+                "lists cells of an embedded disk; a floating disk finds its cells from the cell geometry",
+            );
+        }
+        if self.blades == 0 {
+            p.add(&at.key("blades"), "must be ≥ 1, got 0");
+        }
+        p.positive(&at.key("rpm"), self.rpm);
+        if let Some(v) = self.advance_speed {
+            p.finite(&at.key("advance_speed"), v);
+        }
+        if self.advance_speed.is_some() && !self.propeller {
+            p.add(
+                &at.key("advance_speed"),
+                "is used only with \"propeller\": true",
+            );
+        }
+        match self.loading {
+            LoadingKind::Bet => match &self.blade {
+                Some(blade) => self.check_blade(blade, at, p),
+                None => p.add(
+                    &at.key("blade"),
+                    "is required for \"bet\" loading (or set \"loading\": \"prescribed\")",
+                ),
+            },
+            LoadingKind::Prescribed => self.check_prescribed(at, p),
+        }
+        let pitch = at.key("pitch");
+        p.finite(&pitch.key("collective_deg"), self.pitch.collective_deg);
+        p.finite(&pitch.key("cyclic_cos_deg"), self.pitch.cyclic_cos_deg);
+        p.finite(&pitch.key("cyclic_sin_deg"), self.pitch.cyclic_sin_deg);
+        if let Some(x) = self.pitch.collective_reference_r_over_r {
+            if !(x.is_finite() && x > 0.0 && x <= 1.0) {
+                p.add(
+                    &pitch.key("collective_reference_r_over_R"),
+                    format!("must lie in (0, 1], got {x}"),
+                );
+            }
+        }
+        let flapping = at.key("flapping");
+        p.finite(&flapping.key("coning_deg"), self.flapping.coning_deg);
+        p.finite(&flapping.key("cos_deg"), self.flapping.cos_deg);
+        p.finite(&flapping.key("sin_deg"), self.flapping.sin_deg);
+        let trim = at.key("trim");
+        let t = &self.trim;
+        if t.update_frequency == 0 {
+            p.add(&trim.key("update_frequency"), "must be ≥ 1, got 0");
+        }
+        if !(t.relaxation > 0.0 && t.relaxation <= 1.0) {
+            p.add(
+                &trim.key("relaxation"),
+                format!("must lie in (0, 1], got {}", t.relaxation),
+            );
+        }
+        p.positive(&trim.key("perturbation_deg"), t.perturbation_deg);
+        p.positive(&trim.key("max_step_deg"), t.max_step_deg);
+        p.positive(&trim.key("cyclic_limit_deg"), t.cyclic_limit_deg);
+        p.positive(&trim.key("tolerance"), t.tolerance);
+        let [lo, hi] = t.collective_limits_deg;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            p.add(
+                &trim.key("collective_limits_deg"),
+                format!("must be [low, high] with low < high, got [{lo}, {hi}]"),
+            );
+        }
+        for (key, v) in [
+            ("ct", t.target.ct),
+            ("cmx", t.target.cmx),
+            ("cmy", t.target.cmy),
+        ] {
+            p.finite(&trim.key("target").key(key), v);
+        }
+        let tip = at.key("tip_loss");
+        if !(self.tip_loss.limit > 0.0 && self.tip_loss.limit < 1.0) {
+            p.add(
+                &tip.key("limit"),
+                format!("must lie in (0, 1), got {}", self.tip_loss.limit),
+            );
+        }
+        if !(self.tip_loss.tuning.is_finite() && self.tip_loss.tuning >= 1.0) {
+            p.add(
+                &tip.key("tuning"),
+                format!(
+                    "must be ≥ 1 (1 is classical Prandtl), got {}",
+                    self.tip_loss.tuning
+                ),
+            );
+        }
+    }
+
+    fn check_prescribed(&self, at: &JsonPath, p: &mut Problems) {
+        let here = at.key("prescribed");
+        let Some(table) = &self.prescribed else {
+            p.add(&here, "is required for \"prescribed\" loading: {\"uniform_ct\": CT} or {\"r_over_R\": [...], \"dct_dr\": [...], \"dcq_dr\": [...]}");
+            return;
+        };
+        match table.uniform_ct {
+            Some(ct) => {
+                p.finite(&here.key("uniform_ct"), ct);
+                if !table.r_over_r.is_empty() {
+                    p.add(
+                        &here.key("r_over_R"),
+                        "give either uniform_ct or a radial table, not both",
+                    );
+                }
+            }
+            None => {
+                let n = table.r_over_r.len();
+                if n < 2 {
+                    p.add(
+                        &here.key("r_over_R"),
+                        format!("needs at least 2 stations, got {n}"),
+                    );
+                }
+                if table.dct_dr.len() != n {
+                    p.add(
+                        &here.key("dct_dr"),
+                        format!("has {} values for {n} stations", table.dct_dr.len()),
+                    );
+                }
+                if !table.dcq_dr.is_empty() && table.dcq_dr.len() != n {
+                    p.add(
+                        &here.key("dcq_dr"),
+                        format!("has {} values for {n} stations", table.dcq_dr.len()),
+                    );
+                }
+                for (k, &x) in table.r_over_r.iter().enumerate() {
+                    if !(x.is_finite() && (0.0..=1.0).contains(&x))
+                        || (k > 0 && x <= table.r_over_r[k - 1])
+                    {
+                        p.add(
+                            &here.key("r_over_R").index(k),
+                            format!("must increase strictly within [0, 1], got {x}"),
+                        );
+                    }
+                }
+                for (key, values) in [("dct_dr", &table.dct_dr), ("dcq_dr", &table.dcq_dr)] {
+                    for (k, &v) in values.iter().enumerate() {
+                        p.finite(&here.key(key).index(k), v);
+                    }
+                }
+            }
+        }
+    }
+
+    fn check_blade(&self, blade: &BladeConfig, at: &JsonPath, p: &mut Problems) {
+        let stations = at.key("blade").key("stations");
+        let list = &blade.stations;
+        if list.len() < 2 {
+            p.add(
+                &stations,
+                format!(
+                    "needs at least 2 stations (root to tip), got {}",
+                    list.len()
+                ),
+            );
+        }
+        for (k, s) in list.iter().enumerate() {
+            let here = stations.index(k);
+            p.positive(&here.key("chord"), s.chord);
+            p.finite(&here.key("twist_deg"), s.twist_deg);
+            if !(s.r_over_r.is_finite() && (0.0..=1.0).contains(&s.r_over_r)) {
+                p.add(
+                    &here.key("r_over_R"),
+                    format!("must lie in [0, 1], got {}", s.r_over_r),
+                );
+            }
+            if k > 0 && s.r_over_r <= list[k - 1].r_over_r {
+                p.add(
+                    &here.key("r_over_R"),
+                    format!(
+                        "must be greater than the previous station's {}, got {}",
+                        list[k - 1].r_over_r,
+                        s.r_over_r
+                    ),
+                );
+            }
+            if !self.airfoils.contains_key(&s.airfoil) {
+                let known: Vec<&str> = self.airfoils.keys().map(String::as_str).collect();
+                p.add(
+                    &here.key("airfoil"),
+                    format!(
+                        "\"{}\" is not a key of airfoils (known: {})",
+                        s.airfoil,
+                        known.join(", ")
+                    ),
+                );
+            }
+        }
+        if let (Some(first), Some(last)) = (list.first(), list.last()) {
+            let root = self.root_radius / self.tip_radius;
+            if first.r_over_r > root + 1e-9 {
+                p.add(
+                    &stations.index(0).key("r_over_R"),
+                    format!(
+                        "the stations must start at or inside the root (r/R = {root}), got {}",
+                        first.r_over_r
+                    ),
+                );
+            }
+            if last.r_over_r < 1.0 - 1e-9 {
+                p.add(
+                    &stations.index(list.len() - 1).key("r_over_R"),
+                    format!(
+                        "the stations must reach the tip (r/R = 1), got {}",
+                        last.r_over_r
+                    ),
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,62 @@
+//! The configuration (SPEC §10): JSON describing the fluid and the rotors.
+//!
+//! Parsing is strict: an unknown key is an error naming the key, where it is and the valid
+//! keys; a missing required key names itself. After parsing, every value is checked and all
+//! problems are reported at once, each with its JSON path and line. Units are SI, angles in
+//! degrees.
+//!
+//! - [`schema`]: the structs, their defaults and doc comments (the reference);
+//! - [`problems`]: JSON paths, lines and the problem list;
+//! - `checks`: the value checks run after parsing;
+//! - [`reference`]: the reference tables and their Markdown.
+
+mod checks;
+pub mod problems;
+pub mod reference;
+pub mod schema;
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+
+pub use problems::{JsonPath, PathItem, Problem, Problems};
+pub use schema::*;
+
+/// Where a configuration came from: a file, or a string with a base folder.
+#[derive(Clone, Debug)]
+pub struct Source {
+    /// The file name for messages ("<string>" for text passed directly).
+    pub origin: String,
+    /// The folder that relative paths resolve against.
+    pub base_dir: PathBuf,
+}
+
+impl Source {
+    /// Reads the configuration file at `path`: its text and where it came from.
+    pub fn read(path: &Path) -> Result<(String, Source)> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let source = Source {
+            origin: path.display().to_string(),
+            base_dir: path.parent().map(Path::to_path_buf).unwrap_or_default(),
+        };
+        Ok((text, source))
+    }
+}
+
+impl Config {
+    /// Parses and checks a configuration's text. `origin` names it in messages.
+    pub fn parse(text: &str, origin: &str) -> Result<Config> {
+        let config: Config = problems::deserialize(text, origin)?;
+        let mut problems = Problems::new(text);
+        config.check(&mut problems);
+        problems.into_result(origin)?;
+        Ok(config)
+    }
+
+    /// Reads, parses and checks a configuration file.
+    pub fn from_file(path: &Path) -> Result<(Config, Source)> {
+        let (text, source) = Source::read(path)?;
+        let config = Config::parse(&text, &source.origin)?;
+        Ok((config, source))
+    }
+}

@@ -1,0 +1,439 @@
+//! The configuration's schema: the structs serde reads, with their defaults. The doc comment of
+//! each field is its entry in the configuration reference (units, range, default).
+
+use std::collections::BTreeMap;
+
+use serde::Deserialize;
+
+use super::reference::{Documented, Table};
+use crate::documented;
+use crate::frames::RotationSense;
+use crate::trim::TrimMode;
+
+documented! {
+/// The whole configuration.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// Fluid properties. Default: air at sea level.
+    #[serde(default)]
+    pub fluid: FluidConfig,
+    /// Worker threads for source evaluation. Default: all cores (Rust API), 1 (C API).
+    #[serde(default)]
+    pub threads: Option<usize>,
+    /// The rotors; at least one.
+    pub rotors: Vec<RotorConfig>,
+    /// Case files only: the flow a `vbm run` case runs in (the program's `FlowConfig`). A
+    /// library host ignores it.
+    #[serde(default)]
+    pub flow: Option<serde_json::Value>,
+    /// Case files only: where a `vbm run` case writes its outputs (the program's
+    /// `OutputConfig`). A library host ignores it.
+    #[serde(default)]
+    pub output: Option<serde_json::Value>,
+}
+}
+
+documented! {
+/// Fluid properties.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FluidConfig {
+    /// Density [kg/m³], used where the host passes no density. Default 1.225.
+    #[serde(default = "default_density")]
+    pub density: f64,
+    /// Dynamic viscosity [Pa·s], for the Reynolds number. Default 1.81e-5.
+    #[serde(default = "default_viscosity")]
+    pub viscosity: f64,
+    /// Speed of sound [m/s], for the Mach number. Default 340.3.
+    #[serde(default = "default_speed_of_sound")]
+    pub speed_of_sound: f64,
+}
+}
+
+impl Default for FluidConfig {
+    fn default() -> Self {
+        FluidConfig {
+            density: default_density(),
+            viscosity: default_viscosity(),
+            speed_of_sound: default_speed_of_sound(),
+        }
+    }
+}
+
+fn default_density() -> f64 {
+    1.225
+}
+fn default_viscosity() -> f64 {
+    1.81e-5
+}
+fn default_speed_of_sound() -> f64 {
+    340.3
+}
+fn default_tip_loss_limit() -> f64 {
+    0.96
+}
+fn default_tuning() -> f64 {
+    1.0
+}
+
+/// How a rotor finds its cells.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DiskMode {
+    /// The cells whose centre lies in the disk slab |n·(x − c)| ≤ thickness/2, root ≤ r ≤ tip
+    /// (or the cells listed in `cells`); each gets ΔS = V / thickness.
+    #[default]
+    Embedded,
+    /// The cells the disk surface cuts, found from the cell geometry the host registers (boxes or
+    /// polyhedra); each gets ΔS = the disk area inside it, exactly.
+    Floating,
+}
+
+/// What to do when part of a floating disk lies outside every cell.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CoveragePolicy {
+    /// Record a warning with the uncovered fraction (the model's `warnings`).
+    #[default]
+    Warn,
+    /// Fail the location with an error.
+    Error,
+}
+
+documented! {
+/// One rotor.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RotorConfig {
+    /// Name, used in reports and outputs. Required.
+    pub name: String,
+    /// Hub position [m]. Required.
+    pub centre: [f64; 3],
+    /// Disk pitch angle about the global Y axis [deg], applied first. Default 0.
+    #[serde(default)]
+    pub pitch_deg: Option<f64>,
+    /// Disk bank angle about the turned x' axis [deg], applied second. Default 0.
+    #[serde(default)]
+    pub bank_deg: Option<f64>,
+    /// Disk normal (thrust direction), instead of pitch_deg/bank_deg. Default: none.
+    #[serde(default)]
+    pub normal: Option<[f64; 3]>,
+    /// Tip radius R [m] (> 0). Required.
+    pub tip_radius: f64,
+    /// Root (hub cut-out) radius [m], 0 ≤ root < tip. Default 0.
+    #[serde(default)]
+    pub root_radius: f64,
+    /// Thickness of the embedded disk slab [m] (> 0). Required for the embedded mode.
+    #[serde(default)]
+    pub thickness: Option<f64>,
+    /// Number of blades (≥ 1). Required.
+    pub blades: u32,
+    /// Rotational speed [rev/min] (> 0). Required.
+    pub rpm: f64,
+    /// Sense of rotation about the normal: "ccw" (right-handed) or "cw". Default "ccw".
+    #[serde(default)]
+    pub rotation: RotationSense,
+    /// How the disk cells are found: "embedded" or "floating". Default "embedded".
+    #[serde(default)]
+    pub mode: DiskMode,
+    /// Floating disks only: "warn" or "error" when part of the disk lies outside the mesh
+    /// (a disk entirely outside is always an error). Default "warn".
+    #[serde(default)]
+    pub coverage: CoveragePolicy,
+    /// Explicit disk cells (0-based indices into the host's cells) for the embedded mode, instead
+    /// of the slab test. Default: none.
+    #[serde(default)]
+    pub cells: Option<Vec<usize>>,
+    /// How the disk is loaded: "bet" (blade elements with airfoil tables) or "prescribed" (an
+    /// actuator disk with the loading of `prescribed`). Default "bet".
+    #[serde(default)]
+    pub loading: LoadingKind,
+    /// The loading of a prescribed disk: a radial table or a uniform CT.
+    #[serde(default)]
+    pub prescribed: Option<PrescribedConfig>,
+    /// Blade geometry. Required for "bet" loading.
+    #[serde(default)]
+    pub blade: Option<BladeConfig>,
+    /// Airfoil files by name (relative paths resolve against the configuration's folder).
+    /// Required for "bet" loading: every station's airfoil must be listed.
+    #[serde(default)]
+    pub airfoils: BTreeMap<String, String>,
+    /// Blade pitch. Default: all zero.
+    #[serde(default)]
+    pub pitch: PitchConfig,
+    /// Prescribed flapping. Default: none.
+    #[serde(default)]
+    pub flapping: FlappingConfig,
+    /// Tip and root loss. Default: no loss.
+    #[serde(default)]
+    pub tip_loss: TipLossConfig,
+    /// Trim to target coefficients. Default: no trim.
+    #[serde(default)]
+    pub trim: TrimConfig,
+    /// Report propeller coefficients (CT = T/(ρn²D⁴), CP, J, η) as well. Default false.
+    #[serde(default)]
+    pub propeller: bool,
+    /// Flight (advance) speed V [m/s] for the propeller advance ratio J = V/(nD) and
+    /// efficiency η = TV/P. Default: none (J and η not reported).
+    #[serde(default)]
+    pub advance_speed: Option<f64>,
+    /// Include the radial velocity in the speed used for Mach and Reynolds numbers (never in
+    /// the forces). Default false.
+    #[serde(default)]
+    pub radial_velocity_in_mach_reynolds: bool,
+}
+}
+
+/// How a rotor disk is loaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LoadingKind {
+    /// Blade-element theory with airfoil tables (SPEC §3).
+    #[default]
+    Bet,
+    /// An actuator disk with a prescribed loading.
+    Prescribed,
+}
+
+documented! {
+/// Prescribed loading: either `uniform_ct` (thrust spread evenly over the annulus, no torque) or
+/// a radial table of dCT/d(r/R) and dCQ/d(r/R), linear between its points and zero outside.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PrescribedConfig {
+    /// Thrust coefficient spread uniformly over the annulus.
+    #[serde(default)]
+    pub uniform_ct: Option<f64>,
+    /// Stations r/R of the table, strictly increasing in [0, 1].
+    #[serde(default, rename = "r_over_R")]
+    pub r_over_r: Vec<f64>,
+    /// dCT/d(r/R) at the stations.
+    #[serde(default)]
+    pub dct_dr: Vec<f64>,
+    /// dCQ/d(r/R) at the stations (default: zero torque).
+    #[serde(default)]
+    pub dcq_dr: Vec<f64>,
+}
+}
+
+documented! {
+/// Blade geometry.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeConfig {
+    /// Stations with strictly increasing r/R, covering root/R to 1; chord, twist and airfoil
+    /// vary linearly between them. Required.
+    pub stations: Vec<StationConfig>,
+}
+}
+
+documented! {
+/// One blade station.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StationConfig {
+    /// Radius over tip radius [-]. Required.
+    #[serde(rename = "r_over_R")]
+    pub r_over_r: f64,
+    /// Chord [m] (> 0). Required.
+    pub chord: f64,
+    /// Twist [deg], added to the pitch. Default 0.
+    #[serde(default)]
+    pub twist_deg: f64,
+    /// Airfoil name, a key of the rotor's `airfoils`. Required.
+    pub airfoil: String,
+}
+}
+
+documented! {
+/// Blade pitch θ = θ0 + θtw(r) + θ1c cos ψ + θ1s sin ψ.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PitchConfig {
+    /// Collective θ0 [deg]. Default 0.
+    #[serde(default)]
+    pub collective_deg: f64,
+    /// Cosine cyclic θ1c [deg]. Default 0.
+    #[serde(default)]
+    pub cyclic_cos_deg: f64,
+    /// Sine cyclic θ1s [deg]. Default 0.
+    #[serde(default)]
+    pub cyclic_sin_deg: f64,
+    /// r/R at which the collective is referenced: the twist there is subtracted, so θ0 is the
+    /// pitch of that station (e.g. 0.75). Default: none (twist as tabulated).
+    #[serde(default, rename = "collective_reference_r_over_R")]
+    pub collective_reference_r_over_r: Option<f64>,
+}
+}
+
+documented! {
+/// Prescribed flapping β = β0 + β1c cos ψ + β1s sin ψ.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FlappingConfig {
+    /// Coning β0 [deg]. Default 0.
+    #[serde(default)]
+    pub coning_deg: f64,
+    /// Longitudinal flapping β1c [deg]. Default 0.
+    #[serde(default)]
+    pub cos_deg: f64,
+    /// Lateral flapping β1s [deg]. Default 0.
+    #[serde(default)]
+    pub sin_deg: f64,
+}
+}
+
+/// Tip-loss model name.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TipLossModel {
+    /// No tip loss.
+    #[default]
+    None,
+    /// F = 1 − ((r/R − B)/(1 − B))² beyond r/R = B.
+    Quadratic,
+    /// Modified Prandtl with tuning coefficient C.
+    Prandtl,
+}
+
+documented! {
+/// Tip and root loss.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TipLossConfig {
+    /// "none", "quadratic" or "prandtl". Default "none".
+    #[serde(default)]
+    pub model: TipLossModel,
+    /// Tip-loss limit B of the quadratic model, 0 < B < 1. Default 0.96.
+    #[serde(default = "default_tip_loss_limit")]
+    pub limit: f64,
+    /// Tuning coefficient C ≥ 1 of the Prandtl model (and of the root loss). Default 1.
+    #[serde(default = "default_tuning")]
+    pub tuning: f64,
+    /// Multiply Cd by F as well as Cl. Default false.
+    #[serde(default)]
+    pub apply_to_drag: bool,
+    /// Apply a Prandtl root loss about the root radius. Default false.
+    #[serde(default)]
+    pub root_loss: bool,
+}
+}
+
+impl Default for TipLossConfig {
+    fn default() -> Self {
+        TipLossConfig {
+            model: TipLossModel::None,
+            limit: default_tip_loss_limit(),
+            tuning: default_tuning(),
+            apply_to_drag: false,
+            root_loss: false,
+        }
+    }
+}
+
+documented! {
+/// Trim (SPEC §7).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimConfig {
+    /// "none", "thrust" (collective to the CT target) or "full" (collective and cyclic to CT,
+    /// CMx, CMy). Default "none".
+    #[serde(default)]
+    pub mode: TrimMode,
+    /// Target coefficients. Default all 0.
+    #[serde(default)]
+    pub target: TrimTarget,
+    /// Source evaluations between trim updates (≥ 1). Default 20.
+    #[serde(default = "default_update_frequency")]
+    pub update_frequency: u32,
+    /// Relaxation ω of each step, 0 < ω ≤ 1. Default 0.8.
+    #[serde(default = "default_relaxation")]
+    pub relaxation: f64,
+    /// Perturbation δ of the central-difference Jacobian [deg] (> 0). Default 0.1.
+    #[serde(default = "default_perturbation")]
+    pub perturbation_deg: f64,
+    /// Largest change of any angle per update [deg] (> 0). Default 2.
+    #[serde(default = "default_max_step")]
+    pub max_step_deg: f64,
+    /// Collective limits [deg]. Default [-10, 30].
+    #[serde(default = "default_collective_limits")]
+    pub collective_limits_deg: [f64; 2],
+    /// Largest |cyclic| [deg]. Default 15.
+    #[serde(default = "default_cyclic_limit")]
+    pub cyclic_limit_deg: f64,
+    /// L2 norm of the coefficient error below which the trim is converged. Default 1e-6.
+    #[serde(default = "default_trim_tolerance")]
+    pub tolerance: f64,
+}
+}
+
+impl Default for TrimConfig {
+    fn default() -> Self {
+        TrimConfig {
+            mode: TrimMode::None,
+            target: TrimTarget::default(),
+            update_frequency: default_update_frequency(),
+            relaxation: default_relaxation(),
+            perturbation_deg: default_perturbation(),
+            max_step_deg: default_max_step(),
+            collective_limits_deg: default_collective_limits(),
+            cyclic_limit_deg: default_cyclic_limit(),
+            tolerance: default_trim_tolerance(),
+        }
+    }
+}
+
+documented! {
+/// Trim targets, in the SPEC's coefficient definitions (tip-speed based).
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrimTarget {
+    /// Thrust coefficient CT = T/(ρπR²(ΩR)²). Default 0.
+    #[serde(default)]
+    pub ct: f64,
+    /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R). Default 0.
+    #[serde(default)]
+    pub cmx: f64,
+    /// Hub moment coefficient about y'. Default 0.
+    #[serde(default)]
+    pub cmy: f64,
+}
+}
+
+fn default_update_frequency() -> u32 {
+    20
+}
+fn default_relaxation() -> f64 {
+    0.8
+}
+fn default_perturbation() -> f64 {
+    0.1
+}
+fn default_max_step() -> f64 {
+    2.0
+}
+fn default_collective_limits() -> [f64; 2] {
+    [-10.0, 30.0]
+}
+fn default_cyclic_limit() -> f64 {
+    15.0
+}
+fn default_trim_tolerance() -> f64 {
+    1e-6
+}
+
+/// The reference tables of the library's schema, the whole configuration first.
+pub const TABLES: &[Table] = &[
+    Config::TABLE,
+    FluidConfig::TABLE,
+    RotorConfig::TABLE,
+    PrescribedConfig::TABLE,
+    BladeConfig::TABLE,
+    StationConfig::TABLE,
+    PitchConfig::TABLE,
+    FlappingConfig::TABLE,
+    TipLossConfig::TABLE,
+    TrimConfig::TABLE,
+    TrimTarget::TABLE,
+];

@@ -71,6 +71,8 @@ typedef void (*vbm_allreduce_fn)(double *buf, size_t n, void *ctx);
 // Growth policy: fields are only ever appended (never removed, reordered or retyped), each
 // 8 bytes, so the struct of an older header is a prefix of a newer one; read it with
 // `vbm_model_rotor_state_sized(m, i, &s, sizeof s)`, which writes nothing past `sizeof s`.
+// Appending fields or functions raises VBM_VERSION_MINOR; removing or changing any raises
+// VBM_VERSION_MAJOR and the soname of the shared library (`libvbm.so.<major>`).
 typedef struct vbm_rotor_state {
   // Thrust along the disk normal [N].
   double thrust;

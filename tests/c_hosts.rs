@@ -193,6 +193,25 @@ fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
             "{output}"
         );
     }
+    // The shared library's soname carries the major version, and the host records it.
+    let Some(readelf) = tool("readelf") else {
+        return;
+    };
+    let soname = format!("libvbm.so.{}", env!("CARGO_PKG_VERSION_MAJOR"));
+    let library = run(Command::new(&readelf)
+        .arg("-d")
+        .arg(lib_dir().join("libvbm.so")));
+    assert!(
+        library.contains(&format!("soname: [{soname}]")),
+        "{library}"
+    );
+    let host = run(Command::new(&readelf)
+        .arg("-d")
+        .arg(build_dir().join("host_c_dynamic")));
+    assert!(
+        host.contains(&format!("Shared library: [{soname}]")),
+        "{host}"
+    );
 }
 
 #[test]

@@ -8,9 +8,9 @@ use crate::math::Real;
 pub struct Station {
     /// Radius of the station over the tip radius [-].
     pub r_over_r: Real,
-    /// Chord [m].
+    /// Chord \[m].
     pub chord: Real,
-    /// Twist [rad], added to the blade pitch.
+    /// Twist \[rad], added to the blade pitch.
     pub twist: Real,
     /// Index of the station's airfoil in the rotor's airfoil list.
     pub airfoil: usize,
@@ -19,9 +19,9 @@ pub struct Station {
 /// The blade section at one radius: chord, twist and the (blended) airfoils.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Section {
-    /// Chord [m].
+    /// Chord \[m].
     pub chord: Real,
-    /// Twist [rad].
+    /// Twist \[rad].
     pub twist: Real,
     /// Inner and outer airfoil indices and the weight of the outer one, in [0, 1].
     pub airfoils: (usize, usize, Real),
@@ -31,9 +31,9 @@ pub struct Section {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Blade {
     stations: Vec<Station>,
-    /// Tip radius R [m].
+    /// Tip radius R \[m].
     pub tip_radius: Real,
-    /// Root (hub cut-out) radius [m]; no load inside it.
+    /// Root (hub cut-out) radius \[m]; no load inside it.
     pub root_radius: Real,
 }
 
@@ -48,13 +48,13 @@ impl Blade {
         }
     }
 
-    /// True if `r` [m] lies on the loaded span root ≤ r ≤ tip.
+    /// True if `r` \[m] lies on the loaded span root ≤ r ≤ tip.
     #[inline]
     pub fn carries_load(&self, r: Real) -> bool {
         r >= self.root_radius && r <= self.tip_radius
     }
 
-    /// The section at radius `r` [m], linear in r between the neighbouring stations.
+    /// The section at radius `r` \[m], linear in r between the neighbouring stations.
     pub fn section(&self, r: Real) -> Section {
         let x = r / self.tip_radius;
         let s = &self.stations;
@@ -93,19 +93,19 @@ impl Blade {
     }
 }
 
-/// Blade pitch θ(r, ψ) = θ0 + θtw(r) − θtw_ref + θ1c cos ψ + θ1s sin ψ [rad].
+/// Blade pitch θ(r, ψ) = θ0 + θtw(r) − θtw_ref + θ1c cos ψ + θ1s sin ψ \[rad].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Pitch {
-    /// Collective θ0 [rad].
+    /// Collective θ0 \[rad].
     pub collective: Real,
-    /// Cosine cyclic θ1c [rad].
+    /// Cosine cyclic θ1c \[rad].
     pub cyclic_cos: Real,
-    /// Sine cyclic θ1s [rad].
+    /// Sine cyclic θ1s \[rad].
     pub cyclic_sin: Real,
 }
 
 impl Pitch {
-    /// The pitch [rad] of a section with twist `twist` (already relative to the collective's
+    /// The pitch \[rad] of a section with twist `twist` (already relative to the collective's
     /// reference station) at azimuth (cos ψ, sin ψ).
     #[inline]
     pub fn at(&self, twist: Real, cos_psi: Real, sin_psi: Real) -> Real {
@@ -113,19 +113,19 @@ impl Pitch {
     }
 }
 
-/// Prescribed flapping β(ψ) = β0 + β1c cos ψ + β1s sin ψ [rad].
+/// Prescribed flapping β(ψ) = β0 + β1c cos ψ + β1s sin ψ \[rad].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Flapping {
-    /// Coning β0 [rad].
+    /// Coning β0 \[rad].
     pub coning: Real,
-    /// Longitudinal flapping β1c [rad].
+    /// Longitudinal flapping β1c \[rad].
     pub cos: Real,
-    /// Lateral flapping β1s [rad].
+    /// Lateral flapping β1s \[rad].
     pub sin: Real,
 }
 
 impl Flapping {
-    /// β [rad] at azimuth (cos ψ, sin ψ).
+    /// β \[rad] at azimuth (cos ψ, sin ψ).
     #[inline]
     pub fn at(&self, cos_psi: Real, sin_psi: Real) -> Real {
         self.coning + self.cos * cos_psi + self.sin * sin_psi

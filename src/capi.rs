@@ -7,6 +7,8 @@
 //! cells is normal); outputs are written only on success; `vbm_model_destroy(NULL)` is a no-op.
 #![allow(unsafe_code)]
 #![allow(non_camel_case_types)]
+// Units in brackets ("[m]", "[deg]") are for the C header the comments become, not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int, c_void, CStr};
@@ -70,14 +72,21 @@ pub struct vbm_rotor_state {
     pub mx: f64,
     /// Hub moment about y' [N·m].
     pub my: f64,
+    /// Thrust coefficient T/(ρπR²(ΩR)²).
     pub ct: f64,
+    /// Torque coefficient Q/(ρπR²(ΩR)²R).
     pub cq: f64,
+    /// Power coefficient P/(ρπR²(ΩR)³) (equal to CQ).
     pub cp: f64,
+    /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R).
     pub cmx: f64,
+    /// Hub moment coefficient about y', My/(ρπR²(ΩR)²R).
     pub cmy: f64,
-    /// Collective and cyclic pitch [deg].
+    /// Collective pitch θ0 [deg].
     pub collective_deg: f64,
+    /// Cosine cyclic θ1c [deg].
     pub cyclic_cos_deg: f64,
+    /// Sine cyclic θ1s [deg].
     pub cyclic_sin_deg: f64,
     /// L2 norm of the trim's coefficient error at its latest update.
     pub trim_residual: f64,
@@ -132,6 +141,12 @@ fn guard(function: &str, body: impl FnOnce() -> Result<(), Failure>) -> c_int {
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(Ok(())) => VBM_OK,
         Ok(Err(Failure(code, message))) => {
+            // The Rust method's messages name it ("set_cells: …"); the C name replaces that.
+            let method = function.trim_start_matches("vbm_model_");
+            let message = message
+                .strip_prefix(method)
+                .and_then(|rest| rest.strip_prefix(": "))
+                .unwrap_or(&message);
             set_error(format!("{function}: {message}"));
             code
         }
@@ -740,6 +755,40 @@ pub extern "C" fn vbm_version() -> *const c_char {
 mod tests {
     use super::*;
 
+    /// A model of one embedded actuator disk (R = 1 m, uniform CT), created through the C API;
+    /// the caller destroys it.
+    fn actuator_disk() -> *mut vbm_model {
+        let json = std::ffi::CString::new(
+            r#"{"rotors": [{"name": "d", "centre": [0, 0, 0], "tip_radius": 1, "blades": 2,
+                "rpm": 300, "thickness": 0.1, "loading": "prescribed",
+                "prescribed": {"uniform_ct": 0.004}}]}"#,
+        )
+        .unwrap();
+        let mut m = std::ptr::null_mut();
+        // SAFETY: a valid NUL-terminated string, a NULL base folder and a handle slot.
+        let status =
+            unsafe { vbm_model_create_from_string(json.as_ptr(), std::ptr::null(), &mut m) };
+        assert_eq!(status, VBM_OK);
+        m
+    }
+
+    /// A message of the Rust method ("set_cells: …") is not prefixed twice.
+    #[test]
+    fn a_message_names_the_c_function_once() {
+        let m = actuator_disk();
+        let (centres, volumes) = ([0.0f64; 3], [-1.0f64]);
+        // SAFETY: a live handle and arrays of one cell.
+        let status = unsafe { vbm_model_set_cells(m, 1, centres.as_ptr(), volumes.as_ptr()) };
+        let message = LAST_ERROR.with(|e| e.borrow().clone());
+        // SAFETY: the handle is live and destroyed once.
+        unsafe { vbm_model_destroy(m) };
+        assert_ne!(status, VBM_OK);
+        assert_eq!(
+            message,
+            "vbm_model_set_cells: cell 0 has volume -1; volumes must be finite and > 0"
+        );
+    }
+
     #[test]
     fn a_panic_becomes_a_status_and_a_message_and_does_not_unwind() {
         let status = guard("vbm_test", || panic!("boom at cell {}", 7));
@@ -772,21 +821,10 @@ mod tests {
     /// Counts whose array sizes overflow are size errors, not undefined behaviour.
     #[test]
     fn overflowing_counts_are_size_errors() {
-        let json = std::ffi::CString::new(
-            r#"{"rotors": [{"name": "d", "centre": [0, 0, 0], "tip_radius": 1, "blades": 2,
-                "rpm": 300, "thickness": 0.1, "loading": "prescribed",
-                "prescribed": {"uniform_ct": 0.004}}]}"#,
-        )
-        .unwrap();
-        let mut m = std::ptr::null_mut();
+        let m = actuator_disk();
         let values = [0.0f64; 3];
-        // SAFETY: valid strings and a handle slot; the huge counts are refused before any
-        // pointer is read.
+        // SAFETY: a live handle; the huge counts are refused before any pointer is read.
         unsafe {
-            assert_eq!(
-                vbm_model_create_from_string(json.as_ptr(), std::ptr::null(), &mut m),
-                VBM_OK
-            );
             let n = usize::MAX / 2;
             assert_eq!(
                 vbm_model_set_cells(m, n, values.as_ptr(), values.as_ptr()),
@@ -807,20 +845,10 @@ mod tests {
     /// (sin 30°, 0, cos 30°).
     #[test]
     fn rotor_state_gives_the_current_centre_and_normal() {
-        let json = std::ffi::CString::new(
-            r#"{"rotors": [{"name": "d", "centre": [0, 0, 0], "tip_radius": 1, "blades": 2,
-                "rpm": 300, "thickness": 0.1, "loading": "prescribed",
-                "prescribed": {"uniform_ct": 0.004}}]}"#,
-        )
-        .unwrap();
-        let mut m = std::ptr::null_mut();
+        let m = actuator_disk();
         let mut state = vbm_rotor_state::default();
-        // SAFETY: valid strings, a handle slot, a 3-value centre and a state to write.
+        // SAFETY: a live handle, a 3-value centre and a state to write.
         unsafe {
-            assert_eq!(
-                vbm_model_create_from_string(json.as_ptr(), std::ptr::null(), &mut m),
-                VBM_OK
-            );
             assert_eq!(vbm_model_rotor_state(m, 0, &mut state), VBM_OK);
             assert_eq!((state.centre, state.normal), ([0.0; 3], [0.0, 0.0, 1.0]));
             let centre = [1.0, -2.0, 0.5];

@@ -22,12 +22,12 @@ pub enum Selection {
     List(Vec<usize>),
     /// The cells the disk surface cuts, with the exact disk area inside each.
     Floating(CoveragePolicy),
-    /// Cells named by the host with the disk area [m²] each stands for (ascending cell
+    /// Cells named by the host with the disk area \[m²] each stands for (ascending cell
     /// indices, no repeats; see `Model::set_rotor_cells`).
     Named {
         /// Host cell indices.
         cells: Vec<usize>,
-        /// Disk area ΔS of each [m²].
+        /// Disk area ΔS of each \[m²].
         areas: Vec<Real>,
     },
 }
@@ -44,9 +44,9 @@ impl Selection {
 pub struct Coverage {
     /// Cells located.
     pub cells: usize,
-    /// Σ ΔS over the located cells [m²].
+    /// Σ ΔS over the located cells \[m²].
     pub area: Real,
-    /// The annulus area π(R² − r_root²) [m²].
+    /// The annulus area π(R² − r_root²) \[m²].
     pub annulus_area: Real,
 }
 
@@ -78,9 +78,9 @@ pub fn disk_area_share(blades: u32, area: Real, r: Real) -> Real {
 pub struct DiskCell {
     /// Index of the host cell.
     pub cell: usize,
-    /// Radius of the blade element in the disk plane [m].
+    /// Radius of the blade element in the disk plane \[m].
     pub r: Real,
-    /// Azimuth ψ [rad].
+    /// Azimuth ψ \[rad].
     pub psi: Real,
     /// cos ψ.
     pub cos_psi: Real,
@@ -90,17 +90,17 @@ pub struct DiskCell {
     pub radial: Vector3,
     /// Unit tangential vector ψ̂ (global): the direction of blade motion.
     pub tangential: Vector3,
-    /// Cell centre minus hub [m].
+    /// Cell centre minus hub \[m].
     pub offset: Vector3,
-    /// Disk area ΔS that the cell represents [m²].
+    /// Disk area ΔS that the cell represents \[m²].
     pub area: Real,
-    /// The cell's share of the rotor, N_b·ΔS/(2πr) [m] ([`disk_area_share`]).
+    /// The cell's share of the rotor, N_b·ΔS/(2πr) \[m] ([`disk_area_share`]).
     pub share: Real,
     /// 1 / cell volume [1/m³].
     pub inv_volume: Real,
-    /// Chord [m].
+    /// Chord \[m].
     pub chord: Real,
-    /// Twist relative to the collective's reference station [rad].
+    /// Twist relative to the collective's reference station \[rad].
     pub twist: Real,
     /// Inner and outer airfoil (indices into the rotor's airfoils) and the outer weight.
     pub airfoils: (usize, usize, Real),

@@ -29,11 +29,11 @@ impl RotationSense {
 /// Where a point lies in a disk frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiskPosition {
-    /// Distance from the axis, in the disk plane [m].
+    /// Distance from the axis, in the disk plane \[m].
     pub r: Real,
-    /// Azimuth ψ [rad] from x', in the sense of rotation, in (−π, π].
+    /// Azimuth ψ \[rad] from x', in the sense of rotation, in (−π, π].
     pub psi: Real,
-    /// Height above the disk plane along n [m].
+    /// Height above the disk plane along n \[m].
     pub h: Real,
 }
 
@@ -41,7 +41,7 @@ pub struct DiskPosition {
 /// global Y axis, then by the bank angle about the turned x' axis (right-hand rule).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiskFrame {
-    /// Disk centre (hub) [m].
+    /// Disk centre (hub) \[m].
     pub centre: Point3,
     /// In-plane axis x' (azimuth origin).
     pub x_axis: Vector3,
@@ -54,7 +54,7 @@ pub struct DiskFrame {
 }
 
 impl DiskFrame {
-    /// The frame from pitch and bank angles [rad].
+    /// The frame from pitch and bank angles \[rad].
     pub fn from_angles(centre: Point3, pitch: Real, bank: Real, sense: RotationSense) -> Self {
         let rotation = Rotation3::from_axis_angle(&Vector3::y_axis(), pitch)
             * Rotation3::from_axis_angle(&Vector3::x_axis(), bank);
@@ -67,7 +67,7 @@ impl DiskFrame {
         }
     }
 
-    /// The pitch and bank angles [rad] that turn +z into `normal` (which need not be unit).
+    /// The pitch and bank angles \[rad] that turn +z into `normal` (which need not be unit).
     /// `None` for a zero or non-finite vector.
     pub fn angles_from_normal(normal: Vector3) -> Option<(Real, Real)> {
         let n = normal.try_normalize(1e-300)?;
@@ -90,14 +90,14 @@ impl DiskFrame {
         }
     }
 
-    /// Unit radial vector r̂ at azimuth ψ [rad].
+    /// Unit radial vector r̂ at azimuth ψ \[rad].
     #[inline]
     pub fn radial(&self, psi: Real) -> Vector3 {
         let (s, c) = psi.sin_cos();
         self.x_axis * c + self.y_axis * (self.sense.sign() * s)
     }
 
-    /// Unit tangential vector ψ̂ at azimuth ψ [rad]: the direction the blade moves.
+    /// Unit tangential vector ψ̂ at azimuth ψ \[rad]: the direction the blade moves.
     #[inline]
     pub fn tangential(&self, psi: Real) -> Vector3 {
         let (s, c) = psi.sin_cos();

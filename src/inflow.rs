@@ -33,10 +33,16 @@ use crate::trim::{Trim, TrimStatus};
 #[serde(rename_all = "kebab-case")]
 pub enum InflowModel {
     /// Momentum-theory inflow, optionally with the linear longitudinal variation.
-    Uniform { longitudinal: bool },
+    Uniform {
+        /// Add the linear longitudinal variation (Glauert/Coleman).
+        longitudinal: bool,
+    },
     /// Annulus blade-element momentum theory (axial flight and hover), with or without
     /// Prandtl's tip loss in the momentum balance.
-    Bemt { tip_loss: bool },
+    Bemt {
+        /// Prandtl's factor F in the momentum balance of each annulus.
+        tip_loss: bool,
+    },
     /// Steady Pitt–Peters three-state inflow.
     PittPeters,
 }
@@ -55,8 +61,9 @@ pub struct DiskGrid {
 pub struct InflowState {
     /// Uniform (and Pitt–Peters mean) induced inflow ratio λ0.
     pub lambda0: Real,
-    /// Pitt–Peters sine and cosine harmonics (wind frame); the longitudinal variation's slope.
+    /// Pitt–Peters sine harmonic λ1s (wind frame).
     pub lambda1s: Real,
+    /// Pitt–Peters cosine harmonic λ1c (wind frame); the uniform model's longitudinal slope.
     pub lambda1c: Real,
     /// BEMT: induced velocity of each ring [m/s].
     pub ring_velocity: Vec<Real>,

@@ -13,7 +13,7 @@
 //! - [`locate`]: floating-disk cell location (BVH, exact disk area per cut cell).
 //! - [`rotor`]: a rotor as configured (immutable).
 //! - [`disk`]: a rotor's located disk: frame at the current pose, disk cells and their geometry.
-//! - [`evaluation`]: what a rotor's evaluations leave (pitch, per-cell results, loads, trim).
+//! - `evaluation`: what a rotor's evaluations leave (pitch, per-cell results, loads, trim).
 //! - [`sources`]: the blade-element source of one disk cell.
 //! - [`loads`]: rotor loads and coefficients.
 //! - [`trim`]: trim of collective and cyclic to target coefficients.
@@ -24,6 +24,8 @@
 //! The `vbm` program (case runner, built-in flow solver, plots, VTK, benchmarks) is the
 //! `vbm-cli` package in `cli/`, built on this crate's public API only.
 #![deny(unsafe_code)]
+#![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod airfoil;
 pub mod blade;

@@ -33,24 +33,29 @@ pub struct PropellerCoefficients {
 /// The loads of one rotor from one evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RotorLoads {
-    /// Total force on the rotor (global frame) [N].
+    /// Total force on the rotor (global frame) \[N].
     pub force: [Real; 3],
     /// Total moment on the rotor about the hub (global frame) [N·m].
     pub moment: [Real; 3],
-    /// Thrust T = F·n [N].
+    /// Thrust T = F·n \[N].
     pub thrust: Real,
     /// Shaft torque Q (positive: the torque the shaft must supply) [N·m].
     pub torque: Real,
-    /// Power P = ΩQ [W].
+    /// Power P = ΩQ \[W].
     pub power: Real,
     /// Hub moment about x' [N·m].
     pub mx: Real,
     /// Hub moment about y' [N·m].
     pub my: Real,
+    /// Thrust coefficient T/(ρπR²(ΩR)²).
     pub ct: Real,
+    /// Torque coefficient Q/(ρπR²(ΩR)²R).
     pub cq: Real,
+    /// Power coefficient P/(ρπR²(ΩR)³).
     pub cp: Real,
+    /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R).
     pub cmx: Real,
+    /// Hub moment coefficient about y', My/(ρπR²(ΩR)²R).
     pub cmy: Real,
     /// Propeller coefficients, for rotors marked as propellers.
     pub propeller: Option<PropellerCoefficients>,
@@ -58,14 +63,14 @@ pub struct RotorLoads {
     pub density: Real,
     /// Number of disk cells.
     pub disk_cells: Real,
-    /// Σ ΔS over the disk cells [m²].
+    /// Σ ΔS over the disk cells \[m²].
     pub disk_area: Real,
 }
 
 /// The sums a rotor's loads are made of, so that parallel hosts can add them across ranks.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PartialSums {
-    /// Σ force on the blades (global frame) [N].
+    /// Σ force on the blades (global frame) \[N].
     pub force: Vector3,
     /// Σ moment about the hub (global frame) [N·m].
     pub moment: Vector3,
@@ -73,14 +78,14 @@ pub struct PartialSums {
     pub torque: Real,
     /// Σ ρ ΔS [kg/m].
     pub density_area: Real,
-    /// Σ ΔS [m²].
+    /// Σ ΔS \[m²].
     pub area: Real,
     /// Number of disk cells.
     pub cells: Real,
 }
 
 impl PartialSums {
-    /// Adds one disk cell: its force on the blades `force` [N] and in-plane force per unit span
+    /// Adds one disk cell: its force on the blades `force` \[N] and in-plane force per unit span
     /// `dq` [N/m] of one blade, at density `rho`.
     #[inline]
     pub fn add_cell(&mut self, cell: &DiskCell, force: &Vector3, dq: Real, rho: Real) {

@@ -21,7 +21,7 @@ use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
-use crate::math::{Point3, Real, Vector3};
+use crate::math::{Real, Vector3};
 
 /// Fewest cells per BVH leaf.
 pub const MIN_CLUSTER: usize = 16;
@@ -57,17 +57,20 @@ pub struct CellGeometry {
     bvh: Bvh,
 }
 
-/// One cell cut by a disk: its index, the disk area inside it [m²] and the area centroid (disk
-/// frame in-plane coordinates x', y' [m]).
+/// One cell cut by a disk: its index, the disk area inside it \[m²] and the area centroid (disk
+/// frame in-plane coordinates x', y' \[m]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Cut {
+    /// The host's cell index (0-based).
     pub cell: usize,
+    /// Disk area inside the cell \[m²].
     pub area: Real,
+    /// Centroid of that area, in-plane disk coordinates (x', y') \[m].
     pub centroid: (Real, Real),
 }
 
 impl CellGeometry {
-    /// Axis-aligned box cells: `min` and `max` hold 3n interleaved corners [m].
+    /// Axis-aligned box cells: `min` and `max` hold 3n interleaved corners \[m].
     pub fn boxes(min: &[Real], max: &[Real]) -> Result<Self> {
         if min.len() != max.len() || min.len() % 3 != 0 {
             return Err(Error::Size(format!(
@@ -101,7 +104,7 @@ impl CellGeometry {
 
     /// Polyhedral cells in CSR form: cell i has faces `cell_faces[i]..cell_faces[i+1]`, face f
     /// has the vertex loop `nodes[face_nodes[f]..face_nodes[f+1]]`, indices into `vertices`
-    /// (3 coordinates each [m]). Loops may run either way; faces need not be planar.
+    /// (3 coordinates each \[m]). Loops may run either way; faces need not be planar.
     pub fn polyhedra(
         cell_faces: &[usize],
         face_nodes: &[usize],
@@ -251,7 +254,7 @@ impl CellGeometry {
         self.bounds.is_empty()
     }
 
-    /// Every cell the disk of `frame` cuts within root ≤ r ≤ tip [m], with the disk area inside
+    /// Every cell the disk of `frame` cuts within root ≤ r ≤ tip \[m], with the disk area inside
     /// it, ordered by cell index.
     pub fn cut(&self, frame: &DiskFrame, root: Real, tip: Real) -> Vec<Cut> {
         let n = frame.normal;
@@ -362,16 +365,6 @@ impl CellGeometry {
             }
         }
         orient_outward(out);
-    }
-
-    /// The cell centre used for a cut cell's moment arm: the centre of its bounding box.
-    pub fn bounds_centre(&self, cell: usize) -> Point3 {
-        let b = &self.bounds[cell];
-        Point3::new(
-            0.5 * (b[0] + b[3]),
-            0.5 * (b[1] + b[4]),
-            0.5 * (b[2] + b[5]),
-        )
     }
 }
 
@@ -534,6 +527,7 @@ pub fn circle_moments(segments: &[[Real; 4]], radius: Real) -> (Real, Real, Real
 mod tests {
     use super::*;
     use crate::frames::RotationSense;
+    use crate::math::Point3;
 
     /// Large clusters (the layout of meshes beyond 4 M cells) find exactly the cells and
     /// areas that the default 16-cell clusters find.

@@ -4,7 +4,7 @@
 pub type Real = f64;
 /// A 3-vector in the host's global frame [SI units].
 pub type Vector3 = nalgebra::Vector3<Real>;
-/// A point in the host's global frame [m].
+/// A point in the host's global frame \[m].
 pub type Point3 = nalgebra::Point3<Real>;
 /// A rotation of the global frame.
 pub type Rotation3 = nalgebra::Rotation3<Real>;

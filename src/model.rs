@@ -124,7 +124,7 @@ impl Model {
     }
 
     /// Registers the host's `n = volumes.len()` cells: `centres` holds 3n interleaved
-    /// coordinates [m], `volumes` n volumes [m³] (> 0). Locates every rotor's disk cells.
+    /// coordinates \[m], `volumes` n volumes \[m³] (> 0). Locates every rotor's disk cells.
     pub fn set_cells(&mut self, centres: &[Real], volumes: &[Real]) -> Result<()> {
         let n = volumes.len();
         if centres.len() != 3 * n {
@@ -161,7 +161,7 @@ impl Model {
     }
 
     /// Registers the cells' geometry as axis-aligned boxes (3n interleaved min and max
-    /// corners [m]), for floating disks. The cells are the same as those of `set_cells`.
+    /// corners \[m]), for floating disks. The cells are the same as those of `set_cells`.
     pub fn set_cell_boxes(&mut self, min: &[Real], max: &[Real]) -> Result<()> {
         self.set_geometry(CellGeometry::boxes(min, max)?)
     }
@@ -200,7 +200,7 @@ impl Model {
         self.warnings = warnings;
     }
 
-    /// Moves rotor `index` to a new pose (centre [m], pitch and bank [rad]) and locates its
+    /// Moves rotor `index` to a new pose (centre \[m], pitch and bank \[rad]) and locates its
     /// cells again, querying the existing cell index.
     pub fn set_rotor_pose(
         &mut self,
@@ -245,7 +245,7 @@ impl Model {
     }
 
     /// Names rotor `index`'s disk cells instead of its configured selection: `cells` are host
-    /// cell indices (ascending, each once) and `areas` the disk area ΔS [m²] each stands for
+    /// cell indices (ascending, each once) and `areas` the disk area ΔS \[m²] each stands for
     /// (finite, > 0); the blade element of each sits at the cell's centre. For hosts that find
     /// their disk cells themselves (a marked zone, a disk-point grid). The cells are located
     /// at once if `set_cells` was called, and again after every `set_cells` and pose change.
@@ -282,7 +282,7 @@ impl Model {
         })
     }
 
-    /// Sets rotor `index`'s blade pitch (collective, cyclic [rad], finite); the next
+    /// Sets rotor `index`'s blade pitch (collective, cyclic \[rad], finite); the next
     /// `compute_sources` evaluates it there (a trimming rotor's controller goes on from it).
     pub fn set_rotor_pitch(&mut self, index: usize, pitch: Pitch) -> Result<()> {
         self.check_rotor("set_rotor_pitch", index)?;
@@ -711,7 +711,7 @@ impl Model {
         self.evaluations.get(index).map(|e| e.records.as_slice())
     }
 
-    /// The force on the blades [N] (global frame) of each of rotor `index`'s disk cells in the
+    /// The force on the blades \[N] (global frame) of each of rotor `index`'s disk cells in the
     /// last evaluation, in the order of its disk's cells; the fluid receives the opposite.
     pub fn cell_forces(&self, index: usize) -> Option<&[Vector3]> {
         self.evaluations.get(index).map(|e| e.forces.as_slice())

@@ -39,8 +39,8 @@ pub const TRIM_HISTORY_HEADER: [&str; 10] = [
     "status",
 ];
 
-/// Writes disk-loading rows (rotor name, record) as CSV: r [m], ψ, α, φ [deg], Mach, Re, Cl,
-/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS [m²].
+/// Writes disk-loading rows (rotor name, record) as CSV: r \[m], ψ, α, φ \[deg], Mach, Re, Cl,
+/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS \[m²].
 pub fn write_disk_loading_csv<'a>(
     path: &Path,
     rows: impl IntoIterator<Item = (&'a str, &'a DiskRecord)>,
@@ -70,7 +70,7 @@ pub fn write_disk_loading_csv<'a>(
     )
 }
 
-/// Writes trim-history rows (rotor name, record) as CSV: update, angles [deg], coefficients,
+/// Writes trim-history rows (rotor name, record) as CSV: update, angles \[deg], coefficients,
 /// residual, status.
 pub fn write_trim_history_csv<'a>(
     path: &Path,

@@ -83,8 +83,11 @@ pub enum Loading {
     UniformCt(Real),
     /// dCT/d(r/R) and dCQ/d(r/R) tabulated over r/R, linear between points, zero outside.
     Radial {
+        /// Stations r/R, strictly increasing.
         r_over_r: Vec<Real>,
+        /// dCT/d(r/R) at the stations.
         dct_dr: Vec<Real>,
+        /// dCQ/d(r/R) at the stations.
         dcq_dr: Vec<Real>,
     },
 }
@@ -231,12 +234,12 @@ impl Rotor {
         &self.name
     }
 
-    /// Tip radius R [m].
+    /// Tip radius R \[m].
     pub fn tip_radius(&self) -> Real {
         self.blade.tip_radius
     }
 
-    /// Root radius (inner edge of the loaded span) [m].
+    /// Root radius (inner edge of the loaded span) \[m].
     pub fn root_radius(&self) -> Real {
         self.blade.root_radius
     }
@@ -256,7 +259,7 @@ impl Rotor {
         self.omega * self.blade.tip_radius
     }
 
-    /// Slab thickness of an embedded disk [m] (0 where the configuration gives none).
+    /// Slab thickness of an embedded disk \[m] (0 where the configuration gives none).
     pub fn thickness(&self) -> Real {
         self.thickness
     }

@@ -20,7 +20,7 @@ const SLOPE_STEP: Real = 0.5 * std::f64::consts::PI / 180.0;
 /// What one disk cell gives in one evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct CellResult {
-    /// Force on the blades from this cell's share of the disk [N] (global frame).
+    /// Force on the blades from this cell's share of the disk \[N] (global frame).
     pub force: Vector3,
     /// ∂(S·n)/∂(u·n) [kg/(m³·s)], ≤ 0; 0 unless requested.
     pub implicit: Real,
@@ -35,13 +35,13 @@ pub struct CellResult {
 pub struct DiskRecord {
     /// Host cell index.
     pub cell: usize,
-    /// Radius [m].
+    /// Radius \[m].
     pub r: Real,
-    /// Azimuth [rad].
+    /// Azimuth \[rad].
     pub psi: Real,
-    /// Angle of attack [rad].
+    /// Angle of attack \[rad].
     pub alpha: Real,
-    /// Inflow angle φ [rad].
+    /// Inflow angle φ \[rad].
     pub phi: Real,
     /// Mach number.
     pub mach: Real,
@@ -57,9 +57,9 @@ pub struct DiskRecord {
     pub dt: Real,
     /// In-plane (drag) force per unit span of one blade [N/m].
     pub dq: Real,
-    /// Disk area of the cell [m²].
+    /// Disk area of the cell \[m²].
     pub area: Real,
-    /// The cell's share of the rotor, N_b·ΔS/(2πr) [m]: the cell's thrust is `dt · share`, its
+    /// The cell's share of the rotor, N_b·ΔS/(2πr) \[m]: the cell's thrust is `dt · share`, its
     /// torque `dq · r · share` ([`crate::disk::disk_area_share`]).
     pub share: Real,
 }

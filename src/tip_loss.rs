@@ -13,14 +13,20 @@ pub enum TipLoss {
     /// F = 1.
     None,
     /// F = 1 for r/R ≤ B, F = 1 − ((r/R − B)/(1 − B))² beyond; `limit` is B.
-    Quadratic { limit: Real },
+    Quadratic {
+        /// The limit B, 0 < B < 1.
+        limit: Real,
+    },
     /// Modified Prandtl: F = (2/π) arccos(exp(−f)), f = C·N_b·(R − r)/(2 r |sin φ|), with the
     /// tuning coefficient C = `tuning` ≥ 1 (1 is classical Prandtl).
-    Prandtl { tuning: Real },
+    Prandtl {
+        /// The tuning coefficient C ≥ 1.
+        tuning: Real,
+    },
 }
 
 impl TipLoss {
-    /// The factor F at radius `r` [m] of a rotor of tip radius `tip` [m] with `blades` blades,
+    /// The factor F at radius `r` \[m] of a rotor of tip radius `tip` \[m] with `blades` blades,
     /// where the inflow angle φ has |sin φ| = `sin_phi` (the caller has it as U_P/U). In [0, 1].
     #[inline]
     pub fn factor(&self, r: Real, tip: Real, blades: u32, sin_phi: Real) -> Real {

@@ -58,6 +58,7 @@ pub enum TrimStatus {
 /// Trim settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrimSettings {
+    /// What is trimmed.
     pub mode: TrimMode,
     /// Targets (CT, CMx, CMy).
     pub target: [Real; 3],
@@ -65,13 +66,13 @@ pub struct TrimSettings {
     pub update_frequency: u32,
     /// Relaxation ω, 0 < ω ≤ 1.
     pub relaxation: Real,
-    /// Jacobian perturbation δ [rad].
+    /// Jacobian perturbation δ \[rad].
     pub perturbation: Real,
-    /// Largest change of any angle in one update [rad].
+    /// Largest change of any angle in one update \[rad].
     pub max_step: Real,
-    /// Collective limits [rad].
+    /// Collective limits \[rad].
     pub collective_limits: [Real; 2],
-    /// Largest |cyclic| [rad].
+    /// Largest |cyclic| \[rad].
     pub cyclic_limit: Real,
     /// Residual (L2 norm of target − coefficients) below which the trim counts as converged.
     pub tolerance: Real,
@@ -92,22 +93,28 @@ impl TrimSettings {
 pub struct TrimRecord {
     /// Update number (1-based).
     pub iteration: u32,
-    /// Angles after the update [deg].
+    /// Collective after the update \[deg].
     pub collective_deg: Real,
+    /// Cosine cyclic after the update \[deg].
     pub cyclic_cos_deg: Real,
+    /// Sine cyclic after the update \[deg].
     pub cyclic_sin_deg: Real,
-    /// Coefficients at the angles before the update.
+    /// CT at the angles before the update.
     pub ct: Real,
+    /// CMx at the angles before the update.
     pub cmx: Real,
+    /// CMy at the angles before the update.
     pub cmy: Real,
     /// L2 norm of target − coefficients, before the update.
     pub residual: Real,
+    /// The trim's status after the update.
     pub status: TrimStatus,
 }
 
 /// A rotor's trim controller: settings, history and the call counter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trim {
+    /// Mode, targets, limits and step control.
     pub settings: TrimSettings,
     /// The latest `HISTORY_LIMIT` updates (a run of days must not grow without bound).
     pub history: Vec<TrimRecord>,

@@ -1,6 +1,8 @@
 //! Table interpolation: exact at the nodes, linear between (α, Mach, ln Re), periodic at ±180°,
 //! clamped and counted outside the range; blending; post-stall continuity.
 
+mod common;
+
 use proptest::prelude::*;
 
 use vbm::airfoil::post_stall::{Coefficient, PostStall};
@@ -210,6 +212,7 @@ fn rejects_bad_curves_with_a_reason() {
 }
 
 proptest! {
+    #![proptest_config(common::properties(256))]
     /// Exactness at nodes and boundedness between them on random non-uniform grids.
     #[test]
     fn random_tables_are_exact_at_nodes_and_bounded_between(
@@ -336,6 +339,7 @@ fn linear(xs: &[f64], ys: &[f64], x: f64) -> f64 {
 }
 
 proptest! {
+    #![proptest_config(common::properties(256))]
     /// Across Mach and Reynolds: four curves (2 Re × 2 Mach) on α grids of their own; a lookup
     /// at any (α, M, Re) inside equals each curve interpolated in α, then linearly in Mach and
     /// in ln Re, and nothing is clamped.

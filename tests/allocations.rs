@@ -4,44 +4,11 @@
 //! jobs). The built-in solver's iterations are counted in `cli/tests/allocations.rs`.
 
 mod common;
-
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+#[path = "common/counting_alloc.rs"]
+mod counting_alloc;
 
 use common::*;
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards to the system allocator unchanged; only counts.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: the caller's contract is System's.
-        unsafe { System.alloc(layout) }
-    }
-
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as above.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
-#[global_allocator]
-static COUNTING: Counting = Counting;
-
-/// Allocations per call of `f`, over `calls` calls after 10 warm-up calls.
-fn per_call(calls: usize, mut f: impl FnMut()) -> f64 {
-    for _ in 0..10 {
-        f();
-    }
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
-    for _ in 0..calls {
-        f();
-    }
-    (ALLOCATIONS.load(Ordering::Relaxed) - before) as f64 / calls as f64
-}
+use counting_alloc::per_call;
 
 /// One test, so that nothing else allocates in this process while it counts.
 #[test]

@@ -528,7 +528,7 @@ fn floating_disk_without_geometry_is_a_call_order_error() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, .. ProptestConfig::default() })]
+    #![proptest_config(common::properties(12))]
 
     /// Mesh independence of the floating-disk area: any pose, any offset of a box mesh.
     #[test]

@@ -3,6 +3,8 @@
 //! random damage to valid files gives an error naming the file and a line inside it — or a
 //! table whose lookups are finite — never a panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
@@ -199,7 +201,7 @@ fn valid_files() -> Vec<(PathBuf, Format)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    #![proptest_config(common::properties(64))]
 
     /// vbm's own format keeps every node and value bit for bit, and writing is stable.
     #[test]
@@ -278,7 +280,9 @@ fn struct_keys(value: &serde_json::Value, path: &str, out: &mut Vec<(String, Str
             for (key, child) in map {
                 let child_path = format!("{path}.{key}");
                 out.push((path.to_string(), key.clone()));
-                if key != "airfoils" {
+                // Airfoil names are free; `flow` and `output` are the program's sections, which
+                // the library accepts unread (`vbm_cli::case_file` checks their keys).
+                if !matches!(key.as_str(), "airfoils" | "flow" | "output") {
                     struct_keys(child, &child_path, out);
                 }
             }
@@ -314,7 +318,7 @@ fn example(name: &str) -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, .. ProptestConfig::default() })]
+    #![proptest_config(common::properties(64))]
 
     /// A misspelt key anywhere in a valid configuration is refused, and the message names
     /// the misspelt key (so the user finds it) — wherever it sits.

@@ -24,7 +24,7 @@ fn foil_dir() -> &'static PathBuf {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, .. ProptestConfig::default() })]
+    #![proptest_config(common::properties(24))]
 
     /// Σ S·V = −F and Σ (x − c) × S·V = −M for any rotor attitude, pitch, flapping, loss model
     /// and inflow (including reversed and stalled flow).
@@ -108,7 +108,7 @@ fn shipped_foil() -> String {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 32, .. ProptestConfig::default() })]
+    #![proptest_config(common::properties(32))]
 
     /// Never NaN out: the shipped XFOIL table (with its post-stall extension) at any finite
     /// flow — zero, reversed, edgewise, far above the tip speed — and tip Mach numbers up to 1.6

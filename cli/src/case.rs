@@ -5,7 +5,7 @@
 //! Outputs: `summary.json` (per rotor: loads, coefficients, angles, trim, clamping, inflow; run
 //! statistics), `disk_loading.csv` (every disk point of every rotor), `trim_history.csv`,
 //! `disk.vtk` (disk points with their loads), PNG plots (`disk_loading.png` per rotor,
-//! `radial_loads.png`, `trim_convergence.png`); on the flow solver also `convergence.csv`,
+//! `trim_convergence.png`); on the flow solver also `convergence.csv`,
 //! `flow.vtk` (velocity, pressure, source) and `residuals.png`.
 
 use std::path::{Path, PathBuf};

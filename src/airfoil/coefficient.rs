@@ -55,7 +55,7 @@ pub struct Curve {
     pub reynolds: Option<f64>,
     /// Mach number of the curve; `None` for data that does not depend on Mach.
     pub mach: Option<f64>,
-    /// Angles of attack [deg], strictly increasing, within [−180, 180].
+    /// Angles of attack \[deg], strictly increasing, within [−180, 180].
     pub alpha_deg: Vec<f64>,
     /// Coefficient values, one per angle.
     pub value: Vec<f64>,
@@ -68,7 +68,7 @@ pub struct CurveView<'a> {
     pub reynolds: Option<f64>,
     /// Mach number, `None` if the coefficient does not depend on Mach.
     pub mach: Option<f64>,
-    /// Angles of attack [deg].
+    /// Angles of attack \[deg].
     pub alpha_deg: &'a [f64],
     /// Coefficient values.
     pub value: &'a [f64],
@@ -128,7 +128,7 @@ impl CoefficientTable {
         Ok(CoefficientTable { curves, grid })
     }
 
-    /// The coefficient at angle of attack `alpha_deg` [deg], Mach number `mach` and natural log
+    /// The coefficient at angle of attack `alpha_deg` \[deg], Mach number `mach` and natural log
     /// of the Reynolds number `ln_reynolds`, with the inputs that were clamped.
     #[inline]
     pub fn lookup(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> (f64, Clamped) {
@@ -232,7 +232,7 @@ fn check_curve(curve: &Curve) -> Result<(), String> {
     Ok(())
 }
 
-/// Wraps an angle [deg] into [−180, 180).
+/// Wraps an angle \[deg] into [−180, 180).
 #[inline]
 pub fn wrap_degrees(alpha_deg: f64) -> f64 {
     if (-180.0..180.0).contains(&alpha_deg) {

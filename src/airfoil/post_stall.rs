@@ -29,7 +29,7 @@ pub struct PostStall {
     pub cd_max: f64,
     /// Drag coefficient in reversed flow (α = 180°) [-].
     pub cd_reverse: f64,
-    /// Angle step of the generated points [deg].
+    /// Angle step of the generated points \[deg].
     pub step_deg: f64,
 }
 
@@ -46,8 +46,11 @@ impl Default for PostStall {
 /// Which coefficient a curve holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Coefficient {
+    /// Lift coefficient Cl.
     Lift,
+    /// Drag coefficient Cd.
     Drag,
+    /// Pitching-moment coefficient Cm (quarter chord).
     Moment,
 }
 
@@ -70,7 +73,7 @@ fn exact_quarter(a: f64, f: fn(f64) -> f64, at_quarter: fn(usize) -> f64) -> f64
 }
 
 impl PostStall {
-    /// Flat-plate value of a coefficient at `alpha` [deg].
+    /// Flat-plate value of a coefficient at `alpha` \[deg].
     pub fn flat_plate(&self, kind: Coefficient, alpha: f64) -> f64 {
         let (s, c) = (sin_deg(alpha), cos_deg(alpha));
         match kind {
@@ -80,7 +83,7 @@ impl PostStall {
         }
     }
 
-    /// The extended value at `alpha` [deg] beyond a join at (`join_alpha` [deg], `join_value`),
+    /// The extended value at `alpha` \[deg] beyond a join at (`join_alpha` \[deg], `join_value`),
     /// on the side of the join that `alpha` lies on (α beyond the join, away from 0°).
     pub fn beyond(&self, kind: Coefficient, join_alpha: f64, join_value: f64, alpha: f64) -> f64 {
         let side = if alpha >= join_alpha { 1.0 } else { -1.0 };

@@ -11,7 +11,7 @@ pub struct CurveSummary {
     pub reynolds: Option<f64>,
     /// Mach number (`None`: the data does not depend on Mach).
     pub mach: Option<f64>,
-    /// α range of the Cl curve [deg].
+    /// α range of the Cl curve \[deg].
     pub alpha_range_deg: [f64; 2],
     /// True if the Cl curve spans −180°…180°.
     pub full_circle: bool,
@@ -19,13 +19,13 @@ pub struct CurveSummary {
     pub lift_slope_per_rad: f64,
     /// Cl at α = 0.
     pub cl_at_zero: f64,
-    /// Largest Cl and the angle [deg] where it occurs, searched over |α| ≤ 30° within the
+    /// Largest Cl and the angle \[deg] where it occurs, searched over |α| ≤ 30° within the
     /// source data's α range (where the provenance records it: the post-stall extension is
     /// not searched).
     pub cl_max: (f64, f64),
-    /// Smallest Cl and its angle [deg], over the same range.
+    /// Smallest Cl and its angle \[deg], over the same range.
     pub cl_min: (f64, f64),
-    /// Smallest Cd and its angle [deg], over the same range.
+    /// Smallest Cd and its angle \[deg], over the same range.
     pub cd_min: (f64, f64),
 }
 

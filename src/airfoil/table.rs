@@ -107,10 +107,10 @@ pub struct TableOrigin {
     /// Source files of this table.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub files: Vec<String>,
-    /// α range [deg] of the source data before any post-stall extension.
+    /// α range \[deg] of the source data before any post-stall extension.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub data_alpha_deg: Option<[f64; 2]>,
-    /// Requested angles [deg] that the source tool did not converge; they were dropped.
+    /// Requested angles \[deg] that the source tool did not converge; they were dropped.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub dropped_alpha_deg: Vec<f64>,
 }
@@ -155,7 +155,7 @@ impl Airfoil {
         })
     }
 
-    /// Lift and drag coefficients at angle of attack `alpha` [rad], Reynolds number `reynolds`
+    /// Lift and drag coefficients at angle of attack `alpha` \[rad], Reynolds number `reynolds`
     /// and Mach number `mach`. Allocation-free; the hot path of blade-element evaluation.
     #[inline]
     pub fn lookup(&self, alpha: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
@@ -180,7 +180,7 @@ impl Airfoil {
         SectionCoefficients { cl, cd, clamped }
     }
 
-    /// Quarter-chord moment coefficient at `alpha_deg` [deg], `reynolds`, `mach` (0 where the
+    /// Quarter-chord moment coefficient at `alpha_deg` \[deg], `reynolds`, `mach` (0 where the
     /// airfoil has no Cm data).
     pub fn cm_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> (f64, Clamped) {
         match &self.cm {

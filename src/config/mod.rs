@@ -8,7 +8,7 @@
 //! - [`schema`]: the structs, their defaults and doc comments (the reference);
 //! - [`problems`]: JSON paths, lines and the problem list;
 //! - `checks`: the value checks run after parsing;
-//! - [`reference`]: the reference tables and their Markdown.
+//! - [`reference`](mod@reference): the reference tables and their Markdown.
 
 mod checks;
 pub mod problems;
@@ -25,7 +25,7 @@ pub use schema::*;
 /// Where a configuration came from: a file, or a string with a base folder.
 #[derive(Clone, Debug)]
 pub struct Source {
-    /// The file name for messages ("<string>" for text passed directly).
+    /// The file name for messages (`<string>` for text passed directly).
     pub origin: String,
     /// The folder that relative paths resolve against.
     pub base_dir: PathBuf,

@@ -133,13 +133,15 @@ pub fn markdown(title: &str, note: &str, tables: &[Table]) -> String {
     out
 }
 
-/// Doc-comment lines joined into one line.
+/// Doc-comment lines joined into one line; units written `\[m]` (so that rustdoc does not
+/// take them for links) lose the backslash.
 fn one_line(doc: &str) -> String {
     doc.lines()
         .map(str::trim)
         .filter(|l| !l.is_empty())
         .collect::<Vec<_>>()
         .join(" ")
+        .replace("\\[", "[")
 }
 
 #[cfg(test)]

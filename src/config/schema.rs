@@ -108,23 +108,23 @@ documented! {
 pub struct RotorConfig {
     /// Name, used in reports and outputs. Required.
     pub name: String,
-    /// Hub position [m]. Required.
+    /// Hub position \[m]. Required.
     pub centre: [f64; 3],
-    /// Disk pitch angle about the global Y axis [deg], applied first. Default 0.
+    /// Disk pitch angle about the global Y axis \[deg], applied first. Default 0.
     #[serde(default)]
     pub pitch_deg: Option<f64>,
-    /// Disk bank angle about the turned x' axis [deg], applied second. Default 0.
+    /// Disk bank angle about the turned x' axis \[deg], applied second. Default 0.
     #[serde(default)]
     pub bank_deg: Option<f64>,
     /// Disk normal (thrust direction), instead of pitch_deg/bank_deg. Default: none.
     #[serde(default)]
     pub normal: Option<[f64; 3]>,
-    /// Tip radius R [m] (> 0). Required.
+    /// Tip radius R \[m] (> 0). Required.
     pub tip_radius: f64,
-    /// Root (hub cut-out) radius [m], 0 ≤ root < tip. Default 0.
+    /// Root (hub cut-out) radius \[m], 0 ≤ root < tip. Default 0.
     #[serde(default)]
     pub root_radius: f64,
-    /// Thickness of the embedded disk slab [m] (> 0). Required for the embedded mode.
+    /// Thickness of the embedded disk slab \[m] (> 0). Required for the embedded mode.
     #[serde(default)]
     pub thickness: Option<f64>,
     /// Number of blades (≥ 1). Required.
@@ -236,9 +236,9 @@ pub struct StationConfig {
     /// Radius over tip radius [-]. Required.
     #[serde(rename = "r_over_R")]
     pub r_over_r: f64,
-    /// Chord [m] (> 0). Required.
+    /// Chord \[m] (> 0). Required.
     pub chord: f64,
-    /// Twist [deg], added to the pitch. Default 0.
+    /// Twist \[deg], added to the pitch. Default 0.
     #[serde(default)]
     pub twist_deg: f64,
     /// Airfoil name, a key of the rotor's `airfoils`. Required.
@@ -251,13 +251,13 @@ documented! {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PitchConfig {
-    /// Collective θ0 [deg]. Default 0.
+    /// Collective θ0 \[deg]. Default 0.
     #[serde(default)]
     pub collective_deg: f64,
-    /// Cosine cyclic θ1c [deg]. Default 0.
+    /// Cosine cyclic θ1c \[deg]. Default 0.
     #[serde(default)]
     pub cyclic_cos_deg: f64,
-    /// Sine cyclic θ1s [deg]. Default 0.
+    /// Sine cyclic θ1s \[deg]. Default 0.
     #[serde(default)]
     pub cyclic_sin_deg: f64,
     /// r/R at which the collective is referenced: the twist there is subtracted, so θ0 is the
@@ -272,13 +272,13 @@ documented! {
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlappingConfig {
-    /// Coning β0 [deg]. Default 0.
+    /// Coning β0 \[deg]. Default 0.
     #[serde(default)]
     pub coning_deg: f64,
-    /// Longitudinal flapping β1c [deg]. Default 0.
+    /// Longitudinal flapping β1c \[deg]. Default 0.
     #[serde(default)]
     pub cos_deg: f64,
-    /// Lateral flapping β1s [deg]. Default 0.
+    /// Lateral flapping β1s \[deg]. Default 0.
     #[serde(default)]
     pub sin_deg: f64,
 }
@@ -350,16 +350,16 @@ pub struct TrimConfig {
     /// Relaxation ω of each step, 0 < ω ≤ 1. Default 0.8.
     #[serde(default = "default_relaxation")]
     pub relaxation: f64,
-    /// Perturbation δ of the central-difference Jacobian [deg] (> 0). Default 0.1.
+    /// Perturbation δ of the central-difference Jacobian \[deg] (> 0). Default 0.1.
     #[serde(default = "default_perturbation")]
     pub perturbation_deg: f64,
-    /// Largest change of any angle per update [deg] (> 0). Default 2.
+    /// Largest change of any angle per update \[deg] (> 0). Default 2.
     #[serde(default = "default_max_step")]
     pub max_step_deg: f64,
-    /// Collective limits [deg]. Default [-10, 30].
+    /// Collective limits \[deg]. Default [-10, 30].
     #[serde(default = "default_collective_limits")]
     pub collective_limits_deg: [f64; 2],
-    /// Largest |cyclic| [deg]. Default 15.
+    /// Largest |cyclic| \[deg]. Default 15.
     #[serde(default = "default_cyclic_limit")]
     pub cyclic_limit_deg: f64,
     /// L2 norm of the coefficient error below which the trim is converged. Default 1e-6.

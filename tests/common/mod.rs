@@ -148,3 +148,18 @@ pub fn uniform(u: [f64; 3], n: usize) -> Vec<f64> {
 }
 
 pub const DEG: f64 = PI / 180.0;
+
+/// The configuration of the property tests: `cases` cases from a fixed seed (a failure seen once
+/// is seen on every run and every machine), failures persisted beside the test file in
+/// `tests/<file>.proptest-regressions`, which is committed and replayed first.
+pub fn properties(cases: u32) -> proptest::test_runner::Config {
+    use proptest::test_runner::{Config, FileFailurePersistence, RngSeed};
+    Config {
+        cases,
+        rng_seed: RngSeed::Fixed(0x5eed_0f0b_1ade),
+        failure_persistence: Some(Box::new(FileFailurePersistence::WithSource(
+            "proptest-regressions",
+        ))),
+        ..Config::default()
+    }
+}

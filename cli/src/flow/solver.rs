@@ -151,11 +151,6 @@ impl FlowSolver {
         self.settings.viscosity
     }
 
-    /// The sides of axis `a` (low, high).
-    pub fn sides(&self, a: usize) -> [Side; 2] {
-        self.sides[a]
-    }
-
     /// The local pseudo-time steps: per cell the Courant and diffusion limit
     /// Δt = CFL / (Σ_d |u_d|/h_d + 2ν Σ_d 1/h_d²) (speeds no lower than |V∞|), per face the
     /// smaller of its two cells'; the pressure operator is rebuilt with them as face weights.
@@ -202,11 +197,6 @@ impl FlowSolver {
                 });
         }
         self.poisson.set_weights(&self.dt);
-    }
-
-    /// The smallest local pseudo-time step [s].
-    pub fn min_time_step(&self) -> Real {
-        self.cell_dt.iter().copied().fold(Real::INFINITY, Real::min)
     }
 
     /// Cell-centre velocities (3n interleaved): the mean of each cell's two faces.

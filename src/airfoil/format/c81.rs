@@ -220,12 +220,12 @@ fn field_text(chars: &[char], start: usize) -> String {
 pub struct WriteOptions {
     /// Reynolds number to write (C81 holds one); required when the tables depend on Re.
     pub reynolds: Option<f64>,
-    /// α grid [deg] to write; by default the union of the tables' own grids, or, where that
+    /// α grid \[deg] to write; by default the union of the tables' own grids, or, where that
     /// holds more than 99 angles, [`rotor_alpha_grid`].
     pub alpha_deg: Option<Vec<f64>>,
 }
 
-/// The α grid [deg] written when a table's own grids hold too many angles for C81: every 1°
+/// The α grid \[deg] written when a table's own grids hold too many angles for C81: every 1°
 /// over ±20°, every 5° to ±40°, every 10° beyond (77 angles).
 pub fn rotor_alpha_grid() -> Vec<f64> {
     let fine = (-20..=20).map(f64::from);

@@ -35,7 +35,7 @@ pub struct XfoilPolar {
 /// One converged point of a polar.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PolarRow {
-    /// Angle of attack [deg].
+    /// Angle of attack \[deg].
     pub alpha_deg: f64,
     /// Lift coefficient.
     pub cl: f64,
@@ -208,7 +208,7 @@ pub fn sonic_cp(mach: f64) -> f64 {
 pub struct Assembly {
     /// Airfoil name (default: the name in the first polar).
     pub name: Option<String>,
-    /// The α sweep that was requested, (from, to, step) [deg], to report what did not converge.
+    /// The α sweep that was requested, (from, to, step) \[deg], to report what did not converge.
     pub sweep: Option<(f64, f64, f64)>,
     /// Drop points whose minimum Cp is below the sonic Cp (needs the Cpmin column).
     pub drop_supersonic: bool,
@@ -221,9 +221,9 @@ pub struct Assembly {
 /// What assembling dropped, per (Re, Mach) table.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct AssemblyReport {
-    /// (Re, Mach, requested angles that XFOIL did not converge [deg]).
+    /// (Re, Mach, requested angles that XFOIL did not converge \[deg]).
     pub not_converged: Vec<(Option<f64>, f64, Vec<f64>)>,
-    /// (Re, Mach, converged angles dropped as locally supersonic [deg]).
+    /// (Re, Mach, converged angles dropped as locally supersonic \[deg]).
     pub supersonic: Vec<(Option<f64>, f64, Vec<f64>)>,
     /// (Re, Mach) tables left out because fewer than 2 usable points remained.
     pub empty_tables: Vec<(Option<f64>, f64)>,

@@ -84,14 +84,21 @@ typedef struct vbm_rotor_state {
   double mx;
   // Hub moment about y' [N·m].
   double my;
+  // Thrust coefficient T/(ρπR²(ΩR)²).
   double ct;
+  // Torque coefficient Q/(ρπR²(ΩR)²R).
   double cq;
+  // Power coefficient P/(ρπR²(ΩR)³) (equal to CQ).
   double cp;
+  // Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R).
   double cmx;
+  // Hub moment coefficient about y', My/(ρπR²(ΩR)²R).
   double cmy;
-  // Collective and cyclic pitch [deg].
+  // Collective pitch θ0 [deg].
   double collective_deg;
+  // Cosine cyclic θ1c [deg].
   double cyclic_cos_deg;
+  // Sine cyclic θ1s [deg].
   double cyclic_sin_deg;
   // L2 norm of the trim's coefficient error at its latest update.
   double trim_residual;

@@ -19,6 +19,8 @@ module vbm
      integer(c_int64_t) :: trim_iterations, disk_cells_local, disk_cells_global
      real(c_double) :: disk_area
      real(c_double) :: centre(3), normal(3)
+     ! Since vbm 0.2: flapping and in-plane hub forces.
+     real(c_double) :: beta0_deg, beta1c_deg, beta1s_deg, h_force, y_force
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &

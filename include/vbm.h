@@ -16,9 +16,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #define VBM_VERSION_MAJOR 0
-#define VBM_VERSION_MINOR 1
+#define VBM_VERSION_MINOR 2
 #define VBM_VERSION_PATCH 0
-#define VBM_VERSION_STRING "0.1.0"
+#define VBM_VERSION_STRING "0.2.0"
 
 
 // Success.
@@ -114,6 +114,16 @@ typedef struct vbm_rotor_state {
   double centre[3];
   // Unit disk normal n (the thrust direction; the implicit coefficient is ∂(S·n)/∂(u·n)).
   double normal[3];
+  // Coning β0 [deg] (prescribed, or the flap equation's solution).
+  double beta0_deg;
+  // Longitudinal flapping β1c [deg] (blade up at ψ = 0 for β1c > 0).
+  double beta1c_deg;
+  // Lateral flapping β1s [deg].
+  double beta1s_deg;
+  // In-plane hub force H along −x' [N].
+  double h_force;
+  // In-plane hub force Y along y' [N].
+  double y_force;
 } vbm_rotor_state;
 
 #ifdef __cplusplus

@@ -1,5 +1,5 @@
 //! Blade geometry: chord, twist and airfoil along the span, linear between stations; root
-//! (hub cut-out) and tip radius; pitch and prescribed flapping (SPEC §2).
+//! (hub cut-out) and tip radius; pitch and the flapping angles (SPEC §2, §14).
 
 use crate::math::Real;
 
@@ -113,7 +113,7 @@ impl Pitch {
     }
 }
 
-/// Prescribed flapping β(ψ) = β0 + β1c cos ψ + β1s sin ψ \[rad].
+/// Flapping β(ψ) = β0 + β1c cos ψ + β1s sin ψ \[rad] (prescribed or computed).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Flapping {
     /// Coning β0 \[rad].
@@ -131,8 +131,28 @@ impl Flapping {
         self.coning + self.cos * cos_psi + self.sin * sin_psi
     }
 
+    /// dβ/dψ = −β1c sin ψ + β1s cos ψ at azimuth (cos ψ, sin ψ); the flap rate is Ω times it.
+    #[inline]
+    pub fn slope(&self, cos_psi: Real, sin_psi: Real) -> Real {
+        self.sin * cos_psi - self.cos * sin_psi
+    }
+
     /// True if every flapping angle is zero.
     pub fn is_zero(&self) -> bool {
         self.coning == 0.0 && self.cos == 0.0 && self.sin == 0.0
+    }
+
+    /// The angles as an array [β0, β1c, β1s].
+    pub fn to_array(&self) -> [Real; 3] {
+        [self.coning, self.cos, self.sin]
+    }
+
+    /// The angles from an array [β0, β1c, β1s].
+    pub fn from_array(a: [Real; 3]) -> Self {
+        Flapping {
+            coning: a[0],
+            cos: a[1],
+            sin: a[2],
+        }
     }
 }

@@ -102,6 +102,17 @@ pub struct vbm_rotor_state {
     pub centre: [f64; 3],
     /// Unit disk normal n (the thrust direction; the implicit coefficient is ∂(S·n)/∂(u·n)).
     pub normal: [f64; 3],
+    // Since vbm 0.2 (blade motion, SPEC §14):
+    /// Coning β0 [deg] (prescribed, or the flap equation's solution).
+    pub beta0_deg: f64,
+    /// Longitudinal flapping β1c [deg] (blade up at ψ = 0 for β1c > 0).
+    pub beta1c_deg: f64,
+    /// Lateral flapping β1s [deg].
+    pub beta1s_deg: f64,
+    /// In-plane hub force H along −x' [N].
+    pub h_force: f64,
+    /// In-plane hub force Y along y' [N].
+    pub y_force: f64,
 }
 
 thread_local! {
@@ -665,6 +676,11 @@ unsafe fn write_rotor_state(
         disk_area: l.disk_area,
         centre: frame.centre.coords.into(),
         normal: frame.normal.into(),
+        beta0_deg: s.flapping.coning.to_degrees(),
+        beta1c_deg: s.flapping.cos.to_degrees(),
+        beta1s_deg: s.flapping.sin.to_degrees(),
+        h_force: l.h_force,
+        y_force: l.y_force,
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

@@ -1,4 +1,5 @@
-//! What one rotor's evaluations leave behind, owned by the model: the current pitch, the
+//! What one rotor's evaluations leave behind, owned by the model: the current pitch and
+//! flapping, the
 //! force, implicit coefficient and blade-element record of every disk cell from the last
 //! evaluation, the loads, the clamping counts and the trim controller. Also the evaluation of
 //! a rotor's disk cells in parallel chunks with a deterministic sum.
@@ -6,13 +7,12 @@
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
-use crate::blade::Pitch;
 use crate::disk::Disk;
 use crate::loads::{PartialSums, RotorLoads};
 use crate::math::{vector_at, Real, Vector3};
 use crate::rotor::{Fluid, Rotor};
 use crate::sources::{cell_source, DiskRecord};
-use crate::trim::Trim;
+use crate::trim::{Controls, Trim};
 
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
 /// depend on the number of threads.
@@ -21,8 +21,8 @@ const CHUNK: usize = 2048;
 /// The evaluation state of one rotor.
 #[derive(Clone, Debug)]
 pub(crate) struct Evaluation {
-    /// Current blade pitch.
-    pub pitch: Pitch,
+    /// Current blade pitch and flapping.
+    pub controls: Controls,
     /// Force on the blades of each disk cell in the last evaluation [N] (order of the disk).
     pub forces: Vec<Vector3>,
     /// ∂(S·n)/∂(u·n) of each disk cell in the last evaluation (0 unless requested).
@@ -38,10 +38,13 @@ pub(crate) struct Evaluation {
 }
 
 impl Evaluation {
-    /// The state before any evaluation: the configured pitch and trim.
+    /// The state before any evaluation: the configured pitch, flapping and trim.
     pub fn new(rotor: &Rotor) -> Self {
         Evaluation {
-            pitch: rotor.pitch,
+            controls: Controls {
+                pitch: rotor.pitch,
+                flapping: rotor.flap.initial,
+            },
             forces: Vec::new(),
             implicit: Vec::new(),
             records: Vec::new(),
@@ -94,7 +97,7 @@ pub(crate) struct Flow<'a, D: Fn(usize) -> Real + Sync> {
     pub density: &'a D,
 }
 
-/// Evaluates every cell of `disk` of `rotor` at `pitch` in parallel chunks into the buffers
+/// Evaluates every cell of `disk` of `rotor` at `controls` in parallel chunks into the buffers
 /// of `evaluation` and returns the chunk summaries combined in chunk order (deterministic for
 /// any thread count). The implicit coefficient only if `implicit`.
 #[allow(clippy::too_many_arguments)]
@@ -103,7 +106,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
     rotor: &Rotor,
     disk: &Disk,
     evaluation: &mut Evaluation,
-    pitch: &Pitch,
+    controls: &Controls,
     flow: &Flow<'_, D>,
     implicit: bool,
     chunks: &mut Vec<Summary>,
@@ -115,6 +118,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
         ..
     } = evaluation;
     let normal = disk.frame().normal;
+    let hinge_offset = rotor.flap.hinge_offset;
     pool.install(|| {
         forces
             .par_chunks_mut(CHUNK)
@@ -133,15 +137,19 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
                         continue;
                     }
                     let result =
-                        cell_source(rotor, normal, flow.fluid, pitch, cell, u, rho, implicit);
+                        cell_source(rotor, normal, flow.fluid, controls, cell, u, rho, implicit);
                     let finite =
                         result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
                     if !finite && summary.non_finite.is_none() {
                         summary.non_finite = Some(k * CHUNK + i);
                     }
-                    summary
-                        .sums
-                        .add_cell(cell, &result.force, result.record.dq, rho);
+                    summary.sums.add_cell(
+                        cell,
+                        &result.force,
+                        (result.record.dt, result.record.dq),
+                        hinge_offset,
+                        rho,
+                    );
                     summary.clamps.record(result.clamped);
                     forces[i] = result.force;
                     coefficients[i] = result.implicit;

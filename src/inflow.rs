@@ -21,12 +21,11 @@ use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
-use crate::blade::Pitch;
 use crate::error::{Error, Result};
 use crate::math::{Point3, Real, Vector3};
 use crate::model::Model;
 use crate::tip_loss::TipLoss;
-use crate::trim::{Trim, TrimStatus};
+use crate::trim::{self, Controls, Outputs, Trim, TrimSettings, TrimStatus};
 
 /// An inflow model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -223,10 +222,10 @@ impl Standalone {
                     continue;
                 }
                 all_done = false;
-                let pitch = self.pitch(index);
-                let current = self.coefficients_at(index, &pitch);
-                let next = trim.update(pitch, current, |p| self.coefficients_at(index, p));
-                self.model.set_rotor_pitch(index, next)?;
+                let (controls, settings) = (self.controls(index), trim.settings);
+                let current = self.outputs_at(index, &settings, &controls);
+                let next = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                self.set_controls(index, &next)?;
             }
             if all_done {
                 break;
@@ -237,10 +236,10 @@ impl Standalone {
         // A last check of the residual at the final angles, recorded as the closing update.
         for (index, trim) in trims.iter_mut().enumerate() {
             if trim.is_active() && trim.latest().1 != TrimStatus::Converged {
-                let pitch = self.pitch(index);
-                let current = self.coefficients_at(index, &pitch);
-                let _ = trim.update(pitch, current, |p| self.coefficients_at(index, p));
-                self.model.set_rotor_pitch(index, pitch)?;
+                let (controls, settings) = (self.controls(index), trim.settings);
+                let current = self.outputs_at(index, &settings, &controls);
+                let _ = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                self.set_controls(index, &controls)?;
             }
         }
         self.converge_inflow()?;
@@ -260,29 +259,40 @@ impl Standalone {
         Ok(updates)
     }
 
-    /// CT, CMx, CMy of rotor `index` at pitch `pitch` with its inflow converged there (the
-    /// rotor's pitch and inflow are restored afterwards). NaN if the evaluation fails.
-    fn coefficients_at(&mut self, index: usize, pitch: &Pitch) -> [Real; 3] {
-        let saved_pitch = self.pitch(index);
+    /// The controller's outputs of rotor `index` at `controls` with its inflow converged
+    /// there (the rotor's angles and inflow are restored afterwards). NaN if the evaluation
+    /// fails.
+    fn outputs_at(
+        &mut self,
+        index: usize,
+        settings: &TrimSettings,
+        controls: &Controls,
+    ) -> Outputs {
+        let saved = self.controls(index);
         let saved_state = self.rotors[index].state.clone();
         let result = self
-            .model
-            .set_rotor_pitch(index, *pitch)
+            .set_controls(index, controls)
             .and_then(|()| self.converge_rotor(index))
-            .map(|()| {
-                let l = self.model.rotor_state(index).expect("in range").loads;
-                [l.ct, l.cmx, l.cmy]
-            });
-        self.model
-            .set_rotor_pitch(index, saved_pitch)
-            .expect("the saved pitch is finite");
+            .map(|()| trim::outputs(settings, &self.model.rotor_loads(index).expect("in range")));
+        self.set_controls(index, &saved)
+            .expect("the saved angles are valid");
         self.rotors[index].state = saved_state;
-        result.unwrap_or([Real::NAN; 3])
+        result.unwrap_or([Real::NAN; 6])
     }
 
-    /// Rotor `index`'s current pitch.
-    fn pitch(&self, index: usize) -> Pitch {
-        self.model.rotor_state(index).expect("in range").pitch
+    /// Rotor `index`'s current pitch and flapping.
+    fn controls(&self, index: usize) -> Controls {
+        let state = self.model.rotor_state(index).expect("in range");
+        Controls {
+            pitch: state.pitch,
+            flapping: state.flapping,
+        }
+    }
+
+    /// Sets rotor `index`'s pitch and flapping.
+    fn set_controls(&mut self, index: usize, controls: &Controls) -> Result<()> {
+        self.model.set_rotor_pitch(index, controls.pitch)?;
+        self.model.set_rotor_flapping(index, controls.flapping)
     }
 
     /// Converges every rotor's inflow at its current pitch.

@@ -7,7 +7,8 @@
 //! - [`capi`]: the C ABI (the only module with `unsafe` code).
 //! - [`config`]: the JSON configuration (strict; every problem reported with its path).
 //! - [`frames`]: disk frames (pitch/bank or normal, rotation sense, azimuth).
-//! - [`blade`]: blade stations, pitch and flapping.
+//! - [`blade`]: blade stations, pitch and flapping angles.
+//! - [`flap`]: blade motion: flapping models, the flap equation's balance, hub moments.
 //! - [`airfoil`]: section data (Cl, Cd, Cm over α × Mach × Re), file formats, post-stall model.
 //! - [`tip_loss`]: tip- and root-loss factors.
 //! - [`locate`]: floating-disk cell location (BVH, exact disk area per cut cell).
@@ -34,6 +35,7 @@ pub mod config;
 pub mod disk;
 pub mod error;
 mod evaluation;
+pub mod flap;
 pub mod frames;
 pub mod inflow;
 pub mod json_line;

@@ -4,18 +4,24 @@
 //! CMx = Mx/(ρAV_tip²R), CMy = My/(ρAV_tip²R); propeller-style CT = T/(ρn²D⁴),
 //! CP = P/(ρn³D⁵), J = V/(nD), η = TV/P. ρ is the configuration's density, or the
 //! area-weighted mean over the disk cells of the densities the host passed.
+//!
+//! With computed flapping (hinged, gimbal) Mx and My are the moments the hub transmits
+//! ([`crate::flap`]): zero for a central hinge without spring; `moment` stays Σ r × F of the
+//! applied sources. H = −F·x' and Y = F·y' are the in-plane hub forces.
 
 use std::f64::consts::{PI, TAU};
 
 use serde::Serialize;
 
+use crate::blade::Flapping;
 use crate::disk::DiskCell;
+use crate::flap::{FlapAngles, FlapMoments};
 use crate::frames::DiskFrame;
 use crate::math::{Real, Vector3};
 use crate::rotor::Rotor;
 
 /// Number of values in a rotor's partial sums as they cross ranks ([`PartialSums::to_array`]).
-pub const PARTIAL_SUMS: usize = 10;
+pub const PARTIAL_SUMS: usize = 16;
 
 /// Propeller-style coefficients (n in rev/s, D = 2R).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -57,6 +63,17 @@ pub struct RotorLoads {
     pub cmx: Real,
     /// Hub moment coefficient about y', My/(ρπR²(ΩR)²R).
     pub cmy: Real,
+    /// In-plane hub force H along −x' \[N].
+    pub h_force: Real,
+    /// In-plane hub force Y along y' \[N].
+    pub y_force: Real,
+    /// The flapping the rotor was evaluated at.
+    pub flapping: FlapAngles,
+    /// One blade's aerodynamic flap-moment and shear harmonics about the hinge.
+    pub flap_moments: FlapMoments,
+    /// The flap equation's residuals (β0, β1c, β1s rows) in units of ρπR²(ΩR)²R/N_b; zero
+    /// for prescribed flapping.
+    pub flap_residual: [Real; 3],
     /// Propeller coefficients, for rotors marked as propellers.
     pub propeller: Option<PropellerCoefficients>,
     /// Reference density ρ (area-weighted mean over the disk cells) [kg/m³].
@@ -82,13 +99,32 @@ pub struct PartialSums {
     pub area: Real,
     /// Number of disk cells.
     pub cells: Real,
+    /// One blade's flap-moment harmonics about the hinge: Σ (r − eR) dT' ΔS/(2πr) × (1, 2cos ψ,
+    /// 2sin ψ) [N·m].
+    pub flap_moment: [Real; 3],
+    /// One blade's normal-force harmonics: Σ dT' ΔS/(2πr) × (1, 2cos ψ, 2sin ψ) \[N].
+    pub flap_shear: [Real; 3],
 }
 
 impl PartialSums {
-    /// Adds one disk cell: its force on the blades `force` \[N] and in-plane force per unit span
-    /// `dq` [N/m] of one blade, at density `rho`.
+    /// Adds one disk cell: its force on the blades `force` \[N], the normal and in-plane forces
+    /// per unit span `dt`, `dq` [N/m] of one blade, at density `rho`; `hinge_offset` eR \[m].
     #[inline]
-    pub fn add_cell(&mut self, cell: &DiskCell, force: &Vector3, dq: Real, rho: Real) {
+    pub fn add_cell(
+        &mut self,
+        cell: &DiskCell,
+        force: &Vector3,
+        (dt, dq): (Real, Real),
+        hinge_offset: Real,
+        rho: Real,
+    ) {
+        let per_blade = dt * cell.area / (TAU * cell.r);
+        let moment = (cell.r - hinge_offset) * per_blade;
+        let harmonics = [1.0, 2.0 * cell.cos_psi, 2.0 * cell.sin_psi];
+        for (k, weight) in harmonics.into_iter().enumerate() {
+            self.flap_moment[k] += moment * weight;
+            self.flap_shear[k] += per_blade * weight;
+        }
         self.force += force;
         self.moment += cell.offset.cross(force);
         self.torque += dq * cell.r * cell.share;
@@ -105,12 +141,16 @@ impl PartialSums {
         self.density_area += other.density_area;
         self.area += other.area;
         self.cells += other.cells;
+        for k in 0..3 {
+            self.flap_moment[k] += other.flap_moment[k];
+            self.flap_shear[k] += other.flap_shear[k];
+        }
     }
 
     /// The sums in the fixed order they are reduced across ranks: force (3), moment (3),
-    /// torque, Σ ρΔS, Σ ΔS, cell count.
+    /// torque, Σ ρΔS, Σ ΔS, cell count, flap moment (3), flap shear (3).
     pub fn to_array(&self) -> [Real; PARTIAL_SUMS] {
-        let (f, m) = (self.force, self.moment);
+        let (f, m, a, b) = (self.force, self.moment, self.flap_moment, self.flap_shear);
         [
             f.x,
             f.y,
@@ -122,6 +162,12 @@ impl PartialSums {
             self.density_area,
             self.area,
             self.cells,
+            a[0],
+            a[1],
+            a[2],
+            b[0],
+            b[1],
+            b[2],
         ]
     }
 
@@ -134,16 +180,19 @@ impl PartialSums {
             density_area: s[7],
             area: s[8],
             cells: s[9],
+            flap_moment: [s[10], s[11], s[12]],
+            flap_shear: [s[13], s[14], s[15]],
         }
     }
 }
 
-/// The loads of `rotor` with its disk at `frame` from (globally summed) partial sums.
-/// `density`: the reference density when the host passed none (the configuration's); otherwise
-/// the area-weighted mean is used.
+/// The loads of `rotor` with its disk at `frame` and its blades at `flapping`, from (globally
+/// summed) partial sums. `density`: the reference density when the host passed none (the
+/// configuration's); otherwise the area-weighted mean is used.
 pub fn finish(
     rotor: &Rotor,
     frame: &DiskFrame,
+    flapping: &Flapping,
     sums: &PartialSums,
     density: Option<Real>,
 ) -> RotorLoads {
@@ -160,7 +209,25 @@ pub fn finish(
     let thrust = force.dot(&frame.normal);
     let torque = sums.torque;
     let power = rotor.omega * torque;
-    let (mx, my) = (moment.dot(&frame.x_axis), moment.dot(&frame.y_axis));
+    let flap = rotor.flap_settings();
+    let flap_moments = FlapMoments {
+        moment: sums.flap_moment,
+        shear: sums.flap_shear,
+    };
+    let hub_moment = if flap.is_computed() {
+        let axes = (frame.x_axis, frame.tangential(0.0), frame.normal);
+        flap.hub_moment(rotor.blades, flapping, &flap_moments, rotor.omega, axes)
+    } else {
+        moment
+    };
+    let (mx, my) = (hub_moment.dot(&frame.x_axis), hub_moment.dot(&frame.y_axis));
+    let flap_reference = q_ref * radius / rotor.blades as Real;
+    let flap_residual = if flap.is_computed() && flap_reference > 0.0 {
+        flap.residuals(flapping, &flap_moments, rotor.omega)
+            .map(|r| r / flap_reference)
+    } else {
+        [0.0; 3]
+    };
     let propeller = rotor.propeller.then(|| {
         let n = rotor.omega / TAU;
         let d = 2.0 * radius;
@@ -188,6 +255,11 @@ pub fn finish(
         cp: power / (q_ref * tip_speed),
         cmx: mx / (q_ref * radius),
         cmy: my / (q_ref * radius),
+        h_force: -force.dot(&frame.x_axis),
+        y_force: force.dot(&frame.y_axis),
+        flapping: FlapAngles::from(*flapping),
+        flap_moments,
+        flap_residual,
         propeller,
         density,
         disk_cells: sums.cells,

@@ -9,18 +9,19 @@ use std::path::Path;
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
-use crate::blade::Pitch;
+use crate::blade::{Flapping, Pitch};
 use crate::config::{Config, Source};
 use crate::disk::{Disk, Selection};
 use crate::error::{Error, Result};
 use crate::evaluation::{evaluate, Evaluation, Flow, Summary};
+use crate::flap::FLAP_LIMIT;
 use crate::frames::DiskFrame;
 use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
 use crate::locate::CellGeometry;
 use crate::math::{Point3, Real, Vector3};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
 use crate::sources::DiskRecord;
-use crate::trim::{Trim, TrimRecord, TrimStatus};
+use crate::trim::{self, Controls, Outputs, Trim, TrimRecord, TrimStatus};
 
 /// The state of one rotor after the last evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -31,6 +32,8 @@ pub struct RotorState {
     pub loads: RotorLoads,
     /// Current blade pitch.
     pub pitch: Pitch,
+    /// Current flapping (prescribed, or the controller's latest solution).
+    pub flapping: Flapping,
     /// Airfoil clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
     /// Residual of the latest trim update (L2 norm of target − coefficients).
@@ -95,7 +98,16 @@ impl Model {
             .rotors
             .iter()
             .enumerate()
-            .map(|(i, r)| Rotor::from_config(r, i, &source.base_dir, &mut cache, &source.origin))
+            .map(|(i, r)| {
+                Rotor::from_config(
+                    r,
+                    i,
+                    &source.base_dir,
+                    &mut cache,
+                    &source.origin,
+                    config.fluid.density,
+                )
+            })
             .collect::<Result<Vec<_>>>()?;
         let threads = threads.or(config.threads).unwrap_or(0);
         let pool = rayon::ThreadPoolBuilder::new()
@@ -292,7 +304,24 @@ impl Model {
                 "set_rotor_pitch: collective, cosine and sine cyclic {angles:?} rad must be finite"
             )));
         }
-        self.evaluations[index].pitch = pitch;
+        self.evaluations[index].controls.pitch = pitch;
+        Ok(())
+    }
+
+    /// Sets rotor `index`'s flapping (β0, β1c, β1s \[rad], finite, |β| ≤ 30°); the next
+    /// `compute_sources` evaluates it there (a computed model's controller goes on from it).
+    pub fn set_rotor_flapping(&mut self, index: usize, flapping: Flapping) -> Result<()> {
+        self.check_rotor("set_rotor_flapping", index)?;
+        let angles = flapping.to_array();
+        if !angles
+            .iter()
+            .all(|a| a.is_finite() && a.abs() <= FLAP_LIMIT)
+        {
+            return Err(Error::Input(format!(
+                "set_rotor_flapping: coning, cosine and sine flapping {angles:?} rad must be finite and at most {FLAP_LIMIT} (30°) in size"
+            )));
+        }
+        self.evaluations[index].controls.flapping = flapping;
         Ok(())
     }
 
@@ -440,13 +469,13 @@ impl Model {
             .zip(&self.disks)
             .zip(&mut self.evaluations)
         {
-            let pitch = evaluation.pitch;
+            let controls = evaluation.controls;
             evaluations.push(evaluate(
                 &self.pool,
                 rotor,
                 disk,
                 evaluation,
-                &pitch,
+                &controls,
                 &flow,
                 want_implicit,
                 &mut self.chunks,
@@ -490,28 +519,31 @@ impl Model {
             let mut trim = std::mem::replace(&mut evaluation.trim, Trim::new(settings));
             // The coefficients at the current angles are those of step 1.
             let frame = disk.frame();
-            let current = trim_coefficients(rotor, frame, summary.sums, reducer, reference);
-            let new_pitch = trim.update(evaluation.pitch, current, |p| {
+            let outputs = |controls: &Controls, sums| {
+                controller_outputs(rotor, frame, controls, sums, reducer, reference)
+            };
+            let current = outputs(&evaluation.controls, summary.sums);
+            let new_controls = trim.update(evaluation.controls, current, |c| {
                 let s = evaluate(
                     &self.pool,
                     rotor,
                     disk,
                     evaluation,
-                    p,
+                    c,
                     &flow,
                     false,
                     &mut self.chunks,
                 );
-                trim_coefficients(rotor, frame, s.sums, reducer, reference)
+                outputs(c, s.sums)
             });
             evaluation.trim = trim;
-            evaluation.pitch = new_pitch;
+            evaluation.controls = new_controls;
             *summary = evaluate(
                 &self.pool,
                 rotor,
                 disk,
                 evaluation,
-                &new_pitch,
+                &new_controls,
                 &flow,
                 want_implicit,
                 &mut self.chunks,
@@ -543,7 +575,8 @@ impl Model {
                     .try_into()
                     .expect("PARTIAL_SUMS values"),
             );
-            evaluation.loads = loads::finish(rotor, disk.frame(), &sums, reference);
+            let flapping = &evaluation.controls.flapping;
+            evaluation.loads = loads::finish(rotor, disk.frame(), flapping, &sums, reference);
             evaluation.clamp_counts.merge(&ClampCounts {
                 lookups: chunk[PARTIAL_SUMS] as u64,
                 alpha: chunk[PARTIAL_SUMS + 1] as u64,
@@ -684,7 +717,8 @@ impl Model {
         Some(RotorState {
             name: rotor.name.clone(),
             loads: e.loads,
-            pitch: e.pitch,
+            pitch: e.controls.pitch,
+            flapping: e.controls.flapping,
             clamp_counts: e.clamp_counts,
             trim_residual: e.trim.latest().0,
             trim_iterations: e.trim.updates as usize,
@@ -718,20 +752,23 @@ impl Model {
     }
 }
 
-/// [CT, CMx, CMy] of a rotor from this rank's `sums`, summed over the ranks first.
-fn trim_coefficients(
+/// The controller's outputs of a rotor at `controls` from this rank's `sums`, summed over the
+/// ranks first.
+fn controller_outputs(
     rotor: &Rotor,
     frame: &DiskFrame,
+    controls: &Controls,
     sums: PartialSums,
     reducer: &Option<Reducer>,
     reference: Option<Real>,
-) -> [Real; 3] {
+) -> Outputs {
     let mut sums = sums.to_array();
     if let Some(reduce) = reducer {
         reduce(&mut sums);
     }
-    let l = loads::finish(rotor, frame, &PartialSums::from_array(&sums), reference);
-    [l.ct, l.cmx, l.cmy]
+    let sums = PartialSums::from_array(&sums);
+    let loads = loads::finish(rotor, frame, &controls.flapping, &sums, reference);
+    trim::outputs(&rotor.trim, &loads)
 }
 
 /// The per-call buffers of `compute_sources`: per rotor its evaluation, its bad-input flag,

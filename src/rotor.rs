@@ -13,10 +13,11 @@ use crate::blade::{Blade, Flapping, Pitch, Station};
 use crate::config::{DiskMode, LoadingKind, RotorConfig, TipLossModel};
 use crate::disk::Selection;
 use crate::error::{Error, Result};
+use crate::flap::{FlapModel, FlapSettings};
 use crate::frames::DiskFrame;
 use crate::math::{Point3, Real, Vector3};
 use crate::tip_loss::TipLoss;
-use crate::trim::TrimSettings;
+use crate::trim::{TargetKind, TrimSettings};
 
 /// Fluid properties used by every rotor.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,8 +51,8 @@ pub struct Rotor {
     pub(crate) thickness: Real,
     /// Blade pitch at the start.
     pub(crate) pitch: Pitch,
-    /// Prescribed flapping.
-    pub(crate) flapping: Flapping,
+    /// Blade motion: flapping model, hinge, spring, inertia, δ3.
+    pub(crate) flap: FlapSettings,
     /// Tip-loss model.
     pub(crate) tip_loss: TipLoss,
     /// Root-loss tuning coefficient, if root loss is on.
@@ -107,6 +108,58 @@ impl AirfoilCache {
     }
 }
 
+/// The blade-motion settings of a (checked) rotor configuration; the Lock number gives
+/// Iβ = ρ·2π·c₇₅·R⁴/γ and, for a uniform blade, Sβ = 3Iβ/(2L), L = R(1 − e).
+fn flap_settings(config: &RotorConfig, blade: &Blade, density: Real) -> FlapSettings {
+    let f = &config.flapping;
+    let radius = config.tip_radius;
+    let hinge_offset = f.hinge_offset * radius;
+    let (inertia, mass_moment) = match (f.flap_inertia, f.flap_moment, f.lock_number) {
+        (_, _, Some(lock)) => {
+            let chord = blade.section(0.75 * radius).chord;
+            let inertia = density * std::f64::consts::TAU * chord * radius.powi(4) / lock;
+            (inertia, 1.5 * inertia / (radius - hinge_offset))
+        }
+        (inertia, moment, None) => (inertia.unwrap_or(0.0), moment.unwrap_or(0.0)),
+    };
+    let precone = f.precone_deg.to_radians();
+    let (initial, spring) = match f.model {
+        // A gimbal's coning is its precone; its hub spring acts as 2K_g/N_b per blade.
+        FlapModel::Gimbal => (
+            Flapping {
+                coning: precone,
+                cos: f.cos_deg.to_radians(),
+                sin: f.sin_deg.to_radians(),
+            },
+            2.0 * f.spring / config.blades as Real,
+        ),
+        _ => (
+            Flapping {
+                coning: f.coning_deg.to_radians(),
+                cos: f.cos_deg.to_radians(),
+                sin: f.sin_deg.to_radians(),
+            },
+            f.spring,
+        ),
+    };
+    FlapSettings {
+        model: f.model,
+        initial,
+        hinge_offset,
+        spring,
+        hub_spring: if f.model == FlapModel::Gimbal {
+            f.spring
+        } else {
+            0.0
+        },
+        precone,
+        inertia,
+        mass_moment,
+        tan_delta3: f.delta3_deg.to_radians().tan(),
+        velocity: f.velocity,
+    }
+}
+
 impl Rotor {
     /// Builds a rotor from its (checked) configuration; `index` is its place in `rotors` and
     /// `base_dir` the folder relative airfoil paths resolve against.
@@ -116,6 +169,7 @@ impl Rotor {
         base_dir: &Path,
         cache: &mut AirfoilCache,
         origin: &str,
+        density: Real,
     ) -> Result<Rotor> {
         let names: Vec<&String> = config.airfoils.keys().collect();
         let mut airfoils = Vec::with_capacity(names.len());
@@ -143,6 +197,7 @@ impl Rotor {
             })
             .collect();
         let blade = Blade::new(stations, config.root_radius, config.tip_radius);
+        let flap = flap_settings(config, &blade, density);
         let centre = Point3::from(config.centre);
         let (pitch, bank) = match config.normal {
             Some(n) => DiskFrame::angles_from_normal(Vector3::from(n)).expect("checked non-zero"),
@@ -179,11 +234,7 @@ impl Rotor {
                 cyclic_cos: config.pitch.cyclic_cos_deg.to_radians(),
                 cyclic_sin: config.pitch.cyclic_sin_deg.to_radians(),
             },
-            flapping: Flapping {
-                coning: config.flapping.coning_deg.to_radians(),
-                cos: config.flapping.cos_deg.to_radians(),
-                sin: config.flapping.sin_deg.to_radians(),
-            },
+            flap,
             tip_loss,
             root_loss: config.tip_loss.root_loss.then_some(config.tip_loss.tuning),
             loss_on_drag: config.tip_loss.apply_to_drag,
@@ -213,11 +264,29 @@ impl Rotor {
             },
             trim: TrimSettings {
                 mode: config.trim.mode,
-                target: [
-                    config.trim.target.ct,
-                    config.trim.target.cmx,
-                    config.trim.target.cmy,
-                ],
+                target: match (
+                    config.trim.target.beta_1c_deg,
+                    config.trim.target.beta_1s_deg,
+                ) {
+                    (None, None) => [
+                        config.trim.target.ct,
+                        config.trim.target.cmx.unwrap_or(0.0),
+                        config.trim.target.cmy.unwrap_or(0.0),
+                    ],
+                    (cos, sin) => [
+                        config.trim.target.ct,
+                        cos.unwrap_or(0.0).to_radians(),
+                        sin.unwrap_or(0.0).to_radians(),
+                    ],
+                },
+                targets: if config.trim.target.beta_1c_deg.is_some()
+                    || config.trim.target.beta_1s_deg.is_some()
+                {
+                    TargetKind::Flapping
+                } else {
+                    TargetKind::Moments
+                },
+                flap: config.flapping.model,
                 update_frequency: config.trim.update_frequency,
                 relaxation: config.trim.relaxation,
                 perturbation: config.trim.perturbation_deg.to_radians(),
@@ -277,6 +346,11 @@ impl Rotor {
     /// The trim settings from the configuration.
     pub fn trim_settings(&self) -> TrimSettings {
         self.trim
+    }
+
+    /// The blade-motion settings (flapping model, hinge, spring, inertia, δ3).
+    pub fn flap_settings(&self) -> &FlapSettings {
+        &self.flap
     }
 
     /// True if the rotor is a floating disk (it needs the cells' geometry).

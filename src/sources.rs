@@ -1,18 +1,19 @@
 //! The blade-element source of one disk cell (SPEC §3), averaged over a revolution.
 //!
 //! Velocity → disk-frame components (tilted into the flapped blade frame) → velocity triangle
-//! U_T = Ωr − u_ψ, U_P = −u_n, φ = atan2(U_P, U_T) → α = θ − φ, Mach, Re → Cl, Cd from the
+//! U_T = Ωr − u_ψ, U_P = −u_nb + (r − eR)β̇ (the flap velocity, SPEC §14),
+//! φ = atan2(U_P, U_T) → α = θ − tan δ3·(β − β_p) − φ, Mach, Re → Cl, Cd from the
 //! tables (blended by span), times the loss factor F, Cd kept ≥ the table minimum → lift and
 //! drag per unit span turned through φ into dT' = L'cos φ − D'sin φ and dQ' = L'sin φ + D'cos φ
 //! → the force on the blades F_cell = N_b (dT' n_b − dQ' ψ̂) ΔS / (2πr). The fluid receives
 //! −F_cell; the source per unit volume is S = −F_cell / V.
 
 use crate::airfoil::{Clamped, SectionCoefficients};
-use crate::blade::Pitch;
 use crate::disk::DiskCell;
 use crate::math::{Real, Vector3};
 use crate::rotor::{Fluid, Loading, Rotor};
 use crate::tip_loss::root_loss_factor;
+use crate::trim::Controls;
 
 /// Step in α [rad] of the finite difference for the lift slope of the implicit coefficient.
 const SLOPE_STEP: Real = 0.5 * std::f64::consts::PI / 180.0;
@@ -65,14 +66,15 @@ pub struct DiskRecord {
 }
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
-/// density `rho` [kg/m³] with blade pitch `pitch`; the implicit coefficient only if `implicit`.
+/// density `rho` [kg/m³] with blade pitch and flapping `controls`; the implicit coefficient
+/// only if `implicit`.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn cell_source(
     rotor: &Rotor,
     normal: Vector3,
     fluid: &Fluid,
-    pitch: &Pitch,
+    controls: &Controls,
     cell: &DiskCell,
     u: Vector3,
     rho: Real,
@@ -83,15 +85,28 @@ pub(crate) fn cell_source(
     }
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
     // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
-    // n_b = −sin β r̂ + cos β n.
-    let (blade_normal, u_nb, cos_beta) = if rotor.flapping.is_zero() {
-        (normal, u_n, 1.0)
+    // n_b = −sin β r̂ + cos β n; the blade moves along n_b at (r − eR)β̇.
+    let (flap, flapping) = (&rotor.flap, &controls.flapping);
+    let (blade_normal, u_nb, cos_beta, beta, flap_velocity) = if flapping.is_zero() {
+        (normal, u_n, 1.0, 0.0, 0.0)
     } else {
-        let (sb, cb) = rotor.flapping.at(cell.cos_psi, cell.sin_psi).sin_cos();
-        (normal * cb - cell.radial * sb, cb * u_n - sb * u_r, cb)
+        let beta = flapping.at(cell.cos_psi, cell.sin_psi);
+        let (sb, cb) = beta.sin_cos();
+        let rate = if flap.velocity {
+            (cell.r - flap.hinge_offset) * rotor.omega * flapping.slope(cell.cos_psi, cell.sin_psi)
+        } else {
+            0.0
+        };
+        (
+            normal * cb - cell.radial * sb,
+            cb * u_n - sb * u_r,
+            cb,
+            beta,
+            rate,
+        )
     };
     let u_t = rotor.omega * cell.r - u_psi;
-    let u_p = -u_nb;
+    let u_p = flap_velocity - u_nb;
     let phi = u_p.atan2(u_t);
     let speed2 = u_t * u_t + u_p * u_p;
     let speed = speed2.sqrt();
@@ -106,7 +121,12 @@ pub(crate) fn cell_source(
     } else {
         speed
     };
-    let theta = pitch.at(cell.twist, cell.cos_psi, cell.sin_psi);
+    let theta = controls.pitch.at(cell.twist, cell.cos_psi, cell.sin_psi)
+        + if flap.tan_delta3 == 0.0 {
+            0.0
+        } else {
+            flap.pitch_coupling(beta)
+        };
     let alpha = theta - phi;
     let mach = speed_mr / fluid.speed_of_sound;
     let reynolds = rho * speed_mr * cell.chord / fluid.viscosity;

@@ -1,16 +1,28 @@
-//! Trim (SPEC §7): collective and cyclic pitch driven to target CT, CMx, CMy by relaxed
-//! secant/Newton steps.
+//! Trim (SPEC §7) and computed flapping (SPEC §14): one controller drives the collective and
+//! cyclic pitch to target CT, CMx, CMy (or CT, β1c, β1s) and, for a hinged or gimballed rotor,
+//! the flapping angles to the solution of the flap equation, by relaxed Newton steps on all of
+//! them at once.
 //!
-//! One update: coefficients c(θ) at the current angles, the Jacobian by central differences
-//! ±δ on each active angle, the step Δθ from J Δθ = target − c(θ) (a Levenberg–Marquardt step
-//! where J is singular or ill-conditioned), limited to `max_step`, then θ ← θ + ωΔθ clamped to
-//! the angle limits. The coefficient function is whatever the caller freezes: a CFD host's
-//! velocity field, or a built-in inflow model re-converged at each trial angle. No NaN ever
-//! leaves an update: a non-finite coefficient keeps the angles and reports the failure.
+//! One update: the outputs g(x) at the current angles x = (θ0, θ1c, θ1s, β0, β1c, β1s) (the
+//! active ones), the Jacobian by central differences ±δ on each active angle, the step Δx from
+//! J Δx = target − g(x) (a Levenberg–Marquardt step where J is singular or ill-conditioned),
+//! limited to `max_step`, then x ← x + ωΔx clamped to the angle limits. The outputs are
+//! [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s], r the flap equation's residuals in units of
+//! ρπR²(ΩR)²R/N_b (target 0) — see [`outputs`]. The output function is whatever the caller
+//! freezes: a CFD host's velocity field, or a built-in inflow model re-converged at each trial.
+//! No NaN ever leaves an update: a non-finite output keeps the angles and reports the failure.
+//!
+//! Why one joint Newton rather than flapping solved inside each trim evaluation: the joint
+//! step costs 1 + 2·(unknowns) ≤ 13 evaluations per update, the nested one (1 + 2k) times a
+//! converged flap solve (~20–30 evaluations); both converge to the same fixed point, and the
+//! joint Jacobian carries the pitch–flap coupling (δ3, the flap response to cyclic) that the
+//! nested one approximates by re-solving.
 
 use serde::{Deserialize, Serialize};
 
-use crate::blade::Pitch;
+use crate::blade::{Flapping, Pitch};
+use crate::flap::{FlapModel, FLAP_LIMIT};
+use crate::loads::RotorLoads;
 use crate::math::Real;
 
 /// Which angles the trim moves.
@@ -55,13 +67,79 @@ pub enum TrimStatus {
     Failed,
 }
 
+/// What the second and third trim targets are.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TargetKind {
+    /// Hub moment coefficients CMx, CMy.
+    #[default]
+    Moments,
+    /// Flapping angles β1c, β1s \[rad] (trim to the tip-path plane, as wind tunnels do).
+    Flapping,
+}
+
+/// The angles the controller moves: blade pitch and flapping.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Controls {
+    /// Blade pitch.
+    pub pitch: Pitch,
+    /// Flapping angles.
+    pub flapping: Flapping,
+}
+
+impl Controls {
+    /// The angles as [θ0, θ1c, θ1s, β0, β1c, β1s].
+    fn to_array(self) -> [Real; 6] {
+        let (p, f) = (self.pitch, self.flapping);
+        [
+            p.collective,
+            p.cyclic_cos,
+            p.cyclic_sin,
+            f.coning,
+            f.cos,
+            f.sin,
+        ]
+    }
+
+    fn from_array(x: [Real; 6]) -> Self {
+        Controls {
+            pitch: Pitch {
+                collective: x[0],
+                cyclic_cos: x[1],
+                cyclic_sin: x[2],
+            },
+            flapping: Flapping::from_array([x[3], x[4], x[5]]),
+        }
+    }
+}
+
+/// The controller's outputs of one evaluation: [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s].
+pub type Outputs = [Real; 6];
+
+/// The controller's outputs from a rotor's `loads` (which carry the flapping they were
+/// evaluated at and the flap equation's residuals).
+pub fn outputs(settings: &TrimSettings, loads: &RotorLoads) -> Outputs {
+    let [r0, r1c, r1s] = loads.flap_residual;
+    let (second, third) = match settings.targets {
+        TargetKind::Moments => (loads.cmx, loads.cmy),
+        TargetKind::Flapping => (
+            loads.flapping.cos_deg.to_radians(),
+            loads.flapping.sin_deg.to_radians(),
+        ),
+    };
+    [loads.ct, second, third, r0, r1c, r1s]
+}
+
 /// Trim settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrimSettings {
     /// What is trimmed.
     pub mode: TrimMode,
-    /// Targets (CT, CMx, CMy).
+    /// Targets: CT and either CMx, CMy or β1c, β1s \[rad] (`targets`).
     pub target: [Real; 3],
+    /// What the second and third targets are.
+    pub targets: TargetKind,
+    /// The flapping model: which flapping angles the controller solves for.
+    pub flap: FlapModel,
     /// Source evaluations between updates.
     pub update_frequency: u32,
     /// Relaxation ω, 0 < ω ≤ 1.
@@ -79,12 +157,25 @@ pub struct TrimSettings {
 }
 
 impl TrimSettings {
-    /// The same settings with the trim switched off.
+    /// The same settings with the controller switched off (no trim, flapping kept as set).
     pub fn switched_off(self) -> Self {
         TrimSettings {
             mode: TrimMode::None,
+            flap: FlapModel::Prescribed,
             ..self
         }
+    }
+
+    /// The indices (into [`Controls`]' six angles and the six outputs) the controller moves.
+    fn unknowns(&self) -> Vec<usize> {
+        let flap: &[usize] = match self.flap {
+            FlapModel::Prescribed => &[],
+            FlapModel::Hinged => &[3, 4, 5],
+            FlapModel::Gimbal => &[4, 5],
+        };
+        (0..self.mode.unknowns())
+            .chain(flap.iter().copied())
+            .collect()
     }
 }
 
@@ -105,8 +196,16 @@ pub struct TrimRecord {
     pub cmx: Real,
     /// CMy at the angles before the update.
     pub cmy: Real,
+    /// Coning β0 after the update \[deg].
+    pub coning_deg: Real,
+    /// Longitudinal flapping β1c after the update \[deg].
+    pub flap_cos_deg: Real,
+    /// Lateral flapping β1s after the update \[deg].
+    pub flap_sin_deg: Real,
     /// L2 norm of target − coefficients, before the update.
     pub residual: Real,
+    /// L2 norm of the flap equation's residuals (units of ρπR²(ΩR)²R/N_b), before the update.
+    pub flap_residual: Real,
     /// The trim's status after the update.
     pub status: TrimStatus,
 }
@@ -141,9 +240,9 @@ impl Trim {
         }
     }
 
-    /// True if trim is on.
+    /// True if the controller moves any angle (trim on, or flapping computed).
     pub fn is_active(&self) -> bool {
-        self.settings.mode != TrimMode::None
+        self.settings.mode != TrimMode::None || self.settings.flap != FlapModel::Prescribed
     }
 
     /// Counts one source evaluation; true if an update is due before it.
@@ -168,53 +267,90 @@ impl Trim {
             .map_or((0.0, TrimStatus::Idle), |r| (r.residual, r.status))
     }
 
-    /// One update from `pitch`, where the coefficients are `current` = [CT, CMx, CMy] and
-    /// `coefficients(p)` gives them at other angles (for the Jacobian). Returns the new pitch
-    /// (the same pitch if the update failed) and records it.
+    /// One update from `controls`, where the outputs are `current` and `outputs(c)` gives them
+    /// at other angles (for the Jacobian). Returns the new angles (the same if the update
+    /// failed) and records the update.
     pub fn update(
         &mut self,
-        pitch: Pitch,
-        current: [Real; 3],
-        mut coefficients: impl FnMut(&Pitch) -> [Real; 3],
-    ) -> Pitch {
+        controls: Controls,
+        current: Outputs,
+        mut outputs: impl FnMut(&Controls) -> Outputs,
+    ) -> Controls {
         let s = self.settings;
-        let k = s.mode.unknowns();
-        let residual_vec: Vec<Real> = (0..k).map(|i| s.target[i] - current[i]).collect();
-        let residual = residual_vec.iter().map(|r| r * r).sum::<Real>().sqrt();
-        let mut record = TrimRecord {
+        let active = s.unknowns();
+        let goal = |i: usize| if i < 3 { s.target[i] } else { 0.0 };
+        let residual_vec: Vec<Real> = active.iter().map(|&i| goal(i) - current[i]).collect();
+        let norm = |rows: &mut dyn Iterator<Item = Real>| rows.map(|r| r * r).sum::<Real>().sqrt();
+        let split = |v: &[Real]| {
+            let trim = norm(
+                &mut active
+                    .iter()
+                    .zip(v)
+                    .filter(|(i, _)| **i < 3)
+                    .map(|(_, r)| *r),
+            );
+            let flap = norm(
+                &mut active
+                    .iter()
+                    .zip(v)
+                    .filter(|(i, _)| **i >= 3)
+                    .map(|(_, r)| *r),
+            );
+            (trim, flap)
+        };
+        let (residual, flap_residual) = split(&residual_vec);
+        let record = TrimRecord {
             iteration: (self.updates + 1).min(u64::from(u32::MAX)) as u32,
-            collective_deg: pitch.collective.to_degrees(),
-            cyclic_cos_deg: pitch.cyclic_cos.to_degrees(),
-            cyclic_sin_deg: pitch.cyclic_sin.to_degrees(),
+            collective_deg: 0.0,
+            cyclic_cos_deg: 0.0,
+            cyclic_sin_deg: 0.0,
             ct: current[0],
             cmx: current[1],
             cmy: current[2],
+            coning_deg: 0.0,
+            flap_cos_deg: 0.0,
+            flap_sin_deg: 0.0,
             residual,
+            flap_residual,
             status: TrimStatus::Failed,
         };
-        if k == 0 || !current.iter().all(|c| c.is_finite()) {
-            self.record(record);
-            return pitch;
+        let finish = |trim: &mut Trim, mut record: TrimRecord, c: Controls, status| {
+            record.status = status;
+            record.collective_deg = c.pitch.collective.to_degrees();
+            record.cyclic_cos_deg = c.pitch.cyclic_cos.to_degrees();
+            record.cyclic_sin_deg = c.pitch.cyclic_sin.to_degrees();
+            record.coning_deg = c.flapping.coning.to_degrees();
+            record.flap_cos_deg = c.flapping.cos.to_degrees();
+            record.flap_sin_deg = c.flapping.sin.to_degrees();
+            trim.record(record);
+            c
+        };
+        if active.is_empty() || !current.iter().all(|c| c.is_finite()) {
+            return finish(self, record, controls, TrimStatus::Failed);
         }
-        if residual <= s.tolerance {
-            record.status = TrimStatus::Converged;
-            self.record(record);
-            return pitch;
+        if residual <= s.tolerance && flap_residual <= s.tolerance {
+            return finish(self, record, controls, TrimStatus::Converged);
         }
         // Jacobian by central differences.
-        let mut jacobian = vec![[0.0; 3]; k]; // jacobian[j][i] = ∂c_i/∂θ_j
-        for (j, column) in jacobian.iter_mut().enumerate() {
-            let up = coefficients(&angles(&pitch, j, s.perturbation));
-            let down = coefficients(&angles(&pitch, j, -s.perturbation));
+        let x = controls.to_array();
+        let nudged = |j: usize, delta: Real| {
+            let mut y = x;
+            y[j] += delta;
+            Controls::from_array(y)
+        };
+        let n = active.len();
+        let mut jacobian = vec![[0.0; 6]; n]; // jacobian[col][row] = ∂g_row/∂x_col
+        for (column, &j) in jacobian.iter_mut().zip(&active) {
+            let up = outputs(&nudged(j, s.perturbation));
+            let down = outputs(&nudged(j, -s.perturbation));
             if !(up.iter().chain(&down).all(|c| c.is_finite())) {
-                self.record(record);
-                return pitch;
+                return finish(self, record, controls, TrimStatus::Failed);
             }
-            for i in 0..k {
-                column[i] = (up[i] - down[i]) / (2.0 * s.perturbation);
+            for (row, &i) in active.iter().enumerate() {
+                column[row] = (up[i] - down[i]) / (2.0 * s.perturbation);
             }
         }
-        let (mut step, damped) = solve(&jacobian, &residual_vec, k);
+        let (mut step, damped) = solve(&jacobian, &residual_vec, n);
         let mut status = if damped {
             TrimStatus::Damped
         } else {
@@ -226,44 +362,29 @@ impl Trim {
             step.iter_mut().for_each(|d| *d *= scale);
             status = TrimStatus::Limited;
         }
-        let mut next = pitch;
-        for (j, d) in step.iter().enumerate() {
-            next = angles(&next, j, s.relaxation * d);
+        let mut next = x;
+        for (d, &j) in step.iter().zip(&active) {
+            next[j] += s.relaxation * d;
         }
-        let clamped = Pitch {
-            collective: next
-                .collective
-                .clamp(s.collective_limits[0], s.collective_limits[1]),
-            cyclic_cos: next.cyclic_cos.clamp(-s.cyclic_limit, s.cyclic_limit),
-            cyclic_sin: next.cyclic_sin.clamp(-s.cyclic_limit, s.cyclic_limit),
-        };
+        let mut clamped = next;
+        clamped[0] = next[0].clamp(s.collective_limits[0], s.collective_limits[1]);
+        for j in [1, 2] {
+            clamped[j] = next[j].clamp(-s.cyclic_limit, s.cyclic_limit);
+        }
+        for j in [3, 4, 5] {
+            clamped[j] = next[j].clamp(-FLAP_LIMIT, FLAP_LIMIT);
+        }
         if clamped != next {
             status = TrimStatus::Limited;
         }
-        record.status = status;
-        record.collective_deg = clamped.collective.to_degrees();
-        record.cyclic_cos_deg = clamped.cyclic_cos.to_degrees();
-        record.cyclic_sin_deg = clamped.cyclic_sin.to_degrees();
-        self.record(record);
-        clamped
+        finish(self, record, Controls::from_array(clamped), status)
     }
-}
-
-/// `pitch` with angle `j` (0 collective, 1 cosine cyclic, 2 sine cyclic) changed by `delta`.
-fn angles(pitch: &Pitch, j: usize, delta: Real) -> Pitch {
-    let mut p = *pitch;
-    match j {
-        0 => p.collective += delta,
-        1 => p.cyclic_cos += delta,
-        _ => p.cyclic_sin += delta,
-    }
-    p
 }
 
 /// Solves J Δ = r for the k active unknowns (J given by columns). Where J is singular or its
 /// condition number exceeds `MAX_CONDITION`, a Levenberg–Marquardt step
 /// Δ = (JᵀJ + λI)⁻¹ Jᵀ r with λ = 1e-3·trace(JᵀJ)/k is taken instead (second result true).
-fn solve(columns: &[[Real; 3]], r: &[Real], k: usize) -> (Vec<Real>, bool) {
+fn solve(columns: &[[Real; 6]], r: &[Real], k: usize) -> (Vec<Real>, bool) {
     let j = nalgebra::DMatrix::from_fn(k, k, |row, col| columns[col][row]);
     let rhs = nalgebra::DVector::from_column_slice(r);
     let svd = j.clone().svd(false, false);
@@ -303,6 +424,23 @@ mod tests {
             collective_limits: [-0.2, 0.5],
             cyclic_limit: 0.2,
             tolerance: 1e-12,
+            targets: TargetKind::Moments,
+            flap: FlapModel::Prescribed,
+        }
+    }
+
+    /// Pitch-only coefficients [CT, CMx, CMy] as the controller's outputs.
+    fn outputs_of(c: impl Fn(&Pitch) -> [Real; 3]) -> impl Fn(&Controls) -> Outputs {
+        move |x: &Controls| {
+            let [a, b, d] = c(&x.pitch);
+            [a, b, d, 0.0, 0.0, 0.0]
+        }
+    }
+
+    fn at(pitch: Pitch) -> Controls {
+        Controls {
+            pitch,
+            ..Controls::default()
         }
     }
 
@@ -320,14 +458,17 @@ mod tests {
             max_step: 1.0,
             ..settings(TrimMode::Full)
         });
-        let p = trim.update(Pitch::default(), c(&Pitch::default()), c);
+        let g = outputs_of(c);
+        let p = trim
+            .update(at(Pitch::default()), g(&at(Pitch::default())), &g)
+            .pitch;
         let r = c(&p);
         assert!(
             (r[0] - 0.005).abs() < 1e-12 && r[1].abs() < 1e-12 && r[2].abs() < 1e-12,
             "{r:?}"
         );
         assert_eq!(trim.history[0].status, TrimStatus::Converging);
-        let _ = trim.update(p, c(&p), c);
+        let _ = trim.update(at(p), g(&at(p)), &g);
         assert_eq!(trim.latest().1, TrimStatus::Converged);
     }
 
@@ -339,7 +480,10 @@ mod tests {
             max_step: 1.0,
             ..settings(TrimMode::Full)
         });
-        let p = trim.update(Pitch::default(), c(&Pitch::default()), c);
+        let g = outputs_of(c);
+        let p = trim
+            .update(at(Pitch::default()), g(&at(Pitch::default())), &g)
+            .pitch;
         assert_eq!(trim.history[0].status, TrimStatus::Damped);
         assert!(p.collective.is_finite() && p.cyclic_cos == 0.0 && p.cyclic_sin == 0.0);
         assert!(
@@ -355,7 +499,8 @@ mod tests {
             ..Pitch::default()
         };
         let mut trim = Trim::new(settings(TrimMode::Thrust));
-        let p = trim.update(start, [f64::NAN, 0.0, 0.0], |_| [f64::NAN, 0.0, 0.0]);
+        let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let p = trim.update(at(start), nan, |_| nan).pitch;
         assert_eq!(p, start);
         assert_eq!(trim.latest().1, TrimStatus::Failed);
     }
@@ -368,7 +513,8 @@ mod tests {
         let mut trim = Trim::new(settings(TrimMode::Thrust));
         let mut p = Pitch::default();
         for _ in 0..40 {
-            p = trim.update(p, c(&p), c);
+            let g = outputs_of(c);
+            p = trim.update(at(p), g(&at(p)), &g).pitch;
             assert!(p.collective <= 0.5 && p.collective.is_finite());
         }
         assert_eq!(trim.history[0].status, TrimStatus::Limited);

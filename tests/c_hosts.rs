@@ -124,6 +124,7 @@ fn reference() -> Vec<(&'static str, f64)> {
         ("collective", s.pitch.collective.to_degrees()),
         ("disk_area", s.loads.disk_area),
         ("normal_z", 1.0),
+        ("beta0", s.flapping.coning.to_degrees()),
     ]
 }
 
@@ -376,7 +377,7 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
     let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (output, sources) in &results[1..] {
         // Totals are sums in a different order on more ranks: equal to round-off (1e-12).
-        for key in ["thrust", "torque", "ct", "collective"] {
+        for key in ["thrust", "torque", "ct", "collective", "beta0"] {
             let (a, b) = (value(serial, key), value(output, key));
             assert!(
                 (a - b).abs() <= 1e-12 * a.abs(),

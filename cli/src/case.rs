@@ -21,6 +21,7 @@ use crate::flow::{ConvergenceRecord, Coupled};
 use crate::plot::{self, Series};
 use crate::vtk::{self, Field};
 use vbm::airfoil::ClampCounts;
+use vbm::flap::FlapAngles;
 use vbm::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
 use vbm::loads::RotorLoads;
 use vbm::math::Real;
@@ -43,6 +44,12 @@ pub struct RotorSummary {
     pub collective_deg: f64,
     pub cyclic_cos_deg: f64,
     pub cyclic_sin_deg: f64,
+    /// β0, β1c, β1s (prescribed, or the flap equation's solution).
+    pub flapping: FlapAngles,
+    /// In-plane hub force H along −x' [N].
+    pub h_force: f64,
+    /// In-plane hub force Y along y' [N].
+    pub y_force: f64,
     pub trim: TrimSummary,
     pub loads: RotorLoads,
     pub clamping: ClampCounts,
@@ -211,6 +218,9 @@ fn summarize(
                 collective_deg: s.pitch.collective.to_degrees(),
                 cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
                 cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
+                flapping: FlapAngles::from(s.flapping),
+                h_force: l.h_force,
+                y_force: l.y_force,
                 trim: TrimSummary {
                     status: s.trim_status,
                     iterations: s.trim_iterations,
@@ -304,8 +314,8 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
             &format!("{name}: thrust per unit disk area"),
             "dT/dA [Pa]",
             &map,
-            radius,
-            marker * radius,
+            (radius, marker * radius),
+            tilt_marker(model, i).as_ref(),
         )?;
         let (thrust_curve, torque_curve) = radial_distribution(model, i, marker * radius);
         radial.push(Series {
@@ -497,6 +507,59 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
     Ok(())
 }
 
+/// The tip-path plane's tilt of rotor `index` for its disk map: toward the blade's highest
+/// point, ψ = atan2(β1s, β1c), tilted by √(β1c² + β1s²); none for an untilted rotor.
+fn tilt_marker(model: &Model, index: usize) -> Option<plot::TiltMarker> {
+    let f = model.rotor_state(index)?.flapping;
+    let tilt = f.cos.hypot(f.sin);
+    if tilt < 1e-4 {
+        return None;
+    }
+    let frame = model.disk(index)?.frame();
+    let high = frame.radial(f.sin.atan2(f.cos));
+    Some(plot::TiltMarker {
+        direction: (high.dot(&frame.x_axis), high.dot(&frame.y_axis)),
+        label: format!(
+            "tip-path plane up {:.2}° (β0 {:.2}°)",
+            tilt.to_degrees(),
+            f.coning.to_degrees()
+        ),
+    })
+}
+
+/// What `vbm check` says of a rotor's blade motion: the model and what it will solve.
+fn flapping_line(f: &vbm::flap::FlapSettings, blades: u32) -> String {
+    use vbm::flap::FlapModel;
+    let degrees = |x: f64| x.to_degrees();
+    let velocity = if f.velocity {
+        "flap velocity in the velocity triangle"
+    } else {
+        "flap velocity neglected"
+    };
+    let delta3 = degrees(f.tan_delta3.atan());
+    match f.model {
+        FlapModel::Prescribed => format!(
+            "  flapping prescribed: β0 {:.3}°, β1c {:.3}°, β1s {:.3}°, δ3 {delta3:.1}°, {velocity}\n",
+            degrees(f.initial.coning),
+            degrees(f.initial.cos),
+            degrees(f.initial.sin)
+        ),
+        FlapModel::Hinged => format!(
+            "  flapping hinged, solved for β0, β1c, β1s: e = {:.4} m, Kβ {} N·m/rad, precone {:.2}°, Iβ {:.4} kg·m², Sβ {:.4} kg·m, δ3 {delta3:.1}°, {velocity}\n",
+            f.hinge_offset,
+            f.spring,
+            degrees(f.precone),
+            f.inertia,
+            f.mass_moment
+        ),
+        FlapModel::Gimbal => format!(
+            "  flapping gimbal ({blades} blades tilt together), solved for β1c, β1s: hub spring {} N·m/rad, coning = precone {:.2}°, δ3 {delta3:.1}°, {velocity}\n",
+            f.hub_spring,
+            degrees(f.precone)
+        ),
+    }
+}
+
 /// A description of what a configuration will do, for `vbm check`: rotors, frames, tables.
 pub fn describe(case: &Case) -> Result<String> {
     let (config, source) = (&case.config, &case.source);
@@ -520,6 +583,7 @@ pub fn describe(case: &Case) -> Result<String> {
             rotor.tip_loss(),
             rotor.trim_settings().mode
         ));
+        out.push_str(&flapping_line(rotor.flap_settings(), rotor.blades()));
         for (name, path) in &c.airfoils {
             let index = c.airfoils.keys().position(|k| k == name).expect("own key");
             let a = &rotor.airfoils()[index];

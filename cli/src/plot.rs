@@ -165,15 +165,25 @@ fn drawable(&(x, y): &(Real, Real), log_y: bool) -> bool {
     x.is_finite() && y.is_finite() && (!log_y || y.abs() > 0.0)
 }
 
+/// The tip-path plane's tilt drawn on a disk map: a line from the hub to the disk edge toward
+/// the blade's highest point (x′, y′ of a unit vector), with a label.
+pub struct TiltMarker {
+    /// Direction of the highest point in the map's (x′, y′).
+    pub direction: (Real, Real),
+    /// Text at the line's end, e.g. "tip-path plane up 2.10°".
+    pub label: String,
+}
+
 /// A colour map of `values` at disk points (x′, y′) [m] (x′ toward ψ = 0) of a disk of radius
-/// `radius`, drawn as squares of side `marker` [m], with a colour bar.
+/// `radius`, drawn as squares of side `marker` [m], with a colour bar and, if given, the
+/// tip-path plane's tilt.
 pub fn disk_map(
     path: &Path,
     title: &str,
     quantity: &str,
     points: &[(Real, Real, Real)],
-    radius: Real,
-    marker: Real,
+    (radius, marker): (Real, Real),
+    tilt: Option<&TiltMarker>,
 ) -> Result<()> {
     register_font(path)?;
     let err = |e| plot_error(path, e);
@@ -219,6 +229,22 @@ pub fn disk_map(
     chart
         .draw_series(std::iter::once(Circle::new((0.0, 0.0), 2, BLACK.filled())))
         .map_err(err)?;
+    if let Some(t) = tilt {
+        let end = (radius * t.direction.0, radius * t.direction.1);
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(0.0, 0.0), end],
+                RED.stroke_width(3),
+            )))
+            .map_err(err)?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                t.label.clone(),
+                (0.55 * end.0, 0.55 * end.1),
+                (FONT, 18).into_font().color(&RED),
+            )))
+            .map_err(err)?;
+    }
     let steps = 100;
     let mut bar = ChartBuilder::on(&bar_area)
         .margin_top(60)

@@ -50,12 +50,14 @@ int main(int argc, char **argv) {
     for (int iteration = 0; iteration < 10; ++iteration)
         check(vbm_model_compute_sources(model, n, velocity, NULL, source, implicit), "vbm_model_compute_sources");
     vbm_rotor_state state;
-    check(vbm_model_rotor_state(model, 0, &state), "vbm_model_rotor_state");
+    check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized");
     printf("vbm %s\n", vbm_version());
     printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
            state.collective_deg);
     /* The implicit coefficient acts on the velocity along the disk normal. */
     printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
+    /* Blade motion (since vbm 0.2): the hinged blades' coning and the in-plane hub force. */
+    printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
     vbm_model_destroy(model);
     free(centres);
     free(volumes);

@@ -50,10 +50,11 @@ int main(int argc, char **argv) {
             check(vbm_model_compute_sources(model.get(), n, velocity.data(), nullptr, source.data(), implicit.data()),
                   "vbm_model_compute_sources");
         vbm_rotor_state state{};
-        check(vbm_model_rotor_state(model.get(), 0, &state), "vbm_model_rotor_state");
+        check(vbm_model_rotor_state_sized(model.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
         std::printf("thrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\n", state.thrust, state.torque, state.ct,
                     state.collective_deg);
         std::printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
+        std::printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

@@ -83,13 +83,16 @@ program host
      call check(vbm_model_compute_sources(model, n, velocity, c_null_ptr, source, c_loc(implicit)), &
           "vbm_model_compute_sources")
   end do
-  call check(vbm_model_rotor_state(model, 0_c_size_t, state), "vbm_model_rotor_state")
+  call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
+       "vbm_model_rotor_state_sized")
   write (*, '(a, es25.17e3)') "thrust ", state%thrust
   write (*, '(a, es25.17e3)') "torque ", state%torque
   write (*, '(a, es25.17e3)') "ct ", state%ct
   write (*, '(a, es25.17e3)') "collective ", state%collective_deg
   write (*, '(a, es25.17e3)') "disk_area ", state%disk_area
   write (*, '(a, es25.17e3)') "normal_z ", state%normal(3)
+  write (*, '(a, es25.17e3)') "beta0 ", state%beta0_deg
+  write (*, '(a, es25.17e3)') "h_force ", state%h_force
   call vbm_model_destroy(model)
 
 contains

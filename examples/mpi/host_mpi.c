@@ -60,7 +60,7 @@ int main(int argc, char **argv) {
     for (int iteration = 0; iteration < 10; ++iteration)
         check(vbm_model_compute_sources(model, n, velocity, NULL, source, NULL), "vbm_model_compute_sources", rank);
     vbm_rotor_state state;
-    check(vbm_model_rotor_state(model, 0, &state), "vbm_model_rotor_state", rank);
+    check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
 
     /* Every rank must hold the same totals: check it against rank 0. */
     double mine[4] = {state.thrust, state.torque, state.ct, state.collective_deg}, root[4];
@@ -84,9 +84,9 @@ int main(int argc, char **argv) {
     MPI_Gatherv(source, (int)(3 * n), MPI_DOUBLE, all, counts, offsets, MPI_DOUBLE, 0, comm);
     if (rank == 0) {
         printf("ranks %d\nthrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\ndisk_area %.17g\nnormal_z %.17g\n"
-               "disk_cells %llu\nsame_on_all_ranks %d\n",
+               "disk_cells %llu\nsame_on_all_ranks %d\nbeta0 %.17g\n",
                size, state.thrust, state.torque, state.ct, state.collective_deg, state.disk_area, state.normal[2],
-               (unsigned long long)state.disk_cells_global, all_same);
+               (unsigned long long)state.disk_cells_global, all_same, state.beta0_deg);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

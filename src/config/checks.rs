@@ -3,6 +3,7 @@
 
 use super::problems::{JsonPath, Problems};
 use super::schema::{BladeConfig, Config, DiskMode, LoadingKind, RotorConfig};
+use crate::flap::FlapModel;
 
 impl Config {
     /// Records every problem of a parsed configuration.
@@ -127,10 +128,7 @@ impl RotorConfig {
                 );
             }
         }
-        let flapping = at.key("flapping");
-        p.finite(&flapping.key("coning_deg"), self.flapping.coning_deg);
-        p.finite(&flapping.key("cos_deg"), self.flapping.cos_deg);
-        p.finite(&flapping.key("sin_deg"), self.flapping.sin_deg);
+        self.check_flapping(at, p);
         let trim = at.key("trim");
         let t = &self.trim;
         if t.update_frequency == 0 {
@@ -153,12 +151,31 @@ impl RotorConfig {
                 format!("must be [low, high] with low < high, got [{lo}, {hi}]"),
             );
         }
-        for (key, v) in [
-            ("ct", t.target.ct),
+        let target = trim.key("target");
+        p.finite(&target.key("ct"), t.target.ct);
+        let optional = [
             ("cmx", t.target.cmx),
             ("cmy", t.target.cmy),
-        ] {
-            p.finite(&trim.key("target").key(key), v);
+            ("beta_1c_deg", t.target.beta_1c_deg),
+            ("beta_1s_deg", t.target.beta_1s_deg),
+        ];
+        for (key, v) in optional {
+            if let Some(v) = v {
+                p.finite(&target.key(key), v);
+            }
+        }
+        let to_flapping = t.target.beta_1c_deg.is_some() || t.target.beta_1s_deg.is_some();
+        if to_flapping && (t.target.cmx.is_some() || t.target.cmy.is_some()) {
+            p.add(
+                &target,
+                "give either cmx/cmy or beta_1c_deg/beta_1s_deg as the second and third targets, not both",
+            );
+        }
+        if to_flapping && self.flapping.model == FlapModel::Prescribed {
+            p.add(
+                &target.key(if t.target.beta_1c_deg.is_some() { "beta_1c_deg" } else { "beta_1s_deg" }),
+                "trims to flapping, which needs a computed flapping model (\"flapping\": {\"model\": \"hinged\"} or \"gimbal\")",
+            );
         }
         let tip = at.key("tip_loss");
         if !(self.tip_loss.limit > 0.0 && self.tip_loss.limit < 1.0) {
@@ -297,6 +314,110 @@ impl RotorConfig {
                     ),
                 );
             }
+        }
+    }
+
+    fn check_flapping(&self, at: &JsonPath, p: &mut Problems) {
+        let here = at.key("flapping");
+        let f = &self.flapping;
+        for (key, v) in [
+            ("coning_deg", f.coning_deg),
+            ("cos_deg", f.cos_deg),
+            ("sin_deg", f.sin_deg),
+            ("precone_deg", f.precone_deg),
+        ] {
+            p.finite(&here.key(key), v);
+        }
+        if !(f.hinge_offset.is_finite() && (0.0..0.3).contains(&f.hinge_offset)) {
+            p.add(
+                &here.key("hinge_offset"),
+                format!(
+                    "must lie in [0, 0.3) (a fraction of the tip radius), got {}",
+                    f.hinge_offset
+                ),
+            );
+        }
+        if !(f.spring.is_finite() && f.spring >= 0.0) {
+            p.add(
+                &here.key("spring"),
+                format!("must be ≥ 0 [N·m/rad], got {}", f.spring),
+            );
+        }
+        if !(f.delta3_deg.is_finite() && f.delta3_deg.abs() < 75.0) {
+            p.add(
+                &here.key("delta3_deg"),
+                format!("must satisfy |δ3| < 75°, got {}", f.delta3_deg),
+            );
+        }
+        let inertia_keys = [
+            ("flap_inertia", f.flap_inertia),
+            ("flap_moment", f.flap_moment),
+            ("lock_number", f.lock_number),
+        ];
+        for (key, value) in inertia_keys {
+            if let Some(v) = value {
+                p.positive(&here.key(key), v);
+            }
+        }
+        match f.model {
+            FlapModel::Prescribed => {
+                for (key, value) in inertia_keys {
+                    if value.is_some() {
+                        p.add(&here.key(key), "is used only with \"model\": \"hinged\"");
+                    }
+                }
+                for (key, value) in [("spring", f.spring), ("precone_deg", f.precone_deg)] {
+                    if value != 0.0 {
+                        p.add(
+                            &here.key(key),
+                            "is used only with a computed flapping model (\"hinged\" or \"gimbal\")",
+                        );
+                    }
+                }
+            }
+            FlapModel::Hinged => match (f.flap_inertia, f.flap_moment, f.lock_number) {
+                (Some(_), Some(_), None) | (None, None, Some(_)) => {}
+                (_, _, Some(_)) => p.add(
+                    &here.key("lock_number"),
+                    "give either lock_number or flap_inertia with flap_moment, not both",
+                ),
+                (None, None, None) => p.add(
+                    &here,
+                    "a hinged blade needs its inertia: \"flap_inertia\" [kg·m²] with \"flap_moment\" [kg·m], or \"lock_number\"",
+                ),
+                (inertia, _, None) => p.add(
+                    &here.key(if inertia.is_some() { "flap_moment" } else { "flap_inertia" }),
+                    "is required with the other of flap_inertia and flap_moment",
+                ),
+            },
+            FlapModel::Gimbal => {
+                if f.hinge_offset != 0.0 {
+                    p.add(
+                        &here.key("hinge_offset"),
+                        format!("must be 0 for a gimbal (the hub tilts about its centre), got {}", f.hinge_offset),
+                    );
+                }
+                for (key, value) in inertia_keys {
+                    if value.is_some() {
+                        p.add(
+                            &here.key(key),
+                            "is not used by a gimbal (the tilt's inertia cancels in the steady balance); leave it out",
+                        );
+                    }
+                }
+                if f.coning_deg != 0.0 {
+                    p.add(
+                        &here.key("coning_deg"),
+                        "a gimbal has no individual coning: set its fixed coning with precone_deg",
+                    );
+                }
+            }
+        }
+        if self.loading == LoadingKind::Prescribed && f.model != FlapModel::Prescribed {
+            p.add(
+                &here.key("model"),
+                "computed flapping needs blade elements (\"loading\": \"bet\")",
+            );
         }
     }
 }

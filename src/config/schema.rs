@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 use super::reference::{Documented, Table};
 use crate::documented;
+use crate::flap::FlapModel;
 use crate::frames::RotationSense;
 use crate::trim::TrimMode;
 
@@ -162,7 +163,7 @@ pub struct RotorConfig {
     /// Blade pitch. Default: all zero.
     #[serde(default)]
     pub pitch: PitchConfig,
-    /// Prescribed flapping. Default: none.
+    /// Blade flapping: prescribed, hinged or gimbal. Default: prescribed, all zero.
     #[serde(default)]
     pub flapping: FlappingConfig,
     /// Tip and root loss. Default: no loss.
@@ -268,20 +269,82 @@ pub struct PitchConfig {
 }
 
 documented! {
-/// Prescribed flapping β = β0 + β1c cos ψ + β1s sin ψ.
-#[derive(Clone, Debug, Default, Deserialize)]
+/// Blade flapping β = β0 + β1c cos ψ + β1s sin ψ (SPEC §14), β > 0 along the disk normal:
+/// prescribed, or computed from the flap equation of a hinged blade or a gimballed rotor.
+#[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FlappingConfig {
-    /// Coning β0 \[deg]. Default 0.
+    /// "prescribed" (the angles below, fixed), "hinged" (each blade on its own hinge:
+    /// articulated, or a hingeless blade's equivalent hinge) or "gimbal" (all blades tilt
+    /// together; no individual coning). Default "prescribed".
+    #[serde(default)]
+    pub model: FlapModel,
+    /// Coning β0 \[deg]; for a computed model the starting point. Default 0.
     #[serde(default)]
     pub coning_deg: f64,
-    /// Longitudinal flapping β1c \[deg]. Default 0.
+    /// Longitudinal flapping β1c \[deg]; for a computed model the starting point. Default 0.
     #[serde(default)]
     pub cos_deg: f64,
-    /// Lateral flapping β1s \[deg]. Default 0.
+    /// Lateral flapping β1s \[deg]; for a computed model the starting point. Default 0.
     #[serde(default)]
     pub sin_deg: f64,
+    /// Hinge offset e as a fraction of the tip radius, 0 ≤ e < 0.3 (gimbal: 0). Default 0.
+    #[serde(default)]
+    pub hinge_offset: f64,
+    /// Flap spring [N·m/rad] ≥ 0: per blade about its hinge (hinged), or the hub spring on the
+    /// rotor's tilt (gimbal). Default 0.
+    #[serde(default)]
+    pub spring: f64,
+    /// Precone β_p \[deg], the angle at which the spring is unloaded; a gimbal's fixed coning.
+    /// Default 0.
+    #[serde(default)]
+    pub precone_deg: f64,
+    /// Hinged: the blade's flap inertia about the hinge Iβ [kg·m²] (> 0), with `flap_moment`;
+    /// or give `lock_number`.
+    #[serde(default)]
+    pub flap_inertia: Option<f64>,
+    /// Hinged: the blade's first mass moment about the hinge Sβ [kg·m] (> 0), with
+    /// `flap_inertia`.
+    #[serde(default)]
+    pub flap_moment: Option<f64>,
+    /// Hinged: the Lock number γ = ρ·2π·c₇₅·R⁴/Iβ (c₇₅ the chord at 0.75 R, ρ the fluid's
+    /// density) instead of `flap_inertia` and `flap_moment`; the blade is taken as uniform,
+    /// Sβ = 3Iβ/(2L), L = R(1 − e).
+    #[serde(default)]
+    pub lock_number: Option<f64>,
+    /// Pitch–flap coupling δ3 \[deg], |δ3| < 75: the blade pitch gets −tan δ3 · (β − β_p).
+    /// Default 0.
+    #[serde(default)]
+    pub delta3_deg: f64,
+    /// The flap velocity (r − eR)β̇ enters the velocity triangle (the full tip-path-plane
+    /// kinematics). `false` neglects it, as Fluent's VBM does: a tilt then gives only half of
+    /// its in-plane force. Default true.
+    #[serde(default = "default_true")]
+    pub velocity: bool,
 }
+}
+
+impl Default for FlappingConfig {
+    fn default() -> Self {
+        FlappingConfig {
+            model: FlapModel::Prescribed,
+            coning_deg: 0.0,
+            cos_deg: 0.0,
+            sin_deg: 0.0,
+            hinge_offset: 0.0,
+            spring: 0.0,
+            precone_deg: 0.0,
+            flap_inertia: None,
+            flap_moment: None,
+            lock_number: None,
+            delta3_deg: 0.0,
+            velocity: true,
+        }
+    }
+}
+
+fn default_true() -> bool {
+    true
 }
 
 /// Tip-loss model name.
@@ -385,7 +448,8 @@ impl Default for TrimConfig {
 }
 
 documented! {
-/// Trim targets, in the SPEC's coefficient definitions (tip-speed based).
+/// Trim targets, in the SPEC's coefficient definitions (tip-speed based): CT with either the
+/// hub moment coefficients or the flapping angles.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimTarget {
@@ -394,10 +458,17 @@ pub struct TrimTarget {
     pub ct: f64,
     /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R). Default 0.
     #[serde(default)]
-    pub cmx: f64,
+    pub cmx: Option<f64>,
     /// Hub moment coefficient about y'. Default 0.
     #[serde(default)]
-    pub cmy: f64,
+    pub cmy: Option<f64>,
+    /// Longitudinal flapping β1c \[deg] instead of `cmx`/`cmy` (with `beta_1s_deg`; needs
+    /// computed flapping). Default: none.
+    #[serde(default)]
+    pub beta_1c_deg: Option<f64>,
+    /// Lateral flapping β1s \[deg] instead of `cmx`/`cmy` (with `beta_1c_deg`). Default: none.
+    #[serde(default)]
+    pub beta_1s_deg: Option<f64>,
 }
 }
 

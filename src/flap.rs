@@ -1,0 +1,245 @@
+//! Blade motion (SPEC §14): the flapping models, the flap equation's harmonic balance and the
+//! moment the hub transmits.
+//!
+//! β(ψ) = β0 + β1c cos ψ + β1s sin ψ, β > 0 along +n. A rigid blade hinged at eR obeys
+//! Iβ β̈ + Ω²(Iβ + eR·Sβ) β + Kβ(β − β_p) = M(ψ), M the aerodynamic moment about the hinge. With
+//! ν² = 1 + eR·Sβ/Iβ + Kβ/(IβΩ²) its harmonic balance is
+//! ν² IβΩ² β0 = M0 + Kβ β_p and (ν² − 1) IβΩ² β1 = M1 for each 1/rev harmonic; the gimbal
+//! (all blades tilt together, e = 0, β0 = β_p) keeps the 1/rev pair with Kβ = 2K_g/N_b, for
+//! which Iβ cancels. The model's controller solves these with the rotor's own aerodynamics on
+//! the frozen flow (see [`crate::trim`]); this module gives the residuals it drives to zero.
+//!
+//! Hub moment of one blade, about r̂ × n: m = eR·S_z + Kβ(β − β_p), with the vertical hinge shear
+//! S_z = ∫dT' dr − Sβ β̈. Its 1/rev harmonic, m1 = eR(S1 + SβΩ²β1) + Kβ β1, summed over N_b
+//! blades gives the hub moment (N_b/2)(m1c (x' × n) + m1s (ψ̂₀ × n)) in the fixed frame, ψ̂₀ the
+//! blade direction of motion at ψ = 0. A central hinge without spring transmits none; at
+//! equilibrium it equals the aerodynamic moment Σ r × F (the 1/rev inertial moments of the
+//! blades cancel).
+
+use serde::Serialize;
+
+use crate::blade::Flapping;
+use crate::math::{Real, Vector3};
+
+/// Largest |β| of a computed flapping solution \[rad] (30°): beyond it the rigid-blade
+/// small-perturbation model is meaningless and the controller clamps.
+pub const FLAP_LIMIT: Real = std::f64::consts::FRAC_PI_6;
+
+/// Which flapping model a rotor uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FlapModel {
+    /// β given by the configuration and never changed.
+    #[default]
+    Prescribed,
+    /// Each blade on its own hinge (articulated, or a hingeless blade's equivalent hinge).
+    Hinged,
+    /// All blades tilt together on a gimbal (no individual coning).
+    Gimbal,
+}
+
+/// A rotor's blade-motion settings, in SI units and radians.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlapSettings {
+    /// The model.
+    pub model: FlapModel,
+    /// Prescribed flapping, or the starting point of a computed one.
+    pub initial: Flapping,
+    /// Hinge offset eR \[m].
+    pub hinge_offset: Real,
+    /// Flap spring per blade Kβ [N·m/rad] (gimbal: 2K_g/N_b).
+    pub spring: Real,
+    /// Gimbal: the hub spring K_g on the tilt [N·m/rad].
+    pub hub_spring: Real,
+    /// Precone β_p \[rad].
+    pub precone: Real,
+    /// Flap inertia about the hinge Iβ [kg·m²] (0 for a gimbal: not needed).
+    pub inertia: Real,
+    /// First mass moment about the hinge Sβ [kg·m].
+    pub mass_moment: Real,
+    /// tan δ3 (pitch–flap coupling: θ gets −tan δ3 · (β − β_p)).
+    pub tan_delta3: Real,
+    /// The flap velocity (r − eR)β̇ enters the velocity triangle.
+    pub velocity: bool,
+}
+
+impl Default for FlapSettings {
+    fn default() -> Self {
+        FlapSettings {
+            model: FlapModel::Prescribed,
+            initial: Flapping::default(),
+            hinge_offset: 0.0,
+            spring: 0.0,
+            hub_spring: 0.0,
+            precone: 0.0,
+            inertia: 0.0,
+            mass_moment: 0.0,
+            tan_delta3: 0.0,
+            velocity: true,
+        }
+    }
+}
+
+/// The aerodynamic sums of one blade from which the flap equation and the hub moment are made:
+/// harmonics (mean, 2·cos, 2·sin averages over ψ) of the moment about the hinge and of the
+/// force along the flapped blade normal.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FlapMoments {
+    /// Hinge moment harmonics M0, M1c, M1s of one blade [N·m].
+    pub moment: [Real; 3],
+    /// Blade normal force (hinge shear) harmonics S0, S1c, S1s of one blade \[N].
+    pub shear: [Real; 3],
+}
+
+impl FlapSettings {
+    /// True if the controller solves for the flapping (hinged or gimbal).
+    pub fn is_computed(&self) -> bool {
+        self.model != FlapModel::Prescribed
+    }
+
+    /// The flap angles the controller moves: 0 (prescribed), 2 (gimbal tilt: β1c, β1s) or 3.
+    pub fn unknowns(&self) -> &'static [usize] {
+        match self.model {
+            FlapModel::Prescribed => &[],
+            FlapModel::Hinged => &[0, 1, 2],
+            FlapModel::Gimbal => &[1, 2],
+        }
+    }
+
+    /// The pitch change −tan δ3 · (β − β_p) at flap angle `beta` \[rad].
+    #[inline]
+    pub fn pitch_coupling(&self, beta: Real) -> Real {
+        -self.tan_delta3 * (beta - self.precone)
+    }
+
+    /// The flap equation's harmonic-balance residuals [N·m] of one blade at `flapping` with
+    /// the aerodynamic moments `m` at rotor speed `omega` [rad/s]: for each harmonic, the
+    /// aerodynamic moment minus the structural and inertial one. Zero at the solution.
+    pub fn residuals(&self, flapping: &Flapping, m: &FlapMoments, omega: Real) -> [Real; 3] {
+        let centrifugal = omega * omega * (self.inertia + self.hinge_offset * self.mass_moment);
+        // ν² IβΩ² and (ν² − 1) IβΩ².
+        let coning_stiffness = centrifugal + self.spring;
+        let cyclic_stiffness = coning_stiffness - omega * omega * self.inertia;
+        [
+            m.moment[0] + self.spring * self.precone - coning_stiffness * flapping.coning,
+            m.moment[1] - cyclic_stiffness * flapping.cos,
+            m.moment[2] - cyclic_stiffness * flapping.sin,
+        ]
+    }
+
+    /// The hub moment (global frame) [N·m] of `blades` blades at `flapping` with the
+    /// aerodynamic sums `m`, rotor speed `omega`; `x_axis` is x', `tangential0` the blade's
+    /// direction of motion at ψ = 0 and `normal` n.
+    pub fn hub_moment(
+        &self,
+        blades: u32,
+        flapping: &Flapping,
+        m: &FlapMoments,
+        omega: Real,
+        (x_axis, tangential0, normal): (Vector3, Vector3, Vector3),
+    ) -> Vector3 {
+        let inertial = self.mass_moment * omega * omega;
+        let harmonic = |shear: Real, beta: Real| {
+            self.hinge_offset * (shear + inertial * beta) + self.spring * beta
+        };
+        let m1c = harmonic(m.shear[1], flapping.cos);
+        let m1s = harmonic(m.shear[2], flapping.sin);
+        (x_axis.cross(&normal) * m1c + tangential0.cross(&normal) * m1s) * (0.5 * blades as Real)
+    }
+}
+
+/// The flapping angles of a solution, in degrees (as reported).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct FlapAngles {
+    /// Coning β0 \[deg].
+    pub coning_deg: Real,
+    /// Longitudinal flapping β1c \[deg].
+    pub cos_deg: Real,
+    /// Lateral flapping β1s \[deg].
+    pub sin_deg: Real,
+}
+
+impl From<Flapping> for FlapAngles {
+    fn from(f: Flapping) -> Self {
+        FlapAngles {
+            coning_deg: f.coning.to_degrees(),
+            cos_deg: f.cos.to_degrees(),
+            sin_deg: f.sin.to_degrees(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hinged(e: Real, spring: Real) -> FlapSettings {
+        FlapSettings {
+            model: FlapModel::Hinged,
+            hinge_offset: e,
+            spring,
+            precone: 0.02,
+            inertia: 100.0,
+            mass_moment: 60.0,
+            ..FlapSettings::default()
+        }
+    }
+
+    #[test]
+    fn the_residuals_vanish_at_the_harmonic_balance_solution() {
+        // ν² IβΩ² = Ω²(Iβ + eR Sβ) + Kβ; (ν² − 1) IβΩ² = Ω² eR Sβ + Kβ.
+        let (omega, s) = (30.0, hinged(0.3, 5000.0));
+        let m = FlapMoments {
+            moment: [4000.0, -300.0, 120.0],
+            shear: [0.0; 3],
+        };
+        let coning = (4000.0 + 5000.0 * 0.02) / (900.0 * (100.0 + 0.3 * 60.0) + 5000.0);
+        let cyclic = 900.0 * 0.3 * 60.0 + 5000.0;
+        let flapping = Flapping {
+            coning,
+            cos: -300.0 / cyclic,
+            sin: 120.0 / cyclic,
+        };
+        for r in s.residuals(&flapping, &m, omega) {
+            assert!(r.abs() < 1e-9, "{r}");
+        }
+        let off = s.residuals(
+            &Flapping {
+                cos: 0.0,
+                ..flapping
+            },
+            &m,
+            omega,
+        );
+        assert!((off[1] + 300.0).abs() < 1e-9, "{off:?}");
+    }
+
+    #[test]
+    fn a_central_hinge_without_spring_transmits_no_moment_and_a_gimbal_spring_does() {
+        let axes = (Vector3::x(), Vector3::y(), Vector3::z());
+        let m = FlapMoments {
+            moment: [100.0, 5.0, -7.0],
+            shear: [50.0, 3.0, -2.0],
+        };
+        let tilt = Flapping {
+            coning: 0.03,
+            cos: 0.02,
+            sin: -0.01,
+        };
+        let central = hinged(0.0, 0.0).hub_moment(4, &tilt, &m, 30.0, axes);
+        assert_eq!(central, Vector3::zeros());
+        // Gimbal: Kβ = 2K_g/N_b, so the hub moment is K_g × tilt: β1c > 0 (blade up at ψ = 0,
+        // over +x') gives a moment about x' × n = −y'.
+        let gimbal = FlapSettings {
+            model: FlapModel::Gimbal,
+            spring: 2.0 * 1000.0 / 3.0,
+            hub_spring: 1000.0,
+            ..FlapSettings::default()
+        };
+        let hub = gimbal.hub_moment(3, &tilt, &m, 30.0, axes);
+        assert!(
+            (hub - Vector3::new(-10.0, -20.0, 0.0)).norm() < 1e-12,
+            "{hub}"
+        );
+    }
+}

@@ -277,7 +277,7 @@ impl Standalone {
         self.set_controls(index, &saved)
             .expect("the saved angles are valid");
         self.rotors[index].state = saved_state;
-        result.unwrap_or([Real::NAN; 6])
+        result.unwrap_or([Real::NAN; 8])
     }
 
     /// Rotor `index`'s current pitch and flapping.

@@ -26,7 +26,7 @@ pub const DISK_LOADING_HEADER: [&str; 13] = [
 ];
 
 /// Header of the trim-history CSV.
-pub const TRIM_HISTORY_HEADER: [&str; 10] = [
+pub const TRIM_HISTORY_HEADER: [&str; 14] = [
     "rotor",
     "iteration",
     "collective_deg",
@@ -35,7 +35,11 @@ pub const TRIM_HISTORY_HEADER: [&str; 10] = [
     "ct",
     "cmx",
     "cmy",
+    "beta0_deg",
+    "beta1c_deg",
+    "beta1s_deg",
     "residual",
+    "flap_residual",
     "status",
 ];
 
@@ -70,8 +74,8 @@ pub fn write_disk_loading_csv<'a>(
     )
 }
 
-/// Writes trim-history rows (rotor name, record) as CSV: update, angles \[deg], coefficients,
-/// residual, status.
+/// Writes trim-history rows (rotor name, record) as CSV: update, pitch after it \[deg], CT,
+/// CMx, CMy before it, flapping after it \[deg], trim and flap residuals, status.
 pub fn write_trim_history_csv<'a>(
     path: &Path,
     rows: impl IntoIterator<Item = (&'a str, &'a TrimRecord)>,
@@ -88,7 +92,11 @@ pub fn write_trim_history_csv<'a>(
                 t.ct,
                 t.cmx,
                 t.cmy,
+                t.coning_deg,
+                t.flap_cos_deg,
+                t.flap_sin_deg,
                 t.residual,
+                t.flap_residual,
             ];
             std::iter::once(rotor.to_string())
                 .chain(std::iter::once(t.iteration.to_string()))

@@ -112,8 +112,9 @@ impl Controls {
     }
 }
 
-/// The controller's outputs of one evaluation: [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s].
-pub type Outputs = [Real; 6];
+/// The controller's outputs of one evaluation: [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s] (the
+/// rows it drives to their targets), then CMx and CMy (for the history).
+pub type Outputs = [Real; 8];
 
 /// The controller's outputs from a rotor's `loads` (which carry the flapping they were
 /// evaluated at and the flap equation's residuals).
@@ -126,7 +127,7 @@ pub fn outputs(settings: &TrimSettings, loads: &RotorLoads) -> Outputs {
             loads.flapping.sin_deg.to_radians(),
         ),
     };
-    [loads.ct, second, third, r0, r1c, r1s]
+    [loads.ct, second, third, r0, r1c, r1s, loads.cmx, loads.cmy]
 }
 
 /// Trim settings.
@@ -305,8 +306,8 @@ impl Trim {
             cyclic_cos_deg: 0.0,
             cyclic_sin_deg: 0.0,
             ct: current[0],
-            cmx: current[1],
-            cmy: current[2],
+            cmx: current[6],
+            cmy: current[7],
             coning_deg: 0.0,
             flap_cos_deg: 0.0,
             flap_sin_deg: 0.0,
@@ -433,7 +434,7 @@ mod tests {
     fn outputs_of(c: impl Fn(&Pitch) -> [Real; 3]) -> impl Fn(&Controls) -> Outputs {
         move |x: &Controls| {
             let [a, b, d] = c(&x.pitch);
-            [a, b, d, 0.0, 0.0, 0.0]
+            [a, b, d, 0.0, 0.0, 0.0, b, d]
         }
     }
 
@@ -499,7 +500,7 @@ mod tests {
             ..Pitch::default()
         };
         let mut trim = Trim::new(settings(TrimMode::Thrust));
-        let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let p = trim.update(at(start), nan, |_| nan).pitch;
         assert_eq!(p, start);
         assert_eq!(trim.latest().1, TrimStatus::Failed);

@@ -514,3 +514,90 @@ fn bad_flapping_input_names_the_key() {
         );
     }
 }
+
+/// The standalone inflow models host computed flapping like any other: an articulated rotor
+/// (e = 4 %, γ = 8) at μ = 0.2 on Pitt–Peters and on uniform inflow, trimmed to CT = 0.006 and
+/// zero flapping, each trial angle with the inflow re-converged.
+#[test]
+fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
+    use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+    let dir = scratch("blade_motion_standalone");
+    let r = rotor(
+        &dir,
+        json!({"pitch": {"collective_deg": 6.0},
+               "flapping": {"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0},
+               "trim": {"mode": "full", "tolerance": 1e-9,
+                        "target": {"ct": 0.006, "beta_1c_deg": 0.0, "beta_1s_deg": 0.0}}}),
+    );
+    for inflow in [
+        InflowModel::PittPeters,
+        InflowModel::Uniform { longitudinal: true },
+    ] {
+        let model = Model::from_json(&config(vec![r.clone()]), &dir, Some(1)).unwrap();
+        let grid = DiskGrid {
+            radial: 30,
+            azimuthal: 48,
+        };
+        let mut run = Standalone::new(model, inflow, [0.2 * OMEGA, 0.0, 0.0], grid).unwrap();
+        let updates = run.run(30).unwrap();
+        let state = run.model().rotor_state(0).unwrap();
+        assert_eq!(
+            state.trim_status,
+            vbm::trim::TrimStatus::Converged,
+            "{inflow:?}"
+        );
+        assert!(updates < 15, "{inflow:?}: {updates} updates");
+        assert!(
+            rel(state.loads.ct, 0.006) < 1e-6,
+            "{inflow:?}: CT {}",
+            state.loads.ct
+        );
+        let f = state.flapping;
+        assert!(
+            f.cos.abs() < 1e-6 * DEG && f.sin.abs() < 1e-6 * DEG,
+            "{inflow:?}: {f:?}"
+        );
+        assert!(f.coning > 1.0 * DEG, "{inflow:?}: coning {}", f.coning);
+    }
+}
+
+/// A floating disk on Cartesian boxes flaps as the embedded one: the gimbal's hub moment is
+/// K_g × tilt and the controller converges (the disk cells carry their exact areas).
+#[test]
+fn a_floating_disk_on_boxes_solves_its_flapping_too() {
+    let dir = scratch("blade_motion_floating");
+    let mut r = rotor(
+        &dir,
+        json!({"mode": "floating", "pitch": {"collective_deg": 8.0},
+               "flapping": {"model": "gimbal", "spring": 2000.0}}),
+    );
+    r.as_object_mut().unwrap().remove("thickness");
+    let mut model = Model::from_json(&config(vec![r]), &dir, Some(1)).unwrap();
+    let (n_side, h) = (44, 2.2 / 44.0);
+    let (mut centres, mut volumes, mut lo, mut hi) = (vec![], vec![], vec![], vec![]);
+    for k in 0..2 {
+        for j in 0..n_side {
+            for i in 0..n_side {
+                let min = [-1.1 + i as f64 * h, -1.1 + j as f64 * h, -h + k as f64 * h];
+                let max = [min[0] + h, min[1] + h, min[2] + h];
+                centres.extend((0..3).map(|d| 0.5 * (min[d] + max[d])));
+                volumes.push(h * h * h);
+                lo.extend(min);
+                hi.extend(max);
+            }
+        }
+    }
+    model.set_cells(&centres, &volumes).unwrap();
+    model.set_cell_boxes(&lo, &hi).unwrap();
+    run(&mut model, volumes.len(), 0.2, 0.04, 12);
+    let state = model.rotor_state(0).unwrap();
+    assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+    assert!(
+        rel(state.loads.disk_area, PI) < 1e-9,
+        "{}",
+        state.loads.disk_area
+    );
+    let (f, l) = (state.flapping, state.loads);
+    assert!(f.cos < -0.1 * DEG, "{f:?}");
+    assert!(rel(l.my, -2000.0 * f.cos) < 1e-12 && rel(l.mx, 2000.0 * f.sin) < 1e-12);
+}

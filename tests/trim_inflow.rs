@@ -192,7 +192,7 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         let csv = dir.join("trim_history.csv");
         vbm::output::write_trim_history_csv(&csv, history.iter().map(|h| ("main", h))).unwrap();
         let text = std::fs::read_to_string(&csv).unwrap();
-        assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,residual,status\n"), "{text}");
+        assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,beta0_deg,beta1c_deg,beta1s_deg,residual,flap_residual,status\n"), "{text}");
         assert!(
             text.lines().nth(1).unwrap().starts_with("test,1,")
                 || text.lines().nth(1).unwrap().starts_with("main,1,"),

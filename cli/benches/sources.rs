@@ -10,7 +10,7 @@ use std::path::Path;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 
 use vbm::Model;
-use vbm_cli::benchmark::{forward_flight_rotor, forward_flight_velocity, polar_disk};
+use vbm_cli::benchmark::{forward_flight_rotor, forward_flight_velocity, polar_disk, Control};
 
 fn sources(c: &mut Criterion) {
     let airfoil =
@@ -23,7 +23,7 @@ fn sources(c: &mut Criterion) {
     group.sample_size(10);
     group.throughput(Throughput::Elements(n as u64));
     for threads in [1, 2] {
-        let config = forward_flight_rotor(&airfoil, false);
+        let config = forward_flight_rotor(&airfoil, Control::Off);
         let mut model = Model::from_json(&config, Path::new("."), Some(threads)).unwrap();
         model.set_cells(&centres, &volumes).unwrap();
         model

@@ -55,9 +55,22 @@ pub fn lookup_all(airfoil: &Airfoil, points: &[(f64, f64, f64)]) -> f64 {
         .sum()
 }
 
+/// What the controller of the benchmark rotor moves at every call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Control {
+    /// Nothing: the configured angles.
+    Off,
+    /// Full trim (CT, CMx, CMy; 3 angles).
+    Trim,
+    /// Hinged flapping (β0, β1c, β1s; 3 angles), no trim.
+    Flapping,
+    /// Full trim of a hinged rotor to CT and zero flapping (6 angles).
+    TrimAndFlapping,
+}
+
 /// A 4-bladed rotor of radius 5 m in forward flight (NACA 0012 over α, Re and Mach, Prandtl
-/// tip loss, cyclic pitch); with `trim`, full trim (CT, CMx, CMy) at every call.
-pub fn forward_flight_rotor(airfoil: &Path, trim: bool) -> String {
+/// tip loss, cyclic pitch), with the controller `control` updating at every call.
+pub fn forward_flight_rotor(airfoil: &Path, control: Control) -> String {
     let mut rotor = serde_json::json!({
         "name": "bench", "centre": [0.0, 0.0, 0.0],
         "tip_radius": 5.0, "root_radius": 1.0, "thickness": 0.2,
@@ -69,11 +82,27 @@ pub fn forward_flight_rotor(airfoil: &Path, trim: bool) -> String {
         "pitch": {"collective_deg": 9.0, "cyclic_cos_deg": 1.0, "cyclic_sin_deg": -2.0},
         "tip_loss": {"model": "prandtl"}
     });
-    if trim {
-        rotor["trim"] = serde_json::json!({
-            "mode": "full", "target": {"ct": 0.006, "cmx": 0.0002, "cmy": -0.0001},
-            "update_frequency": 1
-        });
+    let hinged = serde_json::json!({"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0});
+    match control {
+        Control::Off => {}
+        Control::Trim => {
+            rotor["trim"] = serde_json::json!({
+                "mode": "full", "target": {"ct": 0.006, "cmx": 0.0002, "cmy": -0.0001},
+                "update_frequency": 1
+            });
+        }
+        Control::Flapping => {
+            rotor["flapping"] = hinged;
+            rotor["trim"] = serde_json::json!({"update_frequency": 1});
+        }
+        Control::TrimAndFlapping => {
+            rotor["flapping"] = hinged;
+            rotor["trim"] = serde_json::json!({
+                "mode": "full",
+                "target": {"ct": 0.006, "beta_1c_deg": 0.0, "beta_1s_deg": 0.0},
+                "update_frequency": 1
+            });
+        }
     }
     serde_json::json!({ "rotors": [rotor] }).to_string()
 }
@@ -329,7 +358,9 @@ pub fn run(settings: &Settings, mut progress: impl FnMut(&Row)) -> Result<Vec<Ro
     }
     if settings.runs(Part::Trim) {
         let disk = disk.get_or_insert_with(|| DiskCase::new(settings));
-        push(trim(settings, disk, threads)?);
+        for row in trim(settings, disk, threads)? {
+            push(row);
+        }
     }
     if settings.runs(Part::Flow) {
         push(flow(settings, threads)?);
@@ -377,22 +408,25 @@ impl DiskCase {
         self.volumes.len()
     }
 
-    /// The median time of one `compute_sources` call of the rotor (with full trim at every
-    /// call if `trimmed`, each update from the same angles, so a full Newton step) on
-    /// `threads` worker threads (None: all).
+    /// The median time of one `compute_sources` call of the rotor (with the controller
+    /// `control` updating at every call, each update from the same angles, so a full Newton
+    /// step) on `threads` worker threads (None: all).
     fn time(
         &mut self,
         settings: &Settings,
-        trimmed: bool,
+        control: Control,
         threads: Option<usize>,
     ) -> Result<Duration> {
-        let config = forward_flight_rotor(&settings.airfoil, trimmed);
+        let config = forward_flight_rotor(&settings.airfoil, control);
         let base = settings.airfoil.parent().unwrap_or(Path::new("."));
         let mut model = Model::from_json(&config, base, threads)?;
         model.set_cells(&self.centres, &self.volumes)?;
-        let start_pitch = model.rotor_state(0).expect("one rotor").pitch;
+        let start = model.rotor_state(0).expect("one rotor");
         Ok(median_time(settings.budget, 3, || {
-            model.set_rotor_pitch(0, start_pitch).expect("one rotor");
+            model.set_rotor_pitch(0, start.pitch).expect("one rotor");
+            model
+                .set_rotor_flapping(0, start.flapping)
+                .expect("one rotor");
             model
                 .compute_sources(&self.velocity, None, &mut self.source, None)
                 .expect("valid inputs");
@@ -409,7 +443,7 @@ fn sources(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<V
         counts.push(threads);
     }
     for count in counts {
-        let time = disk.time(settings, false, Some(count))?;
+        let time = disk.time(settings, Control::Off, Some(count))?;
         let rate = n as f64 / time.as_secs_f64();
         if count == 1 {
             single = rate;
@@ -480,21 +514,30 @@ fn locate(settings: &Settings, side: usize) -> Result<Vec<Row>> {
     ])
 }
 
-fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Row> {
+fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<Row>> {
     let n = disk.cells();
-    let time = [
-        disk.time(settings, false, None)?,
-        disk.time(settings, true, None)?,
-    ];
-    let update = time[1].saturating_sub(time[0]);
-    Ok(Row {
-        what: format!(
-            "trim update: full trim (3 angles, central-difference Jacobian), {threads} threads"
+    let plain = disk.time(settings, Control::Off, None)?;
+    let kinds = [
+        (Control::Trim, "full trim (3 angles)"),
+        (Control::Flapping, "hinged flapping (β0, β1c, β1s)"),
+        (
+            Control::TrimAndFlapping,
+            "trim to CT and zero flapping of a hinged rotor (6 angles)",
         ),
-        size: format!("{} disk cells", thousands(n)),
-        time: seconds(update),
-        rate: format!("{:.1} source evaluations", ratio(update, time[0])),
-    })
+    ];
+    let mut rows = Vec::new();
+    for (control, what) in kinds {
+        let update = disk.time(settings, control, None)?.saturating_sub(plain);
+        rows.push(Row {
+            what: format!(
+                "controller update: {what}, central-difference Jacobian, {threads} threads"
+            ),
+            size: format!("{} disk cells", thousands(n)),
+            time: seconds(update),
+            rate: format!("{:.1} source evaluations", ratio(update, plain)),
+        });
+    }
+    Ok(rows)
 }
 
 fn flow(settings: &Settings, threads: usize) -> Result<Row> {

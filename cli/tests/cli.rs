@@ -307,7 +307,7 @@ fn bench_prints_every_row_of_the_report() {
         ("source evaluation, forward flight, 1 thread", 1),
         ("cell location: register boxes", 3),
         ("cell location: re-locate", 3),
-        ("trim update", 1),
+        ("controller update", 3),
         ("flow solver", 1),
     ];
     for (start, count) in starts {

@@ -118,7 +118,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
         ..
     } = evaluation;
     let normal = disk.frame().normal;
-    let hinge_offset = rotor.flap.hinge_offset;
+    let hinge_offset = rotor.flap.is_computed().then_some(rotor.flap.hinge_offset);
     pool.install(|| {
         forces
             .par_chunks_mut(CHUNK)

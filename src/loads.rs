@@ -99,31 +99,35 @@ pub struct PartialSums {
     pub area: Real,
     /// Number of disk cells.
     pub cells: Real,
-    /// One blade's flap-moment harmonics about the hinge: Σ (r − eR) dT' ΔS/(2πr) × (1, 2cos ψ,
-    /// 2sin ψ) [N·m].
+    /// N_b times one blade's flap-moment harmonics about the hinge:
+    /// Σ (r − eR) dT' N_bΔS/(2πr) × (1, 2cos ψ, 2sin ψ) [N·m]; summed for computed flapping only.
     pub flap_moment: [Real; 3],
-    /// One blade's normal-force harmonics: Σ dT' ΔS/(2πr) × (1, 2cos ψ, 2sin ψ) \[N].
+    /// N_b times one blade's normal-force harmonics: Σ dT' N_bΔS/(2πr) × (1, 2cos ψ, 2sin ψ)
+    /// \[N]; summed for computed flapping only.
     pub flap_shear: [Real; 3],
 }
 
 impl PartialSums {
     /// Adds one disk cell: its force on the blades `force` \[N], the normal and in-plane forces
-    /// per unit span `dt`, `dq` [N/m] of one blade, at density `rho`; `hinge_offset` eR \[m].
+    /// per unit span `dt`, `dq` [N/m] of one blade, at density `rho`; with `hinge_offset` (eR
+    /// \[m], computed flapping only) the flap sums too.
     #[inline]
     pub fn add_cell(
         &mut self,
         cell: &DiskCell,
         force: &Vector3,
         (dt, dq): (Real, Real),
-        hinge_offset: Real,
+        hinge_offset: Option<Real>,
         rho: Real,
     ) {
-        let per_blade = dt * cell.area / (TAU * cell.r);
-        let moment = (cell.r - hinge_offset) * per_blade;
-        let harmonics = [1.0, 2.0 * cell.cos_psi, 2.0 * cell.sin_psi];
-        for (k, weight) in harmonics.into_iter().enumerate() {
-            self.flap_moment[k] += moment * weight;
-            self.flap_shear[k] += per_blade * weight;
+        if let Some(offset) = hinge_offset {
+            let shear = dt * cell.share;
+            let moment = (cell.r - offset) * shear;
+            let harmonics = [1.0, 2.0 * cell.cos_psi, 2.0 * cell.sin_psi];
+            for (k, weight) in harmonics.into_iter().enumerate() {
+                self.flap_moment[k] += moment * weight;
+                self.flap_shear[k] += shear * weight;
+            }
         }
         self.force += force;
         self.moment += cell.offset.cross(force);
@@ -210,9 +214,10 @@ pub fn finish(
     let torque = sums.torque;
     let power = rotor.omega * torque;
     let flap = rotor.flap_settings();
+    let per_blade = 1.0 / rotor.blades as Real;
     let flap_moments = FlapMoments {
-        moment: sums.flap_moment,
-        shear: sums.flap_shear,
+        moment: sums.flap_moment.map(|m| m * per_blade),
+        shear: sums.flap_shear.map(|s| s * per_blade),
     };
     let hub_moment = if flap.is_computed() {
         let axes = (frame.x_axis, frame.tangential(0.0), frame.normal);

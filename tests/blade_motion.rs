@@ -601,3 +601,43 @@ fn a_floating_disk_on_boxes_solves_its_flapping_too() {
     assert!(f.cos < -0.1 * DEG, "{f:?}");
     assert!(rel(l.my, -2000.0 * f.cos) < 1e-12 && rel(l.mx, 2000.0 * f.sin) < 1e-12);
 }
+
+/// A gimbal's tilt answers cyclic as a hinged blade does, with Iβ cancelled: per blade the
+/// 1/rev balance is Kβ β1 = A(θ1 − tan δ3 β1 ∓ β1'), A = ρ·2π·c·R⁴Ω²/8, Kβ = 2K_g/N_b, so
+/// tan(lag) = A/(Kβ + A tan δ3) and the amplitude is A θ1c/√((Kβ + A tan δ3)² + A²).
+#[test]
+fn a_gimbal_tilt_lags_cyclic_as_its_spring_and_delta3_say() {
+    let dir = scratch("blade_motion_gimbal_lag");
+    let aero = RHO * TAU * CHORD * OMEGA * OMEGA / 8.0;
+    for (blades, stiffness, delta3_deg) in [(3, 0.2, 20.0), (2, 0.5, -15.0)] {
+        let hub_spring = stiffness * aero * blades as f64 / 2.0;
+        let (mut m, n) = model(
+            &dir,
+            rotor(
+                &dir,
+                json!({"blades": blades,
+                       "pitch": {"collective_deg": 6.0, "cyclic_cos_deg": 1.0},
+                       "flapping": {"model": "gimbal", "spring": hub_spring,
+                                    "delta3_deg": delta3_deg}}),
+            ),
+        );
+        run(&mut m, n, 0.0, 0.02, 12);
+        let [_, b1c, b1s] = degrees(&m);
+        let k = stiffness + (delta3_deg * DEG).tan();
+        let lag = b1s.atan2(b1c).to_degrees();
+        let expected = 1f64.atan2(k).to_degrees();
+        assert!(
+            (lag - expected).abs() < 0.5,
+            "{blades} blades: lag {lag}° vs {expected}°"
+        );
+        let amplitude = b1c.hypot(b1s);
+        assert!(
+            rel(amplitude, 1.0 / k.hypot(1.0)) < 0.01,
+            "amplitude {amplitude}"
+        );
+        // The hub moment is K_g × tilt, in both directions.
+        let l = m.rotor_state(0).unwrap().loads;
+        assert!(rel(l.my, -hub_spring * b1c * DEG) < 1e-12);
+        assert!(rel(l.mx, hub_spring * b1s * DEG) < 1e-12);
+    }
+}

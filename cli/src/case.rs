@@ -185,11 +185,39 @@ fn run_cfd(
     write_flow(&coupled, &mut summary, dir)?;
     write_summary(&mut summary, dir)?;
     if !outcome.converged {
+        let model = coupled.model();
+        let unsettled: Vec<String> = (0..model.rotor_count())
+            .filter_map(|i| {
+                let s = model.rotor_state(i)?;
+                let done = matches!(s.trim_status, TrimStatus::Idle | TrimStatus::Converged);
+                let flap = model
+                    .trim_history(i)?
+                    .last()
+                    .map_or(0.0, |r| r.flap_residual);
+                (!done).then(|| {
+                    format!(
+                        "rotor \"{}\" trim {:?} (residual {:.1e}, flapping {:.1e})",
+                        s.name, s.trim_status, s.trim_residual, flap
+                    )
+                })
+            })
+            .collect();
+        let change = coupled
+            .history()
+            .last()
+            .map_or(Real::NAN, |r| r.load_change);
+        let why = if change >= flow.tolerance || unsettled.is_empty() {
+            format!("load change {change:.2e}, tolerance {:.1e}", flow.tolerance)
+        } else {
+            format!(
+                "the loads settled (change {change:.2e} < {:.1e}) but not {}",
+                flow.tolerance,
+                unsettled.join(", ")
+            )
+        };
         eprintln!(
-            "warning: the flow did not converge in {} iterations (load change {:.2e} > tolerance {:.1e}); results written anyway",
-            outcome.iterations,
-            coupled.history().last().map_or(Real::NAN, |r| r.load_change),
-            flow.tolerance
+            "warning: the flow did not converge in {} iterations ({why}); results written anyway",
+            outcome.iterations
         );
     }
     Ok(summary)

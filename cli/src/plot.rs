@@ -166,7 +166,7 @@ fn drawable(&(x, y): &(Real, Real), log_y: bool) -> bool {
 }
 
 /// The tip-path plane's tilt drawn on a disk map: a line from the hub to the disk edge toward
-/// the blade's highest point (x′, y′ of a unit vector), with a label.
+/// the blade's highest point (x′, y′ of a unit vector), and a label in the top-left corner.
 pub struct TiltMarker {
     /// Direction of the highest point in the map's (x′, y′).
     pub direction: (Real, Real),
@@ -240,7 +240,7 @@ pub fn disk_map(
         chart
             .draw_series(std::iter::once(Text::new(
                 t.label.clone(),
-                (0.55 * end.0, 0.55 * end.1),
+                (-extent, extent),
                 (FONT, 18).into_font().color(&RED),
             )))
             .map_err(err)?;

@@ -57,7 +57,8 @@ int main(int argc, char **argv) {
     /* The implicit coefficient acts on the velocity along the disk normal. */
     printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
     /* Blade motion (since vbm 0.2): the hinged blades' coning and the in-plane hub force. */
-    printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
+    printf("beta0 %.17g\nbeta1c %.17g\nbeta1s %.17g\nh_force %.17g\ny_force %.17g\n", state.beta0_deg,
+           state.beta1c_deg, state.beta1s_deg, state.h_force, state.y_force);
     vbm_model_destroy(model);
     free(centres);
     free(volumes);

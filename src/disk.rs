@@ -16,10 +16,12 @@ use crate::rotor::Rotor;
 /// How a rotor selects its cells.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Selection {
-    /// Cells whose centre lies in the slab |h| ≤ thickness/2, root ≤ r ≤ tip.
-    Slab,
-    /// The listed cells (those inside root ≤ r ≤ tip and the slab carry load).
-    List(Vec<usize>),
+    /// Cells whose centre lies in the slab |h| ≤ thickness/2, root ≤ r ≤ tip; the policy for
+    /// a slab whose cells do not represent the annulus.
+    Slab(CoveragePolicy),
+    /// The listed cells (those inside root ≤ r ≤ tip and the slab carry load), with the
+    /// coverage policy.
+    List(Vec<usize>, CoveragePolicy),
     /// The cells the disk surface cuts, with the exact disk area inside each.
     Floating(CoveragePolicy),
     /// Cells named by the host with the disk area \[m²] each stands for (ascending cell
@@ -39,9 +41,11 @@ impl Selection {
     }
 }
 
-/// How well a floating disk is covered by the mesh.
+/// How well a disk is covered by the cells that represent it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Coverage {
+    /// Cells the host registered (all ranks after the reduction).
+    pub host_cells: usize,
     /// Cells located.
     pub cells: usize,
     /// Σ ΔS over the located cells \[m²].
@@ -57,8 +61,13 @@ impl Coverage {
     }
 }
 
-/// Uncovered fractions below this count as full coverage (round-off of the area sums).
+/// Uncovered fractions below this count as full coverage of a floating disk (round-off of the
+/// exact area sums).
 pub const COVERAGE_TOLERANCE: Real = 1e-9;
+
+/// Largest |1 − Σ ΔS / annulus area| of an embedded disk without a warning: its ΔS = V/t
+/// represents the annulus only as well as whole cells fill the slab.
+pub const EMBEDDED_COVERAGE_TOLERANCE: Real = 0.05;
 
 /// Smallest radius of a blade element, as a fraction of the tip radius.
 const MIN_RADIUS_FRACTION: Real = 1e-3;
@@ -137,7 +146,8 @@ impl Disk {
         &self.cells
     }
 
-    /// Coverage of a floating disk by this rank's cells, or after the reduction by all ranks'.
+    /// Coverage of the disk by this rank's cells, or after the reduction by all ranks' (none
+    /// for host-named cells).
     pub fn coverage(&self) -> Option<Coverage> {
         self.coverage
     }
@@ -197,6 +207,7 @@ impl Disk {
                     ));
                 }
                 disk.coverage = Some(Coverage {
+                    host_cells: n,
                     cells: cells.len(),
                     area: cells.iter().map(|d| d.area).sum(),
                     annulus_area: std::f64::consts::PI * (tip * tip - root * root),
@@ -212,9 +223,9 @@ impl Disk {
                     cells.push(disk.cell(rotor, cell, &x, &x, volumes[cell], area));
                 }
             }
-            Selection::Slab | Selection::List(_) => {
+            Selection::Slab(_) | Selection::List(..) => {
                 let candidates: Vec<usize> = match selection {
-                    Selection::List(list) => {
+                    Selection::List(list, _) => {
                         check_listed(rotor, list, n)?;
                         let mut list = list.clone();
                         list.sort_unstable();
@@ -242,46 +253,88 @@ impl Disk {
                         volumes[cell] / thickness,
                     ));
                 }
+                disk.coverage = Some(Coverage {
+                    host_cells: n,
+                    cells: cells.len(),
+                    area: cells.iter().map(|d| d.area).sum(),
+                    annulus_area: std::f64::consts::PI * (tip * tip - root * root),
+                });
             }
         }
         disk.cells = cells;
         Ok(disk)
     }
 
-    /// Checks a floating disk's (global) coverage against its policy: a warning, or an
-    /// error. None for other disks.
+    /// Checks a disk's (global) coverage against its policy: nothing, a warning, or an error.
+    /// A floating disk's areas are exact (any uncovered part is outside the mesh); an embedded
+    /// disk's ΔS = V/t represent the annulus to within
+    /// [`EMBEDDED_COVERAGE_TOLERANCE`]; a disk that selects no cell is always an error.
     pub(crate) fn check_coverage(
         &self,
         rotor: &Rotor,
         selection: &Selection,
     ) -> Result<Option<String>> {
-        let (Selection::Floating(policy), Some(coverage)) = (selection, &self.coverage) else {
+        let Some(coverage) = &self.coverage else {
             return Ok(None);
         };
-        let uncovered = coverage.uncovered_fraction();
+        if coverage.host_cells == 0 {
+            // No cells registered yet (or a host with none): nothing to cover.
+            return Ok(None);
+        }
+        let centre = [self.frame.centre.x, self.frame.centre.y, self.frame.centre.z];
+        let (policy, floating) = match selection {
+            Selection::Floating(p) => (*p, true),
+            Selection::Slab(p) | Selection::List(_, p) => (*p, false),
+            Selection::Named { .. } => return Ok(None),
+        };
         if coverage.cells == 0 {
-            return Err(Error::Input(format!(
-                "rotor \"{}\": the floating disk (centre {:?}, radius {}) cuts no cell: it lies entirely outside the mesh",
-                rotor.name(),
-                [self.frame.centre.x, self.frame.centre.y, self.frame.centre.z],
-                rotor.tip_radius()
-            )));
+            return Err(Error::Input(if floating {
+                format!(
+                    "rotor \"{}\": the floating disk (centre {centre:?}, radius {}) cuts no cell: it lies entirely outside the mesh",
+                    rotor.name(),
+                    rotor.tip_radius()
+                )
+            } else {
+                format!(
+                    "rotor \"{}\": the embedded disk (centre {centre:?}, radius {}) selects no cell: no cell centre lies in its slab |n·(x − c)| ≤ t/2 with thickness t = {} m inside root ≤ r ≤ tip. Make the thickness at least the cell size across the disk, or use \"mode\": \"floating\" (exact areas of the cells the disk cuts)",
+                    rotor.name(),
+                    rotor.tip_radius(),
+                    rotor.thickness()
+                )
+            }));
         }
-        if uncovered > COVERAGE_TOLERANCE {
-            let message = format!(
-                "rotor \"{}\": {:.6}% of the disk area lies outside the mesh (located {} cells, disk area {} of {} m²)",
-                rotor.name(),
-                100.0 * uncovered,
-                coverage.cells,
-                coverage.area,
-                coverage.annulus_area
-            );
-            return match policy {
-                CoveragePolicy::Warn => Ok(Some(message)),
-                CoveragePolicy::Error => Err(Error::Input(message)),
-            };
+        let represented = coverage.area / coverage.annulus_area;
+        let message = if floating {
+            let uncovered = coverage.uncovered_fraction();
+            (uncovered > COVERAGE_TOLERANCE).then(|| {
+                format!(
+                    "rotor \"{}\": {:.6}% of the disk area lies outside the mesh (located {} cells, disk area {} of {} m²)",
+                    rotor.name(),
+                    100.0 * uncovered,
+                    coverage.cells,
+                    coverage.area,
+                    coverage.annulus_area
+                )
+            })
+        } else {
+            ((represented - 1.0).abs() > EMBEDDED_COVERAGE_TOLERANCE).then(|| {
+                format!(
+                    "rotor \"{}\": the embedded disk's {} cells stand for {:.1}% of the annulus area (Σ V/t = {:.6} of {:.6} m²): the slab (thickness {} m) holds {} cell layers than it is thick. Match the thickness to whole cells, or use \"mode\": \"floating\"",
+                    rotor.name(),
+                    coverage.cells,
+                    100.0 * represented,
+                    coverage.area,
+                    coverage.annulus_area,
+                    rotor.thickness(),
+                    if represented < 1.0 { "fewer" } else { "more" }
+                )
+            })
+        };
+        match (message, policy) {
+            (None, _) => Ok(None),
+            (Some(m), CoveragePolicy::Warn) => Ok(Some(m)),
+            (Some(m), CoveragePolicy::Error) => Err(Error::Input(m)),
         }
-        Ok(None)
     }
 
     /// The precomputed geometry of host cell `cell` (centre `centre`, volume `volume`)

@@ -380,20 +380,22 @@ impl Model {
         Ok((disks, warnings))
     }
 
-    /// Sums the floating disks' coverage (cells, area) across the ranks of a parallel host.
+    /// Sums the disks' coverage (cells, area) across the ranks of a parallel host.
     fn reduce_coverage(&self, disks: &mut [Disk]) {
         let mut buffer: Vec<Real> = disks
             .iter()
             .flat_map(|d| {
-                d.coverage()
-                    .map_or([0.0, 0.0], |c| [c.cells as Real, c.area])
+                d.coverage().map_or([0.0; 3], |c| {
+                    [c.host_cells as Real, c.cells as Real, c.area]
+                })
             })
             .collect();
         self.reduce(&mut buffer);
-        for (disk, pair) in disks.iter_mut().zip(buffer.chunks(2)) {
+        for (disk, sums) in disks.iter_mut().zip(buffer.chunks(3)) {
             if let Some(mut c) = disk.coverage() {
-                c.cells = pair[0] as usize;
-                c.area = pair[1];
+                c.host_cells = sums[0] as usize;
+                c.cells = sums[1] as usize;
+                c.area = sums[2];
                 disk.set_coverage(c);
             }
         }

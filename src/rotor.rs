@@ -243,8 +243,8 @@ impl Rotor {
             advance_speed: config.advance_speed,
             selection: match (config.mode, &config.cells) {
                 (DiskMode::Floating, _) => Selection::Floating(config.coverage),
-                (DiskMode::Embedded, Some(list)) => Selection::List(list.clone()),
-                (DiskMode::Embedded, None) => Selection::Slab,
+                (DiskMode::Embedded, Some(list)) => Selection::List(list.clone(), config.coverage),
+                (DiskMode::Embedded, None) => Selection::Slab(config.coverage),
             },
             twist_reference,
             loading: match (config.loading, &config.prescribed) {

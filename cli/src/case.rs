@@ -72,6 +72,8 @@ pub struct RunSummary {
     pub run: serde_json::Value,
     /// Files written.
     pub files: Vec<String>,
+    /// The model's warnings (e.g. a disk whose cells do not cover it).
+    pub warnings: Vec<String>,
 }
 
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
@@ -79,10 +81,10 @@ pub struct RunSummary {
 pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSummary> {
     let case = Case::from_file(path)?;
     let flow = case.flow()?.clone();
-    let dir = match output {
+    let dir = tidy(&match output {
         Some(dir) => dir.to_path_buf(),
         None => case.source.base_dir.join(&case.output.dir),
-    };
+    });
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let model = Model::from_config(&case.config, &case.source, case.config.threads)?;
     let start = Instant::now();
@@ -264,6 +266,7 @@ fn summarize(
         rotors,
         run: statistics,
         files: Vec::new(),
+        warnings: model.warnings().iter().map(|w| w.to_string()).collect(),
     }
 }
 
@@ -535,6 +538,27 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
     Ok(())
 }
 
+/// `path` with `.` and `dir/..` removed (lexically, as printed to the user: `examples/../out`
+/// is `out`); a leading `..` stays.
+pub fn tidy(path: &Path) -> PathBuf {
+    use std::path::Component;
+    let mut out: Vec<Component> = Vec::new();
+    for part in path.components() {
+        match part {
+            Component::CurDir => {}
+            Component::ParentDir if matches!(out.last(), Some(Component::Normal(_))) => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    if out.is_empty() {
+        PathBuf::from(".")
+    } else {
+        out.iter().collect()
+    }
+}
+
 /// The tip-path plane's tilt of rotor `index` for its disk map: toward the blade's highest
 /// point, ψ = atan2(β1s, β1c), tilted by √(β1c² + β1s²); none for an untilted rotor.
 fn tilt_marker(model: &Model, index: usize) -> Option<plot::TiltMarker> {
@@ -651,13 +675,23 @@ pub fn describe(case: &Case) -> Result<String> {
             ));
             let model = coupled.model();
             for (rotor, i) in model.rotors().iter().zip(0..) {
-                let cells = model.disk(i).expect("in range").cells();
+                let disk = model.disk(i).expect("in range");
+                let coverage = disk.coverage().map_or(String::new(), |c| {
+                    format!(
+                        ", {:.2}% of the annulus area {:.4} m²",
+                        100.0 * c.area / c.annulus_area,
+                        c.annulus_area
+                    )
+                });
                 out.push_str(&format!(
-                    "  rotor \"{}\": {} disk cells, disk area {:.4} m²\n",
+                    "  rotor \"{}\": {} disk cells, disk area {:.4} m²{coverage}\n",
                     rotor.name(),
-                    cells.len(),
-                    cells.iter().map(|c| c.area).sum::<Real>()
+                    disk.cells().len(),
+                    disk.cells().iter().map(|c| c.area).sum::<Real>()
                 ));
+            }
+            for w in model.warnings() {
+                out.push_str(&format!("  warning: {w}\n"));
             }
         } else {
             out.push_str(&format!(
@@ -670,4 +704,19 @@ pub fn describe(case: &Case) -> Result<String> {
         }
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tidy;
+    use std::path::Path;
+
+    #[test]
+    fn printed_paths_are_tidy() {
+        assert_eq!(tidy(Path::new("examples/../out/hover")), Path::new("out/hover"));
+        assert_eq!(tidy(Path::new("./a/./b/../c")), Path::new("a/c"));
+        assert_eq!(tidy(Path::new("../out")), Path::new("../out"));
+        assert_eq!(tidy(Path::new("a/..")), Path::new("."));
+        assert_eq!(tidy(Path::new("/x/y/../z")), Path::new("/x/z"));
+    }
 }

@@ -187,6 +187,9 @@ fn main() -> ExitCode {
 fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), String> {
     let summary = vbm_cli::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
     if !quiet {
+        for w in &summary.warnings {
+            eprintln!("warning: {w}");
+        }
         for r in &summary.rotors {
             say!(
                 "{}: T = {:.4} N, Q = {:.4} N·m, P = {:.2} W, CT = {:.6}, CMx = {:.2e}, CMy = {:.2e}, θ0 = {:.4}°, θ1c = {:.4}°, θ1s = {:.4}°, trim {:?} ({} updates, residual {:.2e})",

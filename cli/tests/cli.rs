@@ -362,3 +362,33 @@ fn grid_prints_the_solver_grid() {
     assert!(!bad.status.success());
     assert!(String::from_utf8_lossy(&bad.stderr).contains("needs a \"flow\" section"));
 }
+
+/// An embedded disk thinner than the built-in grid's cells selects none: `vbm run` stops with
+/// an error that names the grid's cell size and what to change (it used to run to "converged"
+/// with zero thrust), and `vbm check` prints each rotor's coverage.
+#[test]
+fn an_embedded_disk_thinner_than_the_grid_stops_the_run_and_says_what_to_change() {
+    let dir = scratch("cli_thin_disk");
+    let (_, mut case) = reduced_case("hover.json", &dir);
+    case["rotors"][0]["mode"] = Value::from("embedded");
+    let radius = case["rotors"][0]["tip_radius"].as_f64().unwrap();
+    case["rotors"][0]["thickness"] = Value::from(0.04 * radius);
+    case["flow"]["grid"]["cells_per_radius"] = Value::from(12.0);
+    let path = dir.join("thin.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let output = vbm()
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for needle in ["selects no cell", "h = R/cells_per_radius", "\"mode\": \"floating\""] {
+        assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
+    }
+    let check = vbm().args(["check", "examples/hover.json"]).output().unwrap();
+    let stdout = String::from_utf8_lossy(&check.stdout);
+    assert!(stdout.contains("100.00% of the annulus area"), "{stdout}");
+}

@@ -138,8 +138,10 @@ pub struct RotorConfig {
     /// How the disk cells are found: "embedded" or "floating". Default "embedded".
     #[serde(default)]
     pub mode: DiskMode,
-    /// Floating disks only: "warn" or "error" when part of the disk lies outside the mesh
-    /// (a disk entirely outside is always an error). Default "warn".
+    /// "warn" or "error" when the disk cells do not cover the annulus: part of a floating disk
+    /// outside the mesh, or an embedded slab whose cells stand for more or less than the
+    /// annulus area by over 5 % (Σ V/t against π(R² − r₀²)). A disk that selects no cell is
+    /// always an error. Default "warn".
     #[serde(default)]
     pub coverage: CoveragePolicy,
     /// Explicit disk cells (0-based indices into the host's cells) for the embedded mode, instead

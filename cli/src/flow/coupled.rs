@@ -147,7 +147,19 @@ impl Coupled {
             HOVER_REFERENCE_SPEED * tip_speed
         };
         let (centres, volumes, min, max) = grid.cell_arrays();
-        model.set_cells(&centres, &volumes)?;
+        model.set_cells(&centres, &volumes).map_err(|e| {
+            let h = radius / flow.grid.cells_per_radius;
+            match e {
+                // vbm makes this grid: say which of its settings to change.
+                vbm::Error::Input(message) if message.contains("embedded disk") => {
+                    crate::Error::Case(format!(
+                        "{message}. On the built-in solver the cells near the rotors are h = R/cells_per_radius = {h:.4} m: give a thickness of at least 2h = {:.4} m, raise flow.grid.cells_per_radius, or use \"mode\": \"floating\"",
+                        2.0 * h
+                    ))
+                }
+                other => other.into(),
+            }
+        })?;
         if model.rotors().iter().any(|r| r.is_floating()) {
             model.set_cell_boxes(&min, &max)?;
         }

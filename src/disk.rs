@@ -281,7 +281,11 @@ impl Disk {
             // No cells registered yet (or a host with none): nothing to cover.
             return Ok(None);
         }
-        let centre = [self.frame.centre.x, self.frame.centre.y, self.frame.centre.z];
+        let centre = [
+            self.frame.centre.x,
+            self.frame.centre.y,
+            self.frame.centre.z,
+        ];
         let (policy, floating) = match selection {
             Selection::Floating(p) => (*p, true),
             Selection::Slab(p) | Selection::List(_, p) => (*p, false),

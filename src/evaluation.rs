@@ -23,6 +23,9 @@ const CHUNK: usize = 2048;
 pub(crate) struct Evaluation {
     /// Current blade pitch and flapping.
     pub controls: Controls,
+    /// Flight speed along the axis for J and η [m/s]: the host's (e.g. the free stream's
+    /// axial component), else the configuration's `advance_speed`.
+    pub advance_speed: Option<Real>,
     /// Force on the blades of each disk cell in the last evaluation [N] (order of the disk).
     pub forces: Vec<Vector3>,
     /// ∂(S·n)/∂(u·n) of each disk cell in the last evaluation (0 unless requested).
@@ -45,6 +48,7 @@ impl Evaluation {
                 pitch: rotor.pitch,
                 flapping: rotor.flap.initial,
             },
+            advance_speed: rotor.advance_speed,
             forces: Vec::new(),
             implicit: Vec::new(),
             records: Vec::new(),

@@ -124,6 +124,9 @@ impl Standalone {
             let trim = model.trim(index).expect("index in range").clone();
             model.set_trim(index, Trim::new(trim.settings.switched_off()))?;
             trims.push(trim);
+            // The free stream's axial component is the flight speed of J and η.
+            let normal = model.disk(index).expect("index in range").frame().normal;
+            model.set_rotor_advance_speed(index, Some(-freestream.dot(&normal)))?;
             let rotor = model.rotor(index).expect("index in range");
             let frame = *model.disk(index).expect("index in range").frame();
             let first = volumes.len();

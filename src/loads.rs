@@ -190,13 +190,14 @@ impl PartialSums {
     }
 }
 
-/// The loads of `rotor` with its disk at `frame` and its blades at `flapping`, from (globally
-/// summed) partial sums. `density`: the reference density when the host passed none (the
-/// configuration's); otherwise the area-weighted mean is used.
+/// The loads of `rotor` with its disk at `frame`, its blades at `flapping` and flying at
+/// `advance_speed` (along its axis [m/s], for J and η), from (globally summed) partial sums.
+/// `density`: the reference density when the host passed none (the configuration's);
+/// otherwise the area-weighted mean is used.
 pub fn finish(
     rotor: &Rotor,
     frame: &DiskFrame,
-    flapping: &Flapping,
+    (flapping, advance_speed): (&Flapping, Option<Real>),
     sums: &PartialSums,
     density: Option<Real>,
 ) -> RotorLoads {
@@ -236,13 +237,12 @@ pub fn finish(
     let propeller = rotor.propeller.then(|| {
         let n = rotor.omega / TAU;
         let d = 2.0 * radius;
-        let advance_ratio = rotor.advance_speed.map(|v| v / (n * d));
+        let advance_ratio = advance_speed.map(|v| v / (n * d));
         PropellerCoefficients {
             ct: thrust / (density * n * n * d.powi(4)),
             cp: power / (density * n * n * n * d.powi(5)),
             advance_ratio,
-            efficiency: rotor
-                .advance_speed
+            efficiency: advance_speed
                 .filter(|_| power != 0.0)
                 .map(|v| thrust * v / power),
         }

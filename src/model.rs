@@ -325,6 +325,21 @@ impl Model {
         Ok(())
     }
 
+    /// Sets rotor `index`'s flight speed along its axis V [m/s] (air arriving against n; finite),
+    /// from which the next evaluations report the propeller advance ratio J = V/(nD) and
+    /// efficiency η = TV/P; `None` falls back to the configuration's `advance_speed`. Hosts
+    /// that know the free stream V∞ set V = −V∞·n.
+    pub fn set_rotor_advance_speed(&mut self, index: usize, speed: Option<Real>) -> Result<()> {
+        self.check_rotor("set_rotor_advance_speed", index)?;
+        if let Some(v) = speed.filter(|v| !v.is_finite()) {
+            return Err(Error::Input(format!(
+                "set_rotor_advance_speed: the speed {v} m/s must be finite"
+            )));
+        }
+        self.evaluations[index].advance_speed = speed.or(self.rotors[index].advance_speed);
+        Ok(())
+    }
+
     /// Rotor `index`'s trim controller: settings, history, update counts.
     pub fn trim(&self, index: usize) -> Option<&Trim> {
         self.evaluations.get(index).map(|e| &e.trim)
@@ -577,8 +592,8 @@ impl Model {
                     .try_into()
                     .expect("PARTIAL_SUMS values"),
             );
-            let flapping = &evaluation.controls.flapping;
-            evaluation.loads = loads::finish(rotor, disk.frame(), flapping, &sums, reference);
+            let state = (&evaluation.controls.flapping, evaluation.advance_speed);
+            evaluation.loads = loads::finish(rotor, disk.frame(), state, &sums, reference);
             evaluation.clamp_counts.merge(&ClampCounts {
                 lookups: chunk[PARTIAL_SUMS] as u64,
                 alpha: chunk[PARTIAL_SUMS + 1] as u64,
@@ -769,7 +784,8 @@ fn controller_outputs(
         reduce(&mut sums);
     }
     let sums = PartialSums::from_array(&sums);
-    let loads = loads::finish(rotor, frame, &controls.flapping, &sums, reference);
+    // The controller's outputs do not depend on the advance speed.
+    let loads = loads::finish(rotor, frame, (&controls.flapping, None), &sums, reference);
     trim::outputs(&rotor.trim, &loads)
 }
 

@@ -47,11 +47,97 @@ fn an_embedded_disk_that_covers_part_of_its_annulus_warns_with_the_fraction() {
     let (result, warnings) = embedded(0.2, 1, 0.1, "warn");
     result.unwrap();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
-    assert!(warnings[0].contains("stand for 50.0% of the annulus area"), "{warnings:?}");
+    assert!(
+        warnings[0].contains("stand for 50.0% of the annulus area"),
+        "{warnings:?}"
+    );
     assert!(warnings[0].contains("fewer"), "{warnings:?}");
     let (result, _) = embedded(0.2, 1, 0.1, "error");
     assert!(result.unwrap_err().to_string().contains("50.0%"));
     let (result, warnings) = embedded(0.1, 2, 0.1, "error");
     result.unwrap();
     assert!(warnings.is_empty(), "{warnings:?}");
+}
+
+/// A measured blade table that ends at 0.975 R is refused by default with the fix in the
+/// message; with `"extrapolate": "constant"` it loads as the same table with its last station
+/// repeated at the tip.
+#[test]
+fn a_blade_table_short_of_the_tip_is_refused_unless_extrapolated_and_then_held_constant() {
+    let dir = scratch("new_user_short_blade");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let stations = |last: f64| {
+        json!([
+            {"r_over_R": 0.2, "chord": 0.08, "twist_deg": 2.0, "airfoil": "foil"},
+            {"r_over_R": 0.975, "chord": 0.06, "twist_deg": -4.0, "airfoil": "foil"},
+            {"r_over_R": last, "chord": 0.06, "twist_deg": -4.0, "airfoil": "foil"}
+        ])
+    };
+    let rotor = |blade: serde_json::Value| {
+        let mut r = rotor_json(&foil, 0.1);
+        r["blade"] = blade;
+        config(vec![r])
+    };
+    let short = stations(0.975).as_array().unwrap()[..2].to_vec();
+    let refused = Model::from_json(&rotor(json!({"stations": short.clone()})), &dir, Some(1));
+    let message = refused.err().unwrap().to_string();
+    assert!(
+        message.contains("rotors[0].blade.stations[1].r_over_R"),
+        "{message}"
+    );
+    assert!(message.contains("blade.extrapolate"), "{message}");
+
+    let thrust = |text: String| {
+        let mut model = Model::from_json(&text, &dir, Some(1)).unwrap();
+        let (centres, volumes) = polar_mesh(0.2, 1.0, 32, 64, 1, 0.1);
+        model.set_cells(&centres, &volumes).unwrap();
+        let n = volumes.len();
+        let mut source = vec![0.0; 3 * n];
+        model
+            .compute_sources(&uniform([0.0, 0.0, -3.0], n), None, &mut source, None)
+            .unwrap();
+        model.rotor_state(0).unwrap().loads.thrust
+    };
+    let held = thrust(rotor(json!({"stations": short, "extrapolate": "constant"})));
+    let repeated = thrust(rotor(json!({"stations": stations(1.0)})));
+    assert!(rel(held, repeated) < 1e-14, "{held} vs {repeated}");
+}
+
+/// A propeller run on BEMT with a free stream along its axis reports J = V/(nD) and η = TV/P
+/// from that free stream (they used to be null without `advance_speed`).
+#[test]
+fn a_propeller_in_a_free_stream_reports_its_advance_ratio_and_efficiency() {
+    use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+    let dir = scratch("new_user_propeller");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"propeller": true, "rpm": 3000.0, "normal": [-1.0, 0.0, 0.0],
+               "pitch": {"collective_deg": 25.0}}),
+    );
+    rotor.as_object_mut().unwrap().remove("pitch_deg");
+    let model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
+    let grid = DiskGrid {
+        radial: 20,
+        azimuthal: 8,
+    };
+    // Flying along −x: the air arrives along +x, against n = −x.
+    let speed = 40.0;
+    let mut run = Standalone::new(
+        model,
+        InflowModel::Bemt { tip_loss: true },
+        [speed, 0.0, 0.0],
+        grid,
+    )
+    .unwrap();
+    run.run(1).unwrap();
+    let loads = run.model().rotor_state(0).unwrap().loads;
+    let p = loads.propeller.unwrap();
+    let (n, d) = (3000.0 / 60.0, 2.0);
+    assert!(loads.thrust > 0.0, "T = {}", loads.thrust);
+    assert_eq!(p.advance_ratio, Some(speed / (n * d)));
+    let efficiency = p.efficiency.unwrap();
+    assert!(rel(efficiency, loads.thrust * speed / loads.power) < 1e-12);
+    assert!(efficiency > 0.0 && efficiency < 1.0, "η = {efficiency}");
 }

@@ -579,6 +579,31 @@ fn tilt_marker(model: &Model, index: usize) -> Option<plot::TiltMarker> {
     })
 }
 
+/// What `vbm check` says of a blade table's extent, and of what carries it to the root and
+/// the tip where it stops short.
+fn blade_extent_line(blade: &vbm::config::BladeConfig, root: Real) -> String {
+    let (Some(first), Some(last)) = (blade.stations.first(), blade.stations.last()) else {
+        return String::new();
+    };
+    let (a, b) = (first.r_over_r, last.r_over_r);
+    let mut line = format!(
+        "  blade: {} stations from r/R = {a} to {b}",
+        blade.stations.len()
+    );
+    if blade.extrapolate == vbm::config::Extrapolation::Constant {
+        if a > root + 1e-9 {
+            line.push_str(&format!(
+                "; the first station's chord, twist and airfoil held from the root (r/R = {root:.4})"
+            ));
+        }
+        if b < 1.0 - 1e-9 {
+            line.push_str("; the last station's chord, twist and airfoil held to the tip");
+        }
+        line.push_str(" (blade.extrapolate = \"constant\")");
+    }
+    line + "\n"
+}
+
 /// What `vbm check` says of a rotor's blade motion: the model and what it will solve.
 fn flapping_line(f: &vbm::flap::FlapSettings, blades: u32) -> String {
     use vbm::flap::FlapModel;
@@ -636,6 +661,12 @@ pub fn describe(case: &Case) -> Result<String> {
             rotor.trim_settings().mode
         ));
         out.push_str(&flapping_line(rotor.flap_settings(), rotor.blades()));
+        if let Some(blade) = &c.blade {
+            out.push_str(&blade_extent_line(
+                blade,
+                rotor.root_radius() / rotor.tip_radius(),
+            ));
+        }
         for (name, path) in &c.airfoils {
             let index = c.airfoils.keys().position(|k| k == name).expect("own key");
             let a = &rotor.airfoils()[index];
@@ -713,7 +744,10 @@ mod tests {
 
     #[test]
     fn printed_paths_are_tidy() {
-        assert_eq!(tidy(Path::new("examples/../out/hover")), Path::new("out/hover"));
+        assert_eq!(
+            tidy(Path::new("examples/../out/hover")),
+            Path::new("out/hover")
+        );
         assert_eq!(tidy(Path::new("./a/./b/../c")), Path::new("a/c"));
         assert_eq!(tidy(Path::new("../out")), Path::new("../out"));
         assert_eq!(tidy(Path::new("a/..")), Path::new("."));

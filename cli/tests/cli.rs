@@ -385,10 +385,17 @@ fn an_embedded_disk_thinner_than_the_grid_stops_the_run_and_says_what_to_change(
         .unwrap();
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
-    for needle in ["selects no cell", "h = R/cells_per_radius", "\"mode\": \"floating\""] {
+    for needle in [
+        "selects no cell",
+        "h = R/cells_per_radius",
+        "\"mode\": \"floating\"",
+    ] {
         assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
     }
-    let check = vbm().args(["check", "examples/hover.json"]).output().unwrap();
+    let check = vbm()
+        .args(["check", "examples/hover.json"])
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&check.stdout);
     assert!(stdout.contains("100.00% of the annulus area"), "{stdout}");
 }

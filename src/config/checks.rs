@@ -2,7 +2,7 @@
 //! each other, all problems collected with their paths.
 
 use super::problems::{JsonPath, Problems};
-use super::schema::{BladeConfig, Config, DiskMode, LoadingKind, RotorConfig};
+use super::schema::{BladeConfig, Config, DiskMode, Extrapolation, LoadingKind, RotorConfig};
 use crate::flap::FlapModel;
 
 impl Config {
@@ -294,13 +294,15 @@ impl RotorConfig {
                 );
             }
         }
-        if let (Some(first), Some(last)) = (list.first(), list.last()) {
+        if let (Some(first), Some(last), Extrapolation::None) =
+            (list.first(), list.last(), blade.extrapolate)
+        {
             let root = self.root_radius / self.tip_radius;
             if first.r_over_r > root + 1e-9 {
                 p.add(
                     &stations.index(0).key("r_over_R"),
                     format!(
-                        "the stations must start at or inside the root (r/R = {root}), got {}",
+                        "the stations must start at or inside the root (r/R = {root}), got {} (or set blade.extrapolate to \"constant\")",
                         first.r_over_r
                     ),
                 );
@@ -309,7 +311,7 @@ impl RotorConfig {
                 p.add(
                     &stations.index(list.len() - 1).key("r_over_R"),
                     format!(
-                        "the stations must reach the tip (r/R = 1), got {}",
+                        "the stations must reach the tip (r/R = 1), got {} (or set blade.extrapolate to \"constant\" to carry the last station to the tip)",
                         last.r_over_r
                     ),
                 );

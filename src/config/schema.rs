@@ -178,7 +178,10 @@ pub struct RotorConfig {
     #[serde(default)]
     pub propeller: bool,
     /// Flight (advance) speed V [m/s] for the propeller advance ratio J = V/(nD) and
-    /// efficiency η = TV/P. Default: none (J and η not reported).
+    /// efficiency η = TV/P, where the host does not know the flight: `vbm run` (standalone
+    /// and built-in solver) takes V from the free stream's axial component instead, a library
+    /// host may set it with `Model::set_rotor_advance_speed`. Default: none (J and η not
+    /// reported unless the host sets V).
     #[serde(default)]
     pub advance_speed: Option<f64>,
     /// Include the radial velocity in the speed used for Mach and Reynolds numbers (never in
@@ -225,10 +228,27 @@ documented! {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BladeConfig {
-    /// Stations with strictly increasing r/R, covering root/R to 1; chord, twist and airfoil
-    /// vary linearly between them. Required.
+    /// Stations with strictly increasing r/R, covering root/R to 1 (unless `extrapolate`);
+    /// chord, twist and airfoil vary linearly between them. Required.
     pub stations: Vec<StationConfig>,
+    /// What a table that stops short of the tip or starts outside the root means: "none" (an
+    /// error: the table must cover root to tip) or "constant" (the last station's chord, twist
+    /// and airfoil carried to the tip, the first station's to the root; `vbm check` says so).
+    /// Measured blades often end at 0.975 R, the tip cap untabulated. Default "none".
+    #[serde(default)]
+    pub extrapolate: Extrapolation,
 }
+}
+
+/// How a blade table is carried beyond its first and last stations.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Extrapolation {
+    /// Not at all: the stations must cover root to tip.
+    #[default]
+    None,
+    /// The end stations' values held constant to the root and the tip.
+    Constant,
 }
 
 documented! {

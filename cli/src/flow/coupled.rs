@@ -146,6 +146,11 @@ impl Coupled {
         } else {
             HOVER_REFERENCE_SPEED * tip_speed
         };
+        for i in 0..model.rotor_count() {
+            // The free stream's axial component is the flight speed of J and η.
+            let normal = model.disk(i).expect("in range").frame().normal;
+            model.set_rotor_advance_speed(i, Some(-freestream.dot(&normal)))?;
+        }
         let (centres, volumes, min, max) = grid.cell_arrays();
         model.set_cells(&centres, &volumes).map_err(|e| {
             let h = radius / flow.grid.cells_per_radius;

@@ -2,7 +2,8 @@
 //! disk-point grid, fed through the same source code as a CFD host's cells.
 //!
 //! - `uniform`: momentum theory, λ = λ_c + λ_i with λ_i = CT / (2√(μ² + λ²)) (Glauert),
-//!   optionally with the linear longitudinal variation λ_i (1 + tan(χ/2) (r/R) cos ψ_w);
+//!   optionally with the linear longitudinal variation λ_i (1 + K (r/R) cos ψ_w), K from
+//!   [`Glauert`] (Coleman's tan(χ/2), Drees', or a constant);
 //! - `bemt`: blade-element momentum theory per annulus for axial flight and hover, the BET
 //!   thrust of a ring against 4πρrF(V_c + v)v Δr with Prandtl's F, solved by bracketing;
 //! - `pitt-peters`: the steady three-state model, (λ0, λ1s, λ1c) = L (CT, C_L, C_M), with the
@@ -33,8 +34,9 @@ use crate::trim::{self, Controls, Outputs, Trim, TrimSettings, TrimStatus};
 pub enum InflowModel {
     /// Momentum-theory inflow, optionally with the linear longitudinal variation.
     Uniform {
-        /// Add the linear longitudinal variation (Glauert/Coleman).
-        longitudinal: bool,
+        /// The linear longitudinal variation λ_i(1 + K (r/R) cos ψ_w) and its factor K, or
+        /// none (uniform λ_i).
+        longitudinal: Option<Glauert>,
     },
     /// Annulus blade-element momentum theory (axial flight and hover), with or without
     /// Prandtl's tip loss in the momentum balance.
@@ -44,6 +46,31 @@ pub enum InflowModel {
     },
     /// Steady Pitt–Peters three-state inflow.
     PittPeters,
+}
+
+/// The factor K of the longitudinal inflow variation λ_i(1 + K (r/R) cos ψ_w) of the uniform
+/// model, with χ = atan(μ/λ) the wake skew angle.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Glauert {
+    /// Coleman et al.: K = tan(χ/2).
+    Coleman,
+    /// Drees: K = (4/3)(1 − cos χ − 1.8μ²)/sin χ (0 in hover).
+    Drees,
+    /// A constant K (seed 001 uses 0.8).
+    Constant(Real),
+}
+
+impl Glauert {
+    /// K at wake skew angle `chi` \[rad] and advance ratio `mu`.
+    pub fn factor(self, chi: Real, mu: Real) -> Real {
+        match self {
+            Glauert::Coleman => (0.5 * chi).tan(),
+            Glauert::Drees if chi.sin().abs() < 1e-9 => 0.0,
+            Glauert::Drees => 4.0 / 3.0 * (1.0 - chi.cos() - 1.8 * mu * mu) / chi.sin(),
+            Glauert::Constant(k) => k,
+        }
+    }
 }
 
 /// Resolution of the disk-point grid of each rotor.
@@ -354,7 +381,7 @@ impl Standalone {
     /// Uniform momentum (`Some(longitudinal)`) or Pitt–Peters (`None`) inflow: Newton's method
     /// on x = T(x), where T maps the inflow state to the one the resulting loads imply, with a
     /// finite-difference Jacobian and step halving.
-    fn converge_momentum(&mut self, index: usize, uniform: Option<bool>) -> Result<()> {
+    fn converge_momentum(&mut self, index: usize, uniform: Option<Option<Glauert>>) -> Result<()> {
         let s = &self.rotors[index].state;
         let mut x = [s.lambda0, s.lambda1s, s.lambda1c];
         if x[0] <= 0.0 {
@@ -415,7 +442,7 @@ impl Standalone {
         &mut self,
         index: usize,
         x: [Real; 3],
-        uniform: Option<bool>,
+        uniform: Option<Option<Glauert>>,
     ) -> Result<[Real; 3]> {
         let (mu, lambda_c) = (self.rotors[index].mu, self.rotors[index].lambda_c);
         self.set_state(index, x);
@@ -430,11 +457,7 @@ impl Standalone {
                 [
                     l0,
                     0.0,
-                    if longitudinal {
-                        l0 * (0.5 * chi).tan()
-                    } else {
-                        0.0
-                    },
+                    longitudinal.map_or(0.0, |k| l0 * k.factor(chi, mu)),
                 ]
             }
             None => {

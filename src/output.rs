@@ -9,7 +9,7 @@ use crate::sources::DiskRecord;
 use crate::trim::TrimRecord;
 
 /// Header of the disk-loading CSV.
-pub const DISK_LOADING_HEADER: [&str; 13] = [
+pub const DISK_LOADING_HEADER: [&str; 14] = [
     "rotor",
     "r",
     "psi_deg",
@@ -23,6 +23,7 @@ pub const DISK_LOADING_HEADER: [&str; 13] = [
     "dt",
     "dq",
     "area",
+    "pitch_deg",
 ];
 
 /// Header of the trim-history CSV.
@@ -44,7 +45,7 @@ pub const TRIM_HISTORY_HEADER: [&str; 14] = [
 ];
 
 /// Writes disk-loading rows (rotor name, record) as CSV: r \[m], ψ, α, φ \[deg], Mach, Re, Cl,
-/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS \[m²].
+/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS \[m²], effective pitch θ \[deg].
 pub fn write_disk_loading_csv<'a>(
     path: &Path,
     rows: impl IntoIterator<Item = (&'a str, &'a DiskRecord)>,
@@ -66,6 +67,7 @@ pub fn write_disk_loading_csv<'a>(
                 r.dt,
                 r.dq,
                 r.area,
+                r.pitch.to_degrees(),
             ];
             std::iter::once(rotor.to_string())
                 .chain(values.iter().map(|v| v.to_string()))

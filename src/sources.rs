@@ -40,6 +40,8 @@ pub struct DiskRecord {
     pub r: Real,
     /// Azimuth \[rad].
     pub psi: Real,
+    /// Effective blade pitch θ(r, ψ) \[rad]: collective, twist, cyclic and pitch–flap coupling.
+    pub pitch: Real,
     /// Angle of attack \[rad].
     pub alpha: Real,
     /// Inflow angle φ \[rad].
@@ -194,6 +196,7 @@ pub(crate) fn cell_source(
             cell: cell.cell,
             r: cell.r,
             psi: cell.psi,
+            pitch: theta,
             alpha,
             phi,
             mach,

@@ -531,7 +531,9 @@ fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
     );
     for inflow in [
         InflowModel::PittPeters,
-        InflowModel::Uniform { longitudinal: true },
+        InflowModel::Uniform {
+            longitudinal: Some(vbm::inflow::Glauert::Coleman),
+        },
     ] {
         let model = Model::from_json(&config(vec![r.clone()]), &dir, Some(1)).unwrap();
         let grid = DiskGrid {

@@ -141,3 +141,91 @@ fn a_propeller_in_a_free_stream_reports_its_advance_ratio_and_efficiency() {
     assert!(rel(efficiency, loads.thrust * speed / loads.power) < 1e-12);
     assert!(efficiency > 0.0 && efficiency < 1.0, "η = {efficiency}");
 }
+
+/// The effective pitch θ(r, ψ) — collective, twist, cyclic and pitch–flap coupling — is in the
+/// records and in `disk_loading.csv` (Fluent saves it as a field).
+#[test]
+fn the_effective_pitch_is_an_output() {
+    let dir = scratch("new_user_pitch");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"pitch": {"collective_deg": 8.0, "cyclic_cos_deg": 2.0, "cyclic_sin_deg": -1.0},
+               "flapping": {"coning_deg": 3.0, "cos_deg": 1.0, "delta3_deg": 20.0}}),
+    );
+    rotor["blade"]["stations"][1]["twist_deg"] = json!(-6.0);
+    let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 16, 1, 0.1);
+    model.set_cells(&centres, &volumes).unwrap();
+    let n = volumes.len();
+    let mut source = vec![0.0; 3 * n];
+    model
+        .compute_sources(&uniform([0.0, 0.0, -3.0], n), None, &mut source, None)
+        .unwrap();
+    let records = model.records(0).unwrap();
+    let tan_delta3 = (20.0 * DEG).tan();
+    for r in records {
+        let (s, c) = r.psi.sin_cos();
+        let twist = -6.0 * DEG * (r.r - 0.2) / 0.8;
+        let beta = 3.0 * DEG + 1.0 * DEG * c;
+        let theta = 8.0 * DEG + twist + 2.0 * DEG * c - 1.0 * DEG * s - tan_delta3 * beta;
+        assert!(
+            (r.pitch - theta).abs() < 1e-12,
+            "r {} ψ {}: {} vs {theta}",
+            r.r,
+            r.psi,
+            r.pitch
+        );
+    }
+    let csv = dir.join("disk_loading.csv");
+    vbm::output::write_disk_loading_csv(&csv, records.iter().map(|r| ("test", r))).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert!(
+        text.lines().next().unwrap().ends_with(",pitch_deg"),
+        "{text}"
+    );
+    let last: f64 = text
+        .lines()
+        .nth(1)
+        .unwrap()
+        .rsplit(',')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((last - records[0].pitch.to_degrees()).abs() < 1e-12);
+}
+
+/// The uniform model's longitudinal inflow factor is a choice: Coleman's tan(χ/2), Drees'
+/// (4/3)(1 − cos χ − 1.8μ²)/sin χ, or a constant; the converged state has λ1c = K λ0.
+#[test]
+fn the_longitudinal_inflow_factor_is_a_choice() {
+    use vbm::inflow::{DiskGrid, Glauert, InflowModel, Standalone};
+    let dir = scratch("new_user_glauert");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let rotor = rotor_json(&foil, 0.1);
+    let omega_r = 600.0 / 60.0 * std::f64::consts::TAU;
+    let mu = 0.2;
+    for k in [Glauert::Coleman, Glauert::Drees, Glauert::Constant(0.8)] {
+        let model = Model::from_json(&config(vec![rotor.clone()]), &dir, Some(1)).unwrap();
+        let grid = DiskGrid {
+            radial: 20,
+            azimuthal: 36,
+        };
+        let inflow = InflowModel::Uniform {
+            longitudinal: Some(k),
+        };
+        let mut run = Standalone::new(model, inflow, [mu * omega_r, 0.0, 0.0], grid).unwrap();
+        run.run(0).unwrap();
+        let s = run.inflow_state(0).unwrap();
+        let chi = mu.atan2(s.lambda0);
+        let expected = match k {
+            Glauert::Coleman => (0.5 * chi).tan(),
+            Glauert::Drees => 4.0 / 3.0 * (1.0 - chi.cos() - 1.8 * mu * mu) / chi.sin(),
+            Glauert::Constant(k) => k,
+        };
+        assert!(rel(s.lambda1c, expected * s.lambda0) < 1e-9, "{k:?}: {s:?}");
+    }
+    assert_eq!(Glauert::Drees.factor(0.0, 0.0), 0.0, "hover");
+}

@@ -90,9 +90,7 @@ fn hover_trim_matches_the_blade_element_integral_and_the_small_angle_limit() {
     let mut run = standalone(
         &dir,
         vec![rotor],
-        InflowModel::Uniform {
-            longitudinal: false,
-        },
+        InflowModel::Uniform { longitudinal: None },
         [0.0; 3],
         DiskGrid {
             radial: 200,
@@ -149,7 +147,9 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
     );
     let v = 0.2 * 600.0 * TAU / 60.0;
     for inflow in [
-        InflowModel::Uniform { longitudinal: true },
+        InflowModel::Uniform {
+            longitudinal: Some(vbm::inflow::Glauert::Coleman),
+        },
         InflowModel::PittPeters,
     ] {
         let mut run = standalone(
@@ -224,9 +224,7 @@ fn stall_everywhere_reports_limited_and_keeps_angles_within_limits() {
     let mut run = standalone(
         &dir,
         vec![rotor],
-        InflowModel::Uniform {
-            longitudinal: false,
-        },
+        InflowModel::Uniform { longitudinal: None },
         [0.0; 3],
         DiskGrid {
             radial: 40,
@@ -273,9 +271,7 @@ fn two_rotors_trim_independently_to_their_own_targets() {
     let mut run = standalone(
         &dir,
         vec![left, right],
-        InflowModel::Uniform {
-            longitudinal: false,
-        },
+        InflowModel::Uniform { longitudinal: None },
         [0.0, 0.0, -2.0],
         DiskGrid {
             radial: 30,
@@ -410,9 +406,7 @@ fn pitt_peters_reduces_to_uniform_momentum_in_axial_flight() {
     let mut uniform = standalone(
         &dir,
         vec![rotor.clone()],
-        InflowModel::Uniform {
-            longitudinal: false,
-        },
+        InflowModel::Uniform { longitudinal: None },
         [0.0, 0.0, -2.0],
         grid,
     );

@@ -90,7 +90,7 @@ pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSumm
     let start = Instant::now();
     let inflow = match flow.model {
         FlowModel::Uniform => InflowModel::Uniform {
-            longitudinal: flow.longitudinal,
+            longitudinal: flow.longitudinal.then_some(flow.glauert.into()),
         },
         FlowModel::Bemt => InflowModel::Bemt {
             tip_loss: flow.bemt_tip_loss,
@@ -304,7 +304,7 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
     // Disk points with their loads, all rotors in one file.
     let (mut position, mut thrust, mut torque, mut rotor_index) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new());
-    let mut fields: Vec<Vec<Real>> = vec![Vec::new(); 6];
+    let mut fields: Vec<Vec<Real>> = vec![Vec::new(); 7];
     let mut radial = Vec::new();
     let mut torque_radial = Vec::new();
     for (i, name) in names.iter().enumerate() {
@@ -333,6 +333,7 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
                 record.cl,
                 record.cd,
                 record.loss_factor,
+                record.pitch.to_degrees(),
             ];
             for (f, v) in fields.iter_mut().zip(values) {
                 f.push(v);
@@ -359,7 +360,15 @@ fn write_common(model: &Model, summary: &mut RunSummary, dir: &Path, marker: Rea
         });
     }
     files.push(dir.join("disk.vtk"));
-    let names_of_fields = ["alpha_deg", "mach", "reynolds", "cl", "cd", "loss_factor"];
+    let names_of_fields = [
+        "alpha_deg",
+        "mach",
+        "reynolds",
+        "cl",
+        "cd",
+        "loss_factor",
+        "pitch_deg",
+    ];
     let mut vtk_fields = vec![
         Field {
             name: "thrust_per_area",

@@ -104,6 +104,43 @@ pub enum FlowModel {
     PittPeters,
 }
 
+/// The factor K of the uniform model's longitudinal inflow: a named form or a number.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum GlauertFactor {
+    /// "coleman" or "drees".
+    Named(GlauertForm),
+    /// A constant K.
+    Constant(f64),
+}
+
+/// The named forms of K.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GlauertForm {
+    /// K = tan(χ/2).
+    #[default]
+    Coleman,
+    /// K = (4/3)(1 − cos χ − 1.8μ²)/sin χ.
+    Drees,
+}
+
+impl Default for GlauertFactor {
+    fn default() -> Self {
+        GlauertFactor::Named(GlauertForm::Coleman)
+    }
+}
+
+impl From<GlauertFactor> for vbm::inflow::Glauert {
+    fn from(k: GlauertFactor) -> Self {
+        match k {
+            GlauertFactor::Named(GlauertForm::Coleman) => vbm::inflow::Glauert::Coleman,
+            GlauertFactor::Named(GlauertForm::Drees) => vbm::inflow::Glauert::Drees,
+            GlauertFactor::Constant(k) => vbm::inflow::Glauert::Constant(k),
+        }
+    }
+}
+
 documented! {
 /// The flow of a standalone case.
 #[derive(Clone, Debug, Deserialize)]
@@ -120,9 +157,15 @@ pub struct FlowConfig {
     /// Points per ring of the disk-point grid (inflow models). Default 72.
     #[serde(default = "default_points_per_ring")]
     pub points_per_ring: usize,
-    /// Uniform model: add the linear longitudinal inflow variation. Default false.
+    /// Uniform model: add the linear longitudinal inflow variation λ_i(1 + K (r/R) cos ψ_w).
+    /// Default false.
     #[serde(default)]
     pub longitudinal: bool,
+    /// Uniform model: the factor K of the longitudinal variation, with the wake skew angle
+    /// χ = atan(μ/λ): "coleman" (K = tan(χ/2)), "drees" (K = (4/3)(1 − cos χ − 1.8μ²)/sin χ)
+    /// or a number (a constant K; seed 001 uses 0.8). Default "coleman".
+    #[serde(default)]
+    pub glauert: GlauertFactor,
     /// BEMT: Prandtl tip loss in the momentum balance. Default true.
     #[serde(default = "default_true")]
     pub bemt_tip_loss: bool,
@@ -228,6 +271,9 @@ fn default_output_dir() -> String {
 impl FlowConfig {
     /// Records the problems of the flow section at `at`.
     fn check(&self, at: &JsonPath, p: &mut Problems) {
+        if let GlauertFactor::Constant(k) = self.glauert {
+            p.finite(&at.key("glauert"), k);
+        }
         for (k, v) in self.freestream.iter().enumerate() {
             p.finite(&at.key("freestream").index(k), *v);
         }
@@ -345,6 +391,19 @@ mod tests {
         ));
         assert_eq!(found.len(), 1, "{found:?}");
         assert!(found[0].contains("unknown field `ring`, expected one of `model`, `freestream`"));
+    }
+
+    #[test]
+    fn the_glauert_factor_is_a_name_or_a_number() {
+        let flow = |k: &str| {
+            parse(&format!(
+                "{{\"rotors\": [{ROTOR}], \"flow\": {{\"model\": \"uniform\", \"glauert\": {k}}}}}"
+            ))
+        };
+        let k = |text: &str| flow(text).unwrap().flow.unwrap().glauert;
+        assert_eq!(k("0.8"), GlauertFactor::Constant(0.8));
+        assert_eq!(k("\"drees\""), GlauertFactor::Named(GlauertForm::Drees));
+        assert!(flow("\"glauert\"").is_err());
     }
 
     #[test]

@@ -159,9 +159,14 @@ fn run_writes_every_output_of_every_example() {
         };
         let piece = inline(&pieces);
         assert_eq!(piece.points.len(), 3 * disk_rows, "{name}");
-        for (field, len) in attribute_lengths(&piece.data.point) {
-            assert_eq!(len, disk_rows, "{name}: disk field {field}");
+        let disk_fields = attribute_lengths(&piece.data.point);
+        for (field, len) in &disk_fields {
+            assert_eq!(*len, disk_rows, "{name}: disk field {field}");
         }
+        assert!(
+            disk_fields.iter().any(|(f, _)| f == "pitch_deg"),
+            "{name}: no effective pitch in disk.vtk"
+        );
         if cfd {
             let dims: Vec<u64> = summary["run"]["grid_dims"]
                 .as_array()

@@ -21,6 +21,7 @@
 //! - [`model`]: rotors + host cells + per-call evaluation.
 //! - [`inflow`]: built-in inflow models and the standalone runner.
 //! - [`output`]: CSV output of disk loading and trim history.
+//! - [`memory`]: what a request needs against the memory the machine has.
 //!
 //! The `vbm` program (case runner, built-in flow solver, plots, VTK, benchmarks) is the
 //! `vbm-cli` package in `cli/`, built on this crate's public API only.
@@ -42,6 +43,7 @@ pub mod json_line;
 pub mod loads;
 pub mod locate;
 pub mod math;
+pub mod memory;
 pub mod model;
 pub mod output;
 pub mod rotor;

@@ -160,6 +160,12 @@ impl Model {
                 ["x", "y", "z"][k % 3]
             )));
         }
+        crate::memory::check_fits(
+            &format!("set_cells: keeping the {n} cells' centres and volumes"),
+            (n * CELL_BYTES) as f64,
+            crate::memory::available_bytes(),
+            "register the cells of this rank only (a parallel host), or fewer cells",
+        )?;
         // A geometry of another cell count no longer describes the cells.
         let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
         let keeps_geometry = geometry.is_some();
@@ -175,6 +181,7 @@ impl Model {
     /// Registers the cells' geometry as axis-aligned boxes (3n interleaved min and max
     /// corners \[m]), for floating disks. The cells are the same as those of `set_cells`.
     pub fn set_cell_boxes(&mut self, min: &[Real], max: &[Real]) -> Result<()> {
+        check_geometry_fits("set_cell_boxes", min.len() / 3)?;
         self.set_geometry(CellGeometry::boxes(min, max)?)
     }
 
@@ -187,6 +194,7 @@ impl Model {
         nodes: &[usize],
         vertices: &[Real],
     ) -> Result<()> {
+        check_geometry_fits("set_cell_polyhedra", cell_faces.len().saturating_sub(1))?;
         self.set_geometry(CellGeometry::polyhedra(
             cell_faces, face_nodes, nodes, vertices,
         )?)
@@ -787,6 +795,24 @@ fn controller_outputs(
     // The controller's outputs do not depend on the advance speed.
     let loads = loads::finish(rotor, frame, (&controls.flapping, None), &sums, reference);
     trim::outputs(&rotor.trim, &loads)
+}
+
+/// Bytes the model keeps per registered cell: its centre and volume.
+const CELL_BYTES: usize = 4 * std::mem::size_of::<Real>();
+
+/// Bytes per cell of a floating disk's cell geometry: the bounds (6 values) and the BVH over
+/// them, with its build's scratch.
+const GEOMETRY_BYTES: usize = 160;
+
+/// The cell geometry of `n` cells fits in the machine's memory (else a size error, before
+/// anything is allocated).
+fn check_geometry_fits(function: &str, n: usize) -> Result<()> {
+    crate::memory::check_fits(
+        &format!("{function}: the geometry and bounding-volume hierarchy of {n} cells"),
+        (n as f64) * GEOMETRY_BYTES as f64,
+        crate::memory::available_bytes(),
+        "register the cells of this rank only (a parallel host), or fewer cells",
+    )
 }
 
 /// The per-call buffers of `compute_sources`: per rotor its evaluation, its bad-input flag,

@@ -175,6 +175,11 @@ pub struct FlowConfig {
     /// Built-in solver: the generated grid.
     #[serde(default)]
     pub grid: GridConfig,
+    /// Built-in solver: the most grid cells a run may have (a guard against a typo in the grid
+    /// size; runs that exceed the machine's available memory are refused as well, with the
+    /// estimate). Default 20 000 000.
+    #[serde(default = "default_max_cells")]
+    pub max_cells: usize,
     /// Built-in solver: most iterations. Default 2000.
     #[serde(default = "default_max_iterations")]
     pub max_iterations: usize,
@@ -230,6 +235,9 @@ fn default_cells_per_radius() -> f64 {
 }
 fn default_growth() -> f64 {
     1.15
+}
+fn default_max_cells() -> usize {
+    20_000_000
 }
 fn default_max_iterations() -> usize {
     2000
@@ -301,6 +309,9 @@ impl FlowConfig {
                 &grid.key("growth"),
                 format!("must be in [1, 1.5], got {}", self.grid.growth),
             );
+        }
+        if self.max_cells == 0 {
+            p.add(&at.key("max_cells"), "must be ≥ 1, got 0");
         }
         if self.max_iterations == 0 {
             p.add(&at.key("max_iterations"), "must be ≥ 1, got 0");

@@ -404,3 +404,33 @@ fn an_embedded_disk_thinner_than_the_grid_stops_the_run_and_says_what_to_change(
     let stdout = String::from_utf8_lossy(&check.stdout);
     assert!(stdout.contains("100.00% of the annulus area"), "{stdout}");
 }
+
+/// A typo in the grid size (400 cells per radius for 40) is refused at once with the cell
+/// count and the memory estimate: exit status 1 and a message, not an allocation failure and
+/// an abort (status 134) after a long wait.
+#[test]
+fn a_runaway_grid_is_refused_before_anything_is_allocated() {
+    let dir = scratch("cli_runaway_grid");
+    let (_, mut case) = reduced_case("hover.json", &dir);
+    case["flow"]["grid"]["cells_per_radius"] = Value::from(400.0);
+    let path = dir.join("runaway.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let start = std::time::Instant::now();
+    let output = vbm()
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    assert_eq!(output.status.code(), Some(1));
+    assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for needle in [
+        "cells (flow.grid.cells_per_radius = 400)",
+        "max_cells",
+        " GB",
+    ] {
+        assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
+    }
+}

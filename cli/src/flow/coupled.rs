@@ -129,11 +129,43 @@ pub struct Coupled {
     quiet_run: usize,
 }
 
+/// Bytes per grid cell of a coupled run: the solver's fields, its pressure solve, the rotors'
+/// arrays and the cell geometry handed to the model (measured: 456 B per cell between the
+/// hover case at 8 and 16 cells per radius, peak resident memory).
+const BYTES_PER_CELL: f64 = 512.0;
+
+/// Refuses, before anything is allocated, a grid with more cells than `flow.max_cells` or
+/// more than the machine's available memory holds, with the estimate and what to change.
+fn check_size(grid: &Grid, flow: &FlowConfig) -> Result<()> {
+    let cells = grid.cell_count();
+    let [nx, ny, nz] = grid.dims();
+    let bytes = cells as f64 * BYTES_PER_CELL;
+    let what = format!(
+        "the built-in solver's grid of {nx} × {ny} × {nz} = {cells} cells (flow.grid.cells_per_radius = {})",
+        flow.grid.cells_per_radius
+    );
+    if cells > flow.max_cells {
+        return Err(crate::Error::Case(format!(
+            "{what} exceeds flow.max_cells = {} (about {}): lower cells_per_radius or raise max_cells",
+            flow.max_cells,
+            vbm::memory::gigabytes(bytes)
+        )));
+    }
+    vbm::memory::check_fits(
+        &what,
+        bytes,
+        vbm::memory::available_bytes(),
+        "lower flow.grid.cells_per_radius or flow.grid.extent_radii",
+    )?;
+    Ok(())
+}
+
 impl Coupled {
     /// Generates the grid of `flow` around the rotors of `model`, registers its cells and sets
     /// up the solver.
     pub fn new(mut model: Model, flow: &FlowConfig) -> Result<Coupled> {
         let grid = solver_grid(&model, flow)?;
+        check_size(&grid, flow)?;
         let radius = largest_tip_radius(&model);
         let rotors = model.rotors();
         let tip_speed = rotors

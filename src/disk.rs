@@ -99,7 +99,9 @@ pub struct DiskCell {
     pub radial: Vector3,
     /// Unit tangential vector ψ̂ (global): the direction of blade motion.
     pub tangential: Vector3,
-    /// Cell centre minus hub \[m].
+    /// The blade element's position minus the hub, r·r̂ in the disk plane \[m]: the moment arm
+    /// of the cell's force (the force acts on the blade, not at the host cell's centre, which
+    /// may sit off the disk plane or, for a cut cell, away from the area centroid).
     pub offset: Vector3,
     /// Disk area ΔS that the cell represents \[m²].
     pub area: Real,
@@ -197,14 +199,7 @@ impl Disk {
                     }
                     let (a, b) = cut.centroid;
                     let at = disk.frame.centre + disk.frame.x_axis * a + disk.frame.y_axis * b;
-                    cells.push(disk.cell(
-                        rotor,
-                        cut.cell,
-                        &at,
-                        &centre_of(cut.cell),
-                        volumes[cut.cell],
-                        cut.area,
-                    ));
+                    cells.push(disk.cell(rotor, cut.cell, &at, volumes[cut.cell], cut.area));
                 }
                 disk.coverage = Some(Coverage {
                     host_cells: n,
@@ -220,7 +215,7 @@ impl Disk {
                 check_listed(rotor, named, n)?;
                 for (&cell, &area) in named.iter().zip(areas) {
                     let x = centre_of(cell);
-                    cells.push(disk.cell(rotor, cell, &x, &x, volumes[cell], area));
+                    cells.push(disk.cell(rotor, cell, &x, volumes[cell], area));
                 }
             }
             Selection::Slab(_) | Selection::List(..) => {
@@ -247,7 +242,6 @@ impl Disk {
                     cells.push(disk.cell(
                         rotor,
                         cell,
-                        &x,
                         &x,
                         volumes[cell],
                         volumes[cell] / thickness,
@@ -341,17 +335,9 @@ impl Disk {
         }
     }
 
-    /// The precomputed geometry of host cell `cell` (centre `centre`, volume `volume`)
-    /// representing disk area `area` whose blade element sits at `at`.
-    fn cell(
-        &self,
-        rotor: &Rotor,
-        cell: usize,
-        at: &Point3,
-        centre: &Point3,
-        volume: Real,
-        area: Real,
-    ) -> DiskCell {
+    /// The precomputed geometry of host cell `cell` (volume `volume`) representing disk area
+    /// `area` whose blade element sits at `at` (projected onto the disk plane).
+    fn cell(&self, rotor: &Rotor, cell: usize, at: &Point3, volume: Real, area: Real) -> DiskCell {
         let tip = rotor.tip_radius();
         let mut pos = self.frame.position(at);
         // A floating cell's area centroid may sit a hair outside the annulus (or at the axis of
@@ -373,7 +359,7 @@ impl Disk {
             sin_psi,
             radial: self.frame.radial(pos.psi),
             tangential: self.frame.tangential(pos.psi),
-            offset: centre - self.frame.centre,
+            offset: self.frame.radial(pos.psi) * pos.r,
             area,
             share: disk_area_share(rotor.blades(), area, pos.r),
             inv_volume: 1.0 / volume,

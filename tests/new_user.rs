@@ -229,3 +229,84 @@ fn the_longitudinal_inflow_factor_is_a_choice() {
     }
     assert_eq!(Glauert::Drees.factor(0.0, 0.0), 0.0, "hover");
 }
+
+/// A floating disk's cut cells carry their force at the blade element (the area centroid, in
+/// the disk plane), so the hub moments no longer include the arm from there to the host's cell
+/// centre (vbm 0.1's moment arm, recomputed here from the same forces). On a tilted disk that
+/// change of CMx and CMy is of the order of the cell size: it shrinks on the finer mesh, and
+/// the moments of the two meshes agree to their discretisation (0.5 %).
+#[test]
+fn floating_disk_moments_act_at_the_blade_element() {
+    let dir = scratch("new_user_moment_arms");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.02);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"mode": "floating", "pitch_deg": 10.0, "bank_deg": -5.0,
+               "pitch": {"collective_deg": 8.0, "cyclic_cos_deg": 2.0, "cyclic_sin_deg": -1.5}}),
+    );
+    rotor.as_object_mut().unwrap().remove("thickness");
+    let moments = |cells: usize| {
+        let mut model = Model::from_json(&config(vec![rotor.clone()]), &dir, Some(1)).unwrap();
+        let h = 2.4 / cells as f64;
+        let (mut centres, mut volumes, mut lo, mut hi) = (vec![], vec![], vec![], vec![]);
+        for k in 0..cells / 3 {
+            for j in 0..cells {
+                for i in 0..cells {
+                    let min = [
+                        -1.2 + i as f64 * h,
+                        -1.2 + j as f64 * h,
+                        -0.4 + k as f64 * h,
+                    ];
+                    centres.extend((0..3).map(|d| min[d] + 0.5 * h));
+                    volumes.push(h * h * h);
+                    lo.extend(min);
+                    hi.extend(min.map(|v| v + h));
+                }
+            }
+        }
+        model.set_cells(&centres, &volumes).unwrap();
+        model.set_cell_boxes(&lo, &hi).unwrap();
+        let n = volumes.len();
+        let velocity: Vec<f64> = (0..n).flat_map(|_| [12.0, 3.0, -4.0]).collect();
+        let mut source = vec![0.0; 3 * n];
+        model
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+        let loads = model.rotor_state(0).unwrap().loads;
+        let frame = *model.disk(0).unwrap().frame();
+        let mut old = nalgebra::Vector3::zeros();
+        for (cell, force) in model
+            .disk(0)
+            .unwrap()
+            .cells()
+            .iter()
+            .zip(model.cell_forces(0).unwrap())
+        {
+            let c = cell.cell;
+            let x = nalgebra::Vector3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
+            old += (x - frame.centre.coords).cross(force);
+        }
+        let q = loads.density * std::f64::consts::PI * (20.0 * std::f64::consts::PI).powi(2);
+        let old = [old.dot(&frame.x_axis) / q, old.dot(&frame.y_axis) / q];
+        ([loads.cmx, loads.cmy], old)
+    };
+    let (coarse, coarse_old) = moments(24);
+    let (fine, fine_old) = moments(48);
+    for k in 0..2 {
+        let change_coarse = (coarse[k] - coarse_old[k]).abs();
+        let change_fine = (fine[k] - fine_old[k]).abs();
+        assert!(
+            change_coarse > 1e-3 * coarse[k].abs(),
+            "component {k}: {coarse:?} {coarse_old:?}"
+        );
+        assert!(
+            change_fine < 0.5 * change_coarse,
+            "component {k}: {change_fine} vs {change_coarse}"
+        );
+        assert!(
+            rel(coarse[k], fine[k]) < 5e-3,
+            "component {k}: {coarse:?} vs {fine:?}"
+        );
+    }
+}

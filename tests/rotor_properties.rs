@@ -26,8 +26,9 @@ fn foil_dir() -> &'static PathBuf {
 proptest! {
     #![proptest_config(common::properties(24))]
 
-    /// Σ S·V = −F and Σ (x − c) × S·V = −M for any rotor attitude, pitch, flapping, loss model
-    /// and inflow (including reversed and stalled flow).
+    /// Σ S·V = −F and Σ (x_b − c) × S·V = −M for any rotor attitude, pitch, flapping, loss
+    /// model and inflow (including reversed and stalled flow); x_b is the blade element of the
+    /// cell, its centre projected on the disk plane (where the force acts).
     #[test]
     fn sources_conserve_force_and_moment(
         pitch in -90.0f64..90.0, bank in -90.0f64..90.0,
@@ -53,12 +54,14 @@ proptest! {
         m.compute_sources(&velocity, None, &mut source, None).unwrap();
         let loads = m.rotor_state(0).unwrap().loads;
         prop_assert!(loads.disk_cells > 50.0);
+        let n = m.disk(0).unwrap().frame().normal;
         let (mut f, mut mom) = (Vector3::zeros(), Vector3::zeros());
         for (i, v) in volumes.iter().enumerate() {
             let s = Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
             prop_assert!(s.iter().all(|x| x.is_finite()));
             f += s;
-            mom += Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]).cross(&s);
+            let x = Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
+            mom += (x - n * x.dot(&n)).cross(&s);
         }
         let force = Vector3::from(loads.force);
         let moment = Vector3::from(loads.moment);

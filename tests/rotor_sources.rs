@@ -70,12 +70,15 @@ fn sources_sum_to_minus_the_rotor_force_and_moment() {
         state.loads.disk_cells
     );
     let hub = Vector3::new(0.3, -0.2, 0.5);
+    let n = m.disk(0).unwrap().frame().normal;
     let (mut f, mut mom) = (Vector3::zeros(), Vector3::zeros());
     for (i, v) in volumes.iter().enumerate() {
         let s = Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
         let x = Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
         f += s;
-        mom += (x - hub).cross(&s);
+        // About the blade element: the cell centre projected on the disk plane.
+        let arm = x - hub;
+        mom += (arm - n * arm.dot(&n)).cross(&s);
     }
     let force = Vector3::from(state.loads.force);
     let moment = Vector3::from(state.loads.moment);

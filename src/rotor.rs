@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use crate::airfoil::compressibility::Compressibility;
 use crate::airfoil::format;
 use crate::airfoil::Airfoil;
 use crate::blade::{Blade, Flapping, Pitch, Station};
@@ -43,6 +44,9 @@ pub struct Rotor {
     pub(crate) airfoils: Vec<Arc<Airfoil>>,
     /// Smallest tabulated Cd of each airfoil (the floor kept under the tip-loss-scaled Cd).
     pub(crate) min_cd: Vec<Real>,
+    /// The Cl correction of each airfoil for the local Mach number (none for tables with a
+    /// Mach axis).
+    pub(crate) compressibility: Vec<Compressibility>,
     /// Number of blades.
     pub(crate) blades: u32,
     /// Rotational speed Ω [rad/s].
@@ -225,6 +229,16 @@ impl Rotor {
             frame,
             blade,
             min_cd: airfoils.iter().map(|a| a.min_cd()).collect(),
+            compressibility: airfoils
+                .iter()
+                .map(|a| {
+                    if a.cl().depends_on_mach() {
+                        Compressibility::None
+                    } else {
+                        config.compressibility
+                    }
+                })
+                .collect(),
             airfoils,
             blades: config.blades,
             omega: config.rpm * std::f64::consts::TAU / 60.0,

@@ -283,10 +283,14 @@ fn section_coefficients(
     mach: Real,
 ) -> SectionCoefficients {
     let (a, b, w) = cell.airfoils;
-    let inner = rotor.airfoils[a].lookup(alpha, reynolds, mach);
+    let lookup = |k: usize| {
+        let mut c = rotor.airfoils[k].lookup(alpha, reynolds, mach);
+        c.cl = rotor.compressibility[k].correct(c.cl, mach);
+        c
+    };
+    let inner = lookup(a);
     if a == b || w == 0.0 {
         return inner;
     }
-    let outer = rotor.airfoils[b].lookup(alpha, reynolds, mach);
-    SectionCoefficients::blend(&inner, &outer, w)
+    SectionCoefficients::blend(&inner, &lookup(b), w)
 }

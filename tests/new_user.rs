@@ -310,3 +310,60 @@ fn floating_disk_moments_act_at_the_blade_element() {
         );
     }
 }
+
+/// Compressibility for tables without a Mach axis: the shipped XFOIL NACA 0012 tables' M = 0
+/// curves, taken alone and corrected by Prandtl–Glauert to M = 0.5, have the lift slope of the
+/// M = 0.5 curves to a few per cent (XFOIL's Kármán–Tsien against linear theory); a rotor with
+/// a single-Mach table and the option on gets Cl/√(1 − M²) at every element.
+#[test]
+fn single_mach_tables_get_an_opt_in_compressibility_correction() {
+    use vbm::airfoil::compressibility::Compressibility;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let shipped = vbm::airfoil::format::load(&root.join("airfoils/naca0012.json"), None).unwrap();
+    let slope = |mach: f64, re: f64| {
+        let at = |a: f64| shipped.lookup_deg(a, re, mach).cl;
+        (at(2.0) - at(-2.0)) / 4.0
+    };
+    for re in [1e6, 5e6] {
+        let corrected = Compressibility::PrandtlGlauert.correct(slope(0.0, re), 0.5);
+        let ratio = slope(0.5, re) / corrected;
+        assert!(
+            (ratio - 1.0).abs() < 0.05,
+            "Re {re}: M = 0.5 slope / corrected M = 0 slope {ratio}"
+        );
+    }
+
+    // A single-Mach table on a rotor: Cl is the table's over β.
+    let dir = scratch("new_user_compressibility");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"rpm": 3000.0, "compressibility": "prandtl-glauert"}),
+    );
+    let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 10, 16, 1, 0.1);
+    model.set_cells(&centres, &volumes).unwrap();
+    let n = volumes.len();
+    let mut source = vec![0.0; 3 * n];
+    model
+        .compute_sources(&uniform([0.0, 0.0, -5.0], n), None, &mut source, None)
+        .unwrap();
+    let records = model.records(0).unwrap();
+    assert!(
+        records.iter().any(|r| r.mach > 0.8),
+        "tip Mach {}",
+        records[0].mach
+    );
+    for r in records {
+        let beta = (1.0 - r.mach.min(0.95).powi(2)).sqrt();
+        let table = std::f64::consts::TAU * r.alpha;
+        assert!(
+            (r.cl - table / beta).abs() < 1e-12,
+            "M {}: Cl {} vs {}",
+            r.mach,
+            r.cl,
+            table / beta
+        );
+    }
+}

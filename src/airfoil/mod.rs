@@ -2,6 +2,7 @@
 //! extension and a summary of the physical figures of a table.
 
 mod coefficient;
+pub mod compressibility;
 pub mod format;
 mod grid;
 pub mod post_stall;

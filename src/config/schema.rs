@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use serde::Deserialize;
 
 use super::reference::{Documented, Table};
+use crate::airfoil::compressibility::Compressibility;
 use crate::documented;
 use crate::flap::FlapModel;
 use crate::frames::RotationSense;
@@ -184,6 +185,12 @@ pub struct RotorConfig {
     /// reported unless the host sets V).
     #[serde(default)]
     pub advance_speed: Option<f64>,
+    /// Compressibility correction of Cl for airfoil tables measured at one Mach number (tables
+    /// with a Mach axis are used as they are): "none", "prandtl-glauert" (Cl/√(1 − M²)) or
+    /// "karman-tsien" (Cl/(β + M²/(1 + β)·Cl/2), β = √(1 − M²)); M is held at 0.95 beyond.
+    /// Default "none".
+    #[serde(default)]
+    pub compressibility: Compressibility,
     /// Include the radial velocity in the speed used for Mach and Reynolds numbers (never in
     /// the forces). Default false.
     #[serde(default)]

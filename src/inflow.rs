@@ -93,6 +93,8 @@ pub struct InflowState {
     pub lambda1c: Real,
     /// BEMT: induced velocity of each ring [m/s].
     pub ring_velocity: Vec<Real>,
+    /// BEMT: the momentum branch of each ring's solution.
+    pub ring_branch: Vec<Branch>,
 }
 
 /// Per-rotor grid and inflow data.
@@ -198,6 +200,7 @@ impl Standalone {
                 psi_downstream,
                 state: InflowState {
                     ring_velocity: vec![0.0; grid.radial],
+                    ring_branch: vec![Branch::Normal; grid.radial],
                     ..InflowState::default()
                 },
             });
@@ -535,7 +538,7 @@ impl Standalone {
                     } else {
                         1.0
                     };
-                    bet - 4.0 * PI * rho * r * f * (climb + v) * v * dr
+                    bet - 4.0 * PI * rho * r * f * momentum(climb, v) * dr
                 })
                 .collect();
             bisection.take(&gaps);
@@ -546,8 +549,56 @@ impl Standalone {
                 radii[ring]
             ))
         })?;
+        self.rotors[index].state.ring_branch =
+            velocities.iter().map(|&v| Branch::of(climb, v)).collect();
         self.rotors[index].state.ring_velocity = velocities;
         self.evaluate()
+    }
+}
+
+/// The induced velocity at which an annulus in climb `climb` [m/s] leaves momentum theory's
+/// valid branch: −V_c/2 in climb (the windmill state's end), 0 otherwise.
+fn momentum_limit(climb: Real) -> Real {
+    (-0.5 * climb).min(0.0)
+}
+
+/// Momentum's thrust per 4πρrF dr of an annulus at induced velocity `v` (positive along −n)
+/// in climb `climb` [m/s]: (V_c + v)v on the valid branch v ≥ v* (normal working state and,
+/// in climb, the windmill state down to v* = −V_c/2); below it, through the vortex-ring and
+/// turbulent-wake region where momentum theory has no solution, the empirical continuation
+/// g(v*) − (v − v*)², which keeps the balance monotonic and in hover is the upwash mirror
+/// −v² = |v|·v of a ring with negative thrust.
+fn momentum(climb: Real, v: Real) -> Real {
+    let limit = momentum_limit(climb);
+    if v >= limit {
+        (climb + v) * v
+    } else {
+        (climb + limit) * limit - (v - limit) * (v - limit)
+    }
+}
+
+/// Which momentum branch a BEMT ring's solution is on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Branch {
+    /// v ≥ 0: the normal working state (positive thrust).
+    Normal,
+    /// −V_c/2 ≤ v < 0 in climb: the windmill state (negative thrust, momentum valid).
+    Windmill,
+    /// Below momentum's valid branch: negative thrust with upwash (hover), the vortex-ring
+    /// and turbulent-wake region, on the empirical continuation.
+    Empirical,
+}
+
+impl Branch {
+    fn of(climb: Real, v: Real) -> Branch {
+        if v >= 0.0 {
+            Branch::Normal
+        } else if v >= momentum_limit(climb) {
+            Branch::Windmill
+        } else {
+            Branch::Empirical
+        }
     }
 }
 
@@ -560,7 +611,8 @@ fn norm(v: &[Real; 3]) -> Real {
 enum Search {
     /// Waiting for the gap at the lower end `lo`.
     Start,
-    /// Doubling the bracket [a, b] from `lo` until the gap changes sign (`tries` so far).
+    /// Doubling the bracket from `lo` (up where the gap is positive there, down where it is
+    /// negative) until the gap changes sign (`tries` so far).
     Bracketing {
         a: Real,
         g_a: Real,
@@ -592,7 +644,7 @@ struct RingBisection {
 
 impl RingBisection {
     fn new(rings: usize, climb: Real) -> Self {
-        let lo = (-0.5 * climb).min(0.0);
+        let lo = momentum_limit(climb);
         RingBisection {
             lo,
             climb,
@@ -618,7 +670,8 @@ impl RingBisection {
             *search = match *search {
                 Search::Start if g == 0.0 => Search::Done(self.lo),
                 Search::Start => {
-                    let step = 1.0f64.max(self.climb.abs());
+                    // The gap falls with v: a negative gap at lo has its root below.
+                    let step = 1.0f64.max(self.climb.abs()) * if g > 0.0 { 1.0 } else { -1.0 };
                     Search::Bracketing {
                         a: self.lo,
                         g_a: g,

@@ -367,3 +367,61 @@ fn single_mach_tables_get_an_opt_in_compressibility_correction() {
         );
     }
 }
+
+/// BEMT with rings of negative thrust: a tilt-rotor-like blade (−40° of twist) in hover swept
+/// from −5° to 15° of collective gives an answer at every angle (it stopped with "no BEMT
+/// solution" where the outer rings are at negative angle of attack), CT(θ) rises smoothly
+/// through zero, and the rings with upwash report the empirical branch.
+#[test]
+fn bemt_solves_rings_of_negative_thrust_across_a_collective_sweep() {
+    use vbm::inflow::{Branch, DiskGrid, InflowModel, Standalone};
+    let dir = scratch("new_user_bemt_negative");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    rotor["blade"]["stations"][0]["twist_deg"] = json!(32.0);
+    rotor["blade"]["stations"][1]["twist_deg"] = json!(-8.0);
+    patch(
+        &mut rotor,
+        json!({"pitch": {"collective_reference_r_over_R": 0.75}}),
+    );
+    let mut sweep = Vec::new();
+    for step in 0..=20 {
+        let theta = -5.0 + step as f64;
+        let mut r = rotor.clone();
+        r["pitch"]["collective_deg"] = json!(theta);
+        let model = Model::from_json(&config(vec![r]), &dir, Some(1)).unwrap();
+        let grid = DiskGrid {
+            radial: 24,
+            azimuthal: 4,
+        };
+        let mut run =
+            Standalone::new(model, InflowModel::Bemt { tip_loss: true }, [0.0; 3], grid).unwrap();
+        run.run(0).unwrap_or_else(|e| panic!("θ0 = {theta}°: {e}"));
+        let state = run.inflow_state(0).unwrap().clone();
+        sweep.push((theta, run.model().rotor_state(0).unwrap().loads.ct, state));
+    }
+    for pair in sweep.windows(2) {
+        let ((a, ct_a, _), (b, ct_b, _)) = (&pair[0], &pair[1]);
+        assert!(
+            ct_b > ct_a,
+            "CT falls from θ0 = {a}° ({ct_a}) to {b}° ({ct_b})"
+        );
+        assert!(
+            ct_b - ct_a < 2e-3,
+            "CT jumps from θ0 = {a}° ({ct_a}) to {b}° ({ct_b})"
+        );
+    }
+    let (_, ct_low, low) = &sweep[0];
+    assert!(*ct_low < 0.0, "at −5° the rotor pushes up: CT {ct_low}");
+    assert!(
+        low.ring_branch.contains(&Branch::Empirical),
+        "{:?}",
+        low.ring_branch
+    );
+    let (_, _, high) = &sweep[20];
+    assert!(
+        high.ring_branch.iter().all(|b| *b == Branch::Normal),
+        "{:?}",
+        high.ring_branch
+    );
+}

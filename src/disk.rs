@@ -201,12 +201,6 @@ impl Disk {
                     let at = disk.frame.centre + disk.frame.x_axis * a + disk.frame.y_axis * b;
                     cells.push(disk.cell(rotor, cut.cell, &at, volumes[cut.cell], cut.area));
                 }
-                disk.coverage = Some(Coverage {
-                    host_cells: n,
-                    cells: cells.len(),
-                    area: cells.iter().map(|d| d.area).sum(),
-                    annulus_area: std::f64::consts::PI * (tip * tip - root * root),
-                });
             }
             Selection::Named {
                 cells: named,
@@ -247,13 +241,17 @@ impl Disk {
                         volumes[cell] / thickness,
                     ));
                 }
-                disk.coverage = Some(Coverage {
-                    host_cells: n,
-                    cells: cells.len(),
-                    area: cells.iter().map(|d| d.area).sum(),
-                    annulus_area: std::f64::consts::PI * (tip * tip - root * root),
-                });
             }
+        }
+        // Host-named cells come with their areas; every other selection is checked for how
+        // well its cells stand for the annulus.
+        if !matches!(selection, Selection::Named { .. }) {
+            disk.coverage = Some(Coverage {
+                host_cells: n,
+                cells: cells.len(),
+                area: cells.iter().map(|d| d.area).sum(),
+                annulus_area: std::f64::consts::PI * (tip * tip - root * root),
+            });
         }
         disk.cells = cells;
         Ok(disk)

@@ -127,35 +127,29 @@ fn flap_settings(config: &RotorConfig, blade: &Blade, density: Real) -> FlapSett
         (inertia, moment, None) => (inertia.unwrap_or(0.0), moment.unwrap_or(0.0)),
     };
     let precone = f.precone_deg.to_radians();
-    let (initial, spring) = match f.model {
-        // A gimbal's coning is its precone; its hub spring acts as 2K_g/N_b per blade.
-        FlapModel::Gimbal => (
-            Flapping {
-                coning: precone,
-                cos: f.cos_deg.to_radians(),
-                sin: f.sin_deg.to_radians(),
-            },
-            2.0 * f.spring / config.blades as Real,
-        ),
-        _ => (
-            Flapping {
-                coning: f.coning_deg.to_radians(),
-                cos: f.cos_deg.to_radians(),
-                sin: f.sin_deg.to_radians(),
-            },
-            f.spring,
-        ),
+    let gimbal = f.model == FlapModel::Gimbal;
+    let initial = Flapping {
+        // A gimbal's coning is its precone.
+        coning: if gimbal {
+            precone
+        } else {
+            f.coning_deg.to_radians()
+        },
+        cos: f.cos_deg.to_radians(),
+        sin: f.sin_deg.to_radians(),
+    };
+    // A gimbal's hub spring acts as 2K_g/N_b per blade.
+    let spring = if gimbal {
+        2.0 * f.spring / config.blades as Real
+    } else {
+        f.spring
     };
     FlapSettings {
         model: f.model,
         initial,
         hinge_offset,
         spring,
-        hub_spring: if f.model == FlapModel::Gimbal {
-            f.spring
-        } else {
-            0.0
-        },
+        hub_spring: if gimbal { f.spring } else { 0.0 },
         precone,
         inertia,
         mass_moment,

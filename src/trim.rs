@@ -224,6 +224,13 @@ pub struct Trim {
     pub calls: u64,
 }
 
+impl TrimStatus {
+    /// True if the controller has nothing left to do: no update yet (or no trim), or converged.
+    pub fn is_settled(self) -> bool {
+        matches!(self, TrimStatus::Idle | TrimStatus::Converged)
+    }
+}
+
 /// Most trim updates kept in the history.
 pub const HISTORY_LIMIT: usize = 10_000;
 

@@ -27,6 +27,25 @@ fn embedded(
     (result, warnings)
 }
 
+/// A model of the configuration `text` on a polar mesh (`rings` × `sectors`, root 0.2 m to the
+/// tip, one 0.1 m layer), evaluated once in a uniform axial flow `down` [m/s] along −z.
+fn evaluated_once(
+    text: &str,
+    dir: &std::path::Path,
+    (rings, sectors): (usize, usize),
+    down: f64,
+) -> Model {
+    let mut model = Model::from_json(text, dir, Some(1)).unwrap();
+    let (centres, volumes) = polar_mesh(0.2, 1.0, rings, sectors, 1, 0.1);
+    model.set_cells(&centres, &volumes).unwrap();
+    let n = volumes.len();
+    let mut source = vec![0.0; 3 * n];
+    model
+        .compute_sources(&uniform([0.0, 0.0, -down], n), None, &mut source, None)
+        .unwrap();
+    model
+}
+
 /// A slab thinner than the cells selects nothing: an error that says what to change, instead of
 /// a silent zero-thrust run.
 #[test]
@@ -88,14 +107,7 @@ fn a_blade_table_short_of_the_tip_is_refused_unless_extrapolated_and_then_held_c
     assert!(message.contains("blade.extrapolate"), "{message}");
 
     let thrust = |text: String| {
-        let mut model = Model::from_json(&text, &dir, Some(1)).unwrap();
-        let (centres, volumes) = polar_mesh(0.2, 1.0, 32, 64, 1, 0.1);
-        model.set_cells(&centres, &volumes).unwrap();
-        let n = volumes.len();
-        let mut source = vec![0.0; 3 * n];
-        model
-            .compute_sources(&uniform([0.0, 0.0, -3.0], n), None, &mut source, None)
-            .unwrap();
+        let model = evaluated_once(&text, &dir, (32, 64), 3.0);
         model.rotor_state(0).unwrap().loads.thrust
     };
     let held = thrust(rotor(json!({"stations": short, "extrapolate": "constant"})));
@@ -155,14 +167,7 @@ fn the_effective_pitch_is_an_output() {
                "flapping": {"coning_deg": 3.0, "cos_deg": 1.0, "delta3_deg": 20.0}}),
     );
     rotor["blade"]["stations"][1]["twist_deg"] = json!(-6.0);
-    let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
-    let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 16, 1, 0.1);
-    model.set_cells(&centres, &volumes).unwrap();
-    let n = volumes.len();
-    let mut source = vec![0.0; 3 * n];
-    model
-        .compute_sources(&uniform([0.0, 0.0, -3.0], n), None, &mut source, None)
-        .unwrap();
+    let model = evaluated_once(&config(vec![rotor]), &dir, (8, 16), 3.0);
     let records = model.records(0).unwrap();
     let tan_delta3 = (20.0 * DEG).tan();
     for r in records {
@@ -341,14 +346,7 @@ fn single_mach_tables_get_an_opt_in_compressibility_correction() {
         &mut rotor,
         json!({"rpm": 3000.0, "compressibility": "prandtl-glauert"}),
     );
-    let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
-    let (centres, volumes) = polar_mesh(0.2, 1.0, 10, 16, 1, 0.1);
-    model.set_cells(&centres, &volumes).unwrap();
-    let n = volumes.len();
-    let mut source = vec![0.0; 3 * n];
-    model
-        .compute_sources(&uniform([0.0, 0.0, -5.0], n), None, &mut source, None)
-        .unwrap();
+    let model = evaluated_once(&config(vec![rotor]), &dir, (10, 16), 5.0);
     let records = model.records(0).unwrap();
     assert!(
         records.iter().any(|r| r.mach > 0.8),

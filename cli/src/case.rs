@@ -191,7 +191,7 @@ fn run_cfd(
         let unsettled: Vec<String> = (0..model.rotor_count())
             .filter_map(|i| {
                 let s = model.rotor_state(i)?;
-                let done = matches!(s.trim_status, TrimStatus::Idle | TrimStatus::Converged);
+                let done = s.trim_status.is_settled();
                 let flap = model
                     .trim_history(i)?
                     .last()

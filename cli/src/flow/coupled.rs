@@ -18,7 +18,6 @@ use crate::case_file::FlowConfig;
 use crate::error::{Error, Result};
 use vbm::frames::DiskFrame;
 use vbm::math::{Real, Vector3};
-use vbm::trim::TrimStatus;
 use vbm::Model;
 
 /// Window [iterations] of the load change, and the consecutive iterations it must stay under
@@ -372,7 +371,7 @@ impl Coupled {
     fn trims_converged(&self) -> bool {
         (0..self.model.rotor_count()).all(|i| {
             let state = self.model.rotor_state(i).expect("in range");
-            matches!(state.trim_status, TrimStatus::Idle | TrimStatus::Converged)
+            state.trim_status.is_settled()
         })
     }
 }

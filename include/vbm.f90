@@ -26,7 +26,8 @@ module vbm
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
        vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_cell_polyhedra, &
        vbm_model_set_rotor_pose, &
-       vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_rotor_count, &
+       vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_disk_cell_count, &
+       vbm_model_disk_cells, vbm_model_compute_sources_sparse, vbm_model_rotor_count, &
        vbm_model_rotor_state, vbm_model_rotor_state_sized, vbm_model_write_disk_loading_csv, &
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
        vbm_c_string, vbm_error_message
@@ -109,6 +110,36 @@ module vbm
        type(c_ptr), value :: implicit_coeff   ! c_null_ptr, or c_loc of n doubles
        integer(c_int) :: status
      end function vbm_model_compute_sources
+
+     ! The sparse path: the host cells in any disk (0-based, ascending), then sources for
+     ! those cells only. Ask for the cells again after set_cells, a geometry or a pose change.
+     function vbm_model_disk_cell_count(m, out) bind(c, name="vbm_model_disk_cell_count") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_disk_cell_count
+
+     function vbm_model_disk_cells(m, cells, n) bind(c, name="vbm_model_disk_cells") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), dimension(*), intent(out) :: cells
+       integer(c_size_t), value :: n
+       integer(c_int) :: status
+     end function vbm_model_disk_cells
+
+     function vbm_model_compute_sources_sparse(m, n, cells, velocity, density, source, implicit_coeff) &
+          bind(c, name="vbm_model_compute_sources_sparse") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: n
+       integer(c_size_t), dimension(*), intent(in) :: cells
+       real(c_double), dimension(*), intent(in) :: velocity
+       type(c_ptr), value :: density          ! c_null_ptr, or c_loc of n densities
+       real(c_double), dimension(*), intent(out) :: source
+       type(c_ptr), value :: implicit_coeff   ! c_null_ptr, or c_loc of n doubles
+       integer(c_int) :: status
+     end function vbm_model_compute_sources_sparse
 
      function vbm_model_rotor_count(m, out) bind(c, name="vbm_model_rotor_count") result(status)
        import :: c_ptr, c_size_t, c_int

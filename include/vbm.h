@@ -227,6 +227,8 @@ int vbm_model_set_allreduce(struct vbm_model *m, vbm_allreduce_fn sum, void *ctx
 // n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
 // Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
 // without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the cell).
+// A large mesh pays for every cell here; `vbm_model_compute_sources_sparse` pays for the disk
+// cells only.
 //
 // # Safety
 // The arrays must hold the stated numbers of values (or be NULL with n = 0).
@@ -236,6 +238,42 @@ int vbm_model_compute_sources(struct vbm_model *m,
                               const double *density,
                               double *source,
                               double *implicit_coeff);
+
+// Writes to `*out` the number of host cells in any rotor's disk (each counted once): the n of
+// `vbm_model_disk_cells` and `vbm_model_compute_sources_sparse`. It changes with
+// `vbm_model_set_cells`, the cell geometry and `vbm_model_set_rotor_pose`.
+// Returns VBM_OK, VBM_ERR_NULL.
+//
+// # Safety
+// `out` must point to writable storage.
+int vbm_model_disk_cell_count(const struct vbm_model *m, size_t *out);
+
+// Writes the n host cells in any rotor's disk to `cells`: 0-based indices into the cells of
+// `vbm_model_set_cells`, ascending, each once. n must equal `vbm_model_disk_cell_count`.
+// Ask again after `vbm_model_set_cells`, a cell geometry or `vbm_model_set_rotor_pose`.
+// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE.
+//
+// # Safety
+// `cells` must point to n writable values (or be NULL with n = 0).
+int vbm_model_disk_cells(const struct vbm_model *m, size_t *cells, size_t n);
+
+// `vbm_model_compute_sources` for the n disk cells only, at a cost that does not grow with the
+// mesh. `cells` is the list `vbm_model_disk_cells` wrote (checked: it changes when a disk
+// moves); entry i of `velocity` (3n), `density` (n, or NULL), `source` (3n) and
+// `implicit_coeff` (n, or NULL) belongs to host cell `cells[i]`. The values are those of the
+// dense call, bit for bit; the host's cells outside the disks get no source.
+// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, a floating disk
+// without geometry, or `cells` is not the current disk-cell list), VBM_ERR_INPUT.
+//
+// # Safety
+// The arrays must hold the stated numbers of values (or be NULL with n = 0).
+int vbm_model_compute_sources_sparse(struct vbm_model *m,
+                                     size_t n,
+                                     const size_t *cells,
+                                     const double *velocity,
+                                     const double *density,
+                                     double *source,
+                                     double *implicit_coeff);
 
 // Writes the number of rotors to `*out`. Returns VBM_OK, VBM_ERR_NULL.
 //

@@ -531,6 +531,8 @@ pub unsafe extern "C" fn vbm_model_set_allreduce(
 /// n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
 /// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
 /// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the cell).
+/// A large mesh pays for every cell here; `vbm_model_compute_sources_sparse` pays for the disk
+/// cells only.
 ///
 /// # Safety
 /// The arrays must hold the stated numbers of values (or be NULL with n = 0).
@@ -554,21 +556,124 @@ pub unsafe extern "C" fn vbm_model_compute_sources(
                 ),
             ));
         }
-        let velocity = slice(velocity, values_for(n, 3, "velocity")?, "velocity")?;
-        let density = if density.is_null() {
-            None
-        } else {
-            Some(slice(density, n, "density")?)
-        };
-        let source = slice_mut(source, values_for(n, 3, "source")?, "source")?;
-        let implicit = if implicit_coeff.is_null() {
-            None
-        } else {
-            Some(slice_mut(implicit_coeff, n, "implicit_coeff")?)
-        };
+        let (velocity, density, source, implicit) =
+            host_arrays(n, velocity, density, source, implicit_coeff)?;
         model.compute_sources(velocity, density, source, implicit)?;
         Ok(())
     })
+}
+
+/// Writes to `*out` the number of host cells in any rotor's disk (each counted once): the n of
+/// `vbm_model_disk_cells` and `vbm_model_compute_sources_sparse`. It changes with
+/// `vbm_model_set_cells`, the cell geometry and `vbm_model_set_rotor_pose`.
+/// Returns VBM_OK, VBM_ERR_NULL.
+///
+/// # Safety
+/// `out` must point to writable storage.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_disk_cell_count(m: *const vbm_model, out: *mut usize) -> c_int {
+    guard("vbm_model_disk_cell_count", || {
+        let model = model(m)?;
+        let out = out.as_mut().ok_or_else(|| null("out"))?;
+        *out = model.disk_cells().len();
+        Ok(())
+    })
+}
+
+/// Writes the n host cells in any rotor's disk to `cells`: 0-based indices into the cells of
+/// `vbm_model_set_cells`, ascending, each once. n must equal `vbm_model_disk_cell_count`.
+/// Ask again after `vbm_model_set_cells`, a cell geometry or `vbm_model_set_rotor_pose`.
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE.
+///
+/// # Safety
+/// `cells` must point to n writable values (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_disk_cells(
+    m: *const vbm_model,
+    cells: *mut usize,
+    n: usize,
+) -> c_int {
+    guard("vbm_model_disk_cells", || {
+        let model = model(m)?;
+        let disk_cells = model.disk_cells();
+        if n != disk_cells.len() {
+            return Err(Failure(
+                VBM_ERR_SIZE,
+                format!(
+                    "n = {n}, but the disks hold {} cells; size the array with vbm_model_disk_cell_count",
+                    disk_cells.len()
+                ),
+            ));
+        }
+        slice_mut(cells, n, "cells")?.copy_from_slice(disk_cells);
+        Ok(())
+    })
+}
+
+/// `vbm_model_compute_sources` for the n disk cells only, at a cost that does not grow with the
+/// mesh. `cells` is the list `vbm_model_disk_cells` wrote (checked: it changes when a disk
+/// moves); entry i of `velocity` (3n), `density` (n, or NULL), `source` (3n) and
+/// `implicit_coeff` (n, or NULL) belongs to host cell `cells[i]`. The values are those of the
+/// dense call, bit for bit; the host's cells outside the disks get no source.
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, a floating disk
+/// without geometry, or `cells` is not the current disk-cell list), VBM_ERR_INPUT.
+///
+/// # Safety
+/// The arrays must hold the stated numbers of values (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_compute_sources_sparse(
+    m: *mut vbm_model,
+    n: usize,
+    cells: *const usize,
+    velocity: *const f64,
+    density: *const f64,
+    source: *mut f64,
+    implicit_coeff: *mut f64,
+) -> c_int {
+    guard("vbm_model_compute_sources_sparse", || {
+        let model = model_mut(m)?;
+        let cells = slice(cells, n, "cells")?;
+        let (velocity, density, source, implicit) =
+            host_arrays(n, velocity, density, source, implicit_coeff)?;
+        model.compute_sources_sparse(cells, velocity, density, source, implicit)?;
+        Ok(())
+    })
+}
+
+/// The arrays of a source computation for n entries: velocity and source 3n, density and the
+/// implicit coefficient n (NULL: none).
+///
+/// # Safety
+/// As for `vbm_model_compute_sources`.
+#[allow(clippy::type_complexity)]
+unsafe fn host_arrays<'a>(
+    n: usize,
+    velocity: *const f64,
+    density: *const f64,
+    source: *mut f64,
+    implicit_coeff: *mut f64,
+) -> Result<
+    (
+        &'a [f64],
+        Option<&'a [f64]>,
+        &'a mut [f64],
+        Option<&'a mut [f64]>,
+    ),
+    Failure,
+> {
+    let velocity = slice(velocity, values_for(n, 3, "velocity")?, "velocity")?;
+    let density = if density.is_null() {
+        None
+    } else {
+        Some(slice(density, n, "density")?)
+    };
+    let source = slice_mut(source, values_for(n, 3, "source")?, "source")?;
+    let implicit = if implicit_coeff.is_null() {
+        None
+    } else {
+        Some(slice_mut(implicit_coeff, n, "implicit_coeff")?)
+    };
+    Ok((velocity, density, source, implicit))
 }
 
 /// Writes the number of rotors to `*out`. Returns VBM_OK, VBM_ERR_NULL.

@@ -87,6 +87,9 @@ pub fn disk_area_share(blades: u32, area: Real, r: Real) -> Real {
 pub struct DiskCell {
     /// Index of the host cell.
     pub cell: usize,
+    /// Index of the host cell in the model's merged list of disk cells
+    /// ([`Model::disk_cells`](crate::Model::disk_cells)): where the sparse arrays hold it.
+    pub slot: usize,
     /// Radius of the blade element in the disk plane \[m].
     pub r: Real,
     /// Azimuth ψ \[rad].
@@ -152,6 +155,19 @@ impl Disk {
     /// for host-named cells).
     pub fn coverage(&self) -> Option<Coverage> {
         self.coverage
+    }
+
+    /// Sets each cell's slot: its position in `merged`, the ascending disk cells of every
+    /// rotor (which holds each of this disk's cells).
+    pub(crate) fn set_slots(&mut self, merged: &[usize]) {
+        let mut slots = merged.iter().enumerate();
+        for cell in &mut self.cells {
+            // Both lists ascend, so one forward pass finds every slot.
+            let (slot, _) = slots
+                .find(|(_, &c)| c == cell.cell)
+                .expect("the merged list holds every disk cell");
+            cell.slot = slot;
+        }
     }
 
     pub(crate) fn set_coverage(&mut self, coverage: Coverage) {
@@ -351,6 +367,7 @@ impl Disk {
         let (sin_psi, cos_psi) = pos.psi.sin_cos();
         DiskCell {
             cell,
+            slot: 0,
             r: pos.r,
             psi: pos.psi,
             cos_psi,

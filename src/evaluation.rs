@@ -7,7 +7,7 @@
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
-use crate::disk::Disk;
+use crate::disk::{Disk, DiskCell};
 use crate::loads::{PartialSums, RotorLoads};
 use crate::math::{vector_at, Real, Vector3};
 use crate::rotor::{Fluid, Rotor};
@@ -91,14 +91,36 @@ pub(crate) struct Summary {
     pub non_finite: Option<usize>,
 }
 
-/// The fixed inputs of an evaluation: the fluid, the host's velocity (3n [m/s]) and density.
+/// How the host's arrays are laid out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Layout {
+    /// One entry per host cell, at the cell's index.
+    Dense,
+    /// One entry per disk cell, at the cell's slot in the model's merged disk-cell list.
+    Sparse,
+}
+
+impl Layout {
+    /// Where the arrays hold disk cell `cell`.
+    pub fn index(self, cell: &DiskCell) -> usize {
+        match self {
+            Layout::Dense => cell.cell,
+            Layout::Sparse => cell.slot,
+        }
+    }
+}
+
+/// The fixed inputs of an evaluation: the fluid, the host's velocity [m/s] and density, laid
+/// out by `layout`.
 pub(crate) struct Flow<'a, D: Fn(usize) -> Real + Sync> {
     /// Fluid properties.
     pub fluid: &'a Fluid,
     /// The host's velocity, interleaved [m/s].
     pub velocity: &'a [Real],
-    /// Density of host cell c [kg/m³].
+    /// Density at entry i of the arrays [kg/m³].
     pub density: &'a D,
+    /// Where the arrays hold each disk cell.
+    pub layout: Layout,
 }
 
 /// Evaluates every cell of `disk` of `rotor` at `controls` in parallel chunks into the buffers
@@ -133,8 +155,9 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
             .map(|(k, (((forces, coefficients), records), cells))| {
                 let mut summary = Summary::default();
                 for (i, cell) in cells.iter().enumerate() {
-                    let rho = (flow.density)(cell.cell);
-                    let u = vector_at(flow.velocity, cell.cell);
+                    let at = flow.layout.index(cell);
+                    let rho = (flow.density)(at);
+                    let u = vector_at(flow.velocity, at);
                     let valid = u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0;
                     if !valid {
                         summary.bad_input = summary.bad_input.or(Some(k * CHUNK + i));

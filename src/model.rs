@@ -11,9 +11,9 @@ use rayon::prelude::*;
 use crate::airfoil::ClampCounts;
 use crate::blade::{Flapping, Pitch};
 use crate::config::{Config, Source};
-use crate::disk::{Disk, Selection};
+use crate::disk::{Disk, DiskCell, Selection};
 use crate::error::{Error, Result};
-use crate::evaluation::{evaluate, Evaluation, Flow, Summary};
+use crate::evaluation::{evaluate, Evaluation, Flow, Layout, Summary};
 use crate::flap::FLAP_LIMIT;
 use crate::frames::DiskFrame;
 use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
@@ -56,6 +56,8 @@ pub struct Model {
     selections: Vec<Selection>,
     /// Per rotor, its disk at the current pose with the located cells.
     disks: Vec<Disk>,
+    /// The host cells in any disk, ascending, each once: the entries of the sparse arrays.
+    disk_cells: Vec<usize>,
     /// Per rotor, the state its evaluations leave (pitch, per-cell results, loads, trim).
     evaluations: Vec<Evaluation>,
     /// The host's cells, once registered: centres (3n) and volumes (n).
@@ -118,6 +120,7 @@ impl Model {
         Ok(Model {
             selections: rotors.iter().map(|r| r.selection.clone()).collect(),
             disks: rotors.iter().map(|r| Disk::unlocated(r.frame)).collect(),
+            disk_cells: Vec::new(),
             evaluations: rotors.iter().map(Evaluation::new).collect(),
             fluid: Fluid {
                 density: config.fluid.density,
@@ -218,6 +221,22 @@ impl Model {
         }
         self.disks = disks;
         self.warnings = warnings;
+        self.index_disk_cells();
+    }
+
+    /// Merges the disks' cells into `disk_cells` and gives each disk cell its slot there.
+    fn index_disk_cells(&mut self) {
+        let mut merged: Vec<usize> = self
+            .disks
+            .iter()
+            .flat_map(|d| d.cells().iter().map(|c| c.cell))
+            .collect();
+        merged.sort_unstable();
+        merged.dedup();
+        for disk in &mut self.disks {
+            disk.set_slots(&merged);
+        }
+        self.disk_cells = merged;
     }
 
     /// Moves rotor `index` to a new pose (centre \[m], pitch and bank \[rad]) and locates its
@@ -261,6 +280,7 @@ impl Model {
         self.evaluations[index].resize(&disk);
         self.disks[index] = disk;
         self.warnings[index] = warning;
+        self.index_disk_cells();
         Ok(())
     }
 
@@ -448,6 +468,13 @@ impl Model {
         self.cells.as_ref().map_or(0, |c| c.1.len())
     }
 
+    /// The host cells in any rotor's disk, ascending, each once: the cells of
+    /// [`Model::compute_sources_sparse`]. They change with `set_cells`, the cell geometry,
+    /// `set_rotor_cells` and a pose change; ask again after those.
+    pub fn disk_cells(&self) -> &[usize] {
+        &self.disk_cells
+    }
+
     /// Evaluates every rotor at the host's `velocity` (3n values [m/s]) and `density` (n
     /// values [kg/m³], or `None` for the configuration's density), and writes the momentum
     /// source per unit volume into `source` (3n values [N/m³]; a cell in several disks gets
@@ -460,7 +487,47 @@ impl Model {
         source: &mut [Real],
         implicit: Option<&mut [Real]>,
     ) -> Result<()> {
+        self.compute(Layout::Dense, velocity, density, source, implicit)
+    }
+
+    /// [`Model::compute_sources`] for the disk cells only, at a cost that does not grow with
+    /// the mesh: `cells` is [`Model::disk_cells`] (checked: it changes when a disk moves) and
+    /// entry i of `velocity` (3m), `density` (m), `source` (3m) and `implicit` (m) belongs to
+    /// host cell `cells[i]`. The values are those of the dense call, bit for bit.
+    pub fn compute_sources_sparse(
+        &mut self,
+        cells: &[usize],
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: &mut [Real],
+        implicit: Option<&mut [Real]>,
+    ) -> Result<()> {
+        let count = self.disk_cells.len();
+        if cells.len() != count {
+            return Err(Error::Size(format!(
+                "compute_sources_sparse: {} cells given, but the disks hold {count}; ask for them again (disk_cells) after set_cells, the cell geometry or a pose change",
+                cells.len()
+            )));
+        }
+        if let Some(i) = (0..count).find(|&i| cells[i] != self.disk_cells[i]) {
+            return Err(Error::Order(format!(
+                "compute_sources_sparse: entry {i} is cell {}, but the disks' cell {i} is {}; ask for the cells again (disk_cells) after set_cells, the cell geometry or a pose change",
+                cells[i], self.disk_cells[i]
+            )));
+        }
+        self.compute(Layout::Sparse, velocity, density, source, implicit)
+    }
+
+    fn compute(
+        &mut self,
+        layout: Layout,
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: &mut [Real],
+        implicit: Option<&mut [Real]>,
+    ) -> Result<()> {
         let n = self.check_arrays(
+            layout,
             velocity,
             density,
             source.len(),
@@ -485,6 +552,7 @@ impl Model {
             fluid: &fluid,
             velocity,
             density: &density_at,
+            layout,
         };
         // 1. Every rotor at its current angles; bad input anywhere (on any rank) stops the call.
         evaluations.clear();
@@ -520,7 +588,7 @@ impl Model {
             .zip(&evaluations)
             .zip(&flags)
         {
-            check_summary(rotor, disk, summary, velocity, density)?;
+            check_summary(rotor, disk, summary, layout, velocity, density)?;
             if *flag > 0.0 {
                 return Err(Error::Input(format!(
                     "rotor \"{}\": bad input on another rank of the parallel host; nothing was written",
@@ -609,7 +677,7 @@ impl Model {
                 reynolds: chunk[PARTIAL_SUMS + 3] as u64,
             });
         }
-        self.write_sources(&mut source[..3 * n], implicit);
+        self.write_sources(layout, &mut source[..3 * n], implicit);
         self.scratch = Scratch {
             evaluations,
             flags,
@@ -618,11 +686,12 @@ impl Model {
         Ok(())
     }
 
-    /// Writes every host cell's source (0 outside the disks) and implicit coefficient from the
-    /// rotors' latest forces: in parallel blocks of host cells, each block finding its disk
-    /// cells by binary search (disks are sorted by cell), rotors added in order — the same sums
-    /// in the same order as a serial loop.
-    fn write_sources(&self, source: &mut [Real], implicit: Option<&mut [Real]>) {
+    /// Writes every entry's source (0 outside the disks) and implicit coefficient from the
+    /// rotors' latest forces, entries laid out by `layout`: in parallel blocks of entries,
+    /// each block finding its disk cells by binary search (disks are sorted by cell, and so
+    /// by slot), rotors added in order — the same sums in the same order as a serial loop, in
+    /// either layout.
+    fn write_sources(&self, layout: Layout, source: &mut [Real], implicit: Option<&mut [Real]>) {
         let rotors = || self.disks.iter().zip(&self.evaluations);
         let block = |first: usize, source: &mut [Real], implicit: Option<&mut [Real]>| {
             let end = first + source.len() / 3;
@@ -633,17 +702,17 @@ impl Model {
             }
             for (disk, evaluation) in rotors() {
                 let cells = disk.cells();
-                let lo = cells.partition_point(|d| d.cell < first);
-                let hi = cells.partition_point(|d| d.cell < end);
+                let lo = cells.partition_point(|d| layout.index(d) < first);
+                let hi = cells.partition_point(|d| layout.index(d) < end);
                 for (cell, force) in cells[lo..hi].iter().zip(&evaluation.forces[lo..hi]) {
-                    let c = cell.cell - first;
+                    let c = layout.index(cell) - first;
                     for k in 0..3 {
                         source[3 * c + k] -= force[k] * cell.inv_volume;
                     }
                 }
                 if let Some(imp) = implicit.as_deref_mut() {
                     for (cell, a) in cells[lo..hi].iter().zip(&evaluation.implicit[lo..hi]) {
-                        imp[cell.cell - first] += a;
+                        imp[layout.index(cell) - first] += a;
                     }
                 }
             }
@@ -663,15 +732,24 @@ impl Model {
 
     fn check_arrays(
         &self,
+        layout: Layout,
         velocity: &[Real],
         density: Option<&[Real]>,
         source: usize,
         implicit: Option<usize>,
     ) -> Result<usize> {
-        let Some(n) = self.cells.as_ref().map(|c| c.1.len()) else {
-            return Err(Error::Order(
-                "compute_sources was called before set_cells: register the cells first".into(),
-            ));
+        let (function, entries) = match layout {
+            Layout::Dense => ("compute_sources", "cells"),
+            Layout::Sparse => ("compute_sources_sparse", "disk cells"),
+        };
+        let Some(cell_count) = self.cells.as_ref().map(|c| c.1.len()) else {
+            return Err(Error::Order(format!(
+                "{function} was called before set_cells: register the cells first"
+            )));
+        };
+        let n = match layout {
+            Layout::Dense => cell_count,
+            Layout::Sparse => self.disk_cells.len(),
         };
         if let Some((rotor, _)) = self
             .rotors
@@ -691,12 +769,12 @@ impl Model {
                 return Ok(());
             }
             let counted = if per == 1 {
-                "one per cell".to_string()
+                format!("one per {}", &entries[..entries.len() - 1])
             } else {
                 format!("{per} × {n}")
             };
             Err(Error::Size(format!(
-                "compute_sources: {got} {what} values for {n} cells; expected {} ({counted})",
+                "{function}: {got} {what} values for {n} {entries}; expected {} ({counted})",
                 per * n
             )))
         };
@@ -832,37 +910,65 @@ fn check_summary(
     rotor: &Rotor,
     disk: &Disk,
     summary: &Summary,
+    layout: Layout,
     velocity: &[Real],
     density: Option<&[Real]>,
 ) -> Result<()> {
     if let Some(k) = summary.bad_input {
-        return Err(bad_input(rotor, disk.cells()[k].cell, velocity, density));
+        return Err(bad_input(
+            rotor,
+            &disk.cells()[k],
+            layout,
+            velocity,
+            density,
+        ));
     }
     if let Some(k) = summary.non_finite {
-        let cell = disk.cells()[k].cell;
+        let cell = &disk.cells()[k];
+        let i = layout.index(cell);
         return Err(Error::Input(format!(
-            "rotor \"{}\": the source of cell {cell} is not finite (velocity {:?}); nothing was written",
-            rotor.name,
-            [velocity[3 * cell], velocity[3 * cell + 1], velocity[3 * cell + 2]]
+            "the source of {} is not finite (velocity {:?}); nothing was written",
+            cell_name(rotor, cell, layout),
+            &velocity[3 * i..3 * i + 3]
         )));
     }
     Ok(())
 }
 
-/// The error for the first bad input value at host cell `c` in the disk of `rotor`.
-fn bad_input(rotor: &Rotor, c: usize, velocity: &[Real], density: Option<&[Real]>) -> Error {
-    let u = &velocity[3 * c..3 * c + 3];
+/// "cell c (in the disk of rotor …)", in the sparse layout also naming the entry that holds it.
+fn cell_name(rotor: &Rotor, cell: &DiskCell, layout: Layout) -> String {
+    match layout {
+        Layout::Dense => format!(
+            "cell {} (in the disk of rotor \"{}\")",
+            cell.cell, rotor.name
+        ),
+        Layout::Sparse => format!(
+            "cell {} (sparse entry {}, in the disk of rotor \"{}\")",
+            cell.cell, cell.slot, rotor.name
+        ),
+    }
+}
+
+/// The error for the first bad input value at disk cell `cell` of `rotor`.
+fn bad_input(
+    rotor: &Rotor,
+    cell: &DiskCell,
+    layout: Layout,
+    velocity: &[Real],
+    density: Option<&[Real]>,
+) -> Error {
+    let i = layout.index(cell);
+    let name = cell_name(rotor, cell, layout);
+    let u = &velocity[3 * i..3 * i + 3];
     if let Some(k) = u.iter().position(|v| !v.is_finite()) {
         return Error::Input(format!(
-            "velocity of cell {c} (in the disk of rotor \"{}\") has {} component {}; nothing was written",
-            rotor.name,
+            "velocity of {name} has {} component {}; nothing was written",
             ["x", "y", "z"][k],
             u[k]
         ));
     }
-    let rho = density.map_or(Real::NAN, |d| d[c]);
+    let rho = density.map_or(Real::NAN, |d| d[i]);
     Error::Input(format!(
-        "density of cell {c} (in the disk of rotor \"{}\") is {rho}; it must be finite and > 0; nothing was written",
-        rotor.name
+        "density of {name} is {rho}; it must be finite and > 0; nothing was written"
     ))
 }

@@ -1,5 +1,5 @@
 //! The hot paths allocate nothing per cell and (almost) nothing per call: a counting global
-//! allocator around `compute_sources` (1 and 2 worker threads). One allocation per call would
+//! allocator around `compute_sources` and `compute_sources_sparse` (1 and 2 worker threads). One allocation per call would
 //! count 1.0 per call; the little that remains is rayon's job queue (a block every few dozen
 //! jobs). The built-in solver's iterations are counted in `cli/tests/allocations.rs`.
 
@@ -37,6 +37,18 @@ fn hot_paths_do_not_allocate_per_call() {
         assert!(
             rate < 0.1,
             "{rate} allocations per call on {threads} threads"
+        );
+        let cells = m.disk_cells().to_vec();
+        let sparse_velocity = uniform([3.0, 0.5, -2.0], cells.len());
+        let mut sparse_source = vec![0.0; 3 * cells.len()];
+        let rate = per_call(1000, || {
+            m.compute_sources_sparse(&cells, &sparse_velocity, None, &mut sparse_source, None)
+                .unwrap();
+        });
+        println!("compute_sources_sparse, {threads} threads: {rate} allocations per call");
+        assert!(
+            rate < 0.1,
+            "{rate} allocations per sparse call on {threads} threads"
         );
     }
 }

@@ -423,3 +423,118 @@ fn bemt_solves_rings_of_negative_thrust_across_a_collective_sweep() {
         high.ring_branch
     );
 }
+
+/// The sparse path reads and writes the disk cells only and gives the dense call's numbers bit
+/// for bit: two overlapping rotors (one trimming, so each call evaluates several times) in a
+/// mesh with many cells outside the disks, a density and velocity that vary from cell to cell,
+/// and the implicit coefficient.
+#[test]
+fn the_sparse_path_gives_the_dense_sources_bit_for_bit() {
+    let dir = scratch("new_user_sparse");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let trimmed = rotor_json(&foil, 0.1);
+    let mut trimmed = trimmed;
+    patch(
+        &mut trimmed,
+        json!({"trim": {"mode": "thrust", "target": {"ct": 0.004}, "update_frequency": 1}}),
+    );
+    let mut second = rotor_json(&foil, 0.1);
+    patch(
+        &mut second,
+        json!({"name": "second", "centre": [0.3, 0.0, 0.0], "tip_radius": 0.6,
+               "root_radius": 0.1, "rotation": "cw"}),
+    );
+    second["blade"]["stations"][0]["r_over_R"] = json!(1.0 / 6.0);
+    let text = config(vec![trimmed, second]);
+    // Rings out to 1.5 m and three layers: the disks hold a minority of the cells.
+    let (centres, volumes) = polar_mesh(0.1, 1.5, 28, 64, 3, 0.3);
+    let n = volumes.len();
+    let velocity: Vec<f64> = (0..n)
+        .flat_map(|c| {
+            let s = (c as f64 * 0.37).sin();
+            [0.5 * s, -0.3 + 0.1 * s, -2.0 - s]
+        })
+        .collect();
+    let density: Vec<f64> = (0..n).map(|c| 1.2 + 0.01 * (c as f64).cos()).collect();
+    let mut dense = Model::from_json(&text, &dir, Some(2)).unwrap();
+    let mut sparse = Model::from_json(&text, &dir, Some(2)).unwrap();
+    dense.set_cells(&centres, &volumes).unwrap();
+    sparse.set_cells(&centres, &volumes).unwrap();
+    let cells = sparse.disk_cells().to_vec();
+    let m = cells.len();
+    let in_both = dense.disk(0).unwrap().cells().len() + dense.disk(1).unwrap().cells().len() - m;
+    assert!(
+        m < n / 3 && in_both > 100,
+        "{m} disk cells of {n}, {in_both} in both"
+    );
+    let sparse_velocity: Vec<f64> = cells
+        .iter()
+        .flat_map(|&c| velocity[3 * c..3 * c + 3].to_vec())
+        .collect();
+    let sparse_density: Vec<f64> = cells.iter().map(|&c| density[c]).collect();
+    let (mut source, mut implicit) = (vec![1.0; 3 * n], vec![1.0; n]);
+    let (mut sparse_source, mut sparse_implicit) = (vec![1.0; 3 * m], vec![1.0; m]);
+    for _ in 0..4 {
+        dense
+            .compute_sources(&velocity, Some(&density), &mut source, Some(&mut implicit))
+            .unwrap();
+        sparse
+            .compute_sources_sparse(
+                &cells,
+                &sparse_velocity,
+                Some(&sparse_density),
+                &mut sparse_source,
+                Some(&mut sparse_implicit),
+            )
+            .unwrap();
+        for (i, &c) in cells.iter().enumerate() {
+            assert_eq!(sparse_source[3 * i..3 * i + 3], source[3 * c..3 * c + 3]);
+            assert_eq!(sparse_implicit[i].to_bits(), implicit[c].to_bits());
+        }
+        let outside = (0..n).filter(|c| cells.binary_search(c).is_err());
+        assert!(outside
+            .clone()
+            .all(|c| source[3 * c..3 * c + 3] == [0.0; 3]));
+        assert_eq!(dense.rotor_state(0), sparse.rotor_state(0));
+        assert_eq!(dense.rotor_state(1), sparse.rotor_state(1));
+    }
+    assert!(sparse.rotor_state(0).unwrap().trim_iterations >= 4);
+
+    // A bad value is named by its host cell and its sparse entry.
+    let mut bad = sparse_velocity.clone();
+    bad[3 * 7 + 2] = f64::NAN;
+    let err = sparse
+        .compute_sources_sparse(&cells, &bad, None, &mut sparse_source, None)
+        .unwrap_err()
+        .to_string();
+    let expected = format!(
+        "velocity of cell {} (sparse entry 7, in the disk of",
+        cells[7]
+    );
+    assert!(err.contains(&expected), "{err}");
+    // Wrong sizes and a stale list (the disk moved) are refused, and nothing is written.
+    let before = sparse_source.clone();
+    let err = sparse
+        .compute_sources_sparse(
+            &cells,
+            &sparse_velocity[3..],
+            None,
+            &mut sparse_source,
+            None,
+        )
+        .unwrap_err();
+    assert!(matches!(err, vbm::Error::Size(_)), "{err}");
+    // Moved out past the first rotor's tip, the second disk covers other cells.
+    sparse.set_rotor_pose(1, [0.8, 0.0, 0.0], 0.0, 0.0).unwrap();
+    let moved = sparse.disk_cells();
+    assert!(moved != cells.as_slice(), "{} and {m} cells", moved.len());
+    let stale = sparse
+        .compute_sources_sparse(&cells, &sparse_velocity, None, &mut sparse_source, None)
+        .unwrap_err();
+    assert!(
+        matches!(stale, vbm::Error::Order(_) | vbm::Error::Size(_))
+            && stale.to_string().contains("disk_cells"),
+        "{stale}"
+    );
+    assert_eq!(sparse_source, before);
+}

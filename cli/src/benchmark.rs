@@ -227,6 +227,10 @@ pub struct Settings {
     pub disk: (usize, usize),
     /// Box meshes of the location benchmark, as cells per side (100, 159, 252: 1 M, 4 M, 16 M).
     pub location_sides: Vec<usize>,
+    /// Rings × sectors of the rotor of the cost-per-host-cell rows (200 × 250 = 50 k disk cells).
+    pub mesh_disk: (usize, usize),
+    /// Host meshes of the cost-per-host-cell rows, in cells (80 k, 1 M, 10 M).
+    pub mesh_sizes: Vec<usize>,
     /// Flow iterations before timing (the first pressure solves are not typical).
     pub flow_warm_up: usize,
     /// Time spent per measurement.
@@ -248,16 +252,19 @@ pub enum Part {
     Trim,
     /// The built-in flow solver.
     Flow,
+    /// Cost per host cell: dense and sparse source calls in meshes of growing size.
+    Mesh,
 }
 
 impl Part {
     /// Every part, in report order.
-    pub const ALL: [Part; 5] = [
+    pub const ALL: [Part; 6] = [
         Part::Lookups,
         Part::Sources,
         Part::Locate,
         Part::Trim,
         Part::Flow,
+        Part::Mesh,
     ];
 
     /// The name on the command line.
@@ -268,6 +275,7 @@ impl Part {
             Part::Locate => "locate",
             Part::Trim => "trim",
             Part::Flow => "flow",
+            Part::Mesh => "mesh",
         }
     }
 }
@@ -294,6 +302,8 @@ impl Settings {
             hover_case: root.join("examples/hover.json"),
             disk: (1000, 1000),
             location_sides: vec![100, 159, 252],
+            mesh_disk: (200, 250),
+            mesh_sizes: vec![80_000, 1_000_000, 10_000_000],
             flow_warm_up: 100,
             budget: Duration::from_secs(2),
             only: Vec::new(),
@@ -305,6 +315,8 @@ impl Settings {
         Settings {
             disk: (250, 250),
             location_sides: vec![40, 63, 100],
+            mesh_disk: (50, 63),
+            mesh_sizes: vec![5_000, 62_500, 625_000],
             flow_warm_up: 5,
             budget: Duration::from_millis(200),
             ..Settings::full(root)
@@ -364,6 +376,13 @@ pub fn run(settings: &Settings, mut progress: impl FnMut(&Row)) -> Result<Vec<Ro
     }
     if settings.runs(Part::Flow) {
         push(flow(settings, threads)?);
+    }
+    if settings.runs(Part::Mesh) {
+        for &size in &settings.mesh_sizes {
+            for row in host_mesh(settings, size)? {
+                push(row);
+            }
+        }
     }
     Ok(rows)
 }
@@ -567,6 +586,88 @@ fn flow(settings: &Settings, threads: usize) -> Result<Row> {
             millions(cells as f64 / time.as_secs_f64())
         ),
     })
+}
+
+/// The rotor of [`polar_disk`] (`disk` rings × sectors) in a host mesh of `n` cells: its disk
+/// cells spread evenly through the index range, the others in a layer above the disk, outside
+/// its slab. Returns (centres, volumes).
+pub fn padded_disk(disk: (usize, usize), n: usize) -> (Vec<Real>, Vec<Real>) {
+    let (disk_centres, disk_volumes) = polar_disk(disk.0, disk.1);
+    let m = disk_volumes.len();
+    assert!(
+        n >= m,
+        "a host mesh of {n} cells cannot hold {m} disk cells"
+    );
+    let side = (n as Real).sqrt().ceil() as usize;
+    let (mut centres, mut volumes) = (Vec::with_capacity(3 * n), Vec::with_capacity(n));
+    let mut next_disk = 0;
+    for c in 0..n {
+        // Disk cell j sits at index ⌊j n / m⌋.
+        if next_disk < m && c == next_disk * n / m {
+            centres.extend_from_slice(&disk_centres[3 * next_disk..3 * next_disk + 3]);
+            volumes.push(disk_volumes[next_disk]);
+            next_disk += 1;
+        } else {
+            let (i, j) = (c % side, c / side);
+            let h = 12.0 / side as Real;
+            centres.extend([
+                -6.0 + (i as Real + 0.5) * h,
+                -6.0 + (j as Real + 0.5) * h,
+                3.0,
+            ]);
+            volumes.push(h * h * 0.2);
+        }
+    }
+    (centres, volumes)
+}
+
+/// One `compute_sources` call against one `compute_sources_sparse` call of the forward-flight
+/// rotor (no controller, one thread) in a host mesh of `n` cells.
+fn host_mesh(settings: &Settings, n: usize) -> Result<Vec<Row>> {
+    let (centres, volumes) = padded_disk(settings.mesh_disk, n);
+    let velocity = forward_flight_velocity(&centres);
+    let config = forward_flight_rotor(&settings.airfoil, Control::Off);
+    let base = settings.airfoil.parent().unwrap_or(Path::new("."));
+    let mut model = Model::from_json(&config, base, Some(1))?;
+    model.set_cells(&centres, &volumes)?;
+    drop(centres);
+    let cells = model.disk_cells().to_vec();
+    let m = cells.len();
+    let mut source = vec![0.0; 3 * n];
+    let dense = median_time(settings.budget, 3, || {
+        model
+            .compute_sources(&velocity, None, &mut source, None)
+            .expect("valid inputs");
+    });
+    drop(source);
+    let disk_velocity: Vec<Real> = cells
+        .iter()
+        .flat_map(|&c| [velocity[3 * c], velocity[3 * c + 1], velocity[3 * c + 2]])
+        .collect();
+    let mut disk_source = vec![0.0; 3 * m];
+    let sparse = median_time(settings.budget, 3, || {
+        model
+            .compute_sources_sparse(&cells, &disk_velocity, None, &mut disk_source, None)
+            .expect("valid inputs");
+    });
+    let size = format!("{} disk cells in {} host cells", thousands(m), thousands(n));
+    Ok(vec![
+        Row {
+            what: "cost per host cell: compute_sources (dense, every host cell), 1 thread".into(),
+            size: size.clone(),
+            time: seconds(dense),
+            rate: format!(
+                "{:.1} ns per cell outside the disk (dense − sparse time, over the n − m cells)",
+                1e9 * dense.saturating_sub(sparse).as_secs_f64() / (n - m).max(1) as f64
+            ),
+        },
+        Row {
+            what: "cost per host cell: compute_sources_sparse (disk cells only), 1 thread".into(),
+            size,
+            time: seconds(sparse),
+            rate: format!("{:.2} × the dense call's time", ratio(sparse, dense)),
+        },
+    ])
 }
 
 /// The machine the report runs on: CPU model and the threads vbm uses.

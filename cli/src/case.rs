@@ -497,7 +497,7 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
             Field {
                 name: "velocity",
                 components: 3,
-                values: coupled.velocity(),
+                values: &coupled.velocity(),
             },
             Field {
                 name: "pressure",
@@ -507,7 +507,7 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
             Field {
                 name: "source",
                 components: 3,
-                values: coupled.source(),
+                values: &coupled.source(),
             },
         ],
     )?;

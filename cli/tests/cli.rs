@@ -314,6 +314,8 @@ fn bench_prints_every_row_of_the_report() {
         ("cell location: re-locate", 3),
         ("controller update", 3),
         ("flow solver", 1),
+        ("cost per host cell: compute_sources (dense", 3),
+        ("cost per host cell: compute_sources_sparse", 3),
     ];
     for (start, count) in starts {
         let found: Vec<_> = rows.iter().filter(|r| r[0].starts_with(start)).collect();
@@ -332,7 +334,7 @@ fn bench_prints_every_row_of_the_report() {
     assert!(!bad.status.success());
     let error = String::from_utf8_lossy(&bad.stderr);
     assert!(
-        error.contains("lookups, sources, locate, trim, flow"),
+        error.contains("lookups, sources, locate, trim, flow, mesh"),
         "{error}"
     );
 }

@@ -1,6 +1,9 @@
 /* A minimal finite-volume "solver dummy" in C: a Cartesian box of cells around a rotor,
  * uniform inflow, ten source evaluations (the rotor trims every second one), then the
- * rotor's thrust, torque, CT and collective to full precision.
+ * rotor's thrust, torque, CT and collective to full precision. It uses the sparse path: vbm
+ * names its disk cells once, and each iteration the host gathers their velocity and scatters
+ * their sources, so the cost does not grow with the mesh (vbm_model_compute_sources is the
+ * dense call over every cell).
  *
  *   gcc -std=c99 -Iinclude examples/c/host.c -Ltarget/release -lvbm -o host
  *   ./host examples/host_rotor.json
@@ -47,8 +50,28 @@ int main(int argc, char **argv) {
     vbm_model *model = NULL;
     check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file");
     check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells");
-    for (int iteration = 0; iteration < 10; ++iteration)
-        check(vbm_model_compute_sources(model, n, velocity, NULL, source, implicit), "vbm_model_compute_sources");
+    /* The disk cells: ask again after vbm_model_set_cells, a cell geometry or a pose change. */
+    size_t m = 0;
+    check(vbm_model_disk_cell_count(model, &m), "vbm_model_disk_cell_count");
+    size_t *cells = malloc(m * sizeof *cells);
+    double *disk_velocity = malloc(3 * m * sizeof *disk_velocity);
+    double *disk_source = malloc(3 * m * sizeof *disk_source);
+    double *disk_implicit = malloc(m * sizeof *disk_implicit);
+    if (!cells || !disk_velocity || !disk_source || !disk_implicit) return 1;
+    check(vbm_model_disk_cells(model, cells, m), "vbm_model_disk_cells");
+    for (size_t i = 0; i < 3 * n; ++i) source[i] = 0.0;
+    for (size_t i = 0; i < n; ++i) implicit[i] = 0.0;
+    for (int iteration = 0; iteration < 10; ++iteration) {
+        for (size_t i = 0; i < m; ++i)
+            for (int k = 0; k < 3; ++k) disk_velocity[3 * i + k] = velocity[3 * cells[i] + k];
+        check(vbm_model_compute_sources_sparse(model, m, cells, disk_velocity, NULL, disk_source, disk_implicit),
+              "vbm_model_compute_sources_sparse");
+        for (size_t i = 0; i < m; ++i) {
+            for (int k = 0; k < 3; ++k) source[3 * cells[i] + k] = disk_source[3 * i + k];
+            implicit[cells[i]] = disk_implicit[i];
+        }
+    }
+    printf("disk_cells %zu of %zu\n", m, n);
     vbm_rotor_state state;
     check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized");
     printf("vbm %s\n", vbm_version());
@@ -65,5 +88,9 @@ int main(int argc, char **argv) {
     free(velocity);
     free(source);
     free(implicit);
+    free(cells);
+    free(disk_velocity);
+    free(disk_source);
+    free(disk_implicit);
     return 0;
 }

@@ -10,8 +10,10 @@ program host
   real(c_double), parameter :: h = 0.05d0
   real(c_double), allocatable, target :: centres(:), volumes(:), velocity(:), source(:), implicit(:)
   real(c_double), allocatable :: vertices(:)
-  integer(c_size_t), allocatable :: cell_faces(:), face_nodes(:), nodes(:)
-  integer(c_size_t) :: n_vertices, n_faces, n_nodes, f
+  integer(c_size_t), allocatable :: cell_faces(:), face_nodes(:), nodes(:), disk_cells(:)
+  real(c_double), allocatable :: disk_velocity(:), disk_source(:)
+  real(c_double), allocatable, target :: disk_implicit(:)
+  integer(c_size_t) :: n_vertices, n_faces, n_nodes, f, m, d
   type(c_ptr) :: model
   type(vbm_rotor_state) :: state
   character(len=512) :: config
@@ -79,10 +81,28 @@ program host
   call check(vbm_model_set_cell_polyhedra(model, n, cell_faces, n_faces, face_nodes, n_nodes, nodes, &
        n_vertices, vertices), "vbm_model_set_cell_polyhedra")
   write (*, '(a, i0, a)') "polyhedra ", n, " registered"
+  ! The sparse path: vbm names its disk cells (0-based) once, then each iteration the host
+  ! gathers their velocity and scatters their sources (vbm_model_compute_sources is the dense
+  ! call over every cell). Ask for the cells again after set_cells, a geometry or a pose change.
+  call check(vbm_model_disk_cell_count(model, m), "vbm_model_disk_cell_count")
+  allocate(disk_cells(m), disk_velocity(3 * m), disk_source(3 * m), disk_implicit(m))
+  call check(vbm_model_disk_cells(model, disk_cells, m), "vbm_model_disk_cells")
+  source = 0.0d0
+  implicit = 0.0d0
   do iteration = 1, 10
-     call check(vbm_model_compute_sources(model, n, velocity, c_null_ptr, source, c_loc(implicit)), &
-          "vbm_model_compute_sources")
+     do d = 1, m
+        c = int(disk_cells(d))
+        disk_velocity(3 * d - 2 : 3 * d) = velocity(3 * c + 1 : 3 * c + 3)
+     end do
+     call check(vbm_model_compute_sources_sparse(model, m, disk_cells, disk_velocity, c_null_ptr, &
+          disk_source, c_loc(disk_implicit)), "vbm_model_compute_sources_sparse")
+     do d = 1, m
+        c = int(disk_cells(d))
+        source(3 * c + 1 : 3 * c + 3) = disk_source(3 * d - 2 : 3 * d)
+        implicit(c + 1) = disk_implicit(d)
+     end do
   end do
+  write (*, '(a, i0, a, i0)') "disk_cells ", m, " of ", n
   call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
        "vbm_model_rotor_state_sized")
   write (*, '(a, es25.17e3)') "thrust ", state%thrust

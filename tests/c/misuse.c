@@ -66,6 +66,42 @@ int main(int argc, char **argv) {
     expect(source[0] == 7 && source[5] == 7 ? VBM_OK : -1, VBM_OK, NULL, "source untouched after NaN");
     velocity[4] = 0.0;
     expect(vbm_model_compute_sources(m, 2, velocity, NULL, source, NULL), VBM_OK, NULL, "compute");
+    /* The sparse path: the two disk cells, checked sizes and list, same sources as the dense call. */
+    double dense[6];
+    memcpy(dense, source, sizeof dense);
+    size_t disk_count = 0, cells[2] = {0, 0}, swapped[2] = {1, 0};
+    expect(vbm_model_disk_cell_count(m, &disk_count), VBM_OK, NULL, "disk cell count");
+    expect(disk_count == 2 ? VBM_OK : -1, VBM_OK, NULL, "two disk cells");
+    expect(vbm_model_disk_cells(m, cells, 3), VBM_ERR_SIZE, "the disks hold 2 cells", "disk cells: wrong n");
+    expect(vbm_model_disk_cells(m, NULL, 2), VBM_ERR_NULL, "cells is NULL", "disk cells: NULL");
+    expect(vbm_model_disk_cells(m, cells, 2), VBM_OK, NULL, "disk cells");
+    expect(vbm_model_compute_sources_sparse(m, 1, cells, velocity, NULL, source, NULL), VBM_ERR_SIZE,
+           "1 cells given, but the disks hold 2", "sparse: wrong n");
+    expect(vbm_model_compute_sources_sparse(m, 2, swapped, velocity, NULL, source, NULL), VBM_ERR_ORDER,
+           "entry 0 is cell 1", "sparse: not the disk cells");
+    velocity[4] = NAN;
+    expect(vbm_model_compute_sources_sparse(m, 2, cells, velocity, NULL, source, NULL), VBM_ERR_INPUT,
+           "velocity of cell 1 (sparse entry 1, in the disk", "sparse: NaN velocity");
+    velocity[4] = 0.0;
+    expect(memcmp(dense, source, sizeof dense) == 0 ? VBM_OK : -1, VBM_OK, NULL, "source untouched after sparse errors");
+    /* Two fresh models, one dense and one sparse, give the same sources call after call (here
+     * every cell is a disk cell, so the arrays line up). n = 0 is refused while disks hold cells. */
+    expect(vbm_model_compute_sources_sparse(m, 0, NULL, NULL, NULL, NULL, NULL), VBM_ERR_SIZE,
+           "0 cells given, but the disks hold 2", "sparse: n = 0");
+    vbm_model *a = NULL, *b = NULL;
+    expect(vbm_model_create_from_file(argv[1], &a), VBM_OK, NULL, "create dense twin");
+    expect(vbm_model_create_from_file(argv[1], &b), VBM_OK, NULL, "create sparse twin");
+    expect(vbm_model_set_cells(a, 2, centres, volumes), VBM_OK, NULL, "dense twin cells");
+    expect(vbm_model_set_cells(b, 2, centres, volumes), VBM_OK, NULL, "sparse twin cells");
+    double sparse[6];
+    for (int call = 0; call < 4; ++call) {
+        expect(vbm_model_compute_sources(a, 2, velocity, NULL, dense, NULL), VBM_OK, NULL, "dense twin call");
+        expect(vbm_model_compute_sources_sparse(b, 2, cells, velocity, NULL, sparse, NULL), VBM_OK, NULL,
+               "sparse twin call");
+        expect(memcmp(dense, sparse, sizeof dense) == 0 ? VBM_OK : -1, VBM_OK, NULL, "sparse equals dense");
+    }
+    vbm_model_destroy(a);
+    vbm_model_destroy(b);
     /* Rotor index out of range. */
     vbm_rotor_state state;
     expect(vbm_model_rotor_state(m, 5, &state), VBM_ERR_RANGE, "rotor 5 does not exist", "rotor out of range");

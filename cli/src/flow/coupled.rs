@@ -111,12 +111,15 @@ pub fn solver_grid(model: &Model, flow: &FlowConfig) -> Result<Grid> {
 pub struct Coupled {
     model: Model,
     solver: FlowSolver,
-    /// Cell-centre velocity (3n) [m/s].
-    velocity: Vec<Real>,
-    /// Momentum source per unit volume (3n) [N/m³].
-    source: Vec<Real>,
-    /// ∂(S·n)/∂(u·n) per cell (n) [kg/(m³ s)].
-    implicit: Vec<Real>,
+    /// The cells in any rotor's disk (the model's sparse entries; the disks do not move).
+    disk_cells: Vec<usize>,
+    /// Cell-centre velocity of each disk cell (3m) [m/s].
+    disk_velocity: Vec<Real>,
+    /// Momentum source per unit volume of each disk cell (3m) [N/m³].
+    disk_source: Vec<Real>,
+    /// ∂(S·n)/∂(u·n) of each disk cell (m) [kg/(m³ s)].
+    disk_implicit: Vec<Real>,
+    /// The source per unit mass of every cell (3n; 0 outside the disks) [m/s²].
     force_per_mass: Vec<Real>,
     implicit_per_mass: Vec<Real>,
     /// Per cell the normal of the rotor whose implicit term acts there (3n; 0 elsewhere).
@@ -220,12 +223,15 @@ impl Coupled {
             }
         }
         let solver = FlowSolver::new(grid, settings)?;
+        let disk_cells = model.disk_cells().to_vec();
+        let m = disk_cells.len();
         Ok(Coupled {
             model,
             solver,
-            velocity: vec![0.0; 3 * n],
-            source: vec![0.0; 3 * n],
-            implicit: vec![0.0; n],
+            disk_cells,
+            disk_velocity: vec![0.0; 3 * m],
+            disk_source: vec![0.0; 3 * m],
+            disk_implicit: vec![0.0; m],
             force_per_mass: vec![0.0; 3 * n],
             implicit_per_mass: vec![0.0; n],
             direction,
@@ -247,14 +253,35 @@ impl Coupled {
         &self.solver
     }
 
-    /// The latest momentum source per unit volume (3n) [N/m³].
-    pub fn source(&self) -> &[Real] {
-        &self.source
+    /// The latest momentum source per unit volume of every cell (3n; 0 outside the disks)
+    /// [N/m³].
+    pub fn source(&self) -> Vec<Real> {
+        let mut source = vec![0.0; self.force_per_mass.len()];
+        for (&c, s) in self.disk_cells.iter().zip(self.disk_source.chunks(3)) {
+            source[3 * c..3 * c + 3].copy_from_slice(s);
+        }
+        source
     }
 
-    /// The latest cell-centre velocity (3n) [m/s].
-    pub fn velocity(&self) -> &[Real] {
-        &self.velocity
+    /// The cell-centre velocity of every cell (3n) [m/s].
+    pub fn velocity(&self) -> Vec<Real> {
+        let mut velocity = vec![0.0; self.force_per_mass.len()];
+        self.solver.cell_velocity(&mut velocity);
+        velocity
+    }
+
+    /// Sources at the current velocity, read and written for the disk cells only.
+    fn compute_sources(&mut self) -> Result<()> {
+        self.solver
+            .cell_velocity_at(&self.disk_cells, &mut self.disk_velocity);
+        self.model.compute_sources_sparse(
+            &self.disk_cells,
+            &self.disk_velocity,
+            None,
+            &mut self.disk_source,
+            Some(&mut self.disk_implicit),
+        )?;
+        Ok(())
     }
 
     /// The pressure per cell (n) [Pa].
@@ -269,19 +296,14 @@ impl Coupled {
 
     /// One iteration: sources at the current velocity, one solver step.
     pub fn iterate(&mut self) -> Result<&ConvergenceRecord> {
-        self.solver.cell_velocity(&mut self.velocity);
-        self.model.compute_sources(
-            &self.velocity,
-            None,
-            &mut self.source,
-            Some(&mut self.implicit),
-        )?;
+        self.compute_sources()?;
         let inv_rho = 1.0 / self.density;
-        for (f, s) in self.force_per_mass.iter_mut().zip(&self.source) {
-            *f = s * inv_rho;
-        }
-        for (a, s) in self.implicit_per_mass.iter_mut().zip(&self.implicit) {
-            *a = s * inv_rho;
+        // Only the disk cells carry a source; the others stay 0.
+        for (i, &c) in self.disk_cells.iter().enumerate() {
+            for k in 0..3 {
+                self.force_per_mass[3 * c + k] = self.disk_source[3 * i + k] * inv_rho;
+            }
+            self.implicit_per_mass[c] = self.disk_implicit[i] * inv_rho;
         }
         let residual = self.solver.step(&CellForcing {
             force: &self.force_per_mass,
@@ -299,11 +321,8 @@ impl Coupled {
                 let normal = disk.frame().normal;
                 let (mut flux, mut area) = (0.0, 0.0);
                 for cell in disk.cells() {
-                    let c = cell.cell;
-                    let u = Vector3::new(
-                        self.velocity[3 * c],
-                        self.velocity[3 * c + 1],
-                        self.velocity[3 * c + 2],
+                    let u = Vector3::from_column_slice(
+                        &self.disk_velocity[3 * cell.slot..3 * cell.slot + 3],
                     );
                     flux += u.dot(&normal) * cell.area;
                     area += cell.area;
@@ -354,13 +373,7 @@ impl Coupled {
             converged = self.quiet_run >= WINDOW && self.trims_converged();
         }
         // The returned sources and loads belong to the final velocity field.
-        self.solver.cell_velocity(&mut self.velocity);
-        self.model.compute_sources(
-            &self.velocity,
-            None,
-            &mut self.source,
-            Some(&mut self.implicit),
-        )?;
+        self.compute_sources()?;
         Ok(Outcome {
             iterations: self.history.len(),
             converged,

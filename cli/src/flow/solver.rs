@@ -201,17 +201,30 @@ impl FlowSolver {
 
     /// Cell-centre velocities (3n interleaved): the mean of each cell's two faces.
     pub fn cell_velocity(&self, out: &mut [Real]) {
+        out.par_chunks_mut(3)
+            .enumerate()
+            .for_each(|(c, v)| self.centre_velocity(c, v));
+    }
+
+    /// Cell-centre velocities of the listed cells (3 per cell, in the list's order).
+    pub fn cell_velocity_at(&self, cells: &[usize], out: &mut [Real]) {
+        out.par_chunks_mut(3)
+            .zip(cells.par_iter())
+            .with_min_len(1024)
+            .for_each(|(v, &c)| self.centre_velocity(c, v));
+    }
+
+    /// The velocity at the centre of cell `c`: the mean of its two faces per component.
+    fn centre_velocity(&self, c: usize, v: &mut [Real]) {
         let dims = self.grid.dims();
         let [nx, ny, _] = dims;
-        out.par_chunks_mut(3).enumerate().for_each(|(c, v)| {
-            let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
-            for (d, comp) in self.u.iter().enumerate() {
-                let lo = face_index(dims, d, [i, j, k]);
-                let mut hi_q = [i, j, k];
-                hi_q[d] += 1;
-                v[d] = 0.5 * (comp[lo] + comp[face_index(dims, d, hi_q)]);
-            }
-        });
+        let (i, j, k) = (c % nx, (c / nx) % ny, c / (nx * ny));
+        for (d, comp) in self.u.iter().enumerate() {
+            let lo = face_index(dims, d, [i, j, k]);
+            let mut hi_q = [i, j, k];
+            hi_q[d] += 1;
+            v[d] = 0.5 * (comp[lo] + comp[face_index(dims, d, hi_q)]);
+        }
     }
 
     /// One pseudo-time step with the given cell forcing.

@@ -4,8 +4,10 @@
  * Once (first call): create the vbm model from VBM_CONFIG (environment variable, default
  * "rotor.json" in the run folder), set the MPI sum on Code_Saturne's communicator, register the
  * cells of this rank (centres, volumes, and bounding boxes for a floating disk).
- * Each call for the velocity: pass the cell velocities, get the source per unit volume S and
- * the implicit coefficient a = d(S.n)/d(u.n) <= 0, and add, per cell of volume V,
+ * Then ask vbm once for its disk cells (the sparse path: the cost of a call does not grow with
+ * the mesh; ask again if a disk moves). Each call for the velocity: pass the disk cells'
+ * velocities and densities, get their source per unit volume S and the implicit coefficient
+ * a = d(S.n)/d(u.n) <= 0, and add, per disk cell of volume V,
  *     st_exp += V (S - a n (n.u)),   st_imp += V a n n^T
  * (the linearised source; Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp).
  * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration.
@@ -38,7 +40,9 @@
 BEGIN_C_DECLS
 
 static vbm_model *model = NULL;
-static double *velocity = NULL, *source = NULL, *implicit_coeff = NULL;
+/* The disk cells (vbm_model_disk_cells) and their velocity, density, source, implicit term. */
+static size_t n_disk = 0, *disk_cells = NULL;
+static double *velocity = NULL, *density = NULL, *source = NULL, *implicit_coeff = NULL;
 /* Wall time spent in this function (vbm's share of an iteration) [s]; setup excluded. */
 static double vbm_seconds = 0.0;
 
@@ -111,10 +115,15 @@ static void setup(void)
   check(vbm_model_set_cell_boxes(model, (size_t)n, lo, hi), "set_cell_boxes");
   BFT_FREE(lo);
   BFT_FREE(hi);
-  BFT_MALLOC(velocity, 3 * n, double);
-  BFT_MALLOC(source, 3 * n, double);
-  BFT_MALLOC(implicit_coeff, n, double);
-  bft_printf("vbm %s: %ld cells registered on this rank\n", vbm_version(), (long)n);
+  check(vbm_model_disk_cell_count(model, &n_disk), "disk_cell_count");
+  BFT_MALLOC(disk_cells, n_disk, size_t);
+  check(vbm_model_disk_cells(model, disk_cells, n_disk), "disk_cells");
+  BFT_MALLOC(velocity, 3 * n_disk, double);
+  BFT_MALLOC(density, n_disk, double);
+  BFT_MALLOC(source, 3 * n_disk, double);
+  BFT_MALLOC(implicit_coeff, n_disk, double);
+  bft_printf("vbm %s: %ld cells registered on this rank, %ld in the disks\n", vbm_version(), (long)n,
+             (long)n_disk);
 }
 
 static void report(void)
@@ -150,14 +159,17 @@ cs_user_source_terms(cs_domain_t  *domain,
   if (model == NULL) setup();
   const double start = cs_timer_wtime();
 
-  const cs_lnum_t n = cs_glob_mesh->n_cells;
   const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;
   const cs_real_3_t *u = (const cs_real_3_t *)CS_F_(vel)->val;
-  for (cs_lnum_t c = 0; c < n; c++)
-    for (int k = 0; k < 3; k++) velocity[3 * c + k] = u[c][k];
   const cs_real_t *rho = CS_F_(rho)->val;
-  check(vbm_model_compute_sources(model, (size_t)n, velocity, rho, source, implicit_coeff),
-        "compute_sources");
+  for (size_t i = 0; i < n_disk; i++) {
+    const size_t c = disk_cells[i];
+    for (int k = 0; k < 3; k++) velocity[3 * i + k] = u[c][k];
+    density[i] = rho[c];
+  }
+  check(vbm_model_compute_sources_sparse(model, n_disk, disk_cells, velocity, density, source,
+                                         implicit_coeff),
+        "compute_sources_sparse");
 
   /* The implicit term acts along the disk normal, as the rotor stands now (one rotor). */
   vbm_rotor_state state;
@@ -165,11 +177,12 @@ cs_user_source_terms(cs_domain_t  *domain,
   const double *nv = state.normal;
   cs_real_3_t *exp3 = (cs_real_3_t *)st_exp;
   cs_real_33_t *imp33 = (cs_real_33_t *)st_imp;
-  for (cs_lnum_t c = 0; c < n; c++) {
-    const double a = implicit_coeff[c];
+  for (size_t d = 0; d < n_disk; d++) {
+    const size_t c = disk_cells[d];
+    const double a = implicit_coeff[d];
     const double un = nv[0] * u[c][0] + nv[1] * u[c][1] + nv[2] * u[c][2];
     for (int i = 0; i < 3; i++) {
-      exp3[c][i] += vol[c] * (source[3 * c + i] - a * nv[i] * un);
+      exp3[c][i] += vol[c] * (source[3 * d + i] - a * nv[i] * un);
       for (int j = 0; j < 3; j++) imp33[c][i][j] += vol[c] * a * nv[i] * nv[j];
     }
   }

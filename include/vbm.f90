@@ -21,6 +21,8 @@ module vbm
      real(c_double) :: centre(3), normal(3)
      ! Since vbm 0.2: flapping and in-plane hub forces.
      real(c_double) :: beta0_deg, beta1c_deg, beta1s_deg, h_force, y_force
+     ! Since vbm 0.3: mean speed of the air through the disk against the normal [m/s].
+     real(c_double) :: inflow
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &

@@ -16,9 +16,9 @@
 #include <stddef.h>
 #include <stdint.h>
 #define VBM_VERSION_MAJOR 0
-#define VBM_VERSION_MINOR 2
+#define VBM_VERSION_MINOR 3
 #define VBM_VERSION_PATCH 0
-#define VBM_VERSION_STRING "0.2.0"
+#define VBM_VERSION_STRING "0.3.0"
 
 
 // Success.
@@ -124,6 +124,9 @@ typedef struct vbm_rotor_state {
   double h_force;
   // In-plane hub force Y along y' [N].
   double y_force;
+  // Since 0.3: mean speed of the air through the disk against the normal,
+  // Σ ΔS (−u·n) / Σ ΔS over the velocities passed (flight speed + induced velocity) [m/s].
+  double inflow;
 } vbm_rotor_state;
 
 #ifdef __cplusplus

@@ -3,7 +3,7 @@
 #   PREFIX/lib/libvbm.so.VERSION (soname libvbm.so.MAJOR, both linked), PREFIX/lib/libvbm.a, PREFIX/include/vbm.h, PREFIX/include/vbm.f90,
 #   PREFIX/lib/pkgconfig/vbm.pc, PREFIX/lib/cmake/vbm/vbmConfig{,Version}.cmake
 # Then:  cc host.c $(pkg-config --cflags --libs vbm)
-#   or, in CMake:  find_package(vbm 0.2 REQUIRED)  target_link_libraries(host vbm::vbm)
+#   or, in CMake:  find_package(vbm 0.3 REQUIRED)  target_link_libraries(host vbm::vbm)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 prefix=${1:-/usr/local}

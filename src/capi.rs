@@ -113,6 +113,9 @@ pub struct vbm_rotor_state {
     pub h_force: f64,
     /// In-plane hub force Y along y' [N].
     pub y_force: f64,
+    /// Since 0.3: mean speed of the air through the disk against the normal,
+    /// Σ ΔS (−u·n) / Σ ΔS over the velocities passed (flight speed + induced velocity) [m/s].
+    pub inflow: f64,
 }
 
 thread_local! {
@@ -786,6 +789,7 @@ unsafe fn write_rotor_state(
         beta1s_deg: s.flapping.sin.to_degrees(),
         h_force: l.h_force,
         y_force: l.y_force,
+        inflow: l.inflow,
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

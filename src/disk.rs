@@ -7,6 +7,7 @@ use std::f64::consts::TAU;
 use serde::Serialize;
 
 use crate::config::CoveragePolicy;
+use crate::coupling::{columns, Columns};
 use crate::error::{Error, Result};
 use crate::frames::DiskFrame;
 use crate::locate::CellGeometry;
@@ -129,6 +130,8 @@ pub struct Disk {
     frame: DiskFrame,
     cells: Vec<DiskCell>,
     coverage: Option<Coverage>,
+    /// The host cells each disk cell reads and loads beyond itself (none: only itself).
+    columns: Option<Columns>,
 }
 
 impl Disk {
@@ -138,6 +141,7 @@ impl Disk {
             frame,
             cells: Vec::new(),
             coverage: None,
+            columns: None,
         }
     }
 
@@ -149,6 +153,21 @@ impl Disk {
     /// The located cells, sorted by host cell index (each at most once).
     pub fn cells(&self) -> &[DiskCell] {
         &self.cells
+    }
+
+    /// The host cells each disk cell reads and loads beyond itself, for a rotor whose coupling
+    /// spreads its forces or reads the velocity at the plane (none: each only itself).
+    pub fn columns(&self) -> Option<&Columns> {
+        self.columns.as_ref()
+    }
+
+    /// Every host cell the disk reads or loads, each at least once.
+    pub fn host_cells(&self) -> impl Iterator<Item = usize> + '_ {
+        let beyond = self
+            .columns
+            .iter()
+            .flat_map(|c| c.entries().map(|e| e.cell));
+        self.cells.iter().map(|c| c.cell).chain(beyond)
     }
 
     /// Coverage of the disk by this rank's cells, or after the reduction by all ranks' (none
@@ -167,6 +186,11 @@ impl Disk {
                 .find(|(_, &c)| c == cell.cell)
                 .expect("the merged list holds every disk cell");
             cell.slot = slot;
+        }
+        for entry in self.columns.iter_mut().flat_map(Columns::entries_mut) {
+            entry.slot = merged
+                .binary_search(&entry.cell)
+                .expect("the merged list holds every read and loaded cell");
         }
     }
 
@@ -268,6 +292,16 @@ impl Disk {
                 area: cells.iter().map(|d| d.area).sum(),
                 annulus_area: std::f64::consts::PI * (tip * tip - root * root),
             });
+        }
+        if !rotor.coupling.is_cell_only() {
+            disk.columns = Some(columns(
+                &rotor.coupling,
+                &disk.frame,
+                tip,
+                &cells,
+                centres,
+                volumes,
+            ));
         }
         disk.cells = cells;
         Ok(disk)

@@ -7,6 +7,7 @@
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
+use crate::coupling;
 use crate::disk::{Disk, DiskCell};
 use crate::loads::{PartialSums, RotorLoads};
 use crate::math::{vector_at, Real, Vector3};
@@ -102,10 +103,17 @@ pub(crate) enum Layout {
 
 impl Layout {
     /// Where the arrays hold disk cell `cell`.
+    #[inline]
     pub fn index(self, cell: &DiskCell) -> usize {
+        self.pick(cell.cell, cell.slot)
+    }
+
+    /// Where the arrays hold the host cell `cell` at `slot` of the merged disk-cell list.
+    #[inline]
+    pub fn pick(self, cell: usize, slot: usize) -> usize {
         match self {
-            Layout::Dense => cell.cell,
-            Layout::Sparse => cell.slot,
+            Layout::Dense => cell,
+            Layout::Sparse => slot,
         }
     }
 }
@@ -144,6 +152,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
         ..
     } = evaluation;
     let normal = disk.frame().normal;
+    let columns = disk.columns();
     let hinge_offset = rotor.flap.is_computed().then_some(rotor.flap.hinge_offset);
     pool.install(|| {
         forces
@@ -157,7 +166,12 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
                 for (i, cell) in cells.iter().enumerate() {
                     let at = flow.layout.index(cell);
                     let rho = (flow.density)(at);
-                    let u = vector_at(flow.velocity, at);
+                    let u = match columns {
+                        None => vector_at(flow.velocity, at),
+                        Some(columns) => coupling::velocity(columns.reads(k * CHUNK + i), |e| {
+                            vector_at(flow.velocity, flow.layout.pick(e.cell, e.slot))
+                        }),
+                    };
                     let valid = u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0;
                     if !valid {
                         summary.bad_input = summary.bad_input.or(Some(k * CHUNK + i));
@@ -175,7 +189,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
                         &result.force,
                         (result.record.dt, result.record.dq),
                         hinge_offset,
-                        rho,
+                        (rho, -u.dot(&normal)),
                     );
                     summary.clamps.record(result.clamped);
                     forces[i] = result.force;

@@ -33,6 +33,7 @@ pub mod airfoil;
 pub mod blade;
 pub mod capi;
 pub mod config;
+pub mod coupling;
 pub mod disk;
 pub mod error;
 mod evaluation;

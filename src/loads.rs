@@ -21,7 +21,7 @@ use crate::math::{Real, Vector3};
 use crate::rotor::Rotor;
 
 /// Number of values in a rotor's partial sums as they cross ranks ([`PartialSums::to_array`]).
-pub const PARTIAL_SUMS: usize = 16;
+pub const PARTIAL_SUMS: usize = 17;
 
 /// Propeller-style coefficients (n in rev/s, D = 2R).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -82,6 +82,9 @@ pub struct RotorLoads {
     pub disk_cells: Real,
     /// Σ ΔS over the disk cells \[m²].
     pub disk_area: Real,
+    /// Mean speed of the air through the disk against n, Σ ΔS (−u·n) / Σ ΔS, from the
+    /// velocities the host passed [m/s]: the axial flight speed plus the induced velocity.
+    pub inflow: Real,
 }
 
 /// The sums a rotor's loads are made of, so that parallel hosts can add them across ranks.
@@ -105,12 +108,15 @@ pub struct PartialSums {
     /// N_b times one blade's normal-force harmonics: Σ dT' N_bΔS/(2πr) × (1, 2cos ψ, 2sin ψ)
     /// \[N]; summed for computed flapping only.
     pub flap_shear: [Real; 3],
+    /// Σ ΔS (−u·n): the volume flow through the disk against n [m³/s].
+    pub inflow_area: Real,
 }
 
 impl PartialSums {
     /// Adds one disk cell: its force on the blades `force` \[N], the normal and in-plane forces
-    /// per unit span `dt`, `dq` [N/m] of one blade, at density `rho`; with `hinge_offset` (eR
-    /// \[m], computed flapping only) the flap sums too.
+    /// per unit span `dt`, `dq` [N/m] of one blade, at density `rho` and with the air crossing
+    /// the disk at `inflow` = −u·n [m/s]; with `hinge_offset` (eR \[m], computed flapping only)
+    /// the flap sums too.
     #[inline]
     pub fn add_cell(
         &mut self,
@@ -118,7 +124,7 @@ impl PartialSums {
         force: &Vector3,
         (dt, dq): (Real, Real),
         hinge_offset: Option<Real>,
-        rho: Real,
+        (rho, inflow): (Real, Real),
     ) {
         if let Some(offset) = hinge_offset {
             let shear = dt * cell.share;
@@ -135,6 +141,7 @@ impl PartialSums {
         self.density_area += rho * cell.area;
         self.area += cell.area;
         self.cells += 1.0;
+        self.inflow_area += inflow * cell.area;
     }
 
     /// Adds another set of sums.
@@ -145,6 +152,7 @@ impl PartialSums {
         self.density_area += other.density_area;
         self.area += other.area;
         self.cells += other.cells;
+        self.inflow_area += other.inflow_area;
         for k in 0..3 {
             self.flap_moment[k] += other.flap_moment[k];
             self.flap_shear[k] += other.flap_shear[k];
@@ -152,7 +160,7 @@ impl PartialSums {
     }
 
     /// The sums in the fixed order they are reduced across ranks: force (3), moment (3),
-    /// torque, Σ ρΔS, Σ ΔS, cell count, flap moment (3), flap shear (3).
+    /// torque, Σ ρΔS, Σ ΔS, cell count, flap moment (3), flap shear (3), Σ ΔS(−u·n).
     pub fn to_array(&self) -> [Real; PARTIAL_SUMS] {
         let (f, m, a, b) = (self.force, self.moment, self.flap_moment, self.flap_shear);
         [
@@ -172,6 +180,7 @@ impl PartialSums {
             b[0],
             b[1],
             b[2],
+            self.inflow_area,
         ]
     }
 
@@ -186,6 +195,7 @@ impl PartialSums {
             cells: s[9],
             flap_moment: [s[10], s[11], s[12]],
             flap_shear: [s[13], s[14], s[15]],
+            inflow_area: s[16],
         }
     }
 }
@@ -269,5 +279,10 @@ pub fn finish(
         density,
         disk_cells: sums.cells,
         disk_area: sums.area,
+        inflow: if sums.area > 0.0 {
+            sums.inflow_area / sums.area
+        } else {
+            0.0
+        },
     }
 }

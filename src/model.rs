@@ -11,7 +11,7 @@ use rayon::prelude::*;
 use crate::airfoil::ClampCounts;
 use crate::blade::{Flapping, Pitch};
 use crate::config::{Config, Source};
-use crate::disk::{Disk, DiskCell, Selection};
+use crate::disk::{Disk, Selection};
 use crate::error::{Error, Result};
 use crate::evaluation::{evaluate, Evaluation, Flow, Layout, Summary};
 use crate::flap::FLAP_LIMIT;
@@ -226,11 +226,7 @@ impl Model {
 
     /// Merges the disks' cells into `disk_cells` and gives each disk cell its slot there.
     fn index_disk_cells(&mut self) {
-        let mut merged: Vec<usize> = self
-            .disks
-            .iter()
-            .flat_map(|d| d.cells().iter().map(|c| c.cell))
-            .collect();
+        let mut merged: Vec<usize> = self.disks.iter().flat_map(Disk::host_cells).collect();
         merged.sort_unstable();
         merged.dedup();
         for disk in &mut self.disks {
@@ -701,6 +697,24 @@ impl Model {
                 imp.fill(0.0);
             }
             for (disk, evaluation) in rotors() {
+                if let Some(columns) = disk.columns() {
+                    let targets = columns.targets();
+                    let at = |t: &crate::coupling::Entry| layout.pick(t.cell, t.slot);
+                    let lo = targets.partition_point(|t| at(t) < first);
+                    let hi = targets.partition_point(|t| at(t) < end);
+                    for t in &targets[lo..hi] {
+                        let (c, force) = (at(t) - first, &evaluation.forces[t.from]);
+                        for k in 0..3 {
+                            source[3 * c + k] -= force[k] * t.weight;
+                        }
+                    }
+                    if let Some(imp) = implicit.as_deref_mut() {
+                        for t in &targets[lo..hi] {
+                            imp[at(t) - first] += evaluation.implicit[t.from] * t.implicit_weight;
+                        }
+                    }
+                    continue;
+                }
                 let cells = disk.cells();
                 let lo = cells.partition_point(|d| layout.index(d) < first);
                 let hi = cells.partition_point(|d| layout.index(d) < end);
@@ -915,20 +929,14 @@ fn check_summary(
     density: Option<&[Real]>,
 ) -> Result<()> {
     if let Some(k) = summary.bad_input {
-        return Err(bad_input(
-            rotor,
-            &disk.cells()[k],
-            layout,
-            velocity,
-            density,
-        ));
+        return Err(bad_input(rotor, disk, k, layout, velocity, density));
     }
     if let Some(k) = summary.non_finite {
         let cell = &disk.cells()[k];
         let i = layout.index(cell);
         return Err(Error::Input(format!(
             "the source of {} is not finite (velocity {:?}); nothing was written",
-            cell_name(rotor, cell, layout),
+            cell_name(rotor, cell.cell, cell.slot, layout),
             &velocity[3 * i..3 * i + 3]
         )));
     }
@@ -936,39 +944,48 @@ fn check_summary(
 }
 
 /// "cell c (in the disk of rotor …)", in the sparse layout also naming the entry that holds it.
-fn cell_name(rotor: &Rotor, cell: &DiskCell, layout: Layout) -> String {
+fn cell_name(rotor: &Rotor, cell: usize, slot: usize, layout: Layout) -> String {
     match layout {
-        Layout::Dense => format!(
-            "cell {} (in the disk of rotor \"{}\")",
-            cell.cell, rotor.name
-        ),
+        Layout::Dense => format!("cell {cell} (in the disk of rotor \"{}\")", rotor.name),
         Layout::Sparse => format!(
-            "cell {} (sparse entry {}, in the disk of rotor \"{}\")",
-            cell.cell, cell.slot, rotor.name
+            "cell {cell} (sparse entry {slot}, in the disk of rotor \"{}\")",
+            rotor.name
         ),
     }
 }
 
-/// The error for the first bad input value at disk cell `cell` of `rotor`.
+/// The error for the first bad input value read for disk cell `k` of `rotor`: a velocity of a
+/// cell it reads (itself, or its column's cells at the plane), else its density.
 fn bad_input(
     rotor: &Rotor,
-    cell: &DiskCell,
+    disk: &Disk,
+    k: usize,
     layout: Layout,
     velocity: &[Real],
     density: Option<&[Real]>,
 ) -> Error {
-    let i = layout.index(cell);
-    let name = cell_name(rotor, cell, layout);
-    let u = &velocity[3 * i..3 * i + 3];
-    if let Some(k) = u.iter().position(|v| !v.is_finite()) {
-        return Error::Input(format!(
-            "velocity of {name} has {} component {}; nothing was written",
-            ["x", "y", "z"][k],
-            u[k]
-        ));
+    let cell = &disk.cells()[k];
+    let own = [(cell.cell, cell.slot)];
+    let reads: Vec<(usize, usize)> = match disk.columns() {
+        Some(columns) => columns.reads(k).iter().map(|e| (e.cell, e.slot)).collect(),
+        None => own.to_vec(),
+    };
+    for (c, slot) in reads.into_iter().chain(own) {
+        let i = layout.pick(c, slot);
+        let u = &velocity[3 * i..3 * i + 3];
+        if let Some(axis) = u.iter().position(|v| !v.is_finite()) {
+            return Error::Input(format!(
+                "velocity of {} has {} component {}; nothing was written",
+                cell_name(rotor, c, slot, layout),
+                ["x", "y", "z"][axis],
+                u[axis]
+            ));
+        }
     }
+    let i = layout.index(cell);
     let rho = density.map_or(Real::NAN, |d| d[i]);
     Error::Input(format!(
-        "density of {name} is {rho}; it must be finite and > 0; nothing was written"
+        "density of {} is {rho}; it must be finite and > 0; nothing was written",
+        cell_name(rotor, cell.cell, cell.slot, layout)
     ))
 }

@@ -12,6 +12,7 @@ use crate::airfoil::format;
 use crate::airfoil::Airfoil;
 use crate::blade::{Blade, Flapping, Pitch, Station};
 use crate::config::{DiskMode, LoadingKind, RotorConfig, TipLossModel};
+use crate::coupling::Coupling;
 use crate::disk::Selection;
 use crate::error::{Error, Result};
 use crate::flap::{FlapModel, FlapSettings};
@@ -77,6 +78,8 @@ pub struct Rotor {
     pub(crate) trim: TrimSettings,
     /// How the disk is loaded.
     pub(crate) loading: Loading,
+    /// How its forces and velocities meet the host's cells.
+    pub(crate) coupling: Coupling,
 }
 
 /// How a rotor's disk is loaded.
@@ -255,6 +258,10 @@ impl Rotor {
                 (DiskMode::Embedded, None) => Selection::Slab(config.coverage),
             },
             twist_reference,
+            coupling: Coupling {
+                spread_cells: config.coupling.spread_cells,
+                velocity: config.coupling.velocity,
+            },
             loading: match (config.loading, &config.prescribed) {
                 (LoadingKind::Prescribed, Some(p)) => match p.uniform_ct {
                     Some(ct) => Loading::UniformCt(ct),

@@ -117,6 +117,8 @@ fn reference() -> Vec<(&'static str, f64)> {
     }
     let s = model.rotor_state(0).unwrap();
     assert_eq!(model.disk(0).unwrap().frame().normal.z, 1.0);
+    // Air at 2 m/s along −n everywhere: the mean inflow is exactly that.
+    assert_eq!(s.loads.inflow, 2.0);
     vec![
         ("thrust", s.loads.thrust),
         ("torque", s.loads.torque),
@@ -125,6 +127,7 @@ fn reference() -> Vec<(&'static str, f64)> {
         ("disk_area", s.loads.disk_area),
         ("normal_z", 1.0),
         ("beta0", s.flapping.coning.to_degrees()),
+        ("inflow", s.loads.inflow),
     ]
 }
 
@@ -377,7 +380,7 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
     let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (output, sources) in &results[1..] {
         // Totals are sums in a different order on more ranks: equal to round-off (1e-12).
-        for key in ["thrust", "torque", "ct", "collective", "beta0"] {
+        for key in ["thrust", "torque", "ct", "collective", "beta0", "inflow"] {
             let (a, b) = (value(serial, key), value(output, key));
             assert!(
                 (a - b).abs() <= 1e-12 * a.abs(),

@@ -488,6 +488,9 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
         coupled.history(),
     )?;
     let solver = coupled.solver();
+    let (velocity, pressure) = (coupled.velocity(), coupled.pressure());
+    files.push(dir.join("axis.csv"));
+    write_axis_csv(files.last().expect("pushed"), coupled, &velocity, &pressure)?;
     files.push(dir.join("flow.vtk"));
     vtk::write_rectilinear(
         files.last().expect("pushed"),
@@ -497,12 +500,12 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
             Field {
                 name: "velocity",
                 components: 3,
-                values: &coupled.velocity(),
+                values: &velocity,
             },
             Field {
                 name: "pressure",
                 components: 1,
-                values: &coupled.pressure(),
+                values: &pressure,
             },
             Field {
                 name: "source",
@@ -545,6 +548,53 @@ fn write_flow(coupled: &Coupled, summary: &mut RunSummary, dir: &Path) -> Result
         .files
         .extend(files.iter().map(|f| f.display().to_string()));
     Ok(())
+}
+
+/// Writes, per rotor, the flow along its axis through the hub: at every half cell of the core
+/// grid, the distance s from the hub along n [m], the point, the speed of the air against n
+/// (−u·n, the inflow) [m/s] and the pressure [Pa], trilinear between cell centres.
+fn write_axis_csv(
+    path: &Path,
+    coupled: &Coupled,
+    velocity: &[Real],
+    pressure: &[Real],
+) -> Result<()> {
+    let grid = &coupled.solver().grid;
+    let step = 0.5
+        * grid
+            .axes
+            .iter()
+            .flat_map(|a| (0..a.cells()).map(|i| a.width(i)))
+            .fold(Real::INFINITY, Real::min);
+    let mut text = String::from("rotor,s_m,x_m,y_m,z_m,inflow_m_s,pressure_pa\n");
+    let model = coupled.model();
+    for (i, rotor) in model.rotors().iter().enumerate() {
+        let frame = model.disk(i).expect("in range").frame();
+        let at = |s: Real| {
+            let x = frame.centre + frame.normal * s;
+            let point = [x.x, x.y, x.z];
+            let u = grid.interpolate(velocity, 3, point)?;
+            let p = grid.interpolate(pressure, 1, point)?;
+            let inflow = -(u[0] * frame.normal.x + u[1] * frame.normal.y + u[2] * frame.normal.z);
+            Some((point, inflow, p[0]))
+        };
+        // From the upstream end of the grid to the downstream one.
+        let first = (1..)
+            .take_while(|k| at(-(*k as Real) * step).is_some())
+            .count() as i64;
+        for k in -first.. {
+            let s = k as Real * step;
+            let Some((x, inflow, p)) = at(s) else { break };
+            text.push_str(&format!(
+                "{},{s},{},{},{},{inflow},{p}\n",
+                rotor.name(),
+                x[0],
+                x[1],
+                x[2]
+            ));
+        }
+    }
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
 }
 
 /// `path` with `.` and `dir/..` removed (lexically, as printed to the user: `examples/../out`

@@ -6,7 +6,7 @@ use crate::error::{Error, Result};
 use crate::flow::ConvergenceRecord;
 
 /// Writes the flow solver's convergence history: iteration, residuals, pressure iterations,
-/// load change, then thrust [N], CT, torque [N·m] and mean inflow u·n [m/s] of each rotor
+/// load change, then thrust [N], CT, torque [N·m] and mean inflow −u·n [m/s] of each rotor
 /// (columns named after it).
 pub fn write_convergence_csv(
     path: &Path,

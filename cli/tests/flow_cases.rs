@@ -62,6 +62,13 @@ fn actuator_disk(cells_per_radius: f64) -> (f64, f64) {
         area += record.area;
     }
     assert!((area - PI).abs() < 1e-9, "disk area {area}");
+    // The rotor's own mean inflow is the same average (plus the flight speed).
+    let inflow = model.rotor_state(0).unwrap().loads.inflow;
+    assert!(
+        (inflow - 2.0 - sum / area).abs() < 1e-12,
+        "inflow {inflow} vs {}",
+        2.0 + sum / area
+    );
     // Far wake: on the axis 4 R downstream.
     let grid = &run.solver().grid;
     let (centres, ..) = grid.cell_arrays();

@@ -82,6 +82,8 @@ int main(int argc, char **argv) {
     /* Blade motion (since vbm 0.2): the hinged blades' coning and the in-plane hub force. */
     printf("beta0 %.17g\nbeta1c %.17g\nbeta1s %.17g\nh_force %.17g\ny_force %.17g\n", state.beta0_deg,
            state.beta1c_deg, state.beta1s_deg, state.h_force, state.y_force);
+    /* Since vbm 0.3: the mean speed of the air through the disk against the normal. */
+    printf("inflow %.17g\n", state.inflow);
     vbm_model_destroy(model);
     free(centres);
     free(volumes);

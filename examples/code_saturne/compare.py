@@ -13,7 +13,8 @@ import sys
 config = json.load(open(sys.argv[1]))
 resu = sys.argv[2]
 builtin = json.load(open(sys.argv[3]))["rotors"][0]
-target = config["rotors"][0]["trim"]["target"]["ct"]
+trim = config["rotors"][0].get("trim", {})
+target = trim.get("target", {}).get("ct") if trim.get("mode", "none") != "none" else None
 
 
 def last_row(run, name):
@@ -25,8 +26,9 @@ def rows(run, name):
     return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(open(os.path.join(resu, run, name)))]
 
 
-history = {run: rows(run, "rotor.csv") for run in ("serial", "mpi2")}
-serial, mpi2 = history["serial"][-1], history["mpi2"][-1]
+runs = [run for run in ("serial", "mpi2") if os.path.exists(os.path.join(resu, run, "rotor.csv"))]
+history = {run: rows(run, "rotor.csv") for run in runs}
+serial = history["serial"][-1]
 balance = last_row("serial", "balance.csv")
 failures = []
 keys = ("thrust", "ct", "collective_deg", "torque")
@@ -40,30 +42,32 @@ def difference(a, b):
     return max(abs(a[k] - b[k]) / max(abs(a[k]), 1e-300) for k in keys)
 
 
-# vbm itself: the same flow in (the first iteration) gives the same rotor on any partition.
-first = difference(history["serial"][0], history["mpi2"][0])
-print(f"first iteration (identical flow): serial and 2 ranks differ by {first:.2e}")
-if first > 1e-12:
-    failures.append(f"vbm's loads on the same flow differ between 1 and 2 ranks by {first:.2e} (> 1e-12)")
-# Coupled: Code_Saturne's partitioned linear solvers round differently, and the difference of
-# the flows grows while the steady iteration is not converged.
-growth = [(int(a["iteration"]), difference(a, b)) for a, b in zip(history["serial"], history["mpi2"])]
-for it, d in growth:
-    if d > 1e-10:
-        print(f"the coupled runs first differ by more than 1e-10 at iteration {it} ({d:.2e})")
-        break
-print(f"{'':24}{'serial':>22}{'2 ranks':>22}{'relative difference':>22}")
-for key in keys:
-    a, b = serial[key], mpi2[key]
-    rel = abs(a - b) / max(abs(a), 1e-300)
-    print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}")
-    if rel > partition_tolerance:
-        failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {partition_tolerance:g})")
+if "mpi2" in history:
+    # vbm itself: the same flow in (the first iteration) gives the same rotor on any partition.
+    first = difference(history["serial"][0], history["mpi2"][0])
+    print(f"first iteration (identical flow): serial and 2 ranks differ by {first:.2e}")
+    if first > 1e-12:
+        failures.append(f"vbm's loads on the same flow differ between 1 and 2 ranks by {first:.2e} (> 1e-12)")
+    # Coupled: Code_Saturne's partitioned linear solvers round differently, and the difference of
+    # the flows grows while the steady iteration is not converged.
+    growth = [(int(a["iteration"]), difference(a, b)) for a, b in zip(history["serial"], history["mpi2"])]
+    for it, d in growth:
+        if d > 1e-10:
+            print(f"the coupled runs first differ by more than 1e-10 at iteration {it} ({d:.2e})")
+            break
+    print(f"{'':24}{'serial':>22}{'2 ranks':>22}{'relative difference':>22}")
+    for key in keys:
+        a, b = serial[key], history["mpi2"][-1][key]
+        rel = abs(a - b) / max(abs(a), 1e-300)
+        print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}")
+        if rel > partition_tolerance:
+            failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {partition_tolerance:g})")
 print(f"disk cells {serial['disk_cells']:.0f}, disk area {serial['disk_area']:.6f} m2, trim updates {serial['trim_iterations']:.0f}")
-trim_error = abs(serial["ct"] - target) / target
-print(f"trim: CT {serial['ct']:.8f} against the target {target} ({trim_error:.2e} relative)")
-if trim_error > 1e-4:
-    failures.append(f"the trim missed its CT target by {trim_error:.2e} (> 1e-4)")
+if target is not None:
+    trim_error = abs(serial["ct"] - target) / target
+    print(f"trim: CT {serial['ct']:.8f} against the target {target} ({trim_error:.2e} relative)")
+    if trim_error > 1e-4:
+        failures.append(f"the trim missed its CT target by {trim_error:.2e} (> 1e-4)")
 balance_error = abs(balance["thrust_from_balance"] - serial["thrust"]) / serial["thrust"]
 print(f"momentum balance of the Code_Saturne flow: {balance['thrust_from_balance']:.3f} N "
       f"(momentum flux {balance['momentum_flux']:.3f}, pressure {balance['pressure_force']:.3f}); "
@@ -80,8 +84,9 @@ if os.path.exists(norotor):
     print(f"  the same case without the rotor: {bare * 1e3:.1f} ms per iteration (a uniform flow: "
           f"its linear solves converge at once)")
 builtin_error = (serial["thrust"] - builtin["thrust"]) / builtin["thrust"]
-print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['collective_deg']:.4f} deg; "
-      f"Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg ({100 * builtin_error:+.2f} % thrust)")
+print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['collective_deg']:.4f} deg, "
+      f"inflow {builtin['loads']['inflow']:.4f} m/s; Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg, "
+      f"inflow {serial['inflow']:.4f} m/s ({100 * builtin_error:+.2f} % thrust)")
 if failures:
     print("FAILED:\n  " + "\n  ".join(failures))
     sys.exit(1)

@@ -21,6 +21,7 @@ from code_saturne.model.FluidCharacteristicsModel import FluidCharacteristicsMod
 from code_saturne.model.TimeStepModel import TimeStepModel
 from code_saturne.model.LocalizationModel import LocalizationModel, Zone
 from code_saturne.model.Boundary import Boundary
+from code_saturne.model.NumericalParamGlobalModel import NumericalParamGlobalModel
 
 config = json.load(open(sys.argv[1]))
 iterations = int(sys.argv[2])
@@ -54,5 +55,9 @@ inlet.setDirectionChoice("coordinates")
 for k, axis in enumerate("xyz"):
     inlet.setDirection("direction_" + axis, freestream[k] / speed)
 inlet.setVelocity(speed)
+if os.environ.get("VBM_CS_HYDROSTATIC") == "1":
+    # iphydr = 1: the pressure interpolation balances the pressure gradient against the
+    # external forces it knows.
+    NumericalParamGlobalModel(case).setHydrostaticPressure("on")
 case.xmlSaveDocument()
 print(f"{sys.argv[3]}: steady laminar, mu = {viscosity:.6g} Pa s, inlet {freestream} m/s, {iterations} iterations")

@@ -9,7 +9,9 @@
 # Needs the Debian packages code-saturne-bin, code-saturne-data, code-saturne-include (and
 # Open MPI). Work folder: $VBM_CS_WORK, default target/code_saturne (Code_Saturne rewrites its XML in place, so the
 # case is created there, never in this tracked folder). VBM_CS_NO_ROTOR=1 also runs the case
-# without the rotor to time what vbm adds.
+# without the rotor to time what vbm adds. VBM_CS_CASE: another rotor case (default rotor.json
+# here); VBM_CS_SERIAL_ONLY=1 skips the 2-rank run; VBM_CS_HYDROSTATIC=1 turns on Code_Saturne's
+# hydrostatic pressure (iphydr) setting.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -24,7 +26,7 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_
 echo "== building libvbm"
 (cd "$root" && cargo build --release --lib --quiet)
 export VBM_INCLUDE="$root/include" VBM_LIB="$root/target/release"
-export VBM_CONFIG="$here/rotor.json"
+export VBM_CONFIG="${VBM_CS_CASE:-$here/rotor.json}"
 
 echo "== creating the case in $work"
 rm -rf "$work"
@@ -39,7 +41,7 @@ import json, os, sys
 case = json.load(open(sys.argv[1]))
 base = os.path.dirname(os.path.abspath(sys.argv[1]))
 for rotor in case["rotors"]:
-    rotor["airfoils"] = {k: os.path.join(base, v) for k, v in rotor["airfoils"].items()}
+    rotor["airfoils"] = {k: os.path.join(base, v) for k, v in rotor.get("airfoils", {}).items()}
 case["flow"]["grid"]["cells_per_radius"] = float(sys.argv[2])
 json.dump(case, open(sys.argv[3], "w"), indent=2)
 PY
@@ -59,8 +61,10 @@ run() { # run ID NPROCS
 
 echo "== Code_Saturne, serial"
 run serial 1
-echo "== Code_Saturne, 2 ranks"
-run mpi2 2
+if [ "${VBM_CS_SERIAL_ONLY:-0}" != 1 ]; then
+  echo "== Code_Saturne, 2 ranks"
+  run mpi2 2
+fi
 if [ "${VBM_CS_NO_ROTOR:-0}" = 1 ]; then
   echo "== Code_Saturne, serial, without the rotor"
   VBM_DISABLE=1 run norotor 1

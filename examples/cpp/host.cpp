@@ -55,6 +55,8 @@ int main(int argc, char **argv) {
                     state.collective_deg);
         std::printf("disk_area %.17g\nnormal_z %.17g\n", state.disk_area, state.normal[2]);
         std::printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
+        /* Since vbm 0.3: the mean speed of the air through the disk. */
+        std::printf("inflow %.17g\n", state.inflow);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

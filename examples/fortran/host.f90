@@ -113,6 +113,7 @@ program host
   write (*, '(a, es25.17e3)') "normal_z ", state%normal(3)
   write (*, '(a, es25.17e3)') "beta0 ", state%beta0_deg
   write (*, '(a, es25.17e3)') "h_force ", state%h_force
+  write (*, '(a, es25.17e3)') "inflow ", state%inflow
   call vbm_model_destroy(model)
 
 contains

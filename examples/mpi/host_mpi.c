@@ -84,9 +84,9 @@ int main(int argc, char **argv) {
     MPI_Gatherv(source, (int)(3 * n), MPI_DOUBLE, all, counts, offsets, MPI_DOUBLE, 0, comm);
     if (rank == 0) {
         printf("ranks %d\nthrust %.17g\ntorque %.17g\nct %.17g\ncollective %.17g\ndisk_area %.17g\nnormal_z %.17g\n"
-               "disk_cells %llu\nsame_on_all_ranks %d\nbeta0 %.17g\n",
+               "disk_cells %llu\nsame_on_all_ranks %d\nbeta0 %.17g\ninflow %.17g\n",
                size, state.thrust, state.torque, state.ct, state.collective_deg, state.disk_area, state.normal[2],
-               (unsigned long long)state.disk_cells_global, all_same, state.beta0_deg);
+               (unsigned long long)state.disk_cells_global, all_same, state.beta0_deg, state.inflow);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

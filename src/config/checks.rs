@@ -5,6 +5,9 @@ use super::problems::{JsonPath, Problems};
 use super::schema::{BladeConfig, Config, DiskMode, Extrapolation, LoadingKind, RotorConfig};
 use crate::flap::FlapModel;
 
+/// Widest spreading kernel, in disk-cell sizes.
+const MAX_SPREAD_CELLS: f64 = 8.0;
+
 impl Config {
     /// Records every problem of a parsed configuration.
     pub(super) fn check(&self, p: &mut Problems) {
@@ -129,6 +132,13 @@ impl RotorConfig {
             }
         }
         self.check_flapping(at, p);
+        let spread = self.coupling.spread_cells;
+        if !(spread.is_finite() && (0.0..=MAX_SPREAD_CELLS).contains(&spread)) {
+            p.add(
+                &at.key("coupling").key("spread_cells"),
+                format!("must lie in [0, {MAX_SPREAD_CELLS}] (disk-cell sizes), got {spread}"),
+            );
+        }
         let trim = at.key("trim");
         let t = &self.trim;
         if t.update_frequency == 0 {

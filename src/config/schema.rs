@@ -7,6 +7,7 @@ use serde::Deserialize;
 
 use super::reference::{Documented, Table};
 use crate::airfoil::compressibility::Compressibility;
+use crate::coupling::VelocityAt;
 use crate::documented;
 use crate::flap::FlapModel;
 use crate::frames::RotationSense;
@@ -195,7 +196,49 @@ pub struct RotorConfig {
     /// the forces). Default false.
     #[serde(default)]
     pub radial_velocity_in_mach_reynolds: bool,
+    /// How the disk's forces and velocities meet the host's cells: spreading along the normal,
+    /// where the velocity is read. Default: see its keys.
+    #[serde(default)]
+    pub coupling: CouplingConfig,
 }
+}
+
+documented! {
+/// How a disk meets the host's flow ([`crate::coupling`]): each disk cell's force spread along
+/// the disk normal over the cells next to it with the kernel cos²(πd/(2W h)) (h the disk cell's
+/// size V^(1/3), d the distance from the plane; conservative: the total force is unchanged),
+/// and the velocity of its blade element read at the disk plane, linear between the nearest
+/// cells on either side. Collocated hosts need the spreading: a force that jumps from one cell
+/// to the next decouples their pressure and biases the disk cells' velocity.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CouplingConfig {
+    /// Half-width W of the spreading kernel in disk-cell sizes (0: each force stays in its
+    /// disk cell; 2: over the two cells on either side of the plane). Default 0.
+    #[serde(default = "default_spread_cells")]
+    pub spread_cells: f64,
+    /// Where a blade element reads the velocity: "cell" (the disk cell's centre) or "plane"
+    /// (the disk plane). Default "cell".
+    #[serde(default = "default_velocity_at")]
+    pub velocity: VelocityAt,
+}
+}
+
+impl Default for CouplingConfig {
+    fn default() -> Self {
+        CouplingConfig {
+            spread_cells: default_spread_cells(),
+            velocity: default_velocity_at(),
+        }
+    }
+}
+
+fn default_spread_cells() -> f64 {
+    0.0
+}
+
+fn default_velocity_at() -> VelocityAt {
+    VelocityAt::Cell
 }
 
 /// How a rotor disk is loaded.
@@ -536,4 +579,5 @@ pub const TABLES: &[Table] = &[
     TipLossConfig::TABLE,
     TrimConfig::TABLE,
     TrimTarget::TABLE,
+    CouplingConfig::TABLE,
 ];

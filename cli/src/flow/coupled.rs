@@ -8,7 +8,7 @@
 //! 1 % of the tip speed the Caradonna–Tung rotor loses 6 % of its thrust at fixed pitch. The
 //! hover thrust is insensitive to the size of the domain (tested).
 //!
-//! Convergence: every rotor's thrust, torque and mean inflow (area-weighted u·n over the disk)
+//! Convergence: every rotor's thrust, torque and mean inflow (area-weighted −u·n over the disk)
 //! change per iteration, averaged over 20 iterations, by less than the tolerance, for 20
 //! iterations in a row, and every trimmed rotor's latest trim update met its tolerance.
 
@@ -42,7 +42,7 @@ pub struct ConvergenceRecord {
     pub ct: Vec<Real>,
     /// Torque per rotor [N·m].
     pub torque: Vec<Real>,
-    /// Mean inflow per rotor: the area-weighted u·n over its disk cells [m/s].
+    /// Mean inflow per rotor: the area-weighted −u·n over its disk cells ([`vbm::loads::RotorLoads::inflow`]) [m/s].
     pub inflow: Vec<Real>,
 }
 
@@ -217,8 +217,7 @@ impl Coupled {
         let mut direction = vec![0.0; 3 * n];
         for i in (0..model.rotor_count()).rev() {
             let disk = model.disk(i).expect("in range");
-            for cell in disk.cells() {
-                let c = cell.cell;
+            for c in disk.host_cells() {
                 direction[3 * c..3 * c + 3].copy_from_slice(disk.frame().normal.as_slice());
             }
         }
@@ -315,21 +314,7 @@ impl Coupled {
         let thrust: Vec<Real> = (0..rotors).map(|i| state(i).thrust).collect();
         let torque: Vec<Real> = (0..rotors).map(|i| state(i).torque).collect();
         let ct: Vec<Real> = (0..rotors).map(|i| state(i).ct).collect();
-        let inflow: Vec<Real> = (0..rotors)
-            .map(|i| {
-                let disk = self.model.disk(i).expect("in range");
-                let normal = disk.frame().normal;
-                let (mut flux, mut area) = (0.0, 0.0);
-                for cell in disk.cells() {
-                    let u = Vector3::from_column_slice(
-                        &self.disk_velocity[3 * cell.slot..3 * cell.slot + 3],
-                    );
-                    flux += u.dot(&normal) * cell.area;
-                    area += cell.area;
-                }
-                flux / area.max(Real::MIN_POSITIVE)
-            })
-            .collect();
+        let inflow: Vec<Real> = (0..rotors).map(|i| state(i).inflow).collect();
         let load_change = match self.history.len().checked_sub(WINDOW) {
             None => Real::INFINITY,
             Some(earlier) => {

@@ -71,6 +71,34 @@ impl Axis {
     pub fn width(&self, i: usize) -> Real {
         self.faces[i + 1] - self.faces[i]
     }
+
+    /// The two cells whose centres bracket `x` and the weight of the second (linear
+    /// interpolation between centres, held constant beyond the outer centres); `None` outside
+    /// the faces.
+    fn bracket(&self, x: Real) -> Option<(usize, usize, Real)> {
+        let last = self.cells() - 1;
+        if !(self.faces[0] <= x && x <= self.faces[last + 1]) {
+            return None;
+        }
+        // The first cell whose centre lies above x.
+        let (mut above, mut end) = (0, last + 1);
+        while above < end {
+            let mid = (above + end) / 2;
+            if self.centre(mid) <= x {
+                above = mid + 1;
+            } else {
+                end = mid;
+            }
+        }
+        Some(match above {
+            0 => (0, 0, 0.0),
+            a if a > last => (last, last, 0.0),
+            a => {
+                let (lo, hi) = (self.centre(a - 1), self.centre(a));
+                (a - 1, a, (x - lo) / (hi - lo))
+            }
+        })
+    }
 }
 
 /// A rectilinear grid: three axes; cell (i, j, k) has index i + nx (j + ny k).
@@ -100,6 +128,30 @@ impl Grid {
     pub fn cell(&self, i: usize, j: usize, k: usize) -> usize {
         let [nx, ny, _] = self.dims();
         i + nx * (j + ny * k)
+    }
+
+    /// The cell-centre field `values` (`components` per cell) at `point` [m], interpolated
+    /// trilinearly between cell centres; `None` outside the grid.
+    pub fn interpolate(
+        &self,
+        values: &[Real],
+        components: usize,
+        point: [Real; 3],
+    ) -> Option<Vec<Real>> {
+        let [bx, by, bz] = [0, 1, 2].map(|d| self.axes[d].bracket(point[d]));
+        let ((i0, i1, wx), (j0, j1, wy), (k0, k1, wz)) = (bx?, by?, bz?);
+        let mut out = vec![0.0; components];
+        for (k, fz) in [(k0, 1.0 - wz), (k1, wz)] {
+            for (j, fy) in [(j0, 1.0 - wy), (j1, wy)] {
+                for (i, fx) in [(i0, 1.0 - wx), (i1, wx)] {
+                    let c = self.cell(i, j, k);
+                    for (o, v) in out.iter_mut().zip(&values[components * c..]) {
+                        *o += fx * fy * fz * v;
+                    }
+                }
+            }
+        }
+        Some(out)
     }
 
     /// Cell centres (3n interleaved), volumes (n), box minima and maxima (3n each).
@@ -149,4 +201,31 @@ pub(crate) fn face_index(dims: [usize; 3], d: usize, q: [usize; 3]) -> usize {
 pub(crate) fn face_position(dims: [usize; 3], d: usize, index: usize) -> [usize; 3] {
     let f = face_dims(dims, d);
     [index % f[0], (index / f[0]) % f[1], index / (f[0] * f[1])]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A stretched grid reproduces a linear field exactly between the cell centres, holds it
+    /// constant beyond the outer centres, and has no value outside its faces.
+    #[test]
+    fn interpolation_is_exact_for_linear_fields() {
+        let axis = |lo, hi| Axis::stretched(lo, hi, -0.5, 0.5, 0.1, 1.2).unwrap();
+        let grid = Grid {
+            axes: [axis(-3.0, 2.0), axis(-2.0, 2.0), axis(-1.0, 4.0)],
+        };
+        let (centres, ..) = grid.cell_arrays();
+        let field = |x: &[Real]| [1.0 + 2.0 * x[0] - 3.0 * x[1] + 0.5 * x[2], -x[2]];
+        let values: Vec<Real> = centres.chunks(3).flat_map(field).collect();
+        for point in [[0.03, -0.41, 0.27], [1.2, 0.9, -0.6], [-2.1, 1.3, 2.9]] {
+            let got = grid.interpolate(&values, 2, point).unwrap();
+            let want = field(&point);
+            assert!((got[0] - want[0]).abs() < 1e-12 && (got[1] - want[1]).abs() < 1e-12);
+        }
+        let last = grid.axes[0].centre(grid.axes[0].cells() - 1);
+        let beyond = grid.interpolate(&values, 2, [1.99, 0.0, 0.0]).unwrap();
+        assert!((beyond[0] - field(&[last, 0.0, 0.0])[0]).abs() < 1e-12);
+        assert!(grid.interpolate(&values, 2, [2.01, 0.0, 0.0]).is_none());
+    }
 }

@@ -10,7 +10,10 @@
  * a = d(S.n)/d(u.n) <= 0, and add, per disk cell of volume V,
  *     st_exp += V (S - a n (n.u)),   st_imp += V a n n^T
  * (the linearised source; Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp).
- * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration.
+ * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration. At the
+ * last iteration every rank writes the cells next to the rotor axis (centre within 0.75 of
+ * its size of the axis) to axis.csv (axis_<rank>.csv on several ranks): the distance s from the
+ * hub along n, the inflow -u.n and the pressure.
  */
 
 #include "cs_defs.h"
@@ -129,19 +132,47 @@ static void setup(void)
 static void report(void)
 {
   vbm_rotor_state s;
-  check(vbm_model_rotor_state(model, 0, &s), "rotor_state");
+  check(vbm_model_rotor_state_sized(model, 0, &s, sizeof s), "rotor_state");
   if (cs_glob_rank_id > 0) return;
   static FILE *out = NULL;
   if (out == NULL) {
     out = fopen("rotor.csv", "w");
     fprintf(out, "iteration,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
-                 "trim_iterations,disk_cells,disk_area,vbm_seconds\n");
+                 "trim_iterations,disk_cells,disk_area,inflow,vbm_seconds\n");
   }
-  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.6g\n",
+  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.17g,%.6g\n",
           cs_glob_time_step->nt_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
           s.collective_deg, s.trim_residual, (unsigned long long)s.trim_iterations,
-          (unsigned long long)s.disk_cells_global, s.disk_area, vbm_seconds);
+          (unsigned long long)s.disk_cells_global, s.disk_area, s.inflow, vbm_seconds);
   fflush(out);
+}
+
+/* The cells next to the axis of the rotor with hub `centre` and normal `nv`: s, -u.n, p. */
+static void write_axis(const double centre[3], const double nv[3])
+{
+  char name[64];
+  if (cs_glob_n_ranks > 1)
+    snprintf(name, sizeof name, "axis_%d.csv", cs_glob_rank_id);
+  else
+    snprintf(name, sizeof name, "axis.csv");
+  FILE *out = fopen(name, "w");
+  if (out == NULL) return;
+  fprintf(out, "s_m,inflow_m_s,pressure_pa\n");
+  const cs_real_3_t *x = (const cs_real_3_t *)cs_glob_mesh_quantities->cell_cen;
+  const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;
+  const cs_real_3_t *u = (const cs_real_3_t *)CS_F_(vel)->val;
+  const cs_real_t *p = CS_F_(p)->val;
+  for (cs_lnum_t c = 0; c < cs_glob_mesh->n_cells; c++) {
+    double d[3], s = 0.0, off = 0.0, un = 0.0;
+    for (int k = 0; k < 3; k++) {
+      d[k] = x[c][k] - centre[k];
+      s += d[k] * nv[k];
+      un += u[c][k] * nv[k];
+    }
+    for (int k = 0; k < 3; k++) off += (d[k] - s * nv[k]) * (d[k] - s * nv[k]);
+    if (sqrt(off) < 0.75 * cbrt(vol[c])) fprintf(out, "%.17g,%.17g,%.17g\n", s, -un, p[c]);
+  }
+  fclose(out);
 }
 
 void
@@ -173,7 +204,7 @@ cs_user_source_terms(cs_domain_t  *domain,
 
   /* The implicit term acts along the disk normal, as the rotor stands now (one rotor). */
   vbm_rotor_state state;
-  check(vbm_model_rotor_state(model, 0, &state), "rotor_state");
+  check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "rotor_state");
   const double *nv = state.normal;
   cs_real_3_t *exp3 = (cs_real_3_t *)st_exp;
   cs_real_33_t *imp33 = (cs_real_33_t *)st_imp;
@@ -188,6 +219,7 @@ cs_user_source_terms(cs_domain_t  *domain,
   }
   vbm_seconds += cs_timer_wtime() - start;
   report();
+  if (cs_glob_time_step->nt_cur == cs_glob_time_step->nt_max) write_axis(state.centre, nv);
 }
 
 END_C_DECLS

@@ -1,0 +1,245 @@
+//! How a disk meets the host's flow beyond its own cells: each disk cell's force spread along
+//! the disk normal over the host cells next to it (a smooth, conservative kernel), and the
+//! velocity its blade element reads taken at the disk plane (interpolated between the nearest
+//! host cells on either side) rather than at the cell's centre.
+//!
+//! A collocated host (Rhie–Chow face interpolation) cannot balance a force that jumps from one
+//! cell to the next with its pressure gradient: the pressure decouples (a checkerboard) and the
+//! velocity of the loaded cell is biased along the force. Spread over a few cells, the force
+//! is smooth on the host's scale. The disk cell's centre may sit off the disk plane by up to
+//! half a cell, where the axial velocity differs from the disk's by half a cell's gradient; read
+//! at the plane, the blade element sees the disk's velocity to second order.
+//!
+//! For each disk cell i (volume V_i, size h_i = V_i^(1/3)) its column is the host cells j whose
+//! centre projects onto the disk plane within h_i/2 of the projection of i's centre and lies
+//! within a distance D_i of the plane. The force F_i goes to the column's cells with weights
+//! w_ij = K(d_j/(W h_i)) V_j / Σ_j K V_j, K(t) = cos²(πt/2) for |t| < 1 (d_j the signed distance
+//! from the plane, W = `spread_cells`), so Σ_j w_ij = 1: the total force is unchanged. The
+//! implicit coefficient a_i follows the force: a_j = a_i w_ij V_i / V_j (Σ_j a_j V_j = a_i V_i).
+
+use serde::Deserialize;
+
+use crate::disk::DiskCell;
+use crate::frames::DiskFrame;
+use crate::math::{Point3, Real, Vector3};
+
+/// Where a blade element reads the host's velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VelocityAt {
+    /// At the disk cell's centre.
+    Cell,
+    /// At the disk plane: linear between the nearest cells of its column on either side.
+    #[default]
+    Plane,
+}
+
+/// A rotor's coupling to the host flow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Coupling {
+    /// Half-width W of the spreading kernel along the normal, in disk-cell sizes (0: each
+    /// force stays in its disk cell).
+    pub spread_cells: Real,
+    /// Where the blade elements read the velocity.
+    pub velocity: VelocityAt,
+}
+
+impl Coupling {
+    /// Each disk cell on its own: no spreading, the velocity at the cell.
+    pub const CELL: Coupling = Coupling {
+        spread_cells: 0.0,
+        velocity: VelocityAt::Cell,
+    };
+
+    /// True if every disk cell reads and loads only itself.
+    pub fn is_cell_only(&self) -> bool {
+        self.spread_cells == 0.0 && self.velocity == VelocityAt::Cell
+    }
+}
+
+/// A host cell read or loaded on behalf of a disk cell.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Entry {
+    /// Host cell index.
+    pub cell: usize,
+    /// Its place in the model's merged disk-cell list (the sparse arrays).
+    pub slot: usize,
+    /// Weight: of its velocity in the disk cell's, or of the disk cell's force per unit
+    /// volume in its source \[1/m³].
+    pub weight: Real,
+    /// For a loaded cell, the share of the disk cell's implicit coefficient, w V_i / V_j.
+    pub implicit_weight: Real,
+    /// The disk cell (index into the disk) it belongs to.
+    pub from: usize,
+}
+
+/// The columns of a disk: what each disk cell reads, and every loaded host cell.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Columns {
+    /// Disk cell k reads `reads[read_start[k]..read_start[k + 1]]`.
+    read_start: Vec<usize>,
+    reads: Vec<Entry>,
+    /// The loaded cells, sorted by host cell (then by disk cell).
+    targets: Vec<Entry>,
+}
+
+impl Columns {
+    /// What disk cell `k` reads: its velocity is Σ weight × u(cell).
+    #[inline]
+    pub fn reads(&self, k: usize) -> &[Entry] {
+        &self.reads[self.read_start[k]..self.read_start[k + 1]]
+    }
+
+    /// Every loaded host cell with its disk cell and weights, sorted by host cell.
+    pub fn targets(&self) -> &[Entry] {
+        &self.targets
+    }
+
+    /// Every host cell read or loaded, mutable (to set the slots).
+    pub(crate) fn entries_mut(&mut self) -> impl Iterator<Item = &mut Entry> {
+        self.reads.iter_mut().chain(self.targets.iter_mut())
+    }
+
+    /// Every host cell read or loaded.
+    pub(crate) fn entries(&self) -> impl Iterator<Item = &Entry> {
+        self.reads.iter().chain(self.targets.iter())
+    }
+}
+
+/// The spreading kernel K(t) = cos²(πt/2) on |t| < 1.
+fn kernel(t: Real) -> Real {
+    if t.abs() >= 1.0 {
+        0.0
+    } else {
+        (0.5 * std::f64::consts::PI * t).cos().powi(2)
+    }
+}
+
+/// A host cell near the disk: its index, signed distance from the plane and in-plane position.
+struct Candidate {
+    cell: usize,
+    distance: Real,
+    plane: (Real, Real),
+}
+
+/// The columns of the disk cells `cells` of a disk at `frame` (tip radius `tip` \[m]) among the
+/// host's cells (`centres` 3n \[m], `volumes` n \[m³]).
+pub(crate) fn columns(
+    coupling: &Coupling,
+    frame: &DiskFrame,
+    tip: Real,
+    cells: &[DiskCell],
+    centres: &[Real],
+    volumes: &[Real],
+) -> Columns {
+    let size = |c: usize| volumes[c].cbrt();
+    let reach = |h: Real| h * coupling.spread_cells.max(1.5);
+    let in_plane = |x: &Point3| {
+        let d = x - frame.centre;
+        (d.dot(&frame.x_axis), d.dot(&frame.y_axis))
+    };
+    let centre_of = |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
+    let largest = cells.iter().map(|d| size(d.cell)).fold(0.0, Real::max);
+    // The host cells near the disk, bucketed by their in-plane position.
+    let bucket = largest.max(Real::MIN_POSITIVE);
+    let key = |(a, b): (Real, Real)| ((a / bucket).floor() as i64, (b / bucket).floor() as i64);
+    let mut buckets: std::collections::HashMap<(i64, i64), Vec<Candidate>> = Default::default();
+    let (depth, radius) = (reach(largest), tip + largest);
+    for c in 0..volumes.len() {
+        let x = centre_of(c);
+        let distance = (x - frame.centre).dot(&frame.normal);
+        if distance.abs() > depth {
+            continue;
+        }
+        let plane = in_plane(&x);
+        if plane.0.hypot(plane.1) > radius {
+            continue;
+        }
+        buckets.entry(key(plane)).or_default().push(Candidate {
+            cell: c,
+            distance,
+            plane,
+        });
+    }
+    let mut read_start = Vec::with_capacity(cells.len() + 1);
+    let (mut reads, mut targets) = (Vec::new(), Vec::new());
+    let mut column = Vec::new();
+    for (k, disk_cell) in cells.iter().enumerate() {
+        let i = disk_cell.cell;
+        let h = size(i);
+        let own = in_plane(&centre_of(i));
+        column.clear();
+        let (ka, kb) = key(own);
+        for a in ka - 1..=ka + 1 {
+            for b in kb - 1..=kb + 1 {
+                for cand in buckets.get(&(a, b)).into_iter().flatten() {
+                    let off = (cand.plane.0 - own.0).hypot(cand.plane.1 - own.1);
+                    if (off <= 0.5 * h || cand.cell == i) && cand.distance.abs() <= reach(h) {
+                        column.push(cand);
+                    }
+                }
+            }
+        }
+        read_start.push(reads.len());
+        let entry = |cell: usize, weight: Real, implicit_weight: Real| Entry {
+            cell,
+            slot: 0,
+            weight,
+            implicit_weight,
+            from: k,
+        };
+        // The velocity at the plane: linear between the nearest cell on each side.
+        let above = column
+            .iter()
+            .filter(|c| c.distance >= 0.0)
+            .min_by(|a, b| a.distance.total_cmp(&b.distance));
+        let below = column
+            .iter()
+            .filter(|c| c.distance < 0.0)
+            .max_by(|a, b| a.distance.total_cmp(&b.distance));
+        match (coupling.velocity, above, below) {
+            (VelocityAt::Plane, Some(up), Some(down)) => {
+                let span = up.distance - down.distance;
+                reads.push(entry(down.cell, up.distance / span, 0.0));
+                reads.push(entry(up.cell, -down.distance / span, 0.0));
+            }
+            _ => reads.push(entry(i, 1.0, 0.0)),
+        }
+        // The force along the normal.
+        let width = coupling.spread_cells * h;
+        let total: Real = if width > 0.0 {
+            column
+                .iter()
+                .map(|c| kernel(c.distance / width) * volumes[c.cell])
+                .sum()
+        } else {
+            0.0
+        };
+        if total > 0.0 {
+            for c in column.iter() {
+                let w = kernel(c.distance / width) * volumes[c.cell] / total;
+                if w > 0.0 {
+                    let v = volumes[c.cell];
+                    targets.push(entry(c.cell, w / v, w * volumes[i] / v));
+                }
+            }
+        } else {
+            targets.push(entry(i, disk_cell.inv_volume, 1.0));
+        }
+    }
+    read_start.push(reads.len());
+    targets.sort_by_key(|t| (t.cell, t.from));
+    Columns {
+        read_start,
+        reads,
+        targets,
+    }
+}
+
+/// The velocity disk cell `k` reads: Σ weight × u at its entries, each found by `at`.
+#[inline]
+pub(crate) fn velocity(reads: &[Entry], at: impl Fn(&Entry) -> Vector3) -> Vector3 {
+    reads
+        .iter()
+        .fold(Vector3::zeros(), |u, e| u + at(e) * e.weight)
+}

@@ -1,0 +1,199 @@
+//! How a disk meets the host's cells (`vbm::coupling`): the spread force keeps the total and
+//! follows the kernel exactly, the velocity read at the plane is exact for a field linear along
+//! the normal, and the sparse path still gives the dense sources bit for bit.
+
+mod common;
+
+use common::*;
+use serde_json::json;
+use vbm::Model;
+
+/// A Cartesian box of `side`² × `layers` cells of size h around a floating disk of radius 1 m
+/// in the plane z = 0, the layers shifted by `shift` \[m] (0 with `layers` even: the plane lies
+/// on cell faces): centres, volumes, boxes.
+fn box_mesh(side: usize, layers: usize, shift: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    let h = 2.4 / side as f64;
+    let (mut centres, mut volumes, mut lo, mut hi) = (vec![], vec![], vec![], vec![]);
+    for k in 0..layers {
+        for j in 0..side {
+            for i in 0..side {
+                let min = [
+                    -1.2 + i as f64 * h,
+                    -1.2 + j as f64 * h,
+                    (k as f64 - layers as f64 / 2.0) * h + shift,
+                ];
+                centres.extend(min.map(|x| x + 0.5 * h));
+                lo.extend(min);
+                hi.extend(min.map(|x| x + h));
+                volumes.push(h * h * h);
+            }
+        }
+    }
+    (centres, volumes, lo, hi)
+}
+
+/// The rotor on the box mesh with the coupling `coupling`, evaluated once in the velocity
+/// `velocity(x)`: the model and the dense sources.
+fn evaluated(
+    coupling: serde_json::Value,
+    mesh: &(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>),
+    velocity: impl Fn(&[f64]) -> [f64; 3],
+) -> (Model, Vec<f64>) {
+    let dir = scratch("coupling");
+    let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"mode": "floating", "coupling": coupling, "blade": {"stations": [
+            {"r_over_R": 0.2, "chord": 0.08, "twist_deg": 0.0, "airfoil": "foil"},
+            {"r_over_R": 1.0, "chord": 0.08, "twist_deg": -8.0, "airfoil": "foil"}]}}),
+    );
+    let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
+    let (centres, volumes, lo, hi) = mesh;
+    model.set_cells(centres, volumes).unwrap();
+    model.set_cell_boxes(lo, hi).unwrap();
+    let u: Vec<f64> = centres.chunks(3).flat_map(&velocity).collect();
+    let mut source = vec![0.0; centres.len()];
+    model.compute_sources(&u, None, &mut source, None).unwrap();
+    (model, source)
+}
+
+/// Σ S V over the cells, and the first moment Σ S_z V z along the normal.
+fn totals(source: &[f64], centres: &[f64], volumes: &[f64]) -> ([f64; 3], f64) {
+    let mut sum = [0.0; 3];
+    let mut moment = 0.0;
+    for (c, v) in volumes.iter().enumerate() {
+        for k in 0..3 {
+            sum[k] += source[3 * c + k] * v;
+        }
+        moment += source[3 * c + 2] * v * centres[3 * c + 2];
+    }
+    (sum, moment)
+}
+
+#[test]
+fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
+    let mesh = box_mesh(24, 6, 0.0);
+    let flow = |_: &[f64]| [0.3, -0.2, -2.0];
+    let (single, alone) = evaluated(json!({"spread_cells": 0, "velocity": "cell"}), &mesh, flow);
+    let (spread, wide) = evaluated(json!({"spread_cells": 2, "velocity": "cell"}), &mesh, flow);
+    let (centres, volumes, ..) = &mesh;
+    // The same blade elements at the same velocities: the same forces, the same total source.
+    let force = single.rotor_state(0).unwrap().loads.force;
+    assert_eq!(force, spread.rotor_state(0).unwrap().loads.force);
+    let (a, _) = totals(&alone, centres, volumes);
+    let (b, moment) = totals(&wide, centres, volumes);
+    for k in 0..3 {
+        assert!(
+            (a[k] + force[k]).abs() < 1e-12 * force[2].abs(),
+            "{a:?} {force:?}"
+        );
+        assert!(
+            (b[k] + force[k]).abs() < 1e-12 * force[2].abs(),
+            "{b:?} {force:?}"
+        );
+    }
+    // The plane lies on faces: the disk cells sit on one side at d = ±h/2, and the kernel
+    // cos²(πd/(2·2h)) puts 0.4268 of each force in the cells at ±h/2 and 0.0732 in those at
+    // ±3h/2, a symmetric spread (no first moment along the normal); the unspread force sits
+    // half a cell off the plane.
+    let h = 0.1;
+    let (w1, w3) = (
+        (std::f64::consts::PI / 8.0).cos().powi(2),
+        (3.0 * std::f64::consts::PI / 8.0).cos().powi(2),
+    );
+    let (w1, w3) = (w1 / (2.0 * (w1 + w3)), w3 / (2.0 * (w1 + w3)));
+    assert!((w1 - 0.4268).abs() < 1e-4 && (w3 - 0.0732).abs() < 1e-4);
+    assert!(moment.abs() < 1e-12 * force[2].abs() * h, "{moment}");
+    let (_, single_moment) = totals(&alone, centres, volumes);
+    assert!((single_moment.abs() - (0.5 * h * force[2]).abs()).abs() < 1e-9 * force[2].abs());
+    let layer = |z: f64| (0..volumes.len()).filter(move |&c| (centres[3 * c + 2] - z).abs() < 1e-9);
+    let axial = |source: &[f64], z: f64| {
+        layer(z)
+            .map(|c| source[3 * c + 2] * volumes[c])
+            .sum::<f64>()
+    };
+    for (z, w) in [
+        (-0.5 * h, w1),
+        (0.5 * h, w1),
+        (-1.5 * h, w3),
+        (1.5 * h, w3),
+        (2.5 * h, 0.0),
+    ] {
+        let got = axial(&wide, z);
+        assert!(
+            (got + w * force[2]).abs() < 1e-9 * force[2].abs(),
+            "z {z}: {got} vs {}",
+            -w * force[2]
+        );
+    }
+}
+
+#[test]
+fn the_velocity_read_at_the_plane_is_exact_for_a_linear_field() {
+    // The plane a quarter cell above a face: the disk cells' centres at z = −h/4, the cells
+    // above at 3h/4; the plane's velocity is 3/4 of the one and 1/4 of the other.
+    let mesh = box_mesh(24, 4, 0.025);
+    // Air through the disk at 2 m/s + 3 /s × z: 2 m/s at the plane, 1.925 m/s at the disk
+    // cells' centres.
+    let flow = |x: &[f64]| [0.0, 0.0, -(2.0 + 3.0 * x[2])];
+    let (cell, _) = evaluated(json!({"velocity": "cell"}), &mesh, flow);
+    let (plane, _) = evaluated(json!({"velocity": "plane"}), &mesh, flow);
+    let (centres, volumes, ..) = &mesh;
+    let side = centres[3 * cell.disk(0).unwrap().cells()[0].cell + 2];
+    assert!((side + 0.025).abs() < 1e-12, "{side}");
+    let inflow = |m: &Model| m.rotor_state(0).unwrap().loads.inflow;
+    assert!(
+        (inflow(&cell) - (2.0 + 3.0 * side)).abs() < 1e-12,
+        "{}",
+        inflow(&cell)
+    );
+    assert!((inflow(&plane) - 2.0).abs() < 1e-12, "{}", inflow(&plane));
+    // A NaN in a cell read only for the plane (above it, not a disk cell) names that cell.
+    let mut model = plane;
+    let mut u: Vec<f64> = centres.chunks(3).flat_map(flow).collect();
+    let r = |c: usize| centres[3 * c].hypot(centres[3 * c + 1]);
+    let above = (0..volumes.len())
+        .find(|&c| (centres[3 * c + 2] - 0.075).abs() < 1e-9 && r(c) > 0.3 && r(c) < 0.9)
+        .unwrap();
+    u[3 * above] = f64::NAN;
+    let mut source = vec![7.0; centres.len()];
+    let err = model
+        .compute_sources(&u, None, &mut source, None)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains(&format!("velocity of cell {above} ")), "{err}");
+    assert!(source.iter().all(|&s| s == 7.0));
+}
+
+#[test]
+fn the_sparse_path_covers_every_cell_read_or_loaded() {
+    let mesh = box_mesh(24, 6, 0.0);
+    let flow = |x: &[f64]| [0.2 * x[1], -0.1, -(2.0 + x[0] * x[0])];
+    let (mut dense, source) = evaluated(
+        json!({"spread_cells": 2.5, "velocity": "plane"}),
+        &mesh,
+        flow,
+    );
+    let (centres, volumes, ..) = &mesh;
+    let cells = dense.disk_cells().to_vec();
+    let located = dense.disk(0).unwrap().cells().len();
+    assert!(cells.len() > 2 * located, "{} of {located}", cells.len());
+    let u: Vec<f64> = centres.chunks(3).flat_map(flow).collect();
+    let sparse_u: Vec<f64> = cells
+        .iter()
+        .flat_map(|&c| u[3 * c..3 * c + 3].to_vec())
+        .collect();
+    let mut sparse = vec![0.0; 3 * cells.len()];
+    dense
+        .compute_sources_sparse(&cells, &sparse_u, None, &mut sparse, None)
+        .unwrap();
+    for (i, &c) in cells.iter().enumerate() {
+        assert_eq!(sparse[3 * i..3 * i + 3], source[3 * c..3 * c + 3]);
+    }
+    let outside = (0..volumes.len()).filter(|c| cells.binary_search(c).is_err());
+    assert!(outside.clone().count() > 0);
+    assert!(outside
+        .into_iter()
+        .all(|c| source[3 * c..3 * c + 3] == [0.0; 3]));
+}

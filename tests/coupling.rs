@@ -33,7 +33,8 @@ fn box_mesh(side: usize, layers: usize, shift: f64) -> (Vec<f64>, Vec<f64>, Vec<
 }
 
 /// The rotor on the box mesh with the coupling `coupling`, evaluated once in the velocity
-/// `velocity(x)`: the model and the dense sources.
+/// `velocity(x)`: the model and the dense sources; the implicit coefficients in `IMPLICIT`
+/// of the thread (read with [`implicit_of_last`]).
 fn evaluated(
     coupling: serde_json::Value,
     mesh: &(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>),
@@ -54,8 +55,21 @@ fn evaluated(
     model.set_cell_boxes(lo, hi).unwrap();
     let u: Vec<f64> = centres.chunks(3).flat_map(&velocity).collect();
     let mut source = vec![0.0; centres.len()];
-    model.compute_sources(&u, None, &mut source, None).unwrap();
+    let mut implicit = vec![0.0; volumes.len()];
+    model
+        .compute_sources(&u, None, &mut source, Some(&mut implicit))
+        .unwrap();
+    IMPLICIT.with(|i| *i.borrow_mut() = implicit);
     (model, source)
+}
+
+thread_local! {
+    static IMPLICIT: std::cell::RefCell<Vec<f64>> = Default::default();
+}
+
+/// The implicit coefficients of the last [`evaluated`] call on this thread.
+fn implicit_of_last() -> Vec<f64> {
+    IMPLICIT.with(|i| i.borrow().clone())
 }
 
 /// Σ S V over the cells, and the first moment Σ S_z V z along the normal.
@@ -76,7 +90,9 @@ fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
     let mesh = box_mesh(24, 6, 0.0);
     let flow = |_: &[f64]| [0.3, -0.2, -2.0];
     let (single, alone) = evaluated(json!({"spread_cells": 0, "velocity": "cell"}), &mesh, flow);
+    let alone_implicit = implicit_of_last();
     let (spread, wide) = evaluated(json!({"spread_cells": 2, "velocity": "cell"}), &mesh, flow);
+    let wide_implicit = implicit_of_last();
     let (centres, volumes, ..) = &mesh;
     // The same blade elements at the same velocities: the same forces, the same total source.
     let force = single.rotor_state(0).unwrap().loads.force;
@@ -93,6 +109,13 @@ fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
             "{b:?} {force:?}"
         );
     }
+    // The implicit coefficient follows the force: Σ a V is unchanged (and a ≤ 0 everywhere).
+    let damping = |a: &[f64]| a.iter().zip(volumes).map(|(a, v)| a * v).sum::<f64>();
+    let (d0, d2) = (damping(&alone_implicit), damping(&wide_implicit));
+    assert!(d0 < 0.0 && (d2 - d0).abs() < 1e-12 * d0.abs(), "{d0} {d2}");
+    assert!(wide_implicit.iter().all(|&a| a <= 0.0));
+    let loaded = |a: &[f64]| a.iter().filter(|&&a| a < 0.0).count();
+    assert!(loaded(&wide_implicit) >= 3 * loaded(&alone_implicit));
     // The plane lies on faces: the disk cells sit on one side at d = ±h/2, and the kernel
     // cos²(πd/(2·2h)) puts 0.4268 of each force in the cells at ±h/2 and 0.0732 in those at
     // ±3h/2, a symmetric spread (no first moment along the normal); the unspread force sits

@@ -80,11 +80,21 @@ pub struct RunSummary {
 /// relative to the case's folder); `progress` shows a progress bar on the terminal.
 pub fn run(path: &Path, output: Option<&Path>, progress: bool) -> Result<RunSummary> {
     let case = Case::from_file(path)?;
-    let flow = case.flow()?.clone();
-    let dir = tidy(&match output {
+    run_case(&case, &output_dir(&case, output), progress)
+}
+
+/// Where a run of `case` writes: `output`, else the case's `output.dir` relative to its folder.
+pub fn output_dir(case: &Case, output: Option<&Path>) -> PathBuf {
+    tidy(&match output {
         Some(dir) => dir.to_path_buf(),
         None => case.source.base_dir.join(&case.output.dir),
-    });
+    })
+}
+
+/// Runs a parsed case, writing into `dir`.
+pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
+    let flow = case.flow()?.clone();
+    let dir = dir.to_path_buf();
     std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
     let model = Model::from_config(&case.config, &case.source, case.config.threads)?;
     let start = Instant::now();

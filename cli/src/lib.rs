@@ -8,6 +8,7 @@ pub mod case_file;
 pub mod convergence;
 pub mod error;
 pub mod flow;
+pub mod grid_study;
 pub mod plot;
 pub mod vtk;
 

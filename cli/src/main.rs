@@ -47,6 +47,11 @@ enum Command {
         /// Print nothing but errors.
         #[arg(long)]
         quiet: bool,
+        /// Run a built-in solver case on each of these grids (cells per radius, at least three,
+        /// e.g. 8,12,16) into OUTPUT/grid_<n>/, and report per rotor the observed order, the
+        /// Richardson-extrapolated loads and the grid-convergence index (grid_study.json, .png).
+        #[arg(long, value_delimiter = ',', value_name = "CELLS_PER_RADIUS")]
+        grid_study: Option<Vec<f64>>,
     },
     /// Checks a configuration and its airfoil tables and prints what vbm will do.
     Check {
@@ -163,7 +168,14 @@ fn main() -> ExitCode {
             case,
             output,
             quiet,
+            grid_study: None,
         } => run_case(&case, output.as_deref(), quiet),
+        Command::Run {
+            case,
+            output,
+            quiet,
+            grid_study: Some(cells),
+        } => grid_study(&case, output.as_deref(), &cells, quiet),
         Command::Check { config } => check(&config),
         Command::ConfigReference => {
             say_raw!("{}", vbm_cli::case_file::reference());
@@ -200,6 +212,52 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
         for f in &summary.files {
             say!("wrote {f}");
         }
+    }
+    Ok(())
+}
+
+fn grid_study(
+    case: &Path,
+    output: Option<&Path>,
+    cells: &[f64],
+    quiet: bool,
+) -> Result<(), String> {
+    use vbm_cli::case::output_dir;
+    use vbm_cli::case_file::Case;
+    let case = Case::from_file(case).map_err(|e| e.to_string())?;
+    let dir = output_dir(&case, output);
+    let study = vbm_cli::grid_study::run(&case, cells, &dir, !quiet).map_err(|e| e.to_string())?;
+    if quiet {
+        return Ok(());
+    }
+    let grids: Vec<String> = study
+        .grids
+        .iter()
+        .map(|g| {
+            let state = if g.converged { "" } else { ", not converged" };
+            format!("{} cells/R ({} cells{state})", g.cells_per_radius, g.cells)
+        })
+        .collect();
+    say!("grid study on {}", grids.join(", "));
+    for rotor in &study.rotors {
+        say!("{}:", rotor.name);
+        for q in &rotor.quantities {
+            let values: Vec<String> = q.values.iter().map(|v| format!("{v:.6}")).collect();
+            let estimate = match q.richardson {
+                Some(r) => format!(
+                    "order {:.2}{}, extrapolated {:.6}, GCI {:.2} %",
+                    r.observed_order,
+                    if r.monotone { "" } else { " (oscillating)" },
+                    r.extrapolated,
+                    100.0 * r.gci_fine
+                ),
+                None => "no estimate (unchanged or not converging)".into(),
+            };
+            say!("  {:15} {}  →  {estimate}", q.name, values.join(", "));
+        }
+    }
+    for f in &study.files {
+        say!("wrote {f}");
     }
     Ok(())
 }

@@ -436,3 +436,119 @@ fn a_runaway_grid_is_refused_before_anything_is_allocated() {
         assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
     }
 }
+
+/// `vbm run --grid-study` runs a case on each grid into its own folder and reports, per rotor,
+/// the values of every grid (those of each grid's summary), the observed order, the
+/// extrapolated value and the GCI, in grid_study.json and a PNG; fewer than three grids, or a
+/// case without the built-in solver, are refused with what to give instead.
+#[test]
+fn a_grid_study_runs_every_grid_and_extrapolates() {
+    let dir = scratch("cli_grid_study");
+    let case = serde_json::json!({
+        "fluid": {"density": 1.0, "viscosity": 1e-9},
+        "rotors": [{"name": "disk", "centre": [0.0, 0.0, 0.0], "tip_radius": 1.0, "blades": 1,
+                    "rpm": 95.49296585513721, "mode": "floating", "loading": "prescribed",
+                    "prescribed": {"uniform_ct": 0.025}}],
+        "flow": {"model": "cfd", "freestream": [0.0, 0.0, -2.0],
+                 "grid": {"extent_radii": [[-4, 4], [-4, 4], [-6, 4]], "cells_per_radius": 3},
+                 "eddy_viscosity": 2e-3, "max_iterations": 400, "tolerance": 1e-5}
+    });
+    let path = dir.join("disk.json");
+    std::fs::write(&path, case.to_string()).unwrap();
+    let out = dir.join("out");
+    let output = vbm()
+        .arg("run")
+        .arg(&path)
+        .arg("-o")
+        .arg(&out)
+        .args(["--grid-study", "3,4,5"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(
+        text.contains("inflow") && text.contains("extrapolated"),
+        "{text}"
+    );
+    let study: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("grid_study.json")).unwrap())
+            .unwrap();
+    assert_png(&out.join("grid_study.png"));
+    let grids = study["grids"].as_array().unwrap();
+    assert_eq!(grids.len(), 3);
+    let rotor = &study["rotors"][0];
+    let named = |name: &str| {
+        rotor["quantities"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|q| q["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    for (k, cells) in [3, 4, 5].into_iter().enumerate() {
+        assert_eq!(grids[k]["cells_per_radius"], Value::from(cells as f64));
+        let summary: Value = serde_json::from_str(
+            &std::fs::read_to_string(out.join(format!("grid_{cells}")).join("summary.json"))
+                .unwrap(),
+        )
+        .unwrap();
+        let loads = &summary["rotors"][0]["loads"];
+        assert_eq!(named("inflow")["values"][k], loads["inflow"]);
+        assert_eq!(named("thrust")["values"][k], summary["rotors"][0]["thrust"]);
+    }
+    // The prescribed thrust is the same on every grid: nothing to extrapolate. The inflow
+    // converges: its extrapolation lies beyond the finest grid's value, on the far side of
+    // the coarser ones, and its GCI is 1.25 |f_ext − f₁| / f₁ (to rounding).
+    assert!(named("thrust")["richardson"].is_null());
+    let inflow = named("inflow");
+    let values: Vec<f64> = inflow["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let r = &inflow["richardson"];
+    let (p, ext, gci) = (
+        r["observed_order"].as_f64().unwrap(),
+        r["extrapolated"].as_f64().unwrap(),
+        r["gci_fine"].as_f64().unwrap(),
+    );
+    assert!(p > 0.0, "{inflow}");
+    assert!(
+        (ext - values[2]) * (values[2] - values[0]) > 0.0,
+        "{inflow}"
+    );
+    assert!(
+        (gci - 1.25 * (ext - values[2]).abs() / values[2]).abs() < 1e-9,
+        "{inflow}"
+    );
+    // Refused: two grids; a case without the built-in solver.
+    let two = vbm()
+        .arg("run")
+        .arg(&path)
+        .args(["--grid-study", "3,4"])
+        .output()
+        .unwrap();
+    assert!(!two.status.success());
+    assert!(
+        String::from_utf8_lossy(&two.stderr).contains("at least three"),
+        "{}",
+        String::from_utf8_lossy(&two.stderr)
+    );
+    let mut bemt = case.clone();
+    bemt["flow"] = serde_json::json!({"model": "uniform", "freestream": [0.0, 0.0, -2.0]});
+    std::fs::write(&path, bemt.to_string()).unwrap();
+    let standalone = vbm()
+        .arg("run")
+        .arg(&path)
+        .args(["--grid-study", "3,4,5"])
+        .output()
+        .unwrap();
+    assert!(!standalone.status.success());
+    assert!(String::from_utf8_lossy(&standalone.stderr).contains("needs the built-in solver"));
+}

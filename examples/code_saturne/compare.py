@@ -55,13 +55,21 @@ if "mpi2" in history:
         if d > 1e-10:
             print(f"the coupled runs first differ by more than 1e-10 at iteration {it} ({d:.2e})")
             break
-    print(f"{'':24}{'serial':>22}{'2 ranks':>22}{'relative difference':>22}")
+    # The serial run's own unsteadiness bounds how close the two can end: the relative range of
+    # each value over its last 60 iterations (three trim updates). With the collocated recipe
+    # Code_Saturne's steady iteration keeps a wobble of ~0.2 % in the thrust at fixed pitch.
+    def wobble(key):
+        tail = [r[key] for r in history["serial"][-60:]]
+        return (max(tail) - min(tail)) / max(abs(tail[-1]), 1e-300)
+
+    print(f"{'':24}{'serial':>22}{'2 ranks':>22}{'relative difference':>22}{'serial wobble':>16}")
     for key in keys:
         a, b = serial[key], history["mpi2"][-1][key]
         rel = abs(a - b) / max(abs(a), 1e-300)
-        print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}")
-        if rel > partition_tolerance:
-            failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {partition_tolerance:g})")
+        allowed = max(partition_tolerance, wobble(key))
+        print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}{wobble(key):16.2e}")
+        if rel > allowed:
+            failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {allowed:.2e})")
 print(f"disk cells {serial['disk_cells']:.0f}, disk area {serial['disk_area']:.6f} m2, trim updates {serial['trim_iterations']:.0f}")
 if target is not None:
     trim_error = abs(serial["ct"] - target) / target
@@ -87,6 +95,16 @@ builtin_error = (serial["thrust"] - builtin["thrust"]) / builtin["thrust"]
 print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['collective_deg']:.4f} deg, "
       f"inflow {builtin['loads']['inflow']:.4f} m/s; Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg, "
       f"inflow {serial['inflow']:.4f} m/s ({100 * builtin_error:+.2f} % thrust)")
+# The two hosts on the same grid (issue 17): with the collocated recipe (iphydr, explicit
+# source) the propeller's collective measured 0.25 deg apart at 4 cells per radius and 0.30 at
+# 8 (2.8 and 2.4 deg without it; 0.07 and 0.11 with "velocity": "plane"). The tolerance is the
+# issue's target, above the 0.25 deg measured on the CI grid.
+agreement = float(os.environ.get("VBM_CS_AGREEMENT_DEG", "0.3"))
+if target is not None and os.environ.get("VBM_CS_PLAIN") != "1":
+    gap = abs(serial["collective_deg"] - builtin["collective_deg"])
+    print(f"collective: Code_Saturne and the built-in solver {gap:.3f} deg apart (at most {agreement})")
+    if gap > agreement:
+        failures.append(f"the two hosts trim {gap:.3f} deg apart (> {agreement} deg)")
 if failures:
     print("FAILED:\n  " + "\n  ".join(failures))
     sys.exit(1)

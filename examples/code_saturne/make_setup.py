@@ -2,7 +2,9 @@
 """Writes the Code_Saturne 6.0 setup (XML) of the vbm rotor case with Code_Saturne's own GUI
 model classes (headless): steady, laminar (constant viscosity = the fluid's plus the eddy
 viscosity vbm's built-in solver uses for the same rotor), constant density, velocity inlet on
-"inlet" (the free stream), outlet on "outlet", symmetry on "sides", the mesh box.msh.
+"inlet" (the free stream), outlet on "outlet", symmetry on "sides", the mesh box.msh, and the
+hydrostatic-pressure setting (iphydr = 1), which makes the face interpolation balance the
+pressure gradient against the rotor force (VBM_CS_PLAIN=1: without it).
 
 Usage: make_setup.py ROTOR.json ITERATIONS OUT.xml"""
 import json
@@ -55,9 +57,10 @@ inlet.setDirectionChoice("coordinates")
 for k, axis in enumerate("xyz"):
     inlet.setDirection("direction_" + axis, freestream[k] / speed)
 inlet.setVelocity(speed)
-if os.environ.get("VBM_CS_HYDROSTATIC") == "1":
-    # iphydr = 1: the pressure interpolation balances the pressure gradient against the
-    # external forces it knows.
+if os.environ.get("VBM_CS_PLAIN") != "1":
+    # iphydr = 1: the face interpolation balances the pressure gradient against the external
+    # forces, the explicit user source terms among them. Without it the rotor force of the
+    # thin disk decouples the pressure (VBM_CS_PLAIN=1 shows it).
     NumericalParamGlobalModel(case).setHydrostaticPressure("on")
 case.xmlSaveDocument()
 print(f"{sys.argv[3]}: steady laminar, mu = {viscosity:.6g} Pa s, inlet {freestream} m/s, {iterations} iterations")

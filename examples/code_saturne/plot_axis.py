@@ -34,7 +34,7 @@ if args and args[0] == "--momentum":
     args = args[2:]
 fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 7), sharex=True)
 for arg in args:
-    label, path = arg.split("=", 1)
+    label, path = arg.rsplit("=", 1)
     s, inflow, pressure = profile(path)
     x = [v / radius for v in s]
     top.plot(x, inflow, marker=".", label=label)

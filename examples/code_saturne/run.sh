@@ -10,8 +10,9 @@
 # Open MPI). Work folder: $VBM_CS_WORK, default target/code_saturne (Code_Saturne rewrites its XML in place, so the
 # case is created there, never in this tracked folder). VBM_CS_NO_ROTOR=1 also runs the case
 # without the rotor to time what vbm adds. VBM_CS_CASE: another rotor case (default rotor.json
-# here); VBM_CS_SERIAL_ONLY=1 skips the 2-rank run; VBM_CS_HYDROSTATIC=1 turns on Code_Saturne's
-# hydrostatic pressure (iphydr) setting.
+# here); VBM_CS_SERIAL_ONLY=1 skips the 2-rank run; VBM_CS_PLAIN=1 leaves Code_Saturne's
+# hydrostatic-pressure setting (iphydr) off and VBM_CS_IMPLICIT=1 splits the rotor force with
+# vbm's implicit coefficient (both the recipe's opposite: see SRC/cs_user_source_terms.c).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"

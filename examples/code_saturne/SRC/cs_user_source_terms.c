@@ -6,10 +6,18 @@
  * cells of this rank (centres, volumes, and bounding boxes for a floating disk).
  * Then ask vbm once for its disk cells (the sparse path: the cost of a call does not grow with
  * the mesh; ask again if a disk moves). Each call for the velocity: pass the disk cells'
- * velocities and densities, get their source per unit volume S and the implicit coefficient
- * a = d(S.n)/d(u.n) <= 0, and add, per disk cell of volume V,
+ * velocities and densities, get their source per unit volume S, and add, per disk cell of
+ * volume V, st_exp += V S.
+ *
+ * The recipe for a collocated solver (Rhie-Chow face interpolation), measured in the README:
+ * the face interpolation must balance the pressure gradient against the rotor force, or the
+ * pressure of the thin loaded layer decouples and the disk cells see far too much inflow. In
+ * Code_Saturne that is the hydrostatic-pressure setting (iphydr = 1, make_setup.py), which
+ * balances the explicit source terms only; so the rotor force goes in explicitly, whole.
+ * VBM_CS_IMPLICIT=1 instead splits it with vbm's implicit coefficient a = d(S.n)/d(u.n) <= 0,
  *     st_exp += V (S - a n (n.u)),   st_imp += V a n n^T
- * (the linearised source; Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp).
+ * (Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp), which damps a stiff rotor (hover)
+ * but hides the part a n (n.u) from the balance.
  * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration. At the
  * last iteration every rank writes the cells next to the rotor axis (centre within 0.75 of
  * its size of the axis) to axis.csv (axis_<rank>.csv on several ranks): the distance s from the
@@ -46,6 +54,8 @@ static vbm_model *model = NULL;
 /* The disk cells (vbm_model_disk_cells) and their velocity, density, source, implicit term. */
 static size_t n_disk = 0, *disk_cells = NULL;
 static double *velocity = NULL, *density = NULL, *source = NULL, *implicit_coeff = NULL;
+/* The relaxed force applied with the explicit recipe (3 per disk cell) [N/m3]. */
+static double *applied = NULL;
 /* Wall time spent in this function (vbm's share of an iteration) [s]; setup excluded. */
 static double vbm_seconds = 0.0;
 
@@ -198,9 +208,29 @@ cs_user_source_terms(cs_domain_t  *domain,
     for (int k = 0; k < 3; k++) velocity[3 * i + k] = u[c][k];
     density[i] = rho[c];
   }
+  /* The whole source explicit, unless VBM_CS_IMPLICIT=1 (see the top of this file). */
+  static int explicit_only = -1;
+  if (explicit_only < 0) explicit_only = getenv("VBM_CS_IMPLICIT") == NULL;
   check(vbm_model_compute_sources_sparse(model, n_disk, disk_cells, velocity, density, source,
-                                         implicit_coeff),
+                                         explicit_only ? NULL : implicit_coeff),
         "compute_sources_sparse");
+  if (explicit_only) {
+    /* Without the implicit part nothing damps the loop from velocity to force to velocity:
+     * the force applied is relaxed toward vbm's, S <- S + w (S_vbm - S), w = VBM_CS_RELAXATION
+     * (default 0.5); the converged force is vbm's. */
+    static double relaxation = -1.0;
+    static int first = 1;
+    if (relaxation < 0.0) {
+      const char *w = getenv("VBM_CS_RELAXATION");
+      relaxation = w ? atof(w) : 0.5;
+      BFT_MALLOC(applied, 3 * n_disk, double);
+    }
+    for (size_t k = 0; k < 3 * n_disk; k++)
+      applied[k] = first ? source[k] : applied[k] + relaxation * (source[k] - applied[k]);
+    first = 0;
+    for (size_t k = 0; k < 3 * n_disk; k++) source[k] = applied[k];
+    for (size_t d = 0; d < n_disk; d++) implicit_coeff[d] = 0.0;
+  }
 
   /* The implicit term acts along the disk normal, as the rotor stands now (one rotor). */
   vbm_rotor_state state;

@@ -204,12 +204,14 @@ pub struct RotorConfig {
 }
 
 documented! {
-/// How a disk meets the host's flow ([`crate::coupling`]): each disk cell's force spread along
-/// the disk normal over the cells next to it with the kernel cos²(πd/(2W h)) (h the disk cell's
-/// size V^(1/3), d the distance from the plane; conservative: the total force is unchanged),
-/// and the velocity of its blade element read at the disk plane, linear between the nearest
-/// cells on either side. Collocated hosts need the spreading: a force that jumps from one cell
-/// to the next decouples their pressure and biases the disk cells' velocity.
+/// How a disk meets the host's flow (module `vbm::coupling`): each disk cell's force spread
+/// along the disk normal over the cells next to it with the kernel cos²(πd/(2W h)) (h the disk
+/// cell's size V^(1/3), d the distance from the plane; conservative: the total force is
+/// unchanged), and the velocity of its blade element read at the disk plane, linear between the
+/// nearest cells on either side. Both use cells next to the disk cells: in a parallel host they
+/// are partition-invariant only where those cells are on the disk cell's rank, hence the
+/// defaults. A collocated host should balance the rotor force in its face interpolation (the
+/// README's Code_Saturne recipe); spreading is the fallback where it cannot.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingConfig {
@@ -217,8 +219,8 @@ pub struct CouplingConfig {
     /// disk cell; 2: over the two cells on either side of the plane). Default 0.
     #[serde(default = "default_spread_cells")]
     pub spread_cells: f64,
-    /// Where a blade element reads the velocity: "cell" (the disk cell's centre) or "plane"
-    /// (the disk plane). Default "cell".
+    /// Where a blade element reads the velocity: "cell" (the disk cell's centre, up to half a
+    /// cell off the plane) or "plane" (the disk plane, second order). Default "cell".
     #[serde(default = "default_velocity_at")]
     pub velocity: VelocityAt,
 }

@@ -27,7 +27,7 @@ module vbm
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
        vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_cell_polyhedra, &
-       vbm_model_set_rotor_pose, &
+       vbm_model_set_rotor_pose, vbm_model_set_halo_cells, &
        vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_disk_cell_count, &
        vbm_model_disk_cells, vbm_model_compute_sources_sparse, vbm_model_rotor_count, &
        vbm_model_rotor_state, vbm_model_rotor_state_sized, vbm_model_write_disk_loading_csv, &
@@ -92,6 +92,14 @@ module vbm
        real(c_double), value :: pitch_deg, bank_deg
        integer(c_int) :: status
      end function vbm_model_set_rotor_pose
+
+     ! The last count registered cells are this rank's halo (read by the coupling, never loaded).
+     function vbm_model_set_halo_cells(m, count) bind(c, name="vbm_model_set_halo_cells") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: count
+       integer(c_int) :: status
+     end function vbm_model_set_halo_cells
 
      function vbm_model_set_allreduce(m, sum, ctx) bind(c, name="vbm_model_set_allreduce") result(status)
        import :: c_ptr, c_funptr, c_int

@@ -123,14 +123,14 @@ struct Candidate {
 }
 
 /// The columns of the disk cells `cells` of a disk at `frame` (tip radius `tip` \[m]) among the
-/// host's cells (`centres` 3n \[m], `volumes` n \[m³]).
+/// host's cells (`centres` 3n \[m], `volumes` n \[m³]), of which the first `owned` are this
+/// rank's: the others (a parallel host's halo) are read, never loaded.
 pub(crate) fn columns(
     coupling: &Coupling,
     frame: &DiskFrame,
     tip: Real,
     cells: &[DiskCell],
-    centres: &[Real],
-    volumes: &[Real],
+    (centres, volumes, owned): (&[Real], &[Real], usize),
 ) -> Columns {
     let size = |c: usize| volumes[c].cbrt();
     let reach = |h: Real| h * coupling.spread_cells.max(1.5);
@@ -207,6 +207,7 @@ pub(crate) fn columns(
         }
         // The force along the normal.
         let width = coupling.spread_cells * h;
+        column.retain(|c| c.cell < owned);
         let total: Real = if width > 0.0 {
             column
                 .iter()

@@ -203,12 +203,13 @@ impl Disk {
     /// positive), and precomputes their geometry. A floating disk needs `geometry`; its local
     /// coverage is recorded, to be checked (after a parallel host's reduction) by
     /// [`Disk::check_coverage`].
+    /// Only the first `owned` cells can be disk cells; the rest are a parallel host's halo
+    /// (other ranks' cells), which the coupling may read.
     pub(crate) fn locate(
         rotor: &Rotor,
         selection: &Selection,
         frame: DiskFrame,
-        centres: &[Real],
-        volumes: &[Real],
+        (centres, volumes, owned): (&[Real], &[Real], usize),
         geometry: Option<&CellGeometry>,
     ) -> Result<Disk> {
         let n = volumes.len();
@@ -233,6 +234,9 @@ impl Disk {
                     )));
                 }
                 for cut in geometry.cut(&disk.frame, root, tip) {
+                    if cut.cell >= owned {
+                        continue;
+                    }
                     // Cells the disk only grazes (an edge or a corner) carry no load.
                     if cut.area <= SLIVER_AREA * volumes[cut.cell].powf(2.0 / 3.0) {
                         continue;
@@ -246,7 +250,7 @@ impl Disk {
                 cells: named,
                 areas,
             } => {
-                check_listed(rotor, named, n)?;
+                check_listed(rotor, named, owned)?;
                 for (&cell, &area) in named.iter().zip(areas) {
                     let x = centre_of(cell);
                     cells.push(disk.cell(rotor, cell, &x, volumes[cell], area));
@@ -255,13 +259,13 @@ impl Disk {
             Selection::Slab(_) | Selection::List(..) => {
                 let candidates: Vec<usize> = match selection {
                     Selection::List(list, _) => {
-                        check_listed(rotor, list, n)?;
+                        check_listed(rotor, list, owned)?;
                         let mut list = list.clone();
                         list.sort_unstable();
                         list.dedup();
                         list
                     }
-                    _ => (0..n).collect(),
+                    _ => (0..owned).collect(),
                 };
                 let thickness = rotor.thickness();
                 for cell in candidates {
@@ -287,7 +291,7 @@ impl Disk {
         // well its cells stand for the annulus.
         if !matches!(selection, Selection::Named { .. }) {
             disk.coverage = Some(Coverage {
-                host_cells: n,
+                host_cells: owned,
                 cells: cells.len(),
                 area: cells.iter().map(|d| d.area).sum(),
                 annulus_area: std::f64::consts::PI * (tip * tip - root * root),
@@ -299,8 +303,7 @@ impl Disk {
                 &disk.frame,
                 tip,
                 &cells,
-                centres,
-                volumes,
+                (centres, volumes, owned),
             ));
         }
         disk.cells = cells;

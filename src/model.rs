@@ -64,6 +64,8 @@ pub struct Model {
     cells: Option<(Vec<Real>, Vec<Real>)>,
     /// The cells' geometry, for floating disks.
     geometry: Option<CellGeometry>,
+    /// How many of the registered cells, at the end, are a parallel host's halo.
+    halo: usize,
     /// Per rotor, the warning from locating its disk (partial coverage), if any.
     warnings: Vec<Option<String>>,
     pool: rayon::ThreadPool,
@@ -130,6 +132,7 @@ impl Model {
             rotors,
             cells: None,
             geometry: None,
+            halo: 0,
             warnings,
             pool,
             chunks: Vec::new(),
@@ -169,9 +172,10 @@ impl Model {
             crate::memory::available_bytes(),
             "register the cells of this rank only (a parallel host), or fewer cells",
         )?;
-        // A geometry of another cell count no longer describes the cells.
+        // A geometry of another cell count no longer describes the cells; new cells have no halo.
         let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
         let keeps_geometry = geometry.is_some();
+        self.halo = 0;
         let (disks, warnings) = self.locate_all(centres, volumes, geometry)?;
         if !keeps_geometry {
             self.geometry = None;
@@ -212,6 +216,38 @@ impl Model {
         }
         self.geometry = Some(geometry);
         Ok(())
+    }
+
+    /// Marks the last `count` registered cells as a parallel host's halo: copies of cells other
+    /// ranks own, which a rotor's coupling may read (the cell across the disk plane of
+    /// `"velocity": "plane"`) but which are never disk cells, never loaded and never counted.
+    /// With a one-layer halo the plane read is partition-invariant. The arrays of every call
+    /// keep all registered cells (halo included, the host fills their velocity; their source
+    /// is 0). `set_cells` clears it; locates every rotor again.
+    pub fn set_halo_cells(&mut self, count: usize) -> Result<()> {
+        let Some((centres, volumes)) = &self.cells else {
+            return Err(Error::Order(
+                "set_halo_cells was called before set_cells: register the cells (halo last) first"
+                    .into(),
+            ));
+        };
+        if count > volumes.len() {
+            return Err(Error::Size(format!(
+                "set_halo_cells: {count} halo cells, but only {} cells are registered",
+                volumes.len()
+            )));
+        }
+        let previous = std::mem::replace(&mut self.halo, count);
+        match self.locate_all(centres, volumes, self.geometry.as_ref()) {
+            Ok((disks, warnings)) => {
+                self.set_disks(disks, warnings);
+                Ok(())
+            }
+            Err(e) => {
+                self.halo = previous;
+                Err(e)
+            }
+        }
     }
 
     /// Makes `disks` the rotors' located disks (per-cell buffers sized to them).
@@ -263,12 +299,12 @@ impl Model {
             return Ok(());
         };
         let (rotor, selection) = (&self.rotors[index], &self.selections[index]);
+        let owned = volumes.len() - self.halo;
         let mut disk = Disk::locate(
             rotor,
             selection,
             frame,
-            centres,
-            volumes,
+            (centres, volumes, owned),
             self.geometry.as_ref(),
         )?;
         self.reduce_coverage(std::slice::from_mut(&mut disk));
@@ -405,7 +441,8 @@ impl Model {
             disks.push(if selection.is_floating() && geometry.is_none() {
                 Disk::unlocated(frame)
             } else {
-                Disk::locate(rotor, selection, frame, centres, volumes, geometry)?
+                let owned = volumes.len() - self.halo.min(volumes.len());
+                Disk::locate(rotor, selection, frame, (centres, volumes, owned), geometry)?
             });
         }
         self.reduce_coverage(&mut disks);

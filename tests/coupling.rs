@@ -40,7 +40,10 @@ fn evaluated(
     mesh: &(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>),
     velocity: impl Fn(&[f64]) -> [f64; 3],
 ) -> (Model, Vec<f64>) {
-    let dir = scratch("coupling");
+    // A folder per call: the tests run in parallel, and `scratch` empties its folder.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = scratch(&format!("coupling_{call}"));
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let mut rotor = rotor_json(&foil, 0.1);
     patch(
@@ -219,4 +222,78 @@ fn the_sparse_path_covers_every_cell_read_or_loaded() {
     assert!(outside
         .into_iter()
         .all(|c| source[3 * c..3 * c + 3] == [0.0; 3]));
+}
+
+/// Split a mesh between two "ranks" whose border runs through the disk plane (each owns the
+/// cells of two diagonal quadrants in x and z): each rank's blade elements read across the
+/// plane from cells the other rank owns. Registered as a halo, those cells make the plane read
+/// partition-invariant: every owned cell gets the one-rank source. Without the halo the cells
+/// whose partner is missing fall back to their own velocity, and the sources differ.
+#[test]
+fn a_halo_makes_the_plane_read_partition_invariant() {
+    let mesh = box_mesh(24, 6, 0.025);
+    let (centres, volumes, lo, hi) = &mesh;
+    let flow = |x: &[f64]| [0.1 * x[2], 0.2, -(2.0 + 3.0 * x[2] + 0.5 * x[0])];
+    let plane = json!({"velocity": "plane"});
+    let (_, whole) = evaluated(plane.clone(), &mesh, flow);
+    let owner = |c: usize| ((centres[3 * c] < 0.0) ^ (centres[3 * c + 2] < 0.0)) as usize;
+    let pick = |cells: &[usize], values: &[f64], per: usize| -> Vec<f64> {
+        cells
+            .iter()
+            .flat_map(|&c| values[per * c..per * c + per].to_vec())
+            .collect()
+    };
+    let n = volumes.len();
+    let mut worst = [0.0f64; 2];
+    for rank in 0..2 {
+        let owned: Vec<usize> = (0..n).filter(|&c| owner(c) == rank).collect();
+        let halo: Vec<usize> = (0..n)
+            .filter(|&c| owner(c) != rank && centres[3 * c + 2].abs() < 0.2)
+            .collect();
+        for with_halo in [true, false] {
+            let mut cells = owned.clone();
+            if with_halo {
+                cells.extend(&halo);
+            }
+            let dir = scratch("coupling_halo");
+            let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
+            let mut rotor = rotor_json(&foil, 0.1);
+            patch(&mut rotor, json!({"mode": "floating", "coupling": plane}));
+            rotor["blade"]["stations"][1]["twist_deg"] = json!(-8.0);
+            let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
+            model
+                .set_cells(&pick(&cells, centres, 3), &pick(&cells, volumes, 1))
+                .unwrap();
+            model
+                .set_cell_boxes(&pick(&cells, lo, 3), &pick(&cells, hi, 3))
+                .unwrap();
+            if with_halo {
+                model.set_halo_cells(halo.len()).unwrap();
+            }
+            let u: Vec<f64> = cells
+                .iter()
+                .flat_map(|&c| flow(&centres[3 * c..3 * c + 3]))
+                .collect();
+            let mut source = vec![0.0; 3 * cells.len()];
+            model.compute_sources(&u, None, &mut source, None).unwrap();
+            let scale = whole.iter().fold(0.0f64, |m, s| m.max(s.abs()));
+            let differs = owned
+                .iter()
+                .enumerate()
+                .flat_map(|(i, &c)| (0..3).map(move |k| (i, c, k)))
+                .map(|(i, c, k)| (source[3 * i + k] - whole[3 * c + k]).abs() / scale)
+                .fold(0.0, f64::max);
+            worst[with_halo as usize] = worst[with_halo as usize].max(differs);
+            // A halo cell is never loaded.
+            if with_halo {
+                assert!(source[3 * owned.len()..].iter().all(|&s| s == 0.0));
+            }
+        }
+    }
+    assert!(worst[1] < 1e-14, "with the halo: {}", worst[1]);
+    assert!(
+        worst[0] > 1e-3,
+        "without the halo the sources should differ: {}",
+        worst[0]
+    );
 }

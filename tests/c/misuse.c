@@ -44,6 +44,8 @@ int main(int argc, char **argv) {
     /* A good model. */
     expect(vbm_model_create_from_file(argv[1], &m), VBM_OK, NULL, "create");
     double velocity[6] = {0, 0, -2, 0, 0, -2}, source[6] = {7, 7, 7, 7, 7, 7};
+    /* Halo before set_cells. */
+    expect(vbm_model_set_halo_cells(m, 1), VBM_ERR_ORDER, "before set_cells", "halo before set_cells");
     /* Compute before set_cells. */
     expect(vbm_model_compute_sources(m, 2, velocity, NULL, source, NULL), VBM_ERR_ORDER, "before set_cells",
            "compute before set_cells");
@@ -56,6 +58,8 @@ int main(int argc, char **argv) {
     /* Two cells on the disk. */
     double centres[6] = {0.5, 0.0, 0.0, 0.0, 0.7, 0.0}, volumes[2] = {1e-3, 1e-3};
     expect(vbm_model_set_cells(m, 2, centres, volumes), VBM_OK, NULL, "set_cells");
+    expect(vbm_model_set_halo_cells(m, 3), VBM_ERR_SIZE, "only 2 cells are registered", "halo larger than the cells");
+    expect(vbm_model_set_halo_cells(NULL, 0), VBM_ERR_NULL, "handle is NULL", "halo on a NULL handle");
     /* n different from set_cells. */
     expect(vbm_model_compute_sources(m, 3, velocity, NULL, source, NULL), VBM_ERR_SIZE,
            "n = 3 differs from the 2 cells given to vbm_model_set_cells", "n differs from set_cells");

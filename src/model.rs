@@ -175,11 +175,11 @@ impl Model {
         // A geometry of another cell count no longer describes the cells; new cells have no halo.
         let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
         let keeps_geometry = geometry.is_some();
-        self.halo = 0;
-        let (disks, warnings) = self.locate_all(centres, volumes, geometry)?;
+        let (disks, warnings) = self.locate_all(centres, volumes, geometry, 0)?;
         if !keeps_geometry {
             self.geometry = None;
         }
+        self.halo = 0;
         self.set_disks(disks, warnings);
         self.cells = Some((centres.to_vec(), volumes.to_vec()));
         Ok(())
@@ -211,7 +211,8 @@ impl Model {
     /// model's (nothing changes on an error).
     fn set_geometry(&mut self, geometry: CellGeometry) -> Result<()> {
         if let Some((centres, volumes)) = &self.cells {
-            let (disks, warnings) = self.locate_all(centres, volumes, Some(&geometry))?;
+            let (disks, warnings) =
+                self.locate_all(centres, volumes, Some(&geometry), self.halo)?;
             self.set_disks(disks, warnings);
         }
         self.geometry = Some(geometry);
@@ -237,17 +238,10 @@ impl Model {
                 volumes.len()
             )));
         }
-        let previous = std::mem::replace(&mut self.halo, count);
-        match self.locate_all(centres, volumes, self.geometry.as_ref()) {
-            Ok((disks, warnings)) => {
-                self.set_disks(disks, warnings);
-                Ok(())
-            }
-            Err(e) => {
-                self.halo = previous;
-                Err(e)
-            }
-        }
+        let (disks, warnings) = self.locate_all(centres, volumes, self.geometry.as_ref(), count)?;
+        self.set_disks(disks, warnings);
+        self.halo = count;
+        Ok(())
     }
 
     /// Makes `disks` the rotors' located disks (per-cell buffers sized to them).
@@ -299,12 +293,11 @@ impl Model {
             return Ok(());
         };
         let (rotor, selection) = (&self.rotors[index], &self.selections[index]);
-        let owned = volumes.len() - self.halo;
         let mut disk = Disk::locate(
             rotor,
             selection,
             frame,
-            (centres, volumes, owned),
+            (centres, volumes, volumes.len() - self.halo),
             self.geometry.as_ref(),
         )?;
         self.reduce_coverage(std::slice::from_mut(&mut disk));
@@ -425,14 +418,15 @@ impl Model {
         }
     }
 
-    /// Every rotor located in the cells (`centres` 3n [m], `volumes` n [m³]) and `geometry`,
-    /// with the coverage warnings; the model itself is left as it is. Floating rotors wait
-    /// for the geometry.
+    /// Every rotor located in the cells (`centres` 3n [m], `volumes` n [m³], the last `halo`
+    /// of them a parallel host's halo) and `geometry`, with the coverage warnings; the model
+    /// itself is left as it is. Floating rotors wait for the geometry.
     fn locate_all(
         &self,
         centres: &[Real],
         volumes: &[Real],
         geometry: Option<&CellGeometry>,
+        halo: usize,
     ) -> Result<(Vec<Disk>, Vec<Option<String>>)> {
         let mut disks = Vec::with_capacity(self.rotors.len());
         for ((rotor, selection), disk) in self.rotors.iter().zip(&self.selections).zip(&self.disks)
@@ -441,7 +435,7 @@ impl Model {
             disks.push(if selection.is_floating() && geometry.is_none() {
                 Disk::unlocated(frame)
             } else {
-                let owned = volumes.len() - self.halo.min(volumes.len());
+                let owned = volumes.len() - halo;
                 Disk::locate(rotor, selection, frame, (centres, volumes, owned), geometry)?
             });
         }
@@ -734,36 +728,34 @@ impl Model {
                 imp.fill(0.0);
             }
             for (disk, evaluation) in rotors() {
-                if let Some(columns) = disk.columns() {
-                    let targets = columns.targets();
-                    let at = |t: &crate::coupling::Entry| layout.pick(t.cell, t.slot);
-                    let lo = targets.partition_point(|t| at(t) < first);
-                    let hi = targets.partition_point(|t| at(t) < end);
-                    for t in &targets[lo..hi] {
-                        let (c, force) = (at(t) - first, &evaluation.forces[t.from]);
-                        for k in 0..3 {
-                            source[3 * c + k] -= force[k] * t.weight;
-                        }
+                // Entry `at` gets the force (and implicit coefficient) of disk cell `from`,
+                // times the weights.
+                let mut load = |at: usize, from: usize, weight: Real, implicit_weight: Real| {
+                    let (c, force) = (at - first, &evaluation.forces[from]);
+                    for k in 0..3 {
+                        source[3 * c + k] -= force[k] * weight;
                     }
                     if let Some(imp) = implicit.as_deref_mut() {
+                        imp[c] += evaluation.implicit[from] * implicit_weight;
+                    }
+                };
+                match disk.columns() {
+                    Some(columns) => {
+                        let targets = columns.targets();
+                        let at = |t: &crate::coupling::Entry| layout.pick(t.cell, t.slot);
+                        let lo = targets.partition_point(|t| at(t) < first);
+                        let hi = targets.partition_point(|t| at(t) < end);
                         for t in &targets[lo..hi] {
-                            imp[at(t) - first] += evaluation.implicit[t.from] * t.implicit_weight;
+                            load(at(t), t.from, t.weight, t.implicit_weight);
                         }
                     }
-                    continue;
-                }
-                let cells = disk.cells();
-                let lo = cells.partition_point(|d| layout.index(d) < first);
-                let hi = cells.partition_point(|d| layout.index(d) < end);
-                for (cell, force) in cells[lo..hi].iter().zip(&evaluation.forces[lo..hi]) {
-                    let c = layout.index(cell) - first;
-                    for k in 0..3 {
-                        source[3 * c + k] -= force[k] * cell.inv_volume;
-                    }
-                }
-                if let Some(imp) = implicit.as_deref_mut() {
-                    for (cell, a) in cells[lo..hi].iter().zip(&evaluation.implicit[lo..hi]) {
-                        imp[layout.index(cell) - first] += a;
+                    None => {
+                        let cells = disk.cells();
+                        let lo = cells.partition_point(|d| layout.index(d) < first);
+                        let hi = cells.partition_point(|d| layout.index(d) < end);
+                        for (k, cell) in cells.iter().enumerate().take(hi).skip(lo) {
+                            load(layout.index(cell), k, cell.inv_volume, 1.0);
+                        }
                     }
                 }
             }

@@ -94,8 +94,7 @@ pub fn output_dir(case: &Case, output: Option<&Path>) -> PathBuf {
 /// Runs a parsed case, writing into `dir`.
 pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
     let flow = case.flow()?.clone();
-    let dir = dir.to_path_buf();
-    std::fs::create_dir_all(&dir).map_err(|e| Error::io(&dir, e))?;
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let model = Model::from_config(&case.config, &case.source, case.config.threads)?;
     let start = Instant::now();
     let inflow = match flow.model {
@@ -106,7 +105,7 @@ pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
             tip_loss: flow.bemt_tip_loss,
         },
         FlowModel::PittPeters => InflowModel::PittPeters,
-        FlowModel::Cfd => return run_cfd(model, &flow, &dir, progress, start),
+        FlowModel::Cfd => return run_cfd(model, &flow, dir, progress, start),
     };
     let grid = DiskGrid {
         radial: flow.rings,
@@ -128,8 +127,8 @@ pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
         .collect();
     let marker = 1.0 / flow.rings as Real;
     let mut summary = summarize(run.model(), inflow, statistics);
-    write_common(run.model(), &mut summary, &dir, marker)?;
-    write_summary(&mut summary, &dir)?;
+    write_common(run.model(), &mut summary, dir, marker)?;
+    write_summary(&mut summary, dir)?;
     Ok(summary)
 }
 

@@ -14,7 +14,7 @@ use std::path::Path;
 use serde::Serialize;
 use vbm::math::Real;
 
-use crate::case::{run_case, RunSummary};
+use crate::case::{run_case, RotorSummary};
 use crate::case_file::{Case, FlowModel};
 use crate::error::{Error, Result};
 use crate::plot::{self, Series};
@@ -126,28 +126,18 @@ pub struct GridStudy {
     pub files: Vec<String>,
 }
 
-/// The quantities a study reports, from a run's summary of one rotor.
-const QUANTITIES: [&str; 6] = [
-    "thrust",
-    "torque",
-    "power",
-    "ct",
-    "collective_deg",
-    "inflow",
-];
+/// How a study reads one quantity from a run's rotor summary.
+type Reading = fn(&RotorSummary) -> Real;
 
-fn quantity(summary: &RunSummary, rotor: usize, name: &str) -> Real {
-    let r = &summary.rotors[rotor];
-    match name {
-        "thrust" => r.thrust,
-        "torque" => r.torque,
-        "power" => r.power,
-        "ct" => r.ct,
-        "collective_deg" => r.collective_deg,
-        "inflow" => r.loads.inflow,
-        _ => unreachable!("a listed quantity"),
-    }
-}
+/// The quantities a study reports, by name (as in summary.json).
+const QUANTITIES: [(&str, Reading); 6] = [
+    ("thrust", |r| r.thrust),
+    ("torque", |r| r.torque),
+    ("power", |r| r.power),
+    ("ct", |r| r.ct),
+    ("collective_deg", |r| r.collective_deg),
+    ("inflow", |r| r.loads.inflow),
+];
 
 /// Runs `case` (a built-in solver case) on each of `cells_per_radius` (at least three distinct
 /// values) into `dir/grid_<value>/`, then writes `grid_study.json` and `grid_study.png` into
@@ -211,9 +201,8 @@ pub fn run(
             name: rotor.name.clone(),
             quantities: QUANTITIES
                 .iter()
-                .map(|&name| {
-                    let values: Vec<Real> =
-                        summaries.iter().map(|s| quantity(s, i, name)).collect();
+                .map(|&(name, of)| {
+                    let values: Vec<Real> = summaries.iter().map(|s| of(&s.rotors[i])).collect();
                     let f = [values[k - 1], values[k - 2], values[k - 3]];
                     Quantity {
                         name: name.into(),
@@ -245,7 +234,11 @@ fn plot_study(study: &GridStudy, path: &Path) -> Result<()> {
     let h: Vec<Real> = study.grids.iter().map(|g| g.h).collect();
     let mut series = Vec::new();
     for rotor in &study.rotors {
-        let ct = &rotor.quantities[3];
+        let ct = rotor
+            .quantities
+            .iter()
+            .find(|q| q.name == "ct")
+            .expect("CT is a listed quantity");
         series.push(Series {
             name: format!("{}: CT", rotor.name),
             points: h.iter().copied().zip(ct.values.iter().copied()).collect(),

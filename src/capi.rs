@@ -797,7 +797,7 @@ unsafe fn write_rotor_state(
         cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
         trim_residual: s.trim_residual,
         trim_iterations: s.trim_iterations as u64,
-        disk_cells_local: disk.cells().len() as u64,
+        disk_cells_local: disk.owned_cells().len() as u64,
         disk_cells_global: l.disk_cells as u64,
         disk_area: l.disk_area,
         centre: frame.centre.coords.into(),

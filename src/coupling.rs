@@ -24,13 +24,13 @@ use crate::frames::DiskFrame;
 use crate::math::{Point3, Real, Vector3};
 
 /// Where a blade element reads the host's velocity.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum VelocityAt {
     /// At the disk cell's centre.
     Cell,
-    /// At the disk plane: linear between the nearest cells of its column on either side.
-    #[default]
+    /// At the disk plane: linear between the nearest cells of its column on either side (and,
+    /// without spreading, the force shared by the same cells with the same weights).
     Plane,
 }
 
@@ -45,12 +45,6 @@ pub struct Coupling {
 }
 
 impl Coupling {
-    /// Each disk cell on its own: no spreading, the velocity at the cell.
-    pub const CELL: Coupling = Coupling {
-        spread_cells: 0.0,
-        velocity: VelocityAt::Cell,
-    };
-
     /// True if every disk cell reads and loads only itself.
     pub fn is_cell_only(&self) -> bool {
         self.spread_cells == 0.0 && self.velocity == VelocityAt::Cell
@@ -81,6 +75,9 @@ pub struct Columns {
     reads: Vec<Entry>,
     /// The loaded cells, sorted by host cell (then by disk cell).
     targets: Vec<Entry>,
+    /// Disk cells that read at their centre although the plane was asked for: their column
+    /// holds no host cell on one side of the plane.
+    centre_reads: usize,
 }
 
 impl Columns {
@@ -93,6 +90,13 @@ impl Columns {
     /// Every loaded host cell with its disk cell and weights, sorted by host cell.
     pub fn targets(&self) -> &[Entry] {
         &self.targets
+    }
+
+    /// How many disk cells read at their centre although the plane was asked for (no host
+    /// cell next to them across the plane: the mesh's edge, or another rank's cell that the
+    /// host did not register as its halo).
+    pub fn centre_reads(&self) -> usize {
+        self.centre_reads
     }
 
     /// Every host cell read or loaded, mutable (to set the slots).
@@ -122,14 +126,15 @@ struct Candidate {
     plane: (Real, Real),
 }
 
-/// The columns of the disk cells `cells` of a disk at `frame` (tip radius `tip` \[m]) among the
-/// host's cells (`centres` 3n \[m], `volumes` n \[m³]), of which the first `owned` are this
-/// rank's: the others (a parallel host's halo) are read, never loaded.
+/// The columns of the disk cells `cells` of a disk at `frame` (tip radius `tip` \[m]), the first
+/// `owned_cells` of them this rank's, among the host's cells (`centres` 3n \[m], `volumes` n
+/// \[m³]), of which the first `owned` are this rank's: the others (a parallel host's halo) are
+/// read, never loaded.
 pub(crate) fn columns(
     coupling: &Coupling,
     frame: &DiskFrame,
     tip: Real,
-    cells: &[DiskCell],
+    (cells, owned_cells): (&[DiskCell], usize),
     (centres, volumes, owned): (&[Real], &[Real], usize),
 ) -> Columns {
     let size = |c: usize| volumes[c].cbrt();
@@ -163,6 +168,7 @@ pub(crate) fn columns(
     }
     let mut read_start = Vec::with_capacity(cells.len() + 1);
     let (mut reads, mut targets) = (Vec::new(), Vec::new());
+    let mut centre_reads = 0;
     let mut column = Vec::new();
     for (k, disk_cell) in cells.iter().enumerate() {
         let i = disk_cell.cell;
@@ -197,17 +203,31 @@ pub(crate) fn columns(
             .iter()
             .filter(|c| c.distance < 0.0)
             .max_by(|a, b| a.distance.total_cmp(&b.distance));
-        match (coupling.velocity, above, below) {
+        let width = coupling.spread_cells * h;
+        // The disk plane between the nearest cells on either side: (cell, weight) twice. Without
+        // spreading the force goes to the same two cells with the same weights, so that the
+        // blade element reads and loads the host at one point, the plane (a share on another
+        // rank's cell is loaded there: that rank evaluates this disk cell from its halo too).
+        let bracket = match (coupling.velocity, above, below) {
             (VelocityAt::Plane, Some(up), Some(down)) => {
                 let span = up.distance - down.distance;
-                reads.push(entry(down.cell, up.distance / span, 0.0));
-                reads.push(entry(up.cell, -down.distance / span, 0.0));
+                Some([
+                    (down.cell, up.distance / span),
+                    (up.cell, -down.distance / span),
+                ])
             }
-            _ => reads.push(entry(i, 1.0, 0.0)),
+            _ => None,
+        };
+        match bracket {
+            Some(pair) => reads.extend(pair.map(|(cell, w)| entry(cell, w, 0.0))),
+            None => {
+                centre_reads +=
+                    usize::from(coupling.velocity == VelocityAt::Plane && k < owned_cells);
+                reads.push(entry(i, 1.0, 0.0));
+            }
         }
-        // The force along the normal.
-        let width = coupling.spread_cells * h;
-        column.retain(|c| c.cell < owned);
+        // The force along the normal, normalised over the whole column; a share on another
+        // rank's cell is loaded by that rank (from its halo copy of this disk cell).
         let total: Real = if width > 0.0 {
             column
                 .iter()
@@ -217,14 +237,19 @@ pub(crate) fn columns(
             0.0
         };
         if total > 0.0 {
-            for c in column.iter() {
+            for c in column.iter().filter(|c| c.cell < owned) {
                 let w = kernel(c.distance / width) * volumes[c.cell] / total;
                 if w > 0.0 {
                     let v = volumes[c.cell];
                     targets.push(entry(c.cell, w / v, w * volumes[i] / v));
                 }
             }
-        } else {
+        } else if let (Some(pair), true) = (bracket, width == 0.0) {
+            for (cell, w) in pair.into_iter().filter(|&(c, w)| c < owned && w > 0.0) {
+                let v = volumes[cell];
+                targets.push(entry(cell, w / v, w * volumes[i] / v));
+            }
+        } else if i < owned {
             targets.push(entry(i, disk_cell.inv_volume, 1.0));
         }
     }
@@ -234,6 +259,7 @@ pub(crate) fn columns(
         read_start,
         reads,
         targets,
+        centre_reads,
     }
 }
 

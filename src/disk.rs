@@ -53,6 +53,9 @@ pub struct Coverage {
     pub area: Real,
     /// The annulus area π(R² − r_root²) \[m²].
     pub annulus_area: Real,
+    /// Disk cells that read the velocity at their centre although the coupling asks for the
+    /// disk plane (no host cell across the plane next to them).
+    pub centre_reads: usize,
 }
 
 impl Coverage {
@@ -129,6 +132,9 @@ pub struct DiskCell {
 pub struct Disk {
     frame: DiskFrame,
     cells: Vec<DiskCell>,
+    /// How many of `cells` (the first) are this rank's; the rest are halo cells the disk cuts,
+    /// evaluated only to load this rank's cells next to them (see [`Disk::locate`]).
+    owned: usize,
     coverage: Option<Coverage>,
     /// The host cells each disk cell reads and loads beyond itself (none: only itself).
     columns: Option<Columns>,
@@ -140,6 +146,7 @@ impl Disk {
         Disk {
             frame,
             cells: Vec::new(),
+            owned: 0,
             coverage: None,
             columns: None,
         }
@@ -150,9 +157,16 @@ impl Disk {
         &self.frame
     }
 
-    /// The located cells, sorted by host cell index (each at most once).
+    /// The located cells, sorted by host cell index (each at most once): this rank's, then
+    /// any halo cells the disk cuts.
     pub fn cells(&self) -> &[DiskCell] {
         &self.cells
+    }
+
+    /// This rank's located cells (the first of [`Disk::cells`]): the ones counted in the
+    /// loads, records and coverage.
+    pub fn owned_cells(&self) -> &[DiskCell] {
+        &self.cells[..self.owned]
     }
 
     /// The host cells each disk cell reads and loads beyond itself, for a rotor whose coupling
@@ -203,8 +217,10 @@ impl Disk {
     /// positive), and precomputes their geometry. A floating disk needs `geometry`; its local
     /// coverage is recorded, to be checked (after a parallel host's reduction) by
     /// [`Disk::check_coverage`].
-    /// Only the first `owned` cells can be disk cells; the rest are a parallel host's halo
-    /// (other ranks' cells), which the coupling may read.
+    /// The first `owned` cells are this rank's; the rest are a parallel host's halo (other
+    /// ranks' cells). A rotor whose coupling reaches beyond its disk cells also locates the halo
+    /// cells the disk cuts: each rank evaluates them as their owner does, so that the share of
+    /// their force that falls on this rank's cells is loaded here (they are never counted).
     pub(crate) fn locate(
         rotor: &Rotor,
         selection: &Selection,
@@ -218,6 +234,11 @@ impl Disk {
         let mut disk = Disk::unlocated(frame);
         let mut cells = Vec::new();
         let (root, tip) = (rotor.root_radius(), rotor.tip_radius());
+        let locatable = if rotor.coupling.is_cell_only() {
+            owned
+        } else {
+            n
+        };
         match selection {
             Selection::Floating(_) => {
                 let Some(geometry) = geometry else {
@@ -234,7 +255,7 @@ impl Disk {
                     )));
                 }
                 for cut in geometry.cut(&disk.frame, root, tip) {
-                    if cut.cell >= owned {
+                    if cut.cell >= locatable {
                         continue;
                     }
                     // Cells the disk only grazes (an edge or a corner) carry no load.
@@ -265,7 +286,7 @@ impl Disk {
                         list.dedup();
                         list
                     }
-                    _ => (0..owned).collect(),
+                    _ => (0..locatable).collect(),
                 };
                 let thickness = rotor.thickness();
                 for cell in candidates {
@@ -289,22 +310,29 @@ impl Disk {
         }
         // Host-named cells come with their areas; every other selection is checked for how
         // well its cells stand for the annulus.
+        cells.sort_unstable_by_key(|c| c.cell);
+        disk.owned = cells.partition_point(|c| c.cell < owned);
         if !matches!(selection, Selection::Named { .. }) {
             disk.coverage = Some(Coverage {
                 host_cells: owned,
-                cells: cells.len(),
-                area: cells.iter().map(|d| d.area).sum(),
+                cells: disk.owned,
+                area: cells[..disk.owned].iter().map(|d| d.area).sum(),
                 annulus_area: std::f64::consts::PI * (tip * tip - root * root),
+                centre_reads: 0,
             });
         }
         if !rotor.coupling.is_cell_only() {
-            disk.columns = Some(columns(
+            let columns = columns(
                 &rotor.coupling,
                 &disk.frame,
                 tip,
-                &cells,
+                (&cells, disk.owned),
                 (centres, volumes, owned),
-            ));
+            );
+            if let Some(coverage) = &mut disk.coverage {
+                coverage.centre_reads = columns.centre_reads();
+            }
+            disk.columns = Some(columns);
         }
         disk.cells = cells;
         Ok(disk)
@@ -379,11 +407,22 @@ impl Disk {
                 )
             })
         };
-        match (message, policy) {
-            (None, _) => Ok(None),
-            (Some(m), CoveragePolicy::Warn) => Ok(Some(m)),
-            (Some(m), CoveragePolicy::Error) => Err(Error::Input(m)),
-        }
+        let message = match (message, policy) {
+            (Some(m), CoveragePolicy::Error) => return Err(Error::Input(m)),
+            (message, _) => message,
+        };
+        let centre_reads = (coverage.centre_reads > 0).then(|| {
+            format!(
+                "rotor \"{}\": {} of its {} disk cells read the velocity at their centre, not at the disk plane: no host cell lies next to them across the plane. A parallel host registers the one layer of other ranks' cells round its own with set_halo_cells (vbm_model_set_halo_cells); at the mesh's edge, extend the mesh past the disk",
+                rotor.name(),
+                coverage.centre_reads,
+                coverage.cells
+            )
+        });
+        Ok(match (message, centre_reads) {
+            (Some(a), Some(b)) => Some(format!("{a}; {b}")),
+            (a, b) => a.or(b),
+        })
     }
 
     /// The precomputed geometry of host cell `cell` (volume `volume`) representing disk area

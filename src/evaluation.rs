@@ -153,6 +153,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
     } = evaluation;
     let normal = disk.frame().normal;
     let columns = disk.columns();
+    let owned = disk.owned_cells().len();
     let hinge_offset = rotor.flap.is_computed().then_some(rotor.flap.hinge_offset);
     pool.install(|| {
         forces
@@ -184,14 +185,16 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
                     if !finite && summary.non_finite.is_none() {
                         summary.non_finite = Some(k * CHUNK + i);
                     }
-                    summary.sums.add_cell(
-                        cell,
-                        &result.force,
-                        (result.record.dt, result.record.dq),
-                        hinge_offset,
-                        (rho, -u.dot(&normal)),
-                    );
-                    summary.clamps.record(result.clamped);
+                    if k * CHUNK + i < owned {
+                        summary.sums.add_cell(
+                            cell,
+                            &result.force,
+                            (result.record.dt, result.record.dq),
+                            hinge_offset,
+                            (rho, -u.dot(&normal)),
+                        );
+                        summary.clamps.record(result.clamped);
+                    }
                     forces[i] = result.force;
                     coefficients[i] = result.implicit;
                     records[i] = result.record;

@@ -450,22 +450,28 @@ impl Model {
         Ok((disks, warnings))
     }
 
-    /// Sums the disks' coverage (cells, area) across the ranks of a parallel host.
+    /// Sums the disks' coverage (cells, area, centre reads) across the ranks of a parallel host.
     fn reduce_coverage(&self, disks: &mut [Disk]) {
         let mut buffer: Vec<Real> = disks
             .iter()
             .flat_map(|d| {
-                d.coverage().map_or([0.0; 3], |c| {
-                    [c.host_cells as Real, c.cells as Real, c.area]
+                d.coverage().map_or([0.0; 4], |c| {
+                    [
+                        c.host_cells as Real,
+                        c.cells as Real,
+                        c.area,
+                        c.centre_reads as Real,
+                    ]
                 })
             })
             .collect();
         self.reduce(&mut buffer);
-        for (disk, sums) in disks.iter_mut().zip(buffer.chunks(3)) {
+        for (disk, sums) in disks.iter_mut().zip(buffer.chunks(4)) {
             if let Some(mut c) = disk.coverage() {
                 c.host_cells = sums[0] as usize;
                 c.cells = sums[1] as usize;
                 c.area = sums[2];
+                c.centre_reads = sums[3] as usize;
                 disk.set_coverage(c);
             }
         }
@@ -888,13 +894,15 @@ impl Model {
     /// The per-cell disk-loading records of rotor `index` from the last evaluation, in the
     /// order of its disk's cells (before the first evaluation: each cell's geometry only).
     pub fn records(&self, index: usize) -> Option<&[DiskRecord]> {
-        self.evaluations.get(index).map(|e| e.records.as_slice())
+        let owned = self.disks.get(index)?.owned_cells().len();
+        self.evaluations.get(index).map(|e| &e.records[..owned])
     }
 
     /// The force on the blades \[N] (global frame) of each of rotor `index`'s disk cells in the
     /// last evaluation, in the order of its disk's cells; the fluid receives the opposite.
     pub fn cell_forces(&self, index: usize) -> Option<&[Vector3]> {
-        self.evaluations.get(index).map(|e| e.forces.as_slice())
+        let owned = self.disks.get(index)?.owned_cells().len();
+        self.evaluations.get(index).map(|e| &e.forces[..owned])
     }
 }
 

@@ -1,6 +1,7 @@
 //! How a disk meets the host's cells (`vbm::coupling`): the spread force keeps the total and
 //! follows the kernel exactly, the velocity read at the plane is exact for a field linear along
-//! the normal, and the sparse path still gives the dense sources bit for bit.
+//! the normal and the force read there is shared the same way, the sparse path still gives the
+//! dense sources bit for bit, and a halo makes it partition-invariant.
 
 mod common;
 
@@ -190,6 +191,73 @@ fn the_velocity_read_at_the_plane_is_exact_for_a_linear_field() {
         .to_string();
     assert!(err.contains(&format!("velocity of cell {above} ")), "{err}");
     assert!(source.iter().all(|&s| s == 7.0));
+}
+
+/// Read at the plane, each blade element also loads the plane: its force is shared by the two
+/// cells it reads, with the same weights, so that it acts on the disk plane wherever the plane
+/// cuts the cells (a quarter cell above a face here: 3/4 in the disk cells, 1/4 above).
+#[test]
+fn the_force_at_the_plane_is_shared_like_the_velocity() {
+    let mesh = box_mesh(24, 4, 0.025);
+    let flow = |x: &[f64]| [0.1, -0.2, -(2.0 + 3.0 * x[2])];
+    let (model, source) = evaluated(json!({"velocity": "plane"}), &mesh, flow);
+    let (centres, volumes, ..) = &mesh;
+    let force = model.rotor_state(0).unwrap().loads.force;
+    let (sum, moment) = totals(&source, centres, volumes);
+    for k in 0..3 {
+        assert!(
+            (sum[k] + force[k]).abs() < 1e-12 * force[2].abs(),
+            "{sum:?} {force:?}"
+        );
+    }
+    // No first moment about the plane z = 0: the force acts on it.
+    assert!(moment.abs() < 1e-12 * force[2].abs(), "{moment}");
+    let layer = |z: f64| {
+        (0..volumes.len())
+            .filter(|&c| (centres[3 * c + 2] - z).abs() < 1e-9)
+            .map(|c| source[3 * c + 2] * volumes[c])
+            .sum::<f64>()
+    };
+    for (z, share) in [(-0.025, 0.75), (0.075, 0.25), (-0.125, 0.0), (0.175, 0.0)] {
+        let got = layer(z);
+        assert!(
+            (got + share * force[2]).abs() < 1e-12 * force[2].abs(),
+            "z {z}: {got} vs {}",
+            -share * force[2]
+        );
+    }
+}
+
+/// A disk that crosses a cell face moves its force continuously at the plane, and by a whole
+/// cell at the cells: with the mesh 1e-9 m below and above the plane, the force's centroid
+/// along the normal (Σ S_z V z / Σ S_z V) and the thrust stay put at the plane; read and loaded
+/// at the cells, the centroid jumps by one h (the cut cells jump from one layer to the next)
+/// and the thrust with it (the velocity read moves by h through the accelerating flow).
+#[test]
+fn the_force_at_the_plane_moves_continuously_through_a_face() {
+    let flow = |x: &[f64]| [0.0, 0.0, -(2.0 + 3.0 * x[2])];
+    let h = 0.1;
+    let located = |velocity: &str, shift: f64| {
+        let mesh = box_mesh(24, 4, shift);
+        let (model, source) = evaluated(json!({"velocity": velocity}), &mesh, flow);
+        let (sum, moment) = totals(&source, &mesh.0, &mesh.1);
+        (moment / sum[2], model.rotor_state(0).unwrap().loads.thrust)
+    };
+    for (velocity, jump) in [("plane", 0.0), ("cell", 1.0)] {
+        let (centroid_up, thrust_up) = located(velocity, 1e-9);
+        let (centroid_down, thrust_down) = located(velocity, -1e-9);
+        let moved = (centroid_up - centroid_down) / h;
+        assert!(
+            (moved.abs() - jump).abs() < 1e-6,
+            "{velocity}: the force moved by {moved} cells"
+        );
+        let change = (thrust_up - thrust_down).abs() / thrust_up;
+        assert_eq!(
+            change < 1e-6,
+            velocity == "plane",
+            "{velocity}: thrust changed by {change}"
+        );
+    }
 }
 
 #[test]

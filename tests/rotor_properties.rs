@@ -28,7 +28,9 @@ proptest! {
 
     /// Σ S·V = −F and Σ (x_b − c) × S·V = −M for any rotor attitude, pitch, flapping, loss
     /// model and inflow (including reversed and stalled flow); x_b is the blade element of the
-    /// cell, its centre projected on the disk plane (where the force acts).
+    /// cell, its centre projected on the disk plane (where the force acts). Read and loaded at
+    /// the cells, so that each force stays in its cell (at the plane a share moves to the
+    /// neighbour across it, half a cell to the side at most: `rotor_sources` bounds that).
     #[test]
     fn sources_conserve_force_and_moment(
         pitch in -90.0f64..90.0, bank in -90.0f64..90.0,
@@ -40,7 +42,8 @@ proptest! {
         let mut r = rotor_json("lin.json", 0.15);
         patch(&mut r, json!({"pitch_deg": pitch, "bank_deg": bank, "rotation": if cw { "cw" } else { "ccw" },
             "pitch": {"collective_deg": collective, "cyclic_cos_deg": c1, "cyclic_sin_deg": s1},
-            "flapping": {"coning_deg": coning}, "tip_loss": tip[model_kind].clone()}));
+            "flapping": {"coning_deg": coning}, "tip_loss": tip[model_kind].clone(),
+            "coupling": {"velocity": "cell"}}));
         let mut m = Model::from_json(&config(vec![r]), foil_dir(), Some(1)).unwrap();
         let (mut centres, mut volumes) = (Vec::new(), Vec::new());
         let h = 0.1;

@@ -44,58 +44,71 @@ fn sources_sum_to_minus_the_rotor_force_and_moment() {
         "flapping": {"coning_deg": 3.0, "cos_deg": 1.0, "sin_deg": -0.5},
         "tip_loss": {"model": "prandtl", "tuning": 1.2, "root_loss": true}}),
     );
-    let mut m = model(&dir, vec![r]);
-    // A box of cells around the tilted disk.
-    let (mut centres, mut volumes) = (Vec::new(), Vec::new());
-    let h = 0.05;
-    for i in 0..50 {
-        for j in 0..50 {
-            for k in 0..6 {
-                centres.extend([
-                    -1.0 + 0.3 + (i as f64 + 0.5) * h,
-                    -1.25 - 0.2 + (j as f64 + 0.5) * h,
-                    0.5 - 0.15 + (k as f64 + 0.5) * h,
-                ]);
-                volumes.push(h * h * h);
+    for velocity_at in ["cell", "plane"] {
+        patch(&mut r, json!({"coupling": {"velocity": velocity_at}}));
+        let mut m = model(&dir, vec![r.clone()]);
+        // A box of cells around the tilted disk.
+        let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+        let h = 0.05;
+        for i in 0..50 {
+            for j in 0..50 {
+                for k in 0..6 {
+                    centres.extend([
+                        -1.0 + 0.3 + (i as f64 + 0.5) * h,
+                        -1.25 - 0.2 + (j as f64 + 0.5) * h,
+                        0.5 - 0.15 + (k as f64 + 0.5) * h,
+                    ]);
+                    volumes.push(h * h * h);
+                }
             }
         }
+        let source = run(&mut m, &centres, &volumes, |x| {
+            [8.0 + x[1], -1.0 + 0.5 * x[0], -3.0 + x[2]]
+        });
+        let state = m.rotor_state(0).unwrap();
+        assert!(
+            state.loads.disk_cells > 500.0,
+            "the disk holds {} cells",
+            state.loads.disk_cells
+        );
+        let hub = Vector3::new(0.3, -0.2, 0.5);
+        let n = m.disk(0).unwrap().frame().normal;
+        let (mut f, mut mom, mut arm_bound) = (Vector3::zeros(), Vector3::zeros(), 0.0);
+        for (i, v) in volumes.iter().enumerate() {
+            let s = Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
+            let x = Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
+            f += s;
+            // About the blade element: the cell centre projected on the disk plane.
+            let arm = x - hub;
+            mom += (arm - n * arm.dot(&n)).cross(&s);
+            arm_bound += 0.5 * h * s.norm();
+        }
+        let force = Vector3::from(state.loads.force);
+        let moment = Vector3::from(state.loads.moment);
+        assert!(
+            (f + force).norm() <= 1e-12 * force.norm(),
+            "Σ S·V = {f}, rotor force {force}"
+        );
+        // Read and loaded at its cell, each blade element's force acts at its own arm: exact. At
+        // the plane a share goes to the neighbour across it, up to half a cell to the side of the
+        // blade element on this tilted disk: within Σ |S V| h/2 (1.52 N m; measured 0.0055 of a
+        // 6.1 N m moment).
+        let tolerance = if velocity_at == "cell" {
+            1e-12 * moment.norm()
+        } else {
+            arm_bound
+        };
+        assert!(
+            (mom + moment).norm() <= tolerance,
+            "{velocity_at}: Σ r × S·V = {mom}, rotor moment {moment}"
+        );
+        // Thrust and hub moments are the components of those vectors in the disk frame.
+        let n = Rotation3::from_axis_angle(&Vector3::y_axis(), 12.0 * DEG)
+            * Rotation3::from_axis_angle(&Vector3::x_axis(), -7.0 * DEG)
+            * Vector3::z();
+        assert!(rel(state.loads.thrust, force.dot(&n)) < 1e-14);
+        assert!(state.loads.thrust > 0.0);
     }
-    let source = run(&mut m, &centres, &volumes, |x| {
-        [8.0 + x[1], -1.0 + 0.5 * x[0], -3.0 + x[2]]
-    });
-    let state = m.rotor_state(0).unwrap();
-    assert!(
-        state.loads.disk_cells > 500.0,
-        "the disk holds {} cells",
-        state.loads.disk_cells
-    );
-    let hub = Vector3::new(0.3, -0.2, 0.5);
-    let n = m.disk(0).unwrap().frame().normal;
-    let (mut f, mut mom) = (Vector3::zeros(), Vector3::zeros());
-    for (i, v) in volumes.iter().enumerate() {
-        let s = Vector3::new(source[3 * i], source[3 * i + 1], source[3 * i + 2]) * *v;
-        let x = Vector3::new(centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]);
-        f += s;
-        // About the blade element: the cell centre projected on the disk plane.
-        let arm = x - hub;
-        mom += (arm - n * arm.dot(&n)).cross(&s);
-    }
-    let force = Vector3::from(state.loads.force);
-    let moment = Vector3::from(state.loads.moment);
-    assert!(
-        (f + force).norm() <= 1e-12 * force.norm(),
-        "Σ S·V = {f}, rotor force {force}"
-    );
-    assert!(
-        (mom + moment).norm() <= 1e-12 * moment.norm(),
-        "Σ r × S·V = {mom}, rotor moment {moment}"
-    );
-    // Thrust and hub moments are the components of those vectors in the disk frame.
-    let n = Rotation3::from_axis_angle(&Vector3::y_axis(), 12.0 * DEG)
-        * Rotation3::from_axis_angle(&Vector3::x_axis(), -7.0 * DEG)
-        * Vector3::z();
-    assert!(rel(state.loads.thrust, force.dot(&n)) < 1e-14);
-    assert!(state.loads.thrust > 0.0);
 }
 
 /// Thrust and torque of the closed-form case: uniform axial inflow v, constant chord c,
@@ -427,8 +440,10 @@ fn quadratic_tip_loss_scales_the_lift_of_the_outer_cells() {
 fn one_and_four_layers_give_the_same_loads() {
     let dir = scratch("layers");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
-    let loads = |layers: usize, vary: f64| {
-        let mut m = model(&dir, vec![rotor_json(&foil, 0.2)]);
+    let loads = |layers: usize, vary: f64, velocity: &str| {
+        let mut r = rotor_json(&foil, 0.2);
+        patch(&mut r, json!({"coupling": {"velocity": velocity}}));
+        let mut m = model(&dir, vec![r]);
         let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 24, layers, 0.2);
         run(&mut m, &centres, &volumes, |x| {
             [0.0, 0.0, -3.0 * (1.0 + vary * x[2] / 0.2)]
@@ -436,12 +451,16 @@ fn one_and_four_layers_give_the_same_loads() {
         m.rotor_state(0).unwrap().loads
     };
     // Uniform inflow: the same to round-off (each layer holds a quarter of the area).
-    let (one, four) = (loads(1, 0.0), loads(4, 0.0));
+    let (one, four) = (loads(1, 0.0, "plane"), loads(4, 0.0, "plane"));
     assert!(rel(four.thrust, one.thrust) < 1e-12 && rel(four.torque, one.torque) < 1e-12);
     assert!(rel(four.disk_area, one.disk_area) < 1e-12);
-    // Inflow varying linearly through the slab: 4 layers average it, 1 layer samples the
-    // middle; linear variation averages to the middle value up to the nonlinearity of the loads.
-    let (one, four) = (loads(1, 0.3), loads(4, 0.3));
+    // Inflow varying linearly through the slab. Read at the plane (the default), every layer
+    // sees the middle value (a one-layer slab reads its centre, which is on the plane).
+    let (one, four) = (loads(1, 0.3, "plane"), loads(4, 0.3, "plane"));
+    assert!(rel(four.thrust, one.thrust) < 1e-12 && rel(four.torque, one.torque) < 1e-12);
+    // Read at the cells, 4 layers average it: linear variation averages to the middle value
+    // up to the nonlinearity of the loads.
+    let (one, four) = (loads(1, 0.3, "cell"), loads(4, 0.3, "cell"));
     assert!(
         rel(four.thrust, one.thrust) < 2e-3,
         "{} vs {}",
@@ -610,63 +629,77 @@ fn prescribed_and_bet_loading_need_their_own_keys() {
 }
 
 /// Two rotors sharing cells, on a mesh of several write blocks (40 000 cells): the sources and
-/// implicit coefficients written for both are bitwise those of each rotor alone, added in
-/// rotor order; a cell list given unsorted and with repeats selects each cell once, in order.
+/// implicit coefficients written for both are those of each rotor alone, added in rotor order
+/// (bitwise when each reads and loads its cells); a cell list given unsorted and with repeats selects each cell once, in order.
 #[test]
 fn overlapping_rotors_add_their_sources_cell_by_cell() {
     let dir = scratch("overlap");
     let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
     let (centres, volumes) = polar_mesh(0.1, 1.2, 50, 200, 4, 0.1);
     let n = volumes.len();
-    let whole = rotor_json(&foil, 0.1);
-    let mut listed = rotor_json(&foil, 0.1);
-    // Ring 20 (r = 0.55 m) starts at cell 16 000: repeats there, and cells outside the blade.
-    let list: Vec<usize> = (0..n)
-        .rev()
-        .step_by(7)
-        .chain([16_005, 16_005, 16_003, 5, n - 1])
-        .collect();
-    patch(
-        &mut listed,
-        json!({"name": "listed", "cells": list, "rpm": 450.0, "rotation": "cw",
-               "pitch": {"collective_deg": 5.0}}),
-    );
-    let velocity: Vec<f64> = centres
-        .chunks(3)
-        .flat_map(|c| [1.0 + c[1], -0.5 * c[0], -3.0])
-        .collect();
-    let sources = |rotors: Vec<serde_json::Value>| {
-        let mut m = model(&dir, rotors);
-        m.set_cells(&centres, &volumes).unwrap();
-        let (mut source, mut implicit) = (vec![f64::NAN; 3 * n], vec![f64::NAN; n]);
-        m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
-            .unwrap();
-        let cells: Vec<Vec<usize>> = (0..m.rotor_count())
-            .map(|i| m.disk(i).unwrap().cells().iter().map(|d| d.cell).collect())
+    for velocity_at in ["cell", "plane"] {
+        let mut whole = rotor_json(&foil, 0.1);
+        patch(&mut whole, json!({"coupling": {"velocity": velocity_at}}));
+        let mut listed = rotor_json(&foil, 0.1);
+        // Ring 20 (r = 0.55 m) starts at cell 16 000: repeats there, and cells outside the blade.
+        let list: Vec<usize> = (0..n)
+            .rev()
+            .step_by(7)
+            .chain([16_005, 16_005, 16_003, 5, n - 1])
             .collect();
-        (source, implicit, cells)
-    };
-    let (both, both_implicit, cells) = sources(vec![whole.clone(), listed.clone()]);
-    let (first, first_implicit, _) = sources(vec![whole]);
-    let (second, second_implicit, _) = sources(vec![listed]);
-    assert_eq!(cells[0].len(), 28_800);
-    for disk in &cells {
-        assert!(
-            disk.windows(2).all(|w| w[0] < w[1]),
-            "disk cells sorted, once each"
+        patch(
+            &mut listed,
+            json!({"name": "listed", "cells": list, "rpm": 450.0, "rotation": "cw",
+               "pitch": {"collective_deg": 5.0}, "coupling": {"velocity": velocity_at}}),
         );
-    }
-    assert!(cells[1].contains(&16_005) && cells[1].contains(&16_003));
-    assert!(!cells[1].contains(&5) && !cells[1].contains(&(n - 1)));
-    for k in 0..3 * n {
-        assert_eq!(
-            both[k].to_bits(),
-            (first[k] + second[k]).to_bits(),
-            "value {k}"
-        );
-    }
-    for c in 0..n {
-        let sum = first_implicit[c] + second_implicit[c];
-        assert_eq!(both_implicit[c].to_bits(), sum.to_bits(), "cell {c}");
+        let velocity: Vec<f64> = centres
+            .chunks(3)
+            .flat_map(|c| [1.0 + c[1], -0.5 * c[0], -3.0])
+            .collect();
+        let sources = |rotors: Vec<serde_json::Value>| {
+            let mut m = model(&dir, rotors);
+            m.set_cells(&centres, &volumes).unwrap();
+            let (mut source, mut implicit) = (vec![f64::NAN; 3 * n], vec![f64::NAN; n]);
+            m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
+                .unwrap();
+            let cells: Vec<Vec<usize>> = (0..m.rotor_count())
+                .map(|i| m.disk(i).unwrap().cells().iter().map(|d| d.cell).collect())
+                .collect();
+            (source, implicit, cells)
+        };
+        let (both, both_implicit, cells) = sources(vec![whole.clone(), listed.clone()]);
+        let (first, first_implicit, _) = sources(vec![whole]);
+        let (second, second_implicit, _) = sources(vec![listed]);
+        assert_eq!(cells[0].len(), 28_800);
+        for disk in &cells {
+            assert!(
+                disk.windows(2).all(|w| w[0] < w[1]),
+                "disk cells sorted, once each"
+            );
+        }
+        assert!(cells[1].contains(&16_005) && cells[1].contains(&16_003));
+        assert!(!cells[1].contains(&5) && !cells[1].contains(&(n - 1)));
+        // Read and loaded at the cells, each cell gets one value per rotor: bitwise. At the plane a
+        // cell gets two per rotor (its own disk cell's and its neighbour's share), summed in
+        // another order than rotor by rotor: to round-off.
+        let tolerance = if velocity_at == "cell" { 0.0 } else { 1e-15 };
+        let scale = both.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let implicit_scale = both_implicit.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for k in 0..3 * n {
+            let sum = first[k] + second[k];
+            assert!(
+                (both[k] - sum).abs() <= tolerance * scale,
+                "{velocity_at}: value {k}: {} vs {sum}",
+                both[k]
+            );
+        }
+        for c in 0..n {
+            let sum = first_implicit[c] + second_implicit[c];
+            assert!(
+                (both_implicit[c] - sum).abs() <= tolerance * implicit_scale,
+                "{velocity_at}: cell {c}: {} vs {sum}",
+                both_implicit[c]
+            );
+        }
     }
 }

@@ -785,8 +785,8 @@ pub fn describe(case: &Case) -> Result<String> {
                 out.push_str(&format!(
                     "  rotor \"{}\": {} disk cells, disk area {:.4} m²{coverage}\n",
                     rotor.name(),
-                    disk.cells().len(),
-                    disk.cells().iter().map(|c| c.area).sum::<Real>()
+                    disk.owned_cells().len(),
+                    disk.owned_cells().iter().map(|c| c.area).sum::<Real>()
                 ));
             }
             for w in model.warnings() {

@@ -1,8 +1,12 @@
 /* The solver dummy of examples/c split over MPI ranks: each rank owns a contiguous range of
- * the cells and registers only those; vbm sums every global quantity through the callback
- * (MPI_Allreduce on MPI_COMM_WORLD), so every rank holds the same totals and trim angles.
- * Rank 0 prints the totals and, if a second argument is given, writes every cell's source
- * (gathered in global cell order) to that file.
+ * the cells and registers those, then its halo (the owned cells' neighbours on other ranks,
+ * here the layer of NX * NY cells on either side of its range) with vbm_model_set_halo_cells;
+ * vbm sums every global quantity through the callback (MPI_Allreduce on MPI_COMM_WORLD), so
+ * every rank holds the same totals and trim angles. The velocity varies linearly through the
+ * disk (w = -2 - 4z m/s) and vbm reads it at the disk plane, between the cells on either side:
+ * on two ranks the split lies in that plane, and without the halo each rank would lose the
+ * other side. Rank 0 prints the totals and, if a second argument is given, writes every
+ * owned cell's source (gathered in global cell order) to that file.
  *
  *   mpicc -std=c99 -Iinclude examples/mpi/host_mpi.c -Ltarget/release -lvbm -o host_mpi
  *   mpirun -np 3 ./host_mpi examples/host_rotor.json sources.txt
@@ -38,27 +42,34 @@ int main(int argc, char **argv) {
     const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
     const size_t total = (size_t)NX * NY * NZ;
     const size_t first = total * (size_t)rank / (size_t)size, last = total * (size_t)(rank + 1) / (size_t)size;
-    const size_t n = last - first;
+    const size_t n = last - first, layer = (size_t)NX * NY;
+    /* The registered cells: the owned range, then the halo below and above it. */
+    const size_t halo_lo = first >= layer ? first - layer : 0, halo_hi = last + layer <= total ? last + layer : total;
+    const size_t registered = halo_hi - halo_lo;
     const double h = 0.05, lo[3] = {-1.2, -1.2, -0.1};
-    double *centres = malloc((3 * n + 1) * sizeof *centres), *volumes = malloc((n + 1) * sizeof *volumes);
-    double *velocity = malloc((3 * n + 1) * sizeof *velocity), *source = malloc((3 * n + 1) * sizeof *source);
-    for (size_t g = first; g < last; ++g) {
-        size_t c = g - first, i = g % NX, j = (g / NX) % NY, k = g / (NX * NY);
+    double *centres = malloc(3 * registered * sizeof *centres), *volumes = malloc(registered * sizeof *volumes);
+    double *velocity = malloc(3 * registered * sizeof *velocity), *source = malloc(3 * registered * sizeof *source);
+    for (size_t c = 0; c < registered; ++c) {
+        size_t g = first + c; /* owned first, then the halo below, then the halo above */
+        if (c >= n) g = c - n < first - halo_lo ? halo_lo + (c - n) : last + (c - n - (first - halo_lo));
+        size_t i = g % NX, j = (g / NX) % NY, k = g / layer;
         centres[3 * c + 0] = lo[0] + (i + 0.5) * h;
         centres[3 * c + 1] = lo[1] + (j + 0.5) * h;
         centres[3 * c + 2] = lo[2] + (k + 0.5) * h;
         volumes[c] = h * h * h;
         velocity[3 * c + 0] = 0.0;
         velocity[3 * c + 1] = 0.0;
-        velocity[3 * c + 2] = -2.0;
+        velocity[3 * c + 2] = -2.0 - 4.0 * centres[3 * c + 2];
     }
 
     vbm_model *model = NULL;
     check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file", rank);
     check(vbm_model_set_allreduce(model, sum_over_ranks, &comm), "vbm_model_set_allreduce", rank);
-    check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells", rank);
+    check(vbm_model_set_cells(model, registered, centres, volumes), "vbm_model_set_cells", rank);
+    check(vbm_model_set_halo_cells(model, registered - n), "vbm_model_set_halo_cells", rank);
     for (int iteration = 0; iteration < 10; ++iteration)
-        check(vbm_model_compute_sources(model, n, velocity, NULL, source, NULL), "vbm_model_compute_sources", rank);
+        check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL), "vbm_model_compute_sources",
+              rank);
     vbm_rotor_state state;
     check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
 

@@ -208,10 +208,12 @@ documented! {
 /// along the disk normal over the cells next to it with the kernel cos²(πd/(2W h)) (h the disk
 /// cell's size V^(1/3), d the distance from the plane; conservative: the total force is
 /// unchanged), and the velocity of its blade element read at the disk plane, linear between the
-/// nearest cells on either side. Both use cells next to the disk cells: in a parallel host they
-/// are partition-invariant only where those cells are on the disk cell's rank, hence the
-/// defaults. A collocated host should balance the rotor force in its face interpolation (the
-/// README's Code_Saturne recipe); spreading is the fallback where it cannot.
+/// nearest cells on either side. Both use cells next to the disk cells: a parallel host
+/// registers the one layer of other ranks' cells round its own (`set_halo_cells`), which makes
+/// the plane read partition-invariant; spreading's weights on other ranks' cells are dropped,
+/// so it is partition-invariant only where the kernel stays on the disk cell's rank. A collocated
+/// host should balance the rotor force in its face interpolation (the README's Code_Saturne
+/// recipe); spreading is the fallback where it cannot.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingConfig {
@@ -219,8 +221,12 @@ pub struct CouplingConfig {
     /// disk cell; 2: over the two cells on either side of the plane). Default 0.
     #[serde(default = "default_spread_cells")]
     pub spread_cells: f64,
-    /// Where a blade element reads the velocity: "cell" (the disk cell's centre, up to half a
-    /// cell off the plane) or "plane" (the disk plane, second order). Default "cell".
+    /// Where a blade element meets the host: "cell" (it reads and loads its disk cell, up to
+    /// half a cell off the plane) or "plane" (it reads the velocity at the disk plane, linear
+    /// between the nearest cells on either side, and without spreading shares its force
+    /// between the same two cells with the same weights: the force acts on the plane and moves
+    /// continuously with the disk; a parallel host registers its halo). Default "cell"; a disk
+    /// cell with no cell across the plane reads at its centre (warned).
     #[serde(default = "default_velocity_at")]
     pub velocity: VelocityAt,
 }

@@ -3,7 +3,8 @@
  *
  * Once (first call): create the vbm model from VBM_CONFIG (environment variable, default
  * "rotor.json" in the run folder), set the MPI sum on Code_Saturne's communicator, register the
- * cells of this rank (centres, volumes, and bounding boxes for a floating disk).
+ * cells of this rank and its ghost cells as the halo (centres, volumes, and bounding boxes for
+ * a floating disk).
  * Then ask vbm once for its disk cells (the sparse path: the cost of a call does not grow with
  * the mesh; ask again if a disk moves). Each call for the velocity: pass the disk cells'
  * velocities and densities, get their source per unit volume S, and add, per disk cell of
@@ -40,6 +41,7 @@
 #include "cs_base.h"
 #include "cs_field.h"
 #include "cs_field_pointer.h"
+#include "cs_halo.h"
 #include "cs_mesh.h"
 #include "cs_mesh_quantities.h"
 #include "cs_prototypes.h"
@@ -77,11 +79,13 @@ static void mpi_sum(double *buf, size_t n, void *ctx)
 }
 #endif
 
-/* Bounding boxes of the cells from their faces' vertices (any polyhedral mesh). */
+/* Bounding boxes of the cells from their faces' vertices (any polyhedral mesh), then copied
+ * to the ghost cells from the ranks that own them (a ghost's box must be its owner's: vbm
+ * evaluates a ghost the disk cuts as its owner does, to load this rank's share of its force). */
 static void cell_boxes(const cs_mesh_t *m, double *lo, double *hi)
 {
-  const cs_lnum_t n = m->n_cells;
-  for (cs_lnum_t c = 0; c < n; c++)
+  const cs_lnum_t n = m->n_cells, n_all = m->n_cells_with_ghosts;
+  for (cs_lnum_t c = 0; c < n_all; c++)
     for (int k = 0; k < 3; k++) {
       lo[3 * c + k] = HUGE_VAL;
       hi[3 * c + k] = -HUGE_VAL;
@@ -98,7 +102,7 @@ static void cell_boxes(const cs_mesh_t *m, double *lo, double *hi)
   for (cs_lnum_t f = 0; f < m->n_i_faces; f++)
     for (cs_lnum_t s = 0; s < 2; s++) {
       cs_lnum_t c = m->i_face_cells[f][s];
-      if (c >= n) continue; /* ghost cell */
+      if (c >= n) continue; /* a ghost: its box comes from its owner */
       for (cs_lnum_t j = m->i_face_vtx_idx[f]; j < m->i_face_vtx_idx[f + 1]; j++)
         GROW(c, m->i_face_vtx_lst[j]);
     }
@@ -108,24 +112,32 @@ static void cell_boxes(const cs_mesh_t *m, double *lo, double *hi)
       GROW(c, m->b_face_vtx_lst[j]);
   }
 #undef GROW
+  if (m->halo != NULL) {
+    cs_halo_sync_var_strided(m->halo, CS_HALO_EXTENDED, lo, 3);
+    cs_halo_sync_var_strided(m->halo, CS_HALO_EXTENDED, hi, 3);
+  }
 }
 
 static void setup(void)
 {
   const cs_mesh_t *m = cs_glob_mesh;
   const cs_mesh_quantities_t *q = cs_glob_mesh_quantities;
-  const cs_lnum_t n = m->n_cells;
+  const cs_lnum_t n = m->n_cells, n_all = m->n_cells_with_ghosts;
   const char *config = getenv("VBM_CONFIG");
   check(vbm_model_create_from_file(config ? config : "rotor.json", &model), "create");
 #if defined(HAVE_MPI)
   check(vbm_model_set_allreduce(model, mpi_sum, NULL), "set_allreduce");
 #endif
+  /* This rank's cells, then its ghost cells (Code_Saturne keeps them last, with their centres,
+   * volumes and velocities): vbm reads the ghosts for the velocity at the disk plane and never
+   * loads them, so the rotor is the same on any number of ranks. */
   double *lo, *hi;
-  BFT_MALLOC(lo, 3 * n, double);
-  BFT_MALLOC(hi, 3 * n, double);
+  BFT_MALLOC(lo, 3 * n_all, double);
+  BFT_MALLOC(hi, 3 * n_all, double);
   cell_boxes(m, lo, hi);
-  check(vbm_model_set_cells(model, (size_t)n, q->cell_cen, q->cell_vol), "set_cells");
-  check(vbm_model_set_cell_boxes(model, (size_t)n, lo, hi), "set_cell_boxes");
+  check(vbm_model_set_cells(model, (size_t)n_all, q->cell_cen, q->cell_vol), "set_cells");
+  check(vbm_model_set_cell_boxes(model, (size_t)n_all, lo, hi), "set_cell_boxes");
+  check(vbm_model_set_halo_cells(model, (size_t)(n_all - n)), "set_halo_cells");
   BFT_FREE(lo);
   BFT_FREE(hi);
   check(vbm_model_disk_cell_count(model, &n_disk), "disk_cell_count");
@@ -135,8 +147,8 @@ static void setup(void)
   BFT_MALLOC(density, n_disk, double);
   BFT_MALLOC(source, 3 * n_disk, double);
   BFT_MALLOC(implicit_coeff, n_disk, double);
-  bft_printf("vbm %s: %ld cells registered on this rank, %ld in the disks\n", vbm_version(), (long)n,
-             (long)n_disk);
+  bft_printf("vbm %s: %ld cells registered on this rank (%ld ghosts), %ld read or loaded\n",
+             vbm_version(), (long)n_all, (long)(n_all - n), (long)n_disk);
 }
 
 static void report(void)
@@ -240,6 +252,7 @@ cs_user_source_terms(cs_domain_t  *domain,
   cs_real_33_t *imp33 = (cs_real_33_t *)st_imp;
   for (size_t d = 0; d < n_disk; d++) {
     const size_t c = disk_cells[d];
+    if (c >= (size_t)cs_glob_mesh->n_cells) continue; /* a ghost: read, never loaded */
     const double a = implicit_coeff[d];
     const double un = nv[0] * u[c][0] + nv[1] * u[c][1] + nv[2] * u[c][2];
     for (int i = 0; i < 3; i++) {

@@ -96,10 +96,11 @@ print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['
       f"inflow {builtin['loads']['inflow']:.4f} m/s; Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg, "
       f"inflow {serial['inflow']:.4f} m/s ({100 * builtin_error:+.2f} % thrust)")
 # The two hosts on the same grid (issue 17): with the collocated recipe (iphydr, explicit
-# source) the propeller's collective measured 0.25 deg apart at 4 cells per radius and 0.30 at
-# 8 (2.8 and 2.4 deg without it; 0.07 and 0.11 with "velocity": "plane"). The tolerance is the
-# issue's target, above the 0.25 deg measured on the CI grid.
-agreement = float(os.environ.get("VBM_CS_AGREEMENT_DEG", "0.3"))
+# source) and rotor.json's plane coupling, the propeller's collective measured 0.105 deg apart at
+# 4 and at 8 cells per radius (0.25 and 0.30 with "velocity": "cell"; 2.8 and 2.4 deg without
+# the recipe). The tolerance is that gap plus the serial run's own wobble of the collective over
+# its last 60 iterations (2e-3 of 14.6 deg, 0.03 deg; twice it) and margin: 0.2 deg.
+agreement = float(os.environ.get("VBM_CS_AGREEMENT_DEG", "0.2"))
 if target is not None and os.environ.get("VBM_CS_PLAIN") != "1":
     gap = abs(serial["collective_deg"] - builtin["collective_deg"])
     print(f"collective: Code_Saturne and the built-in solver {gap:.3f} deg apart (at most {agreement})")

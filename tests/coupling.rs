@@ -260,6 +260,25 @@ fn the_force_at_the_plane_moves_continuously_through_a_face() {
     }
 }
 
+/// A disk cell with no host cell across the plane (here a mesh one layer thick) reads at its
+/// centre, and the rotor's warning counts them and names the fix; with the cells on both sides
+/// there is no warning.
+#[test]
+fn disk_cells_that_cannot_read_at_the_plane_are_warned() {
+    let flow = |_: &[f64]| [0.0, 0.0, -2.0];
+    let (thin, _) = evaluated(json!({"velocity": "plane"}), &box_mesh(24, 1, 0.0), flow);
+    let located = thin.disk(0).unwrap().cells().len();
+    let warnings = thin.warnings().join("\n");
+    assert!(
+        warnings.contains(&format!(
+            "{located} of its {located} disk cells read the velocity at their centre"
+        )) && warnings.contains("set_halo_cells"),
+        "{warnings}"
+    );
+    let (thick, _) = evaluated(json!({"velocity": "plane"}), &box_mesh(24, 4, 0.0), flow);
+    assert!(thick.warnings().is_empty(), "{:?}", thick.warnings());
+}
+
 #[test]
 fn the_sparse_path_covers_every_cell_read_or_loaded() {
     let mesh = box_mesh(24, 6, 0.0);

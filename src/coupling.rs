@@ -169,7 +169,7 @@ pub(crate) fn columns(
     let mut read_start = Vec::with_capacity(cells.len() + 1);
     let (mut reads, mut targets) = (Vec::new(), Vec::new());
     let mut centre_reads = 0;
-    let mut column = Vec::new();
+    let (mut column, mut shares) = (Vec::new(), Vec::new());
     for (k, disk_cell) in cells.iter().enumerate() {
         let i = disk_cell.cell;
         let h = size(i);
@@ -236,21 +236,23 @@ pub(crate) fn columns(
         } else {
             0.0
         };
+        // Each loaded cell's share w of the force: the kernel's, the plane's two cells', or the
+        // disk cell's own.
+        shares.clear();
         if total > 0.0 {
-            for c in column.iter().filter(|c| c.cell < owned) {
-                let w = kernel(c.distance / width) * volumes[c.cell] / total;
-                if w > 0.0 {
-                    let v = volumes[c.cell];
-                    targets.push(entry(c.cell, w / v, w * volumes[i] / v));
-                }
-            }
-        } else if let (Some(pair), true) = (bracket, width == 0.0) {
-            for (cell, w) in pair.into_iter().filter(|&(c, w)| c < owned && w > 0.0) {
-                let v = volumes[cell];
-                targets.push(entry(cell, w / v, w * volumes[i] / v));
-            }
-        } else if i < owned {
-            targets.push(entry(i, disk_cell.inv_volume, 1.0));
+            shares.extend(
+                column
+                    .iter()
+                    .map(|c| (c.cell, kernel(c.distance / width) * volumes[c.cell] / total)),
+            );
+        } else if let Some(pair) = bracket.filter(|_| width == 0.0) {
+            shares.extend(pair);
+        } else {
+            shares.push((i, 1.0));
+        }
+        for &(cell, w) in shares.iter().filter(|&&(c, w)| c < owned && w > 0.0) {
+            let v = volumes[cell];
+            targets.push(entry(cell, w / v, w * volumes[i] / v));
         }
     }
     read_start.push(reads.len());

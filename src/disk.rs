@@ -308,10 +308,11 @@ impl Disk {
                 }
             }
         }
+        // Every selection gives its cells in ascending order: this rank's come first.
+        debug_assert!(cells.windows(2).all(|w| w[0].cell < w[1].cell));
+        disk.owned = cells.partition_point(|c| c.cell < owned);
         // Host-named cells come with their areas; every other selection is checked for how
         // well its cells stand for the annulus.
-        cells.sort_unstable_by_key(|c| c.cell);
-        disk.owned = cells.partition_point(|c| c.cell < owned);
         if !matches!(selection, Selection::Named { .. }) {
             disk.coverage = Some(Coverage {
                 host_cells: owned,

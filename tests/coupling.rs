@@ -76,6 +76,14 @@ fn implicit_of_last() -> Vec<f64> {
     IMPLICIT.with(|i| i.borrow().clone())
 }
 
+/// Σ S_z V over the cells whose centre lies at height `z` (one layer of the box mesh).
+fn axial_in_layer(source: &[f64], centres: &[f64], volumes: &[f64], z: f64) -> f64 {
+    (0..volumes.len())
+        .filter(|&c| (centres[3 * c + 2] - z).abs() < 1e-9)
+        .map(|c| source[3 * c + 2] * volumes[c])
+        .sum()
+}
+
 /// Σ S V over the cells, and the first moment Σ S_z V z along the normal.
 fn totals(source: &[f64], centres: &[f64], volumes: &[f64]) -> ([f64; 3], f64) {
     let mut sum = [0.0; 3];
@@ -134,12 +142,6 @@ fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
     assert!(moment.abs() < 1e-12 * force[2].abs() * h, "{moment}");
     let (_, single_moment) = totals(&alone, centres, volumes);
     assert!((single_moment.abs() - (0.5 * h * force[2]).abs()).abs() < 1e-9 * force[2].abs());
-    let layer = |z: f64| (0..volumes.len()).filter(move |&c| (centres[3 * c + 2] - z).abs() < 1e-9);
-    let axial = |source: &[f64], z: f64| {
-        layer(z)
-            .map(|c| source[3 * c + 2] * volumes[c])
-            .sum::<f64>()
-    };
     for (z, w) in [
         (-0.5 * h, w1),
         (0.5 * h, w1),
@@ -147,7 +149,7 @@ fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
         (1.5 * h, w3),
         (2.5 * h, 0.0),
     ] {
-        let got = axial(&wide, z);
+        let got = axial_in_layer(&wide, centres, volumes, z);
         assert!(
             (got + w * force[2]).abs() < 1e-9 * force[2].abs(),
             "z {z}: {got} vs {}",
@@ -212,14 +214,8 @@ fn the_force_at_the_plane_is_shared_like_the_velocity() {
     }
     // No first moment about the plane z = 0: the force acts on it.
     assert!(moment.abs() < 1e-12 * force[2].abs(), "{moment}");
-    let layer = |z: f64| {
-        (0..volumes.len())
-            .filter(|&c| (centres[3 * c + 2] - z).abs() < 1e-9)
-            .map(|c| source[3 * c + 2] * volumes[c])
-            .sum::<f64>()
-    };
     for (z, share) in [(-0.025, 0.75), (0.075, 0.25), (-0.125, 0.0), (0.175, 0.0)] {
-        let got = layer(z);
+        let got = axial_in_layer(&source, centres, volumes, z);
         assert!(
             (got + share * force[2]).abs() < 1e-12 * force[2].abs(),
             "z {z}: {got} vs {}",

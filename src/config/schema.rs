@@ -209,11 +209,12 @@ documented! {
 /// cell's size V^(1/3), d the distance from the plane; conservative: the total force is
 /// unchanged), and the velocity of its blade element read at the disk plane, linear between the
 /// nearest cells on either side. Both use cells next to the disk cells: a parallel host
-/// registers the one layer of other ranks' cells round its own (`set_halo_cells`), which makes
-/// the plane read partition-invariant; spreading's weights on other ranks' cells are dropped,
-/// so it is partition-invariant only where the kernel stays on the disk cell's rank. A collocated
-/// host should balance the rotor force in its face interpolation (the README's Code_Saturne
-/// recipe); spreading is the fallback where it cannot.
+/// registers the other ranks' cells round its own as its halo (`set_halo_cells`); vbm then
+/// evaluates the halo cells the disk cuts too and loads this rank's share of their force, which
+/// makes both partition-invariant where the halo holds every cell a disk cell's column reaches
+/// (one layer for the plane, about `spread_cells` layers for spreading). A collocated host
+/// should balance the rotor force in its face interpolation (the README's Code_Saturne recipe);
+/// spreading is the fallback where it cannot.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CouplingConfig {

@@ -1,14 +1,21 @@
-//! How a disk meets the host's flow beyond its own cells: each disk cell's force spread along
-//! the disk normal over the host cells next to it (a smooth, conservative kernel), and the
-//! velocity its blade element reads taken at the disk plane (interpolated between the nearest
-//! host cells on either side) rather than at the cell's centre.
+//! How a disk meets the host's flow beyond its own cells: the velocity each blade element reads
+//! taken around its disk cell (or at the disk plane) rather than at the cell's centre, and each
+//! disk cell's force optionally spread along the disk normal over the host cells next to it (a
+//! smooth, conservative kernel).
+//!
+//! A thin loaded disk changes the flow through it: the swirl jumps from zero to its wake value,
+//! and a blade element sees the mean of the two (half the jump: momentum theory's a'). A host
+//! whose convection is upwind-biased gives the loaded cell the value leaving it, the whole jump;
+//! a central scheme gives about half. Read around the cell — linear, at its centre, between the
+//! nearest cells upstream and downstream of it — the blade element sees the mean in either host,
+//! and the axial velocity (smooth through the disk) to second order at the force. Read at the
+//! disk plane, it sees the axial velocity where the disk is, and with the force shared by the
+//! same two cells the force acts there too.
 //!
 //! A collocated host (Rhie–Chow face interpolation) cannot balance a force that jumps from one
 //! cell to the next with its pressure gradient: the pressure decouples (a checkerboard) and the
 //! velocity of the loaded cell is biased along the force. Spread over a few cells, the force
-//! is smooth on the host's scale. The disk cell's centre may sit off the disk plane by up to
-//! half a cell, where the axial velocity differs from the disk's by half a cell's gradient; read
-//! at the plane, the blade element sees the disk's velocity to second order.
+//! is smooth on the host's scale.
 //!
 //! For each disk cell i (volume V_i, size h_i = V_i^(1/3)) its column is the host cells j whose
 //! centre projects onto the disk plane within h_i/2 of the projection of i's centre and lies
@@ -32,6 +39,10 @@ pub enum VelocityAt {
     /// At the disk plane: linear between the nearest cells of its column on either side (and,
     /// without spreading, the force shared by the same cells with the same weights).
     Plane,
+    /// Around the disk cell: linear, at its centre, between the nearest cells of its column on
+    /// either side of it (the cell itself left out), so that the blade element reads the mean
+    /// of the flow entering and leaving its force.
+    Around,
 }
 
 /// A rotor's coupling to the host flow.
@@ -75,8 +86,8 @@ pub struct Columns {
     reads: Vec<Entry>,
     /// The loaded cells, sorted by host cell (then by disk cell).
     targets: Vec<Entry>,
-    /// Disk cells that read at their centre although the plane was asked for: their column
-    /// holds no host cell on one side of the plane.
+    /// Disk cells that read at their centre although the plane or around was asked for: their
+    /// column holds no host cell on one side.
     centre_reads: usize,
 }
 
@@ -92,8 +103,8 @@ impl Columns {
         &self.targets
     }
 
-    /// How many disk cells read at their centre although the plane was asked for (no host
-    /// cell next to them across the plane: the mesh's edge, or another rank's cell that the
+    /// How many disk cells read at their centre although the plane or around was asked for (no
+    /// host cell next to them on one side: the mesh's edge, or another rank's cell that the
     /// host did not register as its halo).
     pub fn centre_reads(&self) -> usize {
         self.centre_reads
@@ -138,7 +149,7 @@ pub(crate) fn columns(
     (centres, volumes, owned): (&[Real], &[Real], usize),
 ) -> Columns {
     let size = |c: usize| volumes[c].cbrt();
-    let reach = |h: Real| h * coupling.spread_cells.max(1.5);
+    let reach = |h: Real| h * coupling.spread_cells.max(2.0);
     let in_plane = |x: &Point3| {
         let d = x - frame.centre;
         (d.dot(&frame.x_axis), d.dot(&frame.y_axis))
@@ -194,14 +205,25 @@ pub(crate) fn columns(
             implicit_weight,
             from: k,
         };
-        // The velocity at the plane: linear between the nearest cell on each side.
-        let above = column
-            .iter()
-            .filter(|c| c.distance >= 0.0)
+        // The velocity at the plane (or around the disk cell, at its centre): linear between
+        // the nearest cell on each side.
+        let (at, others) = match coupling.velocity {
+            VelocityAt::Around => (
+                column
+                    .iter()
+                    .find(|c| c.cell == i)
+                    .map_or(0.0, |c| c.distance),
+                Some(i),
+            ),
+            _ => (0.0, None),
+        };
+        let beside = column.iter().filter(|c| Some(c.cell) != others);
+        let above = beside
+            .clone()
+            .filter(|c| c.distance >= at)
             .min_by(|a, b| a.distance.total_cmp(&b.distance));
-        let below = column
-            .iter()
-            .filter(|c| c.distance < 0.0)
+        let below = beside
+            .filter(|c| c.distance < at)
             .max_by(|a, b| a.distance.total_cmp(&b.distance));
         let width = coupling.spread_cells * h;
         // The disk plane between the nearest cells on either side: (cell, weight) twice. Without
@@ -209,11 +231,11 @@ pub(crate) fn columns(
         // blade element reads and loads the host at one point, the plane (a share on another
         // rank's cell is loaded there: that rank evaluates this disk cell from its halo too).
         let bracket = match (coupling.velocity, above, below) {
-            (VelocityAt::Plane, Some(up), Some(down)) => {
+            (VelocityAt::Plane | VelocityAt::Around, Some(up), Some(down)) => {
                 let span = up.distance - down.distance;
                 Some([
-                    (down.cell, up.distance / span),
-                    (up.cell, -down.distance / span),
+                    (down.cell, (up.distance - at) / span),
+                    (up.cell, (at - down.distance) / span),
                 ])
             }
             _ => None,
@@ -222,7 +244,7 @@ pub(crate) fn columns(
             Some(pair) => reads.extend(pair.map(|(cell, w)| entry(cell, w, 0.0))),
             None => {
                 centre_reads +=
-                    usize::from(coupling.velocity == VelocityAt::Plane && k < owned_cells);
+                    usize::from(coupling.velocity != VelocityAt::Cell && k < owned_cells);
                 reads.push(entry(i, 1.0, 0.0));
             }
         }
@@ -245,7 +267,9 @@ pub(crate) fn columns(
                     .iter()
                     .map(|c| (c.cell, kernel(c.distance / width) * volumes[c.cell] / total)),
             );
-        } else if let Some(pair) = bracket.filter(|_| width == 0.0) {
+        } else if let Some(pair) =
+            bracket.filter(|_| width == 0.0 && coupling.velocity == VelocityAt::Plane)
+        {
             shares.extend(pair);
         } else {
             shares.push((i, 1.0));

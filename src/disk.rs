@@ -170,7 +170,8 @@ impl Disk {
     }
 
     /// The host cells each disk cell reads and loads beyond itself, for a rotor whose coupling
-    /// spreads its forces or reads the velocity at the plane (none: each only itself).
+    /// spreads its forces or reads the velocity around its cells or at the plane (none: each
+    /// only itself).
     pub fn columns(&self) -> Option<&Columns> {
         self.columns.as_ref()
     }
@@ -414,7 +415,7 @@ impl Disk {
         };
         let centre_reads = (coverage.centre_reads > 0).then(|| {
             format!(
-                "rotor \"{}\": {} of its {} disk cells read the velocity at their centre, not at the disk plane: no host cell lies next to them across the plane. A parallel host registers the one layer of other ranks' cells round its own with set_halo_cells (vbm_model_set_halo_cells); at the mesh's edge, extend the mesh past the disk",
+                "rotor \"{}\": {} of its {} disk cells read the velocity at their centre, not around it or at the disk plane as their coupling asks: no host cell lies next to them on one side along the normal. A parallel host registers the one layer of other ranks' cells round its own with set_halo_cells (vbm_model_set_halo_cells); at the mesh's edge, extend the mesh past the disk",
                 rotor.name(),
                 coverage.centre_reads,
                 coverage.cells

@@ -220,9 +220,9 @@ impl Model {
     }
 
     /// Marks the last `count` registered cells as a parallel host's halo: copies of cells other
-    /// ranks own, which a rotor's coupling may read (the cell across the disk plane of
-    /// `"velocity": "plane"`) but which are never disk cells, never loaded and never counted.
-    /// With a one-layer halo the plane read is partition-invariant. The arrays of every call
+    /// ranks own, which a rotor's coupling may read (the cells next to a disk cell along the
+    /// normal, of `"velocity": "around"` and `"plane"`) but which are never disk cells, never
+    /// loaded and never counted. With a one-layer halo that read is partition-invariant. The arrays of every call
     /// keep all registered cells (halo included, the host fills their velocity; their source
     /// is 0). `set_cells` clears it; locates every rotor again.
     pub fn set_halo_cells(&mut self, count: usize) -> Result<()> {

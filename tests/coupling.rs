@@ -195,6 +195,55 @@ fn the_velocity_read_at_the_plane_is_exact_for_a_linear_field() {
     assert!(source.iter().all(|&s| s == 7.0));
 }
 
+/// Read around its disk cell, a blade element sees the mean of the cells upstream and
+/// downstream of it, interpolated to the cell's centre: exact for a field linear along the
+/// normal, and half of a jump that an upwind host puts in the loaded cell and below it (the
+/// swirl behind a thin disk: momentum theory's a' at the disk is half its wake value). Its
+/// force stays in the disk cell.
+#[test]
+fn the_velocity_read_around_the_cell_is_linear_and_halves_a_jump() {
+    // The plane a quarter cell above a face: disk cells at z = −h/4, their neighbours at 3h/4
+    // and −5h/4.
+    let mesh = box_mesh(24, 4, 0.025);
+    let (centres, volumes, ..) = &mesh;
+    let state = |m: &Model| m.rotor_state(0).unwrap().loads;
+    let close = |a: f64, b: f64| (a - b).abs() < 1e-12 * b.abs();
+    let linear = |x: &[f64]| [0.5 + 2.0 * x[2], -0.3 * x[2], -(2.0 + 3.0 * x[2])];
+    let (around, source) = evaluated(json!({"velocity": "around"}), &mesh, linear);
+    let (cell, _) = evaluated(json!({"velocity": "cell"}), &mesh, linear);
+    let (a, c) = (state(&around), state(&cell));
+    assert!(
+        (a.inflow - (2.0 - 3.0 * 0.025)).abs() < 1e-12,
+        "{}",
+        a.inflow
+    );
+    assert!(
+        close(a.thrust, c.thrust) && close(a.torque, c.torque),
+        "{a:?} {c:?}"
+    );
+    let in_disk_cells = axial_in_layer(&source, centres, volumes, -0.025);
+    assert!((in_disk_cells + a.force[2]).abs() < 1e-12 * a.force[2].abs());
+    // 0 in-plane and 2 m/s down entering, 0.8 m/s in-plane and 3 m/s down in the loaded layer
+    // and below it: read as 0.4 and 2.5 m/s, where the cell reads 0.8 and 3.
+    let jump = |x: &[f64]| {
+        if x[2] < 0.0 {
+            [0.8, 0.0, -3.0]
+        } else {
+            [0.0, 0.0, -2.0]
+        }
+    };
+    let (around, _) = evaluated(json!({"velocity": "around"}), &mesh, jump);
+    let (mean, _) = evaluated(json!({"velocity": "cell"}), &mesh, |_| [0.4, 0.0, -2.5]);
+    let (leaving, _) = evaluated(json!({"velocity": "cell"}), &mesh, jump);
+    let (a, m, l) = (state(&around), state(&mean), state(&leaving));
+    assert!((a.inflow - 2.5).abs() < 1e-12, "{}", a.inflow);
+    assert!(
+        close(a.thrust, m.thrust) && close(a.torque, m.torque),
+        "{a:?} {m:?}"
+    );
+    assert!((l.inflow - 3.0).abs() < 1e-12, "{}", l.inflow);
+}
+
 /// Read at the plane, each blade element also loads the plane: its force is shared by the two
 /// cells it reads, with the same weights, so that it acts on the disk plane wherever the plane
 /// cuts the cells (a quarter cell above a face here: 3/4 in the disk cells, 1/4 above).
@@ -309,15 +358,28 @@ fn the_sparse_path_covers_every_cell_read_or_loaded() {
 
 /// Split a mesh between two "ranks" whose border runs through the disk plane (each owns the
 /// cells of two diagonal quadrants in x and z): each rank's blade elements read across the
-/// plane from cells the other rank owns. Registered as a halo, those cells make the plane read
-/// partition-invariant: every owned cell gets the one-rank source. Without the halo the cells
-/// whose partner is missing fall back to their own velocity, and the sources differ.
+/// plane (or around their cells) from cells the other rank owns. Registered as a halo, those
+/// cells make the read partition-invariant: every owned cell gets the one-rank source. Without
+/// the halo the cells whose partner is missing fall back to their own velocity, and the
+/// sources differ.
 #[test]
 fn a_halo_makes_the_plane_read_partition_invariant() {
+    for velocity in ["plane", "around"] {
+        halo_makes_the_read_partition_invariant(json!({ "velocity": velocity }));
+    }
+}
+
+fn halo_makes_the_read_partition_invariant(plane: serde_json::Value) {
     let mesh = box_mesh(24, 6, 0.025);
     let (centres, volumes, lo, hi) = &mesh;
-    let flow = |x: &[f64]| [0.1 * x[2], 0.2, -(2.0 + 3.0 * x[2] + 0.5 * x[0])];
-    let plane = json!({"velocity": "plane"});
+    // Curved along the normal, so that reading around a cell differs from reading at it.
+    let flow = |x: &[f64]| {
+        [
+            0.1 * x[2] + 20.0 * x[2] * x[2],
+            0.2,
+            -(2.0 + 3.0 * x[2] + 20.0 * x[2] * x[2] + 0.5 * x[0]),
+        ]
+    };
     let (_, whole) = evaluated(plane.clone(), &mesh, flow);
     let owner = |c: usize| ((centres[3 * c] < 0.0) ^ (centres[3 * c + 2] < 0.0)) as usize;
     let pick = |cells: &[usize], values: &[f64], per: usize| -> Vec<f64> {
@@ -373,10 +435,10 @@ fn a_halo_makes_the_plane_read_partition_invariant() {
             }
         }
     }
-    assert!(worst[1] < 1e-14, "with the halo: {}", worst[1]);
+    assert!(worst[1] < 1e-14, "{plane}, with the halo: {}", worst[1]);
     assert!(
         worst[0] > 1e-3,
-        "without the halo the sources should differ: {}",
+        "{plane}: without the halo the sources should differ: {}",
         worst[0]
     );
 }

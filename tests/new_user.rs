@@ -19,7 +19,11 @@ fn embedded(
     let dir = scratch("new_user_embedded");
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let mut rotor = rotor_json(&foil, thickness);
-    patch(&mut rotor, json!({"coverage": coverage}));
+    // Each cell reads only itself: the meshes of one or two layers have nothing around them.
+    patch(
+        &mut rotor,
+        json!({"coverage": coverage, "coupling": {"velocity": "cell"}}),
+    );
     let mut model = Model::from_json(&config(vec![rotor]), &dir, Some(1)).unwrap();
     let (centres, volumes) = polar_mesh(0.2, 1.0, 16, 48, layers, mesh_thickness);
     let result = model.set_cells(&centres, &volumes);
@@ -446,7 +450,7 @@ fn the_sparse_path_gives_the_dense_sources_bit_for_bit() {
     );
     second["blade"]["stations"][0]["r_over_R"] = json!(1.0 / 6.0);
     let text = config(vec![trimmed, second]);
-    // Rings out to 1.5 m and three layers: the disks hold a minority of the cells.
+    // Rings out to 1.5 m and three layers: many cells lie outside the disks.
     let (centres, volumes) = polar_mesh(0.1, 1.5, 28, 64, 3, 0.3);
     let n = volumes.len();
     let velocity: Vec<f64> = (0..n)
@@ -460,11 +464,21 @@ fn the_sparse_path_gives_the_dense_sources_bit_for_bit() {
     let mut sparse = Model::from_json(&text, &dir, Some(2)).unwrap();
     dense.set_cells(&centres, &volumes).unwrap();
     sparse.set_cells(&centres, &volumes).unwrap();
+    // The cells the disks read (their own and those around them) and how many both disks cut.
     let cells = sparse.disk_cells().to_vec();
     let m = cells.len();
-    let in_both = dense.disk(0).unwrap().cells().len() + dense.disk(1).unwrap().cells().len() - m;
+    let located = |i: usize| -> std::collections::BTreeSet<usize> {
+        dense
+            .disk(i)
+            .unwrap()
+            .cells()
+            .iter()
+            .map(|c| c.cell)
+            .collect()
+    };
+    let in_both = located(0).intersection(&located(1)).count();
     assert!(
-        m < n / 3 && in_both > 100,
+        m < 2 * n / 3 && in_both > 100,
         "{m} disk cells of {n}, {in_both} in both"
     );
     let sparse_velocity: Vec<f64> = cells

@@ -96,11 +96,12 @@ print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['
       f"inflow {builtin['loads']['inflow']:.4f} m/s; Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg, "
       f"inflow {serial['inflow']:.4f} m/s ({100 * builtin_error:+.2f} % thrust)")
 # The two hosts on the same grid (issue 17): with the collocated recipe (iphydr, explicit
-# source) and rotor.json's plane coupling, the propeller's collective measured 0.105 deg apart at
-# 4 and at 8 cells per radius (0.25 and 0.30 with "velocity": "cell"; 2.8 and 2.4 deg without
-# the recipe). The tolerance is that gap plus the serial run's own wobble of the collective over
-# its last 60 iterations (2e-3 of 14.6 deg, 0.03 deg; twice it) and margin: 0.2 deg.
-agreement = float(os.environ.get("VBM_CS_AGREEMENT_DEG", "0.2"))
+# source) and the default coupling (the velocity read around the disk cells), the propeller's
+# collective measured 0.045, 0.003 and 0.078 deg apart at 4, 8 and 12 cells per radius (0.25,
+# 0.30 and 0.13 read at the cells; 2.8 and 2.4 deg without the recipe). The tolerance is the gap
+# at 4 cells per radius plus twice the serial run's own wobble of the collective over its last
+# 60 iterations (2.6e-3 of 14.6 deg, 0.038 deg): 0.12 deg.
+agreement = float(os.environ.get("VBM_CS_AGREEMENT_DEG", "0.12"))
 if target is not None and os.environ.get("VBM_CS_PLAIN") != "1":
     gap = abs(serial["collective_deg"] - builtin["collective_deg"])
     print(f"collective: Code_Saturne and the built-in solver {gap:.3f} deg apart (at most {agreement})")

@@ -204,16 +204,17 @@ pub struct RotorConfig {
 }
 
 documented! {
-/// How a disk meets the host's flow (module `vbm::coupling`): each disk cell's force spread
+/// How a disk meets the host's flow (module `vbm::coupling`): where each blade element reads
+/// the velocity (by default around its disk cell: linear, at the cell's centre, between the
+/// nearest cells upstream and downstream of it), and each disk cell's force optionally spread
 /// along the disk normal over the cells next to it with the kernel cos²(πd/(2W h)) (h the disk
 /// cell's size V^(1/3), d the distance from the plane; conservative: the total force is
-/// unchanged), and the velocity of its blade element read at the disk plane, linear between the
-/// nearest cells on either side. Both use cells next to the disk cells: a parallel host
-/// registers the other ranks' cells round its own as its halo (`set_halo_cells`); vbm then
-/// evaluates the halo cells the disk cuts too and loads this rank's share of their force, which
-/// makes both partition-invariant where the halo holds every cell a disk cell's column reaches
-/// (one layer for the plane, about `spread_cells` layers for spreading). A collocated host
-/// should balance the rotor force in its face interpolation (the README's Code_Saturne recipe);
+/// unchanged). Both use cells next to the disk cells: a parallel host registers the other
+/// ranks' cells round its own as its halo (`set_halo_cells`); vbm then evaluates the halo cells
+/// the disk cuts too and loads this rank's share of their force, which makes both
+/// partition-invariant where the halo holds every cell a disk cell's column reaches (one layer
+/// for the velocity, about `spread_cells` layers for spreading). A collocated host should
+/// balance the rotor force in its face interpolation (the README's Code_Saturne recipe);
 /// spreading is the fallback where it cannot.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -222,12 +223,16 @@ pub struct CouplingConfig {
     /// disk cell; 2: over the two cells on either side of the plane). Default 0.
     #[serde(default = "default_spread_cells")]
     pub spread_cells: f64,
-    /// Where a blade element meets the host: "cell" (it reads and loads its disk cell, up to
-    /// half a cell off the plane) or "plane" (it reads the velocity at the disk plane, linear
-    /// between the nearest cells on either side, and without spreading shares its force
-    /// between the same two cells with the same weights: the force acts on the plane and moves
-    /// continuously with the disk; a parallel host registers its halo). Default "cell"; a disk
-    /// cell with no cell across the plane reads at its centre (warned).
+    /// Where a blade element reads the velocity: "around" (linear, at its disk cell's centre,
+    /// between the nearest cells on either side of it along the normal, the cell itself left
+    /// out: the mean of the flow entering and leaving the force, as a thin disk sees it, in any
+    /// host's convection scheme), "cell" (its disk cell's centre: where the convection scheme
+    /// is upwind-biased, the flow leaving the force, with the whole swirl jump instead of half)
+    /// or "plane" (the disk plane, linear between the nearest cells on either side; without
+    /// spreading its force is shared by the same two cells with the same weights, so it acts on
+    /// the plane and moves continuously with the disk). The force stays in the disk cell
+    /// except with "plane" or spreading. Default "around"; a disk cell with no cell on one side
+    /// reads at its centre (warned; a parallel host registers its halo).
     #[serde(default = "default_velocity_at")]
     pub velocity: VelocityAt,
 }
@@ -247,7 +252,7 @@ fn default_spread_cells() -> f64 {
 }
 
 fn default_velocity_at() -> VelocityAt {
-    VelocityAt::Cell
+    VelocityAt::Around
 }
 
 /// How a rotor disk is loaded.

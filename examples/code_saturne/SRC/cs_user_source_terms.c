@@ -129,7 +129,7 @@ static void setup(void)
   check(vbm_model_set_allreduce(model, mpi_sum, NULL), "set_allreduce");
 #endif
   /* This rank's cells, then its ghost cells (Code_Saturne keeps them last, with their centres,
-   * volumes and velocities): vbm reads the ghosts for the velocity at the disk plane and never
+   * volumes and velocities): vbm reads the ghosts for the velocity around its disk cells and never
    * loads them, so the rotor is the same on any number of ranks. */
   double *lo, *hi;
   BFT_MALLOC(lo, 3 * n_all, double);

@@ -207,7 +207,7 @@ pub(crate) fn columns(
         };
         // The velocity at the plane (or around the disk cell, at its centre): linear between
         // the nearest cell on each side.
-        let (at, others) = match coupling.velocity {
+        let (at, left_out) = match coupling.velocity {
             VelocityAt::Around => (
                 column
                     .iter()
@@ -217,7 +217,7 @@ pub(crate) fn columns(
             ),
             _ => (0.0, None),
         };
-        let beside = column.iter().filter(|c| Some(c.cell) != others);
+        let beside = column.iter().filter(|c| Some(c.cell) != left_out);
         let above = beside
             .clone()
             .filter(|c| c.distance >= at)
@@ -226,10 +226,11 @@ pub(crate) fn columns(
             .filter(|c| c.distance < at)
             .max_by(|a, b| a.distance.total_cmp(&b.distance));
         let width = coupling.spread_cells * h;
-        // The disk plane between the nearest cells on either side: (cell, weight) twice. Without
-        // spreading the force goes to the same two cells with the same weights, so that the
-        // blade element reads and loads the host at one point, the plane (a share on another
-        // rank's cell is loaded there: that rank evaluates this disk cell from its halo too).
+        // The point read, between the nearest cells on either side: (cell, weight) twice. At the
+        // plane without spreading the force goes to the same two cells with the same weights,
+        // so that the blade element reads and loads the host at one point, the plane (a share on
+        // another rank's cell is loaded there: that rank evaluates this disk cell from its halo
+        // too).
         let bracket = match (coupling.velocity, above, below) {
             (VelocityAt::Plane | VelocityAt::Around, Some(up), Some(down)) => {
                 let span = up.distance - down.distance;

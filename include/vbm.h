@@ -201,15 +201,15 @@ int vbm_model_set_cell_polyhedra(struct vbm_model *m,
 // Marks the last `count` cells given to `vbm_model_set_cells` as this rank's halo: copies of
 // cells other ranks own, which a rotor's coupling may read (the cells next to a disk cell
 // along the normal, of `"velocity": "around"` and `"plane"`) but which are never disk cells,
-// never loaded, never counted. With a one-layer halo that read is partition-invariant. Every array keeps all registered cells
-// (the host fills the halo's velocity; its source is 0). `vbm_model_set_cells` clears it.
+// never loaded, never counted. With a one-layer halo that read is partition-invariant. Every
+// array keeps all registered cells (the host fills the halo's velocity; its source is 0).
+// `vbm_model_set_cells` clears it.
 // Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_ORDER (no cells yet), VBM_ERR_SIZE (more than
 // registered), VBM_ERR_INPUT (a floating disk can no longer be located).
 //
 // # Safety
 // `m` must be a handle from `vbm_model_create_*` (or NULL).
-int vbm_model_set_halo_cells(struct vbm_model *m,
-                             size_t count);
+int vbm_model_set_halo_cells(struct vbm_model *m, size_t count);
 
 // Moves rotor `rotor` to a new pose — centre (3 doubles [m]), pitch and bank [deg] — and
 // locates its cells again (re-querying the existing cell index). Returns VBM_OK,

@@ -456,8 +456,9 @@ fn check_n(model: &Model, n: usize) -> Result<(), Failure> {
 /// Marks the last `count` cells given to `vbm_model_set_cells` as this rank's halo: copies of
 /// cells other ranks own, which a rotor's coupling may read (the cells next to a disk cell
 /// along the normal, of `"velocity": "around"` and `"plane"`) but which are never disk cells,
-/// never loaded, never counted. With a one-layer halo that read is partition-invariant. Every array keeps all registered cells
-/// (the host fills the halo's velocity; its source is 0). `vbm_model_set_cells` clears it.
+/// never loaded, never counted. With a one-layer halo that read is partition-invariant. Every
+/// array keeps all registered cells (the host fills the halo's velocity; its source is 0).
+/// `vbm_model_set_cells` clears it.
 /// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_ORDER (no cells yet), VBM_ERR_SIZE (more than
 /// registered), VBM_ERR_INPUT (a floating disk can no longer be located).
 ///

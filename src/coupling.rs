@@ -208,13 +208,7 @@ pub(crate) fn columns(
         // The velocity at the plane (or around the disk cell, at its centre): linear between
         // the nearest cell on each side.
         let (at, left_out) = match coupling.velocity {
-            VelocityAt::Around => (
-                column
-                    .iter()
-                    .find(|c| c.cell == i)
-                    .map_or(0.0, |c| c.distance),
-                Some(i),
-            ),
+            VelocityAt::Around => ((centre_of(i) - frame.centre).dot(&frame.normal), Some(i)),
             _ => (0.0, None),
         };
         let beside = column.iter().filter(|c| Some(c.cell) != left_out);

@@ -84,6 +84,25 @@ fn axial_in_layer(source: &[f64], centres: &[f64], volumes: &[f64], z: f64) -> f
         .sum()
 }
 
+/// Asserts that the layer at height `z` carries `share` of the axial force `force_z` (its source
+/// −share × force_z), for each (z, share), to `tolerance` relative.
+fn assert_layer_shares(
+    source: &[f64],
+    (centres, volumes): (&[f64], &[f64]),
+    force_z: f64,
+    shares: &[(f64, f64)],
+    tolerance: f64,
+) {
+    for &(z, share) in shares {
+        let got = axial_in_layer(source, centres, volumes, z);
+        assert!(
+            (got + share * force_z).abs() < tolerance * force_z.abs(),
+            "z {z}: {got} vs {}",
+            -share * force_z
+        );
+    }
+}
+
 /// Σ S V over the cells, and the first moment Σ S_z V z along the normal.
 fn totals(source: &[f64], centres: &[f64], volumes: &[f64]) -> ([f64; 3], f64) {
     let mut sum = [0.0; 3];
@@ -142,20 +161,14 @@ fn the_spread_force_keeps_the_total_and_follows_the_kernel() {
     assert!(moment.abs() < 1e-12 * force[2].abs() * h, "{moment}");
     let (_, single_moment) = totals(&alone, centres, volumes);
     assert!((single_moment.abs() - (0.5 * h * force[2]).abs()).abs() < 1e-9 * force[2].abs());
-    for (z, w) in [
+    let shares = [
         (-0.5 * h, w1),
         (0.5 * h, w1),
         (-1.5 * h, w3),
         (1.5 * h, w3),
         (2.5 * h, 0.0),
-    ] {
-        let got = axial_in_layer(&wide, centres, volumes, z);
-        assert!(
-            (got + w * force[2]).abs() < 1e-9 * force[2].abs(),
-            "z {z}: {got} vs {}",
-            -w * force[2]
-        );
-    }
+    ];
+    assert_layer_shares(&wide, (centres, volumes), force[2], &shares, 1e-9);
 }
 
 #[test]
@@ -221,8 +234,13 @@ fn the_velocity_read_around_the_cell_is_linear_and_halves_a_jump() {
         close(a.thrust, c.thrust) && close(a.torque, c.torque),
         "{a:?} {c:?}"
     );
-    let in_disk_cells = axial_in_layer(&source, centres, volumes, -0.025);
-    assert!((in_disk_cells + a.force[2]).abs() < 1e-12 * a.force[2].abs());
+    assert_layer_shares(
+        &source,
+        (centres, volumes),
+        a.force[2],
+        &[(-0.025, 1.0)],
+        1e-12,
+    );
     // 0 in-plane and 2 m/s down entering, 0.8 m/s in-plane and 3 m/s down in the loaded layer
     // and below it: read as 0.4 and 2.5 m/s, where the cell reads 0.8 and 3.
     let jump = |x: &[f64]| {
@@ -263,14 +281,8 @@ fn the_force_at_the_plane_is_shared_like_the_velocity() {
     }
     // No first moment about the plane z = 0: the force acts on it.
     assert!(moment.abs() < 1e-12 * force[2].abs(), "{moment}");
-    for (z, share) in [(-0.025, 0.75), (0.075, 0.25), (-0.125, 0.0), (0.175, 0.0)] {
-        let got = axial_in_layer(&source, centres, volumes, z);
-        assert!(
-            (got + share * force[2]).abs() < 1e-12 * force[2].abs(),
-            "z {z}: {got} vs {}",
-            -share * force[2]
-        );
-    }
+    let shares = [(-0.025, 0.75), (0.075, 0.25), (-0.125, 0.0), (0.175, 0.0)];
+    assert_layer_shares(&source, (centres, volumes), force[2], &shares, 1e-12);
 }
 
 /// A disk that crosses a cell face moves its force continuously at the plane, and by a whole

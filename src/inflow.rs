@@ -7,7 +7,9 @@
 //! - `bemt`: blade-element momentum theory per annulus for axial flight and hover, the BET
 //!   thrust of a ring against 4πρrF(V_c + v)v Δr with Prandtl's F, solved by bracketing;
 //! - `pitt-peters`: the steady three-state model, (λ0, λ1s, λ1c) = L (CT, C_L, C_M), with the
-//!   moments in the wind frame (ψ_w = 0 downstream), iterated to consistency.
+//!   moments in the wind frame (ψ_w = 0 downstream), iterated to consistency; in time
+//!   ([`Standalone::advance`]) the dynamic model M ν̇ + L⁻¹ ν = C (seed 000 eq. 3.4), whose fixed
+//!   point is the steady one.
 //!
 //! λ are inflow ratios v/(ΩR), positive for air moving along −n. The standalone runner
 //! converges the inflow at the current pitch and trims each rotor with coefficients taken
@@ -123,6 +125,8 @@ pub struct Standalone {
     trims: Vec<Trim>,
     /// Inflow iterations of the last convergence.
     pub inflow_iterations: usize,
+    /// Time advanced so far [s].
+    time: Real,
 }
 
 /// Inflow-ratio residual below which the inflow counts as converged.
@@ -229,6 +233,7 @@ impl Standalone {
             source: vec![0.0; 3 * n],
             trims,
             inflow_iterations: 0,
+            time: 0.0,
         })
     }
 
@@ -240,6 +245,88 @@ impl Standalone {
     /// The inflow state of rotor `index`.
     pub fn inflow_state(&self, index: usize) -> Option<&InflowState> {
         self.rotors.get(index).map(|r| &r.state)
+    }
+
+    /// Time advanced so far by [`Standalone::advance`] [s].
+    pub fn time(&self) -> Real {
+        self.time
+    }
+
+    /// Moves time on by `dt` [s] at the rotors' current pitch and flapping. Pitt–Peters inflow
+    /// follows M ν̇ + L⁻¹ ν = C, M = diag(128/(75π), −16/(45π), −16/(45π))/Ω, integrated by the
+    /// classical Runge–Kutta scheme with the loads evaluated at each stage (fourth order in
+    /// dt); the uniform and BEMT models are quasi-steady and re-converge. The loads and
+    /// records are those of the new state. A `dt` that is not a positive number of seconds is
+    /// an error and changes nothing.
+    pub fn advance(&mut self, dt: Real) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Input(format!(
+                "advance: the time step must be a positive number of seconds, got {dt}"
+            )));
+        }
+        if self.inflow != InflowModel::PittPeters {
+            self.converge_inflow()?;
+            self.time += dt;
+            return Ok(());
+        }
+        let saved: Vec<InflowState> = self.rotors.iter().map(|r| r.state.clone()).collect();
+        let stepped = (0..self.rotors.len()).try_for_each(|index| {
+            let s = &self.rotors[index].state;
+            let x = [s.lambda0, s.lambda1s, s.lambda1c];
+            let k1 = self.inflow_rate(index, x, dt)?;
+            let k2 = self.inflow_rate(index, offset(x, k1, 0.5 * dt), dt)?;
+            let k3 = self.inflow_rate(index, offset(x, k2, 0.5 * dt), dt)?;
+            let k4 = self.inflow_rate(index, offset(x, k3, dt), dt)?;
+            let next =
+                std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
+            self.check_inflow(index, next, dt)?;
+            self.set_state(index, next);
+            Ok(())
+        });
+        if let Err(e) = stepped.and_then(|()| self.evaluate()) {
+            for (rotor, state) in self.rotors.iter_mut().zip(saved) {
+                rotor.state = state;
+            }
+            let _ = self.evaluate();
+            return Err(e);
+        }
+        self.time += dt;
+        Ok(())
+    }
+
+    /// An error unless the inflow state `x` that rotor `index` reached within a time step of
+    /// `dt` [s] is finite.
+    fn check_inflow(&self, index: usize, x: [Real; 3], dt: Real) -> Result<()> {
+        if x.iter().all(|v| v.is_finite()) {
+            return Ok(());
+        }
+        Err(Error::Diverged(format!(
+            "rotor \"{}\": the dynamic inflow diverged within a time step of {dt} s; take a smaller one",
+            self.model.rotors()[index].name()
+        )))
+    }
+
+    /// dν/dt [1/s] of rotor `index`'s Pitt–Peters state at `x` (a stage of a step of `dt`
+    /// [s]): Ω M⁻¹ L⁻¹ (L C − ν), with L C − ν the steady model's residual.
+    fn inflow_rate(&mut self, index: usize, x: [Real; 3], dt: Real) -> Result<[Real; 3]> {
+        self.check_inflow(index, x, dt)?;
+        let residual = self.momentum_residual(index, x, None)?;
+        let g = &self.rotors[index];
+        let gain = PittPetersGain::at(g.mu, g.lambda_c, x[0]).matrix();
+        let omega = self.model.rotor(index).expect("in range").omega();
+        let rate = gain
+            .lu()
+            .solve(&nalgebra::Vector3::from(residual))
+            .ok_or_else(|| {
+                Error::Diverged(format!(
+                    "rotor \"{}\": the Pitt–Peters gain matrix is singular at λ0 = {}",
+                    self.model.rotors()[index].name(),
+                    x[0]
+                ))
+            })?;
+        Ok(std::array::from_fn(|i| {
+            omega * rate[i] / PITT_PETERS_MASS[i]
+        }))
     }
 
     /// Converges the inflow, then trims every trimming rotor (up to `max_updates` updates
@@ -451,9 +538,13 @@ impl Standalone {
         self.set_state(index, x);
         self.evaluate()?;
         let (ct, cl, cm) = self.wind_coefficients(index);
-        let lambda = lambda_c + x[0];
-        let vt = (mu * mu + lambda * lambda).sqrt().max(1e-9);
-        let chi = mu.atan2(lambda);
+        let PittPetersGain {
+            vt,
+            vm,
+            chi,
+            tan_half,
+            cos_chi,
+        } = PittPetersGain::at(mu, lambda_c, x[0]);
         let target = match uniform {
             Some(longitudinal) => {
                 let l0 = ct / (2.0 * vt);
@@ -463,16 +554,12 @@ impl Standalone {
                     longitudinal.map_or(0.0, |k| l0 * k.factor(chi, mu)),
                 ]
             }
-            None => {
-                let vm = ((mu * mu + lambda * (lambda + x[0])) / vt).max(1e-9);
-                let (tan_half, cos_chi) = ((0.5 * chi).tan(), chi.cos());
-                [
-                    ct / (2.0 * vt) + 15.0 * PI / (64.0 * vm) * tan_half * cm,
-                    -4.0 / (vm * (1.0 + cos_chi)) * cl,
-                    15.0 * PI / (64.0 * vt) * tan_half * ct
-                        - 4.0 * cos_chi / (vm * (1.0 + cos_chi)) * cm,
-                ]
-            }
+            None => [
+                ct / (2.0 * vt) + 15.0 * PI / (64.0 * vm) * tan_half * cm,
+                -4.0 / (vm * (1.0 + cos_chi)) * cl,
+                15.0 * PI / (64.0 * vt) * tan_half * ct
+                    - 4.0 * cos_chi / (vm * (1.0 + cos_chi)) * cm,
+            ],
         };
         Ok([target[0] - x[0], target[1] - x[1], target[2] - x[2]])
     }
@@ -554,6 +641,66 @@ impl Standalone {
         self.rotors[index].state.ring_velocity = velocities;
         self.evaluate()
     }
+}
+
+/// Pitt–Peters' apparent mass M Ω (seed 000 eq. 3.4): the mean and the two harmonics.
+const PITT_PETERS_MASS: [Real; 3] = [
+    128.0 / (75.0 * PI),
+    -16.0 / (45.0 * PI),
+    -16.0 / (45.0 * PI),
+];
+
+/// The flow parameters of Pitt–Peters' gain matrix L at an inflow state.
+struct PittPetersGain {
+    /// Total flow ratio v_T = √(μ² + λ²).
+    vt: Real,
+    /// Mass-flow parameter v_m = (μ² + λ(λ + λ0)) / v_T.
+    vm: Real,
+    /// Wake skew angle χ = atan(μ/λ) [rad].
+    chi: Real,
+    tan_half: Real,
+    cos_chi: Real,
+}
+
+impl PittPetersGain {
+    /// At in-plane ratio `mu`, axial ratio `lambda_c` (along −n) and induced ratio `lambda0`.
+    fn at(mu: Real, lambda_c: Real, lambda0: Real) -> Self {
+        let lambda = lambda_c + lambda0;
+        let vt = (mu * mu + lambda * lambda).sqrt().max(1e-9);
+        let chi = mu.atan2(lambda);
+        PittPetersGain {
+            vt,
+            vm: ((mu * mu + lambda * (lambda + lambda0)) / vt).max(1e-9),
+            chi,
+            tan_half: (0.5 * chi).tan(),
+            cos_chi: chi.cos(),
+        }
+    }
+
+    /// L, mapping (CT, C_L, C_M) to (λ0, λ1s, λ1c).
+    fn matrix(&self) -> nalgebra::Matrix3<Real> {
+        let (skew_t, skew_m) = (
+            15.0 * PI / (64.0 * self.vt) * self.tan_half,
+            15.0 * PI / (64.0 * self.vm) * self.tan_half,
+        );
+        let moment = -4.0 / (self.vm * (1.0 + self.cos_chi));
+        nalgebra::Matrix3::new(
+            1.0 / (2.0 * self.vt),
+            0.0,
+            skew_m,
+            0.0,
+            moment,
+            0.0,
+            skew_t,
+            0.0,
+            moment * self.cos_chi,
+        )
+    }
+}
+
+/// x + h k, componentwise.
+fn offset(x: [Real; 3], k: [Real; 3], h: Real) -> [Real; 3] {
+    std::array::from_fn(|i| x[i] + h * k[i])
 }
 
 /// The induced velocity at which an annulus in climb `climb` [m/s] leaves momentum theory's

@@ -1,0 +1,126 @@
+//! Time-accurate runs (SPEC §15): the Pitt–Peters dynamic inflow of a standalone run against
+//! its hover closed form and its steady fixed point, its order in the time step, and bad time
+//! steps.
+
+mod common;
+
+use std::f64::consts::{PI, TAU};
+use std::path::Path;
+
+use common::*;
+use serde_json::json;
+use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+use vbm::Model;
+
+const GRID: DiskGrid = DiskGrid {
+    radial: 12,
+    azimuthal: 16,
+};
+/// Ω of the test rotors (600 rpm) [rad/s].
+const OMEGA: f64 = 600.0 * TAU / 60.0;
+
+fn pitt_peters(dir: &Path, rotor: serde_json::Value, freestream: [f64; 3]) -> Standalone {
+    let model = Model::from_json(&config(vec![rotor]), dir, Some(1)).unwrap();
+    Standalone::new(model, InflowModel::PittPeters, freestream, GRID).unwrap()
+}
+
+/// A rotor whose thrust is prescribed: CT = `ct` however the air moves through it.
+fn thrust_step(name: &str, ct: f64) -> Standalone {
+    let dir = scratch(name);
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"loading": "prescribed", "prescribed": {"uniform_ct": ct}}),
+    );
+    pitt_peters(&dir, rotor, [0.0; 3])
+}
+
+/// The largest |λ0 − λ0_exact| over `turns` radians of Ωt in steps of `step` radians, for a
+/// hover thrust step from rest: M λ̇0 + 2λ0 λ0 = CT (L = 1/(2v_T), v_T = λ0 in hover) with
+/// M = 128/(75π Ω) integrates to λ0 = √(CT/2) tanh(√(2CT) · Ωt · 75π/128).
+fn thrust_step_error(step: f64, turns: f64) -> f64 {
+    let ct = 0.0046;
+    let mut run = thrust_step("time_step", ct);
+    let rate = (2.0 * ct).sqrt() * 75.0 * PI / 128.0;
+    let mut worst: f64 = 0.0;
+    let steps = (turns / step).round() as usize;
+    for n in 1..=steps {
+        run.advance(step / OMEGA).unwrap();
+        let exact = (0.5 * ct).sqrt() * (rate * n as f64 * step).tanh();
+        let state = run.inflow_state(0).unwrap();
+        worst = worst.max((state.lambda0 - exact).abs());
+        assert!(
+            state.lambda1s.abs() < 1e-12 && state.lambda1c.abs() < 1e-12,
+            "a uniform disk in hover has no harmonics: {} {}",
+            state.lambda1s,
+            state.lambda1c
+        );
+    }
+    assert!((run.time() - turns / OMEGA).abs() < 1e-12);
+    worst
+}
+
+#[test]
+fn a_hover_thrust_step_follows_the_pitt_peters_closed_form_at_fourth_order() {
+    // λ∞ = √(CT/2) = 0.048; the rise takes about 1/(√(2CT) 75π/128) = 18 radians of Ωt.
+    let lambda_inf = (0.5f64 * 0.0046).sqrt();
+    let (coarse, fine) = (thrust_step_error(2.0, 80.0), thrust_step_error(1.0, 80.0));
+    assert!(
+        fine < 1e-4 * lambda_inf,
+        "Ω dt = 1 rad: λ0 off by {fine:e} (λ∞ = {lambda_inf})"
+    );
+    let order = (coarse / fine).log2();
+    assert!(
+        (3.5..4.6).contains(&order),
+        "the classical Runge–Kutta scheme is fourth order: errors {coarse:e}, {fine:e} give {order}"
+    );
+}
+
+#[test]
+fn pitt_peters_in_time_settles_on_the_steady_solution() {
+    // μ = 0.15 with a small descent: all three states non-zero.
+    let dir = scratch("time_fixed_point");
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"pitch": {"collective_deg": 8.0, "cyclic_sin_deg": -2.0}}),
+    );
+    let freestream = [-0.15 * OMEGA, 0.0, 0.5];
+    let mut steady = pitt_peters(&dir, rotor.clone(), freestream);
+    steady.converge_inflow().unwrap();
+    let target = steady.inflow_state(0).unwrap().clone();
+    assert!(target.lambda0 > 0.01 && target.lambda1s.abs() > 1e-4 && target.lambda1c > 1e-3);
+
+    let mut unsteady = pitt_peters(&dir, rotor, freestream);
+    for _ in 0..400 {
+        unsteady.advance(0.5 / OMEGA).unwrap();
+    }
+    let state = unsteady.inflow_state(0).unwrap();
+    for (got, want) in [
+        (state.lambda0, target.lambda0),
+        (state.lambda1s, target.lambda1s),
+        (state.lambda1c, target.lambda1c),
+    ] {
+        assert!((got - want).abs() < 1e-8, "{got} against steady {want}");
+    }
+    let (a, b) = (
+        unsteady.model().rotor_loads(0).unwrap().thrust,
+        steady.model().rotor_loads(0).unwrap().thrust,
+    );
+    assert!(rel(a, b) < 1e-7, "thrust {a} against steady {b}");
+}
+
+#[test]
+fn a_bad_time_step_is_an_error_and_changes_nothing() {
+    let mut run = thrust_step("time_bad", 0.0046);
+    run.advance(0.01).unwrap();
+    let (state, time) = (run.inflow_state(0).unwrap().clone(), run.time());
+    for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        let e = run.advance(dt).unwrap_err().to_string();
+        assert!(e.contains("positive number of seconds"), "{e}");
+        assert_eq!(run.inflow_state(0).unwrap(), &state);
+        assert_eq!(run.time(), time);
+    }
+}

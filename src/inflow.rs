@@ -24,6 +24,7 @@ use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
+use crate::blade::Pitch;
 use crate::error::{Error, Result};
 use crate::math::{Point3, Real, Vector3};
 use crate::model::Model;
@@ -245,6 +246,12 @@ impl Standalone {
     /// The inflow state of rotor `index`.
     pub fn inflow_state(&self, index: usize) -> Option<&InflowState> {
         self.rotors.get(index).map(|r| &r.state)
+    }
+
+    /// Sets rotor `index`'s pitch (a manoeuvre's control input; the runner's trim does not act
+    /// in [`Standalone::advance`]). The inflow follows at the next advance.
+    pub fn set_rotor_pitch(&mut self, index: usize, pitch: Pitch) -> Result<()> {
+        self.model.set_rotor_pitch(index, pitch)
     }
 
     /// Time advanced so far by [`Standalone::advance`] [s].

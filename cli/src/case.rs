@@ -15,12 +15,13 @@ use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use serde_json::json;
 
-use crate::case_file::{Case, FlowConfig, FlowModel};
+use crate::case_file::{Case, FlowConfig, FlowModel, TimeConfig, TimeEvent};
 use crate::error::{Error, Result};
 use crate::flow::{ConvergenceRecord, Coupled};
 use crate::plot::{self, Series};
 use crate::vtk::{self, Field};
 use vbm::airfoil::ClampCounts;
+use vbm::blade::Pitch;
 use vbm::flap::FlapAngles;
 use vbm::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
 use vbm::loads::RotorLoads;
@@ -113,6 +114,10 @@ pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
     };
     let mut run = Standalone::new(model, inflow, flow.freestream, grid)?;
     let updates = run.run(flow.trim_updates)?;
+    let history = match &flow.time {
+        Some(time) => Some(run_time_history(&mut run, time, dir)?),
+        None => None,
+    };
     let statistics = json!({
         "model": model_name(flow.model),
         "freestream": flow.freestream,
@@ -128,8 +133,121 @@ pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
     let marker = 1.0 / flow.rings as Real;
     let mut summary = summarize(run.model(), inflow, statistics);
     write_common(run.model(), &mut summary, dir, marker)?;
+    summary.files.extend(history.into_iter().flatten());
     write_summary(&mut summary, dir)?;
     Ok(summary)
+}
+
+/// Columns of `time_history.csv` per rotor, after `t_s`.
+const HISTORY_COLUMNS: [&str; 11] = [
+    "thrust",
+    "torque",
+    "ct",
+    "cq",
+    "collective_deg",
+    "beta0_deg",
+    "beta1c_deg",
+    "beta1s_deg",
+    "lambda0",
+    "lambda1c",
+    "lambda1s",
+];
+
+/// Marches `run` from its steady state through `time`'s steps and events; writes
+/// `time_history.csv` (the start and every step) and `time_history.png` (CT and λ0 of each
+/// rotor against t). Returns the files written.
+fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Result<Vec<String>> {
+    let rotors = run.model().rotor_count();
+    let mut events: Vec<&TimeEvent> = time.events.iter().collect();
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut pending = events.into_iter().peekable();
+    let row = |run: &Standalone| -> Vec<Real> {
+        let mut values = vec![run.time()];
+        for i in 0..rotors {
+            let state = run.model().rotor_state(i).expect("in range");
+            let inflow = run.inflow_state(i).expect("in range");
+            let (l, f) = (&state.loads, &state.loads.flapping);
+            values.extend([
+                l.thrust,
+                l.torque,
+                l.ct,
+                l.cq,
+                state.pitch.collective.to_degrees(),
+                f.coning_deg,
+                f.cos_deg,
+                f.sin_deg,
+                inflow.lambda0,
+                inflow.lambda1c,
+                inflow.lambda1s,
+            ]);
+        }
+        values
+    };
+    let mut rows = vec![row(run)];
+    for step in 0..time.steps {
+        let start = step as Real * time.dt;
+        while let Some(event) = pending.next_if(|e| e.t <= start + 1e-9 * time.dt) {
+            for i in 0..rotors {
+                let pitch = run.model().rotor_state(i).expect("in range").pitch;
+                run.set_rotor_pitch(
+                    i,
+                    Pitch {
+                        collective: event.collective_deg.to_radians(),
+                        ..pitch
+                    },
+                )?;
+            }
+        }
+        run.advance(time.dt)?;
+        rows.push(row(run));
+    }
+    let names: Vec<String> = run
+        .model()
+        .rotors()
+        .iter()
+        .map(|r| r.name().to_string())
+        .collect();
+    let csv = dir.join("time_history.csv");
+    let mut text = String::from("t_s");
+    for name in &names {
+        for column in HISTORY_COLUMNS {
+            text.push_str(&format!(",{column}_{name}"));
+        }
+    }
+    for values in &rows {
+        let line: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+        text.push('\n');
+        text.push_str(&line.join(","));
+    }
+    text.push('\n');
+    std::fs::write(&csv, text).map_err(|e| Error::io(&csv, e))?;
+    let width = HISTORY_COLUMNS.len();
+    let mut series = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let column = |c: usize, scale: Real| -> Vec<(Real, Real)> {
+            rows.iter()
+                .map(|v| (v[0], scale * v[1 + i * width + c]))
+                .collect()
+        };
+        series.push(Series {
+            name: format!("{name}: CT / CT(0)"),
+            points: column(2, 1.0 / rows[0][1 + i * width + 2]),
+        });
+        series.push(Series {
+            name: format!("{name}: λ0 / λ0(0)"),
+            points: column(8, 1.0 / rows[0][1 + i * width + 8]),
+        });
+    }
+    let png = dir.join("time_history.png");
+    plot::line_chart(
+        &png,
+        "Time history",
+        "t [s]",
+        "relative to the steady start",
+        &series,
+        false,
+    )?;
+    Ok([csv, png].iter().map(|f| f.display().to_string()).collect())
 }
 
 fn model_name(model: FlowModel) -> &'static str {

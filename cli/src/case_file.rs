@@ -195,6 +195,39 @@ pub struct FlowConfig {
     /// Built-in solver: Courant number of the local pseudo-time step. Default 0.5.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
+    /// Inflow models: a time history after the steady (trimmed) start. Default none.
+    #[serde(default)]
+    pub time: Option<TimeConfig>,
+}
+}
+
+documented! {
+/// A time history on an inflow model: from the steady, trimmed state, `steps` steps of `dt`
+/// with the events applied at their times (trim off: the events set the pitch). Pitt–Peters
+/// inflow is dynamic (M ν̇ + L⁻¹ ν = C); uniform and BEMT inflow are quasi-steady.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Time step [s]. Required.
+    pub dt: f64,
+    /// Number of time steps. Required.
+    pub steps: usize,
+    /// Changes during the run, each at time `t` [s] after the start. Default none.
+    #[serde(default)]
+    pub events: Vec<TimeEvent>,
+}
+}
+
+documented! {
+/// A change during a time history.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TimeEvent {
+    /// When [s] after the start (applied before the first step that starts at or after it).
+    /// Required.
+    pub t: f64,
+    /// The new collective pitch of every rotor [deg] (the cyclic stays). Required.
+    pub collective_deg: f64,
 }
 }
 
@@ -328,6 +361,26 @@ impl FlowConfig {
                 format!("must be in (0, 1], got {}", self.cfl),
             );
         }
+        if let Some(time) = &self.time {
+            let at = at.key("time");
+            if self.model == FlowModel::Cfd {
+                p.add(&at, "time histories run on the inflow models (uniform, bemt, pitt-peters); the built-in solver marches in pseudo-time to a steady state only");
+            }
+            p.positive(&at.key("dt"), time.dt);
+            if time.steps == 0 {
+                p.add(&at.key("steps"), "must be ≥ 1, got 0");
+            }
+            for (k, event) in time.events.iter().enumerate() {
+                let at = at.key("events").index(k);
+                if !(event.t.is_finite() && event.t >= 0.0) {
+                    p.add(
+                        &at.key("t"),
+                        format!("must be a time ≥ 0 s after the start, got {}", event.t),
+                    );
+                }
+                p.finite(&at.key("collective_deg"), event.collective_deg);
+            }
+        }
     }
 }
 
@@ -340,7 +393,13 @@ impl Default for OutputConfig {
 }
 
 /// The reference tables of the program's sections.
-pub const TABLES: &[Table] = &[FlowConfig::TABLE, GridConfig::TABLE, OutputConfig::TABLE];
+pub const TABLES: &[Table] = &[
+    FlowConfig::TABLE,
+    GridConfig::TABLE,
+    TimeConfig::TABLE,
+    TimeEvent::TABLE,
+    OutputConfig::TABLE,
+];
 
 /// The configuration reference of a case file: the library's tables, then the program's.
 pub fn reference() -> String {

@@ -552,3 +552,100 @@ fn a_grid_study_runs_every_grid_and_extrapolates() {
     assert!(!standalone.status.success());
     assert!(String::from_utf8_lossy(&standalone.stderr).contains("needs the built-in solver"));
 }
+
+/// Column `name` of rotor `rotor` in a `time_history.csv`.
+fn history_column(text: &str, name: &str) -> Vec<f64> {
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(k).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn a_time_history_steps_the_collective_and_settles_on_the_steady_answer() {
+    let dir = scratch("cli_time");
+    let (path, case) = reduced_case("hover_step.json", &dir);
+    let run = |path: &Path, out: &Path| {
+        let output = vbm()
+            .args(["run", "--quiet"])
+            .arg(path)
+            .arg("-o")
+            .arg(out)
+            .output()
+            .unwrap();
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    };
+    run(&path, &dir.join("out"));
+    let text = std::fs::read_to_string(dir.join("out/time_history.csv")).unwrap();
+    let (t, ct, collective) = (
+        history_column(&text, "t_s"),
+        history_column(&text, "ct_caradonna-tung"),
+        history_column(&text, "collective_deg_caradonna-tung"),
+    );
+    let (dt, steps) = (
+        case["flow"]["time"]["dt"].as_f64().unwrap(),
+        case["flow"]["time"]["steps"].as_u64().unwrap() as usize,
+    );
+    assert_eq!(t.len(), steps + 1);
+    assert!((t[steps] - steps as f64 * dt).abs() < 1e-9);
+    assert_png(&dir.join("out/time_history.png"));
+    // The same rotor held steady at each collective.
+    let steady_ct = |collective: f64| {
+        let mut steady = case.clone();
+        steady["flow"].as_object_mut().unwrap().remove("time");
+        steady["rotors"][0]["pitch"]["collective_deg"] = Value::from(collective);
+        let path = dir.join(format!("steady_{collective}.json"));
+        std::fs::write(&path, serde_json::to_string_pretty(&steady).unwrap()).unwrap();
+        let out = dir.join(format!("steady_{collective}"));
+        run(&path, &out);
+        let summary: Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        summary["rotors"][0]["ct"].as_f64().unwrap()
+    };
+    let (before, after) = (steady_ct(8.0), steady_ct(10.0));
+    let step_at = case["flow"]["time"]["events"][0]["t"].as_f64().unwrap();
+    for k in 0..=steps {
+        let expected = if t[k] <= step_at + 1e-9 { 8.0 } else { 10.0 };
+        assert_eq!(collective[k], expected, "t = {}", t[k]);
+    }
+    assert!(
+        (ct[0] - before).abs() < 1e-12 * before,
+        "{} against {before}",
+        ct[0]
+    );
+    assert!(
+        (ct[steps] - after).abs() < 1e-9 * after,
+        "{} against {after}",
+        ct[steps]
+    );
+    // The inflow lags the pitch: the thrust overshoots its new steady value.
+    let peak = ct.iter().cloned().fold(0.0, f64::max);
+    assert!(peak > 1.05 * after, "peak {peak} against steady {after}");
+}
+
+#[test]
+fn a_time_history_on_the_flow_solver_or_with_a_negative_event_time_is_refused() {
+    let dir = scratch("cli_time_bad");
+    let (_, mut case) = reduced_case("hover.json", &dir);
+    case["flow"]["time"] = serde_json::json!({"dt": 0.01, "steps": 10, "events": [{"t": -1.0, "collective_deg": 9.0}]});
+    let path = dir.join("bad.json");
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let output = vbm().arg("check").arg(&path).output().unwrap();
+    assert!(!output.status.success());
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    for needle in [
+        "flow.time (line",
+        "the built-in solver marches in pseudo-time",
+        "flow.time.events[0].t (line",
+        "must be a time ≥ 0 s",
+    ] {
+        assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
+    }
+}

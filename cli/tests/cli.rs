@@ -200,9 +200,14 @@ fn run_writes_every_output_of_every_example() {
                 "{name}"
             );
         } else {
-            // Inflow models converge the trim fully.
-            for rotor in rotors {
-                assert_eq!(rotor["trim"]["status"], "converged", "{name}");
+            // Inflow models converge the trim fully (a rotor held at its pitch stays idle).
+            for (rotor, config) in rotors.iter().zip(case["rotors"].as_array().unwrap()) {
+                let status = if config["trim"]["mode"] == "none" {
+                    "idle"
+                } else {
+                    "converged"
+                };
+                assert_eq!(rotor["trim"]["status"], status, "{name}");
             }
         }
     }

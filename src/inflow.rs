@@ -126,7 +126,7 @@ pub struct Standalone {
     trims: Vec<Trim>,
     /// Inflow iterations of the last convergence.
     pub inflow_iterations: usize,
-    /// Time advanced so far [s].
+    /// Time advanced so far \[s].
     time: Real,
 }
 
@@ -254,12 +254,12 @@ impl Standalone {
         self.model.set_rotor_pitch(index, pitch)
     }
 
-    /// Time advanced so far by [`Standalone::advance`] [s].
+    /// Time advanced so far by [`Standalone::advance`] \[s].
     pub fn time(&self) -> Real {
         self.time
     }
 
-    /// Moves time on by `dt` [s] at the rotors' current pitch and flapping. Pitt–Peters inflow
+    /// Moves time on by `dt` \[s] at the rotors' current pitch and flapping. Pitt–Peters inflow
     /// follows M ν̇ + L⁻¹ ν = C, M = diag(128/(75π), −16/(45π), −16/(45π))/Ω, integrated by the
     /// classical Runge–Kutta scheme with the loads evaluated at each stage (fourth order in
     /// dt); the uniform and BEMT models are quasi-steady and re-converge. The loads and
@@ -302,7 +302,7 @@ impl Standalone {
     }
 
     /// An error unless the inflow state `x` that rotor `index` reached within a time step of
-    /// `dt` [s] is finite.
+    /// `dt` \[s] is finite.
     fn check_inflow(&self, index: usize, x: [Real; 3], dt: Real) -> Result<()> {
         if x.iter().all(|v| v.is_finite()) {
             return Ok(());
@@ -313,8 +313,8 @@ impl Standalone {
         )))
     }
 
-    /// dν/dt [1/s] of rotor `index`'s Pitt–Peters state at `x` (a stage of a step of `dt`
-    /// [s]): Ω M⁻¹ L⁻¹ (L C − ν), with L C − ν the steady model's residual.
+    /// dν/dt \[1/s] of rotor `index`'s Pitt–Peters state at `x` (a stage of a step of `dt`
+    /// \[s]): Ω M⁻¹ L⁻¹ (L C − ν), with L C − ν the steady model's residual.
     fn inflow_rate(&mut self, index: usize, x: [Real; 3], dt: Real) -> Result<[Real; 3]> {
         self.check_inflow(index, x, dt)?;
         let residual = self.momentum_residual(index, x, None)?;

@@ -27,7 +27,8 @@ module vbm
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
        vbm_model_set_cells, vbm_model_set_cell_boxes, vbm_model_set_cell_polyhedra, &
-       vbm_model_set_rotor_pose, vbm_model_set_halo_cells, &
+       vbm_model_set_rotor_pose, vbm_model_set_rotor_rates, vbm_model_advance, &
+       vbm_model_set_halo_cells, &
        vbm_model_set_allreduce, vbm_model_compute_sources, vbm_model_disk_cell_count, &
        vbm_model_disk_cells, vbm_model_compute_sources_sparse, vbm_model_rotor_count, &
        vbm_model_rotor_state, vbm_model_rotor_state_sized, vbm_model_write_disk_loading_csv, &
@@ -92,6 +93,24 @@ module vbm
        real(c_double), value :: pitch_deg, bank_deg
        integer(c_int) :: status
      end function vbm_model_set_rotor_pose
+
+     ! Hub angular velocity (body rates) omega(3) [rad/s], global frame (SPEC §15).
+     function vbm_model_set_rotor_rates(m, rotor, omega) &
+          bind(c, name="vbm_model_set_rotor_rates") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), dimension(3), intent(in) :: omega
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_rates
+
+     ! Time moves on by dt [s] before the next compute_sources (flap equations in time).
+     function vbm_model_advance(m, dt) bind(c, name="vbm_model_advance") result(status)
+       import :: c_ptr, c_double, c_int
+       type(c_ptr), value :: m
+       real(c_double), value :: dt
+       integer(c_int) :: status
+     end function vbm_model_advance
 
      ! The last count registered cells are this rank's halo (read by the coupling, never loaded).
      function vbm_model_set_halo_cells(m, count) bind(c, name="vbm_model_set_halo_cells") result(status)

@@ -223,6 +223,27 @@ int vbm_model_set_rotor_pose(struct vbm_model *m,
                              double pitch_deg,
                              double bank_deg);
 
+// Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
+// frame): it enters the velocity triangle and the flap equations (gyroscopic moments; SPEC
+// §15). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
+// the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
+// VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
+//
+// # Safety
+// `omega` must point to 3 doubles.
+int vbm_model_set_rotor_rates(struct vbm_model *m, size_t rotor, const double *omega);
+
+// Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
+// `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
+// gimballed rotor over dt on the velocity it is given and returns the sources at the new
+// state (SPEC §15). Without it everything stays steady. From the first call on, the trim
+// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
+// without its inertia: nothing changes).
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL).
+int vbm_model_advance(struct vbm_model *m, double dt);
+
 // Sets the function that sums a buffer of doubles across ranks in place (NULL: serial).
 // vbm calls it for every global quantity, in the same order on every rank, so that every
 // rank holds identical totals and trim angles. Set it right after creating the model, before
@@ -242,7 +263,9 @@ int vbm_model_set_allreduce(struct vbm_model *m, vbm_allreduce_fn sum, void *ctx
 //
 // n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
 // Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
-// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the cell).
+// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the
+// cell; or, after `vbm_model_advance`, flap equations that failed over the time step: nothing
+// changes).
 // A large mesh pays for every cell here; `vbm_model_compute_sources_sparse` pays for the disk
 // cells only.
 //

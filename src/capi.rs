@@ -500,6 +500,46 @@ pub unsafe extern "C" fn vbm_model_set_rotor_pose(
     })
 }
 
+/// Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
+/// frame): it enters the velocity triangle and the flap equations (gyroscopic moments; SPEC
+/// §15). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
+/// the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
+/// VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
+///
+/// # Safety
+/// `omega` must point to 3 doubles.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_rates(
+    m: *mut vbm_model,
+    rotor: usize,
+    omega: *const f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_rates", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        let w = slice(omega, 3, "omega")?;
+        model.set_rotor_rates(index, [w[0], w[1], w[2]])?;
+        Ok(())
+    })
+}
+
+/// Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
+/// `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
+/// gimballed rotor over dt on the velocity it is given and returns the sources at the new
+/// state (SPEC §15). Without it everything stays steady. From the first call on, the trim
+/// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
+/// without its inertia: nothing changes).
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_advance(m: *mut vbm_model, dt: f64) -> c_int {
+    guard("vbm_model_advance", || {
+        model_mut(m)?.advance(dt)?;
+        Ok(())
+    })
+}
+
 /// A C callback with its context, callable from Rust.
 struct HostSum {
     sum: unsafe extern "C" fn(*mut f64, usize, *mut c_void),
@@ -552,7 +592,9 @@ pub unsafe extern "C" fn vbm_model_set_allreduce(
 ///
 /// n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
 /// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
-/// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the cell).
+/// without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the
+/// cell; or, after `vbm_model_advance`, flap equations that failed over the time step: nothing
+/// changes).
 /// A large mesh pays for every cell here; `vbm_model_compute_sources_sparse` pays for the disk
 /// cells only.
 ///

@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use crate::airfoil::ClampCounts;
 use crate::coupling;
 use crate::disk::{Disk, DiskCell};
+use crate::flap::Rates;
 use crate::loads::{PartialSums, RotorLoads};
 use crate::math::{vector_at, Real, Vector3};
 use crate::rotor::{Fluid, Rotor};
@@ -48,6 +49,7 @@ impl Evaluation {
             controls: Controls {
                 pitch: rotor.pitch,
                 flapping: rotor.flap.initial,
+                rates: Rates::default(),
             },
             advance_speed: rotor.advance_speed,
             forces: Vec::new(),

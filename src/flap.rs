@@ -19,6 +19,7 @@
 use serde::Serialize;
 
 use crate::blade::Flapping;
+use crate::frames::DiskFrame;
 use crate::math::{Real, Vector3};
 
 /// Largest |β| of a computed flapping solution \[rad] (30°): beyond it the rigid-blade
@@ -80,6 +81,50 @@ impl Default for FlapSettings {
     }
 }
 
+/// The rates of the blade motion: the multi-blade flapping rates (time-accurate runs) and the
+/// hub's angular velocity (body rates). All zero in a steady run without body rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates {
+    /// β̇0, β̇1c, β̇1s [rad/s]: the rates of the multi-blade coordinates, so that a blade at ψ
+    /// flaps at β̇ = β̇0 + (β̇1c + Ωβ1s) cos ψ + (β̇1s − Ωβ1c) sin ψ.
+    pub flap: [Real; 3],
+    /// The hub's angular velocity in the global frame [rad/s].
+    pub hub: Vector3,
+}
+
+impl Rates {
+    /// True if the multi-blade flapping rates are all zero.
+    pub fn flap_is_zero(&self) -> bool {
+        self.flap == [0.0; 3]
+    }
+}
+
+/// The hub's angular velocity ω in a rotor's disk frame, as the flap equations see it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HubRates {
+    /// ω·x' [rad/s].
+    pub x: Real,
+    /// ω·y' [rad/s].
+    pub y: Real,
+    /// s ω·n [rad/s], s = ±1 the rotation sense: what the hub adds to the blades' spin Ω.
+    pub spin: Real,
+    /// The rotation sense s = ±1.
+    pub sense: Real,
+}
+
+impl HubRates {
+    /// The hub rates `omega` (global frame [rad/s]) in the disk frame `frame`.
+    pub fn new(omega: Vector3, frame: &DiskFrame) -> Self {
+        let sense = frame.sense.sign();
+        HubRates {
+            x: omega.dot(&frame.x_axis),
+            y: omega.dot(&frame.y_axis),
+            spin: sense * omega.dot(&frame.normal),
+            sense,
+        }
+    }
+}
+
 /// The aerodynamic sums of one blade from which the flap equation and the hub moment are made:
 /// harmonics (mean, 2·cos, 2·sin averages over ψ) of the moment about the hinge and of the
 /// force along the flapped blade normal.
@@ -113,18 +158,62 @@ impl FlapSettings {
     }
 
     /// The flap equation's harmonic-balance residuals [N·m] of one blade at `flapping` with
-    /// the aerodynamic moments `m` at rotor speed `omega` [rad/s]: for each harmonic, the
-    /// aerodynamic moment minus the structural and inertial one. Zero at the solution.
-    pub fn residuals(&self, flapping: &Flapping, m: &FlapMoments, omega: Real) -> [Real; 3] {
-        let centrifugal = omega * omega * (self.inertia + self.hinge_offset * self.mass_moment);
-        // ν² IβΩ² and (ν² − 1) IβΩ².
+    /// the aerodynamic moments `m` at rotor speed `omega` [rad/s] on a hub turning at `hub`:
+    /// for each harmonic, the aerodynamic and gyroscopic moments minus the structural and
+    /// inertial one. Zero at the solution.
+    ///
+    /// A hub turning at ω (components ω_x, ω_y, spin s ω·n) spins the blades at w = Ω + s ω·n,
+    /// which sets the centrifugal stiffness w²(Iβ + eR·Sβ), and adds the gyroscopic moment
+    /// −s(Iβ + eR·Sβ)(Ω + w)(ω·r̂) about the hinge (Lagrange's equation of the blade in the
+    /// turning hub, to first order in β and in ω/Ω): 1/rev harmonics
+    /// −s(Iβ + eR·Sβ)(Ω + w) ω_x and −(Iβ + eR·Sβ)(Ω + w) ω_y.
+    pub fn residuals(
+        &self,
+        flapping: &Flapping,
+        m: &FlapMoments,
+        omega: Real,
+        hub: &HubRates,
+    ) -> [Real; 3] {
+        let spin = omega + hub.spin;
+        let rotating = self.inertia + self.hinge_offset * self.mass_moment;
+        let centrifugal = spin * spin * rotating;
+        // ν² IβΩ² and (ν² − 1) IβΩ² (with w = Ω without hub rates).
         let coning_stiffness = centrifugal + self.spring;
         let cyclic_stiffness = coning_stiffness - omega * omega * self.inertia;
+        let gyroscopic = -rotating * (omega + spin);
         [
             m.moment[0] + self.spring * self.precone - coning_stiffness * flapping.coning,
-            m.moment[1] - cyclic_stiffness * flapping.cos,
-            m.moment[2] - cyclic_stiffness * flapping.sin,
+            m.moment[1] - cyclic_stiffness * flapping.cos + gyroscopic * hub.sense * hub.x,
+            m.moment[2] - cyclic_stiffness * flapping.sin + gyroscopic * hub.y,
         ]
+    }
+
+    /// The multi-blade flap accelerations (β̈0, β̈1c, β̈1s) [rad/s²] at `flapping` with the
+    /// multi-blade rates `rates` [rad/s] (seed 000 §3.1.4): Iβ β̈0 = r0,
+    /// Iβ(β̈1c + 2Ωβ̇1s) = r1c, Iβ(β̈1s − 2Ωβ̇1c) = r1s, r the [`FlapSettings::residuals`]
+    /// (which hold the −Ω²β1 of the cyclic accelerations). Needs Iβ > 0.
+    pub fn accelerations(
+        &self,
+        (flapping, rates): (&Flapping, &[Real; 3]),
+        m: &FlapMoments,
+        omega: Real,
+        hub: &HubRates,
+    ) -> [Real; 3] {
+        let r = self.residuals(flapping, m, omega, hub);
+        let coriolis = 2.0 * omega;
+        [
+            r[0] / self.inertia,
+            r[1] / self.inertia - coriolis * rates[2],
+            r[2] / self.inertia + coriolis * rates[1],
+        ]
+    }
+
+    /// The jump of the multi-blade flap rates [rad/s] when the hub's rates jump by `change`
+    /// (disk frame): a blade keeps its angular momentum about the hinge, so
+    /// Δβ̇1c = (1 + eR·Sβ/Iβ) Δω_y and Δβ̇1s = −s(1 + eR·Sβ/Iβ) Δω_x. Needs Iβ > 0.
+    pub fn rate_jump(&self, change: &HubRates) -> [Real; 3] {
+        let factor = 1.0 + self.hinge_offset * self.mass_moment / self.inertia;
+        [0.0, factor * change.y, -change.sense * factor * change.x]
     }
 
     /// The hub moment (global frame) [N·m] of `blades` blades at `flapping` with the
@@ -200,7 +289,7 @@ mod tests {
             cos: -300.0 / cyclic,
             sin: 120.0 / cyclic,
         };
-        for r in s.residuals(&flapping, &m, omega) {
+        for r in s.residuals(&flapping, &m, omega, &HubRates::default()) {
             assert!(r.abs() < 1e-9, "{r}");
         }
         let off = s.residuals(
@@ -210,6 +299,7 @@ mod tests {
             },
             &m,
             omega,
+            &HubRates::default(),
         );
         assert!((off[1] + 300.0).abs() < 1e-9, "{off:?}");
     }

@@ -413,6 +413,7 @@ impl Standalone {
         Controls {
             pitch: state.pitch,
             flapping: state.flapping,
+            rates: state.rates,
         }
     }
 

@@ -9,6 +9,7 @@
 //! - [`frames`]: disk frames (pitch/bank or normal, rotation sense, azimuth).
 //! - [`blade`]: blade stations, pitch and flapping angles.
 //! - [`flap`]: blade motion: flapping models, the flap equation's balance, hub moments.
+//! - [`flap_dynamics`]: the flap equations in time (multi-blade coordinates, SDIRK2).
 //! - [`airfoil`]: section data (Cl, Cd, Cm over α × Mach × Re), file formats, post-stall model.
 //! - [`tip_loss`]: tip- and root-loss factors.
 //! - [`locate`]: floating-disk cell location (BVH, exact disk area per cut cell).
@@ -38,6 +39,7 @@ pub mod disk;
 pub mod error;
 mod evaluation;
 pub mod flap;
+pub mod flap_dynamics;
 pub mod frames;
 pub mod inflow;
 pub mod json_line;

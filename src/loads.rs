@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use crate::blade::Flapping;
 use crate::disk::DiskCell;
-use crate::flap::{FlapAngles, FlapMoments};
+use crate::flap::{FlapAngles, FlapMoments, HubRates};
 use crate::frames::DiskFrame;
 use crate::math::{Real, Vector3};
 use crate::rotor::Rotor;
@@ -200,14 +200,15 @@ impl PartialSums {
     }
 }
 
-/// The loads of `rotor` with its disk at `frame`, its blades at `flapping` and flying at
-/// `advance_speed` (along its axis [m/s], for J and η), from (globally summed) partial sums.
+/// The loads of `rotor` with its disk at `frame`, its blades at `flapping` on a hub turning at
+/// `hub` (global frame [rad/s]) and flying at `advance_speed` (along its axis [m/s], for J and
+/// η), from (globally summed) partial sums.
 /// `density`: the reference density when the host passed none (the configuration's);
 /// otherwise the area-weighted mean is used.
 pub fn finish(
     rotor: &Rotor,
     frame: &DiskFrame,
-    (flapping, advance_speed): (&Flapping, Option<Real>),
+    (flapping, hub, advance_speed): (&Flapping, &Vector3, Option<Real>),
     sums: &PartialSums,
     density: Option<Real>,
 ) -> RotorLoads {
@@ -239,7 +240,8 @@ pub fn finish(
     let (mx, my) = (hub_moment.dot(&frame.x_axis), hub_moment.dot(&frame.y_axis));
     let flap_reference = q_ref * radius / rotor.blades as Real;
     let flap_residual = if flap.is_computed() && flap_reference > 0.0 {
-        flap.residuals(flapping, &flap_moments, rotor.omega)
+        let hub = HubRates::new(*hub, frame);
+        flap.residuals(flapping, &flap_moments, rotor.omega, &hub)
             .map(|r| r / flap_reference)
     } else {
         [0.0; 3]

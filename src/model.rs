@@ -14,14 +14,15 @@ use crate::config::{Config, Source};
 use crate::disk::{Disk, Selection};
 use crate::error::{Error, Result};
 use crate::evaluation::{evaluate, Evaluation, Flow, Layout, Summary};
-use crate::flap::FLAP_LIMIT;
+use crate::flap::{FlapModel, FlapMoments, HubRates, Rates, FLAP_LIMIT};
+use crate::flap_dynamics::{self, FlapState, StepFailure};
 use crate::frames::DiskFrame;
 use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
 use crate::locate::CellGeometry;
 use crate::math::{Point3, Real, Vector3};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
 use crate::sources::DiskRecord;
-use crate::trim::{self, Controls, Outputs, Trim, TrimRecord, TrimStatus};
+use crate::trim::{self, Controls, Trim, TrimRecord, TrimStatus};
 
 /// The state of one rotor after the last evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,8 +33,10 @@ pub struct RotorState {
     pub loads: RotorLoads,
     /// Current blade pitch.
     pub pitch: Pitch,
-    /// Current flapping (prescribed, or the controller's latest solution).
+    /// Current flapping (prescribed, the controller's latest solution, or its state in time).
     pub flapping: Flapping,
+    /// Flapping rates (in time) and the hub's body rates.
+    pub rates: Rates,
     /// Airfoil clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
     /// Residual of the latest trim update (L2 norm of target − coefficients).
@@ -75,6 +78,18 @@ pub struct Model {
     scratch: Scratch,
     /// Sum across the ranks of a parallel host, if any.
     reducer: Option<Reducer>,
+    /// The clock of a time-accurate run; `None` until the first `advance` (a steady model).
+    clock: Option<Clock>,
+}
+
+/// Time as the host moved it.
+#[derive(Clone, Copy, Debug, Default)]
+struct Clock {
+    /// Time advanced \[s].
+    time: Real,
+    /// The part of it the flap equations have not followed yet \[s] (the next evaluation
+    /// integrates them over it).
+    pending: Real,
 }
 
 impl Model {
@@ -138,6 +153,7 @@ impl Model {
             chunks: Vec::new(),
             scratch: Scratch::default(),
             reducer: None,
+            clock: None,
         })
     }
 
@@ -401,10 +417,82 @@ impl Model {
     /// Replaces rotor `index`'s trim controller: new settings (e.g. a new target, or switched
     /// off for a host that trims on its own), or a host's controller whose history
     /// `rotor_state` and `trim_history` then report.
-    pub fn set_trim(&mut self, index: usize, trim: Trim) -> Result<()> {
+    ///
+    /// In time (after [`Model::advance`]) the flapping follows its equations: the controller
+    /// moves the pitch only.
+    pub fn set_trim(&mut self, index: usize, mut trim: Trim) -> Result<()> {
         self.check_rotor("set_trim", index)?;
+        if self.clock.is_some() {
+            trim.settings.flap = FlapModel::Prescribed;
+        }
         self.evaluations[index].trim = trim;
         Ok(())
+    }
+
+    /// Sets rotor `index`'s hub angular velocity (body rates) `omega` [rad/s], global frame,
+    /// finite. It enters the velocity triangle (an element at r r̂ moves at ω × r r̂) and the
+    /// flap equations (the blades' spin Ω + s ω·n and the gyroscopic moments). In time (after
+    /// [`Model::advance`]) the blades keep their angular momentum across a jump of ω: the
+    /// flapping rates jump ([`crate::flap::FlapSettings::rate_jump`]).
+    pub fn set_rotor_rates(&mut self, index: usize, omega: [Real; 3]) -> Result<()> {
+        self.check_rotor("set_rotor_rates", index)?;
+        if !omega.iter().all(|w| w.is_finite()) {
+            return Err(Error::Input(format!(
+                "set_rotor_rates: the hub rates {omega:?} rad/s must be finite"
+            )));
+        }
+        let omega = Vector3::from(omega);
+        let (rotor, frame) = (&self.rotors[index], self.disks[index].frame());
+        let flap = rotor.flap_settings();
+        if flap.is_computed() && flap.inertia <= 0.0 && omega != Vector3::zeros() {
+            return Err(needs_inertia(rotor, "body rates"));
+        }
+        let controls = &mut self.evaluations[index].controls;
+        if self.clock.is_some() && flap.is_computed() {
+            let change = HubRates::new(omega - controls.rates.hub, frame);
+            let jump = flap.rate_jump(&change);
+            for (rate, jump) in controls.rates.flap.iter_mut().zip(jump) {
+                *rate += jump;
+            }
+        }
+        controls.rates.hub = omega;
+        Ok(())
+    }
+
+    /// Tells the model that time moves on by `dt` \[s] (finite, > 0) before the next
+    /// `compute_sources`, which integrates the flap equations of every hinged or gimballed
+    /// rotor over it on the flow it is given ([`crate::flap_dynamics`]; SPEC §15) and returns
+    /// the sources at the new state. From the first call on, the flapping follows its
+    /// equations in time and the trim controllers move the pitch only; a model never advanced
+    /// stays steady. A bad `dt`, or a gimbal without its inertia, is an error that changes
+    /// nothing.
+    pub fn advance(&mut self, dt: Real) -> Result<()> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Input(format!(
+                "advance: the time step must be a positive number of seconds, got {dt}"
+            )));
+        }
+        if let Some(rotor) = self
+            .rotors
+            .iter()
+            .find(|r| r.flap_settings().is_computed() && r.flap_settings().inertia <= 0.0)
+        {
+            return Err(needs_inertia(rotor, "time"));
+        }
+        let clock = self.clock.get_or_insert_with(|| {
+            for e in &mut self.evaluations {
+                e.trim.settings.flap = FlapModel::Prescribed;
+            }
+            Clock::default()
+        });
+        clock.time += dt;
+        clock.pending += dt;
+        Ok(())
+    }
+
+    /// Time advanced so far by [`Model::advance`] \[s] (0 for a steady model).
+    pub fn time(&self) -> Real {
+        self.clock.map_or(0.0, |c| c.time)
     }
 
     fn check_rotor(&self, function: &str, index: usize) -> Result<()> {
@@ -629,8 +717,89 @@ impl Model {
                 )));
             }
         }
-        // 2. Trim updates on the frozen velocity field, then the rotor at its new angles.
+        // 2. A time step: the flap equations over the pending dt on the frozen velocity field,
+        //    every rotor's new state found before any is kept; then each rotor at its new state.
         let reducer = &self.reducer;
+        let pending = self.clock.map_or(0.0, |c| c.pending);
+        if pending > 0.0 {
+            let mut stepped = Vec::with_capacity(self.rotors.len());
+            for ((rotor, disk), evaluation) in self
+                .rotors
+                .iter()
+                .zip(&self.disks)
+                .zip(&mut self.evaluations)
+            {
+                let flap = rotor.flap_settings();
+                if !flap.is_computed() {
+                    stepped.push(None);
+                    continue;
+                }
+                let (controls, frame) = (evaluation.controls, disk.frame());
+                let start = FlapState {
+                    flapping: controls.flapping,
+                    rates: controls.rates.flap,
+                };
+                let at = |state: &FlapState| Controls {
+                    flapping: state.flapping,
+                    rates: Rates {
+                        flap: state.rates,
+                        ..controls.rates
+                    },
+                    ..controls
+                };
+                let hub = HubRates::new(controls.rates.hub, frame);
+                let end = flap_dynamics::step(flap, (rotor.omega(), &hub), pending, start, |s| {
+                    let c = at(s);
+                    let sums = evaluate(
+                        &self.pool,
+                        rotor,
+                        disk,
+                        evaluation,
+                        &c,
+                        &flow,
+                        false,
+                        &mut self.chunks,
+                    )
+                    .sums;
+                    flap_moments(global_loads(rotor, frame, &c, sums, reducer, reference))
+                });
+                match end {
+                    Ok(end) => stepped.push(Some(at(&end))),
+                    Err(failure) => {
+                        let clock = self.clock.as_mut().expect("a pending step has a clock");
+                        clock.time -= pending;
+                        clock.pending = 0.0;
+                        return Err(step_failed(rotor, pending, failure));
+                    }
+                }
+            }
+            if let Some(clock) = self.clock.as_mut() {
+                clock.pending = 0.0;
+            }
+            for ((((rotor, disk), evaluation), summary), next) in self
+                .rotors
+                .iter()
+                .zip(&self.disks)
+                .zip(&mut self.evaluations)
+                .zip(evaluations.iter_mut())
+                .zip(stepped)
+            {
+                if let Some(next) = next {
+                    evaluation.controls = next;
+                    *summary = evaluate(
+                        &self.pool,
+                        rotor,
+                        disk,
+                        evaluation,
+                        &next,
+                        &flow,
+                        want_implicit,
+                        &mut self.chunks,
+                    );
+                }
+            }
+        }
+        // 3. Trim updates on the frozen velocity field, then the rotor at its new angles.
         for (((rotor, disk), evaluation), summary) in self
             .rotors
             .iter()
@@ -646,7 +815,8 @@ impl Model {
             // The coefficients at the current angles are those of step 1.
             let frame = disk.frame();
             let outputs = |controls: &Controls, sums| {
-                controller_outputs(rotor, frame, controls, sums, reducer, reference)
+                let loads = global_loads(rotor, frame, controls, sums, reducer, reference);
+                trim::outputs(&rotor.trim, &loads)
             };
             let current = outputs(&evaluation.controls, summary.sums);
             let new_controls = trim.update(evaluation.controls, current, |c| {
@@ -675,7 +845,7 @@ impl Model {
                 &mut self.chunks,
             );
         }
-        // 3. Global loads and clamp counts, in one reduction.
+        // 4. Global loads and clamp counts, in one reduction.
         const PER_ROTOR: usize = PARTIAL_SUMS + 4;
         totals.clear();
         for e in &evaluations {
@@ -701,7 +871,8 @@ impl Model {
                     .try_into()
                     .expect("PARTIAL_SUMS values"),
             );
-            let state = (&evaluation.controls.flapping, evaluation.advance_speed);
+            let c = &evaluation.controls;
+            let state = (&c.flapping, &c.rates.hub, evaluation.advance_speed);
             evaluation.loads = loads::finish(rotor, disk.frame(), state, &sums, reference);
             evaluation.clamp_counts.merge(&ClampCounts {
                 lookups: chunk[PARTIAL_SUMS] as u64,
@@ -871,6 +1042,7 @@ impl Model {
             loads: e.loads,
             pitch: e.controls.pitch,
             flapping: e.controls.flapping,
+            rates: e.controls.rates,
             clamp_counts: e.clamp_counts,
             trim_residual: e.trim.latest().0,
             trim_iterations: e.trim.updates as usize,
@@ -906,24 +1078,51 @@ impl Model {
     }
 }
 
-/// The controller's outputs of a rotor at `controls` from this rank's `sums`, summed over the
-/// ranks first.
-fn controller_outputs(
+/// The loads of a rotor at `controls` (without the advance speed, which the controller and
+/// the flap equations do not use) from this rank's `sums`, summed over the ranks first.
+fn global_loads(
     rotor: &Rotor,
     frame: &DiskFrame,
     controls: &Controls,
     sums: PartialSums,
     reducer: &Option<Reducer>,
     reference: Option<Real>,
-) -> Outputs {
+) -> RotorLoads {
     let mut sums = sums.to_array();
     if let Some(reduce) = reducer {
         reduce(&mut sums);
     }
     let sums = PartialSums::from_array(&sums);
-    // The controller's outputs do not depend on the advance speed.
-    let loads = loads::finish(rotor, frame, (&controls.flapping, None), &sums, reference);
-    trim::outputs(&rotor.trim, &loads)
+    let state = (&controls.flapping, &controls.rates.hub, None);
+    loads::finish(rotor, frame, state, &sums, reference)
+}
+
+/// One blade's aerodynamic flap moments from [`global_loads`]; `None` if they are not finite.
+fn flap_moments(loads: RotorLoads) -> Option<FlapMoments> {
+    let m = loads.flap_moments;
+    m.moment.iter().all(|v| v.is_finite()).then_some(m)
+}
+
+/// The error for a rotor whose flap equations need the inertia it was not given (for `what`:
+/// time or body rates).
+fn needs_inertia(rotor: &Rotor, what: &str) -> Error {
+    Error::Input(format!(
+        "rotor \"{}\": its flap equations with {what} need the blades' inertia; a gimbal takes it from \"flapping\": {{\"flap_inertia\": Iβ [kg·m²]}} or {{\"lock_number\": γ}}",
+        rotor.name
+    ))
+}
+
+/// The error for a failed time step of `dt` \[s] of rotor `rotor`'s flap equations.
+fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
+    let why = match failure {
+        StepFailure::NotFinite => "the aerodynamic moments were not finite at a trial state",
+        StepFailure::NotConverged => "Newton's iterations did not converge",
+        StepFailure::TooLarge => "a flap angle passed 30°",
+    };
+    Error::Diverged(format!(
+        "rotor \"{}\": the flap equations failed over a time step of {dt} s ({why}); nothing changed: take a smaller time step",
+        rotor.name
+    ))
 }
 
 /// Bytes the model keeps per registered cell: its centre and volume.

@@ -1,7 +1,8 @@
 //! The blade-element source of one disk cell (SPEC §3), averaged over a revolution.
 //!
 //! Velocity → disk-frame components (tilted into the flapped blade frame) → velocity triangle
-//! U_T = Ωr − u_ψ, U_P = −u_nb + (r − eR)β̇ (the flap velocity, SPEC §14),
+//! U_T = Ωr − u_ψ, U_P = −u_nb + (r − eR)β̇ (the flap velocity, SPEC §14; u relative to the
+//! element, which a turning hub moves at ω × r r̂, SPEC §15),
 //! φ = atan2(U_P, U_T) → α = θ − tan δ3·(β − β_p) − φ, Mach, Re → Cl, Cd from the
 //! tables (blended by span), times the loss factor F, Cd kept ≥ the table minimum → lift and
 //! drag per unit span turned through φ into dT' = L'cos φ − D'sin φ and dQ' = L'sin φ + D'cos φ
@@ -85,28 +86,42 @@ pub(crate) fn cell_source(
     if !matches!(rotor.loading, Loading::Bet) {
         return prescribed_source(rotor, normal, cell, rho);
     }
+    // A turning hub moves the element at r r̂ by ω × r r̂: the air meets it at u − ω × r r̂.
+    let hub = &controls.rates.hub;
+    let u = if *hub == Vector3::zeros() {
+        u
+    } else {
+        u - hub.cross(&cell.radial) * cell.r
+    };
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
     // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
     // n_b = −sin β r̂ + cos β n; the blade moves along n_b at (r − eR)β̇.
-    let (flap, flapping) = (&rotor.flap, &controls.flapping);
-    let (blade_normal, u_nb, cos_beta, beta, flap_velocity) = if flapping.is_zero() {
-        (normal, u_n, 1.0, 0.0, 0.0)
-    } else {
-        let beta = flapping.at(cell.cos_psi, cell.sin_psi);
-        let (sb, cb) = beta.sin_cos();
-        let rate = if flap.velocity {
-            (cell.r - flap.hinge_offset) * rotor.omega * flapping.slope(cell.cos_psi, cell.sin_psi)
+    let (flap, flapping, rates) = (&rotor.flap, &controls.flapping, &controls.rates);
+    let (blade_normal, u_nb, cos_beta, beta, flap_velocity) =
+        if flapping.is_zero() && rates.flap_is_zero() {
+            (normal, u_n, 1.0, 0.0, 0.0)
         } else {
-            0.0
+            let beta = flapping.at(cell.cos_psi, cell.sin_psi);
+            let (sb, cb) = beta.sin_cos();
+            let arm = cell.r - flap.hinge_offset;
+            let slope = flapping.slope(cell.cos_psi, cell.sin_psi);
+            let rate = match (flap.velocity, rates.flap_is_zero()) {
+                (false, _) => 0.0,
+                (true, true) => arm * rotor.omega * slope,
+                // β̇ = Ω dβ/dψ + β̇0 + β̇1c cos ψ + β̇1s sin ψ (multi-blade rates).
+                (true, false) => {
+                    let [r0, r1c, r1s] = rates.flap;
+                    arm * (rotor.omega * slope + r0 + r1c * cell.cos_psi + r1s * cell.sin_psi)
+                }
+            };
+            (
+                normal * cb - cell.radial * sb,
+                cb * u_n - sb * u_r,
+                cb,
+                beta,
+                rate,
+            )
         };
-        (
-            normal * cb - cell.radial * sb,
-            cb * u_n - sb * u_r,
-            cb,
-            beta,
-            rate,
-        )
-    };
     let u_t = rotor.omega * cell.r - u_psi;
     let u_p = flap_velocity - u_nb;
     let phi = u_p.atan2(u_t);

@@ -21,7 +21,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::blade::{Flapping, Pitch};
-use crate::flap::{FlapModel, FLAP_LIMIT};
+use crate::flap::{FlapModel, Rates, FLAP_LIMIT};
 use crate::loads::RotorLoads;
 use crate::math::Real;
 
@@ -77,13 +77,16 @@ pub enum TargetKind {
     Flapping,
 }
 
-/// The angles the controller moves: blade pitch and flapping.
+/// The blade motion of an evaluation: the angles the controller moves (blade pitch and
+/// flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Controls {
     /// Blade pitch.
     pub pitch: Pitch,
     /// Flapping angles.
     pub flapping: Flapping,
+    /// Flapping and hub rates.
+    pub rates: Rates,
 }
 
 impl Controls {
@@ -100,7 +103,8 @@ impl Controls {
         ]
     }
 
-    fn from_array(x: [Real; 6]) -> Self {
+    /// These controls with the angles [θ0, θ1c, θ1s, β0, β1c, β1s] `x`.
+    fn with_angles(self, x: [Real; 6]) -> Self {
         Controls {
             pitch: Pitch {
                 collective: x[0],
@@ -108,6 +112,7 @@ impl Controls {
                 cyclic_sin: x[2],
             },
             flapping: Flapping::from_array([x[3], x[4], x[5]]),
+            rates: self.rates,
         }
     }
 }
@@ -344,7 +349,7 @@ impl Trim {
         let nudged = |j: usize, delta: Real| {
             let mut y = x;
             y[j] += delta;
-            Controls::from_array(y)
+            controls.with_angles(y)
         };
         let n = active.len();
         let mut jacobian = vec![[0.0; 6]; n]; // jacobian[col][row] = ∂g_row/∂x_col
@@ -385,7 +390,7 @@ impl Trim {
         if clamped != next {
             status = TrimStatus::Limited;
         }
-        finish(self, record, Controls::from_array(clamped), status)
+        finish(self, record, controls.with_angles(clamped), status)
     }
 }
 

@@ -643,3 +643,203 @@ fn a_gimbal_tilt_lags_cyclic_as_its_spring_and_delta3_say() {
         assert!(rel(l.mx, hub_spring * b1s * DEG) < 1e-12);
     }
 }
+
+// ---- Blade motion in time and body rates (SPEC §15) ----
+
+/// The §14 closed-form rotor (γ = 8, central hinge, θ0 = 12°, θtw = −8°) at `collective_deg`.
+fn closed_form_rotor(dir: &std::path::Path, collective_deg: f64) -> (Model, usize) {
+    let mut r = rotor(
+        dir,
+        json!({"pitch": {"collective_deg": collective_deg},
+               "flapping": {"model": "hinged", "lock_number": 8.0}}),
+    );
+    r["blade"]["stations"][1]["twist_deg"] = json!(-8.0);
+    model(dir, r)
+}
+
+/// Marches `steps` steps of Ω dt = `omega_dt` [rad] at the uniform flow of [`run`].
+fn march(model: &mut Model, n: usize, (mu, lambda): (f64, f64), omega_dt: f64, steps: usize) {
+    for _ in 0..steps {
+        model.advance(omega_dt / OMEGA).unwrap();
+        run(model, n, mu, lambda, 1);
+    }
+}
+
+fn radians(model: &Model) -> [f64; 3] {
+    model.rotor_state(0).unwrap().flapping.to_array()
+}
+
+/// The flap equations in time settle on the harmonic balance the steady controller solves
+/// (their fixed point), from zero flapping and at rest; a step that starts there stays.
+#[test]
+fn a_long_run_in_time_settles_on_the_steady_flapping() {
+    let dir = scratch("blade_motion_time_fixed_point");
+    let (mu, lambda) = (0.2, 0.05);
+    let (mut steady, n) = closed_form_rotor(&dir, 12.0);
+    run(&mut steady, n, mu, lambda, 12);
+    let balance = radians(&steady);
+    let (mut timed, _) = closed_form_rotor(&dir, 12.0);
+    // The flap modes decay at about γΩ/16 = Ω/2: 60 radians of azimuth leave e^-30.
+    march(&mut timed, n, (mu, lambda), 0.5, 120);
+    let settled = radians(&timed);
+    for k in 0..3 {
+        assert!(
+            (settled[k] - balance[k]).abs() < 1e-8,
+            "β{k}: {} in time, {} steady",
+            settled[k],
+            balance[k]
+        );
+    }
+    let rates = timed.rotor_state(0).unwrap().rates.flap;
+    assert!(rates.iter().all(|r| r.abs() < 1e-8 * OMEGA), "{rates:?}");
+    assert!((timed.time() - 60.0 / OMEGA).abs() < 1e-12);
+    // The steady controller's converged state, stepped once, stays to its tolerance.
+    steady.advance(0.5 / OMEGA).unwrap();
+    run(&mut steady, n, mu, lambda, 1);
+    let kept = radians(&steady);
+    for k in 0..3 {
+        assert!((kept[k] - balance[k]).abs() < 1e-11, "β{k}: {kept:?}");
+    }
+}
+
+/// A collective step of 2° from the flapping equilibrium: the coning overshoots, and the
+/// time integration converges at second order (Ω dt = 2π/16 and 2π/32 against 2π/256 over one
+/// revolution).
+#[test]
+fn a_collective_step_in_time_converges_at_second_order() {
+    let dir = scratch("blade_motion_time_order");
+    let (mu, lambda) = (0.2, 0.05);
+    let (mut base, n) = closed_form_rotor(&dir, 12.0);
+    run(&mut base, n, mu, lambda, 12);
+    let start = base.rotor_state(0).unwrap().flapping;
+    let after = |steps: usize| {
+        let (mut m, _) = closed_form_rotor(&dir, 14.0);
+        m.set_rotor_flapping(0, start).unwrap();
+        march(&mut m, n, (mu, lambda), TAU / steps as f64, steps);
+        radians(&m)
+    };
+    let reference = after(256);
+    let error = |b: [f64; 3]| {
+        (0..3)
+            .map(|k| (b[k] - reference[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (error(after(16)), error(after(32)));
+    let order = (coarse / fine).log2();
+    assert!(
+        (1.8..2.3).contains(&order),
+        "order {order}: errors {coarse:e}, {fine:e}"
+    );
+    // The new equilibrium coning is (γ/8)·2°·(1 + μ²) = 2.08° higher; the coning mode decays
+    // as e^{−Ωt/2}, so one revolution later the rise is within a few per cent of it
+    // (measured 2.086°).
+    assert!(
+        ((reference[0] - start.coning) / DEG - 2.08).abs() < 0.1,
+        "β0 {} after, {} before",
+        reference[0],
+        start.coning
+    );
+}
+
+/// A steady pitch rate q in hover tilts the tip-path plane of a centrally hinged blade by
+/// 16(q/Ω)/γ on-axis (β1c) and q/Ω off-axis (β1s); a roll rate p by −16(p/Ω)/γ in β1s and
+/// p/Ω in β1c. Derivation (Lagrange, blade in the turning hub, linear lift): the gyroscopic
+/// moment −2IβΩ(ω·r̂) balances the aerodynamic damping −(γ/8)IβΩ(β̇ + ω·ψ̂ terms) of the
+/// motion of the element, ω × r r̂ plus the flapping. The steady controller and a run in time
+/// give the same tilt.
+#[test]
+fn a_body_rate_in_hover_tilts_the_tip_path_plane_by_the_gyroscopic_balance() {
+    let dir = scratch("blade_motion_body_rates");
+    let (gamma, lambda, rate) = (8.0, 0.01, 1e-3 * OMEGA);
+    let hover = |rates: [f64; 3], in_time: bool| {
+        let r = rotor(
+            &dir,
+            json!({"pitch": {"collective_deg": 2.0},
+                   "flapping": {"model": "hinged", "lock_number": gamma}}),
+        );
+        let (mut m, n) = model(&dir, r);
+        m.set_rotor_rates(0, rates).unwrap();
+        if in_time {
+            march(&mut m, n, (0.0, lambda), 0.5, 120);
+        } else {
+            run(&mut m, n, 0.0, lambda, 12);
+        }
+        radians(&m)
+    };
+    let on_axis = 16.0 * rate / (gamma * OMEGA);
+    let off_axis = rate / OMEGA;
+    let level = hover([0.0; 3], false);
+    let pitch = hover([0.0, rate, 0.0], false);
+    let roll = hover([rate, 0.0, 0.0], false);
+    let tilt = |b: [f64; 3]| [b[1] - level[1], b[2] - level[2]];
+    let (q, p) = (tilt(pitch), tilt(roll));
+    // Linear lift in the small angles: what is neglected is O(λθ, (q/Ω)²); measured
+    // 3.6e-4 relative (0.0020007 and 0.0010003 rad), bound 2e-3.
+    assert!(rel(q[0], on_axis) < 2e-3, "β1c {} vs {on_axis}", q[0]);
+    assert!(rel(q[1], off_axis) < 2e-3, "β1s {} vs {off_axis}", q[1]);
+    assert!(rel(p[1], -on_axis) < 2e-3, "β1s {} vs {}", p[1], -on_axis);
+    assert!(rel(p[0], off_axis) < 2e-3, "β1c {} vs {off_axis}", p[0]);
+    // In time, switched on at rest, the same tilt.
+    let timed = hover([0.0, rate, 0.0], true);
+    for k in 0..3 {
+        assert!(
+            (timed[k] - pitch[k]).abs() < 1e-8,
+            "β{k}: {timed:?} vs {pitch:?}"
+        );
+    }
+}
+
+/// A hub that starts to pitch at q leaves a free blade in its plane in space: its flapping
+/// rate relative to the hub jumps to β̇1c = (1 + eR·Sβ/Iβ) q at once (here e = 0: q).
+#[test]
+fn a_jump_of_the_hub_rate_jumps_the_flapping_rate() {
+    let dir = scratch("blade_motion_rate_jump");
+    let (mut m, n) = closed_form_rotor(&dir, 12.0);
+    m.advance(1e-3).unwrap();
+    run(&mut m, n, 0.2, 0.05, 1);
+    let before = m.rotor_state(0).unwrap().rates.flap;
+    m.set_rotor_rates(0, [0.0, 0.3, 0.0]).unwrap();
+    let after = m.rotor_state(0).unwrap().rates.flap;
+    assert!(
+        (after[1] - before[1] - 0.3).abs() < 1e-15,
+        "{before:?} {after:?}"
+    );
+    assert_eq!((after[0], after[2]), (before[0], before[2]));
+}
+
+/// Bad time input is an error that names the value and changes nothing: a time step that is
+/// not a positive number of seconds, rates that are not finite, a gimbal in time without its
+/// inertia.
+#[test]
+fn bad_time_input_is_refused_and_changes_nothing() {
+    let dir = scratch("blade_motion_time_bad_input");
+    let (mut m, n) = closed_form_rotor(&dir, 12.0);
+    run(&mut m, n, 0.2, 0.05, 12);
+    let before = m.rotor_state(0).unwrap();
+    for dt in [0.0, -0.01, f64::NAN, f64::INFINITY] {
+        let e = m.advance(dt).unwrap_err().to_string();
+        assert!(e.contains("positive number of seconds"), "{e}");
+    }
+    for rates in [[f64::NAN, 0.0, 0.0], [0.0, f64::INFINITY, 0.0]] {
+        let e = m.set_rotor_rates(0, rates).unwrap_err().to_string();
+        assert!(e.contains("must be finite"), "{e}");
+    }
+    assert_eq!(m.time(), 0.0);
+    assert_eq!(m.rotor_state(0).unwrap(), before);
+    let gimbal = rotor(
+        &dir,
+        json!({"pitch": {"collective_deg": 8.0},
+               "flapping": {"model": "gimbal", "spring": 100.0}}),
+    );
+    let (mut g, _) = model(&dir, gimbal);
+    let e = g.advance(0.01).unwrap_err().to_string();
+    assert!(
+        e.contains("flap_inertia") && e.contains("lock_number"),
+        "{e}"
+    );
+    let e = g
+        .set_rotor_rates(0, [0.0, 0.1, 0.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("flap_inertia"), "{e}");
+}

@@ -119,6 +119,17 @@ fn reference() -> Vec<(&'static str, f64)> {
     assert_eq!(model.disk(0).unwrap().frame().normal.z, 1.0);
     // Air at 2 m/s along −n everywhere: the mean inflow is exactly that.
     assert_eq!(s.loads.inflow, 2.0);
+    // Then time: a pitch rate of 0.5 rad/s and 20 steps of 2 ms.
+    model.set_rotor_rates(0, [0.0, 0.5, 0.0]).unwrap();
+    for _ in 0..20 {
+        model.advance(0.002).unwrap();
+        model
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let t = model.rotor_state(0).unwrap();
+    // The pitch rate tilts the tip-path plane by a tenth of a degree or more.
+    assert!(t.flapping.cos.to_degrees() - s.flapping.cos.to_degrees() > 0.1);
     vec![
         ("thrust", s.loads.thrust),
         ("torque", s.loads.torque),
@@ -128,6 +139,10 @@ fn reference() -> Vec<(&'static str, f64)> {
         ("normal_z", 1.0),
         ("beta0", s.flapping.coning.to_degrees()),
         ("inflow", s.loads.inflow),
+        ("time_beta0", t.flapping.coning.to_degrees()),
+        ("time_beta1c", t.flapping.cos.to_degrees()),
+        ("time_beta1s", t.flapping.sin.to_degrees()),
+        ("time_ct", t.loads.ct),
     ]
 }
 
@@ -386,6 +401,25 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
                 (a - b).abs() <= 1e-12 * a.abs(),
                 "{key}: {a} (1 rank) vs {b}\n{output}"
             );
+        }
+        // The time history, step by step (the flap equations' Newton iterations see sums
+        // in another order: round-off, 1e-10 of the angles).
+        let history = |o: &str| -> Vec<Vec<f64>> {
+            o.lines()
+                .filter_map(|l| l.strip_prefix("history "))
+                .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
+                .collect()
+        };
+        let (one, many) = (history(serial), history(output));
+        assert_eq!(one.len(), 20, "{serial}");
+        assert_eq!(one.len(), many.len());
+        for (a, b) in one.iter().zip(&many) {
+            for (x, y) in a.iter().zip(b) {
+                assert!(
+                    (x - y).abs() <= 1e-10 * x.abs().max(1e-3),
+                    "history {a:?} vs {b:?}"
+                );
+            }
         }
         assert_eq!(value(serial, "disk_cells"), value(output, "disk_cells"));
         assert_eq!(sources.len(), serial_sources.len());

@@ -84,6 +84,20 @@ int main(int argc, char **argv) {
            state.beta1c_deg, state.beta1s_deg, state.h_force, state.y_force);
     /* Since vbm 0.3: the mean speed of the air through the disk against the normal. */
     printf("inflow %.17g\n", state.inflow);
+    /* Since vbm 0.4, time (SPEC §15): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms,
+     * each announced with vbm_model_advance before the step's sources. */
+    const double pitch_rate[3] = {0.0, 0.5, 0.0};
+    check(vbm_model_set_rotor_rates(model, 0, pitch_rate), "vbm_model_set_rotor_rates");
+    for (int step = 0; step < 20; ++step) {
+        check(vbm_model_advance(model, 0.002), "vbm_model_advance");
+        for (size_t i = 0; i < m; ++i)
+            for (int k = 0; k < 3; ++k) disk_velocity[3 * i + k] = velocity[3 * cells[i] + k];
+        check(vbm_model_compute_sources_sparse(model, m, cells, disk_velocity, NULL, disk_source, disk_implicit),
+              "vbm_model_compute_sources_sparse");
+    }
+    check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+    printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", state.beta0_deg,
+           state.beta1c_deg, state.beta1s_deg, state.ct);
     vbm_model_destroy(model);
     free(centres);
     free(volumes);

@@ -57,6 +57,17 @@ int main(int argc, char **argv) {
         std::printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
         /* Since vbm 0.3: the mean speed of the air through the disk. */
         std::printf("inflow %.17g\n", state.inflow);
+        // Since vbm 0.4, time (SPEC §15): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
+        const double pitch_rate[3] = {0.0, 0.5, 0.0};
+        check(vbm_model_set_rotor_rates(model.get(), 0, pitch_rate), "vbm_model_set_rotor_rates");
+        for (int step = 0; step < 20; ++step) {
+            check(vbm_model_advance(model.get(), 0.002), "vbm_model_advance");
+            check(vbm_model_compute_sources(model.get(), n, velocity.data(), nullptr, source.data(), implicit.data()),
+                  "vbm_model_compute_sources");
+        }
+        check(vbm_model_rotor_state_sized(model.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+        std::printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", state.beta0_deg,
+                    state.beta1c_deg, state.beta1s_deg, state.ct);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

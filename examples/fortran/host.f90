@@ -17,7 +17,7 @@ program host
   type(c_ptr) :: model
   type(vbm_rotor_state) :: state
   character(len=512) :: config
-  integer :: i, j, k, c, iteration
+  integer :: i, j, k, c, iteration, step
 
   if (command_argument_count() >= 1) then
      call get_command_argument(1, config)
@@ -114,6 +114,24 @@ program host
   write (*, '(a, es25.17e3)') "beta0 ", state%beta0_deg
   write (*, '(a, es25.17e3)') "h_force ", state%h_force
   write (*, '(a, es25.17e3)') "inflow ", state%inflow
+  ! Since vbm 0.4, time (SPEC §15): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
+  call check(vbm_model_set_rotor_rates(model, 0_c_size_t, [0.0_c_double, 0.5_c_double, 0.0_c_double]), &
+       "vbm_model_set_rotor_rates")
+  do step = 1, 20
+     call check(vbm_model_advance(model, 0.002_c_double), "vbm_model_advance")
+     do d = 1, m
+        c = int(disk_cells(d))
+        disk_velocity(3 * d - 2 : 3 * d) = velocity(3 * c + 1 : 3 * c + 3)
+     end do
+     call check(vbm_model_compute_sources_sparse(model, m, disk_cells, disk_velocity, c_null_ptr, &
+          disk_source, c_loc(disk_implicit)), "vbm_model_compute_sources_sparse")
+  end do
+  call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
+       "vbm_model_rotor_state_sized")
+  write (*, '(a, es25.17e3)') "time_beta0 ", state%beta0_deg
+  write (*, '(a, es25.17e3)') "time_beta1c ", state%beta1c_deg
+  write (*, '(a, es25.17e3)') "time_beta1s ", state%beta1s_deg
+  write (*, '(a, es25.17e3)') "time_ct ", state%ct
   call vbm_model_destroy(model)
 
 contains

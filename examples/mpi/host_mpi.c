@@ -5,8 +5,9 @@
  * every rank holds the same totals and trim angles. The velocity varies linearly through the
  * disk (w = -2 - 4z m/s) and vbm reads it at the disk plane, between the cells on either side:
  * on two ranks the split lies in that plane, and without the halo each rank would lose the
- * other side. Rank 0 prints the totals and, if a second argument is given, writes every
- * owned cell's source (gathered in global cell order) to that file.
+ * other side. Then 20 time steps with a pitch rate (vbm_model_set_rotor_rates, vbm_model_advance).
+ * Rank 0 prints the totals, the flapping history and, if a second argument is given, writes
+ * every owned cell's source after the time steps (gathered in global cell order) to that file.
  *
  *   mpicc -std=c99 -Iinclude examples/mpi/host_mpi.c -Ltarget/release -lvbm -o host_mpi
  *   mpirun -np 3 ./host_mpi examples/host_rotor.json sources.txt
@@ -72,6 +73,20 @@ int main(int argc, char **argv) {
               rank);
     vbm_rotor_state state;
     check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
+    /* Time (SPEC §15): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms. Rank 0 prints
+     * the flapping and CT after each step: the history must not depend on the ranks. */
+    vbm_rotor_state timed;
+    const double pitch_rate[3] = {0.0, 0.5, 0.0};
+    check(vbm_model_set_rotor_rates(model, 0, pitch_rate), "vbm_model_set_rotor_rates", rank);
+    for (int step = 1; step <= 20; ++step) {
+        check(vbm_model_advance(model, 0.002), "vbm_model_advance", rank);
+        check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL), "vbm_model_compute_sources",
+              rank);
+        check(vbm_model_rotor_state_sized(model, 0, &timed, sizeof timed), "vbm_model_rotor_state_sized", rank);
+        if (rank == 0)
+            printf("history %d %.17g %.17g %.17g %.17g\n", step, timed.beta0_deg, timed.beta1c_deg, timed.beta1s_deg,
+                   timed.ct);
+    }
 
     /* Every rank must hold the same totals: check it against rank 0. */
     double mine[4] = {state.thrust, state.torque, state.ct, state.collective_deg}, root[4];
@@ -98,6 +113,8 @@ int main(int argc, char **argv) {
                "disk_cells %llu\nsame_on_all_ranks %d\nbeta0 %.17g\ninflow %.17g\n",
                size, state.thrust, state.torque, state.ct, state.collective_deg, state.disk_area, state.normal[2],
                (unsigned long long)state.disk_cells_global, all_same, state.beta0_deg, state.inflow);
+        printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", timed.beta0_deg,
+               timed.beta1c_deg, timed.beta1s_deg, timed.ct);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

@@ -409,13 +409,18 @@ impl RotorConfig {
                         format!("must be 0 for a gimbal (the hub tilts about its centre), got {}", f.hinge_offset),
                     );
                 }
-                for (key, value) in inertia_keys {
-                    if value.is_some() {
-                        p.add(
-                            &here.key(key),
-                            "is not used by a gimbal (the tilt's inertia cancels in the steady balance); leave it out",
-                        );
-                    }
+                // The tilt's inertia cancels in the steady balance; time and body rates need it.
+                if f.flap_moment.is_some() {
+                    p.add(
+                        &here.key("flap_moment"),
+                        "is not used by a gimbal (it tilts about its centre); leave it out",
+                    );
+                }
+                if f.flap_inertia.is_some() && f.lock_number.is_some() {
+                    p.add(
+                        &here.key("lock_number"),
+                        "give either lock_number or flap_inertia, not both",
+                    );
                 }
                 if f.coning_deg != 0.0 {
                     p.add(

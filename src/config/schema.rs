@@ -386,7 +386,8 @@ pub struct FlappingConfig {
     #[serde(default)]
     pub precone_deg: f64,
     /// Hinged: the blade's flap inertia about the hinge Iβ [kg·m²] (> 0), with `flap_moment`;
-    /// or give `lock_number`.
+    /// or give `lock_number`. Gimbal (optional; time-accurate runs and body rates need it):
+    /// each blade's share of the tilt's inertia, Iβ about the hub.
     #[serde(default)]
     pub flap_inertia: Option<f64>,
     /// Hinged: the blade's first mass moment about the hinge Sβ [kg·m] (> 0), with
@@ -395,7 +396,7 @@ pub struct FlappingConfig {
     pub flap_moment: Option<f64>,
     /// Hinged: the Lock number γ = ρ·2π·c₇₅·R⁴/Iβ (c₇₅ the chord at 0.75 R, ρ the fluid's
     /// density) instead of `flap_inertia` and `flap_moment`; the blade is taken as uniform,
-    /// Sβ = 3Iβ/(2L), L = R(1 − e).
+    /// Sβ = 3Iβ/(2L), L = R(1 − e). Gimbal (optional): instead of `flap_inertia`.
     #[serde(default)]
     pub lock_number: Option<f64>,
     /// Pitch–flap coupling δ3 \[deg], |δ3| < 75: the blade pitch gets −tan δ3 · (β − β_p).

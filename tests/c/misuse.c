@@ -70,6 +70,14 @@ int main(int argc, char **argv) {
     expect(source[0] == 7 && source[5] == 7 ? VBM_OK : -1, VBM_OK, NULL, "source untouched after NaN");
     velocity[4] = 0.0;
     expect(vbm_model_compute_sources(m, 2, velocity, NULL, source, NULL), VBM_OK, NULL, "compute");
+    /* Time and body rates: a bad step or rate is refused with its value named. */
+    expect(vbm_model_advance(m, 0.0), VBM_ERR_INPUT, "positive number of seconds, got 0", "advance by 0");
+    expect(vbm_model_advance(m, -0.5), VBM_ERR_INPUT, "got -0.5", "advance by a negative dt");
+    expect(vbm_model_advance(NULL, 0.1), VBM_ERR_NULL, "handle is NULL", "advance on a NULL handle");
+    const double bad_rates[3] = {0.0, NAN, 0.0}, rates[3] = {0.0, 0.0, 0.0};
+    expect(vbm_model_set_rotor_rates(m, 0, bad_rates), VBM_ERR_INPUT, "must be finite", "NaN body rate");
+    expect(vbm_model_set_rotor_rates(m, 0, NULL), VBM_ERR_NULL, "omega is NULL", "NULL body rates");
+    expect(vbm_model_set_rotor_rates(m, 7, rates), VBM_ERR_RANGE, "rotor 7", "body rates of a missing rotor");
     /* The sparse path: the two disk cells, checked sizes and list, same sources as the dense call. */
     double dense[6];
     memcpy(dense, source, sizeof dense);

@@ -1,0 +1,253 @@
+//! The flap equations in time (SPEC §15): a hinged or gimballed rotor's multi-blade state
+//! y = (β0, β1c, β1s, β̇0, β̇1c, β̇1s) stepped over dt on the frozen flow.
+//!
+//! y' = f(y) = (β̇, β̈(β, β̇)), β̈ from [`FlapSettings::accelerations`] with the aerodynamic
+//! moments of the rotor evaluated at y (they depend on β̇ through the flap velocity). The step
+//! is the two-stage SDIRK scheme with γ = 1 − 1/√2 (Alexander 1977): L-stable, stiffly
+//! accurate, second order, so the strong aerodynamic damping of the flap modes (γ_Lock Ω/16)
+//! never limits dt. Each stage is solved by simplified Newton iterations on the Jacobian of f at
+//! the step's start (central differences), to 1e-13 rad. A steady state (f = 0, the harmonic
+//! balance of SPEC §14) is a fixed point of the step, whatever dt.
+
+use crate::blade::Flapping;
+use crate::flap::{FlapModel, FlapMoments, FlapSettings, HubRates, FLAP_LIMIT};
+use crate::math::Real;
+
+/// The SDIRK coefficient γ = 1 − 1/√2.
+const GAMMA: Real = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
+/// Newton corrections below this (angles [rad], rates over Ω) end a stage.
+const TOLERANCE: Real = 1e-13;
+/// Most Newton iterations per stage.
+const ITERATIONS: usize = 50;
+/// Step of the Jacobian's central differences [rad] (rates: times Ω).
+const PERTURBATION: Real = 1e-5;
+
+/// A rotor's blade motion in multi-blade coordinates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlapState {
+    /// β0, β1c, β1s \[rad].
+    pub flapping: Flapping,
+    /// β̇0, β̇1c, β̇1s [rad/s].
+    pub rates: [Real; 3],
+}
+
+type Vector6 = nalgebra::SVector<Real, 6>;
+type Matrix6 = nalgebra::SMatrix<Real, 6, 6>;
+
+impl FlapState {
+    fn to_vector(self) -> Vector6 {
+        let [b0, b1, b2] = self.flapping.to_array();
+        let [r0, r1, r2] = self.rates;
+        Vector6::new(b0, b1, b2, r0, r1, r2)
+    }
+
+    fn from_vector(y: &Vector6) -> Self {
+        FlapState {
+            flapping: Flapping::from_array([y[0], y[1], y[2]]),
+            rates: [y[3], y[4], y[5]],
+        }
+    }
+}
+
+/// Why a step failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepFailure {
+    /// The aerodynamic moments were not finite at a trial state.
+    NotFinite,
+    /// Newton's iterations did not converge in a stage.
+    NotConverged,
+    /// A flap angle passed [`FLAP_LIMIT`].
+    TooLarge,
+}
+
+/// One step of `dt` \[s] from `start` of a rotor with blade motion `settings`, turning at
+/// `omega` [rad/s] on a hub turning at `hub`; `moments(state)` gives one blade's aerodynamic
+/// flap moments at a state (`None` if they are not finite). Returns the state at the end.
+pub fn step(
+    settings: &FlapSettings,
+    (omega, hub): (Real, &HubRates),
+    dt: Real,
+    start: FlapState,
+    mut moments: impl FnMut(&FlapState) -> Option<FlapMoments>,
+) -> Result<FlapState, StepFailure> {
+    // The gimbal has no coning freedom: β0 and β̇0 stay.
+    let active: &[usize] = match settings.model {
+        FlapModel::Gimbal => &[1, 2, 4, 5],
+        _ => &[0, 1, 2, 3, 4, 5],
+    };
+    let mut f = |y: &Vector6| -> Result<Vector6, StepFailure> {
+        let state = FlapState::from_vector(y);
+        let m = moments(&state).ok_or(StepFailure::NotFinite)?;
+        let a = settings.accelerations((&state.flapping, &state.rates), &m, omega, hub);
+        let full = Vector6::new(y[3], y[4], y[5], a[0], a[1], a[2]);
+        let mut masked = Vector6::zeros();
+        for &i in active {
+            masked[i] = full[i];
+        }
+        Ok(masked)
+    };
+    let scale = Vector6::new(1.0, 1.0, 1.0, omega, omega, omega);
+    let y0 = start.to_vector();
+    let f0 = f(&y0)?;
+    // The Jacobian of f at the start, by central differences on the active entries.
+    let mut jacobian = Matrix6::zeros();
+    for &j in active {
+        let delta = PERTURBATION * scale[j];
+        let (mut up, mut down) = (y0, y0);
+        up[j] += delta;
+        down[j] -= delta;
+        let column = (f(&up)? - f(&down)?) / (2.0 * delta);
+        jacobian.set_column(j, &column);
+    }
+    let h = GAMMA * dt;
+    let newton = (Matrix6::identity() - jacobian * h)
+        .try_inverse()
+        .ok_or(StepFailure::NotConverged)?;
+    // Solves Y = base + h f(Y) from Y = y0 (whose f is f0); returns Y and f(Y).
+    let mut stage = |base: Vector6| -> Result<(Vector6, Vector6), StepFailure> {
+        let (mut y, mut fy) = (y0, f0);
+        for _ in 0..ITERATIONS {
+            let correction = newton * (base + fy * h - y);
+            y += correction;
+            fy = f(&y)?;
+            if !y.iter().all(|v| v.is_finite()) {
+                return Err(StepFailure::NotFinite);
+            }
+            if y.iter().take(3).any(|b| b.abs() > FLAP_LIMIT) {
+                return Err(StepFailure::TooLarge);
+            }
+            if correction.component_div(&scale).amax() < TOLERANCE {
+                return Ok((y, fy));
+            }
+        }
+        Err(StepFailure::NotConverged)
+    };
+    let (_, f1) = stage(y0)?;
+    let (y2, _) = stage(y0 + f1 * ((1.0 - GAMMA) * dt))?;
+    Ok(FlapState::from_vector(&y2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A centrally hinged blade with linear aerodynamic damping and stiffness,
+    /// M = −c β̇ of the blade (per harmonic), for which f is linear: Newton's first iteration
+    /// solves each stage.
+    fn linear_blade() -> (FlapSettings, impl FnMut(&FlapState) -> Option<FlapMoments>) {
+        let settings = FlapSettings {
+            model: FlapModel::Hinged,
+            inertia: 2.0,
+            spring: 50.0,
+            ..FlapSettings::default()
+        };
+        let damping = 0.5 * 2.0 * 10.0; // γ/8 IβΩ with γ = 4, Ω = 10
+        let moments = move |s: &FlapState| {
+            let b = s.flapping.to_array();
+            Some(FlapMoments {
+                moment: [
+                    -damping * s.rates[0],
+                    // The blade's 1/rev rate harmonics: β̇1c + Ωβ1s and β̇1s − Ωβ1c.
+                    -damping * (s.rates[1] + 10.0 * b[2]),
+                    -damping * (s.rates[2] - 10.0 * b[1]),
+                ],
+                shear: [0.0; 3],
+            })
+        };
+        (settings, moments)
+    }
+
+    #[test]
+    fn a_steady_state_is_a_fixed_point_and_a_disturbance_decays_at_second_order() {
+        let (settings, mut moments) = linear_blade();
+        let hub = HubRates::default();
+        // The equilibrium of the linear blade is β = 0: it stays there bitwise.
+        let rest = FlapState::default();
+        let kept = step(&settings, (10.0, &hub), 0.05, rest, &mut moments).unwrap();
+        assert_eq!(kept, rest);
+        // A coning disturbance: Iβ0'' = −(Ω²I + K)β0 − cβ0' is a damped oscillator,
+        // β0(t) = e^{−ζt}(cos ωd t + ζ/ωd sin ωd t) with ζ = c/(2I), ωd² = k/I − ζ².
+        let start = FlapState {
+            flapping: Flapping {
+                coning: 0.01,
+                ..Flapping::default()
+            },
+            ..FlapState::default()
+        };
+        let (zeta, k_over_i): (Real, Real) = (10.0 / 4.0, (100.0 * 2.0 + 50.0) / 2.0);
+        let wd = (k_over_i - zeta * zeta).sqrt();
+        let exact = 0.01 * (-zeta).exp() * (wd.cos() + zeta / wd * wd.sin());
+        let mut error = |steps: usize| {
+            let dt = 1.0 / steps as Real;
+            let mut s = start;
+            for _ in 0..steps {
+                s = step(&settings, (10.0, &hub), dt, s, &mut moments).unwrap();
+            }
+            (s.flapping.coning - exact).abs()
+        };
+        let (coarse, fine) = (error(50), error(100));
+        let order = (coarse / fine).log2();
+        assert!(
+            (1.9..2.2).contains(&order),
+            "order {order}: {coarse} {fine}"
+        );
+        assert!(fine < 1e-5, "{fine}");
+
+        // Each blade is the same oscillator, so a tilt β1c = 0.01 with the blades at rest
+        // (β̇1s = Ω β1c) is β_k(t) = 0.01 cos ψ_k(0) D(t) with D = exact/0.01: in multi-blade
+        // coordinates β1c = 0.01 D cos Ωt, β1s = 0.01 D sin Ωt (the Coriolis terms at work).
+        let mut s = FlapState {
+            flapping: Flapping {
+                cos: 0.01,
+                ..Flapping::default()
+            },
+            rates: [0.0, 0.0, 0.1],
+        };
+        for _ in 0..400 {
+            s = step(&settings, (10.0, &hub), 1.0 / 400.0, s, &mut moments).unwrap();
+        }
+        let (c, d) = (s.flapping.cos, s.flapping.sin);
+        let (sin10, cos10) = (10.0 as Real).sin_cos();
+        assert!((c - exact * cos10).abs() < 1e-6, "{c} vs {}", exact * cos10);
+        assert!((d - exact * sin10).abs() < 1e-6, "{d} vs {}", exact * sin10);
+    }
+
+    #[test]
+    fn a_large_step_stays_bounded_on_a_stiff_blade() {
+        // L-stability: a hundred periods in one step damp the disturbance, not amplify it.
+        let (settings, mut moments) = linear_blade();
+        let start = FlapState {
+            flapping: Flapping {
+                coning: 0.01,
+                cos: 0.01,
+                sin: -0.01,
+            },
+            ..FlapState::default()
+        };
+        let s = step(
+            &settings,
+            (10.0, &HubRates::default()),
+            100.0,
+            start,
+            &mut moments,
+        )
+        .unwrap();
+        assert!(
+            s.flapping.to_array().iter().all(|b| b.abs() < 1e-3),
+            "{s:?}"
+        );
+    }
+
+    #[test]
+    fn moments_that_are_not_finite_fail_the_step() {
+        let (settings, _) = linear_blade();
+        let failed = step(
+            &settings,
+            (10.0, &HubRates::default()),
+            0.01,
+            FlapState::default(),
+            |_| None,
+        );
+        assert_eq!(failed, Err(StepFailure::NotFinite));
+    }
+}

@@ -259,25 +259,59 @@ impl Standalone {
         self.time
     }
 
-    /// Moves time on by `dt` \[s] at the rotors' current pitch and flapping. Pitt–Peters inflow
-    /// follows M ν̇ + L⁻¹ ν = C, M = diag(128/(75π), −16/(45π), −16/(45π))/Ω, integrated by the
+    /// Sets rotor `index`'s hub angular velocity (body rates) [rad/s], global frame
+    /// ([`Model::set_rotor_rates`]).
+    pub fn set_rotor_rates(&mut self, index: usize, omega: [Real; 3]) -> Result<()> {
+        self.model.set_rotor_rates(index, omega)
+    }
+
+    /// Moves time on by `dt` \[s] at the rotors' current pitch. Pitt–Peters inflow follows
+    /// M ν̇ + L⁻¹ ν = C, M = diag(128/(75π), −16/(45π), −16/(45π))/Ω, integrated by the
     /// classical Runge–Kutta scheme with the loads evaluated at each stage (fourth order in
-    /// dt); the uniform and BEMT models are quasi-steady and re-converge. The loads and
+    /// dt); the uniform and BEMT models are quasi-steady and re-converge. Hinged and gimballed
+    /// blades follow their flap equations ([`Model::advance`]): then the step is split
+    /// symmetrically (Strang) — inflow over dt/2, blades over dt on that inflow, inflow over
+    /// dt/2 — second order overall, and a state where both are steady stays. The loads and
     /// records are those of the new state. A `dt` that is not a positive number of seconds is
-    /// an error and changes nothing.
+    /// an error and changes nothing; a step that diverges restores the inflow.
     pub fn advance(&mut self, dt: Real) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(Error::Input(format!(
                 "advance: the time step must be a positive number of seconds, got {dt}"
             )));
         }
-        if self.inflow != InflowModel::PittPeters {
-            self.converge_inflow()?;
-            self.time += dt;
-            return Ok(());
-        }
+        let flapping = self
+            .model
+            .rotors()
+            .iter()
+            .any(|r| r.flap_settings().is_computed());
         let saved: Vec<InflowState> = self.rotors.iter().map(|r| r.state.clone()).collect();
-        let stepped = (0..self.rotors.len()).try_for_each(|index| {
+        let stepped = if flapping {
+            self.inflow_step(0.5 * dt)
+                .and_then(|()| self.model.advance(dt))
+                .and_then(|()| self.evaluate())
+                .and_then(|()| self.inflow_step(0.5 * dt))
+        } else {
+            self.inflow_step(dt)
+        };
+        if let Err(e) = stepped {
+            for (rotor, state) in self.rotors.iter_mut().zip(saved) {
+                rotor.state = state;
+            }
+            let _ = self.evaluate();
+            return Err(e);
+        }
+        self.time += dt;
+        Ok(())
+    }
+
+    /// The inflow over `dt` \[s] at the blades' current state (see [`Standalone::advance`]),
+    /// then every rotor evaluated there.
+    fn inflow_step(&mut self, dt: Real) -> Result<()> {
+        if self.inflow != InflowModel::PittPeters {
+            return self.converge_inflow();
+        }
+        for index in 0..self.rotors.len() {
             let s = &self.rotors[index].state;
             let x = [s.lambda0, s.lambda1s, s.lambda1c];
             let k1 = self.inflow_rate(index, x, dt)?;
@@ -288,17 +322,8 @@ impl Standalone {
                 std::array::from_fn(|i| x[i] + dt / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]));
             self.check_inflow(index, next, dt)?;
             self.set_state(index, next);
-            Ok(())
-        });
-        if let Err(e) = stepped.and_then(|()| self.evaluate()) {
-            for (rotor, state) in self.rotors.iter_mut().zip(saved) {
-                rotor.state = state;
-            }
-            let _ = self.evaluate();
-            return Err(e);
         }
-        self.time += dt;
-        Ok(())
+        self.evaluate()
     }
 
     /// An error unless the inflow state `x` that rotor `index` reached within a time step of

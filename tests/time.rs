@@ -124,3 +124,83 @@ fn a_bad_time_step_is_an_error_and_changes_nothing() {
         assert_eq!(run.time(), time);
     }
 }
+
+/// A hinged rotor on Pitt–Peters inflow at μ = 0.15 (trim none; the runner solves the flapping
+/// on the converged inflow).
+fn articulated(name: &str, collective_deg: f64) -> Standalone {
+    let dir = scratch(name);
+    let foil = linear_airfoil(&dir, "lin", 2.0 * PI, 0.01);
+    let mut rotor = rotor_json(&foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"pitch": {"collective_deg": collective_deg, "cyclic_sin_deg": -2.0},
+               "flapping": {"model": "hinged", "hinge_offset": 0.05, "lock_number": 6.0},
+               "trim": {"mode": "none", "tolerance": 1e-13}}),
+    );
+    let mut run = pitt_peters(&dir, rotor, [-0.15 * OMEGA, 0.0, 0.5]);
+    run.run(30).unwrap();
+    run
+}
+
+/// [β0, β1c, β1s, λ0, λ1s, λ1c] of rotor 0.
+fn blade_and_inflow(run: &Standalone) -> [f64; 6] {
+    let f = run.model().rotor_state(0).unwrap().flapping;
+    let s = run.inflow_state(0).unwrap();
+    [f.coning, f.cos, f.sin, s.lambda0, s.lambda1s, s.lambda1c]
+}
+
+/// Blades and inflow together (the Strang split of `Standalone::advance`): the steady state of
+/// both stays, and a collective step converges at second order.
+#[test]
+fn flapping_blades_on_dynamic_inflow_keep_their_steady_state_and_step_at_second_order() {
+    let mut steady = articulated("time_flap_fixed_point", 8.0);
+    let start = blade_and_inflow(&steady);
+    assert!(
+        start[0] > 0.01 && start[1].abs() > 1e-3 && start[5] > 1e-3,
+        "{start:?}"
+    );
+    for _ in 0..20 {
+        steady.advance(0.5 / OMEGA).unwrap();
+    }
+    let kept = blade_and_inflow(&steady);
+    for k in 0..6 {
+        assert!(
+            (kept[k] - start[k]).abs() < 1e-9,
+            "state {k}: {kept:?} from {start:?}"
+        );
+    }
+    // From the 8° state, the collective to 10°, one revolution.
+    let after = |steps: usize| {
+        let mut run = articulated("time_flap_order", 8.0);
+        let pitch = run.model().rotor_state(0).unwrap().pitch;
+        run.set_rotor_pitch(
+            0,
+            vbm::blade::Pitch {
+                collective: 10f64.to_radians(),
+                ..pitch
+            },
+        )
+        .unwrap();
+        for _ in 0..steps {
+            run.advance(TAU / OMEGA / steps as f64).unwrap();
+        }
+        blade_and_inflow(&run)
+    };
+    let reference = after(256);
+    let error = |s: [f64; 6]| {
+        (0..6)
+            .map(|k| (s[k] - reference[k]).abs())
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (error(after(16)), error(after(32)));
+    let order = (coarse / fine).log2();
+    assert!(
+        (1.8..2.4).contains(&order),
+        "order {order}: errors {coarse:e}, {fine:e}"
+    );
+    // The coning has risen by most of γ/8 · 2° (the inflow takes some back).
+    assert!(
+        reference[0] - start[0] > 0.5f64.to_radians(),
+        "{reference:?}"
+    );
+}

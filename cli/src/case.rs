@@ -139,7 +139,7 @@ pub fn run_case(case: &Case, dir: &Path, progress: bool) -> Result<RunSummary> {
 }
 
 /// Columns of `time_history.csv` per rotor, after `t_s`.
-const HISTORY_COLUMNS: [&str; 11] = [
+const HISTORY_COLUMNS: [&str; 14] = [
     "thrust",
     "torque",
     "ct",
@@ -151,11 +151,15 @@ const HISTORY_COLUMNS: [&str; 11] = [
     "lambda0",
     "lambda1c",
     "lambda1s",
+    "omega_x_rad_s",
+    "omega_y_rad_s",
+    "omega_z_rad_s",
 ];
 
 /// Marches `run` from its steady state through `time`'s steps and events; writes
-/// `time_history.csv` (the start and every step) and `time_history.png` (CT and λ0 of each
-/// rotor against t). Returns the files written.
+/// `time_history.csv` (the start and every step), `time_history.png` (CT and λ0 of each rotor
+/// against t, relative to the start) and, with computed flapping, `time_flapping.png` (β0, β1c,
+/// β1s). Returns the files written.
 fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Result<Vec<String>> {
     let rotors = run.model().rotor_count();
     let mut events: Vec<&TimeEvent> = time.events.iter().collect();
@@ -166,7 +170,7 @@ fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Resu
         for i in 0..rotors {
             let state = run.model().rotor_state(i).expect("in range");
             let inflow = run.inflow_state(i).expect("in range");
-            let (l, f) = (&state.loads, &state.loads.flapping);
+            let (l, f, w) = (&state.loads, &state.loads.flapping, &state.rates.hub);
             values.extend([
                 l.thrust,
                 l.torque,
@@ -179,6 +183,9 @@ fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Resu
                 inflow.lambda0,
                 inflow.lambda1c,
                 inflow.lambda1s,
+                w.x,
+                w.y,
+                w.z,
             ]);
         }
         values
@@ -188,14 +195,19 @@ fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Resu
         let start = step as Real * time.dt;
         while let Some(event) = pending.next_if(|e| e.t <= start + 1e-9 * time.dt) {
             for i in 0..rotors {
-                let pitch = run.model().rotor_state(i).expect("in range").pitch;
-                run.set_rotor_pitch(
-                    i,
-                    Pitch {
-                        collective: event.collective_deg.to_radians(),
-                        ..pitch
-                    },
-                )?;
+                if let Some(collective) = event.collective_deg {
+                    let pitch = run.model().rotor_state(i).expect("in range").pitch;
+                    run.set_rotor_pitch(
+                        i,
+                        Pitch {
+                            collective: collective.to_radians(),
+                            ..pitch
+                        },
+                    )?;
+                }
+                if let Some(rates) = event.rates {
+                    run.set_rotor_rates(i, rates)?;
+                }
             }
         }
         run.advance(time.dt)?;
@@ -221,22 +233,33 @@ fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Resu
     }
     text.push('\n');
     std::fs::write(&csv, text).map_err(|e| Error::io(&csv, e))?;
-    let width = HISTORY_COLUMNS.len();
-    let mut series = Vec::new();
-    for (i, name) in names.iter().enumerate() {
-        let column = |c: usize, scale: Real| -> Vec<(Real, Real)> {
-            rows.iter()
-                .map(|v| (v[0], scale * v[1 + i * width + c]))
-                .collect()
+    // Column `name` of rotor `i` against t, times `scale`.
+    let column = |i: usize, name: &str, scale: Real| -> Vec<(Real, Real)> {
+        let c = 1
+            + i * HISTORY_COLUMNS.len()
+            + HISTORY_COLUMNS
+                .iter()
+                .position(|n| *n == name)
+                .expect("a history column");
+        rows.iter().map(|v| (v[0], scale * v[c])).collect()
+    };
+    // Relative to the start where the start is not zero.
+    let relative = |i: usize, name: &str, label: &str| -> Series {
+        let start = column(i, name, 1.0)[0].1;
+        let (scale, label) = if start != 0.0 {
+            (1.0 / start, format!("{}: {label} / {label}(0)", names[i]))
+        } else {
+            (1.0, format!("{}: {label}", names[i]))
         };
-        series.push(Series {
-            name: format!("{name}: CT / CT(0)"),
-            points: column(2, 1.0 / rows[0][1 + i * width + 2]),
-        });
-        series.push(Series {
-            name: format!("{name}: λ0 / λ0(0)"),
-            points: column(8, 1.0 / rows[0][1 + i * width + 8]),
-        });
+        Series {
+            name: label,
+            points: column(i, name, scale),
+        }
+    };
+    let mut series = Vec::new();
+    for i in 0..rotors {
+        series.push(relative(i, "ct", "CT"));
+        series.push(relative(i, "lambda0", "λ0"));
     }
     let png = dir.join("time_history.png");
     plot::line_chart(
@@ -247,7 +270,29 @@ fn run_time_history(run: &mut Standalone, time: &TimeConfig, dir: &Path) -> Resu
         &series,
         false,
     )?;
-    Ok([csv, png].iter().map(|f| f.display().to_string()).collect())
+    let mut files = vec![csv, png];
+    let flapping: Vec<usize> = (0..rotors)
+        .filter(|&i| run.model().rotors()[i].flap_settings().is_computed())
+        .collect();
+    if !flapping.is_empty() {
+        let mut series = Vec::new();
+        for &i in &flapping {
+            for (name, label) in [
+                ("beta0_deg", "β0"),
+                ("beta1c_deg", "β1c"),
+                ("beta1s_deg", "β1s"),
+            ] {
+                series.push(Series {
+                    name: format!("{}: {label}", names[i]),
+                    points: column(i, name, 1.0),
+                });
+            }
+        }
+        let png = dir.join("time_flapping.png");
+        plot::line_chart(&png, "Flapping", "t [s]", "angle [deg]", &series, false)?;
+        files.push(png);
+    }
+    Ok(files.iter().map(|f| f.display().to_string()).collect())
 }
 
 fn model_name(model: FlowModel) -> &'static str {

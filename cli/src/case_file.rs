@@ -203,8 +203,9 @@ pub struct FlowConfig {
 
 documented! {
 /// A time history on an inflow model: from the steady, trimmed state, `steps` steps of `dt`
-/// with the events applied at their times (trim off: the events set the pitch). Pitt–Peters
-/// inflow is dynamic (M ν̇ + L⁻¹ ν = C); uniform and BEMT inflow are quasi-steady.
+/// with the events applied at their times (trim off: the events set the pitch and the body
+/// rates). Pitt–Peters inflow is dynamic (M ν̇ + L⁻¹ ν = C); uniform and BEMT inflow are
+/// quasi-steady; hinged and gimballed blades follow their flap equations.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeConfig {
@@ -226,8 +227,13 @@ pub struct TimeEvent {
     /// When [s] after the start (applied before the first step that starts at or after it).
     /// Required.
     pub t: f64,
-    /// The new collective pitch of every rotor [deg] (the cyclic stays). Required.
-    pub collective_deg: f64,
+    /// The new collective pitch of every rotor [deg] (the cyclic stays). Default: unchanged.
+    #[serde(default)]
+    pub collective_deg: Option<f64>,
+    /// The new hub angular velocity (body rates) of every rotor [rad/s], global frame
+    /// [ω_x, ω_y, ω_z]. Default: unchanged.
+    #[serde(default)]
+    pub rates: Option<[f64; 3]>,
 }
 }
 
@@ -378,7 +384,20 @@ impl FlowConfig {
                         format!("must be a time ≥ 0 s after the start, got {}", event.t),
                     );
                 }
-                p.finite(&at.key("collective_deg"), event.collective_deg);
+                match (event.collective_deg, event.rates) {
+                    (None, None) => p.add(
+                        &at,
+                        "changes nothing: give \"collective_deg\" [deg], \"rates\" [p, q, r] in rad/s, or both",
+                    ),
+                    (collective, rates) => {
+                        if let Some(c) = collective {
+                            p.finite(&at.key("collective_deg"), c);
+                        }
+                        for (k, w) in rates.iter().flatten().enumerate() {
+                            p.finite(&at.key("rates").index(k), *w);
+                        }
+                    }
+                }
             }
         }
     }

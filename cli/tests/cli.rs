@@ -2,6 +2,7 @@
 //! vtkio, PNGs decoded), `check` lists every
 //! problem of a bad configuration and exits non-zero, `airfoil show` reports the tables.
 
+use std::f64::consts::TAU;
 use std::path::Path;
 use std::process::Command;
 
@@ -42,6 +43,23 @@ fn reduced_case(name: &str, dir: &Path) -> (std::path::PathBuf, Value) {
     let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     (path, case)
+}
+
+/// Runs `vbm run --quiet path -o out` and asserts that it succeeds.
+fn run_quiet(path: &Path, out: &Path) {
+    let output = vbm()
+        .args(["run", "--quiet"])
+        .arg(path)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
 }
 
 fn assert_png(path: &Path) {
@@ -86,18 +104,7 @@ fn run_writes_every_output_of_every_example() {
         let dir = scratch(&format!("cli_{}", name.trim_end_matches(".json")));
         let (path, case) = reduced_case(&name, &dir);
         let out = dir.join("out");
-        let output = vbm()
-            .args(["run", "--quiet"])
-            .arg(&path)
-            .arg("-o")
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&output.stderr)
-        );
+        run_quiet(&path, &out);
         let summary: Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                 .unwrap();
@@ -572,21 +579,7 @@ fn history_column(text: &str, name: &str) -> Vec<f64> {
 fn a_time_history_steps_the_collective_and_settles_on_the_steady_answer() {
     let dir = scratch("cli_time");
     let (path, case) = reduced_case("hover_step.json", &dir);
-    let run = |path: &Path, out: &Path| {
-        let output = vbm()
-            .args(["run", "--quiet"])
-            .arg(path)
-            .arg("-o")
-            .arg(out)
-            .output()
-            .unwrap();
-        assert!(
-            output.status.success(),
-            "{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-    };
-    run(&path, &dir.join("out"));
+    run_quiet(&path, &dir.join("out"));
     let text = std::fs::read_to_string(dir.join("out/time_history.csv")).unwrap();
     let (t, ct, collective) = (
         history_column(&text, "t_s"),
@@ -608,7 +601,7 @@ fn a_time_history_steps_the_collective_and_settles_on_the_steady_answer() {
         let path = dir.join(format!("steady_{collective}.json"));
         std::fs::write(&path, serde_json::to_string_pretty(&steady).unwrap()).unwrap();
         let out = dir.join(format!("steady_{collective}"));
-        run(&path, &out);
+        run_quiet(&path, &out);
         let summary: Value =
             serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
                 .unwrap();
@@ -635,11 +628,72 @@ fn a_time_history_steps_the_collective_and_settles_on_the_steady_answer() {
     assert!(peak > 1.05 * after, "peak {peak} against steady {after}");
 }
 
+/// examples/pitch_rate.json: the trimmed articulated rotor in forward flight pitches at
+/// q = 0.1 rad/s from 0.1 s to 0.6 s. At the onset the blades stay in their plane in space, so
+/// β1c first grows at (1 + eR·Sβ/Iβ) q = 1.0625 q; the tip-path plane then settles to a tilt
+/// and, once the rate stops, returns to the trimmed zero flapping.
 #[test]
-fn a_time_history_on_the_flow_solver_or_with_a_negative_event_time_is_refused() {
+fn a_pitch_rate_tilts_the_articulated_rotor_and_the_tilt_returns_when_it_stops() {
+    let dir = scratch("cli_pitch_rate");
+    let (path, case) = reduced_case("pitch_rate.json", &dir);
+    run_quiet(&path, &dir.join("out"));
+    assert_png(&dir.join("out/time_flapping.png"));
+    let text = std::fs::read_to_string(dir.join("out/time_history.csv")).unwrap();
+    let column = |name: &str| history_column(&text, &format!("{name}_articulated"));
+    let (t, b1c, b1s, q) = (
+        history_column(&text, "t_s"),
+        column("beta1c_deg"),
+        column("beta1s_deg"),
+        column("omega_y_rad_s"),
+    );
+    let time = &case["flow"]["time"];
+    let dt = time["dt"].as_f64().unwrap();
+    let (on, off) = (
+        time["events"][0]["t"].as_f64().unwrap(),
+        time["events"][1]["t"].as_f64().unwrap(),
+    );
+    let rate = time["events"][0]["rates"][1].as_f64().unwrap();
+    let at = |time: f64| t.iter().position(|&x| (x - time).abs() < 1e-6).unwrap();
+    let (k_on, k_off) = (at(on), at(off));
+    // Trimmed to zero flapping before the rate.
+    assert!(
+        b1c[k_on].abs() < 1e-3 && b1s[k_on].abs() < 1e-3,
+        "{} {}",
+        b1c[k_on],
+        b1s[k_on]
+    );
+    assert_eq!((q[k_on], q[k_on + 1]), (0.0, rate));
+    // The first step after the onset: β1c grows at the rate the jump gives, less what the
+    // aerodynamic damping takes in one step (Ω dt = 0.09 rad): within 3 %.
+    let onset = (b1c[k_on + 1] - b1c[k_on]).to_radians() / dt;
+    let e = 0.04;
+    let expected = rate * (1.0 + 1.5 * e / (1.0 - e));
+    assert!(
+        (onset / expected - 1.0).abs() < 0.03,
+        "onset rate {onset} rad/s vs {expected}"
+    );
+    // A nose-up pitch rate (about +y, the air along +x): the disk lags the shaft, so against
+    // the hub it tilts toward the nose (up over the tail at ψ = 0: β1c > 0), and settles as
+    // the inflow harmonics catch up: the last revolution before the rate stops moves it by
+    // about 5 %.
+    let revolution = (TAU / (350.0 * TAU / 60.0) / dt).round() as usize;
+    let settling = (b1c[k_off] - b1c[k_off - revolution]) / b1c[k_off];
+    assert!(b1c[k_off] > 0.3 && b1c[k_off] < 1.0, "β1c {}", b1c[k_off]);
+    assert!(
+        settling.abs() < 0.1,
+        "the last revolution moved β1c by {settling}"
+    );
+    // After the rate stops the tilt decays back toward the trim.
+    let last = *b1c.last().unwrap();
+    assert!(last.abs() < 0.1 * b1c[k_off], "β1c at the end {last}");
+}
+
+#[test]
+fn a_time_history_on_the_flow_solver_with_a_negative_event_time_or_an_empty_event_is_refused() {
     let dir = scratch("cli_time_bad");
     let (_, mut case) = reduced_case("hover.json", &dir);
-    case["flow"]["time"] = serde_json::json!({"dt": 0.01, "steps": 10, "events": [{"t": -1.0, "collective_deg": 9.0}]});
+    case["flow"]["time"] = serde_json::json!({"dt": 0.01, "steps": 10, "events": [
+        {"t": -1.0, "collective_deg": 9.0}, {"t": 0.02}]});
     let path = dir.join("bad.json");
     std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     let output = vbm().arg("check").arg(&path).output().unwrap();
@@ -650,6 +704,8 @@ fn a_time_history_on_the_flow_solver_or_with_a_negative_event_time_is_refused() 
         "the built-in solver marches in pseudo-time",
         "flow.time.events[0].t (line",
         "must be a time ≥ 0 s",
+        "flow.time.events[1] (line",
+        "changes nothing",
     ] {
         assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
     }

@@ -16,7 +16,10 @@ fn embedded(
     mesh_thickness: f64,
     coverage: &str,
 ) -> (vbm::Result<()>, Vec<String>) {
-    let dir = scratch("new_user_embedded");
+    // One folder per case: the tests run in parallel and `scratch` empties its folder.
+    let dir = scratch(&format!(
+        "new_user_embedded_{thickness}_{layers}_{mesh_thickness}_{coverage}"
+    ));
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let mut rotor = rotor_json(&foil, thickness);
     // Each cell reads only itself: the meshes of one or two layers have nothing around them.

@@ -228,6 +228,40 @@ fn disk_areas_sum_to_the_annulus_on_a_tilted_offset_disk_in_a_box_mesh() {
         "{}",
         located_area(&flat)
     );
+    // Boxes as many hosts compute them, centre ± h/2 with the centres lo + (k + ½)h: the two
+    // layers either side of z = 0 then overlap (or gap) by round-off, 7e-18 m here. Without the
+    // plane tolerance both took the whole section: Σ ΔS was twice the annulus.
+    let h = 0.1;
+    let (mut centres, mut lower, mut upper) = (vec![], vec![], vec![]);
+    for k in 0..4 {
+        for j in 0..30 {
+            for i in 0..30 {
+                let c = [
+                    -1.5 + (i as f64 + 0.5) * h,
+                    -1.5 + (j as f64 + 0.5) * h,
+                    -0.2 + (k as f64 + 0.5) * h,
+                ];
+                centres.extend(c);
+                lower.extend(c.map(|x| x - 0.5 * h));
+                upper.extend(c.map(|x| x + 0.5 * h));
+            }
+        }
+    }
+    let faces: Vec<f64> = (0..4)
+        .map(|k| -0.2 + (k as f64 + 0.5) * h + 0.5 * h)
+        .collect();
+    assert!(
+        faces[1] != 0.0,
+        "the test needs a face off the plane by round-off: {faces:?}"
+    );
+    let mut rounded = floating_model(&dir, &foil, [0.0, 0.0, 0.0], 0.0, 0.0, 2);
+    rounded.set_cells(&centres, &vec![h * h * h; 3600]).unwrap();
+    rounded.set_cell_boxes(&lower, &upper).unwrap();
+    assert!(
+        rel(located_area(&rounded), ANNULUS) < 1e-9,
+        "{}",
+        located_area(&rounded)
+    );
 }
 
 #[test]

@@ -144,6 +144,8 @@ fn creating_and_dropping_models_keeps_memory_flat() {
     std::thread::sleep(std::time::Duration::from_millis(200));
     let late = resident_kb();
     println!("resident memory after 1000 models: {early} kB, after 6000: {late} kB");
-    // A leaked model would cost kilobytes each (> 10 MB here); arenas settle within 1 MB.
-    assert!(late <= early + 1024, "grew from {early} kB to {late} kB");
+    // A leaked model would cost kilobytes each (> 10 MB here); arenas and the stacks of pool
+    // threads still ending settle within 1 MB on an idle machine, 1.8 MB measured with both
+    // cores busy compiling: bound 4 MB.
+    assert!(late <= early + 4096, "grew from {early} kB to {late} kB");
 }

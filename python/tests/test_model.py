@@ -1,0 +1,214 @@
+"""The Model API from Python: the same bits as the C and Rust APIs, arrays of every shape and
+order, errors as exceptions with vbm's message, warnings, records, time and memory."""
+
+from __future__ import annotations
+
+import ctypes
+import json
+import subprocess
+import warnings
+
+import numpy as np
+import pytest
+
+import vbm
+from conftest import HOST_ROTOR, ROOT, host_cells
+
+
+def dummy_run(model: vbm.Model):
+    """What the solver dummies do: 10 steady calls, then 20 steps of 2 ms at a pitch rate."""
+    centres, volumes, velocity = host_cells()
+    model.set_cells(centres, volumes)
+    for _ in range(10):
+        model.compute_sources(velocity)
+    steady = model.rotor_state(0)
+    model.set_rotor_rates(0, [0.0, 0.5, 0.0])
+    for _ in range(20):
+        model.advance(0.002)
+        source = model.compute_sources(velocity)
+    return steady, model.rotor_state(0), source
+
+
+# The leading fields of vbm_rotor_state (all 8 bytes): thrust, torque, power, mx, my, ct, …,
+# collective_deg at 10. The struct only grows; vbm_model_rotor_state_sized fills what fits.
+STATE_FIELDS = {"thrust": 0, "ct": 5, "collective_deg": 10}
+
+
+def test_results_equal_the_c_api_and_the_rust_api_bit_for_bit(cargo_release):
+    steady, timed, source = dummy_run(vbm.Model.from_file(HOST_ROTOR))
+
+    # The C API through ctypes, the same calls as examples/c/host.c.
+    lib = ctypes.CDLL(str(cargo_release / "libvbm.so"))
+    dp = ctypes.POINTER(ctypes.c_double)
+    handle = ctypes.c_void_p()
+    assert lib.vbm_model_create_from_file(str(HOST_ROTOR).encode(), ctypes.byref(handle)) == 0
+    centres, volumes, velocity = host_cells()
+    n = len(volumes)
+    ptr = lambda a: a.ctypes.data_as(dp)  # noqa: E731
+    c_source = np.zeros((n, 3))
+    assert lib.vbm_model_set_cells(handle, ctypes.c_size_t(n), ptr(centres), ptr(volumes)) == 0
+    for _ in range(10):
+        assert lib.vbm_model_compute_sources(handle, ctypes.c_size_t(n), ptr(velocity), None, ptr(c_source), None) == 0
+    rates = np.array([0.0, 0.5, 0.0])
+    assert lib.vbm_model_set_rotor_rates(handle, ctypes.c_size_t(0), ptr(rates)) == 0
+    for _ in range(20):
+        assert lib.vbm_model_advance(handle, ctypes.c_double(0.002)) == 0
+        assert lib.vbm_model_compute_sources(handle, ctypes.c_size_t(n), ptr(velocity), None, ptr(c_source), None) == 0
+    state = (ctypes.c_double * 64)()
+    assert lib.vbm_model_rotor_state_sized(handle, ctypes.c_size_t(0), state, ctypes.c_size_t(ctypes.sizeof(state))) == 0
+    lib.vbm_model_destroy(handle)
+    assert np.array_equal(source, c_source)
+    assert state[STATE_FIELDS["thrust"]] == timed.thrust and state[STATE_FIELDS["ct"]] == timed.ct
+    assert state[STATE_FIELDS["collective_deg"]] == timed.pitch_deg[0]
+
+    # The Rust API: examples/rust/host.rs writes its last sources.
+    out = cargo_release / "python_rust_sources.bin"
+    printed = subprocess.run(
+        [str(cargo_release / "examples" / "host"), str(HOST_ROTOR), str(out)],
+        cwd=ROOT, check=True, capture_output=True, text=True,
+    ).stdout
+    rust = np.fromfile(out, dtype="<f8").reshape(-1, 3)
+    assert np.array_equal(source, rust)
+    values = dict(line.split() for line in printed.splitlines())
+    assert float(values["thrust"]) == steady.thrust
+    assert float(values["time_beta1c"]) == timed.flapping_deg[1]
+
+
+def test_arrays_of_other_orders_and_real_dtypes_are_converted_and_give_the_same_bits():
+    model = vbm.Model.from_file(HOST_ROTOR)
+    centres, volumes, velocity = host_cells()
+    model.set_cells(np.asfortranarray(centres), volumes)
+    reference = model.compute_sources(velocity)
+    for variant in (
+        np.asfortranarray(velocity),
+        velocity.astype(np.float32),  # exactly representable: 0 and -2
+        velocity.astype(np.int64),
+        np.repeat(velocity, 2, axis=0)[::2],  # a strided view
+        velocity.tolist(),
+    ):
+        model = vbm.Model.from_file(HOST_ROTOR)
+        model.set_cells(centres, volumes)
+        assert np.array_equal(model.compute_sources(variant), reference)
+
+
+def test_wrong_shapes_and_dtypes_are_errors_that_say_what_was_expected():
+    model = vbm.Model.from_file(HOST_ROTOR)
+    centres, volumes, velocity = host_cells()
+    with pytest.raises(vbm.SizeError, match=r"centres: shape \(27648,\); expected \(n, 3\)"):
+        model.set_cells(centres.reshape(-1), volumes)
+    with pytest.raises(vbm.SizeError, match=r"volumes: shape \(9215,\); expected \(9216,\)"):
+        model.set_cells(centres, volumes[1:])
+    model.set_cells(centres, volumes)
+    with pytest.raises(vbm.SizeError, match=r"velocity: shape \(9216, 2\); expected \(9216, 3\)"):
+        model.compute_sources(velocity[:, :2])
+    with pytest.raises(TypeError, match="velocity: dtype <U1; expected real numbers"):
+        model.compute_sources(np.full(velocity.shape, "a"))
+    with pytest.raises(TypeError, match="dtype complex128"):
+        model.compute_sources(velocity.astype(complex))
+    with pytest.raises(vbm.SizeError, match=r"density: shape \(3,\)"):
+        model.compute_sources(velocity, density=[1.0, 1.0, 1.0])
+
+
+def test_vbm_errors_are_exceptions_with_the_key_the_line_the_file_or_the_cell(tmp_path):
+    # Configuration: every problem with its key and line.
+    text = json.dumps({"rotors": [], "rotorz": 1})
+    with pytest.raises(vbm.ConfigError, match="unknown field `rotorz`"):
+        vbm.Model.from_json(text)
+    # An airfoil file that is not there: the key and the path.
+    config = json.loads(HOST_ROTOR.read_text())
+    config["rotors"][0]["airfoils"]["naca0012"] = "no/such/file.json"
+    with pytest.raises(vbm.ConfigError, match=r"rotors\[0\].airfoils.naca0012.*no/such/file.json"):
+        vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
+    # A malformed airfoil table: the file and the line.
+    bad = tmp_path / "bad.dat"
+    bad.write_text("Bad polar\n  0.0  0.1\n  1.0  x\n")
+    with pytest.raises(vbm.ParseError, match=r"bad.dat:\d+"):
+        vbm.airfoil.load(bad)
+    # Order, range, input: the call, the rotor, the cell.
+    model = vbm.Model.from_file(HOST_ROTOR)
+    centres, volumes, velocity = host_cells()
+    with pytest.raises(vbm.OrderError, match="before set_cells"):
+        model.compute_sources(velocity)
+    model.set_cells(centres, volumes)
+    with pytest.raises(vbm.RangeError, match="rotor 3 does not exist"):
+        model.rotor_state(3)
+    cell = int(model.disk_cells()[5])
+    velocity[cell, 1] = np.nan
+    with pytest.raises(vbm.InputError, match=f"cell {cell}"):
+        model.compute_sources(velocity)
+    for dt in (0.0, -1.0, float("nan")):
+        with pytest.raises(vbm.InputError, match="positive number of seconds"):
+            model.advance(dt)
+    with pytest.raises(vbm.InputError, match="must be finite"):
+        model.set_rotor_rates(0, [0.0, float("inf"), 0.0])
+    assert model.time == 0.0
+    # Errors are also the Python exceptions they resemble.
+    assert issubclass(vbm.InputError, ValueError) and issubclass(vbm.RangeError, IndexError)
+
+
+def test_records_sum_to_the_rotor_thrust_and_the_sparse_path_gives_the_same_bits():
+    centres, volumes, velocity = host_cells()
+    dense_model, sparse_model = (vbm.Model.from_file(HOST_ROTOR) for _ in range(2))
+    dense_model.set_cells(centres, volumes)
+    sparse_model.set_cells(centres, volumes)
+    dense, implicit = dense_model.compute_sources(velocity, implicit=True)
+    cells = sparse_model.disk_cells()
+    sparse, sparse_implicit = sparse_model.compute_sources_sparse(velocity[cells], implicit=True)
+    assert np.array_equal(sparse, dense[cells]) and np.array_equal(sparse_implicit, implicit[cells])
+    assert not dense[np.setdiff1d(np.arange(len(volumes)), cells)].any()
+    model = dense_model
+    state = model.rotor_state(0)
+    records = model.records(0)
+    assert records.dtype.names[:3] == ("cell", "r", "psi")
+    # dT' (along the flapped blade normal) × the cell's share, summed over the cells: the
+    # thrust, to the coning's cos β (β0 = 1.4°: 3e-4) and its radial tilt of the normal.
+    cos_beta = np.cos(np.radians(state.flapping_deg[0]))
+    thrust = float(np.sum(records["dt"] * records["share"])) * cos_beta
+    assert abs(thrust - state.thrust) < 1e-9 * state.thrust, (thrust, state.thrust)
+    forces = model.cell_forces(0)
+    assert forces.shape == (len(records), 3)
+    # The fluid receives minus the force on the blades: Σ S V = −Σ F.
+    assert np.allclose((dense * volumes[:, None]).sum(axis=0), -forces.sum(axis=0), rtol=1e-12, atol=1e-9)
+    for _ in range(3):  # the thrust trim updates every second call
+        model.compute_sources(velocity)
+    history = model.trim_history(0)
+    assert list(history["iteration"]) == [1, 2]
+    assert history["collective_deg"][-1] == model.rotor_state(0).pitch_deg[0]
+
+
+def test_a_disk_its_cells_cover_only_in_part_warns():
+    model = vbm.Model.from_file(HOST_ROTOR)
+    centres, volumes, _ = host_cells()
+    half = centres[:, 0] > 0.0  # the mesh holds half the disk
+    with pytest.warns(vbm.VbmWarning, match=r"stand for 50.2% of the annulus area"):
+        model.set_cells(centres[half], volumes[half])
+    assert len(model.warnings) == 1
+    # A floating disk on the half mesh's boxes (centre ± h/2): half of it lies outside.
+    config = json.loads(HOST_ROTOR.read_text())
+    config["rotors"][0]["mode"] = "floating"
+    floating = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
+    floating.set_cells(centres[half], volumes[half])
+    with pytest.warns(vbm.VbmWarning, match=r"of the disk area lies outside the mesh"):
+        floating.set_cell_boxes(centres[half] - 0.025, centres[half] + 0.025)
+
+
+def test_memory_stays_flat_over_ten_thousand_calls():
+    model = vbm.Model.from_file(HOST_ROTOR, threads=1)
+    centres, volumes, velocity = host_cells()
+    keep = np.abs(centres[:, 2]) < 0.05  # the two layers at the disk: fast calls
+    model.set_cells(centres[keep], volumes[keep])
+    u = velocity[keep]
+
+    def resident_kib():
+        with open("/proc/self/status") as f:
+            return next(int(l.split()[1]) for l in f if l.startswith("VmRSS:"))
+
+    for _ in range(200):
+        model.compute_sources(u, implicit=True)
+        model.rotor_state(0)
+    before = resident_kib()
+    for _ in range(10_000):
+        model.compute_sources(u, implicit=True)
+        model.rotor_state(0)
+    grown = resident_kib() - before
+    assert grown < 2048, f"resident memory grew by {grown} KiB over 10 000 calls"

@@ -61,7 +61,7 @@ fn values<'a>(array: &'a PyReadonlyArray1<'_, f64>, what: &str) -> PyResult<&'a 
 }
 
 /// The values of an index array.
-fn indices<'a>(array: &'a PyReadonlyArray1<'_, u64>, what: &str) -> PyResult<Vec<usize>> {
+fn indices(array: &PyReadonlyArray1<'_, u64>, what: &str) -> PyResult<Vec<usize>> {
     let slice = array.as_slice().map_err(|_| {
         PyRuntimeError::new_err(format!(
             "{what}: the array is not contiguous (vbm converts it first)"
@@ -69,6 +69,9 @@ fn indices<'a>(array: &'a PyReadonlyArray1<'_, u64>, what: &str) -> PyResult<Vec
     })?;
     Ok(slice.iter().map(|&i| i as usize).collect())
 }
+
+/// The sources and, if asked for, the implicit coefficients of one evaluation.
+type Sources<'py> = (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>);
 
 /// Rotors, the host's cells and the evaluation of their sources (`vbm::Model`).
 #[pyclass(module = "vbm._vbm")]
@@ -236,7 +239,7 @@ impl Model {
         velocity: PyReadonlyArray1<'py, f64>,
         density: Option<PyReadonlyArray1<'py, f64>>,
         implicit: bool,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>)> {
+    ) -> PyResult<Sources<'py>> {
         let n = self.inner.cell_count();
         self.sources(py, n, (velocity, density), implicit, |m, u, d, s, i| {
             m.compute_sources(u, d, s, i)
@@ -251,7 +254,7 @@ impl Model {
         velocity: PyReadonlyArray1<'py, f64>,
         density: Option<PyReadonlyArray1<'py, f64>>,
         implicit: bool,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>)> {
+    ) -> PyResult<Sources<'py>> {
         let cells = self.inner.disk_cells().to_vec();
         self.sources(
             py,
@@ -445,7 +448,6 @@ impl Model {
     }
 
     /// Evaluates into new arrays of `n` entries with the GIL released.
-    #[allow(clippy::type_complexity)]
     fn sources<'py>(
         &mut self,
         py: Python<'py>,
@@ -463,7 +465,7 @@ impl Model {
                 Option<&mut [f64]>,
             ) -> vbm::Result<()>
             + Send,
-    ) -> PyResult<(Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>>)> {
+    ) -> PyResult<Sources<'py>> {
         let u = values(&velocity, "velocity")?;
         let d = density.as_ref().map(|d| values(d, "density")).transpose()?;
         let mut source = vec![0.0; 3 * n];

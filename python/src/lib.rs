@@ -4,8 +4,9 @@
 //! the exception class of its kind from `vbm.errors`, with vbm's message.
 
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 
-use numpy::{PyArray1, PyArray2, PyReadonlyArray1};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
@@ -77,16 +78,31 @@ type Sources<'py> = (Bound<'py, PyArray1<f64>>, Option<Bound<'py, PyArray1<f64>>
 #[pyclass(module = "vbm._vbm")]
 struct Model {
     inner: RustModel,
+    /// The first exception a Python reduction raised since the last call.
+    reduction_error: Arc<Mutex<Option<PyErr>>>,
 }
 
 impl Model {
+    fn new(inner: RustModel) -> Self {
+        Model {
+            inner,
+            reduction_error: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// `f` on the model with the GIL released; a vbm error, or an exception the host's
+    /// reduction raised meanwhile, becomes the Python exception.
     fn run<T: Send>(
         &mut self,
         py: Python<'_>,
         f: impl FnOnce(&mut RustModel) -> vbm::Result<T> + Send,
     ) -> PyResult<T> {
         let inner = &mut self.inner;
-        py.detach(|| f(inner)).map_err(|e| raise(py, &e))
+        let result = py.detach(|| f(inner));
+        if let Some(e) = self.reduction_error.lock().ok().and_then(|mut e| e.take()) {
+            return Err(e);
+        }
+        result.map_err(|e| raise(py, &e))
     }
 }
 
@@ -96,7 +112,7 @@ impl Model {
     #[pyo3(signature = (path, threads=None))]
     fn from_file(py: Python<'_>, path: PathBuf, threads: Option<usize>) -> PyResult<Self> {
         py.detach(|| RustModel::from_file(&path, threads))
-            .map(|inner| Model { inner })
+            .map(Model::new)
             .map_err(|e| raise(py, &e))
     }
 
@@ -109,7 +125,7 @@ impl Model {
         threads: Option<usize>,
     ) -> PyResult<Self> {
         py.detach(|| RustModel::from_json(text, &base_dir, threads))
-            .map(|inner| Model { inner })
+            .map(Model::new)
             .map_err(|e| raise(py, &e))
     }
 
@@ -148,6 +164,31 @@ impl Model {
         );
         let x = values(&vertices, "vertices")?;
         self.run(py, |m| m.set_cell_polyhedra(&cf, &fnodes, &n, x))
+    }
+
+    /// The host's sum across ranks: `sum(buffer)` adds a float64 array in place over the
+    /// ranks (mpi4py: `comm.Allreduce(MPI.IN_PLACE, buffer)`); None: serial.
+    #[pyo3(signature = (sum))]
+    fn set_allreduce(&mut self, sum: Option<Py<PyAny>>) {
+        let slot = self.reduction_error.clone();
+        let reducer = sum.map(|sum| {
+            Box::new(move |buffer: &mut [f64]| {
+                Python::attach(|py| {
+                    let array = PyArray1::from_slice(py, buffer);
+                    let summed = sum.call1(py, (array.clone(),)).and_then(|_| {
+                        let values = array.readonly();
+                        buffer.copy_from_slice(values.as_slice()?);
+                        Ok(())
+                    });
+                    if let Err(e) = summed {
+                        if let Ok(mut first) = slot.lock() {
+                            first.get_or_insert(e);
+                        }
+                    }
+                })
+            }) as vbm::model::Reducer
+        });
+        self.inner.set_reducer(reducer);
     }
 
     fn set_halo_cells(&mut self, py: Python<'_>, count: usize) -> PyResult<()> {

@@ -212,3 +212,32 @@ def test_memory_stays_flat_over_ten_thousand_calls():
         model.rotor_state(0)
     grown = resident_kib() - before
     assert grown < 2048, f"resident memory grew by {grown} KiB over 10 000 calls"
+
+
+def test_a_python_reduction_sums_every_global_quantity_and_its_exception_is_raised():
+    centres, volumes, velocity = host_cells()
+    serial = vbm.Model.from_file(HOST_ROTOR)
+    serial.set_cells(centres, volumes)
+    serial.compute_sources(velocity)
+    # Two identical "ranks": every global sum doubles, so the loads do.
+    calls = []
+
+    def two_ranks(buffer):
+        calls.append(len(buffer))
+        buffer *= 2.0
+
+    model = vbm.Model.from_file(HOST_ROTOR)
+    model.set_allreduce(two_ranks)
+    with pytest.warns(vbm.VbmWarning):  # the doubled cells stand for 200 % of the annulus
+        model.set_cells(centres, volumes)
+    model.compute_sources(velocity)
+    assert calls and model.rotor_state(0).thrust == 2.0 * serial.rotor_state(0).thrust
+
+    def broken(buffer):
+        raise RuntimeError("the communicator is gone")
+
+    model.set_allreduce(broken)
+    with pytest.raises(RuntimeError, match="the communicator is gone"):
+        model.compute_sources(velocity)
+    model.set_allreduce(None)
+    model.compute_sources(velocity)

@@ -19,7 +19,7 @@ import os
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -215,6 +215,13 @@ class Model:
             _points("vertices", vertices, None),
         )
         self._warn()
+
+    def set_allreduce(self, sum: Optional[Callable[[np.ndarray], Any]]) -> None:
+        """The parallel host's sum: ``sum(buffer)`` adds a float64 array in place across the
+        ranks, e.g. ``lambda b: comm.Allreduce(MPI.IN_PLACE, b)`` with mpi4py (None: serial).
+        vbm calls it for every global quantity, in the same order on every rank. Set it before
+        :meth:`set_cells`. An exception it raises is raised by the call that summed."""
+        self._m.set_allreduce(sum)
 
     def set_halo_cells(self, count: int) -> None:
         """The last `count` registered cells are this rank's halo (read, never loaded)."""

@@ -383,7 +383,17 @@ impl Disk {
             }));
         }
         let represented = coverage.area / coverage.annulus_area;
-        let message = if floating {
+        let message = if floating && represented > 1.0 + COVERAGE_TOLERANCE {
+            // Exact areas cannot exceed the annulus unless the cells overlap.
+            Some(format!(
+                "rotor \"{}\": the located cells hold {:.6}% of the disk area (disk area {} of {} m² in {} cells): the cells overlap at the disk. Boxes computed as centre ± h/2 overlap by round-off where the disk lies in a plane of cell faces, and both layers take the disk: compute each cell's box from its vertices",
+                rotor.name(),
+                100.0 * represented,
+                coverage.area,
+                coverage.annulus_area,
+                coverage.cells
+            ))
+        } else if floating {
             let uncovered = coverage.uncovered_fraction();
             (uncovered > COVERAGE_TOLERANCE).then(|| {
                 format!(

@@ -11,9 +11,7 @@
 //! root ≤ r ≤ tip, summed segment by segment with exact circular arcs. Neighbouring cells share
 //! their faces' segments with opposite orientations, so the areas tile the disk exactly (to
 //! round-off) on any mesh that covers it. A vertex on the plane counts as above it, so a face
-//! lying in the plane belongs to exactly one of its two cells; a vertex within
-//! [`PLANE_TOLERANCE`]·R of the plane counts as on it, so that the boxes a host computes as
-//! centre ± h/2 (which overlap or gap by round-off) still give the face to one cell only. Re-locating a moved disk queries
+//! lying in the plane belongs to exactly one of its two cells. Re-locating a moved disk queries
 //! the same BVH again; nothing is rebuilt.
 
 use parry3d_f64::bounding_volume::Aabb;
@@ -303,7 +301,7 @@ impl CellGeometry {
             .par_iter()
             .map_init(Vec::new, |segments, &cell| {
                 segments.clear();
-                self.section_segments(cell, frame, PLANE_TOLERANCE * tip, segments);
+                self.section_segments(cell, frame, segments);
                 let (area, mx, my) = annulus_moments(segments, root, tip);
                 (area > 0.0).then(|| Cut {
                     cell,
@@ -315,24 +313,12 @@ impl CellGeometry {
             .collect()
     }
 
-    /// The oriented segments (in-plane coordinates) of the section of `cell` by the disk plane;
-    /// a vertex within `on_plane` \[m] of it is on it.
-    fn section_segments(
-        &self,
-        cell: usize,
-        frame: &DiskFrame,
-        on_plane: Real,
-        out: &mut Vec<[Real; 4]>,
-    ) {
+    /// The oriented segments (in-plane coordinates) of the section of `cell` by the disk plane.
+    fn section_segments(&self, cell: usize, frame: &DiskFrame, out: &mut Vec<[Real; 4]>) {
         let project = |p: &Vector3| {
             let d = p - frame.centre.coords;
-            let height = frame.normal.dot(&d);
             (
-                if height.abs() <= on_plane {
-                    0.0
-                } else {
-                    height
-                },
+                frame.normal.dot(&d),
                 frame.x_axis.dot(&d),
                 frame.y_axis.dot(&d),
             )
@@ -381,10 +367,6 @@ impl CellGeometry {
         orient_outward(out);
     }
 }
-
-/// Heights from the disk plane within this fraction of the tip radius count as on it (round-off
-/// of host geometry: 1e-12 R is far below any cell and far above the round-off of coordinates).
-pub const PLANE_TOLERANCE: Real = 1e-12;
 
 /// Interleaves the low 21 bits of three integers.
 fn morton(x: u64, y: u64, z: u64) -> u64 {

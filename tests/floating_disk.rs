@@ -228,9 +228,10 @@ fn disk_areas_sum_to_the_annulus_on_a_tilted_offset_disk_in_a_box_mesh() {
         "{}",
         located_area(&flat)
     );
-    // Boxes as many hosts compute them, centre ± h/2 with the centres lo + (k + ½)h: the two
-    // layers either side of z = 0 then overlap (or gap) by round-off, 7e-18 m here. Without the
-    // plane tolerance both took the whole section: Σ ΔS was twice the annulus.
+    // Boxes as some hosts compute them, centre ± h/2 with the centres lo + (k + ½)h: the two
+    // layers either side of z = 0 then overlap by round-off (7e-18 m here) and both take the
+    // disk. The areas are exact, so more than the annulus means overlapping cells: a warning
+    // that says so and how to make the boxes.
     let h = 0.1;
     let (mut centres, mut lower, mut upper) = (vec![], vec![], vec![]);
     for k in 0..4 {
@@ -247,20 +248,20 @@ fn disk_areas_sum_to_the_annulus_on_a_tilted_offset_disk_in_a_box_mesh() {
             }
         }
     }
-    let faces: Vec<f64> = (0..4)
-        .map(|k| -0.2 + (k as f64 + 0.5) * h + 0.5 * h)
-        .collect();
-    assert!(
-        faces[1] != 0.0,
-        "the test needs a face off the plane by round-off: {faces:?}"
-    );
     let mut rounded = floating_model(&dir, &foil, [0.0, 0.0, 0.0], 0.0, 0.0, 2);
     rounded.set_cells(&centres, &vec![h * h * h; 3600]).unwrap();
     rounded.set_cell_boxes(&lower, &upper).unwrap();
     assert!(
-        rel(located_area(&rounded), ANNULUS) < 1e-9,
+        rel(located_area(&rounded), 2.0 * ANNULUS) < 1e-9,
         "{}",
         located_area(&rounded)
+    );
+    let warnings = rounded.warnings();
+    assert!(
+        warnings.len() == 1
+            && warnings[0].contains("200.000000% of the disk area")
+            && warnings[0].contains("from its vertices"),
+        "{warnings:?}"
     );
 }
 

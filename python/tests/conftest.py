@@ -27,6 +27,15 @@ def host_cells():
     return centres, volumes, velocity
 
 
+def host_boxes():
+    """The cells' bounding boxes from the grid's nodes (neighbours share their faces exactly)."""
+    h, (nx, ny, nz) = 0.05, (48, 48, 4)
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    lower = np.stack([-1.2 + i * h, -1.2 + j * h, -0.1 + k * h], axis=-1).reshape(-1, 3)
+    upper = np.stack([-1.2 + (i + 1) * h, -1.2 + (j + 1) * h, -0.1 + (k + 1) * h], axis=-1).reshape(-1, 3)
+    return lower, upper
+
+
 @pytest.fixture(scope="session")
 def cargo_release():
     """Builds the C library and the Rust solver dummy with cargo (skips without cargo)."""

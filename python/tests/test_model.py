@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import vbm
-from conftest import HOST_ROTOR, ROOT, host_cells
+from conftest import HOST_ROTOR, ROOT, host_boxes, host_cells
 
 
 def dummy_run(model: vbm.Model):
@@ -183,13 +183,20 @@ def test_a_disk_its_cells_cover_only_in_part_warns():
     with pytest.warns(vbm.VbmWarning, match=r"stand for 50.2% of the annulus area"):
         model.set_cells(centres[half], volumes[half])
     assert len(model.warnings) == 1
-    # A floating disk on the half mesh's boxes (centre ± h/2): half of it lies outside.
+    # A floating disk on the half mesh's boxes: half of it lies outside.
     config = json.loads(HOST_ROTOR.read_text())
     config["rotors"][0]["mode"] = "floating"
     floating = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
     floating.set_cells(centres[half], volumes[half])
-    with pytest.warns(vbm.VbmWarning, match=r"of the disk area lies outside the mesh"):
-        floating.set_cell_boxes(centres[half] - 0.025, centres[half] + 0.025)
+    lower, upper = host_boxes()
+    with pytest.warns(vbm.VbmWarning, match=r"50.*% of the disk area lies outside the mesh"):
+        floating.set_cell_boxes(lower[half], upper[half])
+    # Boxes as centre ± h/2 overlap by round-off where the disk lies on a face plane (z = 0):
+    # both layers take it, and vbm says so.
+    whole = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
+    whole.set_cells(centres, volumes)
+    with pytest.warns(vbm.VbmWarning, match=r"the cells overlap at the disk"):
+        whole.set_cell_boxes(centres - 0.025, centres + 0.025)
 
 
 def test_memory_stays_flat_over_ten_thousand_calls():

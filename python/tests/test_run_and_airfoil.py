@@ -60,3 +60,32 @@ def test_a_malformed_airfoil_file_names_the_file_and_line(tmp_path):
     bad.write_text('{"name": "x", "cl": [1, 2,')
     with pytest.raises(vbm.ParseError, match="broken.json"):
         vbm.airfoil.load(bad)
+
+
+def test_a_long_call_releases_the_gil(tmp_path):
+    """While vbm.run works, another Python thread keeps running: its counter advances at a
+    good part of its free rate (holding the GIL, it would stall for the whole call)."""
+    import threading
+    import time
+
+    counter, stop = [0], threading.Event()
+
+    def count():
+        while not stop.is_set():
+            counter[0] += 1
+
+    worker = threading.Thread(target=count)
+    worker.start()
+    try:
+        start, t0 = counter[0], time.perf_counter()
+        time.sleep(0.2)  # sleeping releases the GIL: the free rate
+        rate = (counter[0] - start) / (time.perf_counter() - t0)
+        before, t1 = counter[0], time.perf_counter()
+        vbm.run(EXAMPLES / "hover_bemt.json", output=tmp_path)
+        seconds = time.perf_counter() - t1
+        during = counter[0] - before
+    finally:
+        stop.set()
+        worker.join()
+    assert seconds > 0.1, f"the run took only {seconds} s: too short to tell"
+    assert during > 0.25 * rate * seconds, (during, rate, seconds)

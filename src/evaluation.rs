@@ -10,6 +10,7 @@ use crate::airfoil::ClampCounts;
 use crate::coupling;
 use crate::disk::{Disk, DiskCell};
 use crate::flap::Rates;
+use crate::flap_dynamics::Jacobian;
 use crate::loads::{PartialSums, RotorLoads};
 use crate::math::{vector_at, Real, Vector3};
 use crate::rotor::{Fluid, Rotor};
@@ -40,6 +41,8 @@ pub(crate) struct Evaluation {
     pub clamp_counts: ClampCounts,
     /// Trim controller.
     pub trim: Trim,
+    /// The Jacobian of the flap equations' last time step, for the next.
+    pub flap_jacobian: Option<Jacobian>,
 }
 
 impl Evaluation {
@@ -58,6 +61,7 @@ impl Evaluation {
             loads: RotorLoads::default(),
             clamp_counts: ClampCounts::default(),
             trim: Trim::new(rotor.trim),
+            flap_jacobian: None,
         }
     }
 

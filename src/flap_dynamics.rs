@@ -5,8 +5,8 @@
 //! moments of the rotor evaluated at y (they depend on β̇ through the flap velocity). The step
 //! is the two-stage SDIRK scheme with γ = 1 − 1/√2 (Alexander 1977): L-stable, stiffly
 //! accurate, second order, so the strong aerodynamic damping of the flap modes (γ_Lock Ω/16)
-//! never limits dt. Each stage is solved by simplified Newton iterations on the Jacobian of f at
-//! the step's start (central differences), to 1e-13 rad. A steady state (f = 0, the harmonic
+//! never limits dt. Each stage is solved by simplified Newton iterations on a Jacobian of f
+//! (central differences; the previous step's while it serves), to 1e-13 rad. A steady state (f = 0, the harmonic
 //! balance of SPEC §14) is a fixed point of the step, whatever dt.
 
 use crate::blade::Flapping;
@@ -60,14 +60,26 @@ pub enum StepFailure {
     TooLarge,
 }
 
+/// The Jacobian ∂f/∂y of a rotor's last step, kept for its next one: simplified Newton
+/// converges on a slightly stale Jacobian, and a stage that does not converge within
+/// [`STALE_ITERATIONS`] recomputes it (12 rotor evaluations saved per step).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Jacobian(Matrix6);
+
+/// Newton iterations a stage may take on a kept Jacobian before it is recomputed.
+const STALE_ITERATIONS: usize = 8;
+
 /// One step of `dt` \[s] from `start` of a rotor with blade motion `settings`, turning at
 /// `omega` [rad/s] on a hub turning at `hub`; `moments(state)` gives one blade's aerodynamic
-/// flap moments at a state (`None` if they are not finite). Returns the state at the end.
+/// flap moments at a state (`None` if they are not finite). `kept` is the Jacobian of the
+/// rotor's last step (`None`: compute one); it holds this step's afterwards (`None` after a
+/// failure). Returns the state at the end.
 pub fn step(
     settings: &FlapSettings,
     (omega, hub): (Real, &HubRates),
     dt: Real,
     start: FlapState,
+    kept: &mut Option<Jacobian>,
     mut moments: impl FnMut(&FlapState) -> Option<FlapMoments>,
 ) -> Result<FlapState, StepFailure> {
     // The gimbal has no coning freedom: β0 and β̇0 stay.
@@ -89,24 +101,52 @@ pub fn step(
     let scale = Vector6::new(1.0, 1.0, 1.0, omega, omega, omega);
     let y0 = start.to_vector();
     let f0 = f(&y0)?;
-    // The Jacobian of f at the start, by central differences on the active entries.
-    let mut jacobian = Matrix6::zeros();
-    for &j in active {
-        let delta = PERTURBATION * scale[j];
-        let (mut up, mut down) = (y0, y0);
-        up[j] += delta;
-        down[j] -= delta;
-        let column = (f(&up)? - f(&down)?) / (2.0 * delta);
-        jacobian.set_column(j, &column);
+    let mut stale = kept.take();
+    loop {
+        let (jacobian, limit) = match stale.take() {
+            Some(Jacobian(j)) => (j, STALE_ITERATIONS),
+            None => {
+                // By central differences on the active entries, at the start.
+                let mut j = Matrix6::zeros();
+                for &k in active {
+                    let delta = PERTURBATION * scale[k];
+                    let (mut up, mut down) = (y0, y0);
+                    up[k] += delta;
+                    down[k] -= delta;
+                    j.set_column(k, &((f(&up)? - f(&down)?) / (2.0 * delta)));
+                }
+                (j, ITERATIONS)
+            }
+        };
+        match sdirk(&mut f, (y0, f0), dt, &jacobian, (scale, limit)) {
+            Ok(end) => {
+                *kept = Some(Jacobian(jacobian));
+                return Ok(FlapState::from_vector(&end));
+            }
+            // A kept Jacobian too far off: once more with a fresh one.
+            Err(StepFailure::NotConverged) if limit == STALE_ITERATIONS => continue,
+            Err(failure) => return Err(failure),
+        }
     }
+}
+
+/// The two SDIRK stages from y0 (where f is f0) over `dt` with simplified Newton on
+/// `jacobian`, each within `limit` iterations; the state at the end.
+fn sdirk(
+    f: &mut impl FnMut(&Vector6) -> Result<Vector6, StepFailure>,
+    (y0, f0): (Vector6, Vector6),
+    dt: Real,
+    jacobian: &Matrix6,
+    (scale, limit): (Vector6, usize),
+) -> Result<Vector6, StepFailure> {
     let h = GAMMA * dt;
     let newton = (Matrix6::identity() - jacobian * h)
         .try_inverse()
         .ok_or(StepFailure::NotConverged)?;
-    // Solves Y = base + h f(Y) from Y = y0 (whose f is f0); returns Y and f(Y).
+    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y).
     let mut stage = |base: Vector6| -> Result<(Vector6, Vector6), StepFailure> {
         let (mut y, mut fy) = (y0, f0);
-        for _ in 0..ITERATIONS {
+        for _ in 0..limit {
             let correction = newton * (base + fy * h - y);
             y += correction;
             fy = f(&y)?;
@@ -124,7 +164,7 @@ pub fn step(
     };
     let (_, f1) = stage(y0)?;
     let (y2, _) = stage(y0 + f1 * ((1.0 - GAMMA) * dt))?;
-    Ok(FlapState::from_vector(&y2))
+    Ok(y2)
 }
 
 #[cfg(test)]
@@ -163,7 +203,7 @@ mod tests {
         let hub = HubRates::default();
         // The equilibrium of the linear blade is β = 0: it stays there bitwise.
         let rest = FlapState::default();
-        let kept = step(&settings, (10.0, &hub), 0.05, rest, &mut moments).unwrap();
+        let kept = step(&settings, (10.0, &hub), 0.05, rest, &mut None, &mut moments).unwrap();
         assert_eq!(kept, rest);
         // A coning disturbance: Iβ0'' = −(Ω²I + K)β0 − cβ0' is a damped oscillator,
         // β0(t) = e^{−ζt}(cos ωd t + ζ/ωd sin ωd t) with ζ = c/(2I), ωd² = k/I − ζ².
@@ -179,9 +219,9 @@ mod tests {
         let exact = 0.01 * (-zeta).exp() * (wd.cos() + zeta / wd * wd.sin());
         let mut error = |steps: usize| {
             let dt = 1.0 / steps as Real;
-            let mut s = start;
+            let (mut s, mut kept) = (start, None);
             for _ in 0..steps {
-                s = step(&settings, (10.0, &hub), dt, s, &mut moments).unwrap();
+                s = step(&settings, (10.0, &hub), dt, s, &mut kept, &mut moments).unwrap();
             }
             (s.flapping.coning - exact).abs()
         };
@@ -203,8 +243,17 @@ mod tests {
             },
             rates: [0.0, 0.0, 0.1],
         };
+        let mut kept = None;
         for _ in 0..400 {
-            s = step(&settings, (10.0, &hub), 1.0 / 400.0, s, &mut moments).unwrap();
+            s = step(
+                &settings,
+                (10.0, &hub),
+                1.0 / 400.0,
+                s,
+                &mut kept,
+                &mut moments,
+            )
+            .unwrap();
         }
         let (c, d) = (s.flapping.cos, s.flapping.sin);
         let (sin10, cos10) = (10.0 as Real).sin_cos();
@@ -229,6 +278,7 @@ mod tests {
             (10.0, &HubRates::default()),
             100.0,
             start,
+            &mut None,
             &mut moments,
         )
         .unwrap();
@@ -246,6 +296,7 @@ mod tests {
             (10.0, &HubRates::default()),
             0.01,
             FlapState::default(),
+            &mut None,
             |_| None,
         );
         assert_eq!(failed, Err(StepFailure::NotFinite));

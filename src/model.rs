@@ -748,7 +748,9 @@ impl Model {
                     ..controls
                 };
                 let hub = HubRates::new(controls.rates.hub, frame);
-                let end = flap_dynamics::step(flap, (rotor.omega(), &hub), pending, start, |s| {
+                let mut kept = evaluation.flap_jacobian.take();
+                let (spin, kept_jacobian) = ((rotor.omega(), &hub), &mut kept);
+                let end = flap_dynamics::step(flap, spin, pending, start, kept_jacobian, |s| {
                     let c = at(s);
                     let sums = evaluate(
                         &self.pool,
@@ -763,6 +765,7 @@ impl Model {
                     .sums;
                     flap_moments(global_loads(rotor, frame, &c, sums, reducer, reference))
                 });
+                evaluation.flap_jacobian = kept;
                 match end {
                     Ok(end) => stepped.push(Some(at(&end))),
                     Err(failure) => {

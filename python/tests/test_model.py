@@ -248,3 +248,50 @@ def test_a_python_reduction_sums_every_global_quantity_and_its_exception_is_rais
         model.compute_sources(velocity)
     model.set_allreduce(None)
     model.compute_sources(velocity)
+
+
+def lattice_polyhedra(n=(48, 48, 4), h=0.05, lo=(-1.2, -1.2, -0.1)):
+    """The host cells as hexahedra in CSR form: cell_faces, face_nodes, nodes, vertices."""
+    nx, ny, nz = n
+    vi, vj, vk = np.meshgrid(np.arange(nx + 1), np.arange(ny + 1), np.arange(nz + 1), indexing="ij")
+    vertices = np.zeros(((nx + 1) * (ny + 1) * (nz + 1), 3))
+    index = lambda i, j, k: i + (nx + 1) * (j + (ny + 1) * k)  # noqa: E731
+    vertices[index(vi, vj, vk).ravel()] = np.stack(
+        [lo[0] + vi * h, lo[1] + vj * h, lo[2] + vk * h], axis=-1
+    ).reshape(-1, 3)
+    k, j, i = np.meshgrid(np.arange(nz), np.arange(ny), np.arange(nx), indexing="ij")
+    i, j, k = i.ravel(), j.ravel(), k.ravel()
+    c = lambda di, dj, dk: index(i + di, j + dj, k + dk)  # noqa: E731
+    faces = [
+        (c(0, 0, 0), c(0, 1, 0), c(0, 1, 1), c(0, 0, 1)),
+        (c(1, 0, 0), c(1, 0, 1), c(1, 1, 1), c(1, 1, 0)),
+        (c(0, 0, 0), c(0, 0, 1), c(1, 0, 1), c(1, 0, 0)),
+        (c(0, 1, 0), c(1, 1, 0), c(1, 1, 1), c(0, 1, 1)),
+        (c(0, 0, 0), c(1, 0, 0), c(1, 1, 0), c(0, 1, 0)),
+        (c(0, 0, 1), c(0, 1, 1), c(1, 1, 1), c(1, 0, 1)),
+    ]
+    nodes = np.stack([np.stack(f, axis=-1) for f in faces], axis=1).reshape(-1)
+    cells = len(i)
+    cell_faces = np.arange(cells + 1) * 6
+    face_nodes = np.arange(6 * cells + 1) * 4
+    return cell_faces, face_nodes, nodes, vertices
+
+
+def test_a_floating_disk_on_polyhedra_or_boxes_covers_the_annulus_exactly():
+    config = json.loads(HOST_ROTOR.read_text())
+    config["rotors"][0]["mode"] = "floating"
+    rotor = config["rotors"][0]
+    annulus = np.pi * (rotor["tip_radius"] ** 2 - rotor["root_radius"] ** 2)
+    centres, volumes, velocity = host_cells()
+    areas = []
+    for geometry in ("polyhedra", "boxes"):
+        model = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
+        model.set_cells(centres, volumes)
+        if geometry == "polyhedra":
+            model.set_cell_polyhedra(*lattice_polyhedra())
+        else:
+            model.set_cell_boxes(*host_boxes())
+        model.compute_sources(velocity)
+        assert not model.warnings
+        areas.append(model.rotor_state(0).loads["disk_area"])
+    assert abs(areas[0] - annulus) < 1e-9 * annulus and abs(areas[1] - annulus) < 1e-9 * annulus, areas

@@ -453,6 +453,23 @@ impl DiskCase {
     }
 }
 
+impl DiskCase {
+    /// The median time of one time step of the hinged rotor: `advance` by 1 ms, then
+    /// `compute_sources` (which integrates the flap equations), on all worker threads.
+    fn time_step(&mut self, settings: &Settings) -> Result<Duration> {
+        let config = forward_flight_rotor(&settings.airfoil, Control::Flapping);
+        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
+        let mut model = Model::from_json(&config, base, None)?;
+        model.set_cells(&self.centres, &self.volumes)?;
+        Ok(median_time(settings.budget, 3, || {
+            model.advance(1e-3).expect("a positive time step");
+            model
+                .compute_sources(&self.velocity, None, &mut self.source, None)
+                .expect("valid inputs");
+        }))
+    }
+}
+
 fn sources(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<Row>> {
     let n = disk.cells();
     let mut rows = Vec::new();
@@ -545,6 +562,15 @@ fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<
         ),
     ];
     let mut rows = Vec::new();
+    let step = disk.time_step(settings)?;
+    rows.push(Row {
+        what: format!(
+            "time step: hinged flap equations over dt = 1 ms (two-stage SDIRK, kept Jacobian) and the sources, {threads} threads"
+        ),
+        size: format!("{} disk cells", thousands(n)),
+        time: seconds(step),
+        rate: format!("{:.1} source evaluations", ratio(step, plain)),
+    });
     for (control, what) in kinds {
         let update = disk.time(settings, control, None)?.saturating_sub(plain);
         rows.push(Row {

@@ -325,6 +325,7 @@ fn bench_prints_every_row_of_the_report() {
         ("cell location: register boxes", 3),
         ("cell location: re-locate", 3),
         ("controller update", 3),
+        ("time step: hinged flap equations", 1),
         ("flow solver", 1),
         ("cost per host cell: compute_sources (dense", 3),
         ("cost per host cell: compute_sources_sparse", 3),

@@ -62,7 +62,7 @@ pub enum StepFailure {
 
 /// The Jacobian ∂f/∂y of a rotor's last step, kept for its next one: simplified Newton
 /// converges on a slightly stale Jacobian, and a stage that does not converge within
-/// [`STALE_ITERATIONS`] recomputes it (12 rotor evaluations saved per step).
+/// 8 iterations recomputes it (12 rotor evaluations saved per step).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobian(Matrix6);
 

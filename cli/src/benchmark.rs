@@ -436,10 +436,7 @@ impl DiskCase {
         control: Control,
         threads: Option<usize>,
     ) -> Result<Duration> {
-        let config = forward_flight_rotor(&settings.airfoil, control);
-        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
-        let mut model = Model::from_json(&config, base, threads)?;
-        model.set_cells(&self.centres, &self.volumes)?;
+        let mut model = self.model(settings, control, threads)?;
         let start = model.rotor_state(0).expect("one rotor");
         Ok(median_time(settings.budget, 3, || {
             model.set_rotor_pitch(0, start.pitch).expect("one rotor");
@@ -451,22 +448,32 @@ impl DiskCase {
                 .expect("valid inputs");
         }))
     }
-}
 
-impl DiskCase {
     /// The median time of one time step of the hinged rotor: `advance` by 1 ms, then
     /// `compute_sources` (which integrates the flap equations), on all worker threads.
     fn time_step(&mut self, settings: &Settings) -> Result<Duration> {
-        let config = forward_flight_rotor(&settings.airfoil, Control::Flapping);
-        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
-        let mut model = Model::from_json(&config, base, None)?;
-        model.set_cells(&self.centres, &self.volumes)?;
+        let mut model = self.model(settings, Control::Flapping, None)?;
         Ok(median_time(settings.budget, 3, || {
             model.advance(1e-3).expect("a positive time step");
             model
                 .compute_sources(&self.velocity, None, &mut self.source, None)
                 .expect("valid inputs");
         }))
+    }
+
+    /// The forward-flight rotor with `control` on these cells, on `threads` worker threads
+    /// (None: all).
+    fn model(
+        &self,
+        settings: &Settings,
+        control: Control,
+        threads: Option<usize>,
+    ) -> Result<Model> {
+        let config = forward_flight_rotor(&settings.airfoil, control);
+        let base = settings.airfoil.parent().unwrap_or(Path::new("."));
+        let mut model = Model::from_json(&config, base, threads)?;
+        model.set_cells(&self.centres, &self.volumes)?;
+        Ok(model)
     }
 }
 

@@ -311,6 +311,10 @@ impl Model {
         PyArray1::from_vec(py, cells)
     }
 
+    fn disk_cell_count(&self) -> usize {
+        self.inner.disk_cells().len()
+    }
+
     fn cell_count(&self) -> usize {
         self.inner.cell_count()
     }

@@ -297,7 +297,7 @@ class Model:
     ) -> Union[np.ndarray, Tuple[np.ndarray, np.ndarray]]:
         """As :meth:`compute_sources` for the disk cells only, entry i being host cell
         ``disk_cells()[i]``: velocity (m, 3), density (m,); the same values bit for bit."""
-        m = len(self._m.disk_cells())
+        m = self._m.disk_cell_count()
         return self._sources(self._m.compute_sources_sparse, m, velocity, density, implicit)
 
     def _sources(self, call: Any, n: int, velocity: Any, density: Any, implicit: bool) -> Any:

@@ -236,12 +236,12 @@ fn a_central_hinge_flaps_as_the_closed_forms_and_transmits_no_moment() {
     run(&mut m, n, mu, lambda, 12);
     let state = m.rotor_state(0).unwrap();
     let got = degrees(&m);
-    assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+    assert_eq!(state.trim_status, vbm::physics::trim::TrimStatus::Converged);
     // Newton from zero flapping: converged at the fourth update (three steps).
     let history = m.trim_history(0).unwrap();
     let first = history
         .iter()
-        .position(|r| r.status == vbm::trim::TrimStatus::Converged);
+        .position(|r| r.status == vbm::physics::trim::TrimStatus::Converged);
     assert_eq!(first, Some(3));
     // A central hinge without spring transmits no moment, whatever the flapping.
     assert_eq!((state.loads.cmx, state.loads.cmy), (0.0, 0.0));
@@ -344,7 +344,7 @@ fn a_gimbal_spring_transmits_its_stiffness_times_the_tilt() {
         );
         run(&mut m, n, 0.2, 0.04, 12);
         let state = m.rotor_state(0).unwrap();
-        assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+        assert_eq!(state.trim_status, vbm::physics::trim::TrimStatus::Converged);
         let f = state.flapping;
         assert_eq!(f.coning, 1.5 * DEG, "a gimbal's coning is its precone");
         assert!(f.cos < -0.1 * DEG && f.sin.abs() > 0.01 * DEG, "{f:?}");
@@ -397,7 +397,7 @@ fn an_offset_hinge_transmits_the_aerodynamic_moment_at_equilibrium() {
     );
     run(&mut m, n, 0.2, 0.04, 12);
     let state = m.rotor_state(0).unwrap();
-    assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+    assert_eq!(state.trim_status, vbm::physics::trim::TrimStatus::Converged);
     let l = state.loads;
     assert!(
         l.cmx.abs() > 1e-5 && l.cmy.abs() > 1e-5,
@@ -436,7 +436,7 @@ fn an_articulated_rotor_trims_to_thrust_and_zero_flapping() {
     );
     run(&mut m, n, 0.2, 0.04, 40);
     let state = m.rotor_state(0).unwrap();
-    assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+    assert_eq!(state.trim_status, vbm::physics::trim::TrimStatus::Converged);
     assert!(rel(state.loads.ct, 0.006) < 1e-7, "CT {}", state.loads.ct);
     let [_, b1c, b1s] = degrees(&m);
     assert!(
@@ -448,7 +448,7 @@ fn an_articulated_rotor_trims_to_thrust_and_zero_flapping() {
     let history = m.trim_history(0).unwrap();
     let first = history
         .iter()
-        .position(|r| r.status == vbm::trim::TrimStatus::Converged)
+        .position(|r| r.status == vbm::physics::trim::TrimStatus::Converged)
         .unwrap();
     assert!(first <= 15, "converged after {first} updates");
 }
@@ -520,7 +520,7 @@ fn bad_flapping_input_names_the_key() {
 /// zero flapping, each trial angle with the inflow re-converged.
 #[test]
 fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
-    use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+    use vbm::standalone::{DiskGrid, InflowModel, Standalone};
     let dir = scratch("blade_motion_standalone");
     let r = rotor(
         &dir,
@@ -532,7 +532,7 @@ fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
     for inflow in [
         InflowModel::PittPeters,
         InflowModel::Uniform {
-            longitudinal: Some(vbm::inflow::Glauert::Coleman),
+            longitudinal: Some(vbm::standalone::Glauert::Coleman),
         },
     ] {
         let model = Model::from_json(&config(vec![r.clone()]), &dir, Some(1)).unwrap();
@@ -545,7 +545,7 @@ fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
         let state = run.model().rotor_state(0).unwrap();
         assert_eq!(
             state.trim_status,
-            vbm::trim::TrimStatus::Converged,
+            vbm::physics::trim::TrimStatus::Converged,
             "{inflow:?}"
         );
         assert!(updates < 15, "{inflow:?}: {updates} updates");
@@ -593,7 +593,7 @@ fn a_floating_disk_on_boxes_solves_its_flapping_too() {
     model.set_cell_boxes(&lo, &hi).unwrap();
     run(&mut model, volumes.len(), 0.2, 0.04, 12);
     let state = model.rotor_state(0).unwrap();
-    assert_eq!(state.trim_status, vbm::trim::TrimStatus::Converged);
+    assert_eq!(state.trim_status, vbm::physics::trim::TrimStatus::Converged);
     assert!(
         rel(state.loads.disk_area, PI) < 1e-9,
         "{}",

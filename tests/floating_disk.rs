@@ -485,7 +485,7 @@ fn loads_on(
     rotor: serde_json::Value,
     n: usize,
     shift: f64,
-) -> vbm::loads::RotorLoads {
+) -> vbm::physics::RotorLoads {
     let cells = (2.6 * n as f64).round() as usize;
     let (c, v, mn, mx) = box_mesh(
         [-1.3 + shift, -1.3 + shift, -0.25 + shift],

@@ -126,7 +126,7 @@ fn a_blade_table_short_of_the_tip_is_refused_unless_extrapolated_and_then_held_c
 /// from that free stream (they used to be null without `advance_speed`).
 #[test]
 fn a_propeller_in_a_free_stream_reports_its_advance_ratio_and_efficiency() {
-    use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+    use vbm::standalone::{DiskGrid, InflowModel, Standalone};
     let dir = scratch("new_user_propeller");
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let mut rotor = rotor_json(&foil, 0.1);
@@ -191,7 +191,7 @@ fn the_effective_pitch_is_an_output() {
         );
     }
     let csv = dir.join("disk_loading.csv");
-    vbm::output::write_disk_loading_csv(&csv, records.iter().map(|r| ("test", r))).unwrap();
+    vbm::model::output::write_disk_loading_csv(&csv, records.iter().map(|r| ("test", r))).unwrap();
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(
         text.lines().next().unwrap().ends_with(",pitch_deg"),
@@ -213,7 +213,7 @@ fn the_effective_pitch_is_an_output() {
 /// (4/3)(1 − cos χ − 1.8μ²)/sin χ, or a constant; the converged state has λ1c = K λ0.
 #[test]
 fn the_longitudinal_inflow_factor_is_a_choice() {
-    use vbm::inflow::{DiskGrid, Glauert, InflowModel, Standalone};
+    use vbm::standalone::{DiskGrid, Glauert, InflowModel, Standalone};
     let dir = scratch("new_user_glauert");
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let rotor = rotor_json(&foil, 0.1);
@@ -379,7 +379,7 @@ fn single_mach_tables_get_an_opt_in_compressibility_correction() {
 /// through zero, and the rings with upwash report the empirical branch.
 #[test]
 fn bemt_solves_rings_of_negative_thrust_across_a_collective_sweep() {
-    use vbm::inflow::{Branch, DiskGrid, InflowModel, Standalone};
+    use vbm::standalone::{Branch, DiskGrid, InflowModel, Standalone};
     let dir = scratch("new_user_bemt_negative");
     let foil = linear_airfoil(&dir, "flat", std::f64::consts::TAU, 0.01);
     let mut rotor = rotor_json(&foil, 0.1);
@@ -540,7 +540,7 @@ fn the_sparse_path_gives_the_dense_sources_bit_for_bit() {
             None,
         )
         .unwrap_err();
-    assert!(matches!(err, vbm::Error::Size(_)), "{err}");
+    assert!(err.kind() == vbm::ErrorKind::Size, "{err}");
     // Moved out past the first rotor's tip, the second disk covers other cells.
     sparse.set_rotor_pose(1, [0.8, 0.0, 0.0], 0.0, 0.0).unwrap();
     let moved = sparse.disk_cells();
@@ -549,7 +549,7 @@ fn the_sparse_path_gives_the_dense_sources_bit_for_bit() {
         .compute_sources_sparse(&cells, &sparse_velocity, None, &mut sparse_source, None)
         .unwrap_err();
     assert!(
-        matches!(stale, vbm::Error::Order(_) | vbm::Error::Size(_))
+        matches!(stale.kind(), vbm::ErrorKind::Order | vbm::ErrorKind::Size)
             && stale.to_string().contains("disk_cells"),
         "{stale}"
     );

@@ -183,7 +183,7 @@ fn nan_velocity_is_rejected_with_the_cell_and_nothing_is_written() {
         .compute_sources(&velocity, None, &mut source, Some(&mut implicit))
         .unwrap_err();
     let text = err.to_string();
-    assert!(matches!(err, Error::Input(_)));
+    assert!(err.kind() == vbm::ErrorKind::Input);
     assert!(
         text.contains("velocity of cell 17") && text.contains("y component NaN"),
         "{text}"
@@ -232,7 +232,7 @@ fn wrong_array_sizes_and_call_order_are_errors_that_say_what_was_expected() {
         .compute_sources(&[0.0; 6], None, &mut out, None)
         .unwrap_err();
     assert!(
-        matches!(err, Error::Order(_)) && err.to_string().contains("before set_cells"),
+        err.kind() == vbm::ErrorKind::Order && err.to_string().contains("before set_cells"),
         "{err}"
     );
     let (centres, volumes) = polar_mesh(0.2, 1.0, 4, 8, 1, 0.1);

@@ -379,7 +379,7 @@ fn cyclic_pitch_in_axial_flow_gives_hub_moments_of_the_expected_sign_and_phase()
 
 #[test]
 fn tip_loss_factors_match_hand_computed_values() {
-    use vbm::tip_loss::{root_loss_factor, TipLoss};
+    use vbm::rotor::tip_loss::{root_loss_factor, TipLoss};
     assert_eq!(TipLoss::None.factor(0.99, 1.0, 4, 0.1), 1.0);
     let q = TipLoss::Quadratic { limit: 0.9 };
     assert_eq!(q.factor(0.85, 1.0, 4, 0.1), 1.0);

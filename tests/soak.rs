@@ -88,7 +88,10 @@ fn soak(calls: usize) -> (Vec<f64>, [f64; 3], u64, u64) {
     let updates = calls / 2;
     assert_eq!(m.rotor_state(0).unwrap().trim_iterations, updates);
     let history = m.trim_history(0).unwrap();
-    assert_eq!(history.len(), updates.min(vbm::trim::HISTORY_LIMIT));
+    assert_eq!(
+        history.len(),
+        updates.min(vbm::physics::trim::HISTORY_LIMIT)
+    );
     assert_eq!(history.last().unwrap().iteration as usize, updates);
     let p = m.rotor_state(0).unwrap().pitch;
     (

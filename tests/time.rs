@@ -9,7 +9,7 @@ use std::path::Path;
 
 use common::*;
 use serde_json::json;
-use vbm::inflow::{DiskGrid, InflowModel, Standalone};
+use vbm::standalone::{DiskGrid, InflowModel, Standalone};
 use vbm::Model;
 
 const GRID: DiskGrid = DiskGrid {
@@ -175,7 +175,7 @@ fn flapping_blades_on_dynamic_inflow_keep_their_steady_state_and_step_at_second_
         let pitch = run.model().rotor_state(0).unwrap().pitch;
         run.set_rotor_pitch(
             0,
-            vbm::blade::Pitch {
+            vbm::rotor::Pitch {
                 collective: 10f64.to_radians(),
                 ..pitch
             },

@@ -9,8 +9,8 @@ use std::path::Path;
 
 use common::*;
 use serde_json::json;
-use vbm::inflow::{DiskGrid, InflowModel, Standalone};
-use vbm::trim::TrimStatus;
+use vbm::physics::trim::TrimStatus;
+use vbm::standalone::{DiskGrid, InflowModel, Standalone};
 use vbm::Model;
 
 const A: f64 = 2.0 * PI; // lift slope of the analytic table [1/rad]
@@ -148,7 +148,7 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
     let v = 0.2 * 600.0 * TAU / 60.0;
     for inflow in [
         InflowModel::Uniform {
-            longitudinal: Some(vbm::inflow::Glauert::Coleman),
+            longitudinal: Some(vbm::standalone::Glauert::Coleman),
         },
         InflowModel::PittPeters,
     ] {
@@ -190,7 +190,8 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         assert!(history.iter().all(|h| h.residual.is_finite()));
         // The history as CSV: a header and one line per update.
         let csv = dir.join("trim_history.csv");
-        vbm::output::write_trim_history_csv(&csv, history.iter().map(|h| ("main", h))).unwrap();
+        vbm::model::output::write_trim_history_csv(&csv, history.iter().map(|h| ("main", h)))
+            .unwrap();
         let text = std::fs::read_to_string(&csv).unwrap();
         assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,beta0_deg,beta1c_deg,beta1s_deg,residual,flap_residual,status\n"), "{text}");
         assert!(
@@ -200,7 +201,7 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         );
         assert_eq!(text.lines().count(), history.len() + 1);
         let disk = dir.join("disk_loading.csv");
-        vbm::output::write_disk_loading_csv(
+        vbm::model::output::write_disk_loading_csv(
             &disk,
             run.model().records(0).unwrap().iter().map(|r| ("main", r)),
         )

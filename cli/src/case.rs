@@ -21,13 +21,13 @@ use crate::flow::{ConvergenceRecord, Coupled};
 use crate::plot::{self, Series};
 use crate::vtk::{self, Field};
 use vbm::airfoil::ClampCounts;
-use vbm::blade::Pitch;
-use vbm::flap::FlapAngles;
-use vbm::inflow::{DiskGrid, InflowModel, InflowState, Standalone};
-use vbm::loads::RotorLoads;
 use vbm::math::Real;
-use vbm::output;
-use vbm::trim::TrimStatus;
+use vbm::model::output;
+use vbm::physics::trim::TrimStatus;
+use vbm::physics::FlapAngles;
+use vbm::physics::RotorLoads;
+use vbm::rotor::Pitch;
+use vbm::standalone::{DiskGrid, InflowModel, InflowState, Standalone};
 use vbm::Model;
 
 /// One rotor's results.
@@ -836,8 +836,8 @@ fn blade_extent_line(blade: &vbm::config::BladeConfig, root: Real) -> String {
 }
 
 /// What `vbm check` says of a rotor's blade motion: the model and what it will solve.
-fn flapping_line(f: &vbm::flap::FlapSettings, blades: u32) -> String {
-    use vbm::flap::FlapModel;
+fn flapping_line(f: &vbm::rotor::FlapSettings, blades: u32) -> String {
+    use vbm::rotor::FlapModel;
     let degrees = |x: f64| x.to_degrees();
     let velocity = if f.velocity {
         "flap velocity in the velocity triangle"

@@ -131,12 +131,12 @@ impl Default for GlauertFactor {
     }
 }
 
-impl From<GlauertFactor> for vbm::inflow::Glauert {
+impl From<GlauertFactor> for vbm::standalone::Glauert {
     fn from(k: GlauertFactor) -> Self {
         match k {
-            GlauertFactor::Named(GlauertForm::Coleman) => vbm::inflow::Glauert::Coleman,
-            GlauertFactor::Named(GlauertForm::Drees) => vbm::inflow::Glauert::Drees,
-            GlauertFactor::Constant(k) => vbm::inflow::Glauert::Constant(k),
+            GlauertFactor::Named(GlauertForm::Coleman) => vbm::standalone::Glauert::Coleman,
+            GlauertFactor::Named(GlauertForm::Drees) => vbm::standalone::Glauert::Drees,
+            GlauertFactor::Constant(k) => vbm::standalone::Glauert::Constant(k),
         }
     }
 }

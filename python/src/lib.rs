@@ -10,8 +10,8 @@ use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::PyRuntimeError;
 use pyo3::prelude::*;
 
-use vbm::blade::{Flapping, Pitch};
 use vbm::config::Source;
+use vbm::rotor::{Flapping, Pitch};
 use vbm::Model as RustModel;
 
 /// A vbm error as the `vbm.errors` exception of its kind.
@@ -470,7 +470,7 @@ impl Model {
                 .iter()
                 .map(move |r| (rotor.name(), r))
         });
-        vbm::output::write_disk_loading_csv(&path, rows).map_err(|e| raise(py, &e))
+        vbm::model::output::write_disk_loading_csv(&path, rows).map_err(|e| raise(py, &e))
     }
 }
 

@@ -2,8 +2,9 @@
 //! each other, all problems collected with their paths.
 
 use super::problems::{JsonPath, Problems};
-use super::schema::{BladeConfig, Config, DiskMode, Extrapolation, LoadingKind, RotorConfig};
-use crate::flap::FlapModel;
+use super::schema::{
+    BladeConfig, Config, DiskMode, Extrapolation, FlapModel, LoadingKind, RotorConfig,
+};
 
 /// Widest spreading kernel, in disk-cell sizes.
 const MAX_SPREAD_CELLS: f64 = 8.0;

@@ -17,7 +17,7 @@ pub mod schema;
 
 use std::path::{Path, PathBuf};
 
-use crate::error::{Error, Result};
+use crate::util::error::{Error, Result};
 
 pub use problems::{JsonPath, PathItem, Problem, Problems};
 pub use schema::*;

@@ -5,8 +5,9 @@ use std::fmt;
 
 use serde::de::DeserializeOwned;
 
-use crate::error::{Error, Result};
-use crate::json_line::{line_of, Step};
+pub use crate::util::error::Problem;
+use crate::util::error::{Error, Result};
+use crate::util::json_line::{line_of, Step};
 
 /// A path into the configuration, e.g. `rotors[0].blade.stations[2].chord`.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -57,28 +58,6 @@ impl fmt::Display for JsonPath {
             }
         }
         Ok(())
-    }
-}
-
-/// One problem found in a configuration.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Problem {
-    /// Where the problem is (empty: the whole document).
-    pub path: String,
-    /// 1-based line of the value, where known.
-    pub line: Option<usize>,
-    /// What is wrong and what is expected.
-    pub message: String,
-}
-
-impl fmt::Display for Problem {
-    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        match (self.path.is_empty(), self.line) {
-            (true, Some(line)) => write!(f, "line {line}: {}", self.message),
-            (true, None) => write!(f, "{}", self.message),
-            (false, Some(line)) => write!(f, "{} (line {line}): {}", self.path, self.message),
-            (false, None) => write!(f, "{}: {}", self.path, self.message),
-        }
     }
 }
 

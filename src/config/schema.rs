@@ -3,15 +3,12 @@
 
 use std::collections::BTreeMap;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::reference::{Documented, Table};
 use crate::airfoil::compressibility::Compressibility;
-use crate::coupling::VelocityAt;
 use crate::documented;
-use crate::flap::FlapModel;
-use crate::frames::RotationSense;
-use crate::trim::TrimMode;
+use crate::geometry::frames::RotationSense;
 
 documented! {
 /// The whole configuration.
@@ -91,6 +88,58 @@ pub enum DiskMode {
     /// The cells the disk surface cuts, found from the cell geometry the host registers (boxes or
     /// polyhedra); each gets ΔS = the disk area inside it, exactly.
     Floating,
+}
+
+/// Which flapping model a rotor uses.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FlapModel {
+    /// β given by the configuration and never changed.
+    #[default]
+    Prescribed,
+    /// Each blade on its own hinge (articulated, or a hingeless blade's equivalent hinge).
+    Hinged,
+    /// All blades tilt together on a gimbal (no individual coning).
+    Gimbal,
+}
+
+/// Which angles the trim moves.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrimMode {
+    /// No trim: the configured angles stay.
+    #[default]
+    None,
+    /// Collective only, to the CT target.
+    Thrust,
+    /// Collective and both cyclics, to CT, CMx and CMy.
+    Full,
+}
+
+impl TrimMode {
+    /// How many pitch angles the trim moves: 0, 1 (collective) or 3.
+    pub fn unknowns(self) -> usize {
+        match self {
+            TrimMode::None => 0,
+            TrimMode::Thrust => 1,
+            TrimMode::Full => 3,
+        }
+    }
+}
+
+/// Where a blade element reads the host's velocity.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum VelocityAt {
+    /// At the disk cell's centre.
+    Cell,
+    /// At the disk plane: linear between the nearest cells of its column on either side (and,
+    /// without spreading, the force shared by the same cells with the same weights).
+    Plane,
+    /// Around the disk cell: linear, at its centre, between the nearest cells of its column on
+    /// either side of it (the cell itself left out), so that the blade element reads the mean
+    /// of the flow entering and leaving its force.
+    Around,
 }
 
 /// What to do when part of a floating disk lies outside every cell.

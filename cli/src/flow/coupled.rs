@@ -16,7 +16,7 @@ use super::grid::{Axis, Grid};
 use super::solver::{CellForcing, FlowSettings, FlowSolver, StepResidual};
 use crate::case_file::FlowConfig;
 use crate::error::{Error, Result};
-use vbm::frames::DiskFrame;
+use vbm::geometry::DiskFrame;
 use vbm::math::{Real, Vector3};
 use vbm::Model;
 
@@ -42,7 +42,7 @@ pub struct ConvergenceRecord {
     pub ct: Vec<Real>,
     /// Torque per rotor [N·m].
     pub torque: Vec<Real>,
-    /// Mean inflow per rotor: the area-weighted −u·n over its disk cells ([`vbm::loads::RotorLoads::inflow`]) [m/s].
+    /// Mean inflow per rotor: the area-weighted −u·n over its disk cells ([`vbm::physics::RotorLoads::inflow`]) [m/s].
     pub inflow: Vec<Real>,
 }
 
@@ -150,13 +150,13 @@ fn check_size(grid: &Grid, flow: &FlowConfig) -> Result<()> {
         return Err(crate::Error::Case(format!(
             "{what} exceeds flow.max_cells = {} (about {}): lower cells_per_radius or raise max_cells",
             flow.max_cells,
-            vbm::memory::gigabytes(bytes)
+            vbm::util::memory::gigabytes(bytes)
         )));
     }
-    vbm::memory::check_fits(
+    vbm::util::memory::check_fits(
         &what,
         bytes,
-        vbm::memory::available_bytes(),
+        vbm::util::memory::available_bytes(),
         "lower flow.grid.cells_per_radius or flow.grid.extent_radii",
     )?;
     Ok(())
@@ -188,15 +188,16 @@ impl Coupled {
         let (centres, volumes, min, max) = grid.cell_arrays();
         model.set_cells(&centres, &volumes).map_err(|e| {
             let h = radius / flow.grid.cells_per_radius;
-            match e {
+            match e.call_error() {
                 // vbm makes this grid: say which of its settings to change.
-                vbm::Error::Input(message) if message.contains("embedded disk") => {
+                Some(c) if c.kind == vbm::ErrorKind::Input && c.message.contains("embedded disk") => {
                     crate::Error::Case(format!(
-                        "{message}. On the built-in solver the cells near the rotors are h = R/cells_per_radius = {h:.4} m: give a thickness of at least 2h = {:.4} m, raise flow.grid.cells_per_radius, or use \"mode\": \"floating\"",
+                        "{}. On the built-in solver the cells near the rotors are h = R/cells_per_radius = {h:.4} m: give a thickness of at least 2h = {:.4} m, raise flow.grid.cells_per_radius, or use \"mode\": \"floating\"",
+                        c.message,
                         2.0 * h
                     ))
                 }
-                other => other.into(),
+                _ => e.into(),
             }
         })?;
         if model.rotors().iter().any(|r| r.is_floating()) {

@@ -18,7 +18,7 @@
 use std::path::Path;
 
 use crate::airfoil::{Airfoil, Curve, Provenance};
-use crate::error::{Error, Result};
+use crate::util::error::{Error, Result};
 
 use super::text::{parse_number, tokens, Token, MAX_RESERVED};
 

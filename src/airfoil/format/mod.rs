@@ -13,7 +13,7 @@ use std::path::Path;
 use std::str::FromStr;
 
 use crate::airfoil::Airfoil;
-use crate::error::{Error, Result};
+use crate::util::error::{Error, Result};
 
 /// A supported airfoil file format.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

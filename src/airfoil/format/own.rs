@@ -31,8 +31,8 @@ use std::path::Path;
 use serde::{Deserialize, Deserializer};
 
 use crate::airfoil::{Airfoil, Curve, Provenance, TableOrigin};
-use crate::error::{Error, Result};
-use crate::json_line::{line_of, Step};
+use crate::util::error::{Error, Result};
+use crate::util::json_line::{line_of, Step};
 
 const FORMAT_TAG: &str = "vbm-airfoil";
 const VERSION: u32 = 1;

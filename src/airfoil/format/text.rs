@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::error::Error;
+use crate::util::error::Error;
 
 /// Most values reserved ahead from a count read in a file (a count is checked against the
 /// values that follow, never trusted for an allocation).

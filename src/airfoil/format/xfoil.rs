@@ -11,7 +11,7 @@ use serde_json::json;
 
 use crate::airfoil::post_stall::{self, PostStall};
 use crate::airfoil::{Airfoil, Curve, Provenance, TableOrigin};
-use crate::error::{Error, Result};
+use crate::util::error::{Error, Result};
 
 use super::text::{parse_number, Lines};
 

@@ -7,7 +7,7 @@
 //! ν² IβΩ² β0 = M0 + Kβ β_p and (ν² − 1) IβΩ² β1 = M1 for each 1/rev harmonic; the gimbal
 //! (all blades tilt together, e = 0, β0 = β_p) keeps the 1/rev pair with Kβ = 2K_g/N_b, for
 //! which Iβ cancels. The model's controller solves these with the rotor's own aerodynamics on
-//! the frozen flow (see [`crate::trim`]); this module gives the residuals it drives to zero.
+//! the frozen flow (see [`crate::physics::trim`]); this module gives the residuals it drives to zero.
 //!
 //! Hub moment of one blade, about r̂ × n: m = eR·S_z + Kβ(β − β_p), with the vertical hinge shear
 //! S_z = ∫dT' dr − Sβ β̈. Its 1/rev harmonic, m1 = eR(S1 + SβΩ²β1) + Kβ β1, summed over N_b
@@ -18,112 +18,13 @@
 
 use serde::Serialize;
 
-use crate::blade::Flapping;
-use crate::frames::DiskFrame;
-use crate::math::{Real, Vector3};
+use crate::physics::motion::HubRates;
+use crate::rotor::{FlapSettings, Flapping};
+use crate::util::math::{Real, Vector3};
 
 /// Largest |β| of a computed flapping solution \[rad] (30°): beyond it the rigid-blade
 /// small-perturbation model is meaningless and the controller clamps.
 pub const FLAP_LIMIT: Real = std::f64::consts::FRAC_PI_6;
-
-/// Which flapping model a rotor uses.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum FlapModel {
-    /// β given by the configuration and never changed.
-    #[default]
-    Prescribed,
-    /// Each blade on its own hinge (articulated, or a hingeless blade's equivalent hinge).
-    Hinged,
-    /// All blades tilt together on a gimbal (no individual coning).
-    Gimbal,
-}
-
-/// A rotor's blade-motion settings, in SI units and radians.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FlapSettings {
-    /// The model.
-    pub model: FlapModel,
-    /// Prescribed flapping, or the starting point of a computed one.
-    pub initial: Flapping,
-    /// Hinge offset eR \[m].
-    pub hinge_offset: Real,
-    /// Flap spring per blade Kβ [N·m/rad] (gimbal: 2K_g/N_b).
-    pub spring: Real,
-    /// Gimbal: the hub spring K_g on the tilt [N·m/rad].
-    pub hub_spring: Real,
-    /// Precone β_p \[rad].
-    pub precone: Real,
-    /// Flap inertia about the hinge Iβ [kg·m²] (0 for a gimbal: not needed).
-    pub inertia: Real,
-    /// First mass moment about the hinge Sβ [kg·m].
-    pub mass_moment: Real,
-    /// tan δ3 (pitch–flap coupling: θ gets −tan δ3 · (β − β_p)).
-    pub tan_delta3: Real,
-    /// The flap velocity (r − eR)β̇ enters the velocity triangle.
-    pub velocity: bool,
-}
-
-impl Default for FlapSettings {
-    fn default() -> Self {
-        FlapSettings {
-            model: FlapModel::Prescribed,
-            initial: Flapping::default(),
-            hinge_offset: 0.0,
-            spring: 0.0,
-            hub_spring: 0.0,
-            precone: 0.0,
-            inertia: 0.0,
-            mass_moment: 0.0,
-            tan_delta3: 0.0,
-            velocity: true,
-        }
-    }
-}
-
-/// The rates of the blade motion: the multi-blade flapping rates (time-accurate runs) and the
-/// hub's angular velocity (body rates). All zero in a steady run without body rates.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Rates {
-    /// β̇0, β̇1c, β̇1s [rad/s]: the rates of the multi-blade coordinates, so that a blade at ψ
-    /// flaps at β̇ = β̇0 + (β̇1c + Ωβ1s) cos ψ + (β̇1s − Ωβ1c) sin ψ.
-    pub flap: [Real; 3],
-    /// The hub's angular velocity in the global frame [rad/s].
-    pub hub: Vector3,
-}
-
-impl Rates {
-    /// True if the multi-blade flapping rates are all zero.
-    pub fn flap_is_zero(&self) -> bool {
-        self.flap == [0.0; 3]
-    }
-}
-
-/// The hub's angular velocity ω in a rotor's disk frame, as the flap equations see it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct HubRates {
-    /// ω·x' [rad/s].
-    pub x: Real,
-    /// ω·y' [rad/s].
-    pub y: Real,
-    /// s ω·n [rad/s], s = ±1 the rotation sense: what the hub adds to the blades' spin Ω.
-    pub spin: Real,
-    /// The rotation sense s = ±1.
-    pub sense: Real,
-}
-
-impl HubRates {
-    /// The hub rates `omega` (global frame [rad/s]) in the disk frame `frame`.
-    pub fn new(omega: Vector3, frame: &DiskFrame) -> Self {
-        let sense = frame.sense.sign();
-        HubRates {
-            x: omega.dot(&frame.x_axis),
-            y: omega.dot(&frame.y_axis),
-            spin: sense * omega.dot(&frame.normal),
-            sense,
-        }
-    }
-}
 
 /// The aerodynamic sums of one blade from which the flap equation and the hub moment are made:
 /// harmonics (mean, 2·cos, 2·sin averages over ψ) of the moment about the hinge and of the
@@ -137,26 +38,6 @@ pub struct FlapMoments {
 }
 
 impl FlapSettings {
-    /// True if the controller solves for the flapping (hinged or gimbal).
-    pub fn is_computed(&self) -> bool {
-        self.model != FlapModel::Prescribed
-    }
-
-    /// The flap angles the controller moves: 0 (prescribed), 2 (gimbal tilt: β1c, β1s) or 3.
-    pub fn unknowns(&self) -> &'static [usize] {
-        match self.model {
-            FlapModel::Prescribed => &[],
-            FlapModel::Hinged => &[0, 1, 2],
-            FlapModel::Gimbal => &[1, 2],
-        }
-    }
-
-    /// The pitch change −tan δ3 · (β − β_p) at flap angle `beta` \[rad].
-    #[inline]
-    pub fn pitch_coupling(&self, beta: Real) -> Real {
-        -self.tan_delta3 * (beta - self.precone)
-    }
-
     /// The flap equation's harmonic-balance residuals [N·m] of one blade at `flapping` with
     /// the aerodynamic moments `m` at rotor speed `omega` [rad/s] on a hub turning at `hub`:
     /// for each harmonic, the aerodynamic and gyroscopic moments minus the structural and
@@ -261,6 +142,7 @@ impl From<Flapping> for FlapAngles {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rotor::FlapModel;
 
     fn hinged(e: Real, spring: Real) -> FlapSettings {
         FlapSettings {

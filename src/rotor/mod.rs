@@ -1,25 +1,35 @@
 //! A rotor as its configuration describes it, immutable once the model is built: blade,
-//! airfoils, speed, initial pose and pitch, flapping, tip loss, loading, cell selection and
-//! trim settings. Where its disk is and which cells it covers is a [`crate::disk::Disk`]; what
-//! the last evaluation gave is the model's.
+//! airfoils, speed, initial pose and pitch, flapping, tip loss, loading, cell selection,
+//! coupling and trim settings. Uses [`crate::config`] and the layers below it.
+//!
+//! Where its disk is and which cells it covers is a [`crate::disk::Disk`]; the physics that
+//! uses these settings is [`crate::physics`]; what the last evaluation gave is the model's.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+pub mod blade;
+pub mod coupling;
+pub mod flap;
+pub mod selection;
+pub mod tip_loss;
+pub mod trim;
+
+pub use blade::{Blade, Flapping, Pitch, Section, Station};
+pub use coupling::{Coupling, VelocityAt};
+pub use flap::{FlapModel, FlapSettings};
+pub use selection::Selection;
+pub use tip_loss::TipLoss;
+pub use trim::{TargetKind, TrimMode, TrimSettings};
+
 use crate::airfoil::compressibility::Compressibility;
 use crate::airfoil::format;
 use crate::airfoil::Airfoil;
-use crate::blade::{Blade, Flapping, Pitch, Station};
 use crate::config::{DiskMode, LoadingKind, RotorConfig, TipLossModel};
-use crate::coupling::Coupling;
-use crate::disk::Selection;
-use crate::error::{Error, Result};
-use crate::flap::{FlapModel, FlapSettings};
-use crate::frames::DiskFrame;
-use crate::math::{Point3, Real, Vector3};
-use crate::tip_loss::TipLoss;
-use crate::trim::{TargetKind, TrimSettings};
+use crate::geometry::frames::DiskFrame;
+use crate::util::error::{Error, Result};
+use crate::util::math::{Point3, Real, Vector3};
 
 /// Fluid properties used by every rotor.
 #[derive(Clone, Copy, Debug, PartialEq)]

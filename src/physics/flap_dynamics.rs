@@ -9,9 +9,11 @@
 //! (central differences; the previous step's while it serves), to 1e-13 rad. A steady state (f = 0, the harmonic
 //! balance of SPEC §14) is a fixed point of the step, whatever dt.
 
-use crate::blade::Flapping;
-use crate::flap::{FlapModel, FlapMoments, FlapSettings, HubRates, FLAP_LIMIT};
-use crate::math::Real;
+use crate::physics::flap::{FlapMoments, FLAP_LIMIT};
+use crate::physics::motion::HubRates;
+use crate::rotor::blade::Flapping;
+use crate::rotor::{FlapModel, FlapSettings};
+use crate::util::math::Real;
 
 /// The SDIRK coefficient γ = 1 − 1/√2.
 const GAMMA: Real = 1.0 - std::f64::consts::FRAC_1_SQRT_2;

@@ -1,7 +1,9 @@
 //! The memory a request needs against what the machine has, so that a mesh too large for the
 //! machine is an error status with the numbers, not an aborted process.
 
-use crate::error::{Error, Result};
+#[cfg(doc)]
+use crate::util::error::ErrorKind;
+use crate::util::error::{Error, Result};
 
 /// Bytes the system can still give, from `MemAvailable` of `/proc/meminfo` (Linux); `None`
 /// where that is not known (the checks then pass).
@@ -17,11 +19,11 @@ pub fn gigabytes(bytes: f64) -> String {
     format!("{:.2} GB", bytes / 1e9)
 }
 
-/// `Ok` if `bytes` fit in `available` (bytes, `None`: unknown), else [`Error::Size`] saying
+/// `Ok` if `bytes` fit in `available` (bytes, `None`: unknown), else a size error ([`ErrorKind::Size`]) saying
 /// that `what` needs about that much and what the machine has, with `fix`.
 pub fn check_fits(what: &str, bytes: f64, available: Option<u64>, fix: &str) -> Result<()> {
     match available {
-        Some(have) if bytes > have as f64 => Err(Error::Size(format!(
+        Some(have) if bytes > have as f64 => Err(Error::size(format!(
             "{what} needs about {} but this machine has {} available: {fix}",
             gigabytes(bytes),
             gigabytes(have as f64)
@@ -43,7 +45,7 @@ mod tests {
             "use fewer",
         )
         .unwrap_err();
-        assert!(matches!(e, Error::Size(_)));
+        assert_eq!(e.kind(), crate::util::error::ErrorKind::Size);
         assert_eq!(
             e.to_string(),
             "locating 2e9 cells needs about 400.00 GB but this machine has 8.00 GB available: use fewer"

@@ -7,15 +7,16 @@
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
-use crate::coupling;
+use crate::disk::stencil;
 use crate::disk::{Disk, DiskCell};
-use crate::flap::Rates;
-use crate::flap_dynamics::Jacobian;
-use crate::loads::{PartialSums, RotorLoads};
-use crate::math::{vector_at, Real, Vector3};
+use crate::physics::blade_element::{cell_source, DiskRecord};
+use crate::physics::flap_dynamics::Jacobian;
+use crate::physics::loads::{PartialSums, RotorLoads};
+use crate::physics::motion::Controls;
+use crate::physics::motion::Rates;
+use crate::physics::trim::Trim;
 use crate::rotor::{Fluid, Rotor};
-use crate::sources::{cell_source, DiskRecord};
-use crate::trim::{Controls, Trim};
+use crate::util::math::{vector_at, Real, Vector3};
 
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
 /// depend on the number of threads.
@@ -175,7 +176,7 @@ pub(crate) fn evaluate<D: Fn(usize) -> Real + Sync>(
                     let rho = (flow.density)(at);
                     let u = match columns {
                         None => vector_at(flow.velocity, at),
-                        Some(columns) => coupling::velocity(columns.reads(k * CHUNK + i), |e| {
+                        Some(columns) => stencil::velocity(columns.reads(k * CHUNK + i), |e| {
                             vector_at(flow.velocity, flow.layout.pick(e.cell, e.slot))
                         }),
                     };

@@ -2,7 +2,7 @@
 
 use std::f64::consts::FRAC_2_PI;
 
-use crate::math::Real;
+use crate::util::math::Real;
 
 /// Smallest |sin φ| used in the Prandtl exponent, so that F → 1 as φ → 0 without dividing by 0.
 const MIN_SIN_PHI: Real = 1e-12;

@@ -4,9 +4,9 @@
 
 use std::path::Path;
 
-use crate::error::{Error, Result};
-use crate::sources::DiskRecord;
-use crate::trim::TrimRecord;
+use crate::physics::blade_element::DiskRecord;
+use crate::physics::trim::TrimRecord;
+use crate::util::error::{Error, Result};
 
 /// Header of the disk-loading CSV.
 pub const DISK_LOADING_HEADER: [&str; 14] = [

@@ -19,9 +19,9 @@ use parry3d_f64::math::Vector as PVector;
 use parry3d_f64::partitioning::{Bvh, BvhBuildStrategy, BvhNode};
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
-use crate::frames::DiskFrame;
-use crate::math::{Real, Vector3};
+use crate::geometry::frames::DiskFrame;
+use crate::util::error::{Error, Result};
+use crate::util::math::{Real, Vector3};
 
 /// Fewest cells per BVH leaf.
 pub const MIN_CLUSTER: usize = 16;
@@ -73,11 +73,12 @@ impl CellGeometry {
     /// Axis-aligned box cells: `min` and `max` hold 3n interleaved corners \[m].
     pub fn boxes(min: &[Real], max: &[Real]) -> Result<Self> {
         if min.len() != max.len() || min.len() % 3 != 0 {
-            return Err(Error::Size(format!(
-                "set_cell_boxes: {} min and {} max values; expected the same number, 3 per cell",
+            return Err(Error::size(format!(
+                "{} min and {} max values; expected the same number, 3 per cell",
                 min.len(),
                 max.len()
-            )));
+            ))
+            .in_call("set_cell_boxes"));
         }
         let n = min.len() / 3;
         let mut bounds = Vec::with_capacity(n);
@@ -91,11 +92,12 @@ impl CellGeometry {
                 max[3 * i + 2],
             ];
             if !b.iter().all(|v| v.is_finite()) || (0..3).any(|k| b[k + 3] <= b[k]) {
-                return Err(Error::Input(format!(
-                    "set_cell_boxes: cell {i} has min {:?} and max {:?}; each max must exceed its min, all finite",
+                return Err(Error::input(format!(
+                    "cell {i} has min {:?} and max {:?}; each max must exceed its min, all finite",
                     &b[..3],
                     &b[3..]
-                )));
+                ))
+                .in_call("set_cell_boxes"));
             }
             bounds.push(b);
         }
@@ -111,7 +113,7 @@ impl CellGeometry {
         nodes: &[usize],
         vertices: &[Real],
     ) -> Result<Self> {
-        let fail = |m: String| Err(Error::Input(format!("set_cell_polyhedra: {m}")));
+        let fail = |m: String| Err(Error::input(m).in_call("set_cell_polyhedra"));
         if cell_faces.is_empty() || face_nodes.is_empty() || vertices.len() % 3 != 0 {
             return fail(format!(
                 "need n + 1 cell offsets, f + 1 face offsets and 3 coordinates per vertex; got {}, {} and {} values",
@@ -526,8 +528,8 @@ pub fn circle_moments(segments: &[[Real; 4]], radius: Real) -> (Real, Real, Real
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frames::RotationSense;
-    use crate::math::Point3;
+    use crate::geometry::frames::RotationSense;
+    use crate::util::math::Point3;
 
     /// Large clusters (the layout of meshes beyond 4 M cells) find exactly the cells and
     /// areas that the default 16-cell clusters find.

@@ -18,35 +18,13 @@
 //! joint Jacobian carries the pitch–flap coupling (δ3, the flap response to cyclic) that the
 //! nested one approximates by re-solving.
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-use crate::blade::{Flapping, Pitch};
-use crate::flap::{FlapModel, Rates, FLAP_LIMIT};
-use crate::loads::RotorLoads;
-use crate::math::Real;
-
-/// Which angles the trim moves.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum TrimMode {
-    /// No trim: the configured angles stay.
-    #[default]
-    None,
-    /// Collective only, to the CT target.
-    Thrust,
-    /// Collective and both cyclics, to CT, CMx and CMy.
-    Full,
-}
-
-impl TrimMode {
-    fn unknowns(self) -> usize {
-        match self {
-            TrimMode::None => 0,
-            TrimMode::Thrust => 1,
-            TrimMode::Full => 3,
-        }
-    }
-}
+use crate::physics::flap::FLAP_LIMIT;
+use crate::physics::loads::RotorLoads;
+use crate::physics::motion::Controls;
+use crate::rotor::{FlapModel, TargetKind, TrimMode, TrimSettings};
+use crate::util::math::Real;
 
 /// Outcome of the latest update.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
@@ -67,56 +45,6 @@ pub enum TrimStatus {
     Failed,
 }
 
-/// What the second and third trim targets are.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum TargetKind {
-    /// Hub moment coefficients CMx, CMy.
-    #[default]
-    Moments,
-    /// Flapping angles β1c, β1s \[rad] (trim to the tip-path plane, as wind tunnels do).
-    Flapping,
-}
-
-/// The blade motion of an evaluation: the angles the controller moves (blade pitch and
-/// flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Controls {
-    /// Blade pitch.
-    pub pitch: Pitch,
-    /// Flapping angles.
-    pub flapping: Flapping,
-    /// Flapping and hub rates.
-    pub rates: Rates,
-}
-
-impl Controls {
-    /// The angles as [θ0, θ1c, θ1s, β0, β1c, β1s].
-    fn to_array(self) -> [Real; 6] {
-        let (p, f) = (self.pitch, self.flapping);
-        [
-            p.collective,
-            p.cyclic_cos,
-            p.cyclic_sin,
-            f.coning,
-            f.cos,
-            f.sin,
-        ]
-    }
-
-    /// These controls with the angles [θ0, θ1c, θ1s, β0, β1c, β1s] `x`.
-    fn with_angles(self, x: [Real; 6]) -> Self {
-        Controls {
-            pitch: Pitch {
-                collective: x[0],
-                cyclic_cos: x[1],
-                cyclic_sin: x[2],
-            },
-            flapping: Flapping::from_array([x[3], x[4], x[5]]),
-            rates: self.rates,
-        }
-    }
-}
-
 /// The controller's outputs of one evaluation: [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s] (the
 /// rows it drives to their targets), then CMx and CMy (for the history).
 pub type Outputs = [Real; 8];
@@ -133,56 +61,6 @@ pub fn outputs(settings: &TrimSettings, loads: &RotorLoads) -> Outputs {
         ),
     };
     [loads.ct, second, third, r0, r1c, r1s, loads.cmx, loads.cmy]
-}
-
-/// Trim settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrimSettings {
-    /// What is trimmed.
-    pub mode: TrimMode,
-    /// Targets: CT and either CMx, CMy or β1c, β1s \[rad] (`targets`).
-    pub target: [Real; 3],
-    /// What the second and third targets are.
-    pub targets: TargetKind,
-    /// The flapping model: which flapping angles the controller solves for.
-    pub flap: FlapModel,
-    /// Source evaluations between updates.
-    pub update_frequency: u32,
-    /// Relaxation ω, 0 < ω ≤ 1.
-    pub relaxation: Real,
-    /// Jacobian perturbation δ \[rad].
-    pub perturbation: Real,
-    /// Largest change of any angle in one update \[rad].
-    pub max_step: Real,
-    /// Collective limits \[rad].
-    pub collective_limits: [Real; 2],
-    /// Largest |cyclic| \[rad].
-    pub cyclic_limit: Real,
-    /// Residual (L2 norm of target − coefficients) below which the trim counts as converged.
-    pub tolerance: Real,
-}
-
-impl TrimSettings {
-    /// The same settings with the controller switched off (no trim, flapping kept as set).
-    pub fn switched_off(self) -> Self {
-        TrimSettings {
-            mode: TrimMode::None,
-            flap: FlapModel::Prescribed,
-            ..self
-        }
-    }
-
-    /// The indices (into [`Controls`]' six angles and the six outputs) the controller moves.
-    fn unknowns(&self) -> Vec<usize> {
-        let flap: &[usize] = match self.flap {
-            FlapModel::Prescribed => &[],
-            FlapModel::Hinged => &[3, 4, 5],
-            FlapModel::Gimbal => &[4, 5],
-        };
-        (0..self.mode.unknowns())
-            .chain(flap.iter().copied())
-            .collect()
-    }
 }
 
 /// One line of the trim history.
@@ -425,6 +303,7 @@ fn solve(columns: &[[Real; 6]], r: &[Real], k: usize) -> (Vec<Real>, bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rotor::Pitch;
 
     fn settings(mode: TrimMode) -> TrimSettings {
         TrimSettings {

@@ -24,12 +24,14 @@ use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
-use crate::blade::Pitch;
-use crate::error::{Error, Result};
-use crate::math::{Point3, Real, Vector3};
 use crate::model::Model;
-use crate::tip_loss::TipLoss;
-use crate::trim::{self, Controls, Outputs, Trim, TrimSettings, TrimStatus};
+use crate::physics::motion::Controls;
+use crate::physics::trim::{self, Outputs, Trim, TrimStatus};
+use crate::rotor::blade::Pitch;
+use crate::rotor::tip_loss::TipLoss;
+use crate::rotor::TrimSettings;
+use crate::util::error::{Error, Result};
+use crate::util::math::{Point3, Real, Vector3};
 
 /// An inflow model.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -145,7 +147,7 @@ impl Standalone {
         grid: DiskGrid,
     ) -> Result<Self> {
         if grid.radial == 0 || grid.azimuthal == 0 {
-            return Err(Error::Input(format!(
+            return Err(Error::input(format!(
                 "the disk grid needs ≥ 1 ring and ≥ 1 point per ring, got {grid:?}"
             )));
         }
@@ -193,7 +195,7 @@ impl Standalone {
                 .atan2(in_plane.dot(&frame.x_axis));
             let mu = in_plane.norm() / omega_r;
             if matches!(inflow, InflowModel::Bemt { .. }) && mu > 1e-6 {
-                return Err(Error::Input(format!(
+                return Err(Error::input(format!(
                     "rotor \"{}\": the bemt inflow model is for axial flight and hover, but the free stream has an in-plane advance ratio μ = {mu:.4}; use uniform or pitt-peters",
                     rotor.name()
                 )));
@@ -276,9 +278,10 @@ impl Standalone {
     /// an error and changes nothing; a step that diverges restores the inflow.
     pub fn advance(&mut self, dt: Real) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(Error::Input(format!(
-                "advance: the time step must be a positive number of seconds, got {dt}"
-            )));
+            return Err(Error::input(format!(
+                "the time step must be a positive number of seconds, got {dt}"
+            ))
+            .in_call("advance"));
         }
         let flapping = self
             .model
@@ -332,7 +335,7 @@ impl Standalone {
         if x.iter().all(|v| v.is_finite()) {
             return Ok(());
         }
-        Err(Error::Diverged(format!(
+        Err(Error::diverged(format!(
             "rotor \"{}\": the dynamic inflow diverged within a time step of {dt} s; take a smaller one",
             self.model.rotors()[index].name()
         )))
@@ -350,7 +353,7 @@ impl Standalone {
             .lu()
             .solve(&nalgebra::Vector3::from(residual))
             .ok_or_else(|| {
-                Error::Diverged(format!(
+                Error::diverged(format!(
                     "rotor \"{}\": the Pitt–Peters gain matrix is singular at λ0 = {}",
                     self.model.rotors()[index].name(),
                     x[0]
@@ -551,7 +554,7 @@ impl Standalone {
             }
         }
         if !x.iter().all(|v| v.is_finite()) {
-            return Err(Error::Diverged(format!(
+            return Err(Error::diverged(format!(
                 "rotor \"{}\": the inflow iteration diverged",
                 self.model.rotors()[index].name()
             )));
@@ -664,7 +667,7 @@ impl Standalone {
             bisection.take(&gaps);
         }
         let velocities = bisection.roots().map_err(|ring| {
-            Error::Diverged(format!(
+            Error::diverged(format!(
                 "rotor \"{name}\": no BEMT solution at r = {:.4} m (ring {ring}): the ring's thrust and momentum do not balance for any inflow",
                 radii[ring]
             ))

@@ -1,46 +1,24 @@
 //! A located disk: the frame of a rotor's disk at its current pose and the host cells it
 //! covers, each with the geometry that does not change between evaluations (radius, azimuth,
-//! unit vectors, disk area, section). Rebuilt by `set_cells` and by every pose change.
+//! unit vectors, disk area, section), its coverage of the annulus, and the coupling stencils
+//! ([`stencil`]) of the cells next to it. Rebuilt by `set_cells` and by every pose change.
+//! Uses [`crate::rotor`] and the layers below it.
 
 use std::f64::consts::TAU;
 
 use serde::Serialize;
 
+pub mod stencil;
+
+pub use stencil::{Columns, Entry};
+
 use crate::config::CoveragePolicy;
-use crate::coupling::{columns, Columns};
-use crate::error::{Error, Result};
-use crate::frames::DiskFrame;
-use crate::locate::CellGeometry;
-use crate::math::{Point3, Real, Vector3};
-use crate::rotor::Rotor;
-
-/// How a rotor selects its cells.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Selection {
-    /// Cells whose centre lies in the slab |h| ≤ thickness/2, root ≤ r ≤ tip; the policy for
-    /// a slab whose cells do not represent the annulus.
-    Slab(CoveragePolicy),
-    /// The listed cells (those inside root ≤ r ≤ tip and the slab carry load), with the
-    /// coverage policy.
-    List(Vec<usize>, CoveragePolicy),
-    /// The cells the disk surface cuts, with the exact disk area inside each.
-    Floating(CoveragePolicy),
-    /// Cells named by the host with the disk area \[m²] each stands for (ascending cell
-    /// indices, no repeats; see `Model::set_rotor_cells`).
-    Named {
-        /// Host cell indices.
-        cells: Vec<usize>,
-        /// Disk area ΔS of each \[m²].
-        areas: Vec<Real>,
-    },
-}
-
-impl Selection {
-    /// True for a floating disk (its cells are found from the cells' geometry).
-    pub fn is_floating(&self) -> bool {
-        matches!(self, Selection::Floating(_))
-    }
-}
+use crate::geometry::cells::CellGeometry;
+use crate::geometry::frames::DiskFrame;
+use crate::rotor::{Rotor, Selection};
+use crate::util::error::{Error, Result};
+use crate::util::math::{Point3, Real, Vector3};
+use stencil::columns;
 
 /// How well a disk is covered by the cells that represent it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
@@ -243,13 +221,13 @@ impl Disk {
         match selection {
             Selection::Floating(_) => {
                 let Some(geometry) = geometry else {
-                    return Err(Error::Order(format!(
+                    return Err(Error::order(format!(
                         "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
                         rotor.name()
                     )));
                 };
                 if geometry.len() != n {
-                    return Err(Error::Size(format!(
+                    return Err(Error::size(format!(
                         "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
                         rotor.name(),
                         geometry.len()
@@ -367,7 +345,7 @@ impl Disk {
             Selection::Named { .. } => return Ok(None),
         };
         if coverage.cells == 0 {
-            return Err(Error::Input(if floating {
+            return Err(Error::input(if floating {
                 format!(
                     "rotor \"{}\": the floating disk (centre {centre:?}, radius {}) cuts no cell: it lies entirely outside the mesh",
                     rotor.name(),
@@ -420,7 +398,7 @@ impl Disk {
             })
         };
         let message = match (message, policy) {
-            (Some(m), CoveragePolicy::Error) => return Err(Error::Input(m)),
+            (Some(m), CoveragePolicy::Error) => return Err(Error::input(m)),
             (message, _) => message,
         };
         let centre_reads = (coverage.centre_reads > 0).then(|| {
@@ -477,7 +455,7 @@ impl Disk {
 /// Checks that every listed cell exists among the host's `n` cells.
 fn check_listed(rotor: &Rotor, list: &[usize], n: usize) -> Result<()> {
     match list.iter().find(|&&c| c >= n) {
-        Some(&bad) => Err(Error::Input(format!(
+        Some(&bad) => Err(Error::input(format!(
             "rotor \"{}\": listed cell {bad} does not exist (the host set {n} cells, indices 0..{})",
             rotor.name(),
             n.saturating_sub(1)

@@ -4,25 +4,30 @@
 //! Call order: create (from a file or text) → `set_cells` once → `compute_sources` every
 //! iteration → read `rotor_state` / records. Outputs are written only on success.
 
+mod evaluation;
+pub mod output;
+
 use std::path::Path;
 
 use rayon::prelude::*;
 
 use crate::airfoil::ClampCounts;
-use crate::blade::{Flapping, Pitch};
 use crate::config::{Config, Source};
-use crate::disk::{Disk, Selection};
-use crate::error::{Error, Result};
-use crate::evaluation::{evaluate, Evaluation, Flow, Layout, Summary};
-use crate::flap::{FlapModel, FlapMoments, HubRates, Rates, FLAP_LIMIT};
-use crate::flap_dynamics::{self, FlapState, StepFailure};
-use crate::frames::DiskFrame;
-use crate::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
-use crate::locate::CellGeometry;
-use crate::math::{Point3, Real, Vector3};
+use crate::disk::Disk;
+use crate::geometry::cells::CellGeometry;
+use crate::geometry::frames::DiskFrame;
+use crate::physics::blade_element::DiskRecord;
+use crate::physics::flap::{FlapMoments, FLAP_LIMIT};
+use crate::physics::flap_dynamics::{self, FlapState, StepFailure};
+use crate::physics::loads::{self, PartialSums, RotorLoads, PARTIAL_SUMS};
+use crate::physics::motion::{Controls, HubRates, Rates};
+use crate::physics::trim::{self, Trim, TrimRecord, TrimStatus};
+use crate::rotor::blade::{Flapping, Pitch};
 use crate::rotor::{AirfoilCache, Fluid, Rotor};
-use crate::sources::DiskRecord;
-use crate::trim::{self, Controls, Trim, TrimRecord, TrimStatus};
+use crate::rotor::{FlapModel, Selection};
+use crate::util::error::{Error, Result};
+use crate::util::math::{Point3, Real, Vector3};
+use evaluation::{evaluate, Evaluation, Flow, Layout, Summary};
 
 /// The state of one rotor after the last evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -132,7 +137,7 @@ impl Model {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| Error::System(format!("cannot start {threads} worker threads: {e}")))?;
+            .map_err(|e| Error::system(format!("cannot start {threads} worker threads: {e}")))?;
         let warnings = vec![None; rotors.len()];
         Ok(Model {
             selections: rotors.iter().map(|r| r.selection.clone()).collect(),
@@ -162,32 +167,36 @@ impl Model {
     pub fn set_cells(&mut self, centres: &[Real], volumes: &[Real]) -> Result<()> {
         let n = volumes.len();
         if centres.len() != 3 * n {
-            return Err(Error::Size(format!(
-                "set_cells: {} centre values for {n} cells; expected {} (3 × {n})",
+            return Err(Error::size(format!(
+                "{} centre values for {n} cells; expected {} (3 × {n})",
                 centres.len(),
                 3 * n
-            )));
+            ))
+            .in_call("set_cells"));
         }
         if let Some(i) = volumes.iter().position(|v| !(v.is_finite() && *v > 0.0)) {
-            return Err(Error::Input(format!(
-                "set_cells: cell {i} has volume {}; volumes must be finite and > 0",
+            return Err(Error::input(format!(
+                "cell {i} has volume {}; volumes must be finite and > 0",
                 volumes[i]
-            )));
+            ))
+            .in_call("set_cells"));
         }
         if let Some(k) = centres.iter().position(|v| !v.is_finite()) {
-            return Err(Error::Input(format!(
-                "set_cells: cell {} has a non-finite centre coordinate {} ({})",
+            return Err(Error::input(format!(
+                "cell {} has a non-finite centre coordinate {} ({})",
                 k / 3,
                 centres[k],
                 ["x", "y", "z"][k % 3]
-            )));
+            ))
+            .in_call("set_cells"));
         }
-        crate::memory::check_fits(
-            &format!("set_cells: keeping the {n} cells' centres and volumes"),
+        crate::util::memory::check_fits(
+            &format!("keeping the {n} cells' centres and volumes"),
             (n * CELL_BYTES) as f64,
-            crate::memory::available_bytes(),
+            crate::util::memory::available_bytes(),
             "register the cells of this rank only (a parallel host), or fewer cells",
-        )?;
+        )
+        .map_err(|e| e.in_call("set_cells"))?;
         // A geometry of another cell count no longer describes the cells; new cells have no halo.
         let geometry = self.geometry.as_ref().filter(|g| g.len() == n);
         let keeps_geometry = geometry.is_some();
@@ -243,16 +252,16 @@ impl Model {
     /// is 0). `set_cells` clears it; locates every rotor again.
     pub fn set_halo_cells(&mut self, count: usize) -> Result<()> {
         let Some((centres, volumes)) = &self.cells else {
-            return Err(Error::Order(
-                "set_halo_cells was called before set_cells: register the cells (halo last) first"
-                    .into(),
+            return Err(Error::order(
+                "set_halo_cells was called before set_cells: register the cells (halo last) first",
             ));
         };
         if count > volumes.len() {
-            return Err(Error::Size(format!(
-                "set_halo_cells: {count} halo cells, but only {} cells are registered",
+            return Err(Error::size(format!(
+                "{count} halo cells, but only {} cells are registered",
                 volumes.len()
-            )));
+            ))
+            .in_call("set_halo_cells"));
         }
         let (disks, warnings) = self.locate_all(centres, volumes, self.geometry.as_ref(), count)?;
         self.set_disks(disks, warnings);
@@ -292,9 +301,10 @@ impl Model {
     ) -> Result<()> {
         self.check_rotor("set_rotor_pose", index)?;
         if !(centre.iter().all(|v| v.is_finite()) && pitch.is_finite() && bank.is_finite()) {
-            return Err(Error::Input(format!(
-                "set_rotor_pose: centre {centre:?}, pitch {pitch}, bank {bank} must be finite"
-            )));
+            return Err(Error::input(format!(
+                "centre {centre:?}, pitch {pitch}, bank {bank} must be finite"
+            ))
+            .in_call("set_rotor_pose"));
         }
         let sense = self.disks[index].frame().sense;
         let frame = DiskFrame::from_angles(Point3::from(centre), pitch, bank, sense);
@@ -333,24 +343,27 @@ impl Model {
     pub fn set_rotor_cells(&mut self, index: usize, cells: &[usize], areas: &[Real]) -> Result<()> {
         self.check_rotor("set_rotor_cells", index)?;
         if cells.len() != areas.len() {
-            return Err(Error::Size(format!(
-                "set_rotor_cells: {} cells but {} areas; give one area per cell",
+            return Err(Error::size(format!(
+                "{} cells but {} areas; give one area per cell",
                 cells.len(),
                 areas.len()
-            )));
+            ))
+            .in_call("set_rotor_cells"));
         }
         if let Some(k) = areas.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
-            return Err(Error::Input(format!(
-                "set_rotor_cells: the area of cell {} is {}; areas must be finite and > 0",
+            return Err(Error::input(format!(
+                "the area of cell {} is {}; areas must be finite and > 0",
                 cells[k], areas[k]
-            )));
+            ))
+            .in_call("set_rotor_cells"));
         }
         if let Some(k) = cells.windows(2).position(|w| w[0] >= w[1]) {
-            return Err(Error::Input(format!(
-                "set_rotor_cells: cells must be ascending without repeats; {} is followed by {}",
+            return Err(Error::input(format!(
+                "cells must be ascending without repeats; {} is followed by {}",
                 cells[k],
                 cells[k + 1]
-            )));
+            ))
+            .in_call("set_rotor_cells"));
         }
         let named = Selection::Named {
             cells: cells.to_vec(),
@@ -369,9 +382,10 @@ impl Model {
         self.check_rotor("set_rotor_pitch", index)?;
         let angles = [pitch.collective, pitch.cyclic_cos, pitch.cyclic_sin];
         if !angles.iter().all(|a| a.is_finite()) {
-            return Err(Error::Input(format!(
-                "set_rotor_pitch: collective, cosine and sine cyclic {angles:?} rad must be finite"
-            )));
+            return Err(Error::input(format!(
+                "collective, cosine and sine cyclic {angles:?} rad must be finite"
+            ))
+            .in_call("set_rotor_pitch"));
         }
         self.evaluations[index].controls.pitch = pitch;
         Ok(())
@@ -386,9 +400,9 @@ impl Model {
             .iter()
             .all(|a| a.is_finite() && a.abs() <= FLAP_LIMIT)
         {
-            return Err(Error::Input(format!(
-                "set_rotor_flapping: coning, cosine and sine flapping {angles:?} rad must be finite and at most {FLAP_LIMIT} (30°) in size"
-            )));
+            return Err(Error::input(format!(
+                "coning, cosine and sine flapping {angles:?} rad must be finite and at most {FLAP_LIMIT} (30°) in size"
+            )).in_call("set_rotor_flapping"));
         }
         self.evaluations[index].controls.flapping = flapping;
         Ok(())
@@ -401,9 +415,8 @@ impl Model {
     pub fn set_rotor_advance_speed(&mut self, index: usize, speed: Option<Real>) -> Result<()> {
         self.check_rotor("set_rotor_advance_speed", index)?;
         if let Some(v) = speed.filter(|v| !v.is_finite()) {
-            return Err(Error::Input(format!(
-                "set_rotor_advance_speed: the speed {v} m/s must be finite"
-            )));
+            return Err(Error::input(format!("the speed {v} m/s must be finite"))
+                .in_call("set_rotor_advance_speed"));
         }
         self.evaluations[index].advance_speed = speed.or(self.rotors[index].advance_speed);
         Ok(())
@@ -433,13 +446,14 @@ impl Model {
     /// finite. It enters the velocity triangle (an element at r r̂ moves at ω × r r̂) and the
     /// flap equations (the blades' spin Ω + s ω·n and the gyroscopic moments). In time (after
     /// [`Model::advance`]) the blades keep their angular momentum across a jump of ω: the
-    /// flapping rates jump ([`crate::flap::FlapSettings::rate_jump`]).
+    /// flapping rates jump ([`crate::physics::flap::FlapSettings::rate_jump`]).
     pub fn set_rotor_rates(&mut self, index: usize, omega: [Real; 3]) -> Result<()> {
         self.check_rotor("set_rotor_rates", index)?;
         if !omega.iter().all(|w| w.is_finite()) {
-            return Err(Error::Input(format!(
-                "set_rotor_rates: the hub rates {omega:?} rad/s must be finite"
-            )));
+            return Err(
+                Error::input(format!("the hub rates {omega:?} rad/s must be finite"))
+                    .in_call("set_rotor_rates"),
+            );
         }
         let omega = Vector3::from(omega);
         let (rotor, frame) = (&self.rotors[index], self.disks[index].frame());
@@ -461,16 +475,17 @@ impl Model {
 
     /// Tells the model that time moves on by `dt` \[s] (finite, > 0) before the next
     /// `compute_sources`, which integrates the flap equations of every hinged or gimballed
-    /// rotor over it on the flow it is given ([`crate::flap_dynamics`]; SPEC §15) and returns
+    /// rotor over it on the flow it is given ([`crate::physics::flap_dynamics`]; SPEC §15) and returns
     /// the sources at the new state. From the first call on, the flapping follows its
     /// equations in time and the trim controllers move the pitch only; a model never advanced
     /// stays steady. A bad `dt`, or a gimbal without its inertia, is an error that changes
     /// nothing.
     pub fn advance(&mut self, dt: Real) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
-            return Err(Error::Input(format!(
-                "advance: the time step must be a positive number of seconds, got {dt}"
-            )));
+            return Err(Error::input(format!(
+                "the time step must be a positive number of seconds, got {dt}"
+            ))
+            .in_call("advance"));
         }
         if let Some(rotor) = self
             .rotors
@@ -495,14 +510,16 @@ impl Model {
         self.clock.map_or(0.0, |c| c.time)
     }
 
-    fn check_rotor(&self, function: &str, index: usize) -> Result<()> {
+    /// `Ok` if rotor `index` exists, else the range error of `call` that says how many do.
+    pub fn check_rotor(&self, call: &'static str, index: usize) -> Result<()> {
         let count = self.rotors.len();
         if index < count {
             Ok(())
         } else {
-            Err(Error::Range(format!(
-                "{function}: rotor {index} does not exist (there are {count})"
-            )))
+            Err(
+                Error::range(format!("rotor {index} does not exist (there are {count})"))
+                    .in_call(call),
+            )
         }
     }
 
@@ -625,16 +642,16 @@ impl Model {
     ) -> Result<()> {
         let count = self.disk_cells.len();
         if cells.len() != count {
-            return Err(Error::Size(format!(
-                "compute_sources_sparse: {} cells given, but the disks hold {count}; ask for them again (disk_cells) after set_cells, the cell geometry or a pose change",
+            return Err(Error::size(format!(
+                "{} cells given, but the disks hold {count}; ask for them again (disk_cells) after set_cells, the cell geometry or a pose change",
                 cells.len()
-            )));
+            )).in_call("compute_sources_sparse"));
         }
         if let Some(i) = (0..count).find(|&i| cells[i] != self.disk_cells[i]) {
-            return Err(Error::Order(format!(
-                "compute_sources_sparse: entry {i} is cell {}, but the disks' cell {i} is {}; ask for the cells again (disk_cells) after set_cells, the cell geometry or a pose change",
+            return Err(Error::order(format!(
+                "entry {i} is cell {}, but the disks' cell {i} is {}; ask for the cells again (disk_cells) after set_cells, the cell geometry or a pose change",
                 cells[i], self.disk_cells[i]
-            )));
+            )).in_call("compute_sources_sparse"));
         }
         self.compute(Layout::Sparse, velocity, density, source, implicit)
     }
@@ -711,7 +728,7 @@ impl Model {
         {
             check_summary(rotor, disk, summary, layout, velocity, density)?;
             if *flag > 0.0 {
-                return Err(Error::Input(format!(
+                return Err(Error::input(format!(
                     "rotor \"{}\": bad input on another rank of the parallel host; nothing was written",
                     rotor.name
                 )));
@@ -922,7 +939,7 @@ impl Model {
                 match disk.columns() {
                     Some(columns) => {
                         let targets = columns.targets();
-                        let at = |t: &crate::coupling::Entry| layout.pick(t.cell, t.slot);
+                        let at = |t: &crate::disk::stencil::Entry| layout.pick(t.cell, t.slot);
                         let lo = targets.partition_point(|t| at(t) < first);
                         let hi = targets.partition_point(|t| at(t) < end);
                         for t in &targets[lo..hi] {
@@ -966,9 +983,10 @@ impl Model {
             Layout::Sparse => ("compute_sources_sparse", "disk cells"),
         };
         let Some(cell_count) = self.cells.as_ref().map(|c| c.1.len()) else {
-            return Err(Error::Order(format!(
+            return Err(Error::order(format!(
                 "{function} was called before set_cells: register the cells first"
-            )));
+            ))
+            .in_call(function));
         };
         let n = match layout {
             Layout::Dense => cell_count,
@@ -980,7 +998,7 @@ impl Model {
             .zip(&self.selections)
             .find(|(_, s)| s.is_floating() && self.geometry.is_none())
         {
-            return Err(Error::Order(format!(
+            return Err(Error::order(format!(
                 "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
                 rotor.name
             )));
@@ -996,10 +1014,11 @@ impl Model {
             } else {
                 format!("{per} × {n}")
             };
-            Err(Error::Size(format!(
-                "{function}: {got} {what} values for {n} {entries}; expected {} ({counted})",
+            Err(Error::size(format!(
+                "{got} {what} values for {n} {entries}; expected {} ({counted})",
                 per * n
-            )))
+            ))
+            .in_call(function))
         };
         expect("velocity", velocity.len(), 3)?;
         expect("source", source, 3)?;
@@ -1109,7 +1128,7 @@ fn flap_moments(loads: RotorLoads) -> Option<FlapMoments> {
 /// The error for a rotor whose flap equations need the inertia it was not given (for `what`:
 /// time or body rates).
 fn needs_inertia(rotor: &Rotor, what: &str) -> Error {
-    Error::Input(format!(
+    Error::input(format!(
         "rotor \"{}\": its flap equations with {what} need the blades' inertia; a gimbal takes it from \"flapping\": {{\"flap_inertia\": Iβ [kg·m²]}} or {{\"lock_number\": γ}}",
         rotor.name
     ))
@@ -1122,7 +1141,7 @@ fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
         StepFailure::NotConverged => "Newton's iterations did not converge",
         StepFailure::TooLarge => "a flap angle passed 30°",
     };
-    Error::Diverged(format!(
+    Error::diverged(format!(
         "rotor \"{}\": the flap equations failed over a time step of {dt} s ({why}); nothing changed: take a smaller time step",
         rotor.name
     ))
@@ -1137,13 +1156,14 @@ const GEOMETRY_BYTES: usize = 160;
 
 /// The cell geometry of `n` cells fits in the machine's memory (else a size error, before
 /// anything is allocated).
-fn check_geometry_fits(function: &str, n: usize) -> Result<()> {
-    crate::memory::check_fits(
-        &format!("{function}: the geometry and bounding-volume hierarchy of {n} cells"),
+fn check_geometry_fits(function: &'static str, n: usize) -> Result<()> {
+    crate::util::memory::check_fits(
+        &format!("the geometry and bounding-volume hierarchy of {n} cells"),
         (n as f64) * GEOMETRY_BYTES as f64,
-        crate::memory::available_bytes(),
+        crate::util::memory::available_bytes(),
         "register the cells of this rank only (a parallel host), or fewer cells",
     )
+    .map_err(|e| e.in_call(function))
 }
 
 /// The per-call buffers of `compute_sources`: per rotor its evaluation, its bad-input flag,
@@ -1173,7 +1193,7 @@ fn check_summary(
     if let Some(k) = summary.non_finite {
         let cell = &disk.cells()[k];
         let i = layout.index(cell);
-        return Err(Error::Input(format!(
+        return Err(Error::input(format!(
             "the source of {} is not finite (velocity {:?}); nothing was written",
             cell_name(rotor, cell.cell, cell.slot, layout),
             &velocity[3 * i..3 * i + 3]
@@ -1213,7 +1233,7 @@ fn bad_input(
         let i = layout.pick(c, slot);
         let u = &velocity[3 * i..3 * i + 3];
         if let Some(axis) = u.iter().position(|v| !v.is_finite()) {
-            return Error::Input(format!(
+            return Error::input(format!(
                 "velocity of {} has {} component {}; nothing was written",
                 cell_name(rotor, c, slot, layout),
                 ["x", "y", "z"][axis],
@@ -1223,7 +1243,7 @@ fn bad_input(
     }
     let i = layout.index(cell);
     let rho = density.map_or(Real::NAN, |d| d[i]);
-    Error::Input(format!(
+    Error::input(format!(
         "density of {} is {rho}; it must be finite and > 0; nothing was written",
         cell_name(rotor, cell.cell, cell.slot, layout)
     ))

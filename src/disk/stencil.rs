@@ -24,43 +24,10 @@
 //! from the plane, W = `spread_cells`), so Σ_j w_ij = 1: the total force is unchanged. The
 //! implicit coefficient a_i follows the force: a_j = a_i w_ij V_i / V_j (Σ_j a_j V_j = a_i V_i).
 
-use serde::Deserialize;
-
 use crate::disk::DiskCell;
-use crate::frames::DiskFrame;
-use crate::math::{Point3, Real, Vector3};
-
-/// Where a blade element reads the host's velocity.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum VelocityAt {
-    /// At the disk cell's centre.
-    Cell,
-    /// At the disk plane: linear between the nearest cells of its column on either side (and,
-    /// without spreading, the force shared by the same cells with the same weights).
-    Plane,
-    /// Around the disk cell: linear, at its centre, between the nearest cells of its column on
-    /// either side of it (the cell itself left out), so that the blade element reads the mean
-    /// of the flow entering and leaving its force.
-    Around,
-}
-
-/// A rotor's coupling to the host flow.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Coupling {
-    /// Half-width W of the spreading kernel along the normal, in disk-cell sizes (0: each
-    /// force stays in its disk cell).
-    pub spread_cells: Real,
-    /// Where the blade elements read the velocity.
-    pub velocity: VelocityAt,
-}
-
-impl Coupling {
-    /// True if every disk cell reads and loads only itself.
-    pub fn is_cell_only(&self) -> bool {
-        self.spread_cells == 0.0 && self.velocity == VelocityAt::Cell
-    }
-}
+use crate::geometry::frames::DiskFrame;
+use crate::rotor::{Coupling, VelocityAt};
+use crate::util::math::{Point3, Real, Vector3};
 
 /// A host cell read or loaded on behalf of a disk cell.
 #[derive(Clone, Copy, Debug, PartialEq)]

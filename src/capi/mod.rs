@@ -15,9 +15,9 @@ use std::ffi::{c_char, c_int, c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 
-use crate::error::Error;
+use crate::model::output;
 use crate::model::Model;
-use crate::output;
+use crate::util::error::{Error, ErrorKind};
 
 /// Success.
 pub const VBM_OK: c_int = 0;
@@ -41,6 +41,10 @@ pub const VBM_ERR_RANGE: c_int = 8;
 pub const VBM_ERR_UTF8: c_int = 9;
 /// An internal error (a bug in vbm, caught before it crossed the boundary).
 pub const VBM_ERR_PANIC: c_int = 10;
+/// An iteration diverged or found no solution (the flap equations over a time step). Since 0.4.
+pub const VBM_ERR_DIVERGED: c_int = 11;
+/// The system refused a resource (worker threads, memory). Since 0.4.
+pub const VBM_ERR_SYSTEM: c_int = 12;
 
 /// An opaque model: rotors, the host's cells and their evaluation.
 pub struct vbm_model {
@@ -126,43 +130,47 @@ fn set_error(message: String) {
     LAST_ERROR.with(|e| *e.borrow_mut() = message);
 }
 
-/// The status of an error, by its kind (an airfoil that would not load: the kind of why).
-fn status_of(error: &Error) -> c_int {
-    match error {
-        Error::Io { .. } => VBM_ERR_IO,
-        Error::Parse { .. } | Error::Invalid { .. } => VBM_ERR_PARSE,
-        Error::Airfoil { source, .. } => status_of(source),
-        Error::Config { .. } => VBM_ERR_CONFIG,
-        Error::Input(_) | Error::Diverged(_) | Error::System(_) => VBM_ERR_INPUT,
-        Error::Size(_) => VBM_ERR_SIZE,
-        Error::Range(_) => VBM_ERR_RANGE,
-        Error::Order(_) => VBM_ERR_ORDER,
+/// The C status codes are [`ErrorKind`]'s, checked here at compile time (cbindgen needs the
+/// literals above).
+const _: () = {
+    let statuses = [
+        (VBM_ERR_NULL, ErrorKind::Null),
+        (VBM_ERR_SIZE, ErrorKind::Size),
+        (VBM_ERR_INPUT, ErrorKind::Input),
+        (VBM_ERR_CONFIG, ErrorKind::Config),
+        (VBM_ERR_IO, ErrorKind::Io),
+        (VBM_ERR_PARSE, ErrorKind::Parse),
+        (VBM_ERR_ORDER, ErrorKind::Order),
+        (VBM_ERR_RANGE, ErrorKind::Range),
+        (VBM_ERR_UTF8, ErrorKind::Utf8),
+        (VBM_ERR_PANIC, ErrorKind::Internal),
+        (VBM_ERR_DIVERGED, ErrorKind::Diverged),
+        (VBM_ERR_SYSTEM, ErrorKind::System),
+    ];
+    let mut i = 0;
+    while i < statuses.len() {
+        assert!(statuses[i].0 == statuses[i].1.status());
+        i += 1;
     }
-}
+};
 
-/// A failure of an exported function: the status and its message.
-struct Failure(c_int, String);
-
-impl From<Error> for Failure {
-    fn from(e: Error) -> Self {
-        Failure(status_of(&e), e.to_string())
-    }
-}
+/// A failure of an exported function: the library's error, or the C layer's own (a NULL
+/// pointer, a string that is not UTF-8).
+type Failure = Error;
 
 /// Runs `body` so that no panic escapes, records the message of a failure, and returns the
 /// status code. Every exported function goes through here.
-fn guard(function: &str, body: impl FnOnce() -> Result<(), Failure>) -> c_int {
+fn guard(function: &'static str, body: impl FnOnce() -> Result<(), Failure>) -> c_int {
     match catch_unwind(AssertUnwindSafe(body)) {
         Ok(Ok(())) => VBM_OK,
-        Ok(Err(Failure(code, message))) => {
-            // The Rust method's messages name it ("set_cells: …"); the C name replaces that.
-            let method = function.trim_start_matches("vbm_model_");
-            let message = message
-                .strip_prefix(method)
-                .and_then(|rest| rest.strip_prefix(": "))
-                .unwrap_or(&message);
-            set_error(format!("{function}: {message}"));
-            code
+        Ok(Err(error)) => {
+            let status = error.kind().status();
+            // A call's error names the C function that failed; others get it in front.
+            set_error(match error {
+                Error::Call(_) => error.in_call(function).to_string(),
+                other => format!("{function}: {other}"),
+            });
+            status
         }
         Err(panic) => {
             let what = panic
@@ -179,7 +187,7 @@ fn guard(function: &str, body: impl FnOnce() -> Result<(), Failure>) -> c_int {
 }
 
 fn null(what: &str) -> Failure {
-    Failure(VBM_ERR_NULL, format!("{what} is NULL"))
+    Error::new(ErrorKind::Null, format!("{what} is NULL"))
 }
 
 /// A slice of `len` values at `ptr`; NULL is accepted only when `len` is 0.
@@ -192,8 +200,8 @@ unsafe fn slice<'a, T>(ptr: *const T, len: usize, what: &str) -> Result<&'a [T],
     }
     fits_in_memory::<T>(len, what)?;
     if ptr.is_null() {
-        return Err(Failure(
-            VBM_ERR_NULL,
+        return Err(Error::new(
+            ErrorKind::Null,
             format!("{what} is NULL but {len} values were announced"),
         ));
     }
@@ -205,8 +213,8 @@ fn fits_in_memory<T>(len: usize, what: &str) -> Result<(), Failure> {
     if len <= isize::MAX as usize / std::mem::size_of::<T>().max(1) {
         Ok(())
     } else {
-        Err(Failure(
-            VBM_ERR_SIZE,
+        Err(Error::new(
+            ErrorKind::Size,
             format!("{what}: {len} values cannot exist in memory; check the count passed"),
         ))
     }
@@ -216,8 +224,8 @@ fn fits_in_memory<T>(len: usize, what: &str) -> Result<(), Failure> {
 /// overflows.
 fn values_for(n: usize, per: usize, what: &str) -> Result<usize, Failure> {
     n.checked_mul(per).ok_or_else(|| {
-        Failure(
-            VBM_ERR_SIZE,
+        Error::new(
+            ErrorKind::Size,
             format!(
                 "{what}: {per} × {n} values overflow the address space; check the count passed"
             ),
@@ -235,8 +243,8 @@ unsafe fn slice_mut<'a, T>(ptr: *mut T, len: usize, what: &str) -> Result<&'a mu
     }
     fits_in_memory::<T>(len, what)?;
     if ptr.is_null() {
-        return Err(Failure(
-            VBM_ERR_NULL,
+        return Err(Error::new(
+            ErrorKind::Null,
             format!("{what} is NULL but {len} values were announced"),
         ));
     }
@@ -253,7 +261,7 @@ unsafe fn string<'a>(ptr: *const c_char, what: &str) -> Result<&'a str, Failure>
     }
     CStr::from_ptr(ptr)
         .to_str()
-        .map_err(|e| Failure(VBM_ERR_UTF8, format!("{what} is not valid UTF-8: {e}")))
+        .map_err(|e| Error::new(ErrorKind::Utf8, format!("{what} is not valid UTF-8: {e}")))
 }
 
 /// # Safety
@@ -273,17 +281,8 @@ unsafe fn model_mut<'a>(m: *mut vbm_model) -> Result<&'a mut Model, Failure> {
 }
 
 fn rotor_index(model: &Model, rotor: usize) -> Result<usize, Failure> {
-    if rotor < model.rotor_count() {
-        Ok(rotor)
-    } else {
-        Err(Failure(
-            VBM_ERR_RANGE,
-            format!(
-                "rotor {rotor} does not exist (the model has {} rotors)",
-                model.rotor_count()
-            ),
-        ))
-    }
+    // The guard puts the C function's name on the error.
+    model.check_rotor("vbm", rotor).map(|()| rotor)
 }
 
 /// Stores a new handle for `model` in `*out` (checked non-NULL by the caller).
@@ -446,8 +445,7 @@ fn check_n(model: &Model, n: usize) -> Result<(), Failure> {
     if n == registered {
         Ok(())
     } else {
-        Err(Failure(
-            VBM_ERR_SIZE,
+        Err(Error::new(ErrorKind::Size,
             format!("n = {n} differs from the {registered} cells given to vbm_model_set_cells; call it first with the same cells"),
         ))
     }
@@ -612,8 +610,8 @@ pub unsafe extern "C" fn vbm_model_compute_sources(
     guard("vbm_model_compute_sources", || {
         let model = model_mut(m)?;
         if model.cell_count() != n && model.cell_count() > 0 {
-            return Err(Failure(
-                VBM_ERR_SIZE,
+            return Err(Error::new(
+                ErrorKind::Size,
                 format!(
                     "n = {n} differs from the {} cells given to vbm_model_set_cells",
                     model.cell_count()
@@ -661,8 +659,7 @@ pub unsafe extern "C" fn vbm_model_disk_cells(
         let model = model(m)?;
         let disk_cells = model.disk_cells();
         if n != disk_cells.len() {
-            return Err(Failure(
-                VBM_ERR_SIZE,
+            return Err(Error::new(ErrorKind::Size,
                 format!(
                     "n = {n}, but the disks hold {} cells; size the array with vbm_model_disk_cell_count",
                     disk_cells.len()
@@ -794,8 +791,7 @@ pub unsafe extern "C" fn vbm_model_rotor_state_sized(
 ) -> c_int {
     guard("vbm_model_rotor_state_sized", || {
         if size < VBM_ROTOR_STATE_SIZE_0_1 {
-            return Err(Failure(
-                VBM_ERR_SIZE,
+            return Err(Error::new(ErrorKind::Size,
                 format!(
                     "size = {size} bytes is smaller than any vbm_rotor_state ({VBM_ROTOR_STATE_SIZE_0_1} bytes in vbm 0.1); pass sizeof(vbm_rotor_state)"
                 ),
@@ -984,9 +980,7 @@ mod tests {
             message,
             "vbm_test: internal error (please report it): boom at cell 7"
         );
-        let status = guard("vbm_test", || {
-            Err(Failure(VBM_ERR_SIZE, "3 values for 2 cells".into()))
-        });
+        let status = guard("vbm_test", || Err(Error::size("3 values for 2 cells")));
         assert_eq!(status, VBM_ERR_SIZE);
         assert_eq!(
             LAST_ERROR.with(|e| e.borrow().clone()),

@@ -6,19 +6,20 @@
 //! area-weighted mean over the disk cells of the densities the host passed.
 //!
 //! With computed flapping (hinged, gimbal) Mx and My are the moments the hub transmits
-//! ([`crate::flap`]): zero for a central hinge without spring; `moment` stays Σ r × F of the
+//! ([`crate::physics::flap`]): zero for a central hinge without spring; `moment` stays Σ r × F of the
 //! applied sources. H = −F·x' and Y = F·y' are the in-plane hub forces.
 
 use std::f64::consts::{PI, TAU};
 
 use serde::Serialize;
 
-use crate::blade::Flapping;
 use crate::disk::DiskCell;
-use crate::flap::{FlapAngles, FlapMoments, HubRates};
-use crate::frames::DiskFrame;
-use crate::math::{Real, Vector3};
+use crate::geometry::frames::DiskFrame;
+use crate::physics::flap::{FlapAngles, FlapMoments};
+use crate::physics::motion::HubRates;
+use crate::rotor::blade::Flapping;
 use crate::rotor::Rotor;
+use crate::util::math::{Real, Vector3};
 
 /// Number of values in a rotor's partial sums as they cross ranks ([`PartialSums::to_array`]).
 pub const PARTIAL_SUMS: usize = 17;

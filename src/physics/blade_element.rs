@@ -11,10 +11,10 @@
 
 use crate::airfoil::{Clamped, SectionCoefficients};
 use crate::disk::DiskCell;
-use crate::math::{Real, Vector3};
+use crate::physics::motion::Controls;
+use crate::rotor::tip_loss::root_loss_factor;
 use crate::rotor::{Fluid, Loading, Rotor};
-use crate::tip_loss::root_loss_factor;
-use crate::trim::Controls;
+use crate::util::math::{Real, Vector3};
 
 /// Step in α [rad] of the finite difference for the lift slope of the implicit coefficient.
 const SLOPE_STEP: Real = 0.5 * std::f64::consts::PI / 180.0;

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::math::{Point3, Real, Rotation3, Vector3};
+use crate::util::math::{Point3, Real, Rotation3, Vector3};
 
 /// Sense of rotation of the blades about the disk normal n.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

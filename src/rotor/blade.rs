@@ -1,7 +1,7 @@
 //! Blade geometry: chord, twist and airfoil along the span, linear between stations; root
 //! (hub cut-out) and tip radius; pitch and the flapping angles (SPEC §2, §14).
 
-use crate::math::Real;
+use crate::util::math::Real;
 
 /// One tabulated blade station.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,0 +1,90 @@
+//! The blade motion of one evaluation: the angles the trim controller moves (pitch and
+//! flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
+
+use crate::geometry::frames::DiskFrame;
+use crate::rotor::blade::{Flapping, Pitch};
+use crate::util::math::{Real, Vector3};
+
+/// The blade motion of an evaluation: the angles the controller moves (blade pitch and
+/// flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Controls {
+    /// Blade pitch.
+    pub pitch: Pitch,
+    /// Flapping angles.
+    pub flapping: Flapping,
+    /// Flapping and hub rates.
+    pub rates: Rates,
+}
+
+impl Controls {
+    /// The angles as [θ0, θ1c, θ1s, β0, β1c, β1s].
+    pub(crate) fn to_array(self) -> [Real; 6] {
+        let (p, f) = (self.pitch, self.flapping);
+        [
+            p.collective,
+            p.cyclic_cos,
+            p.cyclic_sin,
+            f.coning,
+            f.cos,
+            f.sin,
+        ]
+    }
+
+    /// These controls with the angles [θ0, θ1c, θ1s, β0, β1c, β1s] `x`.
+    pub(crate) fn with_angles(self, x: [Real; 6]) -> Self {
+        Controls {
+            pitch: Pitch {
+                collective: x[0],
+                cyclic_cos: x[1],
+                cyclic_sin: x[2],
+            },
+            flapping: Flapping::from_array([x[3], x[4], x[5]]),
+            rates: self.rates,
+        }
+    }
+}
+
+/// The rates of the blade motion: the multi-blade flapping rates (time-accurate runs) and the
+/// hub's angular velocity (body rates). All zero in a steady run without body rates.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Rates {
+    /// β̇0, β̇1c, β̇1s [rad/s]: the rates of the multi-blade coordinates, so that a blade at ψ
+    /// flaps at β̇ = β̇0 + (β̇1c + Ωβ1s) cos ψ + (β̇1s − Ωβ1c) sin ψ.
+    pub flap: [Real; 3],
+    /// The hub's angular velocity in the global frame [rad/s].
+    pub hub: Vector3,
+}
+
+impl Rates {
+    /// True if the multi-blade flapping rates are all zero.
+    pub fn flap_is_zero(&self) -> bool {
+        self.flap == [0.0; 3]
+    }
+}
+
+/// The hub's angular velocity ω in a rotor's disk frame, as the flap equations see it.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct HubRates {
+    /// ω·x' [rad/s].
+    pub x: Real,
+    /// ω·y' [rad/s].
+    pub y: Real,
+    /// s ω·n [rad/s], s = ±1 the rotation sense: what the hub adds to the blades' spin Ω.
+    pub spin: Real,
+    /// The rotation sense s = ±1.
+    pub sense: Real,
+}
+
+impl HubRates {
+    /// The hub rates `omega` (global frame [rad/s]) in the disk frame `frame`.
+    pub fn new(omega: Vector3, frame: &DiskFrame) -> Self {
+        let sense = frame.sense.sign();
+        HubRates {
+            x: omega.dot(&frame.x_axis),
+            y: omega.dot(&frame.y_axis),
+            spin: sense * omega.dot(&frame.normal),
+            sense,
+        }
+    }
+}

@@ -1,4 +1,4 @@
-//! include/vbm.h is what cbindgen generates from src/capi.rs (CI fails when it drifts), and its
+//! include/vbm.h is what cbindgen generates from src/capi/mod.rs (CI fails when it drifts), and its
 //! version macros match Cargo.toml. Regenerate with `VBM_BLESS=1 cargo test --test header`.
 
 use std::path::Path;
@@ -9,10 +9,10 @@ fn header_is_current_and_versions_match() {
     let config = cbindgen::Config::from_file(root.join("cbindgen.toml")).unwrap();
     let mut generated = Vec::new();
     cbindgen::Builder::new()
-        .with_src(root.join("src/capi.rs"))
+        .with_src(root.join("src/capi/mod.rs"))
         .with_config(config)
         .generate()
-        .expect("cbindgen parses src/capi.rs")
+        .expect("cbindgen parses src/capi/mod.rs")
         .write(&mut generated);
     let generated = String::from_utf8(generated).unwrap();
     let path = root.join("include/vbm.h");

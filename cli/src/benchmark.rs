@@ -9,12 +9,12 @@ use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use crate::case_file::Case;
-use crate::flow::Coupled;
 use crate::Result;
 use vbm::airfoil::{format, Airfoil};
 use vbm::math::Real;
 use vbm::Model;
+use vbm_case::case_file::Case;
+use vbm_case::flow::Coupled;
 
 /// A small deterministic generator (xorshift64*), so every run probes the same points.
 pub struct Rng(pub u64);

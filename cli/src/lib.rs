@@ -1,15 +1,8 @@
-//! The `vbm` program's parts, on top of the `vbm` library's public API: standalone cases
-//! (`vbm run`, `vbm check`), the built-in flow solver hosting the rotors as a C host would,
-//! PNG plots, VTK output and the performance report (`vbm bench`).
+//! The `vbm` program's own parts, on top of the case runner (`vbm-case`) and the library's
+//! public API: PNG plots, the terminal progress bar and the performance report (`vbm bench`).
 
 pub mod benchmark;
-pub mod case;
-pub mod case_file;
-pub mod convergence;
-pub mod error;
-pub mod flow;
-pub mod grid_study;
-pub mod plot;
-pub mod vtk;
+pub mod png;
+pub mod terminal;
 
-pub use error::{Error, Result};
+pub use vbm_case::{Error, Result};

@@ -26,6 +26,56 @@ use serde_json::Value;
 use vbm::airfoil::format::{self, c81, xfoil, Format};
 use vbm::airfoil::post_stall::{self, PostStall};
 use vbm::airfoil::{summarize, Airfoil, Provenance};
+use vbm::ErrorKind;
+use vbm_case::Report;
+use vbm_cli::png::Png;
+use vbm_cli::terminal::Terminal;
+
+/// Why a command failed: its kind, from which the exit code comes (10 + the C status, the
+/// table in `docs/integration/errors.md`), and what to print.
+struct Failure {
+    kind: ErrorKind,
+    message: String,
+}
+
+impl From<vbm::Error> for Failure {
+    fn from(e: vbm::Error) -> Self {
+        Failure {
+            kind: e.kind(),
+            message: e.to_string(),
+        }
+    }
+}
+
+impl From<vbm_case::Error> for Failure {
+    fn from(e: vbm_case::Error) -> Self {
+        Failure {
+            kind: e.kind(),
+            message: e.to_string(),
+        }
+    }
+}
+
+/// A bad command-line value.
+impl From<String> for Failure {
+    fn from(message: String) -> Self {
+        Failure {
+            kind: ErrorKind::Input,
+            message,
+        }
+    }
+}
+
+/// What a command gives: nothing, or why it failed.
+type Outcome = Result<(), Failure>;
+
+/// The report of a run: PNG plots, and the progress bar unless `quiet`.
+fn report<'a>(terminal: &'a Terminal, quiet: bool) -> Report<'a> {
+    Report {
+        plotter: Some(&Png),
+        progress: (!quiet).then_some(terminal as &dyn vbm_case::Progress),
+    }
+}
 
 #[derive(Parser)]
 #[command(name = "vbm", version, about = "Open virtual blade model for CFD")]
@@ -178,7 +228,7 @@ fn main() -> ExitCode {
         } => grid_study(&case, output.as_deref(), &cells, quiet),
         Command::Check { config } => check(&config),
         Command::ConfigReference => {
-            say_raw!("{}", vbm_cli::case_file::reference());
+            say_raw!("{}", vbm_case::case_file::reference());
             Ok(())
         }
         Command::Bench(args) => bench(&args),
@@ -189,15 +239,19 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(message) => {
+        Err(Failure { kind, message }) => {
             eprintln!("error: {message}");
-            ExitCode::FAILURE
+            ExitCode::from(kind.exit_code())
         }
     }
 }
 
-fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), String> {
-    let summary = vbm_cli::case::run(case, output, !quiet).map_err(|e| e.to_string())?;
+fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Outcome {
+    let terminal = Terminal::default();
+    let summary = vbm_case::run(case, output, &report(&terminal, quiet))?;
+    for notice in &summary.notices {
+        eprintln!("{notice}");
+    }
     if !quiet {
         for w in &summary.warnings {
             eprintln!("warning: {w}");
@@ -216,17 +270,11 @@ fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Result<(), Strin
     Ok(())
 }
 
-fn grid_study(
-    case: &Path,
-    output: Option<&Path>,
-    cells: &[f64],
-    quiet: bool,
-) -> Result<(), String> {
-    use vbm_cli::case::output_dir;
-    use vbm_cli::case_file::Case;
-    let case = Case::from_file(case).map_err(|e| e.to_string())?;
-    let dir = output_dir(&case, output);
-    let study = vbm_cli::grid_study::run(&case, cells, &dir, !quiet).map_err(|e| e.to_string())?;
+fn grid_study(case: &Path, output: Option<&Path>, cells: &[f64], quiet: bool) -> Outcome {
+    let case = vbm_case::Case::from_file(case)?;
+    let dir = vbm_case::output_dir(&case, output);
+    let terminal = Terminal::default();
+    let study = vbm_case::grid_study::run(&case, cells, &dir, &report(&terminal, quiet))?;
     if quiet {
         return Ok(());
     }
@@ -262,7 +310,7 @@ fn grid_study(
     Ok(())
 }
 
-fn bench(args: &BenchArgs) -> Result<(), String> {
+fn bench(args: &BenchArgs) -> Outcome {
     use vbm_cli::benchmark::{self, Settings};
     let mut settings = if args.quick {
         Settings::quick(&args.root)
@@ -288,47 +336,51 @@ fn bench(args: &BenchArgs) -> Result<(), String> {
             row.time,
             row.rate
         )
-    })
-    .map_err(|e| e.to_string())?;
+    })?;
     Ok(())
 }
 
-fn grid(path: &Path) -> Result<(), String> {
-    let case = vbm_cli::case_file::Case::from_file(path).map_err(|e| e.to_string())?;
-    let flow = case.flow().map_err(|e| e.to_string())?;
-    let model =
-        vbm::Model::from_config(&case.config, &case.source, None).map_err(|e| e.to_string())?;
-    let grid = vbm_cli::flow::solver_grid(&model, flow).map_err(|e| e.to_string())?;
+fn grid(path: &Path) -> Outcome {
+    let case = vbm_case::case_file::Case::from_file(path)?;
+    let flow = case.flow()?;
+    let model = vbm::Model::from_config(&case.config, &case.source, None)?;
+    let grid = vbm_case::flow::solver_grid(&model, flow)?;
     let faces: Vec<&[f64]> = grid.axes.iter().map(|a| a.faces.as_slice()).collect();
     let json = serde_json::json!({
         "cells": grid.dims(),
-        "h": vbm_cli::flow::largest_tip_radius(&model) / flow.grid.cells_per_radius,
+        "h": vbm_case::flow::largest_tip_radius(&model) / flow.grid.cells_per_radius,
         "faces": faces,
     });
     say!("{json}");
     Ok(())
 }
 
-fn check(path: &Path) -> Result<(), String> {
-    let case = vbm_cli::case_file::Case::from_file(path).map_err(|e| e.to_string())?;
-    let text = vbm_cli::case::describe(&case).map_err(|e| e.to_string())?;
+fn check(path: &Path) -> Outcome {
+    let case = vbm_case::case_file::Case::from_file(path)?;
+    let text = vbm_case::describe(&case)?;
     say_raw!("{text}");
     say!("{}: OK", path.display());
     Ok(())
 }
 
-fn show(files: &[PathBuf], format: Option<Format>) -> Result<(), String> {
-    let mut failures = Vec::new();
+fn show(files: &[PathBuf], format: Option<Format>) -> Outcome {
+    let mut failures: Vec<vbm::Error> = Vec::new();
     for file in files {
         match format::load(file, format) {
             Ok(airfoil) => print_airfoil(file, &airfoil),
-            Err(e) => failures.push(e.to_string()),
+            Err(e) => failures.push(e),
         }
     }
-    if failures.is_empty() {
-        Ok(())
-    } else {
-        Err(failures.join("\nerror: "))
+    match failures.first() {
+        None => Ok(()),
+        Some(first) => Err(Failure {
+            kind: first.kind(),
+            message: failures
+                .iter()
+                .map(|e| e.to_string())
+                .collect::<Vec<_>>()
+                .join("\nerror: "),
+        }),
     }
 }
 
@@ -386,8 +438,8 @@ fn print_airfoil(file: &Path, airfoil: &Airfoil) {
     }
 }
 
-fn convert(args: &ConvertArgs) -> Result<(), String> {
-    let mut airfoil = format::load(&args.input, args.from).map_err(|e| e.to_string())?;
+fn convert(args: &ConvertArgs) -> Outcome {
+    let mut airfoil = format::load(&args.input, args.from)?;
     if args.extend {
         let model = PostStall {
             cd_max: args.cd_max,
@@ -406,7 +458,7 @@ fn convert(args: &ConvertArgs) -> Result<(), String> {
         reynolds: args.reynolds,
         alpha_deg,
     };
-    format::save(&airfoil, &args.output, to, &options).map_err(|e| e.to_string())?;
+    format::save(&airfoil, &args.output, to, &options)?;
     say!("wrote {} ({to})", args.output.display());
     Ok(())
 }
@@ -439,14 +491,11 @@ fn parse_range(text: &str) -> Result<(f64, f64, f64), String> {
     }
 }
 
-fn build(args: &BuildArgs) -> Result<(), String> {
+fn build(args: &BuildArgs) -> Outcome {
     let mut polars = Vec::new();
     for path in &args.polars {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        polars.push((
-            path.clone(),
-            xfoil::read_polar(&text, path).map_err(|e| e.to_string())?,
-        ));
+        let text = std::fs::read_to_string(path).map_err(|e| vbm::Error::io(path, e))?;
+        polars.push((path.clone(), xfoil::read_polar(&text, path)?));
     }
     let mut provenance = Provenance {
         generator: args.generator.clone(),
@@ -474,7 +523,7 @@ fn build(args: &BuildArgs) -> Result<(), String> {
         }),
         provenance,
     };
-    let (airfoil, report) = xfoil::assemble(&polars, &assembly).map_err(|e| e.to_string())?;
+    let (airfoil, report) = xfoil::assemble(&polars, &assembly)?;
     for (label, list) in [
         ("not converged", &report.not_converged),
         ("locally supersonic", &report.supersonic),
@@ -494,8 +543,7 @@ fn build(args: &BuildArgs) -> Result<(), String> {
         &args.output,
         Format::Vbm,
         &c81::WriteOptions::default(),
-    )
-    .map_err(|e| e.to_string())?;
+    )?;
     say!("wrote {}", args.output.display());
     Ok(())
 }

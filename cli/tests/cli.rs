@@ -68,7 +68,7 @@ fn assert_png(path: &Path) {
     let info = reader.info();
     assert_eq!(
         (info.width, info.height),
-        vbm_cli::plot::PLOT_SIZE,
+        vbm_cli::png::PLOT_SIZE,
         "{}",
         path.display()
     );
@@ -365,9 +365,9 @@ fn grid_prints_the_solver_grid() {
         String::from_utf8_lossy(&output.stderr)
     );
     let printed: Value = serde_json::from_slice(&output.stdout).unwrap();
-    let case = vbm_cli::case_file::Case::from_file(&case).unwrap();
+    let case = vbm_case::case_file::Case::from_file(&case).unwrap();
     let model = vbm::Model::from_config(&case.config, &case.source, Some(1)).unwrap();
-    let run = vbm_cli::flow::Coupled::new(model, case.flow().unwrap()).unwrap();
+    let run = vbm_case::flow::Coupled::new(model, case.flow().unwrap()).unwrap();
     let grid = &run.solver().grid;
     assert_eq!(printed["cells"], serde_json::json!(grid.dims()));
     for (a, axis) in grid.axes.iter().enumerate() {

@@ -1,5 +1,5 @@
 //! `vbm._vbm`: the Python extension of vbm, a thin layer over the library's public API (and
-//! the `vbm-cli` case runner). Arrays arrive flat, float64 and C-contiguous (the Python package
+//! the `vbm-case` case runner). Arrays arrive flat, float64 and C-contiguous (the Python package
 //! `vbm` checks shapes and converts); every long call releases the GIL; every vbm error becomes
 //! the exception class of its kind from `vbm.errors`, with vbm's message.
 
@@ -14,41 +14,33 @@ use vbm::config::Source;
 use vbm::rotor::{Flapping, Pitch};
 use vbm::Model as RustModel;
 
-/// A vbm error as the `vbm.errors` exception of its kind.
+/// A vbm error as the `vbm.errors` exception of its kind ([`vbm::ErrorKind::exception`]),
+/// with the host cell it is in as the exception's `cell` where known.
 fn raise(py: Python<'_>, error: &vbm::Error) -> PyErr {
-    let kind = match error {
-        vbm::Error::Io { .. } => "IoError",
-        vbm::Error::Parse { .. } | vbm::Error::Invalid { .. } => "ParseError",
-        vbm::Error::Config { .. } | vbm::Error::Airfoil { .. } => "ConfigError",
-        vbm::Error::Input(_) => "InputError",
-        vbm::Error::Size(_) => "SizeError",
-        vbm::Error::Range(_) => "RangeError",
-        vbm::Error::Order(_) => "OrderError",
-        vbm::Error::Diverged(_) => "DivergedError",
-        vbm::Error::System(_) => "SystemError",
-    };
-    exception(py, kind, error.to_string())
+    let cell = error.call_error().and_then(|c| c.cell);
+    exception(py, error.kind().exception(), error.to_string(), cell)
 }
 
-/// The exception `kind` of `vbm.errors` carrying `message`.
-fn exception(py: Python<'_>, kind: &str, message: String) -> PyErr {
+/// The exception `class` of `vbm.errors` carrying `message` (and `cell`, if any).
+fn exception(py: Python<'_>, class: &str, message: String, cell: Option<usize>) -> PyErr {
     match py
         .import("vbm.errors")
-        .and_then(|m| m.getattr(kind))
+        .and_then(|m| m.getattr(class))
         .and_then(|class| class.call1((message.clone(),)))
     {
-        Ok(instance) => PyErr::from_value(instance),
+        Ok(instance) => {
+            let _ = instance.setattr("cell", cell);
+            PyErr::from_value(instance)
+        }
         Err(_) => PyRuntimeError::new_err(message),
     }
 }
 
 /// An error of the case runner as a `vbm.errors` exception.
-fn raise_run(py: Python<'_>, error: &vbm_cli::Error) -> PyErr {
+fn raise_run(py: Python<'_>, error: &vbm_case::Error) -> PyErr {
     match error {
-        vbm_cli::Error::Model(e) => raise(py, e),
-        vbm_cli::Error::Case(m) => exception(py, "ConfigError", m.clone()),
-        vbm_cli::Error::Diverged(m) => exception(py, "DivergedError", m.clone()),
-        other => exception(py, "IoError", other.to_string()),
+        vbm_case::Error::Model(e) => raise(py, e),
+        other => exception(py, other.kind().exception(), other.to_string(), None),
     }
 }
 
@@ -329,7 +321,7 @@ impl Model {
 
     /// Rotor `index`'s state as JSON text (the Python layer makes a dataclass of it).
     fn rotor_state(&self, py: Python<'_>, index: usize) -> PyResult<String> {
-        let s = self.rotor(py, index, |m| m.rotor_state(index))?;
+        let s = self.rotor(py, ("rotor_state", index), |m| m.rotor_state(index))?;
         let deg = |r: f64| r.to_degrees();
         let state = serde_json::json!({
             "name": s.name,
@@ -357,46 +349,13 @@ impl Model {
         py: Python<'py>,
         index: usize,
     ) -> PyResult<(Vec<&'static str>, Bound<'py, PyArray2<f64>>)> {
-        let records = self.rotor(py, index, |m| m.records(index))?;
+        let records = self.rotor(py, ("records", index), |m| m.records(index))?;
+        let columns = &vbm::physics::DISK_RECORD_COLUMNS;
         let rows: Vec<Vec<f64>> = records
             .iter()
-            .map(|r| {
-                vec![
-                    r.cell as f64,
-                    r.r,
-                    r.psi,
-                    r.pitch,
-                    r.alpha,
-                    r.phi,
-                    r.mach,
-                    r.reynolds,
-                    r.cl,
-                    r.cd,
-                    r.loss_factor,
-                    r.dt,
-                    r.dq,
-                    r.area,
-                    r.share,
-                ]
-            })
+            .map(|r| columns.iter().map(|c| (c.value)(r)).collect())
             .collect();
-        let names = vec![
-            "cell",
-            "r",
-            "psi",
-            "pitch",
-            "alpha",
-            "phi",
-            "mach",
-            "reynolds",
-            "cl",
-            "cd",
-            "loss_factor",
-            "dt",
-            "dq",
-            "area",
-            "share",
-        ];
+        let names: Vec<&'static str> = columns.iter().map(|c| c.name).collect();
         Ok((names.clone(), table(py, &rows, names.len())?))
     }
 
@@ -406,7 +365,7 @@ impl Model {
         py: Python<'py>,
         index: usize,
     ) -> PyResult<(Vec<&'static str>, Bound<'py, PyArray2<f64>>)> {
-        let history = self.rotor(py, index, |m| m.trim_history(index))?;
+        let history = self.rotor(py, ("trim_history", index), |m| m.trim_history(index))?;
         let rows: Vec<Vec<f64>> = history
             .iter()
             .map(|t| {
@@ -449,7 +408,7 @@ impl Model {
         py: Python<'py>,
         index: usize,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let forces = self.rotor(py, index, |m| m.cell_forces(index))?;
+        let forces = self.rotor(py, ("cell_forces", index), |m| m.cell_forces(index))?;
         let rows: Vec<Vec<f64>> = forces.iter().map(|f| vec![f.x, f.y, f.z]).collect();
         table(py, &rows, 3)
     }
@@ -475,21 +434,17 @@ impl Model {
 }
 
 impl Model {
-    /// Rotor `index`'s part `f`, or a RangeError naming the rotors.
+    /// Rotor `index`'s part `f`, or the model's range error of `call`.
     fn rotor<'a, T>(
         &'a self,
         py: Python<'_>,
-        index: usize,
+        (call, index): (&'static str, usize),
         f: impl FnOnce(&'a RustModel) -> Option<T>,
     ) -> PyResult<T> {
-        let count = self.inner.rotor_count();
-        f(&self.inner).ok_or_else(|| {
-            exception(
-                py,
-                "RangeError",
-                format!("rotor {index} does not exist (there are {count})"),
-            )
-        })
+        self.inner
+            .check_rotor(call, index)
+            .map_err(|e| raise(py, &e))?;
+        Ok(f(&self.inner).expect("the rotor exists"))
     }
 
     /// Evaluates into new arrays of `n` entries with the GIL released.
@@ -619,10 +574,10 @@ fn run_case(
     output: Option<PathBuf>,
     progress: bool,
 ) -> PyResult<(String, String)> {
-    let result = py.detach(|| -> vbm_cli::Result<(String, PathBuf)> {
+    let result = py.detach(|| -> vbm_case::Result<(String, PathBuf)> {
         let case = match (&path, &text) {
-            (Some(path), _) => vbm_cli::case_file::Case::from_file(path)?,
-            (None, Some(text)) => vbm_cli::case_file::Case::parse(
+            (Some(path), _) => vbm_case::Case::from_file(path)?,
+            (None, Some(text)) => vbm_case::Case::parse(
                 text,
                 Source {
                     origin: "<dict>".into(),
@@ -630,19 +585,63 @@ fn run_case(
                 },
             )?,
             (None, None) => {
-                return Err(vbm_cli::Error::Case(
+                return Err(vbm_case::Error::Case(
                     "run: give a case file or a case".into(),
                 ))
             }
         };
-        let dir = vbm_cli::case::output_dir(&case, output.as_deref());
-        let summary = vbm_cli::case::run_case(&case, &dir, progress)?;
+        let dir = vbm_case::output_dir(&case, output.as_deref());
+        let report = vbm_case::Report {
+            plotter: None,
+            progress: progress.then_some(&Stderr as &dyn vbm_case::Progress),
+        };
+        let summary = vbm_case::run_case(&case, &dir, &report)?;
         let json =
-            serde_json::to_string(&summary).map_err(|e| vbm_cli::Error::Case(e.to_string()))?;
+            serde_json::to_string(&summary).map_err(|e| vbm_case::Error::Case(e.to_string()))?;
         Ok((json, dir))
     });
     let (summary, dir) = result.map_err(|e| raise_run(py, &e))?;
     Ok((summary, display(&dir)))
+}
+
+/// A run's progress as lines on standard error: the start, every tenth of the iterations and
+/// the notes.
+struct Stderr;
+
+/// The iterations of the run in progress, for the tenths.
+static TOTAL: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+impl vbm_case::Progress for Stderr {
+    fn start(&self, total: u64) {
+        TOTAL.store(total, std::sync::atomic::Ordering::Relaxed);
+        eprintln!("vbm: up to {total} iterations");
+    }
+
+    fn update(&self, position: u64, message: &str) {
+        let tenth = (TOTAL.load(std::sync::atomic::Ordering::Relaxed) / 10).max(1);
+        if position % tenth == 0 {
+            eprintln!("vbm: iteration {position}: {message}");
+        }
+    }
+
+    fn note(&self, message: &str) {
+        eprintln!("vbm: {message}");
+    }
+
+    fn finish(&self) {}
+}
+
+/// Every vbm error kind with its C status, its name in `vbm.h`, the `vbm.errors` class and the
+/// `vbm` program's exit code (the one list they all come from).
+#[pyfunction]
+fn error_kinds() -> Vec<(String, i32, &'static str, &'static str, u8)> {
+    vbm::ErrorKind::ALL
+        .iter()
+        .map(|k| {
+            let kind = format!("{:?}", k.kind).to_lowercase();
+            (kind, k.status, k.status_name, k.exception, k.exit_code)
+        })
+        .collect()
 }
 
 fn display(path: &Path) -> String {
@@ -661,5 +660,6 @@ fn _vbm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Airfoil>()?;
     m.add_function(wrap_pyfunction!(run_case, m)?)?;
     m.add_function(wrap_pyfunction!(version, m)?)?;
+    m.add_function(wrap_pyfunction!(error_kinds, m)?)?;
     Ok(())
 }

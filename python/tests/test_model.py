@@ -114,10 +114,10 @@ def test_vbm_errors_are_exceptions_with_the_key_the_line_the_file_or_the_cell(tm
     text = json.dumps({"rotors": [], "rotorz": 1})
     with pytest.raises(vbm.ConfigError, match="unknown field `rotorz`"):
         vbm.Model.from_json(text)
-    # An airfoil file that is not there: the key and the path.
+    # An airfoil file that is not there: the key and the path (an I/O error, as in C).
     config = json.loads(HOST_ROTOR.read_text())
     config["rotors"][0]["airfoils"]["naca0012"] = "no/such/file.json"
-    with pytest.raises(vbm.ConfigError, match=r"rotors\[0\].airfoils.naca0012.*no/such/file.json"):
+    with pytest.raises(vbm.IoError, match=r"rotors\[0\].airfoils.naca0012.*no/such/file.json"):
         vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
     # A malformed airfoil table: the file and the line.
     bad = tmp_path / "bad.dat"
@@ -159,7 +159,9 @@ def test_records_sum_to_the_rotor_thrust_and_the_sparse_path_gives_the_same_bits
     model = dense_model
     state = model.rotor_state(0)
     records = model.records(0)
-    assert records.dtype.names[:3] == ("cell", "r", "psi")
+    # The columns of disk_loading.csv, in its order and units, then the cell and its share.
+    assert records.dtype.names[:3] == ("r", "psi_deg", "alpha_deg")
+    assert records.dtype.names[-2:] == ("cell", "share")
     # dT' (along the flapped blade normal) × the cell's share, summed over the cells: the
     # thrust, to the coning's cos β (β0 = 1.4°: 3e-4) and its radial tilt of the normal.
     cos_beta = np.cos(np.radians(state.flapping_deg[0]))
@@ -295,3 +297,13 @@ def test_a_floating_disk_on_polyhedra_or_boxes_covers_the_annulus_exactly():
         assert not model.warnings
         areas.append(model.rotor_state(0).loads["disk_area"])
     assert abs(areas[0] - annulus) < 1e-9 * annulus and abs(areas[1] - annulus) < 1e-9 * annulus, areas
+
+
+def test_every_error_kind_has_its_exception_class_and_the_c_status_of_the_header():
+    header = (ROOT / "include" / "vbm.h").read_text()
+    kinds = vbm._vbm.error_kinds()
+    assert [k[1] for k in kinds] == list(range(1, len(kinds) + 1))
+    for kind, status, status_name, exception, exit_code in kinds:
+        assert f"#define {status_name} {status}\n" in header, status_name
+        assert issubclass(getattr(vbm.errors, exception), vbm.VbmError), (kind, exception)
+        assert exit_code == 10 + status

@@ -343,9 +343,10 @@ class Model:
         )
 
     def records(self, index: int) -> np.ndarray:
-        """Rotor `index`'s blade-element state per disk cell, a structured array with fields
-        cell, r [m], psi, pitch, alpha, phi [rad], mach, reynolds, cl, cd, loss_factor,
-        dt, dq [N/m per blade], area [m²], share [m]."""
+        """Rotor `index`'s blade-element state per disk cell, a structured array with the
+        columns of ``disk_loading.csv`` in its order and units: r [m], psi_deg, alpha_deg,
+        phi_deg [deg], mach, reynolds, cl, cd, loss_factor, dt, dq [N/m per blade], area [m²],
+        pitch_deg [deg]; then cell (the host cell) and share [m] (N_b·ΔS/(2πr))."""
         names, rows = self._m.records(index)
         return _structured(names, rows, ("cell",))
 

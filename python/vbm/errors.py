@@ -1,5 +1,7 @@
 """The exceptions vbm raises. Each carries vbm's own message: the file and line, the
-configuration key, the cell or the value that was wrong, and what to do about it."""
+configuration key, the cell or the value that was wrong, and what to do about it; an error
+in one host cell also carries it as ``cell``. The class of each error kind comes from the
+library's one list of kinds (``vbm._vbm.error_kinds()``), as the C status codes do."""
 
 
 class VbmError(Exception):
@@ -38,6 +40,10 @@ class DivergedError(VbmError, ArithmeticError):
     """An iteration diverged (inflow, flap equations in a time step, the flow solver)."""
 
 
+class InternalError(VbmError, RuntimeError):
+    """A bug in vbm, caught before it crossed into Python: please report it."""
+
+
 class SystemError(VbmError, RuntimeError):  # noqa: A001 - vbm's own kind, not the builtin
     """The system refused (threads, memory)."""
 
@@ -52,5 +58,6 @@ __all__ = [
     "OrderError",
     "RangeError",
     "DivergedError",
+    "InternalError",
     "SystemError",
 ]

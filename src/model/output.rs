@@ -4,27 +4,9 @@
 
 use std::path::Path;
 
-use crate::physics::blade_element::DiskRecord;
+use crate::physics::record::{DiskRecord, RecordColumn, DISK_RECORD_COLUMNS};
 use crate::physics::trim::TrimRecord;
 use crate::util::error::{Error, Result};
-
-/// Header of the disk-loading CSV.
-pub const DISK_LOADING_HEADER: [&str; 14] = [
-    "rotor",
-    "r",
-    "psi_deg",
-    "alpha_deg",
-    "phi_deg",
-    "mach",
-    "reynolds",
-    "cl",
-    "cd",
-    "loss_factor",
-    "dt",
-    "dq",
-    "area",
-    "pitch_deg",
-];
 
 /// Header of the trim-history CSV.
 pub const TRIM_HISTORY_HEADER: [&str; 14] = [
@@ -44,33 +26,29 @@ pub const TRIM_HISTORY_HEADER: [&str; 14] = [
     "status",
 ];
 
-/// Writes disk-loading rows (rotor name, record) as CSV: r \[m], ψ, α, φ \[deg], Mach, Re, Cl,
-/// Cd, loss factor, dT' and dQ' [N/m per blade], ΔS \[m²], effective pitch θ \[deg].
+/// The disk-loading CSV's header: `rotor`, then the record columns that the CSV holds.
+pub fn disk_loading_header() -> Vec<&'static str> {
+    std::iter::once("rotor")
+        .chain(csv_columns().map(|c| c.name))
+        .collect()
+}
+
+fn csv_columns() -> impl Iterator<Item = &'static RecordColumn> {
+    DISK_RECORD_COLUMNS.iter().filter(|c| c.in_csv)
+}
+
+/// Writes disk-loading rows (rotor name, record) as CSV, one column per
+/// [`DISK_RECORD_COLUMNS`] entry that the CSV holds.
 pub fn write_disk_loading_csv<'a>(
     path: &Path,
     rows: impl IntoIterator<Item = (&'a str, &'a DiskRecord)>,
 ) -> Result<()> {
     write_csv(
         path,
-        &DISK_LOADING_HEADER,
+        &disk_loading_header(),
         rows.into_iter().map(|(rotor, r)| {
-            let values = [
-                r.r,
-                r.psi.to_degrees(),
-                r.alpha.to_degrees(),
-                r.phi.to_degrees(),
-                r.mach,
-                r.reynolds,
-                r.cl,
-                r.cd,
-                r.loss_factor,
-                r.dt,
-                r.dq,
-                r.area,
-                r.pitch.to_degrees(),
-            ];
             std::iter::once(rotor.to_string())
-                .chain(values.iter().map(|v| v.to_string()))
+                .chain(csv_columns().map(|c| (c.value)(r).to_string()))
                 .collect()
         }),
     )

@@ -12,6 +12,7 @@
 use crate::airfoil::{Clamped, SectionCoefficients};
 use crate::disk::DiskCell;
 use crate::physics::motion::Controls;
+use crate::physics::record::DiskRecord;
 use crate::rotor::tip_loss::root_loss_factor;
 use crate::rotor::{Fluid, Loading, Rotor};
 use crate::util::math::{Real, Vector3};
@@ -30,42 +31,6 @@ pub struct CellResult {
     pub record: DiskRecord,
     /// Inputs clamped in the airfoil lookups.
     pub clamped: Clamped,
-}
-
-/// The blade-element state of a disk cell (SPEC §3), for disk-loading output.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct DiskRecord {
-    /// Host cell index.
-    pub cell: usize,
-    /// Radius \[m].
-    pub r: Real,
-    /// Azimuth \[rad].
-    pub psi: Real,
-    /// Effective blade pitch θ(r, ψ) \[rad]: collective, twist, cyclic and pitch–flap coupling.
-    pub pitch: Real,
-    /// Angle of attack \[rad].
-    pub alpha: Real,
-    /// Inflow angle φ \[rad].
-    pub phi: Real,
-    /// Mach number.
-    pub mach: Real,
-    /// Reynolds number.
-    pub reynolds: Real,
-    /// Lift coefficient after the loss factor.
-    pub cl: Real,
-    /// Drag coefficient after the loss factor and the floor.
-    pub cd: Real,
-    /// Tip (and root) loss factor F.
-    pub loss_factor: Real,
-    /// Thrust force per unit span of one blade [N/m].
-    pub dt: Real,
-    /// In-plane (drag) force per unit span of one blade [N/m].
-    pub dq: Real,
-    /// Disk area of the cell \[m²].
-    pub area: Real,
-    /// The cell's share of the rotor, N_b·ΔS/(2πr) \[m]: the cell's thrust is `dt · share`, its
-    /// torque `dq · r · share` ([`crate::disk::disk_area_share`]).
-    pub share: Real,
 }
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and

@@ -8,10 +8,12 @@ pub mod flap;
 pub mod flap_dynamics;
 pub mod loads;
 pub mod motion;
+pub mod record;
 pub mod trim;
 
-pub use blade_element::{CellResult, DiskRecord};
+pub use blade_element::CellResult;
 pub use flap::{FlapAngles, FlapMoments, FLAP_LIMIT};
 pub use loads::{PropellerCoefficients, RotorLoads};
 pub use motion::{Controls, HubRates, Rates};
+pub use record::{DiskRecord, RecordColumn, DISK_RECORD_COLUMNS};
 pub use trim::{Trim, TrimRecord, TrimStatus};

@@ -1,6 +1,7 @@
-//! PNG plots of a run: a colour map of values over a rotor disk and line charts (radial
-//! distributions, convergence histories). The font (DejaVu Sans) is compiled in, so plots
-//! render on machines without system fonts.
+//! PNG plots of a run, drawn with plotters: a colour map of values over a rotor disk and line
+//! charts (radial distributions, convergence histories). The font (DejaVu Sans) is compiled
+//! in, so plots render on machines without system fonts. [`Png`] is the case runner's
+//! [`Plotter`].
 
 use std::path::Path;
 use std::sync::OnceLock;
@@ -8,8 +9,34 @@ use std::sync::OnceLock;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
-use crate::error::{Error, Result};
 use vbm::math::Real;
+use vbm_case::report::{DiskMap, LineChart, Plotter, Series, TiltMarker};
+use vbm_case::{Error, Result};
+
+/// The PNG plotter of the `vbm` program.
+pub struct Png;
+
+impl Plotter for Png {
+    fn extension(&self) -> &str {
+        "png"
+    }
+
+    fn line_chart(&self, path: &Path, chart: &LineChart) -> Result<()> {
+        let LineChart {
+            title,
+            x_label,
+            y_label,
+            series,
+            log_y,
+        } = *chart;
+        line_chart(path, title, x_label, y_label, series, log_y)
+    }
+
+    fn disk_map(&self, path: &Path, map: &DiskMap) -> Result<()> {
+        let size = (map.radius, map.marker);
+        disk_map(path, map.title, map.quantity, map.points, size, map.tilt)
+    }
+}
 
 /// Size of every plot [pixels].
 pub const PLOT_SIZE: (u32, u32) = (900, 700);
@@ -51,14 +78,8 @@ fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
-/// One curve of a line chart.
-pub struct Series {
-    pub name: String,
-    pub points: Vec<(Real, Real)>,
-}
-
 /// A line chart of `series`; `log_y` plots |y| on a logarithmic axis (zeros left out).
-pub fn line_chart(
+fn line_chart(
     path: &Path,
     title: &str,
     x_label: &str,
@@ -165,19 +186,10 @@ fn drawable(&(x, y): &(Real, Real), log_y: bool) -> bool {
     x.is_finite() && y.is_finite() && (!log_y || y.abs() > 0.0)
 }
 
-/// The tip-path plane's tilt drawn on a disk map: a line from the hub to the disk edge toward
-/// the blade's highest point (x′, y′ of a unit vector), and a label in the top-left corner.
-pub struct TiltMarker {
-    /// Direction of the highest point in the map's (x′, y′).
-    pub direction: (Real, Real),
-    /// Text at the line's end, e.g. "tip-path plane up 2.10°".
-    pub label: String,
-}
-
 /// A colour map of `values` at disk points (x′, y′) [m] (x′ toward ψ = 0) of a disk of radius
 /// `radius`, drawn as squares of side `marker` [m], with a colour bar and, if given, the
 /// tip-path plane's tilt.
-pub fn disk_map(
+fn disk_map(
     path: &Path,
     title: &str,
     quantity: &str,

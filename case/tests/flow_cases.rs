@@ -9,8 +9,8 @@ use std::path::Path;
 use serde_json::{json, Value};
 use vbm::config::Source;
 use vbm::model::Model;
-use vbm_cli::case_file::Case;
-use vbm_cli::flow::Coupled;
+use vbm_case::case_file::Case;
+use vbm_case::flow::Coupled;
 
 fn coupled(case: &Value) -> Coupled {
     let text = serde_json::to_string_pretty(case).unwrap();
@@ -146,7 +146,7 @@ fn propeller_thrust_on_the_flow_solver_agrees_with_bemt() {
     bemt_case["output"] = json!({"dir": dir.join("out").to_string_lossy()});
     let path = dir.join("propeller_bemt.json");
     std::fs::write(&path, serde_json::to_string_pretty(&bemt_case).unwrap()).unwrap();
-    let bemt = vbm_cli::case::run(&path, None, false).unwrap();
+    let bemt = vbm_case::run(&path, None, &vbm_case::Report::NONE).unwrap();
     let (t_bemt, q_bemt) = (bemt.rotors[0].thrust, bemt.rotors[0].torque);
     println!(
         "CFD T {:.2} N Q {:.3} N·m; BEMT T {t_bemt:.2} N Q {q_bemt:.3} N·m",

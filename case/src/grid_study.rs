@@ -9,15 +9,15 @@
 //! f_ext = (r₂₁ᵖ f₁ − f₂)/(r₂₁ᵖ − 1) and GCI = 1.25 |(f₁ − f₂)/f₁| / (r₂₁ᵖ − 1). Values that
 //! oscillate (s < 0) are flagged and get the conservative GCI 1.25 (max − min)/|f₁|.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::Serialize;
 use vbm::math::Real;
 
-use crate::case::{run_case, RotorSummary};
 use crate::case_file::{Case, FlowModel};
 use crate::error::{Error, Result};
-use crate::plot::{self, Series};
+use crate::report::{LineChart, Report, Series};
+use crate::runner::{run_case, RotorSummary};
 
 /// The Richardson estimate of one quantity from its values on the three finest grids.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -146,7 +146,7 @@ pub fn run(
     case: &Case,
     cells_per_radius: &[Real],
     dir: &Path,
-    progress: bool,
+    report: &Report,
 ) -> Result<GridStudy> {
     let flow = case.flow()?;
     if flow.model != FlowModel::Cfd {
@@ -175,13 +175,13 @@ pub fn run(
             flow.grid.cells_per_radius = cells;
         }
         let grid_dir = dir.join(format!("grid_{cells}"));
-        if progress {
-            eprintln!(
+        report.note(|| {
+            format!(
                 "grid study: {cells} cells per radius → {}",
                 grid_dir.display()
-            );
-        }
-        let summary = run_case(&grid_case, &grid_dir, progress)?;
+            )
+        });
+        let summary = run_case(&grid_case, &grid_dir, report)?;
         grids.push(GridRun {
             cells_per_radius: cells,
             h: radius / cells,
@@ -222,15 +222,15 @@ pub fn run(
     let text = serde_json::to_string_pretty(&study).expect("serialisable");
     std::fs::write(&json, text + "\n").map_err(|e| Error::io(&json, e))?;
     study.files.push(json.display().to_string());
-    let png = dir.join("grid_study.png");
-    plot_study(&study, &png)?;
-    study.files.push(png.display().to_string());
+    if let Some(png) = plot_study(&study, dir, report)? {
+        study.files.push(png.display().to_string());
+    }
     Ok(study)
 }
 
 /// CT of every rotor against h, with the Richardson fit f_ext + C hᵖ through the finest grid
 /// where CT converges monotonically.
-fn plot_study(study: &GridStudy, path: &Path) -> Result<()> {
+fn plot_study(study: &GridStudy, dir: &Path, report: &Report) -> Result<Option<PathBuf>> {
     let h: Vec<Real> = study.grids.iter().map(|g| g.h).collect();
     let mut series = Vec::new();
     for rotor in &study.rotors {
@@ -262,14 +262,14 @@ fn plot_study(study: &GridStudy, path: &Path) -> Result<()> {
             });
         }
     }
-    plot::line_chart(
-        path,
-        "Grid convergence",
-        "cell size h [m]",
-        "CT",
-        &series,
-        false,
-    )
+    let chart = LineChart {
+        title: "Grid convergence",
+        x_label: "cell size h [m]",
+        y_label: "CT",
+        series: &series,
+        log_y: false,
+    };
+    report.line_chart(dir, "grid_study", &chart)
 }
 
 #[cfg(test)]

@@ -1,12 +1,16 @@
-//! Errors of the program: the library's, and those of what only the program does (a case that
-//! cannot run, the built-in solver diverging, writing plots and VTK files).
+//! Errors of the case runner: the library's, and those of what only the runner does (a case
+//! that cannot run, the built-in solver diverging, writing its files and plots). Each has an
+//! [`ErrorKind`] from the library's one list, so the program's exit code and the Python
+//! exception class come from the same place as the C status.
 
 use std::path::{Path, PathBuf};
 
-/// Result with the program's [`Error`].
+use vbm::ErrorKind;
+
+/// Result with the case runner's [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
-/// Everything that can stop a run of the program, with what to do about it.
+/// Everything that can stop a run, with what to do about it.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// An error of the vbm library (configuration, airfoil files, cells, sources).
@@ -31,7 +35,7 @@ pub enum Error {
     /// A plot could not be drawn (the font, the drawing backend).
     #[error("{}: plot: {message}", path.display())]
     Plot {
-        /// The PNG file.
+        /// The image file.
         path: PathBuf,
         /// What went wrong.
         message: String,
@@ -44,6 +48,17 @@ impl Error {
         Error::Io {
             path: path.to_path_buf(),
             source,
+        }
+    }
+
+    /// What kind of problem this is: a case that cannot run is a configuration problem, a plot
+    /// that cannot be drawn an output problem.
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Error::Model(e) => e.kind(),
+            Error::Case(_) => ErrorKind::Config,
+            Error::Diverged(_) => ErrorKind::Diverged,
+            Error::Io { .. } | Error::Plot { .. } => ErrorKind::Io,
         }
     }
 }

@@ -10,9 +10,32 @@ use vbm::math::Real;
 
 /// A named cell or point field: 1 (scalar) or 3 (vector) values per item.
 pub struct Field<'a> {
+    /// Field name.
     pub name: &'a str,
+    /// Values per point or cell (1 or 3).
     pub components: usize,
+    /// The values, interleaved.
     pub values: &'a [Real],
+}
+
+impl<'a> Field<'a> {
+    /// One value per point or cell.
+    pub fn scalar(name: &'a str, values: &'a [Real]) -> Self {
+        Field {
+            name,
+            components: 1,
+            values,
+        }
+    }
+
+    /// Three interleaved values per point or cell.
+    pub fn vector(name: &'a str, values: &'a [Real]) -> Self {
+        Field {
+            name,
+            components: 3,
+            values,
+        }
+    }
 }
 
 fn binary_block(out: &mut Vec<u8>, values: impl Iterator<Item = Real>) {

@@ -11,11 +11,11 @@ use counting_alloc::per_call;
 fn flow_iterations_do_not_allocate_per_cell() {
     let path = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
         .join("examples/hover.json");
-    let case = vbm_cli::case_file::Case::from_file(&path).unwrap();
+    let case = vbm_case::case_file::Case::from_file(&path).unwrap();
     let mut flow = case.flow().unwrap().clone();
     flow.grid.cells_per_radius = 3.0;
     let model = vbm::Model::from_config(&case.config, &case.source, None).unwrap();
-    let mut run = vbm_cli::flow::Coupled::new(model, &flow).unwrap();
+    let mut run = vbm_case::flow::Coupled::new(model, &flow).unwrap();
     let cells = run.solver().grid.cell_count();
     let rate = per_call(50, || {
         run.iterate().unwrap();

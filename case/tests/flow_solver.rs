@@ -1,7 +1,7 @@
 //! The built-in flow solver on its own: a uniform free stream stays uniform (the rotor cases
 //! on the solver are in `flow_cases.rs`).
 
-use vbm_cli::flow::{Axis, CellForcing, FlowSettings, FlowSolver, Grid};
+use vbm_case::flow::{Axis, CellForcing, FlowSettings, FlowSolver, Grid};
 
 /// A grid with a uniform core of spacing h around the disk, stretched by 1.15 per cell to
 /// sides at ±12R, an inlet 12R upstream and an outlet 24R downstream (a domain of ±3.5R with

@@ -1,0 +1,140 @@
+//! `summary.json`: per rotor its loads, coefficients, angles, trim outcome, clamping and
+//! inflow state; the run's statistics and the files written.
+
+use std::path::Path;
+
+use serde::Serialize;
+use vbm::airfoil::ClampCounts;
+use vbm::physics::trim::TrimStatus;
+use vbm::physics::{FlapAngles, RotorLoads};
+use vbm::standalone::InflowState;
+use vbm::Model;
+
+use crate::error::{Error, Result};
+
+/// One rotor's results.
+#[derive(Clone, Debug, Serialize)]
+pub struct RotorSummary {
+    /// Rotor name.
+    pub name: String,
+    /// Thrust along the disk normal [N].
+    pub thrust: f64,
+    /// Shaft torque [N·m].
+    pub torque: f64,
+    /// Shaft power [W].
+    pub power: f64,
+    /// Thrust coefficient T/(ρπR²(ΩR)²).
+    pub ct: f64,
+    /// Torque coefficient.
+    pub cq: f64,
+    /// Power coefficient.
+    pub cp: f64,
+    /// Hub moment coefficient about x'.
+    pub cmx: f64,
+    /// Hub moment coefficient about y'.
+    pub cmy: f64,
+    /// Collective θ0 [deg].
+    pub collective_deg: f64,
+    /// Cosine cyclic θ1c [deg].
+    pub cyclic_cos_deg: f64,
+    /// Sine cyclic θ1s [deg].
+    pub cyclic_sin_deg: f64,
+    /// β0, β1c, β1s (prescribed, or the flap equation's solution).
+    pub flapping: FlapAngles,
+    /// In-plane hub force H along −x' [N].
+    pub h_force: f64,
+    /// In-plane hub force Y along y' [N].
+    pub y_force: f64,
+    /// How the trim ended.
+    pub trim: TrimSummary,
+    /// Every load and coefficient.
+    pub loads: RotorLoads,
+    /// Airfoil lookups clamped to the tables' Mach and Reynolds ranges.
+    pub clamping: ClampCounts,
+    /// The inflow model's state (none on the flow solver).
+    pub inflow: Option<InflowState>,
+}
+
+/// The trim outcome of a rotor.
+#[derive(Clone, Debug, Serialize)]
+pub struct TrimSummary {
+    /// Status of the latest update.
+    pub status: TrimStatus,
+    /// Updates made.
+    pub iterations: usize,
+    /// Residual of the latest update.
+    pub residual: f64,
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunSummary {
+    /// Per rotor.
+    pub rotors: Vec<RotorSummary>,
+    /// Run statistics: flow model, grid, iterations, convergence, wall time.
+    pub run: serde_json::Value,
+    /// Files written.
+    pub files: Vec<String>,
+    /// The model's warnings (e.g. a disk whose cells do not cover it).
+    pub warnings: Vec<String>,
+    /// What the run has to tell beyond the summary (a flow that did not converge), for the
+    /// program to print; not written to `summary.json`.
+    #[serde(skip)]
+    pub notices: Vec<String>,
+}
+
+/// The summary of `model`'s rotors after a run with the inflow states `inflow` (one per
+/// rotor, `None` on the flow solver) and the run's `statistics`; no files yet.
+pub(crate) fn summarize(
+    model: &Model,
+    inflow: Vec<Option<InflowState>>,
+    statistics: serde_json::Value,
+) -> RunSummary {
+    let rotors = (0..model.rotor_count())
+        .zip(inflow)
+        .map(|(i, inflow)| {
+            let s = model.rotor_state(i).expect("in range");
+            let l = s.loads;
+            RotorSummary {
+                name: s.name.clone(),
+                thrust: l.thrust,
+                torque: l.torque,
+                power: l.power,
+                ct: l.ct,
+                cq: l.cq,
+                cp: l.cp,
+                cmx: l.cmx,
+                cmy: l.cmy,
+                collective_deg: s.pitch.collective.to_degrees(),
+                cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
+                cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
+                flapping: FlapAngles::from(s.flapping),
+                h_force: l.h_force,
+                y_force: l.y_force,
+                trim: TrimSummary {
+                    status: s.trim_status,
+                    iterations: s.trim_iterations,
+                    residual: s.trim_residual,
+                },
+                loads: l,
+                clamping: s.clamp_counts,
+                inflow,
+            }
+        })
+        .collect();
+    RunSummary {
+        rotors,
+        run: statistics,
+        files: Vec::new(),
+        warnings: model.warnings().iter().map(|w| w.to_string()).collect(),
+        notices: Vec::new(),
+    }
+}
+
+/// Writes `summary.json` into `dir`, first in the summary's list of files.
+pub(crate) fn write_summary(summary: &mut RunSummary, dir: &Path) -> Result<()> {
+    let path = dir.join("summary.json");
+    summary.files.insert(0, path.display().to_string());
+    let text = serde_json::to_string_pretty(summary).expect("serialisable");
+    std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))
+}

@@ -1,0 +1,212 @@
+//! Time histories on the inflow models (`flow.time`): the march from the steady trimmed
+//! state through the case's steps and events, `time_history.csv` (the start and every step)
+//! and its plots.
+
+use std::path::Path;
+
+use vbm::math::Real;
+use vbm::rotor::Pitch;
+use vbm::standalone::Standalone;
+
+use crate::case_file::{TimeConfig, TimeEvent};
+use crate::error::{Error, Result};
+use crate::outputs::Files;
+use crate::report::{LineChart, Report, Series};
+
+/// Columns of `time_history.csv` per rotor, after `t_s`.
+const HISTORY_COLUMNS: [&str; 14] = [
+    "thrust",
+    "torque",
+    "ct",
+    "cq",
+    "collective_deg",
+    "beta0_deg",
+    "beta1c_deg",
+    "beta1s_deg",
+    "lambda0",
+    "lambda1c",
+    "lambda1s",
+    "omega_x_rad_s",
+    "omega_y_rad_s",
+    "omega_z_rad_s",
+];
+
+/// Marches `run` from its steady state through `time`'s steps and events; writes
+/// `time_history.csv` (the start and every step), the plot of CT and λ0 of each rotor against
+/// t relative to the start and, with computed flapping, the plot of β0, β1c, β1s.
+pub(crate) fn run(
+    run: &mut Standalone,
+    time: &TimeConfig,
+    dir: &Path,
+    report: &Report,
+    files: &mut Files,
+) -> Result<()> {
+    let rows = march(run, time)?;
+    let names: Vec<String> = run
+        .model()
+        .rotors()
+        .iter()
+        .map(|r| r.name().to_string())
+        .collect();
+    let path = dir.join("time_history.csv");
+    write_csv(&path, &names, &rows)?;
+    files.push(path);
+    let flapping: Vec<usize> = (0..names.len())
+        .filter(|&i| run.model().rotors()[i].flap_settings().is_computed())
+        .collect();
+    plot(&rows, &names, &flapping, dir, report, files)
+}
+
+/// One row of the history: t, then per rotor the [`HISTORY_COLUMNS`].
+fn row(run: &Standalone) -> Vec<Real> {
+    let mut values = vec![run.time()];
+    for i in 0..run.model().rotor_count() {
+        let state = run.model().rotor_state(i).expect("in range");
+        let inflow = run.inflow_state(i).expect("in range");
+        let (l, f, w) = (&state.loads, &state.loads.flapping, &state.rates.hub);
+        values.extend([
+            l.thrust,
+            l.torque,
+            l.ct,
+            l.cq,
+            state.pitch.collective.to_degrees(),
+            f.coning_deg,
+            f.cos_deg,
+            f.sin_deg,
+            inflow.lambda0,
+            inflow.lambda1c,
+            inflow.lambda1s,
+            w.x,
+            w.y,
+            w.z,
+        ]);
+    }
+    values
+}
+
+/// The rows of the march: the start, then every step, each step's events applied first.
+fn march(run: &mut Standalone, time: &TimeConfig) -> Result<Vec<Vec<Real>>> {
+    let mut events: Vec<&TimeEvent> = time.events.iter().collect();
+    events.sort_by(|a, b| a.t.total_cmp(&b.t));
+    let mut pending = events.into_iter().peekable();
+    let mut rows = vec![row(run)];
+    for step in 0..time.steps {
+        let start = step as Real * time.dt;
+        while let Some(event) = pending.next_if(|e| e.t <= start + 1e-9 * time.dt) {
+            apply(run, event)?;
+        }
+        run.advance(time.dt)?;
+        rows.push(row(run));
+    }
+    Ok(rows)
+}
+
+/// An event's collective and body rates, on every rotor.
+fn apply(run: &mut Standalone, event: &TimeEvent) -> Result<()> {
+    for i in 0..run.model().rotor_count() {
+        if let Some(collective) = event.collective_deg {
+            let pitch = run.model().rotor_state(i).expect("in range").pitch;
+            let collective = collective.to_radians();
+            run.set_rotor_pitch(
+                i,
+                Pitch {
+                    collective,
+                    ..pitch
+                },
+            )?;
+        }
+        if let Some(rates) = event.rates {
+            run.set_rotor_rates(i, rates)?;
+        }
+    }
+    Ok(())
+}
+
+fn write_csv(path: &Path, names: &[String], rows: &[Vec<Real>]) -> Result<()> {
+    let mut text = String::from("t_s");
+    for name in names {
+        for column in HISTORY_COLUMNS {
+            text.push_str(&format!(",{column}_{name}"));
+        }
+    }
+    for values in rows {
+        let line: Vec<String> = values.iter().map(|v| v.to_string()).collect();
+        text.push('\n');
+        text.push_str(&line.join(","));
+    }
+    text.push('\n');
+    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+}
+
+/// The plots of the history: CT and λ0 of each rotor relative to the start, and the flapping
+/// of the rotors `flapping` (none: no flapping plot).
+fn plot(
+    rows: &[Vec<Real>],
+    names: &[String],
+    flapping: &[usize],
+    dir: &Path,
+    report: &Report,
+    files: &mut Files,
+) -> Result<()> {
+    // Column `name` of rotor `i` against t, times `scale`.
+    let column = |i: usize, name: &str, scale: Real| -> Vec<(Real, Real)> {
+        let c = 1
+            + i * HISTORY_COLUMNS.len()
+            + HISTORY_COLUMNS
+                .iter()
+                .position(|n| *n == name)
+                .expect("a history column");
+        rows.iter().map(|v| (v[0], scale * v[c])).collect()
+    };
+    // Relative to the start where the start is not zero.
+    let relative = |i: usize, name: &str, label: &str| -> Series {
+        let start = column(i, name, 1.0)[0].1;
+        let (scale, label) = if start != 0.0 {
+            (1.0 / start, format!("{}: {label} / {label}(0)", names[i]))
+        } else {
+            (1.0, format!("{}: {label}", names[i]))
+        };
+        Series {
+            name: label,
+            points: column(i, name, scale),
+        }
+    };
+    let mut series = Vec::new();
+    for i in 0..names.len() {
+        series.push(relative(i, "ct", "CT"));
+        series.push(relative(i, "lambda0", "λ0"));
+    }
+    let chart = LineChart {
+        title: "Time history",
+        x_label: "t [s]",
+        y_label: "relative to the steady start",
+        series: &series,
+        log_y: false,
+    };
+    files.extend(report.line_chart(dir, "time_history", &chart)?);
+    if flapping.is_empty() {
+        return Ok(());
+    }
+    let mut series = Vec::new();
+    for &i in flapping {
+        for (name, label) in [
+            ("beta0_deg", "β0"),
+            ("beta1c_deg", "β1c"),
+            ("beta1s_deg", "β1s"),
+        ] {
+            series.push(Series {
+                name: format!("{}: {label}", names[i]),
+                points: column(i, name, 1.0),
+            });
+        }
+    }
+    let chart = LineChart {
+        title: "Flapping",
+        x_label: "t [s]",
+        y_label: "angle [deg]",
+        series: &series,
+        log_y: false,
+    };
+    files.extend(report.line_chart(dir, "time_flapping", &chart)?);
+    Ok(())
+}

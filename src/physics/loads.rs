@@ -21,9 +21,6 @@ use crate::rotor::blade::Flapping;
 use crate::rotor::Rotor;
 use crate::util::math::{Real, Vector3};
 
-/// Number of values in a rotor's partial sums as they cross ranks ([`PartialSums::to_array`]).
-pub const PARTIAL_SUMS: usize = 17;
-
 /// Propeller-style coefficients (n in rev/s, D = 2R).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct PropellerCoefficients {
@@ -88,9 +85,10 @@ pub struct RotorLoads {
     pub inflow: Real,
 }
 
-/// The sums a rotor's loads are made of, so that parallel hosts can add them across ranks.
+/// The sums a rotor's loads are made of, so that parallel hosts can add them across ranks
+/// (how they cross: `model::reduction`).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PartialSums {
+pub(crate) struct PartialSums {
     /// Σ force on the blades (global frame) \[N].
     pub force: Vector3,
     /// Σ moment about the hub (global frame) [N·m].
@@ -159,46 +157,6 @@ impl PartialSums {
             self.flap_shear[k] += other.flap_shear[k];
         }
     }
-
-    /// The sums in the fixed order they are reduced across ranks: force (3), moment (3),
-    /// torque, Σ ρΔS, Σ ΔS, cell count, flap moment (3), flap shear (3), Σ ΔS(−u·n).
-    pub fn to_array(&self) -> [Real; PARTIAL_SUMS] {
-        let (f, m, a, b) = (self.force, self.moment, self.flap_moment, self.flap_shear);
-        [
-            f.x,
-            f.y,
-            f.z,
-            m.x,
-            m.y,
-            m.z,
-            self.torque,
-            self.density_area,
-            self.area,
-            self.cells,
-            a[0],
-            a[1],
-            a[2],
-            b[0],
-            b[1],
-            b[2],
-            self.inflow_area,
-        ]
-    }
-
-    /// The sums from the order of [`PartialSums::to_array`].
-    pub fn from_array(s: &[Real; PARTIAL_SUMS]) -> Self {
-        PartialSums {
-            force: Vector3::new(s[0], s[1], s[2]),
-            moment: Vector3::new(s[3], s[4], s[5]),
-            torque: s[6],
-            density_area: s[7],
-            area: s[8],
-            cells: s[9],
-            flap_moment: [s[10], s[11], s[12]],
-            flap_shear: [s[13], s[14], s[15]],
-            inflow_area: s[16],
-        }
-    }
 }
 
 /// The loads of `rotor` with its disk at `frame`, its blades at `flapping` on a hub turning at
@@ -206,7 +164,7 @@ impl PartialSums {
 /// η), from (globally summed) partial sums.
 /// `density`: the reference density when the host passed none (the configuration's);
 /// otherwise the area-weighted mean is used.
-pub fn finish(
+pub(crate) fn finish(
     rotor: &Rotor,
     frame: &DiskFrame,
     (flapping, hub, advance_speed): (&Flapping, &Vector3, Option<Real>),

@@ -1,0 +1,462 @@
+//! `compute_sources`: one call as a pipeline of named stages over one evaluation context
+//! ([`Pass`]), with nothing kept unless every stage succeeds on every rank:
+//!
+//! 1. [`Call::evaluate_all`]: every rotor at its current angles; bad input anywhere (on any
+//!    rank) stops the call;
+//! 2. [`Call::step_in_time`]: after an `advance`, the flap equations over the pending time step
+//!    on the frozen flow, every rotor's new state found before any is kept;
+//! 3. [`Call::update_trims`]: the trim controllers that are due, on the frozen flow;
+//! 4. [`Call::finish_loads`]: the loads and clamp counts of every rotor, in one reduction;
+//!
+//! then the sources are written from the rotors' forces ([`Model::write_sources`]).
+
+use rayon::prelude::*;
+
+use super::diagnose::check_summary;
+use super::evaluation::{Flow, Layout, Pass, Summary};
+use super::reduction::sum_all;
+use super::runtime::{LastEvaluation, RotorRuntime};
+use super::{Clock, Model};
+use crate::airfoil::ClampCounts;
+use crate::disk::{Disk, Entry};
+use crate::physics::flap::FlapMoments;
+use crate::physics::flap_dynamics::{self, FlapState, StepFailure};
+use crate::physics::loads::{self, PartialSums, RotorLoads};
+use crate::physics::motion::{Controls, HubRates, Rates};
+use crate::physics::trim::{self, Trim};
+use crate::rotor::Rotor;
+use crate::util::error::{Error, Result};
+use crate::util::math::Real;
+
+/// The per-call buffers of `compute_sources`, reused from call to call: per rotor the summary
+/// of its current evaluation and its bad-input flag, and the buffer of the reductions.
+#[derive(Default)]
+pub(super) struct Scratch {
+    summaries: Vec<Summary>,
+    flags: Vec<Real>,
+    totals: Vec<(PartialSums, ClampCounts)>,
+    buffer: Vec<Real>,
+    /// Per-chunk summaries of one evaluation.
+    chunks: Vec<Summary>,
+}
+
+/// Host cells per parallel work item when the sources are written.
+const SOURCE_BLOCK: usize = 8192;
+
+impl Model {
+    /// Evaluates every rotor at the host's `velocity` (3n values [m/s]) and `density` (n
+    /// values [kg/m³], or `None` for the configuration's density), and writes the momentum
+    /// source per unit volume into `source` (3n values [N/m³]; a cell in several disks gets
+    /// the sum) and, if given, ∂(S·n)/∂(u·n) summed over rotors into `implicit` (n values,
+    /// ≤ 0). Nothing is written unless every check passes.
+    pub fn compute_sources(
+        &mut self,
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: &mut [Real],
+        implicit: Option<&mut [Real]>,
+    ) -> Result<()> {
+        self.compute(Layout::Dense, velocity, density, source, implicit)
+    }
+
+    /// [`Model::compute_sources`] for the disk cells only, at a cost that does not grow with
+    /// the mesh: `cells` is [`Model::disk_cells`] (checked: it changes when a disk moves) and
+    /// entry i of `velocity` (3m), `density` (m), `source` (3m) and `implicit` (m) belongs to
+    /// host cell `cells[i]`. The values are those of the dense call, bit for bit.
+    pub fn compute_sources_sparse(
+        &mut self,
+        cells: &[usize],
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: &mut [Real],
+        implicit: Option<&mut [Real]>,
+    ) -> Result<()> {
+        let call = "compute_sources_sparse";
+        let count = self.disk_cells.len();
+        if cells.len() != count {
+            return Err(Error::size(format!(
+                "{} cells given, but the disks hold {count}; ask for them again (disk_cells) after set_cells, the cell geometry or a pose change",
+                cells.len()
+            ))
+            .in_call(call));
+        }
+        if let Some(i) = (0..count).find(|&i| cells[i] != self.disk_cells[i]) {
+            return Err(Error::order(format!(
+                "entry {i} is cell {}, but the disks' cell {i} is {}; ask for the cells again (disk_cells) after set_cells, the cell geometry or a pose change",
+                cells[i], self.disk_cells[i]
+            ))
+            .in_call(call));
+        }
+        self.compute(Layout::Sparse, velocity, density, source, implicit)
+    }
+
+    fn compute(
+        &mut self,
+        layout: Layout,
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: &mut [Real],
+        implicit: Option<&mut [Real]>,
+    ) -> Result<()> {
+        let n = self.check_arrays(
+            layout,
+            velocity,
+            density,
+            source.len(),
+            implicit.as_ref().map(|s| s.len()),
+        )?;
+        let fluid = self.fluid;
+        let density_at = |c: usize| density.map_or(fluid.density, |d| d[c]);
+        // Buffers reused from call to call (an early error return drops them; the next call
+        // allocates them again).
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let mut call = Call {
+            rotors: &self.rotors,
+            disks: &self.disks,
+            runtimes: &mut self.runtimes,
+            last: &mut self.last,
+            pass: Pass {
+                pool: &self.pool,
+                flow: Flow {
+                    fluid: &fluid,
+                    velocity,
+                    density: &density_at,
+                    layout,
+                },
+                reducer: self.reducer.as_ref(),
+                reference: density.is_none().then_some(fluid.density),
+                chunks: std::mem::take(&mut scratch.chunks),
+            },
+            implicit: implicit.is_some(),
+            density,
+        };
+        call.evaluate_all(&mut scratch)?;
+        call.step_in_time(&mut self.clock, &mut scratch)?;
+        call.update_trims(&mut scratch);
+        call.finish_loads(&mut scratch);
+        scratch.chunks = call.pass.chunks;
+        self.write_sources(layout, &mut source[..3 * n], implicit);
+        self.scratch = scratch;
+        Ok(())
+    }
+
+    /// Writes every entry's source (0 outside the disks) and implicit coefficient from the
+    /// rotors' latest forces, entries laid out by `layout`: in parallel blocks of entries,
+    /// each block finding its disk cells by binary search (disks are sorted by cell, and so
+    /// by slot), rotors added in order — the same sums in the same order as a serial loop, in
+    /// either layout.
+    fn write_sources(&self, layout: Layout, source: &mut [Real], implicit: Option<&mut [Real]>) {
+        let block = |first: usize, source: &mut [Real], mut implicit: Option<&mut [Real]>| {
+            source.fill(0.0);
+            if let Some(imp) = implicit.as_deref_mut() {
+                imp.fill(0.0);
+            }
+            for (disk, last) in self.disks.iter().zip(&self.last) {
+                load_block(disk, last, layout, first, source, implicit.as_deref_mut());
+            }
+        };
+        self.pool.install(|| match implicit {
+            Some(imp) => source
+                .par_chunks_mut(3 * SOURCE_BLOCK)
+                .zip(imp.par_chunks_mut(SOURCE_BLOCK))
+                .enumerate()
+                .for_each(|(b, (s, i))| block(b * SOURCE_BLOCK, s, Some(i))),
+            None => source
+                .par_chunks_mut(3 * SOURCE_BLOCK)
+                .enumerate()
+                .for_each(|(b, s)| block(b * SOURCE_BLOCK, s, None)),
+        });
+    }
+
+    /// The number of entries of the call's arrays, after checking that the call may be made
+    /// and that every array has the entries it needs.
+    fn check_arrays(
+        &self,
+        layout: Layout,
+        velocity: &[Real],
+        density: Option<&[Real]>,
+        source: usize,
+        implicit: Option<usize>,
+    ) -> Result<usize> {
+        let (function, entries) = match layout {
+            Layout::Dense => ("compute_sources", "cells"),
+            Layout::Sparse => ("compute_sources_sparse", "disk cells"),
+        };
+        let Some(cell_count) = self.cells.as_ref().map(|c| c.1.len()) else {
+            return Err(Error::order(format!(
+                "{function} was called before set_cells: register the cells first"
+            ))
+            .in_call(function));
+        };
+        let n = match layout {
+            Layout::Dense => cell_count,
+            Layout::Sparse => self.disk_cells.len(),
+        };
+        if let Some((rotor, _)) = self
+            .rotors
+            .iter()
+            .zip(&self.selections)
+            .find(|(_, s)| s.is_floating() && self.geometry.is_none())
+        {
+            return Err(Error::order(format!(
+                "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
+                rotor.name
+            )));
+        }
+        // `per` values per cell; the message is only formatted on a mismatch (this runs in
+        // every call, which allocates nothing).
+        let expect = |what: &str, got: usize, per: usize| {
+            if got == per * n {
+                return Ok(());
+            }
+            let counted = if per == 1 {
+                format!("one per {}", &entries[..entries.len() - 1])
+            } else {
+                format!("{per} × {n}")
+            };
+            Err(Error::size(format!(
+                "{got} {what} values for {n} {entries}; expected {} ({counted})",
+                per * n
+            ))
+            .in_call(function))
+        };
+        expect("velocity", velocity.len(), 3)?;
+        expect("source", source, 3)?;
+        if let Some(d) = density {
+            expect("density", d.len(), 1)?;
+        }
+        if let Some(len) = implicit {
+            expect("implicit-coefficient", len, 1)?;
+        }
+        Ok(n)
+    }
+}
+
+/// Adds the forces (and implicit coefficients) of one rotor's disk cells, evaluated into
+/// `last`, to the block of entries that starts at `first` (`source` 3 per entry).
+fn load_block(
+    disk: &Disk,
+    last: &LastEvaluation,
+    layout: Layout,
+    first: usize,
+    source: &mut [Real],
+    mut implicit: Option<&mut [Real]>,
+) {
+    let end = first + source.len() / 3;
+    // Entry `at` gets the force (and implicit coefficient) of disk cell `from`, times the
+    // weights.
+    let mut load = |at: usize, from: usize, weight: Real, implicit_weight: Real| {
+        let (c, force) = (at - first, &last.forces[from]);
+        for k in 0..3 {
+            source[3 * c + k] -= force[k] * weight;
+        }
+        if let Some(imp) = implicit.as_deref_mut() {
+            imp[c] += last.implicit[from] * implicit_weight;
+        }
+    };
+    match disk.columns() {
+        Some(columns) => {
+            let targets = columns.targets();
+            let at = |t: &Entry| layout.pick(t.cell, t.slot);
+            let lo = targets.partition_point(|t| at(t) < first);
+            let hi = targets.partition_point(|t| at(t) < end);
+            for t in &targets[lo..hi] {
+                load(at(t), t.from, t.weight, t.implicit_weight);
+            }
+        }
+        None => {
+            let cells = disk.cells();
+            let lo = cells.partition_point(|d| layout.index(d) < first);
+            let hi = cells.partition_point(|d| layout.index(d) < end);
+            for (k, cell) in cells.iter().enumerate().take(hi).skip(lo) {
+                load(layout.index(cell), k, cell.inv_volume, 1.0);
+            }
+        }
+    }
+}
+
+/// One `compute_sources` call in progress: the model's rotors split into what the call reads
+/// (their configuration and located disks) and what it changes (their run-time state and last
+/// evaluation), and the call's context.
+struct Call<'a, D: Fn(usize) -> Real + Sync> {
+    rotors: &'a [Rotor],
+    disks: &'a [Disk],
+    runtimes: &'a mut [RotorRuntime],
+    last: &'a mut [LastEvaluation],
+    pass: Pass<'a, D>,
+    /// The host wants the implicit coefficient.
+    implicit: bool,
+    /// The host's density, for the messages of bad input.
+    density: Option<&'a [Real]>,
+}
+
+impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
+    /// Stage 1: every rotor at its current angles into its last evaluation, with its summary
+    /// in `scratch`; bad input in any rotor on any rank is an error on every rank.
+    fn evaluate_all(&mut self, scratch: &mut Scratch) -> Result<()> {
+        scratch.summaries.clear();
+        for (i, (runtime, last)) in self.runtimes.iter().zip(self.last.iter_mut()).enumerate() {
+            let rotor = (&self.rotors[i], &self.disks[i]);
+            let summary = self
+                .pass
+                .evaluate(rotor, last, &runtime.controls, self.implicit);
+            scratch.summaries.push(summary);
+        }
+        scratch.flags.clear();
+        scratch.flags.extend(
+            scratch
+                .summaries
+                .iter()
+                .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real),
+        );
+        sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer);
+        let flow = &self.pass.flow;
+        for (i, (summary, flag)) in scratch.summaries.iter().zip(&scratch.flags).enumerate() {
+            let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+            check_summary((rotor, disk), summary, flow, self.density)?;
+            if *flag > 0.0 {
+                return Err(Error::input(format!(
+                    "rotor \"{}\": bad input on another rank of the parallel host; nothing was written",
+                    rotor.name
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// Stage 2: the flap equations of every hinged or gimballed rotor over the time that
+    /// `clock` holds pending, then each stepped rotor evaluated at its new state. A failed step
+    /// of any rotor changes nothing (the clock goes back by the step).
+    fn step_in_time(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
+        let pending = clock.map_or(0.0, |c| c.pending);
+        if pending <= 0.0 {
+            return Ok(());
+        }
+        let mut stepped = Vec::with_capacity(self.rotors.len());
+        for i in 0..self.rotors.len() {
+            match self.step_rotor(i, pending) {
+                Ok(next) => stepped.push(next),
+                Err(failure) => {
+                    let clock = clock.as_mut().expect("a pending step has a clock");
+                    clock.time -= pending;
+                    clock.pending = 0.0;
+                    return Err(step_failed(&self.rotors[i], pending, failure));
+                }
+            }
+        }
+        if let Some(clock) = clock.as_mut() {
+            clock.pending = 0.0;
+        }
+        for (i, next) in stepped.into_iter().enumerate() {
+            if let Some(next) = next {
+                self.runtimes[i].controls = next;
+                let rotor = (&self.rotors[i], &self.disks[i]);
+                scratch.summaries[i] =
+                    self.pass
+                        .evaluate(rotor, &mut self.last[i], &next, self.implicit);
+            }
+        }
+        Ok(())
+    }
+
+    /// Rotor `i`'s flap equations over `dt` \[s] from its current state: its controls at the
+    /// end (`None` for prescribed flapping), or why the step failed. Keeps the step's Jacobian
+    /// for the next.
+    fn step_rotor(&mut self, i: usize, dt: Real) -> Result<Option<Controls>, StepFailure> {
+        let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+        let flap = rotor.flap_settings();
+        if !flap.is_computed() {
+            return Ok(None);
+        }
+        let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
+        let (controls, frame) = (runtime.controls, disk.frame());
+        let start = FlapState {
+            flapping: controls.flapping,
+            rates: controls.rates.flap,
+        };
+        let at = |state: &FlapState| Controls {
+            flapping: state.flapping,
+            rates: Rates {
+                flap: state.rates,
+                ..controls.rates
+            },
+            ..controls
+        };
+        let hub = HubRates::new(controls.rates.hub, frame);
+        let pass = &mut self.pass;
+        let moments = |state: &FlapState| {
+            let c = at(state);
+            let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
+            flap_moments(pass.global_loads(rotor, frame, &c, sums))
+        };
+        let spin = (rotor.omega(), &hub);
+        let kept = &mut runtime.flap_jacobian;
+        let end = flap_dynamics::step(flap, spin, dt, start, kept, moments)?;
+        Ok(Some(at(&end)))
+    }
+
+    /// Stage 3: every rotor whose trim controller is due updates its angles on the frozen
+    /// flow (its current outputs from stage 1 or 2) and is evaluated at the new angles.
+    fn update_trims(&mut self, scratch: &mut Scratch) {
+        for i in 0..self.rotors.len() {
+            if !self.runtimes[i].trim.due() {
+                continue;
+            }
+            let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+            let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
+            let settings = runtime.trim.settings;
+            let mut trim = std::mem::replace(&mut runtime.trim, Trim::new(settings));
+            let frame = disk.frame();
+            let pass = &mut self.pass;
+            let current = {
+                let loads =
+                    pass.global_loads(rotor, frame, &runtime.controls, scratch.summaries[i].sums);
+                trim::outputs(&rotor.trim, &loads)
+            };
+            let next = trim.update(runtime.controls, current, |c| {
+                let sums = pass.evaluate((rotor, disk), last, c, false).sums;
+                trim::outputs(&rotor.trim, &pass.global_loads(rotor, frame, c, sums))
+            });
+            runtime.trim = trim;
+            runtime.controls = next;
+            scratch.summaries[i] = pass.evaluate((rotor, disk), last, &next, self.implicit);
+        }
+    }
+
+    /// Stage 4: every rotor's loads and clamp counts from its final evaluation, summed over
+    /// the ranks in one reduction.
+    fn finish_loads(&mut self, scratch: &mut Scratch) {
+        scratch.totals.clear();
+        scratch
+            .totals
+            .extend(scratch.summaries.iter().map(|s| (s.sums, s.clamps)));
+        sum_all(&mut scratch.totals, self.pass.reducer, &mut scratch.buffer);
+        for (i, (sums, clamps)) in scratch.totals.iter().enumerate() {
+            let (rotor, runtime) = (&self.rotors[i], &mut self.runtimes[i]);
+            let c = &runtime.controls;
+            let state = (&c.flapping, &c.rates.hub, runtime.advance_speed);
+            let frame = self.disks[i].frame();
+            self.last[i].loads = loads::finish(rotor, frame, state, sums, self.pass.reference);
+            runtime.clamp_counts.merge(clamps);
+        }
+    }
+}
+
+/// One blade's aerodynamic flap moments from the global loads; `None` if they are not finite.
+fn flap_moments(loads: RotorLoads) -> Option<FlapMoments> {
+    let m = loads.flap_moments;
+    m.moment.iter().all(|v| v.is_finite()).then_some(m)
+}
+
+/// The error for a failed time step of `dt` \[s] of rotor `rotor`'s flap equations.
+fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
+    let why = match failure {
+        StepFailure::NotFinite => "the aerodynamic moments were not finite at a trial state",
+        StepFailure::NotConverged => "Newton's iterations did not converge",
+        StepFailure::TooLarge => "a flap angle passed 30°",
+    };
+    Error::diverged(format!(
+        "rotor \"{}\": the flap equations failed over a time step of {dt} s ({why}); nothing changed: take a smaller time step",
+        rotor.name
+    ))
+}

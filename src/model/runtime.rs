@@ -1,0 +1,82 @@
+//! What each rotor carries from call to call: its run-time state (the angles and rates it is
+//! flown at, the advance speed, the trim controller, the flap equations' kept Jacobian, the
+//! clamping counts) and what its last evaluation gave (per disk cell the force, implicit
+//! coefficient and blade-element record; the loads). Owned by the model; the state is what a
+//! host steers and what a restart would put back, the last evaluation what it reads.
+
+use crate::airfoil::ClampCounts;
+use crate::disk::Disk;
+use crate::physics::flap_dynamics::Jacobian;
+use crate::physics::loads::RotorLoads;
+use crate::physics::motion::{Controls, Rates};
+use crate::physics::record::DiskRecord;
+use crate::physics::trim::Trim;
+use crate::rotor::Rotor;
+use crate::util::math::{Real, Vector3};
+
+/// One rotor's run-time state.
+#[derive(Clone, Debug)]
+pub(crate) struct RotorRuntime {
+    /// Current blade pitch, flapping and rates.
+    pub controls: Controls,
+    /// Flight speed along the axis for J and η [m/s]: the host's (e.g. the free stream's
+    /// axial component), else the configuration's `advance_speed`.
+    pub advance_speed: Option<Real>,
+    /// The trim controller.
+    pub trim: Trim,
+    /// The Jacobian of the flap equations' last time step, for the next.
+    pub flap_jacobian: Option<Jacobian>,
+    /// Table clamping counted over all evaluations.
+    pub clamp_counts: ClampCounts,
+}
+
+impl RotorRuntime {
+    /// The state before any evaluation: the configured pitch, flapping and trim.
+    pub fn new(rotor: &Rotor) -> Self {
+        RotorRuntime {
+            controls: Controls {
+                pitch: rotor.pitch,
+                flapping: rotor.flap.initial,
+                rates: Rates::default(),
+            },
+            advance_speed: rotor.advance_speed,
+            trim: Trim::new(rotor.trim),
+            flap_jacobian: None,
+            clamp_counts: ClampCounts::default(),
+        }
+    }
+}
+
+/// What one rotor's last evaluation gave.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LastEvaluation {
+    /// Force on the blades of each disk cell [N] (order of the disk).
+    pub forces: Vec<Vector3>,
+    /// ∂(S·n)/∂(u·n) of each disk cell (0 unless requested).
+    pub implicit: Vec<Real>,
+    /// Blade-element state of each disk cell.
+    pub records: Vec<DiskRecord>,
+    /// The rotor's loads.
+    pub loads: RotorLoads,
+}
+
+impl LastEvaluation {
+    /// Sizes the per-cell buffers for `disk`; the records start with each cell's geometry.
+    pub fn resize(&mut self, disk: &Disk) {
+        let n = disk.cells().len();
+        self.forces = vec![Vector3::zeros(); n];
+        self.implicit = vec![0.0; n];
+        self.records = disk
+            .cells()
+            .iter()
+            .map(|c| DiskRecord {
+                cell: c.cell,
+                r: c.r,
+                psi: c.psi,
+                area: c.area,
+                share: c.share,
+                ..DiskRecord::default()
+            })
+            .collect();
+    }
+}

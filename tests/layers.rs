@@ -167,3 +167,61 @@ fn an_upward_use_in_code_counts_and_one_in_a_comment_does_not() {
     assert!(code.contains("crate::model"));
     assert!(!code.contains("crate::capi") && !code.contains("crate::standalone"));
 }
+
+/// Longest library function allowed [lines, signature to closing brace].
+const LONGEST_FUNCTION: usize = 120;
+
+/// The library's functions stay short enough to read: none over [`LONGEST_FUNCTION`] lines
+/// (a function ends at the first line that is its own indentation and a closing brace).
+#[test]
+fn no_library_function_is_longer_than_it_can_be_read() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let mut long = Vec::new();
+    for file in files {
+        let text = std::fs::read_to_string(&file).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        for (i, line) in lines.iter().enumerate() {
+            let trimmed = line.trim_start();
+            let indent = &line[..line.len() - trimmed.len()];
+            let signature = trimmed
+                .trim_start_matches("pub(crate) ")
+                .trim_start_matches("pub(super) ")
+                .trim_start_matches("pub ")
+                .trim_start_matches("const ")
+                .trim_start_matches("unsafe ")
+                .trim_start_matches("extern \"C\" ");
+            if !signature.starts_with("fn ") {
+                continue;
+            }
+            // A declaration without a body (a trait's) ends with `;` before any `{`.
+            let Some(open) = (i..lines.len()).find(|&k| {
+                let l = lines[k].trim_end();
+                l.ends_with('{') || l.ends_with(';')
+            }) else {
+                continue;
+            };
+            if lines[open].trim_end().ends_with(';') {
+                continue;
+            }
+            let closing = format!("{indent}}}");
+            if let Some(end) = (open + 1..lines.len()).find(|&k| lines[k] == closing) {
+                if end - i + 1 > LONGEST_FUNCTION {
+                    let name = signature[3..].split(['(', '<']).next().unwrap_or("");
+                    long.push(format!(
+                        "{}:{}: {name} is {} lines",
+                        file.strip_prefix(&src).unwrap().display(),
+                        i + 1,
+                        end - i + 1
+                    ));
+                }
+            }
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over {LONGEST_FUNCTION} lines (split them into named steps):\n{}",
+        long.join("\n")
+    );
+}

@@ -438,7 +438,9 @@ fn a_runaway_grid_is_refused_before_anything_is_allocated() {
         .arg(dir.join("out"))
         .output()
         .unwrap();
-    assert_eq!(output.status.code(), Some(1));
+    // A grid the case asks for that cannot be run is a configuration problem (exit 14).
+    let config = vbm::ErrorKind::Config.exit_code();
+    assert_eq!(output.status.code(), Some(i32::from(config)));
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
     let stderr = String::from_utf8_lossy(&output.stderr);
     for needle in [

@@ -44,6 +44,33 @@ impl Config {
 
 impl RotorConfig {
     fn check(&self, at: &JsonPath, p: &mut Problems) {
+        self.check_placement(at, p);
+        self.check_size(at, p);
+        match self.loading {
+            LoadingKind::Bet => match &self.blade {
+                Some(blade) => self.check_blade(blade, at, p),
+                None => p.add(
+                    &at.key("blade"),
+                    "is required for \"bet\" loading (or set \"loading\": \"prescribed\")",
+                ),
+            },
+            LoadingKind::Prescribed => self.check_prescribed(at, p),
+        }
+        self.check_pitch(at, p);
+        self.check_flapping(at, p);
+        let spread = self.coupling.spread_cells;
+        if !(spread.is_finite() && (0.0..=MAX_SPREAD_CELLS).contains(&spread)) {
+            p.add(
+                &at.key("coupling").key("spread_cells"),
+                format!("must lie in [0, {MAX_SPREAD_CELLS}] (disk-cell sizes), got {spread}"),
+            );
+        }
+        self.check_trim(at, p);
+        self.check_tip_loss(at, p);
+    }
+
+    /// Name, centre and orientation.
+    fn check_placement(&self, at: &JsonPath, p: &mut Problems) {
         if self.name.trim().is_empty() {
             p.add(&at.key("name"), "must not be empty");
         }
@@ -70,6 +97,10 @@ impl RotorConfig {
                 p.finite(&at.key(key), v);
             }
         }
+    }
+
+    /// Radii, slab, blades, speed.
+    fn check_size(&self, at: &JsonPath, p: &mut Problems) {
         p.positive(&at.key("tip_radius"), self.tip_radius);
         if !(self.root_radius.is_finite()
             && self.root_radius >= 0.0
@@ -110,16 +141,9 @@ impl RotorConfig {
                 "is used only with \"propeller\": true",
             );
         }
-        match self.loading {
-            LoadingKind::Bet => match &self.blade {
-                Some(blade) => self.check_blade(blade, at, p),
-                None => p.add(
-                    &at.key("blade"),
-                    "is required for \"bet\" loading (or set \"loading\": \"prescribed\")",
-                ),
-            },
-            LoadingKind::Prescribed => self.check_prescribed(at, p),
-        }
+    }
+
+    fn check_pitch(&self, at: &JsonPath, p: &mut Problems) {
         let pitch = at.key("pitch");
         p.finite(&pitch.key("collective_deg"), self.pitch.collective_deg);
         p.finite(&pitch.key("cyclic_cos_deg"), self.pitch.cyclic_cos_deg);
@@ -132,14 +156,9 @@ impl RotorConfig {
                 );
             }
         }
-        self.check_flapping(at, p);
-        let spread = self.coupling.spread_cells;
-        if !(spread.is_finite() && (0.0..=MAX_SPREAD_CELLS).contains(&spread)) {
-            p.add(
-                &at.key("coupling").key("spread_cells"),
-                format!("must lie in [0, {MAX_SPREAD_CELLS}] (disk-cell sizes), got {spread}"),
-            );
-        }
+    }
+
+    fn check_trim(&self, at: &JsonPath, p: &mut Problems) {
         let trim = at.key("trim");
         let t = &self.trim;
         if t.update_frequency == 0 {
@@ -188,6 +207,9 @@ impl RotorConfig {
                 "trims to flapping, which needs a computed flapping model (\"flapping\": {\"model\": \"hinged\"} or \"gimbal\")",
             );
         }
+    }
+
+    fn check_tip_loss(&self, at: &JsonPath, p: &mut Problems) {
         let tip = at.key("tip_loss");
         if !(self.tip_loss.limit > 0.0 && self.tip_loss.limit < 1.0) {
             p.add(
@@ -372,6 +394,23 @@ impl RotorConfig {
                 p.positive(&here.key(key), v);
             }
         }
+        self.check_flap_model(&here, p);
+        if self.loading == LoadingKind::Prescribed && f.model != FlapModel::Prescribed {
+            p.add(
+                &here.key("model"),
+                "computed flapping needs blade elements (\"loading\": \"bet\")",
+            );
+        }
+    }
+
+    /// The keys each flapping model needs, and those it does not use.
+    fn check_flap_model(&self, here: &JsonPath, p: &mut Problems) {
+        let f = &self.flapping;
+        let inertia_keys = [
+            ("flap_inertia", f.flap_inertia),
+            ("flap_moment", f.flap_moment),
+            ("lock_number", f.lock_number),
+        ];
         match f.model {
             FlapModel::Prescribed => {
                 for (key, value) in inertia_keys {
@@ -395,7 +434,7 @@ impl RotorConfig {
                     "give either lock_number or flap_inertia with flap_moment, not both",
                 ),
                 (None, None, None) => p.add(
-                    &here,
+                    here,
                     "a hinged blade needs its inertia: \"flap_inertia\" [kg·m²] with \"flap_moment\" [kg·m], or \"lock_number\"",
                 ),
                 (inertia, _, None) => p.add(
@@ -430,12 +469,6 @@ impl RotorConfig {
                     );
                 }
             }
-        }
-        if self.loading == LoadingKind::Prescribed && f.model != FlapModel::Prescribed {
-            p.add(
-                &here.key("model"),
-                "computed flapping needs blade elements (\"loading\": \"bet\")",
-            );
         }
     }
 }

@@ -207,86 +207,38 @@ impl Disk {
         (centres, volumes, owned): (&[Real], &[Real], usize),
         geometry: Option<&CellGeometry>,
     ) -> Result<Disk> {
-        let n = volumes.len();
-        let centre_of =
-            |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
         let mut disk = Disk::unlocated(frame);
-        let mut cells = Vec::new();
         let (root, tip) = (rotor.root_radius(), rotor.tip_radius());
-        let locatable = if rotor.coupling.is_cell_only() {
-            owned
-        } else {
-            n
+        let hosts = HostCells {
+            centres,
+            volumes,
+            locatable: if rotor.coupling.is_cell_only() {
+                owned
+            } else {
+                volumes.len()
+            },
         };
-        match selection {
-            Selection::Floating(_) => {
-                let Some(geometry) = geometry else {
-                    return Err(Error::order(format!(
-                        "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
-                        rotor.name()
-                    )));
-                };
-                if geometry.len() != n {
-                    return Err(Error::size(format!(
-                        "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
-                        rotor.name(),
-                        geometry.len()
-                    )));
-                }
-                for cut in geometry.cut(&disk.frame, root, tip) {
-                    if cut.cell >= locatable {
-                        continue;
-                    }
-                    // Cells the disk only grazes (an edge or a corner) carry no load.
-                    if cut.area <= SLIVER_AREA * volumes[cut.cell].powf(2.0 / 3.0) {
-                        continue;
-                    }
-                    let (a, b) = cut.centroid;
-                    let at = disk.frame.centre + disk.frame.x_axis * a + disk.frame.y_axis * b;
-                    cells.push(disk.cell(rotor, cut.cell, &at, volumes[cut.cell], cut.area));
-                }
-            }
+        let cells = match selection {
+            Selection::Floating(_) => disk.floating_cells(rotor, &hosts, geometry)?,
             Selection::Named {
                 cells: named,
                 areas,
             } => {
                 check_listed(rotor, named, owned)?;
-                for (&cell, &area) in named.iter().zip(areas) {
-                    let x = centre_of(cell);
-                    cells.push(disk.cell(rotor, cell, &x, volumes[cell], area));
-                }
-            }
-            Selection::Slab(_) | Selection::List(..) => {
-                let candidates: Vec<usize> = match selection {
-                    Selection::List(list, _) => {
-                        check_listed(rotor, list, owned)?;
-                        let mut list = list.clone();
-                        list.sort_unstable();
-                        list.dedup();
-                        list
-                    }
-                    _ => (0..locatable).collect(),
+                let cell = |(&c, &area): (&usize, &Real)| {
+                    disk.cell(rotor, c, &hosts.centre(c), volumes[c], area)
                 };
-                let thickness = rotor.thickness();
-                for cell in candidates {
-                    let x = centre_of(cell);
-                    let pos = disk.frame.position(&x);
-                    if pos.h.abs() > 0.5 * thickness
-                        || !rotor.blade.carries_load(pos.r)
-                        || pos.r <= 0.0
-                    {
-                        continue;
-                    }
-                    cells.push(disk.cell(
-                        rotor,
-                        cell,
-                        &x,
-                        volumes[cell],
-                        volumes[cell] / thickness,
-                    ));
-                }
+                named.iter().zip(areas).map(cell).collect()
             }
-        }
+            Selection::List(list, _) => {
+                check_listed(rotor, list, owned)?;
+                let mut list = list.clone();
+                list.sort_unstable();
+                list.dedup();
+                disk.slab_cells(rotor, &hosts, list)
+            }
+            Selection::Slab(_) => disk.slab_cells(rotor, &hosts, 0..hosts.locatable),
+        };
         // Every selection gives its cells in ascending order: this rank's come first.
         debug_assert!(cells.windows(2).all(|w| w[0].cell < w[1].cell));
         disk.owned = cells.partition_point(|c| c.cell < owned);
@@ -316,6 +268,68 @@ impl Disk {
         }
         disk.cells = cells;
         Ok(disk)
+    }
+
+    /// A floating disk's cells: those its surface cuts (`docs/theory/floating-disk.md`), each
+    /// with the exact disk area inside it and its blade element at that area's centroid.
+    fn floating_cells(
+        &self,
+        rotor: &Rotor,
+        hosts: &HostCells,
+        geometry: Option<&CellGeometry>,
+    ) -> Result<Vec<DiskCell>> {
+        let n = hosts.volumes.len();
+        let Some(geometry) = geometry else {
+            return Err(Error::order(format!(
+                "rotor \"{}\" is a floating disk: register the cells' geometry (set_cell_boxes or set_cell_polyhedra) before computing sources",
+                rotor.name()
+            )));
+        };
+        if geometry.len() != n {
+            return Err(Error::size(format!(
+                "rotor \"{}\": the cell geometry holds {} cells but set_cells registered {n}; give both for the same cells",
+                rotor.name(),
+                geometry.len()
+            )));
+        }
+        let mut cells = Vec::new();
+        let frame = &self.frame;
+        for cut in geometry.cut(frame, rotor.root_radius(), rotor.tip_radius()) {
+            if cut.cell >= hosts.locatable {
+                continue;
+            }
+            // Cells the disk only grazes (an edge or a corner) carry no load.
+            let volume = hosts.volumes[cut.cell];
+            if cut.area <= SLIVER_AREA * volume.powf(2.0 / 3.0) {
+                continue;
+            }
+            let (a, b) = cut.centroid;
+            let at = frame.centre + frame.x_axis * a + frame.y_axis * b;
+            cells.push(self.cell(rotor, cut.cell, &at, volume, cut.area));
+        }
+        Ok(cells)
+    }
+
+    /// The cells among `candidates` whose centre lies in the embedded disk's slab on the loaded
+    /// span, each with ΔS = V / thickness.
+    fn slab_cells(
+        &self,
+        rotor: &Rotor,
+        hosts: &HostCells,
+        candidates: impl IntoIterator<Item = usize>,
+    ) -> Vec<DiskCell> {
+        let thickness = rotor.thickness();
+        let mut cells = Vec::new();
+        for cell in candidates {
+            let x = hosts.centre(cell);
+            let pos = self.frame.position(&x);
+            if pos.h.abs() > 0.5 * thickness || !rotor.blade.carries_load(pos.r) || pos.r <= 0.0 {
+                continue;
+            }
+            let volume = hosts.volumes[cell];
+            cells.push(self.cell(rotor, cell, &x, volume, volume / thickness));
+        }
+        cells
     }
 
     /// Checks a disk's (global) coverage against its policy: nothing, a warning, or an error.
@@ -449,6 +463,24 @@ impl Disk {
             airfoils: section.airfoils,
             radial_loss,
         }
+    }
+}
+
+/// The host's cells as a disk is located among them.
+struct HostCells<'a> {
+    /// Centres, 3 per cell \[m].
+    centres: &'a [Real],
+    /// Volumes \[m³].
+    volumes: &'a [Real],
+    /// How many (the first) may be disk cells: this rank's, or with a coupling that reaches
+    /// beyond its cells also the halo's.
+    locatable: usize,
+}
+
+impl HostCells<'_> {
+    fn centre(&self, c: usize) -> Point3 {
+        let x = &self.centres[3 * c..3 * c + 3];
+        Point3::new(x[0], x[1], x[2])
     }
 }
 

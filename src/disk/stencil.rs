@@ -104,10 +104,92 @@ struct Candidate {
     plane: (Real, Real),
 }
 
+/// The host cells near a disk, bucketed by their in-plane position (buckets as wide as the
+/// largest disk cell), so that each disk cell's column is found among 3 × 3 buckets.
+struct Neighbourhood<'a> {
+    frame: &'a DiskFrame,
+    centres: &'a [Real],
+    bucket: Real,
+    buckets: std::collections::HashMap<(i64, i64), Vec<Candidate>>,
+}
+
+impl<'a> Neighbourhood<'a> {
+    /// The host cells (`centres` 3n \[m]) within `depth` \[m] of the plane at `frame` and
+    /// within `radius` \[m] of its axis, in buckets of width `bucket` \[m].
+    fn new(
+        frame: &'a DiskFrame,
+        centres: &'a [Real],
+        (depth, radius, bucket): (Real, Real, Real),
+    ) -> Self {
+        let mut near = Neighbourhood {
+            frame,
+            centres,
+            bucket: bucket.max(Real::MIN_POSITIVE),
+            buckets: Default::default(),
+        };
+        for c in 0..centres.len() / 3 {
+            let x = near.centre(c);
+            let distance = (x - frame.centre).dot(&frame.normal);
+            if distance.abs() > depth {
+                continue;
+            }
+            let plane = near.in_plane(&x);
+            if plane.0.hypot(plane.1) > radius {
+                continue;
+            }
+            let candidate = Candidate {
+                cell: c,
+                distance,
+                plane,
+            };
+            near.buckets
+                .entry(near.key(plane))
+                .or_default()
+                .push(candidate);
+        }
+        near
+    }
+
+    fn centre(&self, c: usize) -> Point3 {
+        let x = &self.centres[3 * c..3 * c + 3];
+        Point3::new(x[0], x[1], x[2])
+    }
+
+    fn in_plane(&self, x: &Point3) -> (Real, Real) {
+        let d = x - self.frame.centre;
+        (d.dot(&self.frame.x_axis), d.dot(&self.frame.y_axis))
+    }
+
+    fn key(&self, (a, b): (Real, Real)) -> (i64, i64) {
+        (
+            (a / self.bucket).floor() as i64,
+            (b / self.bucket).floor() as i64,
+        )
+    }
+
+    /// Disk cell `i`'s column (size `h` \[m]): the host cells whose centre projects onto the
+    /// plane within h/2 of `i`'s and lies within `reach` \[m] of the plane (and `i` itself).
+    fn column<'s>(&'s self, i: usize, h: Real, reach: Real, out: &mut Vec<&'s Candidate>) {
+        out.clear();
+        let own = self.in_plane(&self.centre(i));
+        let (ka, kb) = self.key(own);
+        for a in ka - 1..=ka + 1 {
+            for b in kb - 1..=kb + 1 {
+                for cand in self.buckets.get(&(a, b)).into_iter().flatten() {
+                    let off = (cand.plane.0 - own.0).hypot(cand.plane.1 - own.1);
+                    if (off <= 0.5 * h || cand.cell == i) && cand.distance.abs() <= reach {
+                        out.push(cand);
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// The columns of the disk cells `cells` of a disk at `frame` (tip radius `tip` \[m]), the first
 /// `owned_cells` of them this rank's, among the host's cells (`centres` 3n \[m], `volumes` n
 /// \[m³]), of which the first `owned` are this rank's: the others (a parallel host's halo) are
-/// read, never loaded.
+/// read, never loaded (`docs/theory/coupling.md`).
 pub(crate) fn columns(
     coupling: &Coupling,
     frame: &DiskFrame,
@@ -117,54 +199,15 @@ pub(crate) fn columns(
 ) -> Columns {
     let size = |c: usize| volumes[c].cbrt();
     let reach = |h: Real| h * coupling.spread_cells.max(2.0);
-    let in_plane = |x: &Point3| {
-        let d = x - frame.centre;
-        (d.dot(&frame.x_axis), d.dot(&frame.y_axis))
-    };
-    let centre_of = |c: usize| Point3::new(centres[3 * c], centres[3 * c + 1], centres[3 * c + 2]);
     let largest = cells.iter().map(|d| size(d.cell)).fold(0.0, Real::max);
-    // The host cells near the disk, bucketed by their in-plane position.
-    let bucket = largest.max(Real::MIN_POSITIVE);
-    let key = |(a, b): (Real, Real)| ((a / bucket).floor() as i64, (b / bucket).floor() as i64);
-    let mut buckets: std::collections::HashMap<(i64, i64), Vec<Candidate>> = Default::default();
-    let (depth, radius) = (reach(largest), tip + largest);
-    for c in 0..volumes.len() {
-        let x = centre_of(c);
-        let distance = (x - frame.centre).dot(&frame.normal);
-        if distance.abs() > depth {
-            continue;
-        }
-        let plane = in_plane(&x);
-        if plane.0.hypot(plane.1) > radius {
-            continue;
-        }
-        buckets.entry(key(plane)).or_default().push(Candidate {
-            cell: c,
-            distance,
-            plane,
-        });
-    }
-    let mut read_start = Vec::with_capacity(cells.len() + 1);
-    let (mut reads, mut targets) = (Vec::new(), Vec::new());
-    let mut centre_reads = 0;
+    let near = Neighbourhood::new(frame, centres, (reach(largest), tip + largest, largest));
+    let mut out = Columns::default();
     let (mut column, mut shares) = (Vec::new(), Vec::new());
     for (k, disk_cell) in cells.iter().enumerate() {
         let i = disk_cell.cell;
         let h = size(i);
-        let own = in_plane(&centre_of(i));
-        column.clear();
-        let (ka, kb) = key(own);
-        for a in ka - 1..=ka + 1 {
-            for b in kb - 1..=kb + 1 {
-                for cand in buckets.get(&(a, b)).into_iter().flatten() {
-                    let off = (cand.plane.0 - own.0).hypot(cand.plane.1 - own.1);
-                    if (off <= 0.5 * h || cand.cell == i) && cand.distance.abs() <= reach(h) {
-                        column.push(cand);
-                    }
-                }
-            }
-        }
-        read_start.push(reads.len());
+        near.column(i, h, reach(h), &mut column);
+        out.read_start.push(out.reads.len());
         let entry = |cell: usize, weight: Real, implicit_weight: Real| Entry {
             cell,
             slot: 0,
@@ -174,80 +217,98 @@ pub(crate) fn columns(
         };
         // The velocity at the plane (or around the disk cell, at its centre): linear between
         // the nearest cell on each side.
-        let (at, left_out) = match coupling.velocity {
-            VelocityAt::Around => ((centre_of(i) - frame.centre).dot(&frame.normal), Some(i)),
-            _ => (0.0, None),
+        let at = match coupling.velocity {
+            VelocityAt::Around => (near.centre(i) - frame.centre).dot(&frame.normal),
+            _ => 0.0,
         };
-        let beside = column.iter().filter(|c| Some(c.cell) != left_out);
-        let above = beside
-            .clone()
-            .filter(|c| c.distance >= at)
-            .min_by(|a, b| a.distance.total_cmp(&b.distance));
-        let below = beside
-            .filter(|c| c.distance < at)
-            .max_by(|a, b| a.distance.total_cmp(&b.distance));
-        let width = coupling.spread_cells * h;
-        // The point read, between the nearest cells on either side: (cell, weight) twice. At the
-        // plane without spreading the force goes to the same two cells with the same weights,
-        // so that the blade element reads and loads the host at one point, the plane (a share on
-        // another rank's cell is loaded there: that rank evaluates this disk cell from its halo
-        // too).
-        let bracket = match (coupling.velocity, above, below) {
-            (VelocityAt::Plane | VelocityAt::Around, Some(up), Some(down)) => {
-                let span = up.distance - down.distance;
-                Some([
-                    (down.cell, (up.distance - at) / span),
-                    (up.cell, (at - down.distance) / span),
-                ])
-            }
-            _ => None,
-        };
+        let bracket = bracket(coupling, &column, i, at);
         match bracket {
-            Some(pair) => reads.extend(pair.map(|(cell, w)| entry(cell, w, 0.0))),
+            Some(pair) => out.reads.extend(pair.map(|(cell, w)| entry(cell, w, 0.0))),
             None => {
-                centre_reads +=
+                out.centre_reads +=
                     usize::from(coupling.velocity != VelocityAt::Cell && k < owned_cells);
-                reads.push(entry(i, 1.0, 0.0));
+                out.reads.push(entry(i, 1.0, 0.0));
             }
         }
-        // The force along the normal, normalised over the whole column; a share on another
-        // rank's cell is loaded by that rank (from its halo copy of this disk cell).
-        let total: Real = if width > 0.0 {
-            column
-                .iter()
-                .map(|c| kernel(c.distance / width) * volumes[c.cell])
-                .sum()
-        } else {
-            0.0
-        };
-        // Each loaded cell's share w of the force: the kernel's, the plane's two cells', or the
-        // disk cell's own.
-        shares.clear();
-        if total > 0.0 {
-            shares.extend(
-                column
-                    .iter()
-                    .map(|c| (c.cell, kernel(c.distance / width) * volumes[c.cell] / total)),
-            );
-        } else if let Some(pair) =
-            bracket.filter(|_| width == 0.0 && coupling.velocity == VelocityAt::Plane)
-        {
-            shares.extend(pair);
-        } else {
-            shares.push((i, 1.0));
-        }
+        force_shares(coupling, &column, volumes, (i, h), bracket, &mut shares);
         for &(cell, w) in shares.iter().filter(|&&(c, w)| c < owned && w > 0.0) {
             let v = volumes[cell];
-            targets.push(entry(cell, w / v, w * volumes[i] / v));
+            out.targets.push(entry(cell, w / v, w * volumes[i] / v));
         }
     }
-    read_start.push(reads.len());
-    targets.sort_by_key(|t| (t.cell, t.from));
-    Columns {
-        read_start,
-        reads,
-        targets,
-        centre_reads,
+    out.read_start.push(out.reads.len());
+    out.targets.sort_by_key(|t| (t.cell, t.from));
+    out
+}
+
+/// The point a disk cell reads, at distance `at` \[m] from the plane (0: the plane; around
+/// cell `i`: its own centre, itself left out), between the nearest cells of its column on
+/// either side: (cell, weight) twice, or `None` where one side has no cell (or the coupling
+/// reads the cell itself). At the plane without spreading the force goes to the same two
+/// cells with the same weights, so that the blade element reads and loads the host at one
+/// point, the plane (a share on another rank's cell is loaded there: that rank evaluates this
+/// disk cell from its halo too).
+fn bracket(
+    coupling: &Coupling,
+    column: &[&Candidate],
+    i: usize,
+    at: Real,
+) -> Option<[(usize, Real); 2]> {
+    let left_out = (coupling.velocity == VelocityAt::Around).then_some(i);
+    let beside = column.iter().filter(|c| Some(c.cell) != left_out);
+    let above = beside
+        .clone()
+        .filter(|c| c.distance >= at)
+        .min_by(|a, b| a.distance.total_cmp(&b.distance));
+    let below = beside
+        .filter(|c| c.distance < at)
+        .max_by(|a, b| a.distance.total_cmp(&b.distance));
+    match (coupling.velocity, above, below) {
+        (VelocityAt::Plane | VelocityAt::Around, Some(up), Some(down)) => {
+            let span = up.distance - down.distance;
+            Some([
+                (down.cell, (up.distance - at) / span),
+                (up.cell, (at - down.distance) / span),
+            ])
+        }
+        _ => None,
+    }
+}
+
+/// Each loaded cell's share w of disk cell `i`'s force (size `h` \[m]) into `shares`: the
+/// spreading kernel's along the normal, normalised over the whole column (a share on another
+/// rank's cell is loaded by that rank, from its halo copy of this disk cell); else the plane's
+/// two cells of `bracket`; else the disk cell's own.
+fn force_shares(
+    coupling: &Coupling,
+    column: &[&Candidate],
+    volumes: &[Real],
+    (i, h): (usize, Real),
+    bracket: Option<[(usize, Real); 2]>,
+    shares: &mut Vec<(usize, Real)>,
+) {
+    let width = coupling.spread_cells * h;
+    let total: Real = if width > 0.0 {
+        column
+            .iter()
+            .map(|c| kernel(c.distance / width) * volumes[c.cell])
+            .sum()
+    } else {
+        0.0
+    };
+    shares.clear();
+    if total > 0.0 {
+        shares.extend(
+            column
+                .iter()
+                .map(|c| (c.cell, kernel(c.distance / width) * volumes[c.cell] / total)),
+        );
+    } else if let Some(pair) =
+        bracket.filter(|_| width == 0.0 && coupling.velocity == VelocityAt::Plane)
+    {
+        shares.extend(pair);
+    } else {
+        shares.push((i, 1.0));
     }
 }
 

@@ -159,12 +159,13 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync>(
     let normal = disk.frame().normal;
     let owned = disk.owned_cells().len();
     let hinge_offset = rotor.flap.is_computed().then_some(rotor.flap.hinge_offset);
+    let columns = disk.columns();
     let mut summary = Summary::default();
     for (i, cell) in cells.iter().enumerate() {
         let k = first + i;
         let at = flow.layout.index(cell);
         let rho = (flow.density)(at);
-        let u = match disk.columns() {
+        let u = match columns {
             None => vector_at(flow.velocity, at),
             Some(columns) => stencil::velocity(columns.reads(k), |e| {
                 vector_at(flow.velocity, flow.layout.pick(e.cell, e.slot))

@@ -35,7 +35,7 @@ pub struct CellResult {
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
 /// density `rho` [kg/m³] with blade pitch and flapping `controls`; the implicit coefficient
-/// only if `implicit`.
+/// only if `implicit`. The steps are those of `docs/theory/blade-element.md` (eqs. 1–9).
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn cell_source(
@@ -51,121 +51,45 @@ pub(crate) fn cell_source(
     if !matches!(rotor.loading, Loading::Bet) {
         return prescribed_source(rotor, normal, cell, rho);
     }
-    // A turning hub moves the element at r r̂ by ω × r r̂: the air meets it at u − ω × r r̂.
-    let hub = &controls.rates.hub;
-    let u = if *hub == Vector3::zeros() {
-        u
-    } else {
-        u - hub.cross(&cell.radial) * cell.r
-    };
+    let u = relative_velocity(u, controls, cell);
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
-    // Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
-    // n_b = −sin β r̂ + cos β n; the blade moves along n_b at (r − eR)β̇.
-    let (flap, flapping, rates) = (&rotor.flap, &controls.flapping, &controls.rates);
-    let (blade_normal, u_nb, cos_beta, beta, flap_velocity) =
-        if flapping.is_zero() && rates.flap_is_zero() {
-            (normal, u_n, 1.0, 0.0, 0.0)
-        } else {
-            let beta = flapping.at(cell.cos_psi, cell.sin_psi);
-            let (sb, cb) = beta.sin_cos();
-            let arm = cell.r - flap.hinge_offset;
-            let slope = flapping.slope(cell.cos_psi, cell.sin_psi);
-            let rate = match (flap.velocity, rates.flap_is_zero()) {
-                (false, _) => 0.0,
-                (true, true) => arm * rotor.omega * slope,
-                // β̇ = Ω dβ/dψ + β̇0 + β̇1c cos ψ + β̇1s sin ψ (multi-blade rates).
-                (true, false) => {
-                    let [r0, r1c, r1s] = rates.flap;
-                    arm * (rotor.omega * slope + r0 + r1c * cell.cos_psi + r1s * cell.sin_psi)
-                }
-            };
-            (
-                normal * cb - cell.radial * sb,
-                cb * u_n - sb * u_r,
-                cb,
-                beta,
-                rate,
-            )
-        };
-    let u_t = rotor.omega * cell.r - u_psi;
-    let u_p = flap_velocity - u_nb;
-    let phi = u_p.atan2(u_t);
-    let speed2 = u_t * u_t + u_p * u_p;
-    let speed = speed2.sqrt();
-    // sin φ and cos φ from the components (no trigonometry); φ = 0 where U = 0.
-    let (sin_phi, cos_phi) = if speed > 0.0 {
-        (u_p / speed, u_t / speed)
-    } else {
-        (0.0, 1.0)
-    };
-    let speed_mr = if rotor.radial_in_mach_reynolds {
-        (speed2 + u_r * u_r).sqrt()
-    } else {
-        speed
-    };
+    let blade = flapped_blade(rotor, controls, cell, normal, (u_r, u_n));
+    let triangle = VelocityTriangle::new(
+        rotor.omega * cell.r - u_psi,
+        blade.flap_velocity - blade.u_n,
+        u_r,
+        rotor.radial_in_mach_reynolds,
+    );
     let theta = controls.pitch.at(cell.twist, cell.cos_psi, cell.sin_psi)
-        + if flap.tan_delta3 == 0.0 {
+        + if rotor.flap.tan_delta3 == 0.0 {
             0.0
         } else {
-            flap.pitch_coupling(beta)
+            rotor.flap.pitch_coupling(blade.beta)
         };
-    let alpha = theta - phi;
-    let mach = speed_mr / fluid.speed_of_sound;
-    let reynolds = rho * speed_mr * cell.chord / fluid.viscosity;
+    let alpha = theta - triangle.phi;
+    let mach = triangle.speed_mr / fluid.speed_of_sound;
+    let reynolds = rho * triangle.speed_mr * cell.chord / fluid.viscosity;
 
     let section = section_coefficients(rotor, cell, alpha, reynolds, mach);
-    let loss = if cell.radial_loss.is_nan() {
-        let mut f = rotor
-            .tip_loss
-            .factor(cell.r, rotor.tip_radius(), rotor.blades, sin_phi);
-        if let Some(tuning) = rotor.root_loss {
-            f *= root_loss_factor(
-                cell.r,
-                rotor.blade.root_radius,
-                rotor.blades,
-                tuning,
-                sin_phi,
-            );
-        }
-        f
-    } else {
-        cell.radial_loss
-    };
-    let (a, b) = (cell.airfoils.0, cell.airfoils.1);
-    let w = cell.airfoils.2;
-    let cd_floor = (1.0 - w) * rotor.min_cd[a] + w * rotor.min_cd[b];
-    let cl = section.cl * loss;
-    let cd = if rotor.loss_on_drag {
-        section.cd * loss
-    } else {
-        section.cd
-    }
-    .max(cd_floor);
-
-    let q = 0.5 * rho * speed2 * cell.chord;
-    let lift = q * cl;
-    let drag = q * cd;
-    let dt = lift * cos_phi - drag * sin_phi;
-    let dq = lift * sin_phi + drag * cos_phi;
+    let loss = loss_factor(rotor, cell, triangle.sin_phi);
+    let (cl, cd) = lift_and_drag(rotor, cell, &section, loss);
+    let q = 0.5 * rho * triangle.speed2 * cell.chord;
+    let (lift, drag) = (q * cl, q * cd);
+    let dt = lift * triangle.cos_phi - drag * triangle.sin_phi;
+    let dq = lift * triangle.sin_phi + drag * triangle.cos_phi;
     let share = cell.share;
-    let force = (blade_normal * dt - cell.tangential * dq) * share;
-
+    let force = (blade.normal * dt - cell.tangential * dq) * share;
     let implicit = if implicit {
-        // ∂dT'/∂U_P = ½ρc [U_T Cl U_P / U − a U_T² / U − Cd (U + U_P² / U)] with the local lift
-        // slope a ≥ 0; then ∂(S·n)/∂u_n = (share cos²β / V) ∂dT'/∂U_P, kept ≤ 0.
-        let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach).cl;
-        let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach).cl;
-        let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
-        let d_dt = if speed > 0.0 {
-            0.5 * rho
-                * cell.chord
-                * (u_t * cl * u_p / speed
-                    - slope * u_t * u_t / speed
-                    - cd * (speed + u_p * u_p / speed))
-        } else {
-            0.0
-        };
-        (share * cos_beta * cos_beta * d_dt * cell.inv_volume).min(0.0)
+        let at = (alpha, reynolds, mach);
+        implicit_coefficient(
+            rotor,
+            cell,
+            rho,
+            &triangle,
+            at,
+            (cl, cd, loss),
+            blade.cos_beta,
+        )
     } else {
         0.0
     };
@@ -178,7 +102,7 @@ pub(crate) fn cell_source(
             psi: cell.psi,
             pitch: theta,
             alpha,
-            phi,
+            phi: triangle.phi,
             mach,
             reynolds,
             cl,
@@ -191,6 +115,189 @@ pub(crate) fn cell_source(
         },
         clamped: section.clamped,
     }
+}
+
+/// The air's velocity relative to the blade element: a turning hub moves the element at
+/// r r̂ by ω × r r̂, so the air meets it at u − ω × r r̂ (`docs/theory/blade-element.md` eq. 1).
+#[inline]
+fn relative_velocity(u: Vector3, controls: &Controls, cell: &DiskCell) -> Vector3 {
+    let hub = &controls.rates.hub;
+    if *hub == Vector3::zeros() {
+        u
+    } else {
+        u - hub.cross(&cell.radial) * cell.r
+    }
+}
+
+/// The flapped blade at a disk cell: its normal, the air's velocity along it, and how it moves.
+struct FlappedBlade {
+    /// The blade normal n_b = −sin β r̂ + cos β n.
+    normal: Vector3,
+    /// The air's velocity along n_b [m/s].
+    u_n: Real,
+    /// cos β.
+    cos_beta: Real,
+    /// The flap angle β \[rad].
+    beta: Real,
+    /// The element's flap velocity (r − eR)β̇ along n_b [m/s] (0 without `flapping.velocity`).
+    flap_velocity: Real,
+}
+
+/// Flapping tilts the blade about ψ̂ by β: span r̂_b = cos β r̂ + sin β n, normal
+/// n_b = −sin β r̂ + cos β n; the blade moves along n_b at (r − eR)β̇, with
+/// β̇ = Ω dβ/dψ + β̇0 + β̇1c cos ψ + β̇1s sin ψ (multi-blade rates;
+/// `docs/theory/flapping.md` eq. 2). `u` holds the air's radial and normal components.
+#[inline]
+fn flapped_blade(
+    rotor: &Rotor,
+    controls: &Controls,
+    cell: &DiskCell,
+    normal: Vector3,
+    (u_r, u_n): (Real, Real),
+) -> FlappedBlade {
+    let (flap, flapping, rates) = (&rotor.flap, &controls.flapping, &controls.rates);
+    if flapping.is_zero() && rates.flap_is_zero() {
+        return FlappedBlade {
+            normal,
+            u_n,
+            cos_beta: 1.0,
+            beta: 0.0,
+            flap_velocity: 0.0,
+        };
+    }
+    let beta = flapping.at(cell.cos_psi, cell.sin_psi);
+    let (sb, cb) = beta.sin_cos();
+    let arm = cell.r - flap.hinge_offset;
+    let slope = flapping.slope(cell.cos_psi, cell.sin_psi);
+    let rate = match (flap.velocity, rates.flap_is_zero()) {
+        (false, _) => 0.0,
+        (true, true) => arm * rotor.omega * slope,
+        (true, false) => {
+            let [r0, r1c, r1s] = rates.flap;
+            arm * (rotor.omega * slope + r0 + r1c * cell.cos_psi + r1s * cell.sin_psi)
+        }
+    };
+    FlappedBlade {
+        normal: normal * cb - cell.radial * sb,
+        u_n: cb * u_n - sb * u_r,
+        cos_beta: cb,
+        beta,
+        flap_velocity: rate,
+    }
+}
+
+/// The velocity triangle of a blade element (`docs/theory/blade-element.md` eq. 2).
+struct VelocityTriangle {
+    /// In-plane speed of the air toward the blade U_T [m/s].
+    u_t: Real,
+    /// Through-flow U_P [m/s], positive when the air passes along −n_b.
+    u_p: Real,
+    /// Inflow angle φ = atan2(U_P, U_T) \[rad].
+    phi: Real,
+    /// U² = U_T² + U_P² [m²/s²].
+    speed2: Real,
+    /// U [m/s].
+    speed: Real,
+    /// sin φ and cos φ (0 and 1 where U = 0).
+    sin_phi: Real,
+    cos_phi: Real,
+    /// The speed for Mach and Reynolds numbers: U, or with the radial component |u| [m/s].
+    speed_mr: Real,
+}
+
+impl VelocityTriangle {
+    #[inline]
+    fn new(u_t: Real, u_p: Real, u_r: Real, radial_in_mach_reynolds: bool) -> Self {
+        let speed2 = u_t * u_t + u_p * u_p;
+        let speed = speed2.sqrt();
+        // sin φ and cos φ from the components (no trigonometry); φ = 0 where U = 0.
+        let (sin_phi, cos_phi) = if speed > 0.0 {
+            (u_p / speed, u_t / speed)
+        } else {
+            (0.0, 1.0)
+        };
+        VelocityTriangle {
+            u_t,
+            u_p,
+            phi: u_p.atan2(u_t),
+            speed2,
+            speed,
+            sin_phi,
+            cos_phi,
+            speed_mr: if radial_in_mach_reynolds {
+                (speed2 + u_r * u_r).sqrt()
+            } else {
+                speed
+            },
+        }
+    }
+}
+
+/// The tip (and root) loss factor F at the cell (`docs/theory/tip-loss.md`): precomputed where
+/// it depends on the radius only, else from sin φ.
+#[inline]
+fn loss_factor(rotor: &Rotor, cell: &DiskCell, sin_phi: Real) -> Real {
+    if !cell.radial_loss.is_nan() {
+        return cell.radial_loss;
+    }
+    let mut f = rotor
+        .tip_loss
+        .factor(cell.r, rotor.tip_radius(), rotor.blades, sin_phi);
+    if let Some(tuning) = rotor.root_loss {
+        let root = rotor.blade.root_radius;
+        f *= root_loss_factor(cell.r, root, rotor.blades, tuning, sin_phi);
+    }
+    f
+}
+
+/// Cl and Cd after the loss factor `loss` (on Cd too where the rotor asks), Cd kept at least
+/// the tables' minimum (`docs/theory/blade-element.md` eq. 5).
+#[inline]
+fn lift_and_drag(
+    rotor: &Rotor,
+    cell: &DiskCell,
+    section: &SectionCoefficients,
+    loss: Real,
+) -> (Real, Real) {
+    let (a, b, w) = cell.airfoils;
+    let cd_floor = (1.0 - w) * rotor.min_cd[a] + w * rotor.min_cd[b];
+    let cd = if rotor.loss_on_drag {
+        section.cd * loss
+    } else {
+        section.cd
+    };
+    (section.cl * loss, cd.max(cd_floor))
+}
+
+/// ∂(S·n)/∂(u·n) of the cell [kg/(m³·s)], ≤ 0 (`docs/theory/blade-element.md` eq. 10):
+/// ∂dT'/∂U_P = ½ρc [U_T Cl U_P / U − a U_T² / U − Cd (U + U_P² / U)] with the local lift slope
+/// a ≥ 0 (central differences at (α, Re, M) = `at`), times share cos²β / V.
+#[inline]
+fn implicit_coefficient(
+    rotor: &Rotor,
+    cell: &DiskCell,
+    rho: Real,
+    triangle: &VelocityTriangle,
+    (alpha, reynolds, mach): (Real, Real, Real),
+    (cl, cd, loss): (Real, Real, Real),
+    cos_beta: Real,
+) -> Real {
+    let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach).cl;
+    let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach).cl;
+    let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
+    let VelocityTriangle {
+        u_t, u_p, speed, ..
+    } = *triangle;
+    let d_dt = if speed > 0.0 {
+        0.5 * rho
+            * cell.chord
+            * (u_t * cl * u_p / speed
+                - slope * u_t * u_t / speed
+                - cd * (speed + u_p * u_p / speed))
+    } else {
+        0.0
+    };
+    (cell.share * cos_beta * cos_beta * d_dt * cell.inv_volume).min(0.0)
 }
 
 /// The source of a prescribed-loading disk (an actuator disk): with q = ρπR²(ΩR)², uniform

@@ -165,33 +165,43 @@ impl Trim {
         &mut self,
         controls: Controls,
         current: Outputs,
-        mut outputs: impl FnMut(&Controls) -> Outputs,
+        outputs: impl FnMut(&Controls) -> Outputs,
     ) -> Controls {
         let s = self.settings;
         let active = s.unknowns();
         let goal = |i: usize| if i < 3 { s.target[i] } else { 0.0 };
-        let residual_vec: Vec<Real> = active.iter().map(|&i| goal(i) - current[i]).collect();
-        let norm = |rows: &mut dyn Iterator<Item = Real>| rows.map(|r| r * r).sum::<Real>().sqrt();
-        let split = |v: &[Real]| {
-            let trim = norm(
-                &mut active
-                    .iter()
-                    .zip(v)
-                    .filter(|(i, _)| **i < 3)
-                    .map(|(_, r)| *r),
-            );
-            let flap = norm(
-                &mut active
-                    .iter()
-                    .zip(v)
-                    .filter(|(i, _)| **i >= 3)
-                    .map(|(_, r)| *r),
-            );
-            (trim, flap)
+        let residuals: Vec<Real> = active.iter().map(|&i| goal(i) - current[i]).collect();
+        // The trim rows' and the flap rows' norms.
+        let norm = |flap: bool| {
+            let rows = active
+                .iter()
+                .zip(&residuals)
+                .filter(|(i, _)| (**i >= 3) == flap);
+            rows.map(|(_, r)| r * r).sum::<Real>().sqrt()
         };
-        let (residual, flap_residual) = split(&residual_vec);
-        let record = TrimRecord {
-            iteration: (self.updates + 1).min(u64::from(u32::MAX)) as u32,
+        let (residual, flap_residual) = (norm(false), norm(true));
+        let iteration = (self.updates + 1).min(u64::from(u32::MAX)) as u32;
+        let record = TrimRecord::before(iteration, &current, residual, flap_residual);
+        let (next, status) = if active.is_empty() || !current.iter().all(|c| c.is_finite()) {
+            (controls, TrimStatus::Failed)
+        } else if residual <= s.tolerance && flap_residual <= s.tolerance {
+            (controls, TrimStatus::Converged)
+        } else {
+            match central_jacobian(&s, &active, &controls, outputs) {
+                Some(jacobian) => newton_step(&s, &active, &controls, &jacobian, &residuals),
+                None => (controls, TrimStatus::Failed),
+            }
+        };
+        self.record(record.after(&next, status));
+        next
+    }
+}
+
+impl TrimRecord {
+    /// The record of update `iteration` with the outputs before it, the angles still unset.
+    fn before(iteration: u32, current: &Outputs, residual: Real, flap_residual: Real) -> Self {
+        TrimRecord {
+            iteration,
             collective_deg: 0.0,
             cyclic_cos_deg: 0.0,
             cyclic_sin_deg: 0.0,
@@ -204,72 +214,91 @@ impl Trim {
             residual,
             flap_residual,
             status: TrimStatus::Failed,
-        };
-        let finish = |trim: &mut Trim, mut record: TrimRecord, c: Controls, status| {
-            record.status = status;
-            record.collective_deg = c.pitch.collective.to_degrees();
-            record.cyclic_cos_deg = c.pitch.cyclic_cos.to_degrees();
-            record.cyclic_sin_deg = c.pitch.cyclic_sin.to_degrees();
-            record.coning_deg = c.flapping.coning.to_degrees();
-            record.flap_cos_deg = c.flapping.cos.to_degrees();
-            record.flap_sin_deg = c.flapping.sin.to_degrees();
-            trim.record(record);
-            c
-        };
-        if active.is_empty() || !current.iter().all(|c| c.is_finite()) {
-            return finish(self, record, controls, TrimStatus::Failed);
         }
-        if residual <= s.tolerance && flap_residual <= s.tolerance {
-            return finish(self, record, controls, TrimStatus::Converged);
-        }
-        // Jacobian by central differences.
-        let x = controls.to_array();
-        let nudged = |j: usize, delta: Real| {
-            let mut y = x;
-            y[j] += delta;
-            controls.with_angles(y)
-        };
-        let n = active.len();
-        let mut jacobian = vec![[0.0; 6]; n]; // jacobian[col][row] = ∂g_row/∂x_col
-        for (column, &j) in jacobian.iter_mut().zip(&active) {
-            let up = outputs(&nudged(j, s.perturbation));
-            let down = outputs(&nudged(j, -s.perturbation));
-            if !(up.iter().chain(&down).all(|c| c.is_finite())) {
-                return finish(self, record, controls, TrimStatus::Failed);
-            }
-            for (row, &i) in active.iter().enumerate() {
-                column[row] = (up[i] - down[i]) / (2.0 * s.perturbation);
-            }
-        }
-        let (mut step, damped) = solve(&jacobian, &residual_vec, n);
-        let mut status = if damped {
-            TrimStatus::Damped
-        } else {
-            TrimStatus::Converging
-        };
-        let largest = step.iter().map(|d| d.abs()).fold(0.0, Real::max);
-        if largest * s.relaxation > s.max_step {
-            let scale = s.max_step / (largest * s.relaxation);
-            step.iter_mut().for_each(|d| *d *= scale);
-            status = TrimStatus::Limited;
-        }
-        let mut next = x;
-        for (d, &j) in step.iter().zip(&active) {
-            next[j] += s.relaxation * d;
-        }
-        let mut clamped = next;
-        clamped[0] = next[0].clamp(s.collective_limits[0], s.collective_limits[1]);
-        for j in [1, 2] {
-            clamped[j] = next[j].clamp(-s.cyclic_limit, s.cyclic_limit);
-        }
-        for j in [3, 4, 5] {
-            clamped[j] = next[j].clamp(-FLAP_LIMIT, FLAP_LIMIT);
-        }
-        if clamped != next {
-            status = TrimStatus::Limited;
-        }
-        finish(self, record, controls.with_angles(clamped), status)
     }
+
+    /// The record with the angles after the update and its status.
+    fn after(self, c: &Controls, status: TrimStatus) -> Self {
+        TrimRecord {
+            status,
+            collective_deg: c.pitch.collective.to_degrees(),
+            cyclic_cos_deg: c.pitch.cyclic_cos.to_degrees(),
+            cyclic_sin_deg: c.pitch.cyclic_sin.to_degrees(),
+            coning_deg: c.flapping.coning.to_degrees(),
+            flap_cos_deg: c.flapping.cos.to_degrees(),
+            flap_sin_deg: c.flapping.sin.to_degrees(),
+            ..self
+        }
+    }
+}
+
+/// The Jacobian of the `active` outputs by central differences ±δ on each active angle
+/// (`docs/theory/trim.md` eq. 2), by columns: `[col][row]` = ∂g_row/∂x_col. `None` if any
+/// output was not finite.
+fn central_jacobian(
+    s: &TrimSettings,
+    active: &[usize],
+    controls: &Controls,
+    mut outputs: impl FnMut(&Controls) -> Outputs,
+) -> Option<Vec<[Real; 6]>> {
+    let x = controls.to_array();
+    let nudged = |j: usize, delta: Real| {
+        let mut y = x;
+        y[j] += delta;
+        controls.with_angles(y)
+    };
+    let mut jacobian = vec![[0.0; 6]; active.len()];
+    for (column, &j) in jacobian.iter_mut().zip(active) {
+        let up = outputs(&nudged(j, s.perturbation));
+        let down = outputs(&nudged(j, -s.perturbation));
+        if !(up.iter().chain(&down).all(|c| c.is_finite())) {
+            return None;
+        }
+        for (row, &i) in active.iter().enumerate() {
+            column[row] = (up[i] - down[i]) / (2.0 * s.perturbation);
+        }
+    }
+    Some(jacobian)
+}
+
+/// The relaxed Newton step from `controls` (`docs/theory/trim.md` eqs. 3–4): Δ from
+/// J Δ = `residuals`, cut to the largest step, x + ωΔ clamped to the angle limits; the new
+/// controls and the update's status.
+fn newton_step(
+    s: &TrimSettings,
+    active: &[usize],
+    controls: &Controls,
+    jacobian: &[[Real; 6]],
+    residuals: &[Real],
+) -> (Controls, TrimStatus) {
+    let (mut step, damped) = solve(jacobian, residuals, active.len());
+    let mut status = if damped {
+        TrimStatus::Damped
+    } else {
+        TrimStatus::Converging
+    };
+    let largest = step.iter().map(|d| d.abs()).fold(0.0, Real::max);
+    if largest * s.relaxation > s.max_step {
+        let scale = s.max_step / (largest * s.relaxation);
+        step.iter_mut().for_each(|d| *d *= scale);
+        status = TrimStatus::Limited;
+    }
+    let mut next = controls.to_array();
+    for (d, &j) in step.iter().zip(active) {
+        next[j] += s.relaxation * d;
+    }
+    let mut clamped = next;
+    clamped[0] = next[0].clamp(s.collective_limits[0], s.collective_limits[1]);
+    for j in [1, 2] {
+        clamped[j] = next[j].clamp(-s.cyclic_limit, s.cyclic_limit);
+    }
+    for j in [3, 4, 5] {
+        clamped[j] = next[j].clamp(-FLAP_LIMIT, FLAP_LIMIT);
+    }
+    if clamped != next {
+        status = TrimStatus::Limited;
+    }
+    (controls.with_angles(clamped), status)
 }
 
 /// Solves J Δ = r for the k active unknowns (J given by columns). Where J is singular or its

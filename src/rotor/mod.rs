@@ -171,6 +171,129 @@ fn flap_settings(config: &RotorConfig, blade: &Blade, density: Real) -> FlapSett
     }
 }
 
+/// The airfoils of a rotor's configuration, in the order of its `airfoils` keys, each loaded
+/// once per path (`index` names the rotor in messages).
+fn load_airfoils(
+    config: &RotorConfig,
+    index: usize,
+    base_dir: &Path,
+    cache: &mut AirfoilCache,
+    origin: &str,
+) -> Result<Vec<Arc<Airfoil>>> {
+    config
+        .airfoils
+        .iter()
+        .map(|(name, file)| {
+            cache.get(&base_dir.join(file)).map_err(|e| Error::Airfoil {
+                origin: origin.to_string(),
+                key: format!("rotors[{index}].airfoils.{name}"),
+                source: Box::new(e),
+            })
+        })
+        .collect()
+}
+
+/// The blade of a (checked) rotor configuration: its stations, root and tip.
+fn blade(config: &RotorConfig) -> Blade {
+    let names: Vec<&String> = config.airfoils.keys().collect();
+    let stations = config
+        .blade
+        .iter()
+        .flat_map(|b| &b.stations)
+        .map(|s| Station {
+            r_over_r: s.r_over_r,
+            chord: s.chord,
+            twist: s.twist_deg.to_radians(),
+            airfoil: names
+                .iter()
+                .position(|n| **n == s.airfoil)
+                .expect("checked by the configuration"),
+        })
+        .collect();
+    Blade::new(stations, config.root_radius, config.tip_radius)
+}
+
+/// The disk frame at the configured pose (pitch and bank, or a normal).
+fn frame(config: &RotorConfig) -> DiskFrame {
+    let centre = Point3::from(config.centre);
+    let (pitch, bank) = match config.normal {
+        Some(n) => DiskFrame::angles_from_normal(Vector3::from(n)).expect("checked non-zero"),
+        None => (
+            config.pitch_deg.unwrap_or(0.0).to_radians(),
+            config.bank_deg.unwrap_or(0.0).to_radians(),
+        ),
+    };
+    DiskFrame::from_angles(centre, pitch, bank, config.rotation)
+}
+
+/// The configured tip-loss model.
+fn tip_loss(config: &RotorConfig) -> TipLoss {
+    match config.tip_loss.model {
+        TipLossModel::None => TipLoss::None,
+        TipLossModel::Quadratic => TipLoss::Quadratic {
+            limit: config.tip_loss.limit,
+        },
+        TipLossModel::Prandtl => TipLoss::Prandtl {
+            tuning: config.tip_loss.tuning,
+        },
+    }
+}
+
+/// How the configuration loads the disk: blade elements, or a prescribed uniform or radial
+/// loading.
+fn loading(config: &RotorConfig) -> Loading {
+    let (LoadingKind::Prescribed, Some(p)) = (config.loading, &config.prescribed) else {
+        return Loading::Bet;
+    };
+    match p.uniform_ct {
+        Some(ct) => Loading::UniformCt(ct),
+        None => Loading::Radial {
+            r_over_r: p.r_over_r.clone(),
+            dct_dr: p.dct_dr.clone(),
+            dcq_dr: if p.dcq_dr.is_empty() {
+                vec![0.0; p.r_over_r.len()]
+            } else {
+                p.dcq_dr.clone()
+            },
+        },
+    }
+}
+
+/// The trim settings of a (checked) rotor configuration, in radians.
+fn trim_settings(config: &RotorConfig) -> TrimSettings {
+    let (trim, target) = (&config.trim, &config.trim.target);
+    let to_flapping = target.beta_1c_deg.is_some() || target.beta_1s_deg.is_some();
+    TrimSettings {
+        mode: trim.mode,
+        target: if to_flapping {
+            [
+                target.ct,
+                target.beta_1c_deg.unwrap_or(0.0).to_radians(),
+                target.beta_1s_deg.unwrap_or(0.0).to_radians(),
+            ]
+        } else {
+            [
+                target.ct,
+                target.cmx.unwrap_or(0.0),
+                target.cmy.unwrap_or(0.0),
+            ]
+        },
+        targets: if to_flapping {
+            TargetKind::Flapping
+        } else {
+            TargetKind::Moments
+        },
+        flap: config.flapping.model,
+        update_frequency: trim.update_frequency,
+        relaxation: trim.relaxation,
+        perturbation: trim.perturbation_deg.to_radians(),
+        max_step: trim.max_step_deg.to_radians(),
+        collective_limits: trim.collective_limits_deg.map(f64::to_radians),
+        cyclic_limit: trim.cyclic_limit_deg.to_radians(),
+        tolerance: trim.tolerance,
+    }
+}
+
 impl Rotor {
     /// Builds a rotor from its (checked) configuration; `index` is its place in `rotors` and
     /// `base_dir` the folder relative airfoil paths resolve against.
@@ -182,58 +305,16 @@ impl Rotor {
         origin: &str,
         density: Real,
     ) -> Result<Rotor> {
-        let names: Vec<&String> = config.airfoils.keys().collect();
-        let mut airfoils = Vec::with_capacity(names.len());
-        for name in &names {
-            let path = base_dir.join(&config.airfoils[*name]);
-            let airfoil = cache.get(&path).map_err(|e| Error::Airfoil {
-                origin: origin.to_string(),
-                key: format!("rotors[{index}].airfoils.{name}"),
-                source: Box::new(e),
-            })?;
-            airfoils.push(airfoil);
-        }
-        let stations = config
-            .blade
-            .iter()
-            .flat_map(|b| &b.stations)
-            .map(|s| Station {
-                r_over_r: s.r_over_r,
-                chord: s.chord,
-                twist: s.twist_deg.to_radians(),
-                airfoil: names
-                    .iter()
-                    .position(|n| **n == s.airfoil)
-                    .expect("checked by the configuration"),
-            })
-            .collect();
-        let blade = Blade::new(stations, config.root_radius, config.tip_radius);
+        let airfoils = load_airfoils(config, index, base_dir, cache, origin)?;
+        let blade = blade(config);
         let flap = flap_settings(config, &blade, density);
-        let centre = Point3::from(config.centre);
-        let (pitch, bank) = match config.normal {
-            Some(n) => DiskFrame::angles_from_normal(Vector3::from(n)).expect("checked non-zero"),
-            None => (
-                config.pitch_deg.unwrap_or(0.0).to_radians(),
-                config.bank_deg.unwrap_or(0.0).to_radians(),
-            ),
-        };
-        let frame = DiskFrame::from_angles(centre, pitch, bank, config.rotation);
         let twist_reference = config
             .pitch
             .collective_reference_r_over_r
             .map_or(0.0, |x| blade.section(x * config.tip_radius).twist);
-        let tip_loss = match config.tip_loss.model {
-            TipLossModel::None => TipLoss::None,
-            TipLossModel::Quadratic => TipLoss::Quadratic {
-                limit: config.tip_loss.limit,
-            },
-            TipLossModel::Prandtl => TipLoss::Prandtl {
-                tuning: config.tip_loss.tuning,
-            },
-        };
         Ok(Rotor {
             name: config.name.clone(),
-            frame,
+            frame: frame(config),
             blade,
             min_cd: airfoils.iter().map(|a| a.min_cd()).collect(),
             compressibility: airfoils
@@ -256,7 +337,7 @@ impl Rotor {
                 cyclic_sin: config.pitch.cyclic_sin_deg.to_radians(),
             },
             flap,
-            tip_loss,
+            tip_loss: tip_loss(config),
             root_loss: config.tip_loss.root_loss.then_some(config.tip_loss.tuning),
             loss_on_drag: config.tip_loss.apply_to_drag,
             radial_in_mach_reynolds: config.radial_velocity_in_mach_reynolds,
@@ -272,54 +353,8 @@ impl Rotor {
                 spread_cells: config.coupling.spread_cells,
                 velocity: config.coupling.velocity,
             },
-            loading: match (config.loading, &config.prescribed) {
-                (LoadingKind::Prescribed, Some(p)) => match p.uniform_ct {
-                    Some(ct) => Loading::UniformCt(ct),
-                    None => Loading::Radial {
-                        r_over_r: p.r_over_r.clone(),
-                        dct_dr: p.dct_dr.clone(),
-                        dcq_dr: if p.dcq_dr.is_empty() {
-                            vec![0.0; p.r_over_r.len()]
-                        } else {
-                            p.dcq_dr.clone()
-                        },
-                    },
-                },
-                _ => Loading::Bet,
-            },
-            trim: TrimSettings {
-                mode: config.trim.mode,
-                target: match (
-                    config.trim.target.beta_1c_deg,
-                    config.trim.target.beta_1s_deg,
-                ) {
-                    (None, None) => [
-                        config.trim.target.ct,
-                        config.trim.target.cmx.unwrap_or(0.0),
-                        config.trim.target.cmy.unwrap_or(0.0),
-                    ],
-                    (cos, sin) => [
-                        config.trim.target.ct,
-                        cos.unwrap_or(0.0).to_radians(),
-                        sin.unwrap_or(0.0).to_radians(),
-                    ],
-                },
-                targets: if config.trim.target.beta_1c_deg.is_some()
-                    || config.trim.target.beta_1s_deg.is_some()
-                {
-                    TargetKind::Flapping
-                } else {
-                    TargetKind::Moments
-                },
-                flap: config.flapping.model,
-                update_frequency: config.trim.update_frequency,
-                relaxation: config.trim.relaxation,
-                perturbation: config.trim.perturbation_deg.to_radians(),
-                max_step: config.trim.max_step_deg.to_radians(),
-                collective_limits: config.trim.collective_limits_deg.map(f64::to_radians),
-                cyclic_limit: config.trim.cyclic_limit_deg.to_radians(),
-                tolerance: config.trim.tolerance,
-            },
+            loading: loading(config),
+            trim: trim_settings(config),
         })
     }
 

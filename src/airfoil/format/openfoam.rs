@@ -75,6 +75,33 @@ fn items(text: &str) -> Vec<Item> {
     out
 }
 
+/// The entry `(alpha_deg Cd Cl)` opened at `items[*pos]` (on `line`), with `*pos` moved past
+/// its closing parenthesis.
+fn entry(items: &[Item], pos: &mut usize, file: &Path, line: usize) -> Result<[f64; 3]> {
+    let mut numbers = Vec::with_capacity(3);
+    *pos += 1;
+    while let Some(Item::Word(l, w)) = items.get(*pos) {
+        let v = parse_number(w)
+            .ok_or_else(|| Error::parse(file, *l, format!("{w:?} is not a number")))?;
+        numbers.push(v);
+        *pos += 1;
+    }
+    match items.get(*pos) {
+        Some(Item::Close(_)) => *pos += 1,
+        _ => return Err(Error::parse(file, line, "entry is not closed with \")\"")),
+    }
+    numbers.try_into().map_err(|numbers: Vec<f64>| {
+        Error::parse(
+            file,
+            line,
+            format!(
+                "entry has {} numbers; expected 3: (alpha_deg Cd Cl)",
+                numbers.len()
+            ),
+        )
+    })
+}
+
 /// Reads an OpenFOAM lookup profile's text; `file` names it in errors.
 pub fn read(text: &str, file: &Path, name: &str) -> Result<Airfoil> {
     let items = items(text);
@@ -117,29 +144,7 @@ pub fn read(text: &str, file: &Path, name: &str) -> Result<Airfoil> {
         match items.get(pos) {
             Some(Item::Close(_)) => break,
             Some(Item::Open(line)) => {
-                let line = *line;
-                let mut numbers = Vec::with_capacity(3);
-                pos += 1;
-                while let Some(Item::Word(l, w)) = items.get(pos) {
-                    let v = parse_number(w)
-                        .ok_or_else(|| Error::parse(file, *l, format!("{w:?} is not a number")))?;
-                    numbers.push(v);
-                    pos += 1;
-                }
-                match items.get(pos) {
-                    Some(Item::Close(_)) => pos += 1,
-                    _ => return Err(Error::parse(file, line, "entry is not closed with \")\"")),
-                }
-                if numbers.len() != 3 {
-                    return Err(Error::parse(
-                        file,
-                        line,
-                        format!(
-                            "entry has {} numbers; expected 3: (alpha_deg Cd Cl)",
-                            numbers.len()
-                        ),
-                    ));
-                }
+                let (line, numbers) = (*line, entry(&items, &mut pos, file, *line)?);
                 if let Some(&previous) = alpha.last() {
                     if numbers[0] <= previous {
                         return Err(Error::parse(

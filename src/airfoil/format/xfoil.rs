@@ -101,6 +101,28 @@ pub fn read_polar(text: &str, file: &Path) -> Result<XfoilPolar> {
             "the \"Mach = ... Re = ...\" line was not found above the column names",
         ));
     };
+    let mut rows = read_rows(&mut lines, &names, header_line, file)?;
+    rows.sort_by(|a, b| a.alpha_deg.partial_cmp(&b.alpha_deg).expect("finite"));
+    let mut polar = XfoilPolar {
+        name,
+        version,
+        reynolds,
+        mach,
+        ncrit,
+        rows: Vec::with_capacity(rows.len()),
+    };
+    merge_rows(&mut polar.rows, rows, file)?;
+    Ok(polar)
+}
+
+/// The rows of a polar after its column header (`names`, on `header_line`): alpha, CL, CD,
+/// CM and, if there, Cpmin of each.
+fn read_rows(
+    lines: &mut Lines,
+    names: &[&str],
+    header_line: usize,
+    file: &Path,
+) -> Result<Vec<PolarRow>> {
     let column = |n: &str| names.iter().position(|c| *c == n);
     let (i_alpha, i_cl, i_cd) = (
         column("alpha").unwrap(),
@@ -139,17 +161,7 @@ pub fn read_polar(text: &str, file: &Path) -> Result<XfoilPolar> {
             line: line_no,
         });
     }
-    rows.sort_by(|a, b| a.alpha_deg.partial_cmp(&b.alpha_deg).expect("finite"));
-    let mut polar = XfoilPolar {
-        name,
-        version,
-        reynolds,
-        mach,
-        ncrit,
-        rows: Vec::with_capacity(rows.len()),
-    };
-    merge_rows(&mut polar.rows, rows, file)?;
-    Ok(polar)
+    Ok(rows)
 }
 
 /// Merges sorted `rows` into sorted `into`; a repeated α must repeat the same numbers.
@@ -241,28 +253,7 @@ pub fn assemble(
             "no polar files given",
         ));
     };
-    // Group by (Re, Mach) in order of first appearance.
-    let mut groups: Vec<PolarGroup> = Vec::new();
-    for (file, polar) in polars {
-        let index = match groups
-            .iter()
-            .position(|g| g.reynolds == polar.reynolds && g.mach == polar.mach)
-        {
-            Some(i) => i,
-            None => {
-                groups.push(PolarGroup {
-                    reynolds: polar.reynolds,
-                    mach: polar.mach,
-                    files: Vec::new(),
-                    rows: Vec::new(),
-                });
-                groups.len() - 1
-            }
-        };
-        groups[index].files.push(file.clone());
-        merge_rows(&mut groups[index].rows, polar.rows.clone(), file)?;
-    }
-
+    let groups = group_polars(polars)?;
     let mut report = AssemblyReport::default();
     let mut provenance = assembly.provenance.clone();
     let [mut cl, mut cd, mut cm] = [Vec::new(), Vec::new(), Vec::new()];
@@ -273,37 +264,7 @@ pub fn assemble(
         mut rows,
     } in groups
     {
-        let mut origin = TableOrigin {
-            reynolds,
-            mach: Some(mach),
-            files: files.iter().map(|f| f.display().to_string()).collect(),
-            ..TableOrigin::default()
-        };
-        if let Some((from, to, step)) = assembly.sweep {
-            let missing = requested_angles(from, to, step)
-                .filter(|a| !rows.iter().any(|r| (r.alpha_deg - a).abs() < 1e-6))
-                .collect::<Vec<_>>();
-            if !missing.is_empty() {
-                report.not_converged.push((reynolds, mach, missing.clone()));
-            }
-            origin.dropped_alpha_deg = missing;
-        }
-        if assembly.drop_supersonic {
-            let cp_star = sonic_cp(mach);
-            let supersonic: Vec<f64> = rows
-                .iter()
-                .filter(|r| r.cp_min.is_some_and(|cp| cp < cp_star))
-                .map(|r| r.alpha_deg)
-                .collect();
-            if !supersonic.is_empty() {
-                rows.retain(|r| !r.cp_min.is_some_and(|cp| cp < cp_star));
-                report.supersonic.push((reynolds, mach, supersonic.clone()));
-                origin.dropped_alpha_deg.extend(supersonic);
-                origin
-                    .dropped_alpha_deg
-                    .sort_by(|a, b| a.partial_cmp(b).expect("finite"));
-            }
-        }
+        let mut origin = drop_unusable(assembly, (reynolds, mach, &files), &mut rows, &mut report);
         if rows.len() < 2 {
             report.empty_tables.push((reynolds, mach));
             continue;
@@ -328,6 +289,92 @@ pub fn assemble(
             "no table has 2 or more usable points",
         ));
     }
+    describe(&mut provenance, assembly, first, &report);
+    let name = assembly.name.clone().unwrap_or_else(|| first.name.clone());
+    let mut airfoil =
+        Airfoil::new(name, cl, cd, cm, provenance).map_err(|e| Error::invalid(first_file, e))?;
+    if let Some(model) = &assembly.post_stall {
+        airfoil = post_stall::extend(&airfoil, model);
+    }
+    Ok((airfoil, report))
+}
+
+/// The polars grouped by (Re, Mach) in order of first appearance, each group's rows merged.
+fn group_polars(polars: &[(PathBuf, XfoilPolar)]) -> Result<Vec<PolarGroup>> {
+    let mut groups: Vec<PolarGroup> = Vec::new();
+    for (file, polar) in polars {
+        let index = match groups
+            .iter()
+            .position(|g| g.reynolds == polar.reynolds && g.mach == polar.mach)
+        {
+            Some(i) => i,
+            None => {
+                groups.push(PolarGroup {
+                    reynolds: polar.reynolds,
+                    mach: polar.mach,
+                    files: Vec::new(),
+                    rows: Vec::new(),
+                });
+                groups.len() - 1
+            }
+        };
+        groups[index].files.push(file.clone());
+        merge_rows(&mut groups[index].rows, polar.rows.clone(), file)?;
+    }
+
+    Ok(groups)
+}
+
+/// Drops from one group's `rows` (at Re, Mach, from `files`) the requested angles XFOIL did
+/// not converge and, if the assembly asks, the locally supersonic points; reports them and
+/// returns the table's origin.
+fn drop_unusable(
+    assembly: &Assembly,
+    (reynolds, mach, files): (Option<f64>, f64, &[PathBuf]),
+    rows: &mut Vec<PolarRow>,
+    report: &mut AssemblyReport,
+) -> TableOrigin {
+    let mut origin = TableOrigin {
+        reynolds,
+        mach: Some(mach),
+        files: files.iter().map(|f| f.display().to_string()).collect(),
+        ..TableOrigin::default()
+    };
+    if let Some((from, to, step)) = assembly.sweep {
+        let missing = requested_angles(from, to, step)
+            .filter(|a| !rows.iter().any(|r| (r.alpha_deg - a).abs() < 1e-6))
+            .collect::<Vec<_>>();
+        if !missing.is_empty() {
+            report.not_converged.push((reynolds, mach, missing.clone()));
+        }
+        origin.dropped_alpha_deg = missing;
+    }
+    if assembly.drop_supersonic {
+        let cp_star = sonic_cp(mach);
+        let supersonic: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.cp_min.is_some_and(|cp| cp < cp_star))
+            .map(|r| r.alpha_deg)
+            .collect();
+        if !supersonic.is_empty() {
+            rows.retain(|r| !r.cp_min.is_some_and(|cp| cp < cp_star));
+            report.supersonic.push((reynolds, mach, supersonic.clone()));
+            origin.dropped_alpha_deg.extend(supersonic);
+            origin
+                .dropped_alpha_deg
+                .sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+        }
+    }
+    origin
+}
+
+/// The provenance's notes and settings from the assembly, the first polar and the report.
+fn describe(
+    provenance: &mut Provenance,
+    assembly: &Assembly,
+    first: &XfoilPolar,
+    report: &AssemblyReport,
+) {
     for (reynolds, mach) in &report.empty_tables {
         provenance.notes.push(format!(
             "no table at Re = {}, Mach = {mach}: fewer than 2 usable points",
@@ -352,13 +399,6 @@ pub fn assemble(
                 .into(),
         );
     }
-    let name = assembly.name.clone().unwrap_or_else(|| first.name.clone());
-    let mut airfoil =
-        Airfoil::new(name, cl, cd, cm, provenance).map_err(|e| Error::invalid(first_file, e))?;
-    if let Some(model) = &assembly.post_stall {
-        airfoil = post_stall::extend(&airfoil, model);
-    }
-    Ok((airfoil, report))
 }
 
 /// The polars of one (Re, Mach) point, merged.

@@ -10,7 +10,10 @@ module vbm
 
   integer(c_int), parameter, public :: VBM_OK = 0, VBM_ERR_NULL = 1, VBM_ERR_SIZE = 2, &
        VBM_ERR_INPUT = 3, VBM_ERR_CONFIG = 4, VBM_ERR_IO = 5, VBM_ERR_PARSE = 6, &
-       VBM_ERR_ORDER = 7, VBM_ERR_RANGE = 8, VBM_ERR_UTF8 = 9, VBM_ERR_PANIC = 10
+       VBM_ERR_ORDER = 7, VBM_ERR_RANGE = 8, VBM_ERR_UTF8 = 9, VBM_ERR_PANIC = 10, &
+       VBM_ERR_DIVERGED = 11, VBM_ERR_SYSTEM = 12
+  !> Values per disk cell of vbm_model_rotor_records (names: vbm_record_column_name).
+  integer(c_size_t), parameter, public :: VBM_RECORD_COLUMNS = 15
 
   !> The state of one rotor (vbm_rotor_state in vbm.h).
   type, bind(c), public :: vbm_rotor_state
@@ -33,7 +36,9 @@ module vbm
        vbm_model_disk_cells, vbm_model_compute_sources_sparse, vbm_model_rotor_count, &
        vbm_model_rotor_state, vbm_model_rotor_state_sized, vbm_model_write_disk_loading_csv, &
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
-       vbm_c_string, vbm_error_message
+       vbm_model_set_rotor_cells, vbm_model_rotor_cell_count, vbm_model_rotor_records, &
+       vbm_model_rotor_cell_forces, vbm_record_column_name, vbm_record_column_unit, &
+       vbm_c_string, vbm_error_message, vbm_record_column
 
   interface
      function vbm_model_create_from_file(json_path, out) bind(c, name="vbm_model_create_from_file") result(status)
@@ -94,7 +99,7 @@ module vbm
        integer(c_int) :: status
      end function vbm_model_set_rotor_pose
 
-     ! Hub angular velocity (body rates) omega(3) [rad/s], global frame (SPEC §15).
+     ! Hub angular velocity (body rates) omega(3) [rad/s], global frame (docs/theory/time.md).
      function vbm_model_set_rotor_rates(m, rotor, omega) &
           bind(c, name="vbm_model_set_rotor_rates") result(status)
        import :: c_ptr, c_size_t, c_double, c_int
@@ -225,6 +230,56 @@ module vbm
        import :: c_ptr
        type(c_ptr) :: version
      end function vbm_version
+
+     ! Since vbm 0.4: a rotor's own cells, and its per-cell records and forces.
+     function vbm_model_set_rotor_cells(m, rotor, n, cells, areas) &
+          bind(c, name="vbm_model_set_rotor_cells") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor, n
+       integer(c_size_t), dimension(*), intent(in) :: cells
+       real(c_double), dimension(*), intent(in) :: areas
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_cells
+
+     function vbm_model_rotor_cell_count(m, rotor, out) &
+          bind(c, name="vbm_model_rotor_cell_count") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       integer(c_size_t), intent(out) :: out
+       integer(c_int) :: status
+     end function vbm_model_rotor_cell_count
+
+     function vbm_model_rotor_records(m, rotor, n, records) &
+          bind(c, name="vbm_model_rotor_records") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor, n
+       real(c_double), dimension(*), intent(out) :: records
+       integer(c_int) :: status
+     end function vbm_model_rotor_records
+
+     function vbm_model_rotor_cell_forces(m, rotor, n, forces) &
+          bind(c, name="vbm_model_rotor_cell_forces") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor, n
+       real(c_double), dimension(*), intent(out) :: forces
+       integer(c_int) :: status
+     end function vbm_model_rotor_cell_forces
+
+     function vbm_record_column_name(column) bind(c, name="vbm_record_column_name") result(name)
+       import :: c_ptr, c_size_t
+       integer(c_size_t), value :: column
+       type(c_ptr) :: name
+     end function vbm_record_column_name
+
+     function vbm_record_column_unit(column) bind(c, name="vbm_record_column_unit") result(unit)
+       import :: c_ptr, c_size_t
+       integer(c_size_t), value :: column
+       type(c_ptr) :: unit
+     end function vbm_record_column_unit
   end interface
 
 contains
@@ -235,6 +290,31 @@ contains
     character(kind=c_char, len=len_trim(s) + 1) :: c
     c = trim(s) // c_null_char
   end function vbm_c_string
+
+  !> The 1-based index, in a row of vbm_model_rotor_records, of the record column `name`
+  !> (e.g. "dt"); 0 if there is none.
+  function vbm_record_column(name) result(column)
+    character(len=*), intent(in) :: name
+    integer :: column, k, i
+    type(c_ptr) :: p
+    character(kind=c_char), pointer :: chars(:)
+    column = 0
+    do k = 0, int(VBM_RECORD_COLUMNS) - 1
+       p = vbm_record_column_name(int(k, c_size_t))
+       if (.not. c_associated(p)) exit
+       call c_f_pointer(p, chars, [len(name) + 1])
+       ! Compare up to the name's end and the C string's NUL, reading nothing past the NUL.
+       do i = 1, len(name)
+          if (chars(i) == c_null_char .or. chars(i) /= name(i:i)) exit
+       end do
+       if (i > len(name)) then
+          if (chars(i) == c_null_char) then
+             column = k + 1
+             return
+          end if
+       end if
+    end do
+  end function vbm_record_column
 
   !> The message of the calling thread's last failure.
   function vbm_error_message() result(message)

@@ -64,6 +64,11 @@
 // `vbm_model_rotor_state` writes: programs built against that header keep working.
 #define VBM_ROTOR_STATE_SIZE_0_1 192
 
+// Values per disk cell of `vbm_model_rotor_records`: the disk-loading columns, named by
+// `vbm_record_column_name` (those of `disk_loading.csv` in its order, then the host cell and
+// the cell's share of the rotor).
+#define VBM_RECORD_COLUMNS 15
+
 // An opaque model: rotors, the host's cells and their evaluation.
 typedef struct vbm_model vbm_model;
 
@@ -72,7 +77,7 @@ typedef struct vbm_model vbm_model;
 typedef void (*vbm_allreduce_fn)(double *buf, size_t n, void *ctx);
 
 // The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
-// degrees, coefficients as in SPEC §2).
+// degrees, coefficients as in docs/theory/frames.md).
 //
 // Growth policy: fields are only ever appended (never removed, reordered or retyped), each
 // 8 bytes, so the struct of an older header is a prefix of a newer one; read it with
@@ -230,19 +235,20 @@ int vbm_model_set_rotor_pose(struct vbm_model *m,
                              double bank_deg);
 
 // Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
-// frame): it enters the velocity triangle and the flap equations (gyroscopic moments; SPEC
-// §15). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
+// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
 // the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
 // VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
 //
 // # Safety
 // `omega` must point to 3 doubles.
-int vbm_model_set_rotor_rates(struct vbm_model *m, size_t rotor, const double *omega);
+int vbm_model_set_rotor_rates(struct vbm_model *m,
+                              size_t rotor,
+                              const double *omega);
 
 // Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 // `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
 // gimballed rotor over dt on the velocity it is given and returns the sources at the new
-// state (SPEC §15). Without it everything stays steady. From the first call on, the trim
+// state (docs/theory/time.md). Without it everything stays steady. From the first call on, the trim
 // moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
 // without its inertia: nothing changes).
 //
@@ -348,6 +354,57 @@ int vbm_model_rotor_state_sized(const struct vbm_model *m,
                                 size_t rotor,
                                 struct vbm_rotor_state *out,
                                 size_t size);
+
+// Names rotor `rotor`'s disk cells instead of its configured selection, for hosts that find
+// their disk cells themselves (a marked zone, a disk-point grid): `cells` holds n 0-based
+// indices into the cells of `vbm_model_set_cells` (ascending, each once) and `areas` the
+// disk area ΔS [m²] each stands for (finite, > 0); each blade element sits at its cell's
+// centre. Located at once if the cells are registered, and again after every
+// `vbm_model_set_cells` and pose change; a refused call changes nothing.
+// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (a bad area, cells out of
+// order or not registered).
+//
+// # Safety
+// `cells` and `areas` must hold n values each (or be NULL with n = 0).
+int vbm_model_set_rotor_cells(struct vbm_model *m,
+                              size_t rotor,
+                              size_t n,
+                              const size_t *cells,
+                              const double *areas);
+
+// The name of record column `column` (0-based, below `VBM_RECORD_COLUMNS`), e.g. "psi_deg",
+// or NULL past the last; the string is static.
+const char *vbm_record_column_name(size_t column);
+
+// The unit of record column `column` ("deg", "N/m", "-" for none), or NULL past the last;
+// the string is static.
+const char *vbm_record_column_unit(size_t column);
+
+// Writes to `*out` the number of rotor `rotor`'s disk cells on this rank: the rows of
+// `vbm_model_rotor_records` and `vbm_model_rotor_cell_forces`. It changes where the disk
+// cells do (`vbm_model_set_cells`, a cell geometry, a pose change).
+// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE.
+//
+// # Safety
+// `out` must point to writable storage.
+int vbm_model_rotor_cell_count(const struct vbm_model *m, size_t rotor, size_t *out);
+
+// Writes rotor `rotor`'s blade-element records of the last evaluation, one row of
+// `VBM_RECORD_COLUMNS` values per disk cell on this rank (row-major: cell k's column j at
+// `records[k * VBM_RECORD_COLUMNS + j]`), in the columns' units. n is the number of rows
+// (`vbm_model_rotor_cell_count`). Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE.
+//
+// # Safety
+// `records` must point to n × VBM_RECORD_COLUMNS writable values (or be NULL with n = 0).
+int vbm_model_rotor_records(const struct vbm_model *m, size_t rotor, size_t n, double *records);
+
+// Writes the force on the blades [N] (global frame, 3 per cell) of each of rotor `rotor`'s n
+// disk cells on this rank in the last evaluation, in the order of its records; the fluid
+// received the opposite. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE.
+//
+// # Safety
+// `forces` must point to 3n writable values (or be NULL with n = 0).
+int vbm_model_rotor_cell_forces(const struct vbm_model *m, size_t rotor, size_t n, double *forces);
 
 // Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to
 // `path`. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_IO.

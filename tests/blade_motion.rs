@@ -1,4 +1,4 @@
-//! Blade motion (SPEC §14): the flap velocity in the velocity triangle, the hinged and gimbal
+//! Blade motion (docs/theory/flapping.md): the flap velocity in the velocity triangle, the hinged and gimbal
 //! flap equations solved on the frozen flow, pitch–flap coupling, hub loads and trim to zero
 //! flapping — against closed forms and an independent quadrature of the same integrals.
 //!
@@ -154,7 +154,7 @@ fn the_free_flap_response_to_cyclic_leaves_no_hub_moment() {
 }
 
 /// The flap-moment harmonics of one blade, computed here from the same cells with the full
-/// blade-element formulas (an independent implementation of SPEC §3 and §14 for this rotor).
+/// blade-element formulas (an independent implementation of docs/theory/blade-element.md and flapping.md for this rotor).
 fn flap_moments(beta: [f64; 3], theta: [f64; 2], mu: f64, lambda: f64) -> [f64; 3] {
     let (centres, volumes) = polar_mesh(0.0, 1.0, RINGS, SECTORS, 1, THICKNESS);
     let u = [mu * OMEGA, 0.0, -lambda * OMEGA];
@@ -219,7 +219,7 @@ fn independent_solution(inertia: f64, theta: [f64; 2], mu: f64, lambda: f64) -> 
     b.map(f64::to_degrees)
 }
 
-/// SPEC §14's closed forms (γ = 8, μ = 0.2, λ = 0.05, θ0 = 12°, θtw = −8°) against the hinged
+/// The closed forms of docs/theory/flapping.md eq. 6 (γ = 8, μ = 0.2, λ = 0.05, θ0 = 12°, θtw = −8°) against the hinged
 /// model on the frozen flow, and that solution against an independent quadrature.
 #[test]
 fn a_central_hinge_flaps_as_the_closed_forms_and_transmits_no_moment() {
@@ -644,7 +644,7 @@ fn a_gimbal_tilt_lags_cyclic_as_its_spring_and_delta3_say() {
     }
 }
 
-// ---- Blade motion in time and body rates (SPEC §15) ----
+// ---- Blade motion in time and body rates (docs/theory/time.md) ----
 
 /// The §14 closed-form rotor (γ = 8, central hinge, θ0 = 12°, θtw = −8°) at `collective_deg`.
 fn closed_form_rotor(dir: &std::path::Path, collective_deg: f64) -> (Model, usize) {

@@ -23,7 +23,9 @@ fn lib_dir() -> PathBuf {
             let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut build = Command::new(cargo);
-            build.args(["build", "--lib"]).current_dir(root());
+            build
+                .args(["build", "--lib", "-p", "vbm"])
+                .current_dir(root());
             if dir.file_name().is_some_and(|n| n == "release") {
                 build.arg("--release");
             }
@@ -119,6 +121,15 @@ fn reference() -> Vec<(&'static str, f64)> {
     assert_eq!(model.disk(0).unwrap().frame().normal.z, 1.0);
     // Air at 2 m/s along −n everywhere: the mean inflow is exactly that.
     assert_eq!(s.loads.inflow, 2.0);
+    // The per-cell forces and records of the steady state, as the hosts read them back.
+    let forces = model.cell_forces(0).unwrap();
+    let (rows, records_thrust): (usize, f64) = (forces.len(), forces.iter().map(|f| f.z).sum());
+    let positive_dt = model
+        .records(0)
+        .unwrap()
+        .iter()
+        .filter(|r| r.dt > 0.0)
+        .count();
     // Then time: a pitch rate of 0.5 rad/s and 20 steps of 2 ms.
     model.set_rotor_rates(0, [0.0, 0.5, 0.0]).unwrap();
     for _ in 0..20 {
@@ -131,6 +142,9 @@ fn reference() -> Vec<(&'static str, f64)> {
     // The pitch rate tilts the tip-path plane by a tenth of a degree or more.
     assert!(t.flapping.cos.to_degrees() - s.flapping.cos.to_degrees() > 0.1);
     vec![
+        ("records_rows", rows as f64),
+        ("records_thrust", records_thrust),
+        ("records_positive_dt", positive_dt as f64),
         ("thrust", s.loads.thrust),
         ("torque", s.loads.torque),
         ("ct", s.loads.ct),
@@ -148,6 +162,10 @@ fn reference() -> Vec<(&'static str, f64)> {
 
 fn assert_matches_reference(output: &str, what: &str) {
     for (key, want) in reference() {
+        // The per-cell records are read back by the serial hosts (the MPI host sums loads).
+        if key.starts_with("records_") && what.starts_with("mpi") {
+            continue;
+        }
         let got = value(output, key);
         assert!(
             (got - want).abs() <= 1e-12 * want.abs(),

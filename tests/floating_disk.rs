@@ -1,4 +1,4 @@
-//! Floating disks (SPEC §6): exact disk areas on box, perturbed-hexahedron and tetrahedral
+//! Floating disks (docs/theory/floating-disk.md): exact disk areas on box, perturbed-hexahedron and tetrahedral
 //! meshes; partial cells at the tip and root; coverage; moving disks; loads against the
 //! embedded disk and between meshes.
 

@@ -1,4 +1,4 @@
-//! What a new user trips over (issue 16), each with the old behaviour shown gone: embedded disks
+//! What a new user trips over, each with the old behaviour shown gone: embedded disks
 //! whose cells do not cover them, blade tables short of the tip, propeller J and η from the
 //! free stream, …
 

@@ -1,4 +1,4 @@
-//! Property tests of the rotor model (SPEC §13): conservation for random rotors and flows,
+//! Property tests of the rotor model (docs/validation): conservation for random rotors and flows,
 //! invariance under rotation of the whole flow about the rotor axis, and finite output for any
 //! finite flow on the shipped airfoil table.
 

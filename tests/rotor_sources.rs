@@ -1,4 +1,4 @@
-//! The blade-element sources of SPEC §3 and the loads of §2: conservation, the closed-form
+//! The blade-element sources and loads of docs/theory/blade-element.md: conservation, the closed-form
 //! blade-element integral, mirror and frame symmetry, cyclic sign and phase, tip loss, layers.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Time-accurate runs (SPEC §15): the Pitt–Peters dynamic inflow of a standalone run against
+//! Time-accurate runs (docs/theory/time.md): the Pitt–Peters dynamic inflow of a standalone run against
 //! its hover closed form and its steady fixed point, its order in the time step, and bad time
 //! steps.
 

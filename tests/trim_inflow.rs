@@ -1,4 +1,4 @@
-//! Trim (SPEC §7) and the built-in inflow models (SPEC §11): hover trim against the
+//! Trim and the built-in inflow models (docs/theory/trim.md, inflow-models.md): hover trim against the
 //! blade-element integral and its small-angle limit, forward-flight trim, stall, two rotors,
 //! BEMT closed forms, Pitt–Peters' axial limit, frozen-flow trim inside a host loop.
 

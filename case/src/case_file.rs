@@ -163,7 +163,7 @@ pub struct FlowConfig {
     pub longitudinal: bool,
     /// Uniform model: the factor K of the longitudinal variation, with the wake skew angle
     /// χ = atan(μ/λ): "coleman" (K = tan(χ/2)), "drees" (K = (4/3)(1 − cos χ − 1.8μ²)/sin χ)
-    /// or a number (a constant K; seed 001 uses 0.8). Default "coleman".
+    /// or a number (a constant K, e.g. 0.8). Default "coleman".
     #[serde(default)]
     pub glauert: GlauertFactor,
     /// BEMT: Prandtl tip loss in the momentum balance. Default true.
@@ -429,9 +429,9 @@ pub fn reference() -> String {
         .collect();
     config::reference::markdown(
         "vbm configuration reference",
-        "Generated from the schema's types (`src/config/schema.rs`, `cli/src/case_file.rs`) by \
+        "Generated from the schema's types (`src/config/schema.rs`, `case/src/case_file.rs`) by \
          `vbm config-reference`; do not edit. Keys are JSON object keys; unknown keys are errors. \
-         `flow` and `output` are read by the `vbm` program; a library host ignores them.",
+         `flow` and `output` are read by the case runner (`vbm run`, Python `vbm.run`); a library host ignores them.",
         &tables,
     )
 }

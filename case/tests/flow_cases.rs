@@ -340,7 +340,7 @@ fn radial_loadings() -> (Vec<f64>, [RadialLoading; 2]) {
     (x, [rising, goldstein])
 }
 
-/// Momentum theory by radius (issue 18): the Goldstein-like loading at R/6. Measured (`cargo
+/// Momentum theory by radius: the Goldstein-like loading at R/6. Measured (`cargo
 /// test --release -p vbm-cli --test flow_cases radial -- --nocapture --include-ignored`, the
 /// table on three grids in the README):
 /// - induced axial velocity +1.0, +3.8, +4.3 % of per-annulus momentum theory on the rings

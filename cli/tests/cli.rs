@@ -290,15 +290,15 @@ fn the_committed_config_reference_is_current() {
     let output = vbm().arg("config-reference").output().unwrap();
     assert!(output.status.success());
     let generated = String::from_utf8(output.stdout).unwrap();
-    let path =
-        Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("docs/config-reference.md");
+    let path = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .join("docs/guide/config-reference.md");
     if std::env::var_os("VBM_BLESS").is_some() {
         std::fs::write(&path, &generated).unwrap();
     }
     let committed = std::fs::read_to_string(&path).unwrap_or_default();
     assert!(
         committed == generated,
-        "docs/config-reference.md is out of date: regenerate with `VBM_BLESS=1 cargo test --release --test cli`"
+        "docs/guide/config-reference.md is out of date: regenerate with `VBM_BLESS=1 cargo test --release --test cli`"
     );
 }
 

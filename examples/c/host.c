@@ -10,6 +10,7 @@
  */
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "vbm.h"
 
@@ -84,7 +85,27 @@ int main(int argc, char **argv) {
            state.beta1c_deg, state.beta1s_deg, state.h_force, state.y_force);
     /* Since vbm 0.3: the mean speed of the air through the disk against the normal. */
     printf("inflow %.17g\n", state.inflow);
-    /* Since vbm 0.4, time (SPEC §15): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms,
+    /* Since vbm 0.4: the rotor's per-cell records (the columns of disk_loading.csv, found by
+     * name) and the force on the blades of each of its disk cells. */
+    size_t rows = 0, dt_column = VBM_RECORD_COLUMNS;
+    check(vbm_model_rotor_cell_count(model, 0, &rows), "vbm_model_rotor_cell_count");
+    for (size_t c = 0; vbm_record_column_name(c); ++c)
+        if (strcmp(vbm_record_column_name(c), "dt") == 0) dt_column = c;
+    double *records = malloc(rows * VBM_RECORD_COLUMNS * sizeof *records);
+    double *forces = malloc(3 * rows * sizeof *forces);
+    if (!records || !forces || dt_column == VBM_RECORD_COLUMNS) return 1;
+    check(vbm_model_rotor_records(model, 0, rows, records), "vbm_model_rotor_records");
+    check(vbm_model_rotor_cell_forces(model, 0, rows, forces), "vbm_model_rotor_cell_forces");
+    double records_thrust = 0.0, positive_dt = 0.0;
+    for (size_t k = 0; k < rows; ++k) {
+        records_thrust += forces[3 * k + 2]; /* the disk normal is +z */
+        positive_dt += records[k * VBM_RECORD_COLUMNS + dt_column] > 0.0;
+    }
+    printf("records_rows %zu\nrecords_thrust %.17g\nrecords_positive_dt %.17g\n", rows, records_thrust,
+           positive_dt);
+    free(records);
+    free(forces);
+    /* Since vbm 0.4, time (docs/theory/time.md): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms,
      * each announced with vbm_model_advance before the step's sources. */
     const double pitch_rate[3] = {0.0, 0.5, 0.0};
     check(vbm_model_set_rotor_rates(model, 0, pitch_rate), "vbm_model_set_rotor_rates");

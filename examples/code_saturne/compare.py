@@ -95,7 +95,7 @@ builtin_error = (serial["thrust"] - builtin["thrust"]) / builtin["thrust"]
 print(f"built-in solver: thrust {builtin['thrust']:.3f} N, collective {builtin['collective_deg']:.4f} deg, "
       f"inflow {builtin['loads']['inflow']:.4f} m/s; Code_Saturne {serial['thrust']:.3f} N, {serial['collective_deg']:.4f} deg, "
       f"inflow {serial['inflow']:.4f} m/s ({100 * builtin_error:+.2f} % thrust)")
-# The two hosts on the same grid (issue 17): with the collocated recipe (iphydr, explicit
+# The two hosts on the same grid: with the collocated recipe (iphydr, explicit
 # source) and the default coupling (the velocity read around the disk cells), the propeller's
 # collective measured 0.045, 0.003 and 0.078 deg apart at 4, 8 and 12 cells per radius (0.25,
 # 0.30 and 0.13 read at the cells; 2.8 and 2.4 deg without the recipe). The tolerance is the gap

@@ -25,7 +25,7 @@ export USER="${USER:-$(id -un)}"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
 
 echo "== building libvbm"
-(cd "$root" && cargo build --release --lib --quiet)
+(cd "$root" && cargo build --release --lib -p vbm --quiet)
 export VBM_INCLUDE="$root/include" VBM_LIB="$root/target/release"
 export VBM_CONFIG="${VBM_CS_CASE:-$here/rotor.json}"
 

@@ -57,7 +57,23 @@ int main(int argc, char **argv) {
         std::printf("beta0 %.17g\nh_force %.17g\n", state.beta0_deg, state.h_force);
         /* Since vbm 0.3: the mean speed of the air through the disk. */
         std::printf("inflow %.17g\n", state.inflow);
-        // Since vbm 0.4, time (SPEC §15): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
+        // Since vbm 0.4: the rotor's per-cell records and the force on the blades of each cell.
+        size_t rows = 0;
+        check(vbm_model_rotor_cell_count(model.get(), 0, &rows), "vbm_model_rotor_cell_count");
+        std::vector<double> records(rows * VBM_RECORD_COLUMNS), forces(3 * rows);
+        check(vbm_model_rotor_records(model.get(), 0, rows, records.data()), "vbm_model_rotor_records");
+        check(vbm_model_rotor_cell_forces(model.get(), 0, rows, forces.data()), "vbm_model_rotor_cell_forces");
+        double records_thrust = 0.0, positive_dt = 0.0;
+        const std::string dt = "dt";
+        size_t dt_column = 0;
+        while (vbm_record_column_name(dt_column) && dt != vbm_record_column_name(dt_column)) ++dt_column;
+        for (size_t k = 0; k < rows; ++k) {
+            records_thrust += forces[3 * k + 2];
+            positive_dt += records[k * VBM_RECORD_COLUMNS + dt_column] > 0.0;
+        }
+        std::printf("records_rows %zu\nrecords_thrust %.17g\nrecords_positive_dt %.17g\n", rows, records_thrust,
+                    positive_dt);
+        // Since vbm 0.4, time (docs/theory/time.md): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
         const double pitch_rate[3] = {0.0, 0.5, 0.0};
         check(vbm_model_set_rotor_rates(model.get(), 0, pitch_rate), "vbm_model_set_rotor_rates");
         for (int step = 0; step < 20; ++step) {

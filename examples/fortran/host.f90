@@ -13,11 +13,12 @@ program host
   integer(c_size_t), allocatable :: cell_faces(:), face_nodes(:), nodes(:), disk_cells(:)
   real(c_double), allocatable :: disk_velocity(:), disk_source(:)
   real(c_double), allocatable, target :: disk_implicit(:)
-  integer(c_size_t) :: n_vertices, n_faces, n_nodes, f, m, d
+  integer(c_size_t) :: n_vertices, n_faces, n_nodes, f, m, d, rows
+  real(c_double), allocatable :: records(:), forces(:)
   type(c_ptr) :: model
   type(vbm_rotor_state) :: state
   character(len=512) :: config
-  integer :: i, j, k, c, iteration, step
+  integer :: i, j, k, c, iteration, step, dt_column
 
   if (command_argument_count() >= 1) then
      call get_command_argument(1, config)
@@ -114,7 +115,19 @@ program host
   write (*, '(a, es25.17e3)') "beta0 ", state%beta0_deg
   write (*, '(a, es25.17e3)') "h_force ", state%h_force
   write (*, '(a, es25.17e3)') "inflow ", state%inflow
-  ! Since vbm 0.4, time (SPEC §15): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
+  ! Since vbm 0.4: the rotor's per-cell records and the force on the blades of each cell.
+  call check(vbm_model_rotor_cell_count(model, 0_c_size_t, rows), "vbm_model_rotor_cell_count")
+  allocate(records(VBM_RECORD_COLUMNS * rows), forces(3 * rows))
+  call check(vbm_model_rotor_records(model, 0_c_size_t, rows, records), "vbm_model_rotor_records")
+  call check(vbm_model_rotor_cell_forces(model, 0_c_size_t, rows, forces), "vbm_model_rotor_cell_forces")
+  ! The disk normal is +z: the thrust is the sum of the forces' z components.
+  write (*, '(a, i0)') "records_rows ", rows
+  write (*, '(a, es25.17e3)') "records_thrust ", sum(forces(3 : 3 * rows : 3))
+  dt_column = vbm_record_column("dt")
+  if (dt_column == 0) stop 1
+  write (*, '(a, i0)') "records_positive_dt ", &
+       count(records(dt_column : int(VBM_RECORD_COLUMNS) * int(rows) : int(VBM_RECORD_COLUMNS)) > 0.0_c_double)
+  ! Since vbm 0.4, time (docs/theory/time.md): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
   call check(vbm_model_set_rotor_rates(model, 0_c_size_t, [0.0_c_double, 0.5_c_double, 0.0_c_double]), &
        "vbm_model_set_rotor_rates")
   do step = 1, 20

@@ -73,7 +73,7 @@ int main(int argc, char **argv) {
               rank);
     vbm_rotor_state state;
     check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
-    /* Time (SPEC §15): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms. Rank 0 prints
+    /* Time (docs/theory/time.md): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms. Rank 0 prints
      * the flapping and CT after each step: the history must not depend on the ranks. */
     vbm_rotor_state timed;
     const double pitch_rate[3] = {0.0, 0.5, 0.0};

@@ -1,5 +1,5 @@
-//! Compressibility corrections of the lift of tables measured at one Mach number (seed 000
-//! §3.1.2): opt-in, for tables without a Mach axis (tables with one already carry it).
+//! Compressibility corrections of the lift of tables measured at one Mach number
+//! (`docs/theory/airfoil-data.md` eqs. 3–4): opt-in, for tables without a Mach axis (tables with one already carry it).
 
 use serde::Deserialize;
 

@@ -1,4 +1,4 @@
-//! The C ABI (SPEC §9). The only module with `unsafe` code: each exported function checks its
+//! The C ABI (`docs/integration/c-api.md`). The only module with `unsafe` code: each exported function checks its
 //! arguments, turns pointers into slices, calls one method of [`Model`], and maps the result to
 //! a status code. One guard runs every body under `catch_unwind`, so no panic crosses the
 //! boundary; the detailed message of the last failure is kept per thread.
@@ -17,6 +17,7 @@ use std::path::Path;
 
 use crate::model::output;
 use crate::model::Model;
+use crate::physics::{DiskRecord, RecordColumn, DISK_RECORD_COLUMNS};
 use crate::util::error::{Error, ErrorKind};
 
 /// Success.
@@ -56,7 +57,7 @@ pub struct vbm_model {
 pub type vbm_allreduce_fn = Option<unsafe extern "C" fn(buf: *mut f64, n: usize, ctx: *mut c_void)>;
 
 /// The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
-/// degrees, coefficients as in SPEC §2).
+/// degrees, coefficients as in docs/theory/frames.md).
 ///
 /// Growth policy: fields are only ever appended (never removed, reordered or retyped), each
 /// 8 bytes, so the struct of an older header is a prefix of a newer one; read it with
@@ -106,7 +107,7 @@ pub struct vbm_rotor_state {
     pub centre: [f64; 3],
     /// Unit disk normal n (the thrust direction; the implicit coefficient is ∂(S·n)/∂(u·n)).
     pub normal: [f64; 3],
-    // Since vbm 0.2 (blade motion, SPEC §14):
+    // Since vbm 0.2 (blade motion, docs/theory/flapping.md):
     /// Coning β0 [deg] (prescribed, or the flap equation's solution).
     pub beta0_deg: f64,
     /// Longitudinal flapping β1c [deg] (blade up at ψ = 0 for β1c > 0).
@@ -499,8 +500,7 @@ pub unsafe extern "C" fn vbm_model_set_rotor_pose(
 }
 
 /// Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
-/// frame): it enters the velocity triangle and the flap equations (gyroscopic moments; SPEC
-/// §15). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
+/// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
 /// the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
 /// VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
 ///
@@ -524,7 +524,7 @@ pub unsafe extern "C" fn vbm_model_set_rotor_rates(
 /// Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 /// `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
 /// gimballed rotor over dt on the velocity it is given and returns the sources at the new
-/// state (SPEC §15). Without it everything stays steady. From the first call on, the trim
+/// state (docs/theory/time.md). Without it everything stays steady. From the first call on, the trim
 /// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
 /// without its inertia: nothing changes).
 ///
@@ -855,6 +855,160 @@ unsafe fn write_rotor_state(
         bytes,
     );
     Ok(())
+}
+
+/// Names rotor `rotor`'s disk cells instead of its configured selection, for hosts that find
+/// their disk cells themselves (a marked zone, a disk-point grid): `cells` holds n 0-based
+/// indices into the cells of `vbm_model_set_cells` (ascending, each once) and `areas` the
+/// disk area ΔS [m²] each stands for (finite, > 0); each blade element sits at its cell's
+/// centre. Located at once if the cells are registered, and again after every
+/// `vbm_model_set_cells` and pose change; a refused call changes nothing.
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (a bad area, cells out of
+/// order or not registered).
+///
+/// # Safety
+/// `cells` and `areas` must hold n values each (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_cells(
+    m: *mut vbm_model,
+    rotor: usize,
+    n: usize,
+    cells: *const usize,
+    areas: *const f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_cells", || {
+        let model = model_mut(m)?;
+        let (cells, areas) = (slice(cells, n, "cells")?, slice(areas, n, "areas")?);
+        model.set_rotor_cells(rotor, cells, areas)?;
+        Ok(())
+    })
+}
+
+/// Values per disk cell of `vbm_model_rotor_records`: the disk-loading columns, named by
+/// `vbm_record_column_name` (those of `disk_loading.csv` in its order, then the host cell and
+/// the cell's share of the rotor).
+pub const VBM_RECORD_COLUMNS: usize = 15;
+
+const _: () = assert!(VBM_RECORD_COLUMNS == DISK_RECORD_COLUMNS.len());
+
+/// The name of record column `column` (0-based, below `VBM_RECORD_COLUMNS`), e.g. "psi_deg",
+/// or NULL past the last; the string is static.
+#[no_mangle]
+pub extern "C" fn vbm_record_column_name(column: usize) -> *const c_char {
+    RECORD_NAMES
+        .get(column)
+        .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// The unit of record column `column` ("deg", "N/m", "-" for none), or NULL past the last;
+/// the string is static.
+#[no_mangle]
+pub extern "C" fn vbm_record_column_unit(column: usize) -> *const c_char {
+    RECORD_UNITS
+        .get(column)
+        .map_or(std::ptr::null(), |s| s.as_ptr())
+}
+
+/// The record columns' names and units as C strings, from the one list of columns.
+static RECORD_NAMES: std::sync::LazyLock<Vec<std::ffi::CString>> =
+    std::sync::LazyLock::new(|| c_strings(|c| c.name));
+static RECORD_UNITS: std::sync::LazyLock<Vec<std::ffi::CString>> =
+    std::sync::LazyLock::new(|| c_strings(|c| c.unit));
+
+fn c_strings(field: fn(&RecordColumn) -> &'static str) -> Vec<std::ffi::CString> {
+    DISK_RECORD_COLUMNS
+        .iter()
+        .map(|c| std::ffi::CString::new(field(c)).expect("no NUL in a column's name"))
+        .collect()
+}
+
+/// Writes to `*out` the number of rotor `rotor`'s disk cells on this rank: the rows of
+/// `vbm_model_rotor_records` and `vbm_model_rotor_cell_forces`. It changes where the disk
+/// cells do (`vbm_model_set_cells`, a cell geometry, a pose change).
+/// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE.
+///
+/// # Safety
+/// `out` must point to writable storage.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_cell_count(
+    m: *const vbm_model,
+    rotor: usize,
+    out: *mut usize,
+) -> c_int {
+    guard("vbm_model_rotor_cell_count", || {
+        let model = model(m)?;
+        let index = rotor_index(model, rotor)?;
+        let out = out.as_mut().ok_or_else(|| null("out"))?;
+        *out = model.records(index).expect("index checked").len();
+        Ok(())
+    })
+}
+
+/// Writes rotor `rotor`'s blade-element records of the last evaluation, one row of
+/// `VBM_RECORD_COLUMNS` values per disk cell on this rank (row-major: cell k's column j at
+/// `records[k * VBM_RECORD_COLUMNS + j]`), in the columns' units. n is the number of rows
+/// (`vbm_model_rotor_cell_count`). Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE.
+///
+/// # Safety
+/// `records` must point to n × VBM_RECORD_COLUMNS writable values (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_records(
+    m: *const vbm_model,
+    rotor: usize,
+    n: usize,
+    records: *mut f64,
+) -> c_int {
+    guard("vbm_model_rotor_records", || {
+        let model = model(m)?;
+        let rows = rotor_rows(model, rotor, n)?;
+        let values = values_for(n, VBM_RECORD_COLUMNS, "records")?;
+        let out = slice_mut(records, values, "records")?;
+        for (row, record) in out.chunks_mut(VBM_RECORD_COLUMNS).zip(rows) {
+            for (value, column) in row.iter_mut().zip(&DISK_RECORD_COLUMNS) {
+                *value = (column.value)(record);
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Writes the force on the blades [N] (global frame, 3 per cell) of each of rotor `rotor`'s n
+/// disk cells on this rank in the last evaluation, in the order of its records; the fluid
+/// received the opposite. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE.
+///
+/// # Safety
+/// `forces` must point to 3n writable values (or be NULL with n = 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_cell_forces(
+    m: *const vbm_model,
+    rotor: usize,
+    n: usize,
+    forces: *mut f64,
+) -> c_int {
+    guard("vbm_model_rotor_cell_forces", || {
+        let model = model(m)?;
+        rotor_rows(model, rotor, n)?;
+        let index = rotor_index(model, rotor)?;
+        let cell_forces = model.cell_forces(index).expect("index checked");
+        let out = slice_mut(forces, values_for(n, 3, "forces")?, "forces")?;
+        for (out, force) in out.chunks_mut(3).zip(cell_forces) {
+            out.copy_from_slice(force.as_slice());
+        }
+        Ok(())
+    })
+}
+
+/// Rotor `rotor`'s records after checking that the host sized its array for all n of them.
+fn rotor_rows(model: &Model, rotor: usize, n: usize) -> Result<&[DiskRecord], Failure> {
+    let index = rotor_index(model, rotor)?;
+    let records = model.records(index).expect("index checked");
+    if n != records.len() {
+        return Err(Error::size(format!(
+            "n = {n}, but rotor {rotor} has {} disk cells on this rank; size the array with vbm_model_rotor_cell_count",
+            records.len()
+        )));
+    }
+    Ok(records)
 }
 
 /// Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to

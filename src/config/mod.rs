@@ -1,4 +1,5 @@
-//! The configuration (SPEC §10): JSON describing the fluid and the rotors.
+//! The configuration: JSON describing the fluid and the rotors (every key in
+//! `docs/guide/config-reference.md`).
 //!
 //! Parsing is strict: an unknown key is an error naming the key, where it is and the valid
 //! keys; a missing required key names itself. After parsing, every value is checked and all

@@ -5,7 +5,7 @@
 //! field, its Rust name, type and doc comment (which states units, ranges and defaults). The JSON
 //! keys come from serde itself (the field list its derived `Deserialize` hands a deserializer,
 //! after renames), so the reference cannot disagree with what the parser accepts.
-//! `vbm config-reference` prints the Markdown; `docs/config-reference.md` is a copy a test keeps
+//! `vbm config-reference` prints the Markdown; `docs/guide/config-reference.md` is a copy a test keeps
 //! current.
 
 use serde::de::{self, Deserialize, Deserializer, Visitor};

@@ -308,7 +308,7 @@ fn default_velocity_at() -> VelocityAt {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LoadingKind {
-    /// Blade-element theory with airfoil tables (SPEC §3).
+    /// Blade-element theory with airfoil tables (`docs/theory/blade-element.md`).
     #[default]
     Bet,
     /// An actuator disk with a prescribed loading.
@@ -404,7 +404,7 @@ pub struct PitchConfig {
 }
 
 documented! {
-/// Blade flapping β = β0 + β1c cos ψ + β1s sin ψ (SPEC §14), β > 0 along the disk normal:
+/// Blade flapping β = β0 + β1c cos ψ + β1s sin ψ (`docs/theory/flapping.md`), β > 0 along the disk normal:
 /// prescribed, or computed from the flap equation of a hinged blade or a gimballed rotor.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -532,7 +532,7 @@ impl Default for TipLossConfig {
 }
 
 documented! {
-/// Trim (SPEC §7).
+/// Trim (`docs/theory/trim.md`).
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimConfig {
@@ -584,7 +584,7 @@ impl Default for TrimConfig {
 }
 
 documented! {
-/// Trim targets, in the SPEC's coefficient definitions (tip-speed based): CT with either the
+/// Trim targets, in vbm's coefficient definitions (tip-speed based, `docs/theory/frames.md` eqs. 7–8): CT with either the
 /// hub moment coefficients or the flapping angles.
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]

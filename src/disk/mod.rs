@@ -58,7 +58,7 @@ const MIN_RADIUS_FRACTION: Real = 1e-3;
 const SLIVER_AREA: Real = 1e-9;
 
 /// A cell's share of the rotor's time-averaged load, N_b·ΔS/(2πr): the force on the blades of
-/// a disk cell is this share times the force per unit span of one blade (SPEC §3.7).
+/// a disk cell is this share times the force per unit span of one blade (`docs/theory/blade-element.md` eq. 8).
 #[inline]
 pub fn disk_area_share(blades: u32, area: Real, r: Real) -> Real {
     blades as Real * area / (TAU * r)

@@ -1,4 +1,4 @@
-//! Floating-disk cell location (SPEC §6): which cells the disk surface cuts, and the exact disk
+//! Floating-disk cell location (`docs/theory/floating-disk.md`): which cells the disk surface cuts, and the exact disk
 //! area ΔS inside each.
 //!
 //! Cells are registered once as axis-aligned boxes or as polyhedra (faces as vertex loops).

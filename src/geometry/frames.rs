@@ -1,4 +1,4 @@
-//! The disk frame of a rotor (SPEC §2): centre, axes x', y' and normal n, and the sense of
+//! The disk frame of a rotor (`docs/theory/frames.md` eqs. 1–4): centre, axes x', y' and normal n, and the sense of
 //! rotation that defines the azimuth.
 
 use serde::{Deserialize, Serialize};

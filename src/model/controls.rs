@@ -104,7 +104,7 @@ impl Model {
 
     /// Tells the model that time moves on by `dt` \[s] (finite, > 0) before the next
     /// `compute_sources`, which integrates the flap equations of every hinged or gimballed
-    /// rotor over it on the flow it is given ([`crate::physics::flap_dynamics`]; SPEC §15) and returns
+    /// rotor over it on the flow it is given ([`crate::physics::flap_dynamics`]; `docs/theory/time.md`) and returns
     /// the sources at the new state. From the first call on, the flapping follows its
     /// equations in time and the trim controllers move the pitch only; a model never advanced
     /// stays steady. A bad `dt`, or a gimbal without its inertia, is an error that changes

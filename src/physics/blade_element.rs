@@ -1,8 +1,9 @@
-//! The blade-element source of one disk cell (SPEC §3), averaged over a revolution.
+//! The blade-element source of one disk cell, averaged over a revolution
+//! (`docs/theory/blade-element.md`).
 //!
 //! Velocity → disk-frame components (tilted into the flapped blade frame) → velocity triangle
-//! U_T = Ωr − u_ψ, U_P = −u_nb + (r − eR)β̇ (the flap velocity, SPEC §14; u relative to the
-//! element, which a turning hub moves at ω × r r̂, SPEC §15),
+//! U_T = Ωr − u_ψ, U_P = −u_nb + (r − eR)β̇ (the flap velocity, `docs/theory/flapping.md` eq. 2; u relative to the
+//! element, which a turning hub moves at ω × r r̂),
 //! φ = atan2(U_P, U_T) → α = θ − tan δ3·(β − β_p) − φ, Mach, Re → Cl, Cd from the
 //! tables (blended by span), times the loss factor F, Cd kept ≥ the table minimum → lift and
 //! drag per unit span turned through φ into dT' = L'cos φ − D'sin φ and dQ' = L'sin φ + D'cos φ

@@ -1,4 +1,4 @@
-//! Blade motion (SPEC §14): the flapping models, the flap equation's harmonic balance and the
+//! Blade motion (`docs/theory/flapping.md`): the flapping models, the flap equation's harmonic balance and the
 //! moment the hub transmits.
 //!
 //! β(ψ) = β0 + β1c cos ψ + β1s sin ψ, β > 0 along +n. A rigid blade hinged at eR obeys
@@ -70,7 +70,7 @@ impl FlapSettings {
     }
 
     /// The multi-blade flap accelerations (β̈0, β̈1c, β̈1s) [rad/s²] at `flapping` with the
-    /// multi-blade rates `rates` [rad/s] (seed 000 §3.1.4): Iβ β̈0 = r0,
+    /// multi-blade rates `rates` [rad/s] (`docs/theory/time.md` eq. 1): Iβ β̈0 = r0,
     /// Iβ(β̈1c + 2Ωβ̇1s) = r1c, Iβ(β̈1s − 2Ωβ̇1c) = r1s, r the [`FlapSettings::residuals`]
     /// (which hold the −Ω²β1 of the cyclic accelerations). Needs Iβ > 0.
     pub fn accelerations(

@@ -1,4 +1,4 @@
-//! The flap equations in time (SPEC §15): a hinged or gimballed rotor's multi-blade state
+//! The flap equations in time (`docs/theory/time.md` eqs. 1–2): a hinged or gimballed rotor's multi-blade state
 //! y = (β0, β1c, β1s, β̇0, β̇1c, β̇1s) stepped over dt on the frozen flow.
 //!
 //! y' = f(y) = (β̇, β̈(β, β̇)), β̈ from [`FlapSettings::accelerations`] with the aerodynamic
@@ -7,7 +7,7 @@
 //! accurate, second order, so the strong aerodynamic damping of the flap modes (γ_Lock Ω/16)
 //! never limits dt. Each stage is solved by simplified Newton iterations on a Jacobian of f
 //! (central differences; the previous step's while it serves), to 1e-13 rad. A steady state (f = 0, the harmonic
-//! balance of SPEC §14) is a fixed point of the step, whatever dt.
+//! balance of `docs/theory/flapping.md` eq. 4) is a fixed point of the step, whatever dt.
 
 use crate::physics::flap::{FlapMoments, FLAP_LIMIT};
 use crate::physics::motion::HubRates;

@@ -1,4 +1,4 @@
-//! Rotor loads and coefficients (SPEC §2), summed from exactly the forces applied as sources.
+//! Rotor loads and coefficients (`docs/theory/frames.md` eqs. 7–9), summed from exactly the forces applied as sources.
 //!
 //! With A = πR² and V_tip = ΩR: CT = T/(ρAV_tip²), CQ = Q/(ρAV_tip²R), CP = P/(ρAV_tip³),
 //! CMx = Mx/(ρAV_tip²R), CMy = My/(ρAV_tip²R); propeller-style CT = T/(ρn²D⁴),

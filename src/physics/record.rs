@@ -4,7 +4,7 @@
 
 use crate::util::math::Real;
 
-/// The blade-element state of a disk cell (SPEC §3), for disk-loading output.
+/// The blade-element state of a disk cell (`docs/theory/blade-element.md`), for output.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct DiskRecord {
     /// Host cell index.

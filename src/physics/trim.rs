@@ -1,4 +1,4 @@
-//! Trim (SPEC §7) and computed flapping (SPEC §14): one controller drives the collective and
+//! Trim and computed flapping (`docs/theory/trim.md`, `docs/theory/flapping.md`): one controller drives the collective and
 //! cyclic pitch to target CT, CMx, CMy (or CT, β1c, β1s) and, for a hinged or gimballed rotor,
 //! the flapping angles to the solution of the flap equation, by relaxed Newton steps on all of
 //! them at once.

@@ -1,5 +1,5 @@
 //! Blade geometry: chord, twist and airfoil along the span, linear between stations; root
-//! (hub cut-out) and tip radius; pitch and the flapping angles (SPEC §2, §14).
+//! (hub cut-out) and tip radius; pitch and the flapping angles (`docs/theory/frames.md` eqs. 5–6).
 
 use crate::util::math::Real;
 

@@ -1,4 +1,4 @@
-//! Tip- and root-loss factors F (SPEC §4) that multiply a blade section's Cl (and Cd on request).
+//! Tip- and root-loss factors F (`docs/theory/tip-loss.md`) that multiply a blade section's Cl (and Cd on request).
 
 use std::f64::consts::FRAC_2_PI;
 

@@ -1,4 +1,4 @@
-//! Built-in inflow models for standalone runs (SPEC §11): the velocity at each point of a
+//! Built-in inflow models for standalone runs (`docs/theory/inflow-models.md`): the velocity at each point of a
 //! disk-point grid, fed through the same source code as a CFD host's cells.
 //!
 //! - `uniform`: momentum theory, λ = λ_c + λ_i with λ_i = CT / (2√(μ² + λ²)) (Glauert),
@@ -8,7 +8,7 @@
 //!   thrust of a ring against 4πρrF(V_c + v)v Δr with Prandtl's F, solved by bracketing;
 //! - `pitt-peters`: the steady three-state model, (λ0, λ1s, λ1c) = L (CT, C_L, C_M), with the
 //!   moments in the wind frame (ψ_w = 0 downstream), iterated to consistency; in time
-//!   ([`Standalone::advance`]) the dynamic model M ν̇ + L⁻¹ ν = C (seed 000 eq. 3.4), whose fixed
+//!   ([`Standalone::advance`]) the dynamic model M ν̇ + L⁻¹ ν = C (`docs/theory/time.md` eq. 4), whose fixed
 //!   point is the steady one.
 //!
 //! λ are inflow ratios v/(ΩR), positive for air moving along −n. The standalone runner
@@ -62,7 +62,7 @@ pub enum Glauert {
     Coleman,
     /// Drees: K = (4/3)(1 − cos χ − 1.8μ²)/sin χ (0 in hover).
     Drees,
-    /// A constant K (seed 001 uses 0.8).
+    /// A constant K (e.g. 0.8).
     Constant(Real),
 }
 
@@ -679,7 +679,7 @@ impl Standalone {
     }
 }
 
-/// Pitt–Peters' apparent mass M Ω (seed 000 eq. 3.4): the mean and the two harmonics.
+/// Pitt–Peters' apparent mass M Ω (`docs/theory/time.md` eq. 4): the mean and the two harmonics.
 const PITT_PETERS_MASS: [Real; 3] = [
     128.0 / (75.0 * PI),
     -16.0 / (45.0 * PI),

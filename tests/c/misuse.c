@@ -118,6 +118,27 @@ int main(int argc, char **argv) {
     vbm_rotor_state state;
     expect(vbm_model_rotor_state(m, 5, &state), VBM_ERR_RANGE, "rotor 5 does not exist", "rotor out of range");
     expect(vbm_model_rotor_state(m, 0, &state), VBM_OK, NULL, "rotor state");
+    /* Per-cell records and forces: sized by the rotor's cell count, checked. */
+    size_t rows = 99;
+    expect(vbm_model_rotor_cell_count(m, 0, &rows), VBM_OK, NULL, "rotor cell count");
+    expect(vbm_model_rotor_cell_count(m, 3, &rows), VBM_ERR_RANGE, "rotor 3 does not exist", "cell count: no rotor");
+    double records[VBM_RECORD_COLUMNS * 8], forces[3 * 8];
+    expect(vbm_model_rotor_records(m, 0, rows + 1, records), VBM_ERR_SIZE, "size the array with vbm_model_rotor_cell_count",
+           "records: wrong n");
+    expect(vbm_model_rotor_records(m, 0, rows, NULL), rows ? VBM_ERR_NULL : VBM_OK, NULL, "records: NULL");
+    expect(vbm_model_rotor_cell_forces(m, 0, rows + 1, forces), VBM_ERR_SIZE, "disk cells on this rank",
+           "forces: wrong n");
+    expect(vbm_record_column_name(VBM_RECORD_COLUMNS) == NULL ? VBM_OK : -1, VBM_OK, NULL, "no column past the last");
+    expect(strcmp(vbm_record_column_unit(1), "deg") == 0 ? VBM_OK : -1, VBM_OK, NULL, "psi in degrees");
+    /* A rotor's own cells: a bad area, cells out of order, NULL with n > 0 are refused. */
+    const size_t own[2] = {1, 0};
+    const double areas[2] = {0.01, -1.0};
+    expect(vbm_model_set_rotor_cells(m, 0, 2, own, areas), VBM_ERR_INPUT, "areas must be finite and > 0",
+           "rotor cells: a negative area");
+    const double good[2] = {0.01, 0.01};
+    expect(vbm_model_set_rotor_cells(m, 0, 2, own, good), VBM_ERR_INPUT, "ascending without repeats",
+           "rotor cells: out of order");
+    expect(vbm_model_set_rotor_cells(m, 0, 2, NULL, good), VBM_ERR_NULL, "cells is NULL", "rotor cells: NULL");
     /* last_error into a 1-byte buffer: NUL only, full length returned. */
     vbm_model_rotor_count(NULL, &count);
     char one[1] = {'x'};

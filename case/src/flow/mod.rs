@@ -1,4 +1,4 @@
-//! The built-in flow solver (SPEC §12): a rectilinear grid and an incompressible steady solver
+//! The built-in flow solver (`docs/theory/flow-solver.md`): a rectilinear grid and an incompressible steady solver
 //! that hosts the rotors through the same public model API a C host uses.
 
 pub mod coupled;

@@ -1,5 +1,5 @@
 //! Incompressible steady flow on a staggered (MAC) rectilinear grid by a projection method
-//! marched in pseudo-time (SPEC §12).
+//! marched in pseudo-time (`docs/theory/flow-solver.md`).
 //!
 //! Velocity components live on the faces normal to them, pressure (divided by ρ) in the cells.
 //! Each step: an explicit predictor with a bounded second-order (minmod TVD) convection scheme,

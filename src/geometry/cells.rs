@@ -2,8 +2,8 @@
 //! area ΔS inside each.
 //!
 //! Cells are registered once as axis-aligned boxes or as polyhedra (faces as vertex loops).
-//! They are sorted along a Morton curve and grouped in clusters of [`MIN_CLUSTER`] cells or more
-//! (at most [`MAX_LEAVES`] clusters, so that the tree of a huge mesh stays cache-sized); a parry3d
+//! They are sorted along a Morton curve and grouped in clusters of `MIN_CLUSTER` (16) cells or more
+//! (at most `MAX_LEAVES` (2¹⁸) clusters, so that the tree of a huge mesh stays cache-sized); a parry3d
 //! BVH over the cluster bounding boxes is queried with the disk's bounding box and plane, then
 //! each candidate cell is cut by the disk plane. Every face the plane crosses gives one segment
 //! of the cell's section (between the points where the face's edges cross the plane), oriented
@@ -24,11 +24,11 @@ use crate::util::error::{Error, Result};
 use crate::util::math::{Real, Vector3};
 
 /// Fewest cells per BVH leaf.
-pub const MIN_CLUSTER: usize = 16;
+pub(crate) const MIN_CLUSTER: usize = 16;
 
 /// Most BVH leaves: beyond 16 × 2¹⁸ ≈ 4 M cells the clusters grow (a power of two) instead of
 /// the tree (building a tree of 1 M leaves took 9 times as long as one of 250 k).
-pub const MAX_LEAVES: usize = 1 << 18;
+pub(crate) const MAX_LEAVES: usize = 1 << 18;
 
 /// How the cells' shapes are stored.
 #[derive(Clone, Debug)]

@@ -75,7 +75,7 @@ impl Model {
     /// finite. It enters the velocity triangle (an element at r r̂ moves at ω × r r̂) and the
     /// flap equations (the blades' spin Ω + s ω·n and the gyroscopic moments). In time (after
     /// [`Model::advance`]) the blades keep their angular momentum across a jump of ω: the
-    /// flapping rates jump ([`crate::physics::flap::FlapSettings::rate_jump`]).
+    /// flapping rates jump ([`crate::rotor::FlapSettings::rate_jump`]).
     pub fn set_rotor_rates(&mut self, index: usize, omega: [Real; 3]) -> Result<()> {
         self.check_rotor("set_rotor_rates", index)?;
         if !omega.iter().all(|w| w.is_finite()) {

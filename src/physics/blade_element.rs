@@ -270,7 +270,7 @@ fn lift_and_drag(
     (section.cl * loss, cd.max(cd_floor))
 }
 
-/// ∂(S·n)/∂(u·n) of the cell [kg/(m³·s)], ≤ 0 (`docs/theory/blade-element.md` eq. 10):
+/// ∂(S·n)/∂(u·n) of the cell [kg/(m³·s)], ≤ 0 (`docs/theory/blade-element.md` eqs. 11–12):
 /// ∂dT'/∂U_P = ½ρc [U_T Cl U_P / U − a U_T² / U − Cd (U + U_P² / U)] with the local lift slope
 /// a ≥ 0 (central differences at (α, Re, M) = `at`), times share cos²β / V.
 #[inline]

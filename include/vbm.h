@@ -276,8 +276,8 @@ int vbm_model_set_allreduce(struct vbm_model *m, vbm_allreduce_fn sum, void *ctx
 // n must equal the n of `vbm_model_set_cells`. Nothing is written unless the call succeeds.
 // Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE, VBM_ERR_ORDER (no cells yet, or a floating disk
 // without geometry), VBM_ERR_INPUT (NaN/Inf velocity or bad density: the message names the
-// cell; or, after `vbm_model_advance`, flap equations that failed over the time step: nothing
-// changes).
+// cell), VBM_ERR_DIVERGED (after `vbm_model_advance`, flap equations that failed over the
+// time step: nothing changes).
 // A large mesh pays for every cell here; `vbm_model_compute_sources_sparse` pays for the disk
 // cells only.
 //

@@ -23,8 +23,11 @@ fn lib_dir() -> PathBuf {
             let dir = exe.parent().unwrap().parent().unwrap().to_path_buf();
             let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
             let mut build = Command::new(cargo);
+            // `--tests` too, so that the libraries are built with the features the test run
+            // resolved: a plain `cargo build --lib` resolves others and rebuilds
+            // `libvbm.rlib` (a name without a hash) under the other test targets.
             build
-                .args(["build", "--lib", "-p", "vbm"])
+                .args(["build", "--lib", "--tests"])
                 .current_dir(root());
             if dir.file_name().is_some_and(|n| n == "release") {
                 build.arg("--release");

@@ -12,6 +12,9 @@ module vbm
        VBM_ERR_INPUT = 3, VBM_ERR_CONFIG = 4, VBM_ERR_IO = 5, VBM_ERR_PARSE = 6, &
        VBM_ERR_ORDER = 7, VBM_ERR_RANGE = 8, VBM_ERR_UTF8 = 9, VBM_ERR_PANIC = 10, &
        VBM_ERR_DIVERGED = 11, VBM_ERR_SYSTEM = 12
+  !> vbm_rotor_state%trim_status.
+  integer(c_int64_t), parameter, public :: VBM_TRIM_IDLE = 0, VBM_TRIM_CONVERGING = 1, &
+       VBM_TRIM_CONVERGED = 2, VBM_TRIM_DAMPED = 3, VBM_TRIM_LIMITED = 4, VBM_TRIM_FAILED = 5
   !> Values per disk cell of vbm_model_rotor_records (names: vbm_record_column_name).
   integer(c_size_t), parameter, public :: VBM_RECORD_COLUMNS = 15
 
@@ -26,6 +29,11 @@ module vbm
      real(c_double) :: beta0_deg, beta1c_deg, beta1s_deg, h_force, y_force
      ! Since vbm 0.3: mean speed of the air through the disk against the normal [m/s].
      real(c_double) :: inflow
+     ! Since vbm 0.4: flap rates [deg/s], trim status (VBM_TRIM_*), flap residual, the
+     ! aerodynamic hub moment beside the transmitted mx, my, and the hub's thrust [N].
+     real(c_double) :: beta0_rate_deg_s, beta1c_rate_deg_s, beta1s_rate_deg_s
+     integer(c_int64_t) :: trim_status
+     real(c_double) :: flap_residual, aero_mx, aero_my, hub_thrust
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
@@ -38,6 +46,7 @@ module vbm
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
        vbm_model_set_rotor_cells, vbm_model_rotor_cell_count, vbm_model_rotor_records, &
        vbm_model_rotor_cell_forces, vbm_record_column_name, vbm_record_column_unit, &
+       vbm_model_set_rotor_acceleration, &
        vbm_c_string, vbm_error_message, vbm_record_column
 
   interface
@@ -230,6 +239,16 @@ module vbm
        import :: c_ptr
        type(c_ptr) :: version
      end function vbm_version
+
+     ! Since vbm 0.4: the hub's linear acceleration [m/s²], global frame.
+     function vbm_model_set_rotor_acceleration(m, rotor, acceleration) &
+          bind(c, name="vbm_model_set_rotor_acceleration") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), dimension(3), intent(in) :: acceleration
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_acceleration
 
      ! Since vbm 0.4: a rotor's own cells, and its per-cell records and forces.
      function vbm_model_set_rotor_cells(m, rotor, n, cells, areas) &

@@ -60,6 +60,24 @@
 // The system refused a resource (worker threads, memory). Since 0.4.
 #define VBM_ERR_SYSTEM 12
 
+// `vbm_rotor_state.trim_status`: no update yet, or no trim.
+#define VBM_TRIM_IDLE 0
+
+// A Newton step was taken; the residual is above the tolerance.
+#define VBM_TRIM_CONVERGING 1
+
+// The residual is below the tolerance.
+#define VBM_TRIM_CONVERGED 2
+
+// The Jacobian was singular or ill-conditioned: a damped step was taken.
+#define VBM_TRIM_DAMPED 3
+
+// The step or the angles hit their limits.
+#define VBM_TRIM_LIMITED 4
+
+// The coefficients were not finite: the angles were kept.
+#define VBM_TRIM_FAILED 5
+
 // Size in bytes of `vbm_rotor_state` in vbm 0.1 (its fields up to `normal`), what
 // `vbm_model_rotor_state` writes: programs built against that header keep working.
 #define VBM_ROTOR_STATE_SIZE_0_1 192
@@ -138,6 +156,26 @@ typedef struct vbm_rotor_state {
   // Since 0.3: mean speed of the air through the disk against the normal,
   // Σ ΔS (−u·n) / Σ ΔS over the velocities passed (flight speed + induced velocity) [m/s].
   double inflow;
+  // Coning rate β̇0 [deg/s] (time-accurate runs; 0 when steady).
+  double beta0_rate_deg_s;
+  // Longitudinal flapping rate β̇1c [deg/s].
+  double beta1c_rate_deg_s;
+  // Lateral flapping rate β̇1s [deg/s].
+  double beta1s_rate_deg_s;
+  // Status of the latest trim update: VBM_TRIM_IDLE, _CONVERGING, _CONVERGED, _DAMPED,
+  // _LIMITED or _FAILED.
+  uint64_t trim_status;
+  // L2 norm of the flap equation's residuals at the last evaluation, in units of
+  // ρπR²(ΩR)²R/N_b (0 for prescribed flapping; near 0 once a steady solution is found).
+  double flap_residual;
+  // The aerodynamic moment about x' (Σ r × F of the applied forces) [N·m]; `mx` is what
+  // the hub transmits.
+  double aero_mx;
+  // The aerodynamic moment about y' [N·m].
+  double aero_my;
+  // The force along n the hub receives [N]: the thrust less the blades' inertial force of
+  // coning in time, plus their apparent weight.
+  double hub_thrust;
 } vbm_rotor_state;
 
 #ifdef __cplusplus
@@ -235,22 +273,31 @@ int vbm_model_set_rotor_pose(struct vbm_model *m,
                              double bank_deg);
 
 // Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
-// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
-// the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
+// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In
+// time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as the blades
+// keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
 // VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
 //
 // # Safety
 // `omega` must point to 3 doubles.
-int vbm_model_set_rotor_rates(struct vbm_model *m,
-                              size_t rotor,
-                              const double *omega);
+int vbm_model_set_rotor_rates(struct vbm_model *m, size_t rotor, const double *omega);
+
+// Sets rotor `rotor`'s hub linear acceleration `acceleration` (3 doubles [m/s²], global
+// frame; a load factor n in a pull-up is (n − 1) g upward): the blades feel the apparent
+// gravity g − a (g the configuration's `fluid.gravity`) in their flap equations and in the
+// hub thrust. Since 0.4. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (not
+// finite).
+//
+// # Safety
+// `acceleration` must point to 3 doubles.
+int vbm_model_set_rotor_acceleration(struct vbm_model *m, size_t rotor, const double *acceleration);
 
 // Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 // `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
 // gimballed rotor over dt on the velocity it is given and returns the sources at the new
 // state (docs/theory/time.md). Without it everything stays steady. From the first call on, the trim
-// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
-// without its inertia: nothing changes).
+// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, a gimbal
+// without its inertia, or computed flapping on fewer than three blades: nothing changes).
 //
 // # Safety
 // `m` must be a handle from `vbm_model_create_*` (or NULL).

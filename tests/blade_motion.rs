@@ -390,7 +390,7 @@ fn an_offset_hinge_transmits_the_aerodynamic_moment_at_equilibrium() {
         &dir,
         rotor(
             &dir,
-            json!({"pitch": {"collective_deg": 8.0, "cyclic_sin_deg": -3.0},
+            json!({"pitch": {"collective_deg": 8.0, "cyclic_sin_deg": -3.0}, "root_radius": 0.05,
                    "flapping": {"model": "hinged", "hinge_offset": 0.05, "spring": 3000.0,
                                 "flap_inertia": 0.08, "flap_moment": 0.12, "precone_deg": 2.0}}),
         ),
@@ -428,7 +428,7 @@ fn an_articulated_rotor_trims_to_thrust_and_zero_flapping() {
         &dir,
         rotor(
             &dir,
-            json!({"pitch": {"collective_deg": 6.0},
+            json!({"pitch": {"collective_deg": 6.0}, "root_radius": 0.04,
                    "flapping": {"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0},
                    "trim": {"mode": "full", "relaxation": 0.9, "tolerance": 1e-10,
                             "target": {"ct": 0.006, "beta_1c_deg": 0.0, "beta_1s_deg": 0.0}}}),
@@ -524,7 +524,7 @@ fn standalone_inflow_models_trim_an_articulated_rotor_to_zero_flapping() {
     let dir = scratch("blade_motion_standalone");
     let r = rotor(
         &dir,
-        json!({"pitch": {"collective_deg": 6.0},
+        json!({"pitch": {"collective_deg": 6.0}, "root_radius": 0.04,
                "flapping": {"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0},
                "trim": {"mode": "full", "tolerance": 1e-9,
                         "target": {"ct": 0.006, "beta_1c_deg": 0.0, "beta_1s_deg": 0.0}}}),

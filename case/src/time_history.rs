@@ -14,7 +14,7 @@ use crate::outputs::Files;
 use crate::report::{LineChart, Report, Series};
 
 /// Columns of `time_history.csv` per rotor, after `t_s`.
-const HISTORY_COLUMNS: [&str; 14] = [
+const HISTORY_COLUMNS: [&str; 19] = [
     "thrust",
     "torque",
     "ct",
@@ -29,6 +29,11 @@ const HISTORY_COLUMNS: [&str; 14] = [
     "omega_x_rad_s",
     "omega_y_rad_s",
     "omega_z_rad_s",
+    "mx",
+    "my",
+    "aero_mx",
+    "aero_my",
+    "hub_thrust",
 ];
 
 /// Marches `run` from its steady state through `time`'s steps and events; writes
@@ -79,6 +84,11 @@ fn row(run: &Standalone) -> Vec<Real> {
             w.x,
             w.y,
             w.z,
+            l.mx,
+            l.my,
+            l.aero_mx,
+            l.aero_my,
+            l.hub_thrust,
         ]);
     }
     values

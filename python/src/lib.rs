@@ -256,6 +256,15 @@ impl Model {
         self.run(py, |m| m.set_rotor_rates(index, omega))
     }
 
+    fn set_rotor_acceleration(
+        &mut self,
+        py: Python<'_>,
+        index: usize,
+        acceleration: [f64; 3],
+    ) -> PyResult<()> {
+        self.run(py, |m| m.set_rotor_acceleration(index, acceleration))
+    }
+
     fn advance(&mut self, py: Python<'_>, dt: f64) -> PyResult<()> {
         self.run(py, |m| m.advance(dt))
     }

@@ -92,8 +92,9 @@ class RotorState:
     """A rotor after the last evaluation (SI units, angles in degrees)."""
 
     name: str
-    #: Loads and coefficients: thrust, torque, power, mx, my, ct, cq, cp, cmx, cmy, h_force,
-    #: y_force, force, moment, flapping, flap_moments, flap_residual, propeller, density,
+    #: Loads and coefficients: thrust, hub_thrust, torque, power, mx, my (transmitted),
+    #: aero_mx, aero_my (aerodynamic), ct, cq, cp, cmx, cmy, h_force, y_force, force, moment,
+    #: flapping, flap_moments, flap_residual, flap_accelerations, propeller, density,
     #: disk_cells, disk_area, inflow.
     loads: Dict[str, Any]
     #: Collective, cosine and sine cyclic [deg].
@@ -265,6 +266,12 @@ class Model:
     def set_rotor_rates(self, index: int, omega: Any) -> None:
         """Rotor `index`'s hub angular velocity (body rates) (3,) [rad/s], global frame."""
         self._m.set_rotor_rates(index, _three("omega", omega))
+
+    def set_rotor_acceleration(self, index: int, acceleration: Any) -> None:
+        """Rotor `index`'s hub linear acceleration (3,) [m/s²], global frame: the blades feel the
+        apparent gravity ``fluid.gravity`` − acceleration (a load factor n in a pull-up is
+        (n − 1) g upward)."""
+        self._m.set_rotor_acceleration(index, _three("acceleration", acceleration))
 
     # -- time ---------------------------------------------------------------------------------
 

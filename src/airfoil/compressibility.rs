@@ -16,7 +16,8 @@ pub enum Compressibility {
     None,
     /// Prandtl–Glauert: Cl / β, β = √(1 − M²).
     PrandtlGlauert,
-    /// Kármán–Tsien: Cl / (β + M²/(1 + β) · Cl/2).
+    /// Kármán–Tsien on both surfaces of a thin section carrying Cl evenly:
+    /// Cl₀ β / (β² − (k Cl₀/2)²), k = M²/(2(1 + β)).
     KarmanTsien,
 }
 
@@ -30,13 +31,12 @@ impl Compressibility {
             Compressibility::None => cl,
             Compressibility::PrandtlGlauert => cl / beta,
             Compressibility::KarmanTsien => {
-                let denominator = beta + m * m / (1.0 + beta) * 0.5 * cl;
-                // Large negative Cl at high Mach would flip the sign: keep Prandtl–Glauert there.
-                if denominator > 0.5 * beta {
-                    cl / denominator
-                } else {
-                    cl / beta
-                }
+                // Cp = Cp₀/(β + k Cp₀) on the upper (Cp₀ = −Cl/2) and lower (+Cl/2) surfaces;
+                // their difference. |k Cl/2| is held below β/2, where the upper surface's
+                // denominator would vanish (a Cl beyond any attached flow at that Mach number).
+                let k = m * m / (2.0 * (1.0 + beta));
+                let x = (0.5 * k * cl).clamp(-0.5 * beta, 0.5 * beta);
+                cl * beta / (beta * beta - x * x)
             }
         }
     }
@@ -54,8 +54,21 @@ mod tests {
             Compressibility::PrandtlGlauert.correct(0.8, 0.5),
             0.8 / beta
         );
-        let kt = 0.8 / (beta + 0.25 / (1.0 + beta) * 0.4);
-        assert!((Compressibility::KarmanTsien.correct(0.8, 0.5) - kt).abs() < 1e-15);
+        // Kármán–Tsien on both surfaces: Cp₀ = ∓0.4, k = 0.25/(2(1 + β)).
+        let k = 0.25 / (2.0 * (1.0 + beta));
+        let kt = 0.4 / (beta - 0.4 * k) + 0.4 / (beta + 0.4 * k);
+        let got = Compressibility::KarmanTsien.correct(0.8, 0.5);
+        assert!((got - kt).abs() < 1e-14, "{got} vs {kt}");
+        // More lift than Prandtl–Glauert (the suction side gains more than the pressure side
+        // loses), odd in Cl, and Prandtl–Glauert as Cl → 0.
+        let pg = Compressibility::PrandtlGlauert.correct(0.8, 0.5);
+        assert!(got > pg && got < 1.01 * pg, "{got} vs {pg}");
+        assert_eq!(Compressibility::KarmanTsien.correct(-0.8, 0.5), -got);
+        let small = Compressibility::KarmanTsien.correct(1e-6, 0.5);
+        assert!((small / (1e-6 / beta) - 1.0).abs() < 1e-12);
+        // Bounded however large the Cl at a high Mach number.
+        let high = Compressibility::KarmanTsien.correct(20.0, 0.95);
+        assert!(high.is_finite() && high > 0.0);
         // At M = 0 nothing changes; beyond 0.95 the factor is held.
         assert_eq!(Compressibility::PrandtlGlauert.correct(0.8, 0.0), 0.8);
         assert_eq!(

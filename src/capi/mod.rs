@@ -17,7 +17,7 @@ use std::path::Path;
 
 use crate::model::output;
 use crate::model::Model;
-use crate::physics::{DiskRecord, RecordColumn, DISK_RECORD_COLUMNS};
+use crate::physics::{DiskRecord, RecordColumn, TrimStatus, DISK_RECORD_COLUMNS};
 use crate::util::error::{Error, ErrorKind};
 
 /// Success.
@@ -121,6 +121,52 @@ pub struct vbm_rotor_state {
     /// Since 0.3: mean speed of the air through the disk against the normal,
     /// Σ ΔS (−u·n) / Σ ΔS over the velocities passed (flight speed + induced velocity) [m/s].
     pub inflow: f64,
+    // Since 0.4 (blade dynamics, docs/theory/flapping.md):
+    /// Coning rate β̇0 [deg/s] (time-accurate runs; 0 when steady).
+    pub beta0_rate_deg_s: f64,
+    /// Longitudinal flapping rate β̇1c [deg/s].
+    pub beta1c_rate_deg_s: f64,
+    /// Lateral flapping rate β̇1s [deg/s].
+    pub beta1s_rate_deg_s: f64,
+    /// Status of the latest trim update: VBM_TRIM_IDLE, _CONVERGING, _CONVERGED, _DAMPED,
+    /// _LIMITED or _FAILED.
+    pub trim_status: u64,
+    /// L2 norm of the flap equation's residuals at the last evaluation, in units of
+    /// ρπR²(ΩR)²R/N_b (0 for prescribed flapping; near 0 once a steady solution is found).
+    pub flap_residual: f64,
+    /// The aerodynamic moment about x' (Σ r × F of the applied forces) [N·m]; `mx` is what
+    /// the hub transmits.
+    pub aero_mx: f64,
+    /// The aerodynamic moment about y' [N·m].
+    pub aero_my: f64,
+    /// The force along n the hub receives [N]: the thrust less the blades' inertial force of
+    /// coning in time, plus their apparent weight.
+    pub hub_thrust: f64,
+}
+
+/// `vbm_rotor_state.trim_status`: no update yet, or no trim.
+pub const VBM_TRIM_IDLE: u64 = 0;
+/// A Newton step was taken; the residual is above the tolerance.
+pub const VBM_TRIM_CONVERGING: u64 = 1;
+/// The residual is below the tolerance.
+pub const VBM_TRIM_CONVERGED: u64 = 2;
+/// The Jacobian was singular or ill-conditioned: a damped step was taken.
+pub const VBM_TRIM_DAMPED: u64 = 3;
+/// The step or the angles hit their limits.
+pub const VBM_TRIM_LIMITED: u64 = 4;
+/// The coefficients were not finite: the angles were kept.
+pub const VBM_TRIM_FAILED: u64 = 5;
+
+/// The C code of a trim status.
+fn trim_status_code(status: TrimStatus) -> u64 {
+    match status {
+        TrimStatus::Idle => VBM_TRIM_IDLE,
+        TrimStatus::Converging => VBM_TRIM_CONVERGING,
+        TrimStatus::Converged => VBM_TRIM_CONVERGED,
+        TrimStatus::Damped => VBM_TRIM_DAMPED,
+        TrimStatus::Limited => VBM_TRIM_LIMITED,
+        TrimStatus::Failed => VBM_TRIM_FAILED,
+    }
 }
 
 thread_local! {
@@ -500,8 +546,9 @@ pub unsafe extern "C" fn vbm_model_set_rotor_pose(
 }
 
 /// Sets rotor `rotor`'s hub angular velocity (body rates) `omega` (3 doubles [rad/s], global
-/// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as
-/// the blades keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
+/// frame): it enters the velocity triangle and the flap equations (gyroscopic moments). In
+/// time (after `vbm_model_advance`) a jump of the rates jumps the flapping rates as the blades
+/// keep their angular momentum. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE,
 /// VBM_ERR_INPUT (a rate that is not finite; a gimbal without its inertia).
 ///
 /// # Safety
@@ -521,12 +568,34 @@ pub unsafe extern "C" fn vbm_model_set_rotor_rates(
     })
 }
 
+/// Sets rotor `rotor`'s hub linear acceleration `acceleration` (3 doubles [m/s²], global
+/// frame; a load factor n in a pull-up is (n − 1) g upward): the blades feel the apparent
+/// gravity g − a (g the configuration's `fluid.gravity`) in their flap equations and in the
+/// hub thrust. Since 0.4. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (not
+/// finite).
+///
+/// # Safety
+/// `acceleration` must point to 3 doubles.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_acceleration(
+    m: *mut vbm_model,
+    rotor: usize,
+    acceleration: *const f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_acceleration", || {
+        let model = model_mut(m)?;
+        let a = slice(acceleration, 3, "acceleration")?;
+        model.set_rotor_acceleration(rotor, [a[0], a[1], a[2]])?;
+        Ok(())
+    })
+}
+
 /// Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 /// `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
 /// gimballed rotor over dt on the velocity it is given and returns the sources at the new
 /// state (docs/theory/time.md). Without it everything stays steady. From the first call on, the trim
-/// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, or a gimbal
-/// without its inertia: nothing changes).
+/// moves the pitch only. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_INPUT (a bad dt, a gimbal
+/// without its inertia, or computed flapping on fewer than three blades: nothing changes).
 ///
 /// # Safety
 /// `m` must be a handle from `vbm_model_create_*` (or NULL).
@@ -847,6 +916,14 @@ unsafe fn write_rotor_state(
         h_force: l.h_force,
         y_force: l.y_force,
         inflow: l.inflow,
+        beta0_rate_deg_s: s.rates.flap[0].to_degrees(),
+        beta1c_rate_deg_s: s.rates.flap[1].to_degrees(),
+        beta1s_rate_deg_s: s.rates.flap[2].to_degrees(),
+        trim_status: trim_status_code(s.trim_status),
+        flap_residual: l.flap_residual.iter().map(|r| r * r).sum::<f64>().sqrt(),
+        aero_mx: l.aero_mx,
+        aero_my: l.aero_my,
+        hub_thrust: l.hub_thrust,
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

@@ -17,6 +17,9 @@ impl Config {
         p.positive(&fluid.key("density"), self.fluid.density);
         p.positive(&fluid.key("viscosity"), self.fluid.viscosity);
         p.positive(&fluid.key("speed_of_sound"), self.fluid.speed_of_sound);
+        for (k, g) in self.fluid.gravity.iter().flatten().enumerate() {
+            p.finite(&fluid.key("gravity").index(k), *g);
+        }
         if self.threads == Some(0) {
             p.add(
                 &root.key("threads"),
@@ -388,11 +391,31 @@ impl RotorConfig {
             ("flap_inertia", f.flap_inertia),
             ("flap_moment", f.flap_moment),
             ("lock_number", f.lock_number),
+            ("blade_mass", f.blade_mass),
+            ("stop_spring", f.stop_spring),
         ];
         for (key, value) in inertia_keys {
             if let Some(v) = value {
                 p.positive(&here.key(key), v);
             }
+        }
+        if let Some(stop) = f.stop_deg {
+            if !(stop.is_finite() && stop > 0.0 && stop < 30.0) {
+                p.add(
+                    &here.key("stop_deg"),
+                    format!("must lie in (0, 30) degrees, got {stop}"),
+                );
+            }
+        }
+        let hinge = f.hinge_offset * self.tip_radius;
+        if f.model == FlapModel::Hinged && self.root_radius < hinge && hinge.is_finite() {
+            p.add(
+                &at.key("root_radius"),
+                format!(
+                    "{} m lies inside the flap hinge (hinge_offset × tip_radius = {hinge} m): the loaded span starts at the hinge or outboard of it; raise root_radius to at least {hinge}",
+                    self.root_radius
+                ),
+            );
         }
         self.check_flap_model(&here, p);
         if self.loading == LoadingKind::Prescribed && f.model != FlapModel::Prescribed {
@@ -416,6 +439,19 @@ impl RotorConfig {
                 for (key, value) in inertia_keys {
                     if value.is_some() {
                         p.add(&here.key(key), "is used only with \"model\": \"hinged\"");
+                    }
+                }
+                let stops = [
+                    ("stop_deg", f.stop_deg),
+                    ("stop_spring", f.stop_spring),
+                    ("blade_mass", f.blade_mass),
+                ];
+                for (key, value) in stops {
+                    if value.is_some() {
+                        p.add(
+                            &here.key(key),
+                            "is used only with a computed flapping model (\"hinged\" or \"gimbal\")",
+                        );
                     }
                 }
                 for (key, value) in [("spring", f.spring), ("precone_deg", f.precone_deg)] {

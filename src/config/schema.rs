@@ -48,6 +48,10 @@ pub struct FluidConfig {
     /// Speed of sound [m/s], for the Mach number. Default 340.3.
     #[serde(default = "default_speed_of_sound")]
     pub speed_of_sound: f64,
+    /// Gravity [m/s²], a vector in the global frame (e.g. [0, 0, −9.81]): the blades' weight
+    /// in the flap equations and the hub loads of hinged and gimballed rotors. Default none.
+    #[serde(default)]
+    pub gravity: Option<[f64; 3]>,
 }
 }
 
@@ -57,6 +61,7 @@ impl Default for FluidConfig {
             density: default_density(),
             viscosity: default_viscosity(),
             speed_of_sound: default_speed_of_sound(),
+            gravity: None,
         }
     }
 }
@@ -448,6 +453,20 @@ pub struct FlappingConfig {
     /// Sβ = 3Iβ/(2L), L = R(1 − e). Gimbal (optional): instead of `flap_inertia`.
     #[serde(default)]
     pub lock_number: Option<f64>,
+    /// Hinged: the blade's mass m_b \[kg] (> 0): its weight and the hinge shear of its motion
+    /// in the hub loads. Default: a uniform blade's, m_b = 2Sβ/L (L = R(1 − e)), from
+    /// `flap_moment` or the Lock number.
+    #[serde(default)]
+    pub blade_mass: Option<f64>,
+    /// Flap stop \[deg] (0 < stop < 30): past it a stiff spring holds each blade (hinged: |β|;
+    /// gimbal: the tilt √(β1c² + β1s²)), and the rotor's warnings say when and by how much.
+    /// Default none.
+    #[serde(default)]
+    pub stop_deg: Option<f64>,
+    /// The stop's spring [N·m/rad] per blade (gimbal: on the tilt, as `spring`). Default 100 ×
+    /// the blade's aerodynamic flap stiffness ρ·2π·c₇₅·R⁴·Ω²/8.
+    #[serde(default)]
+    pub stop_spring: Option<f64>,
     /// Pitch–flap coupling δ3 \[deg], |δ3| < 75: the blade pitch gets −tan δ3 · (β − β_p).
     /// Default 0.
     #[serde(default)]
@@ -473,6 +492,9 @@ impl Default for FlappingConfig {
             flap_inertia: None,
             flap_moment: None,
             lock_number: None,
+            blade_mass: None,
+            stop_deg: None,
+            stop_spring: None,
             delta3_deg: 0.0,
             velocity: true,
         }

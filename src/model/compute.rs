@@ -21,7 +21,7 @@ use crate::airfoil::ClampCounts;
 use crate::disk::{Disk, Entry};
 use crate::physics::flap::FlapMoments;
 use crate::physics::flap_dynamics::{self, FlapState, StepFailure};
-use crate::physics::loads::{self, PartialSums, RotorLoads};
+use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::{Controls, HubRates, Rates};
 use crate::physics::trim::{self, Trim};
 use crate::rotor::Rotor;
@@ -126,6 +126,7 @@ impl Model {
                 reducer: self.reducer.as_ref(),
                 reference: density.is_none().then_some(fluid.density),
                 chunks: std::mem::take(&mut scratch.chunks),
+                in_time: self.clock.is_some(),
             },
             implicit: implicit.is_some(),
             density,
@@ -134,6 +135,7 @@ impl Model {
         call.step_in_time(&mut self.clock, &mut scratch)?;
         call.update_trims(&mut scratch);
         call.finish_loads(&mut scratch);
+        call.check_stops(self.clock.map(|c| c.time), &mut self.stop_warnings);
         scratch.chunks = call.pass.chunks;
         self.write_sources(layout, &mut source[..3 * n], implicit);
         self.scratch = scratch;
@@ -382,7 +384,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             },
             ..controls
         };
-        let hub = HubRates::new(controls.rates.hub, frame);
+        let hub = HubRates::of(&controls.rates, frame);
         let pass = &mut self.pass;
         let moments = |state: &FlapState| {
             let c = at(state);
@@ -434,10 +436,41 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         for (i, (sums, clamps)) in scratch.totals.iter().enumerate() {
             let (rotor, runtime) = (&self.rotors[i], &mut self.runtimes[i]);
             let c = &runtime.controls;
-            let state = (&c.flapping, &c.rates.hub, runtime.advance_speed);
+            let at = LoadsAt {
+                flapping: &c.flapping,
+                rates: &c.rates,
+                advance_speed: runtime.advance_speed,
+                in_time: self.pass.in_time,
+            };
             let frame = self.disks[i].frame();
-            self.last[i].loads = loads::finish(rotor, frame, state, sums, self.pass.reference);
+            self.last[i].loads = loads::finish(rotor, frame, &at, sums, self.pass.reference);
             runtime.clamp_counts.merge(clamps);
+        }
+    }
+
+    /// Records, per rotor, whether its blades reached their flap stop in this call (at time
+    /// `time` [s], `None` when steady): the latest contact stays as the rotor's warning.
+    fn check_stops(&self, time: Option<Real>, warnings: &mut [Option<String>]) {
+        for (i, warning) in warnings.iter_mut().enumerate() {
+            let (rotor, flapping) = (&self.rotors[i], &self.runtimes[i].controls.flapping);
+            let flap = rotor.flap_settings();
+            let Some(past) = flap.past_stop(flapping) else {
+                continue;
+            };
+            let stop = flap.stop.unwrap_or_default().to_degrees();
+            let when = time.map_or("in the steady solution".to_string(), |t| {
+                format!("at t = {t} s")
+            });
+            let what = if flap.model == crate::rotor::FlapModel::Gimbal {
+                "the gimbal's tilt"
+            } else {
+                "a blade's flap angle"
+            };
+            *warning = Some(format!(
+                "rotor \"{}\": {what} reached its stop of {stop}° {when}, {:.3}° past it; the stop spring holds it (raise flapping.stop_deg or lower the load)",
+                rotor.name,
+                past.to_degrees()
+            ));
         }
     }
 }

@@ -102,13 +102,31 @@ impl Model {
         Ok(())
     }
 
+    /// Sets rotor `index`'s hub linear acceleration `acceleration` [m/s²], global frame,
+    /// finite (a load factor n in a steady pull-up is (n − 1) g upward). The blades then feel the
+    /// apparent gravity g − a (g the configuration's `fluid.gravity`): in their flap equations
+    /// (the weight's moment about the hinge) and in the hub's thrust
+    /// (`docs/theory/flapping.md` eq. 10).
+    pub fn set_rotor_acceleration(&mut self, index: usize, acceleration: [Real; 3]) -> Result<()> {
+        self.check_rotor("set_rotor_acceleration", index)?;
+        if !acceleration.iter().all(|a| a.is_finite()) {
+            return Err(Error::input(format!(
+                "the hub acceleration {acceleration:?} m/s² must be finite"
+            ))
+            .in_call("set_rotor_acceleration"));
+        }
+        let gravity = self.fluid.gravity - Vector3::from(acceleration);
+        self.runtimes[index].controls.rates.gravity = gravity;
+        Ok(())
+    }
+
     /// Tells the model that time moves on by `dt` \[s] (finite, > 0) before the next
     /// `compute_sources`, which integrates the flap equations of every hinged or gimballed
     /// rotor over it on the flow it is given ([`crate::physics::flap_dynamics`]; `docs/theory/time.md`) and returns
     /// the sources at the new state. From the first call on, the flapping follows its
     /// equations in time and the trim controllers move the pitch only; a model never advanced
-    /// stays steady. A bad `dt`, or a gimbal without its inertia, is an error that changes
-    /// nothing.
+    /// stays steady. A bad `dt`, a gimbal without its inertia, or a rotor of fewer than three
+    /// blades with computed flapping, is an error that changes nothing.
     pub fn advance(&mut self, dt: Real) -> Result<()> {
         if !(dt.is_finite() && dt > 0.0) {
             return Err(Error::input(format!(
@@ -122,6 +140,18 @@ impl Model {
             .find(|r| r.flap_settings().is_computed() && r.flap_settings().inertia <= 0.0)
         {
             return Err(needs_inertia(rotor, "time"));
+        }
+        if let Some(rotor) = self
+            .rotors
+            .iter()
+            .find(|r| r.flap_settings().is_computed() && r.blades() < 3)
+        {
+            return Err(Error::input(format!(
+                "rotor \"{}\" has {} blades: its flapping in time needs three or more (the three multi-blade coordinates of a two-bladed rotor are not independent, and a teetering rotor's one degree of freedom is not modelled in time); run it steady, where its harmonic balance holds, or prescribe its flapping",
+                rotor.name,
+                rotor.blades()
+            ))
+            .in_call("advance"));
         }
         let clock = self.clock.get_or_insert_with(|| {
             for e in &mut self.runtimes {

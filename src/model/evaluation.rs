@@ -10,7 +10,7 @@ use crate::airfoil::ClampCounts;
 use crate::disk::{stencil, Disk, DiskCell};
 use crate::geometry::DiskFrame;
 use crate::physics::blade_element::cell_source;
-use crate::physics::loads::{self, PartialSums, RotorLoads};
+use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
 use crate::rotor::{Fluid, Rotor};
@@ -86,6 +86,8 @@ pub(crate) struct Pass<'a, D: Fn(usize) -> Real + Sync> {
     pub reference: Option<Real>,
     /// Per-chunk summaries, reused.
     pub chunks: Vec<Summary>,
+    /// The model follows the flap equations in time (their accelerations enter the hub loads).
+    pub in_time: bool,
 }
 
 impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
@@ -141,8 +143,13 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
         mut sums: PartialSums,
     ) -> RotorLoads {
         sum_one(&mut sums, self.reducer);
-        let state = (&controls.flapping, &controls.rates.hub, None);
-        loads::finish(rotor, frame, state, &sums, self.reference)
+        let at = LoadsAt {
+            flapping: &controls.flapping,
+            rates: &controls.rates,
+            advance_speed: None,
+            in_time: self.in_time,
+        };
+        loads::finish(rotor, frame, &at, &sums, self.reference)
     }
 }
 

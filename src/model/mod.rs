@@ -77,6 +77,8 @@ pub struct Model {
     halo: usize,
     /// Per rotor, the warning from locating its disk (partial coverage), if any.
     warnings: Vec<Option<String>>,
+    /// Per rotor, the latest warning of its blades reaching their flap stop, if any.
+    stop_warnings: Vec<Option<String>>,
     /// The model's worker threads.
     pool: rayon::ThreadPool,
     /// Reused per-call buffers.
@@ -139,17 +141,23 @@ impl Model {
             .build()
             .map_err(|e| Error::system(format!("cannot start {threads} worker threads: {e}")))?;
         let warnings = vec![None; rotors.len()];
+        let fluid = Fluid {
+            density: config.fluid.density,
+            viscosity: config.fluid.viscosity,
+            speed_of_sound: config.fluid.speed_of_sound,
+            gravity: config.fluid.gravity.map_or(Vector3::zeros(), Vector3::from),
+        };
         Ok(Model {
             selections: rotors.iter().map(|r| r.selection.clone()).collect(),
             disks: rotors.iter().map(|r| Disk::unlocated(r.frame)).collect(),
             disk_cells: Vec::new(),
-            runtimes: rotors.iter().map(RotorRuntime::new).collect(),
+            runtimes: rotors
+                .iter()
+                .map(|r| RotorRuntime::new(r, fluid.gravity))
+                .collect(),
             last: vec![LastEvaluation::default(); rotors.len()],
-            fluid: Fluid {
-                density: config.fluid.density,
-                viscosity: config.fluid.viscosity,
-                speed_of_sound: config.fluid.speed_of_sound,
-            },
+            stop_warnings: vec![None; rotors.len()],
+            fluid,
             rotors,
             cells: None,
             geometry: None,
@@ -182,10 +190,12 @@ impl Model {
         self.reducer = reducer;
     }
 
-    /// Warnings from the disks' current location (partial coverage of a floating disk), at
-    /// most one per rotor.
+    /// Warnings from the disks' current location (partial coverage of a floating disk) and
+    /// from the blades' flap stops (the latest contact), at most one of each per rotor.
     pub fn warnings(&self) -> Vec<&str> {
-        self.warnings.iter().flatten().map(String::as_str).collect()
+        let located = self.warnings.iter().flatten();
+        let stops = self.stop_warnings.iter().flatten();
+        located.chain(stops).map(String::as_str).collect()
     }
 
     /// Number of cells registered (0 before `set_cells`).

@@ -31,13 +31,17 @@ pub(crate) struct RotorRuntime {
 }
 
 impl RotorRuntime {
-    /// The state before any evaluation: the configured pitch, flapping and trim.
-    pub fn new(rotor: &Rotor) -> Self {
+    /// The state before any evaluation: the configured pitch, flapping and trim, the hub at
+    /// rest under `gravity` (global [m/s²]).
+    pub fn new(rotor: &Rotor, gravity: Vector3) -> Self {
         RotorRuntime {
             controls: Controls {
                 pitch: rotor.pitch,
                 flapping: rotor.flap.initial,
-                rates: Rates::default(),
+                rates: Rates {
+                    gravity,
+                    ..Rates::default()
+                },
             },
             advance_speed: rotor.advance_speed,
             trim: Trim::new(rotor.trim),

@@ -19,7 +19,7 @@
 use serde::Serialize;
 
 use crate::physics::motion::HubRates;
-use crate::rotor::{FlapSettings, Flapping};
+use crate::rotor::{FlapModel, FlapSettings, Flapping};
 use crate::util::math::{Real, Vector3};
 
 /// Largest |β| of a computed flapping solution \[rad] (30°): beyond it the rigid-blade
@@ -37,17 +37,34 @@ pub struct FlapMoments {
     pub shear: [Real; 3],
 }
 
+/// The blades' motion in multi-blade coordinates at one instant: angles, rates and
+/// accelerations (the last two zero in a steady run).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BladeMotion {
+    /// β0, β1c, β1s \[rad].
+    pub flapping: Flapping,
+    /// β̇0, β̇1c, β̇1s [rad/s].
+    pub rates: [Real; 3],
+    /// β̈0, β̈1c, β̈1s [rad/s²].
+    pub accelerations: [Real; 3],
+}
+
+/// Azimuths of the quadrature of the stop moments' harmonics.
+const STOP_POINTS: usize = 64;
+
 impl FlapSettings {
     /// The flap equation's harmonic-balance residuals [N·m] of one blade at `flapping` with
     /// the aerodynamic moments `m` at rotor speed `omega` [rad/s] on a hub turning at `hub`:
-    /// for each harmonic, the aerodynamic and gyroscopic moments minus the structural and
-    /// inertial one. Zero at the solution.
+    /// for each harmonic, the aerodynamic, gyroscopic, weight and stop moments minus the
+    /// structural and inertial one (`docs/theory/flapping.md` eqs. 4, 7, 10–11). Zero at the
+    /// solution.
     ///
     /// A hub turning at ω (components ω_x, ω_y, spin s ω·n) spins the blades at w = Ω + s ω·n,
     /// which sets the centrifugal stiffness w²(Iβ + eR·Sβ), and adds the gyroscopic moment
     /// −s(Iβ + eR·Sβ)(Ω + w)(ω·r̂) about the hinge (Lagrange's equation of the blade in the
     /// turning hub, to first order in β and in ω/Ω): 1/rev harmonics
-    /// −s(Iβ + eR·Sβ)(Ω + w) ω_x and −(Iβ + eR·Sβ)(Ω + w) ω_y.
+    /// −s(Iβ + eR·Sβ)(Ω + w) ω_x and −(Iβ + eR·Sβ)(Ω + w) ω_y. The apparent gravity along n,
+    /// g_n, adds the weight's moment Sβ g_n to the coning.
     pub fn residuals(
         &self,
         flapping: &Flapping,
@@ -62,10 +79,16 @@ impl FlapSettings {
         let coning_stiffness = centrifugal + self.spring;
         let cyclic_stiffness = coning_stiffness - omega * omega * self.inertia;
         let gyroscopic = -rotating * (omega + spin);
+        let weight = self.mass_moment * hub.gravity;
+        let stop = self.stop_moments(flapping);
         [
-            m.moment[0] + self.spring * self.precone - coning_stiffness * flapping.coning,
-            m.moment[1] - cyclic_stiffness * flapping.cos + gyroscopic * hub.sense * hub.x,
-            m.moment[2] - cyclic_stiffness * flapping.sin + gyroscopic * hub.y,
+            m.moment[0] + self.spring * self.precone - coning_stiffness * flapping.coning
+                + weight
+                + stop[0],
+            m.moment[1] - cyclic_stiffness * flapping.cos
+                + gyroscopic * hub.sense * hub.x
+                + stop[1],
+            m.moment[2] - cyclic_stiffness * flapping.sin + gyroscopic * hub.y + stop[2],
         ]
     }
 
@@ -97,24 +120,91 @@ impl FlapSettings {
         [0.0, factor * change.y, -change.sense * factor * change.x]
     }
 
-    /// The hub moment (global frame) [N·m] of `blades` blades at `flapping` with the
-    /// aerodynamic sums `m`, rotor speed `omega`; `x_axis` is x', `tangential0` the blade's
-    /// direction of motion at ψ = 0 and `normal` n.
+    /// The moment (global frame) [N·m] the hub receives from `blades` blades moving as
+    /// `motion` with the aerodynamic sums `m`, rotor speed `omega` [rad/s], on a hub turning at
+    /// `hub` (`docs/theory/flapping.md` eqs. 8–9): each blade's vertical hinge shear — its
+    /// normal force less the inertial force of its flapping, −Sβ β̈, and of the hub's turning,
+    /// −s(Ω + w)(ω·r̂)(Sβ + eR m_b) — times the offset, plus its spring and stop. `x_axis` is x',
+    /// `tangential0` the blade's direction of motion at ψ = 0 and `normal` n.
     pub fn hub_moment(
         &self,
-        blades: u32,
-        flapping: &Flapping,
+        (blades, motion): (u32, &BladeMotion),
         m: &FlapMoments,
         omega: Real,
+        hub: &HubRates,
         (x_axis, tangential0, normal): (Vector3, Vector3, Vector3),
     ) -> Vector3 {
-        let inertial = self.mass_moment * omega * omega;
-        let harmonic = |shear: Real, beta: Real| {
-            self.hinge_offset * (shear + inertial * beta) + self.spring * beta
-        };
-        let m1c = harmonic(m.shear[1], flapping.cos);
-        let m1s = harmonic(m.shear[2], flapping.sin);
+        let BladeMotion {
+            flapping,
+            rates,
+            accelerations,
+        } = motion;
+        let (s, w2) = (self.mass_moment, omega * omega);
+        let turning = (omega + omega + hub.spin) * (s + self.hinge_offset * self.blade_mass);
+        // The 1/rev harmonics of −Sβ β̈ (eq. 8) and of the hub's turning.
+        let inertial_c = s * w2 * flapping.cos
+            - s * (accelerations[1] + 2.0 * omega * rates[2])
+            - turning * hub.sense * hub.x;
+        let inertial_s = s * w2 * flapping.sin
+            - s * (accelerations[2] - 2.0 * omega * rates[1])
+            - turning * hub.y;
+        let stop = self.stop_moments(flapping);
+        let e = self.hinge_offset;
+        let m1c = e * (m.shear[1] + inertial_c) + self.spring * flapping.cos - stop[1];
+        let m1s = e * (m.shear[2] + inertial_s) + self.spring * flapping.sin - stop[2];
         (x_axis.cross(&normal) * m1c + tangential0.cross(&normal) * m1s) * (0.5 * blades as Real)
+    }
+
+    /// The force along n \[N] the hub receives from `blades` blades beyond the aerodynamic
+    /// thrust: the inertial force of their coning, −N_b Sβ β̈0, and their apparent weight,
+    /// N_b m_b g_n.
+    pub fn hub_thrust_inertia(&self, blades: u32, motion: &BladeMotion, hub: &HubRates) -> Real {
+        let per_blade = -self.mass_moment * motion.accelerations[0] + self.blade_mass * hub.gravity;
+        blades as Real * per_blade
+    }
+
+    /// The stop's moments on one blade at `flapping` [N·m]: the harmonics (mean, 2·cos, 2·sin
+    /// averages) of −K_s (β − ±β_s) wherever |β| > β_s (hinged), or −K_s (τ − β_s) along the
+    /// tilt τ = √(β1c² + β1s²) where τ > β_s (gimbal). Zero without a stop or inside it.
+    pub fn stop_moments(&self, flapping: &Flapping) -> [Real; 3] {
+        let Some(stop) = self.stop else {
+            return [0.0; 3];
+        };
+        let k = self.stop_spring;
+        if self.model == FlapModel::Gimbal {
+            let tilt = flapping.cos.hypot(flapping.sin);
+            if tilt <= stop {
+                return [0.0; 3];
+            }
+            let excess = (tilt - stop) / tilt;
+            return [0.0, -k * excess * flapping.cos, -k * excess * flapping.sin];
+        }
+        let mut harmonics = [0.0; 3];
+        for j in 0..STOP_POINTS {
+            let psi = std::f64::consts::TAU * j as Real / STOP_POINTS as Real;
+            let (sin, cos) = psi.sin_cos();
+            let beta = flapping.at(cos, sin);
+            let excess = beta - beta.clamp(-stop, stop);
+            if excess != 0.0 {
+                let moment = -k * excess / STOP_POINTS as Real;
+                harmonics[0] += moment;
+                harmonics[1] += 2.0 * moment * cos;
+                harmonics[2] += 2.0 * moment * sin;
+            }
+        }
+        harmonics
+    }
+
+    /// How far past its stop \[rad] the flapping reaches (a blade's largest |β| over a
+    /// revolution, or a gimbal's tilt), if it does.
+    pub fn past_stop(&self, flapping: &Flapping) -> Option<Real> {
+        let stop = self.stop?;
+        let tilt = flapping.cos.hypot(flapping.sin);
+        let reach = match self.model {
+            FlapModel::Gimbal => tilt,
+            _ => flapping.coning.abs() + tilt,
+        };
+        (reach > stop).then_some(reach - stop)
     }
 }
 
@@ -198,7 +288,12 @@ mod tests {
             cos: 0.02,
             sin: -0.01,
         };
-        let central = hinged(0.0, 0.0).hub_moment(4, &tilt, &m, 30.0, axes);
+        let still = |flapping| BladeMotion {
+            flapping,
+            ..BladeMotion::default()
+        };
+        let hub = HubRates::default();
+        let central = hinged(0.0, 0.0).hub_moment((4, &still(tilt)), &m, 30.0, &hub, axes);
         assert_eq!(central, Vector3::zeros());
         // Gimbal: Kβ = 2K_g/N_b, so the hub moment is K_g × tilt: β1c > 0 (blade up at ψ = 0,
         // over +x') gives a moment about x' × n = −y'.
@@ -208,7 +303,7 @@ mod tests {
             hub_spring: 1000.0,
             ..FlapSettings::default()
         };
-        let hub = gimbal.hub_moment(3, &tilt, &m, 30.0, axes);
+        let hub = gimbal.hub_moment((3, &still(tilt)), &m, 30.0, &hub, axes);
         assert!(
             (hub - Vector3::new(-10.0, -20.0, 0.0)).norm() < 1e-12,
             "{hub}"

@@ -15,8 +15,8 @@ use serde::Serialize;
 
 use crate::disk::DiskCell;
 use crate::geometry::frames::DiskFrame;
-use crate::physics::flap::{FlapAngles, FlapMoments};
-use crate::physics::motion::HubRates;
+use crate::physics::flap::{BladeMotion, FlapAngles, FlapMoments};
+use crate::physics::motion::{HubRates, Rates};
 use crate::rotor::blade::Flapping;
 use crate::rotor::Rotor;
 use crate::util::math::{Real, Vector3};
@@ -41,8 +41,11 @@ pub struct RotorLoads {
     pub force: [Real; 3],
     /// Total moment on the rotor about the hub (global frame) [N·m].
     pub moment: [Real; 3],
-    /// Thrust T = F·n \[N].
+    /// Thrust T = F·n \[N] (aerodynamic: the sum of the applied forces).
     pub thrust: Real,
+    /// The force along n the hub receives \[N]: the thrust less the blades' inertial force of
+    /// coning in time and plus their apparent weight (hinged and gimballed rotors; else T).
+    pub hub_thrust: Real,
     /// Shaft torque Q (positive: the torque the shaft must supply) [N·m].
     pub torque: Real,
     /// Power P = ΩQ \[W].
@@ -51,6 +54,11 @@ pub struct RotorLoads {
     pub mx: Real,
     /// Hub moment about y' [N·m].
     pub my: Real,
+    /// The aerodynamic moment about x', `moment`·x' [N·m] (equal to `mx` unless the flapping is
+    /// computed).
+    pub aero_mx: Real,
+    /// The aerodynamic moment about y', `moment`·y' [N·m].
+    pub aero_my: Real,
     /// Thrust coefficient T/(ρπR²(ΩR)²).
     pub ct: Real,
     /// Torque coefficient Q/(ρπR²(ΩR)²R).
@@ -72,6 +80,9 @@ pub struct RotorLoads {
     /// The flap equation's residuals (β0, β1c, β1s rows) in units of ρπR²(ΩR)²R/N_b; zero
     /// for prescribed flapping.
     pub flap_residual: [Real; 3],
+    /// The multi-blade flap accelerations β̈0, β̈1c, β̈1s [rad/s²] of a time-accurate run (zero
+    /// when steady).
+    pub flap_accelerations: [Real; 3],
     /// Propeller coefficients, for rotors marked as propellers.
     pub propeller: Option<PropellerCoefficients>,
     /// Reference density ρ (area-weighted mean over the disk cells) [kg/m³].
@@ -159,15 +170,29 @@ impl PartialSums {
     }
 }
 
-/// The loads of `rotor` with its disk at `frame`, its blades at `flapping` on a hub turning at
-/// `hub` (global frame [rad/s]) and flying at `advance_speed` (along its axis [m/s], for J and
-/// η), from (globally summed) partial sums.
-/// `density`: the reference density when the host passed none (the configuration's);
-/// otherwise the area-weighted mean is used.
+/// What loads are taken at: the flapping, the rates (flapping rates, the hub's motion), the
+/// flight speed along the axis for J and η [m/s], and whether the blades move in time (then
+/// their accelerations enter the hub loads).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct LoadsAt<'a> {
+    /// The flapping evaluated.
+    pub flapping: &'a Flapping,
+    /// The flapping rates and the hub's motion.
+    pub rates: &'a Rates,
+    /// The flight speed along the axis [m/s], if known.
+    pub advance_speed: Option<Real>,
+    /// The flap equations are followed in time.
+    pub in_time: bool,
+}
+
+/// The loads of `rotor` with its disk at `frame` and its blades as `at` says, from (globally
+/// summed) partial sums (`docs/theory/frames.md` eqs. 7–9, `docs/theory/flapping.md`
+/// eqs. 8–9). `density`: the reference density when the host passed none (the
+/// configuration's); otherwise the area-weighted mean is used.
 pub(crate) fn finish(
     rotor: &Rotor,
     frame: &DiskFrame,
-    (flapping, hub, advance_speed): (&Flapping, &Vector3, Option<Real>),
+    at: &LoadsAt,
     sums: &PartialSums,
     density: Option<Real>,
 ) -> RotorLoads {
@@ -184,36 +209,21 @@ pub(crate) fn finish(
     let thrust = force.dot(&frame.normal);
     let torque = sums.torque;
     let power = rotor.omega * torque;
-    let flap = rotor.flap_settings();
-    let per_blade = 1.0 / rotor.blades as Real;
-    let flap_moments = FlapMoments {
-        moment: sums.flap_moment.map(|m| m * per_blade),
-        shear: sums.flap_shear.map(|s| s * per_blade),
-    };
-    let hub_moment = if flap.is_computed() {
-        let axes = (frame.x_axis, frame.tangential(0.0), frame.normal);
-        flap.hub_moment(rotor.blades, flapping, &flap_moments, rotor.omega, axes)
-    } else {
-        moment
-    };
-    let (mx, my) = (hub_moment.dot(&frame.x_axis), hub_moment.dot(&frame.y_axis));
-    let flap_reference = q_ref * radius / rotor.blades as Real;
-    let flap_residual = if flap.is_computed() && flap_reference > 0.0 {
-        let hub = HubRates::new(*hub, frame);
-        flap.residuals(flapping, &flap_moments, rotor.omega, &hub)
-            .map(|r| r / flap_reference)
-    } else {
-        [0.0; 3]
-    };
+    let blade = blade_loads(rotor, frame, at, sums, q_ref * radius);
+    let (mx, my) = (
+        blade.hub_moment.dot(&frame.x_axis),
+        blade.hub_moment.dot(&frame.y_axis),
+    );
     let propeller = rotor.propeller.then(|| {
         let n = rotor.omega / TAU;
         let d = 2.0 * radius;
-        let advance_ratio = advance_speed.map(|v| v / (n * d));
+        let advance_ratio = at.advance_speed.map(|v| v / (n * d));
         PropellerCoefficients {
             ct: thrust / (density * n * n * d.powi(4)),
             cp: power / (density * n * n * n * d.powi(5)),
             advance_ratio,
-            efficiency: advance_speed
+            efficiency: at
+                .advance_speed
                 .filter(|_| power != 0.0)
                 .map(|v| thrust * v / power),
         }
@@ -222,10 +232,13 @@ pub(crate) fn finish(
         force: force.into(),
         moment: moment.into(),
         thrust,
+        hub_thrust: thrust + blade.hub_thrust_inertia,
         torque,
         power,
         mx,
         my,
+        aero_mx: moment.dot(&frame.x_axis),
+        aero_my: moment.dot(&frame.y_axis),
         ct: thrust / q_ref,
         cq: torque / (q_ref * radius),
         cp: power / (q_ref * tip_speed),
@@ -233,9 +246,10 @@ pub(crate) fn finish(
         cmy: my / (q_ref * radius),
         h_force: -force.dot(&frame.x_axis),
         y_force: force.dot(&frame.y_axis),
-        flapping: FlapAngles::from(*flapping),
-        flap_moments,
-        flap_residual,
+        flapping: FlapAngles::from(*at.flapping),
+        flap_moments: blade.moments,
+        flap_residual: blade.residual,
+        flap_accelerations: blade.accelerations,
         propeller,
         density,
         disk_cells: sums.cells,
@@ -245,5 +259,72 @@ pub(crate) fn finish(
         } else {
             0.0
         },
+    }
+}
+
+/// What the blades' motion makes of the loads.
+struct BladeLoads {
+    /// One blade's aerodynamic flap moments.
+    moments: FlapMoments,
+    /// The moment the hub transmits (global) [N·m].
+    hub_moment: Vector3,
+    /// The hub's force along n beyond the aerodynamic thrust \[N].
+    hub_thrust_inertia: Real,
+    /// The flap equation's residuals in units of `moment_scale`/N_b.
+    residual: [Real; 3],
+    /// β̈0, β̈1c, β̈1s [rad/s²] (zero in a steady run).
+    accelerations: [Real; 3],
+}
+
+/// The flap harmonics, the residuals of the flap equation, the blades' accelerations in time,
+/// and the hub's moment and extra thrust; with prescribed flapping the hub moment is the
+/// aerodynamic one. `moment_scale` is ρπR²(ΩR)²R.
+fn blade_loads(
+    rotor: &Rotor,
+    frame: &DiskFrame,
+    at: &LoadsAt,
+    sums: &PartialSums,
+    moment_scale: Real,
+) -> BladeLoads {
+    let flap = rotor.flap_settings();
+    let per_blade = 1.0 / rotor.blades as Real;
+    let moments = FlapMoments {
+        moment: sums.flap_moment.map(|m| m * per_blade),
+        shear: sums.flap_shear.map(|s| s * per_blade),
+    };
+    if !flap.is_computed() {
+        return BladeLoads {
+            moments,
+            hub_moment: sums.moment,
+            hub_thrust_inertia: 0.0,
+            residual: [0.0; 3],
+            accelerations: [0.0; 3],
+        };
+    }
+    let hub = HubRates::of(at.rates, frame);
+    let omega = rotor.omega;
+    let residual = flap.residuals(at.flapping, &moments, omega, &hub);
+    let accelerations = if at.in_time && flap.inertia > 0.0 {
+        flap.accelerations((at.flapping, &at.rates.flap), &moments, omega, &hub)
+    } else {
+        [0.0; 3]
+    };
+    let motion = BladeMotion {
+        flapping: *at.flapping,
+        rates: at.rates.flap,
+        accelerations,
+    };
+    let axes = (frame.x_axis, frame.tangential(0.0), frame.normal);
+    let flap_reference = moment_scale * per_blade;
+    BladeLoads {
+        moments,
+        hub_moment: flap.hub_moment((rotor.blades, &motion), &moments, omega, &hub, axes),
+        hub_thrust_inertia: flap.hub_thrust_inertia(rotor.blades, &motion, &hub),
+        residual: if flap_reference > 0.0 {
+            residual.map(|r| r / flap_reference)
+        } else {
+            [0.0; 3]
+        },
+        accelerations,
     }
 }

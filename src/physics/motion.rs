@@ -45,8 +45,10 @@ impl Controls {
     }
 }
 
-/// The rates of the blade motion: the multi-blade flapping rates (time-accurate runs) and the
-/// hub's angular velocity (body rates). All zero in a steady run without body rates.
+/// The rates of the blade motion and what the hub's motion does to the blades: the
+/// multi-blade flapping rates (time-accurate runs), the hub's angular velocity (body rates) and
+/// the apparent gravity (gravity less the hub's linear acceleration). All zero in a steady run
+/// without body rates or gravity.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Rates {
     /// β̇0, β̇1c, β̇1s [rad/s]: the rates of the multi-blade coordinates, so that a blade at ψ
@@ -54,6 +56,10 @@ pub struct Rates {
     pub flap: [Real; 3],
     /// The hub's angular velocity in the global frame [rad/s].
     pub hub: Vector3,
+    /// The apparent gravity g − a_hub the blades feel, global frame [m/s²]: the fluid's
+    /// gravity less the hub's linear acceleration (a load factor n gives −n g along the
+    /// vertical in a pull-up).
+    pub gravity: Vector3,
 }
 
 impl Rates {
@@ -74,10 +80,13 @@ pub struct HubRates {
     pub spin: Real,
     /// The rotation sense s = ±1.
     pub sense: Real,
+    /// The apparent gravity along n, (g − a_hub)·n [m/s²] (negative for a rotor lifting against
+    /// gravity).
+    pub gravity: Real,
 }
 
 impl HubRates {
-    /// The hub rates `omega` (global frame [rad/s]) in the disk frame `frame`.
+    /// The hub rates `omega` (global frame [rad/s]) in the disk frame `frame`, without gravity.
     pub fn new(omega: Vector3, frame: &DiskFrame) -> Self {
         let sense = frame.sense.sign();
         HubRates {
@@ -85,6 +94,16 @@ impl HubRates {
             y: omega.dot(&frame.y_axis),
             spin: sense * omega.dot(&frame.normal),
             sense,
+            gravity: 0.0,
+        }
+    }
+
+    /// What the hub's motion `rates` (body rates and apparent gravity) does to the blades of a
+    /// disk at `frame`.
+    pub fn of(rates: &Rates, frame: &DiskFrame) -> Self {
+        HubRates {
+            gravity: rates.gravity.dot(&frame.normal),
+            ..HubRates::new(rates.hub, frame)
         }
     }
 }

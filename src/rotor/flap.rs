@@ -24,6 +24,14 @@ pub struct FlapSettings {
     pub inertia: Real,
     /// First mass moment about the hinge Sβ [kg·m].
     pub mass_moment: Real,
+    /// The blade's mass m_b \[kg] (its weight and the hinge shear of its motion; 0 where
+    /// unknown).
+    pub blade_mass: Real,
+    /// The flap stop β_s \[rad] (hinged: each blade's |β|; gimbal: the tilt), if any.
+    pub stop: Option<Real>,
+    /// The stop's spring per blade [N·m/rad] on the flap angle past the stop (gimbal: 2K/N_b
+    /// of the hub's).
+    pub stop_spring: Real,
     /// tan δ3 (pitch–flap coupling: θ gets −tan δ3 · (β − β_p)).
     pub tan_delta3: Real,
     /// The flap velocity (r − eR)β̇ enters the velocity triangle.
@@ -41,6 +49,9 @@ impl Default for FlapSettings {
             precone: 0.0,
             inertia: 0.0,
             mass_moment: 0.0,
+            blade_mass: 0.0,
+            stop: None,
+            stop_spring: 0.0,
             tan_delta3: 0.0,
             velocity: true,
         }

@@ -40,6 +40,8 @@ pub struct Fluid {
     pub viscosity: Real,
     /// Speed of sound [m/s].
     pub speed_of_sound: Real,
+    /// Gravity, global frame [m/s²] (zero: none).
+    pub gravity: Vector3,
 }
 
 /// A rotor's configuration, as the model uses it.
@@ -126,7 +128,8 @@ impl AirfoilCache {
 }
 
 /// The blade-motion settings of a (checked) rotor configuration; the Lock number gives
-/// Iβ = ρ·2π·c₇₅·R⁴/γ and, for a uniform blade, Sβ = 3Iβ/(2L), L = R(1 − e).
+/// Iβ = ρ·2π·c₇₅·R⁴/γ and, for a uniform blade, Sβ = 3Iβ/(2L), L = R(1 − e); without
+/// `blade_mass` the blade is taken as uniform, m_b = 2Sβ/L.
 fn flap_settings(config: &RotorConfig, blade: &Blade, density: Real) -> FlapSettings {
     let f = &config.flapping;
     let radius = config.tip_radius;
@@ -151,21 +154,34 @@ fn flap_settings(config: &RotorConfig, blade: &Blade, density: Real) -> FlapSett
         cos: f.cos_deg.to_radians(),
         sin: f.sin_deg.to_radians(),
     };
-    // A gimbal's hub spring acts as 2K_g/N_b per blade.
-    let spring = if gimbal {
-        2.0 * f.spring / config.blades as Real
-    } else {
-        f.spring
+    // A gimbal's hub springs act as 2K/N_b per blade.
+    let per_blade = |k: Real| {
+        if gimbal {
+            2.0 * k / config.blades as Real
+        } else {
+            k
+        }
     };
+    // A uniform blade of length L = R(1 − e): Sβ = m_b L/2.
+    let length = radius - hinge_offset;
+    let blade_mass = f.blade_mass.unwrap_or(2.0 * mass_moment / length);
+    // The blade's aerodynamic flap stiffness ρ·2π·c₇₅·R⁴·Ω²/8 (γ Iβ Ω²/8).
+    let omega = config.rpm * std::f64::consts::TAU / 60.0;
+    let chord = blade.section(0.75 * radius).chord;
+    let aerodynamic =
+        density * std::f64::consts::TAU * chord * radius.powi(4) * omega * omega / 8.0;
     FlapSettings {
         model: f.model,
         initial,
         hinge_offset,
-        spring,
+        spring: per_blade(f.spring),
         hub_spring: if gimbal { f.spring } else { 0.0 },
         precone,
         inertia,
         mass_moment,
+        blade_mass,
+        stop: f.stop_deg.map(f64::to_radians),
+        stop_spring: f.stop_spring.map_or(100.0 * aerodynamic, per_blade),
         tan_delta3: f.delta3_deg.to_radians().tan(),
         velocity: f.velocity,
     }

@@ -301,20 +301,23 @@ fn a_flap_stop_holds_the_flapping_and_warns() {
 }
 
 /// Two blades have no independent multi-blade coordinates: time is refused for their computed
-/// flapping, saying why; steady stays; a loaded span that starts inside the hinge is refused.
+/// flapping, saying why. A root cut-out inside the hinge leaves the span inside it unloaded
+/// (it is the hub's) and says so.
 #[test]
-fn a_two_bladed_rotor_in_time_and_a_root_inside_the_hinge_are_refused() {
+fn a_two_bladed_rotor_in_time_is_refused_and_a_root_inside_the_hinge_is_the_hubs() {
     let dir = scratch("hub_loads_refused");
     let foil = linear_airfoil(&dir, "flat", TAU, 0.0);
     let rotor = |blades: usize, root: f64| {
         json!({
-            "name": "two", "centre": [0.0, 0.0, 0.0],
+            "name": "inner", "centre": [0.0, 0.0, 0.0],
             "tip_radius": 1.0, "root_radius": root, "thickness": THICKNESS,
             "blades": blades, "rpm": 600.0,
             "blade": {"stations": [
                 {"r_over_R": 0.0, "chord": 0.08, "twist_deg": 0.0, "airfoil": "foil"},
                 {"r_over_R": 1.0, "chord": 0.08, "twist_deg": 0.0, "airfoil": "foil"}]},
             "airfoils": {"foil": foil},
+            "pitch": {"collective_deg": 6.0},
+            "coupling": {"velocity": "cell"},
             "flapping": {"model": "hinged", "hinge_offset": HINGE, "lock_number": 8.0}
         })
     };
@@ -323,13 +326,26 @@ fn a_two_bladed_rotor_in_time_and_a_root_inside_the_hinge_are_refused() {
     assert_eq!(err.kind(), vbm::ErrorKind::Input);
     assert!(err.to_string().contains("three or more"), "{err}");
     assert_eq!(model.time(), 0.0);
-    let err = Model::from_json(&config(vec![rotor(4, 0.01)]), &dir, Some(1))
-        .err()
-        .expect("refused");
-    assert_eq!(err.kind(), vbm::ErrorKind::Config);
+    // A cut-out at 0.01 R inside the hinge at 0.05 R: the loaded span starts at the hinge.
+    let mut model = Model::from_json(&config(vec![rotor(4, 0.01)]), &dir, Some(1)).unwrap();
+    let (centres, volumes) = polar_mesh(0.0, 1.0, RINGS, SECTORS, 1, THICKNESS);
+    model.set_cells(&centres, &volumes).unwrap();
+    run(&mut model, volumes.len(), 2);
+    let inner = model
+        .records(0)
+        .unwrap()
+        .iter()
+        .map(|r| r.r)
+        .fold(1.0, f64::min);
     assert!(
-        err.to_string().contains("rotors[0].root_radius")
-            && err.to_string().contains("inside the flap hinge"),
-        "{err}"
+        inner >= HINGE,
+        "a blade element at r = {inner} inside the hinge"
+    );
+    let warnings = model.warnings();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("\"inner\"") && w.contains("inside the flap hinge")),
+        "{warnings:?}"
     );
 }

@@ -407,16 +407,6 @@ impl RotorConfig {
                 );
             }
         }
-        let hinge = f.hinge_offset * self.tip_radius;
-        if f.model == FlapModel::Hinged && self.root_radius < hinge && hinge.is_finite() {
-            p.add(
-                &at.key("root_radius"),
-                format!(
-                    "{} m lies inside the flap hinge (hinge_offset × tip_radius = {hinge} m): the loaded span starts at the hinge or outboard of it; raise root_radius to at least {hinge}",
-                    self.root_radius
-                ),
-            );
-        }
         self.check_flap_model(&here, p);
         if self.loading == LoadingKind::Prescribed && f.model != FlapModel::Prescribed {
             p.add(

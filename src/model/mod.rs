@@ -79,6 +79,8 @@ pub struct Model {
     warnings: Vec<Option<String>>,
     /// Per rotor, the latest warning of its blades reaching their flap stop, if any.
     stop_warnings: Vec<Option<String>>,
+    /// Per rotor, what its configuration leaves for the user to know (a root inside the hinge).
+    notes: Vec<Option<String>>,
     /// The model's worker threads.
     pool: rayon::ThreadPool,
     /// Reused per-call buffers.
@@ -157,6 +159,11 @@ impl Model {
                 .collect(),
             last: vec![LastEvaluation::default(); rotors.len()],
             stop_warnings: vec![None; rotors.len()],
+            notes: config
+                .rotors
+                .iter()
+                .map(crate::rotor::configuration_note)
+                .collect(),
             fluid,
             rotors,
             cells: None,
@@ -190,12 +197,18 @@ impl Model {
         self.reducer = reducer;
     }
 
-    /// Warnings from the disks' current location (partial coverage of a floating disk) and
-    /// from the blades' flap stops (the latest contact), at most one of each per rotor.
+    /// Warnings from the configuration (a root inside the flap hinge), the disks' current
+    /// location (partial coverage of a floating disk) and the blades' flap stops (the latest
+    /// contact), at most one of each per rotor.
     pub fn warnings(&self) -> Vec<&str> {
+        let notes = self.notes.iter().flatten();
         let located = self.warnings.iter().flatten();
         let stops = self.stop_warnings.iter().flatten();
-        located.chain(stops).map(String::as_str).collect()
+        notes
+            .chain(located)
+            .chain(stops)
+            .map(String::as_str)
+            .collect()
     }
 
     /// Number of cells registered (0 before `set_cells`).

@@ -226,7 +226,31 @@ fn blade(config: &RotorConfig) -> Blade {
                 .expect("checked by the configuration"),
         })
         .collect();
-    Blade::new(stations, config.root_radius, config.tip_radius)
+    Blade::new(stations, loaded_root(config), config.tip_radius)
+}
+
+/// Where the loaded span starts \[m]: the root cut-out, or the flap hinge of a hinged rotor
+/// whose cut-out lies inside it (the span inside the hinge does not flap with the blade: it
+/// is the hub's, and carries no load).
+fn loaded_root(config: &RotorConfig) -> Real {
+    let hinge = config.flapping.hinge_offset * config.tip_radius;
+    if config.flapping.model == FlapModel::Hinged && config.root_radius < hinge {
+        hinge
+    } else {
+        config.root_radius
+    }
+}
+
+/// What the configuration leaves for the user to know, if anything: a root cut-out inside
+/// the flap hinge (the loaded span then starts at the hinge).
+pub(crate) fn configuration_note(config: &RotorConfig) -> Option<String> {
+    let root = loaded_root(config);
+    (root > config.root_radius).then(|| {
+        format!(
+            "rotor \"{}\": root_radius {} m lies inside the flap hinge at {root} m; the span inside the hinge does not flap with the blade, so the loaded span starts at the hinge (give root_radius ≥ {root} to silence this)",
+            config.name, config.root_radius
+        )
+    })
 }
 
 /// The disk frame at the configured pose (pitch and bank, or a normal).

@@ -436,6 +436,53 @@ fn quadratic_tip_loss_scales_the_lift_of_the_outer_cells() {
     }
 }
 
+/// The loss factor multiplies Cl only by default (it stands for the tip's loss of circulation;
+/// the profile drag stays); `apply_to_drag` multiplies Cd too, down to the table's minimum.
+#[test]
+fn tip_loss_acts_on_the_lift_and_on_the_drag_only_when_asked() {
+    let dir = scratch("tip_loss_drag");
+    // A drag that grows with α (the minimum 0.01 at α = 0), so that F·Cd can be above it.
+    let text = json!({"format": "vbm-airfoil", "version": 1, "name": "drag",
+        "tables": [{"cl": [[-180.0, 0.0], [-10.0, -1.0], [10.0, 1.0], [180.0, 0.0]],
+                    "cd": [[-180.0, 0.05], [0.0, 0.01], [180.0, 0.05]]}]});
+    let foil = dir.join("drag.json");
+    std::fs::write(&foil, text.to_string()).unwrap();
+    let foil = foil.display().to_string();
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 20, 8, 1, 0.1);
+    let cd_at = |on_drag: bool| {
+        let mut r = rotor_json(&foil, 0.1);
+        patch(
+            &mut r,
+            json!({"pitch": {"collective_deg": 12.0},
+                   "tip_loss": {"model": "quadratic", "limit": 0.8, "apply_to_drag": on_drag}}),
+        );
+        let mut m = model(&dir, vec![r]);
+        run(&mut m, &centres, &volumes, |_| [0.0, 0.0, -2.0]);
+        m.records(0).unwrap().to_vec()
+    };
+    let (lift_only, both) = (cd_at(false), cd_at(true));
+    let tip = lift_only.iter().zip(&both).filter(|(a, _)| a.r > 0.85);
+    let mut checked = 0;
+    for (a, b) in tip {
+        // The same angle of attack (a disk model's inflow is the host's); the table's Cd.
+        assert!((a.alpha - b.alpha).abs() < 1e-15);
+        let table = 0.01 + 0.04 * a.alpha.to_degrees().abs() / 180.0;
+        assert!(
+            (a.cd - table).abs() < 1e-12,
+            "r = {}: {} vs {table}",
+            a.r,
+            a.cd
+        );
+        assert!(
+            (b.cd - (b.loss_factor * table).max(0.01)).abs() < 1e-12,
+            "r = {}",
+            b.r
+        );
+        checked += usize::from(b.cd < a.cd);
+    }
+    assert!(checked > 0);
+}
+
 #[test]
 fn one_and_four_layers_give_the_same_loads() {
     let dir = scratch("layers");

@@ -307,3 +307,24 @@ def test_every_error_kind_has_its_exception_class_and_the_c_status_of_the_header
         assert f"#define {status_name} {status}\n" in header, status_name
         assert issubclass(getattr(vbm.errors, exception), vbm.VbmError), (kind, exception)
         assert exit_code == 10 + status
+
+
+def test_the_hub_loads_carry_the_blades_weight_and_a_load_factor():
+    """host_rotor.json is hinged (Lock number 8): with gravity the hub's thrust is the thrust
+    less the blades' weight, twice that at a load factor of 2, and the coning drops."""
+    config = json.loads(HOST_ROTOR.read_text())
+    config["fluid"] = {"gravity": [0.0, 0.0, -9.81]}
+    centres, volumes, velocity = host_cells()
+    states = []
+    for load_factor in (1.0, 2.0):
+        model = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
+        model.set_cells(centres, volumes)
+        model.set_rotor_acceleration(0, [0.0, 0.0, (load_factor - 1.0) * 9.81])
+        for _ in range(10):
+            model.compute_sources(velocity)
+        states.append(model.rotor_state(0))
+    one, two = (s.loads["thrust"] - s.loads["hub_thrust"] for s in states)
+    assert one > 0 and abs(two - 2.0 * one) < 1e-9 * one, (one, two)
+    assert states[1].flapping_deg[0] < states[0].flapping_deg[0]
+    with pytest.raises(vbm.InputError, match="must be finite"):
+        model.set_rotor_acceleration(0, [float("nan"), 0.0, 0.0])

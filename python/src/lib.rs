@@ -172,11 +172,13 @@ impl Model {
                         buffer.copy_from_slice(values.as_slice()?);
                         Ok(())
                     });
-                    if let Err(e) = summed {
+                    summed.map_err(|e| {
+                        let why = e.to_string();
                         if let Ok(mut first) = slot.lock() {
                             first.get_or_insert(e);
                         }
-                    }
+                        why
+                    })
                 })
             }) as vbm::model::Reducer
         });

@@ -56,6 +56,12 @@ pub struct vbm_model {
 /// `MPI_Allreduce(MPI_IN_PLACE, buf, n, MPI_DOUBLE, MPI_SUM, comm)`); `ctx` is passed through.
 pub type vbm_allreduce_fn = Option<unsafe extern "C" fn(buf: *mut f64, n: usize, ctx: *mut c_void)>;
 
+/// `vbm_allreduce_fn` that reports failure: returns 0 when the sum is done, else the host's
+/// error code (e.g. what `MPI_Allreduce` returned), which fails the vbm call in progress with
+/// VBM_ERR_SYSTEM and leaves the model as it was before the call. Since 0.4.
+pub type vbm_allreduce_checked_fn =
+    Option<unsafe extern "C" fn(buf: *mut f64, n: usize, ctx: *mut c_void) -> c_int>;
+
 /// The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
 /// degrees, coefficients as in docs/theory/frames.md).
 ///
@@ -608,15 +614,41 @@ pub unsafe extern "C" fn vbm_model_advance(m: *mut vbm_model, dt: f64) -> c_int 
 }
 
 /// A C callback with its context, callable from Rust.
-struct HostSum {
-    sum: unsafe extern "C" fn(*mut f64, usize, *mut c_void),
-    ctx: *mut c_void,
+#[derive(Clone, Copy)]
+enum HostSum {
+    /// A callback that cannot fail.
+    Plain(
+        unsafe extern "C" fn(*mut f64, usize, *mut c_void),
+        *mut c_void,
+    ),
+    /// A callback that returns 0 or an error code.
+    Checked(
+        unsafe extern "C" fn(*mut f64, usize, *mut c_void) -> c_int,
+        *mut c_void,
+    ),
 }
 
 impl HostSum {
-    fn call(&self, buffer: &mut [f64]) {
+    fn call(&self, buffer: &mut [f64]) -> Result<(), String> {
+        let (data, n) = (buffer.as_mut_ptr(), buffer.len());
         // SAFETY: the host promised a valid callback; the buffer is valid for its length.
-        unsafe { (self.sum)(buffer.as_mut_ptr(), buffer.len(), self.ctx) }
+        let code = unsafe {
+            match *self {
+                HostSum::Plain(sum, ctx) => {
+                    sum(data, n, ctx);
+                    0
+                }
+                HostSum::Checked(sum, ctx) => sum(data, n, ctx),
+            }
+        };
+        match code {
+            0 => Ok(()),
+            code => Err(format!("the host's callback returned {code}")),
+        }
+    }
+
+    fn into_reducer(self) -> crate::model::Reducer {
+        Box::new(move |buffer: &mut [f64]| self.call(buffer))
     }
 }
 
@@ -629,6 +661,7 @@ unsafe impl Sync for HostSum {}
 /// vbm calls it for every global quantity, in the same order on every rank, so that every
 /// rank holds identical totals and trim angles. Set it right after creating the model, before
 /// `vbm_model_set_cells`. `ctx` is passed to every call. Returns VBM_OK, VBM_ERR_NULL.
+/// New hosts use `vbm_model_set_allreduce_checked`, whose callback can report a failure.
 ///
 /// # Safety
 /// `sum` must be NULL or a function that may be called until the model is destroyed.
@@ -639,12 +672,29 @@ pub unsafe extern "C" fn vbm_model_set_allreduce(
     ctx: *mut c_void,
 ) -> c_int {
     guard("vbm_model_set_allreduce", || {
-        let model = model_mut(m)?;
-        let reducer = sum.map(|sum| {
-            let host = HostSum { sum, ctx };
-            Box::new(move |buffer: &mut [f64]| host.call(buffer)) as crate::model::Reducer
-        });
-        model.set_reducer(reducer);
+        let reducer = sum.map(|sum| HostSum::Plain(sum, ctx).into_reducer());
+        model_mut(m)?.set_reducer(reducer);
+        Ok(())
+    })
+}
+
+/// `vbm_model_set_allreduce` with a callback that returns 0 on success or an error code: a
+/// failed sum fails the vbm call in progress with VBM_ERR_SYSTEM (the message names the code)
+/// on every rank, as a collective operation fails on all of them, and leaves the model as it
+/// was before the call (angles, trim controller, time, records). Returns VBM_OK, VBM_ERR_NULL.
+/// Since 0.4.
+///
+/// # Safety
+/// `sum` must be NULL or a function that may be called until the model is destroyed.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_allreduce_checked(
+    m: *mut vbm_model,
+    sum: vbm_allreduce_checked_fn,
+    ctx: *mut c_void,
+) -> c_int {
+    guard("vbm_model_set_allreduce_checked", || {
+        let reducer = sum.map(|sum| HostSum::Checked(sum, ctx).into_reducer());
+        model_mut(m)?.set_reducer(reducer);
         Ok(())
     })
 }

@@ -163,9 +163,22 @@ impl Model {
     /// Locates rotor `index` again with its disk at `frame` (or only moves the disk before
     /// `set_cells`); nothing changes on an error.
     fn relocate(&mut self, index: usize, frame: DiskFrame) -> Result<()> {
+        match self.locate_at(index, frame)? {
+            Some((disk, warning)) => self.place(index, disk, warning),
+            None => self.disks[index] = Disk::unlocated(frame),
+        }
+        Ok(())
+    }
+
+    /// Rotor `index`'s disk located in the registered cells at `frame`, with its coverage
+    /// warning (`None` before `set_cells`); the model is left as it is.
+    pub(super) fn locate_at(
+        &self,
+        index: usize,
+        frame: DiskFrame,
+    ) -> Result<Option<(Disk, Option<String>)>> {
         let Some((centres, volumes)) = &self.cells else {
-            self.disks[index] = Disk::unlocated(frame);
-            return Ok(());
+            return Ok(None);
         };
         let (rotor, selection) = (&self.rotors[index], &self.selections[index]);
         let mut disk = Disk::locate(
@@ -175,13 +188,17 @@ impl Model {
             (centres, volumes, volumes.len() - self.halo),
             self.geometry.as_ref(),
         )?;
-        self.reduce_coverage(std::slice::from_mut(&mut disk));
+        self.reduce_coverage(std::slice::from_mut(&mut disk))?;
         let warning = disk.check_coverage(rotor, selection)?;
+        Ok(Some((disk, warning)))
+    }
+
+    /// Makes `disk` (with its coverage `warning`) rotor `index`'s located disk.
+    pub(super) fn place(&mut self, index: usize, disk: Disk, warning: Option<String>) {
         self.last[index].resize(&disk);
         self.disks[index] = disk;
         self.warnings[index] = warning;
         self.index_disk_cells();
-        Ok(())
     }
 
     /// Names rotor `index`'s disk cells instead of its configured selection: `cells` are host
@@ -246,7 +263,7 @@ impl Model {
                 Disk::locate(rotor, selection, frame, (centres, volumes, owned), geometry)?
             });
         }
-        self.reduce_coverage(&mut disks);
+        self.reduce_coverage(&mut disks)?;
         let warnings = self
             .rotors
             .iter()
@@ -258,17 +275,18 @@ impl Model {
     }
 
     /// Sums the disks' coverage (cells, area, centre reads) across the ranks of a parallel host.
-    fn reduce_coverage(&self, disks: &mut [Disk]) {
+    fn reduce_coverage(&self, disks: &mut [Disk]) -> Result<()> {
         let mut coverage: Vec<Coverage> = disks
             .iter()
             .map(|d| d.coverage().unwrap_or_default())
             .collect();
-        sum_all(&mut coverage, self.reducer.as_ref(), &mut Vec::new());
+        sum_all(&mut coverage, self.reducer.as_ref(), &mut Vec::new())?;
         for (disk, summed) in disks.iter_mut().zip(coverage) {
             if disk.coverage().is_some() {
                 disk.set_coverage(summed);
             }
         }
+        Ok(())
     }
 }
 

@@ -1,5 +1,7 @@
 //! `compute_sources`: one call as a pipeline of named stages over one evaluation context
-//! ([`Pass`]), with nothing kept unless every stage succeeds on every rank:
+//! ([`Pass`]), with nothing kept unless every stage succeeds on every rank (the stages evaluate
+//! into spare buffers and change the rotors' run-time state; a failure puts the state back as it
+//! was before the call and leaves the last evaluation, records included, untouched):
 //!
 //! 1. [`Call::evaluate_all`]: every rotor at its current angles; bad input anywhere (on any
 //!    rank) stops the call;
@@ -8,14 +10,17 @@
 //! 3. [`Call::update_trims`]: the trim controllers that are due, on the frozen flow;
 //! 4. [`Call::finish_loads`]: the loads and clamp counts of every rotor, in one reduction;
 //!
-//! then the sources are written from the rotors' forces ([`Model::write_sources`]).
+//! then the spare buffers become the last evaluation and the sources are written from the
+//! rotors' forces ([`Model::write_sources`]). A host reduction that fails stops the stage in
+//! progress at once (no further reduction is made) and fails the call the same way on every
+//! rank.
 
 use rayon::prelude::*;
 
 use super::diagnose::check_summary;
 use super::evaluation::{Flow, Layout, Pass, Summary};
 use super::reduction::sum_all;
-use super::runtime::{LastEvaluation, RotorRuntime};
+use super::runtime::{LastEvaluation, RotorRuntime, RuntimeMark};
 use super::{Clock, Model};
 use crate::airfoil::ClampCounts;
 use crate::disk::{Disk, Entry};
@@ -38,6 +43,8 @@ pub(super) struct Scratch {
     buffer: Vec<Real>,
     /// Per-chunk summaries of one evaluation.
     chunks: Vec<Summary>,
+    /// Per rotor, its run-time state before the call.
+    marks: Vec<RuntimeMark>,
 }
 
 /// Host cells per parallel work item when the sources are written.
@@ -107,14 +114,19 @@ impl Model {
         )?;
         let fluid = self.fluid;
         let density_at = |c: usize| density.map_or(fluid.density, |d| d[c]);
-        // Buffers reused from call to call (an early error return drops them; the next call
-        // allocates them again).
+        // Buffers reused from call to call; the state as it was, to put back on a failure.
         let mut scratch = std::mem::take(&mut self.scratch);
+        scratch.marks.clear();
+        scratch
+            .marks
+            .extend(self.runtimes.iter().map(RuntimeMark::of));
+        let clock = self.clock;
+        self.match_trial_buffers();
         let mut call = Call {
             rotors: &self.rotors,
             disks: &self.disks,
             runtimes: &mut self.runtimes,
-            last: &mut self.last,
+            last: &mut self.trial,
             pass: Pass {
                 pool: &self.pool,
                 flow: Flow {
@@ -127,19 +139,72 @@ impl Model {
                 reference: density.is_none().then_some(fluid.density),
                 chunks: std::mem::take(&mut scratch.chunks),
                 in_time: self.clock.is_some(),
+                failure: None,
             },
             implicit: implicit.is_some(),
             density,
+            step_failed: false,
         };
-        call.evaluate_all(&mut scratch)?;
-        call.step_in_time(&mut self.clock, &mut scratch)?;
-        call.update_trims(&mut scratch);
-        call.finish_loads(&mut scratch);
-        call.check_stops(self.clock.map(|c| c.time), &mut self.stop_warnings);
-        scratch.chunks = call.pass.chunks;
+        let outcome = call.run(&mut self.clock, &mut scratch);
+        let step_failed = call.step_failed;
+        scratch.chunks = std::mem::take(&mut call.pass.chunks);
+        if let Err(e) = outcome {
+            for (runtime, mark) in self.runtimes.iter_mut().zip(&scratch.marks) {
+                mark.restore(runtime);
+            }
+            if !step_failed {
+                self.clock = clock;
+            }
+            self.scratch = scratch;
+            return Err(e);
+        }
+        std::mem::swap(&mut self.last, &mut self.trial);
+        for runtime in &mut self.runtimes {
+            runtime.trim.keep_latest();
+        }
+        self.check_stops();
         self.write_sources(layout, &mut source[..3 * n], implicit);
         self.scratch = scratch;
         Ok(())
+    }
+
+    /// Sizes the buffers a call evaluates into like the last evaluation's (only after a disk
+    /// changed): a call that fails leaves the last evaluation as it was.
+    fn match_trial_buffers(&mut self) {
+        self.trial
+            .resize_with(self.last.len(), LastEvaluation::default);
+        for (trial, last) in self.trial.iter_mut().zip(&self.last) {
+            if trial.forces.len() != last.forces.len() {
+                trial.clone_from(last);
+            }
+        }
+    }
+
+    /// Records, per rotor, whether its blades are past their flap stop after this call: the
+    /// latest contact stays as the rotor's warning.
+    fn check_stops(&mut self) {
+        let time = self.clock.map(|c| c.time);
+        for (i, warning) in self.stop_warnings.iter_mut().enumerate() {
+            let (rotor, flapping) = (&self.rotors[i], &self.runtimes[i].controls.flapping);
+            let flap = rotor.flap_settings();
+            let Some(past) = flap.past_stop(flapping) else {
+                continue;
+            };
+            let stop = flap.stop.unwrap_or_default().to_degrees();
+            let when = time.map_or("in the steady solution".to_string(), |t| {
+                format!("at t = {t} s")
+            });
+            let what = if flap.model == crate::rotor::FlapModel::Gimbal {
+                "the gimbal's tilt"
+            } else {
+                "a blade's flap angle"
+            };
+            *warning = Some(format!(
+                "rotor \"{}\": {what} reached its stop of {stop}° {when}, {:.3}° past it; the stop spring holds it (raise flapping.stop_deg or lower the load)",
+                rotor.name,
+                past.to_degrees()
+            ));
+        }
     }
 
     /// Writes every entry's source (0 outside the disks) and implicit coefficient from the
@@ -290,9 +355,19 @@ struct Call<'a, D: Fn(usize) -> Real + Sync> {
     implicit: bool,
     /// The host's density, for the messages of bad input.
     density: Option<&'a [Real]>,
+    /// The flap equations failed over the pending time step (which is then cancelled).
+    step_failed: bool,
 }
 
 impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
+    /// The stages in order; the first error ends the call (the caller puts the state back).
+    fn run(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
+        self.evaluate_all(scratch)?;
+        self.step_in_time(clock, scratch)?;
+        self.update_trims(scratch)?;
+        self.finish_loads(scratch)
+    }
+
     /// Stage 1: every rotor at its current angles into its last evaluation, with its summary
     /// in `scratch`; bad input in any rotor on any rank is an error on every rank.
     fn evaluate_all(&mut self, scratch: &mut Scratch) -> Result<()> {
@@ -311,7 +386,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                 .iter()
                 .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real),
         );
-        sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer);
+        sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer)?;
         let flow = &self.pass.flow;
         for (i, (summary, flag)) in scratch.summaries.iter().zip(&scratch.flags).enumerate() {
             let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
@@ -328,7 +403,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
 
     /// Stage 2: the flap equations of every hinged or gimballed rotor over the time that
     /// `clock` holds pending, then each stepped rotor evaluated at its new state. A failed step
-    /// of any rotor changes nothing (the clock goes back by the step).
+    /// of any rotor changes nothing but the clock, which goes back by the step.
     fn step_in_time(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
         let pending = clock.map_or(0.0, |c| c.pending);
         if pending <= 0.0 {
@@ -336,9 +411,14 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         let mut stepped = Vec::with_capacity(self.rotors.len());
         for i in 0..self.rotors.len() {
-            match self.step_rotor(i, pending) {
+            let step = self.step_rotor(i, pending);
+            if let Some(e) = self.pass.failure.take() {
+                return Err(e);
+            }
+            match step {
                 Ok(next) => stepped.push(next),
                 Err(failure) => {
+                    self.step_failed = true;
                     let clock = clock.as_mut().expect("a pending step has a clock");
                     clock.time -= pending;
                     clock.pending = 0.0;
@@ -399,7 +479,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
 
     /// Stage 3: every rotor whose trim controller is due updates its angles on the frozen
     /// flow (its current outputs from stage 1 or 2) and is evaluated at the new angles.
-    fn update_trims(&mut self, scratch: &mut Scratch) {
+    fn update_trims(&mut self, scratch: &mut Scratch) -> Result<()> {
         for i in 0..self.rotors.len() {
             if !self.runtimes[i].trim.due() {
                 continue;
@@ -421,18 +501,22 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             });
             runtime.trim = trim;
             runtime.controls = next;
+            if let Some(e) = pass.failure.take() {
+                return Err(e);
+            }
             scratch.summaries[i] = pass.evaluate((rotor, disk), last, &next, self.implicit);
         }
+        Ok(())
     }
 
     /// Stage 4: every rotor's loads and clamp counts from its final evaluation, summed over
     /// the ranks in one reduction.
-    fn finish_loads(&mut self, scratch: &mut Scratch) {
+    fn finish_loads(&mut self, scratch: &mut Scratch) -> Result<()> {
         scratch.totals.clear();
         scratch
             .totals
             .extend(scratch.summaries.iter().map(|s| (s.sums, s.clamps)));
-        sum_all(&mut scratch.totals, self.pass.reducer, &mut scratch.buffer);
+        sum_all(&mut scratch.totals, self.pass.reducer, &mut scratch.buffer)?;
         for (i, (sums, clamps)) in scratch.totals.iter().enumerate() {
             let (rotor, runtime) = (&self.rotors[i], &mut self.runtimes[i]);
             let c = &runtime.controls;
@@ -446,32 +530,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             self.last[i].loads = loads::finish(rotor, frame, &at, sums, self.pass.reference);
             runtime.clamp_counts.merge(clamps);
         }
-    }
-
-    /// Records, per rotor, whether its blades reached their flap stop in this call (at time
-    /// `time` [s], `None` when steady): the latest contact stays as the rotor's warning.
-    fn check_stops(&self, time: Option<Real>, warnings: &mut [Option<String>]) {
-        for (i, warning) in warnings.iter_mut().enumerate() {
-            let (rotor, flapping) = (&self.rotors[i], &self.runtimes[i].controls.flapping);
-            let flap = rotor.flap_settings();
-            let Some(past) = flap.past_stop(flapping) else {
-                continue;
-            };
-            let stop = flap.stop.unwrap_or_default().to_degrees();
-            let when = time.map_or("in the steady solution".to_string(), |t| {
-                format!("at t = {t} s")
-            });
-            let what = if flap.model == crate::rotor::FlapModel::Gimbal {
-                "the gimbal's tilt"
-            } else {
-                "a blade's flap angle"
-            };
-            *warning = Some(format!(
-                "rotor \"{}\": {what} reached its stop of {stop}° {when}, {:.3}° past it; the stop spring holds it (raise flapping.stop_deg or lower the load)",
-                rotor.name,
-                past.to_degrees()
-            ));
-        }
+        Ok(())
     }
 }
 

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::reduction::{sum_one, Reducer};
+use super::reduction::{sum_one, Reduced, Reducer};
 use super::runtime::LastEvaluation;
 use crate::airfoil::ClampCounts;
 use crate::disk::{stencil, Disk, DiskCell};
@@ -14,6 +14,7 @@ use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
 use crate::rotor::{Fluid, Rotor};
+use crate::util::error::Error;
 use crate::util::math::{vector_at, Real, Vector3};
 
 /// Disk cells per parallel work item. Fixed, so that the chunk sums (and the totals) do not
@@ -88,6 +89,10 @@ pub(crate) struct Pass<'a, D: Fn(usize) -> Real + Sync> {
     pub chunks: Vec<Summary>,
     /// The model follows the flap equations in time (their accelerations enter the hub loads).
     pub in_time: bool,
+    /// The first failure of the host's reduction in this call: from then on no reduction is
+    /// made (on any rank: they all fail at the same one) and the global loads are NaN, so the
+    /// stage in progress ends at once and the call returns this error.
+    pub failure: Option<Error>,
 }
 
 impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
@@ -134,15 +139,20 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
 
     /// The loads of `rotor` (its disk at `frame`) at `controls` from this rank's `sums`, summed
     /// over the ranks first (without the advance speed, which the trim controller and the
-    /// flap equations do not use).
+    /// flap equations do not use); NaN once a reduction of the call has failed.
     pub fn global_loads(
-        &self,
+        &mut self,
         rotor: &Rotor,
         frame: &DiskFrame,
         controls: &Controls,
         mut sums: PartialSums,
     ) -> RotorLoads {
-        sum_one(&mut sums, self.reducer);
+        if self.failure.is_none() {
+            self.failure = sum_one(&mut sums, self.reducer).err();
+        }
+        if self.failure.is_some() {
+            sums.unpack(&[Real::NAN; PartialSums::LEN]);
+        }
         let at = LoadsAt {
             flapping: &controls.flapping,
             rates: &controls.rates,

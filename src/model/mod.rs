@@ -12,10 +12,12 @@ mod evaluation;
 pub mod output;
 mod reduction;
 mod runtime;
+mod state;
 
 use std::path::Path;
 
 pub use reduction::Reducer;
+pub use state::{STATE_FORMAT, STATE_VERSION};
 
 use crate::airfoil::ClampCounts;
 use crate::config::{Config, Source};
@@ -69,6 +71,8 @@ pub struct Model {
     runtimes: Vec<RotorRuntime>,
     /// Per rotor, what its last evaluation gave (per-cell forces and records, loads).
     last: Vec<LastEvaluation>,
+    /// Per rotor, the buffers a call evaluates into: they become `last` when it succeeds.
+    trial: Vec<LastEvaluation>,
     /// The host's cells, once registered: centres (3n) and volumes (n).
     cells: Option<(Vec<Real>, Vec<Real>)>,
     /// The cells' geometry, for floating disks.
@@ -158,6 +162,7 @@ impl Model {
                 .map(|r| RotorRuntime::new(r, fluid.gravity))
                 .collect(),
             last: vec![LastEvaluation::default(); rotors.len()],
+            trial: vec![LastEvaluation::default(); rotors.len()],
             stop_warnings: vec![None; rotors.len()],
             notes: config
                 .rotors

@@ -6,10 +6,13 @@
 use crate::airfoil::ClampCounts;
 use crate::disk::Coverage;
 use crate::physics::loads::PartialSums;
+use crate::util::error::{Error, Result};
 use crate::util::math::{Real, Vector3};
 
-/// Sums a buffer of doubles across the ranks of a parallel host, in place.
-pub type Reducer = Box<dyn Fn(&mut [Real]) + Send + Sync>;
+/// Sums a buffer of doubles across the ranks of a parallel host, in place; `Err` with the
+/// host's reason if its communication failed (a collective operation fails on every rank, so
+/// every rank stops its call at the same point).
+pub type Reducer = Box<dyn Fn(&mut [Real]) -> std::result::Result<(), String> + Send + Sync>;
 
 /// A quantity that is summed across ranks: its values in a fixed order.
 pub(crate) trait Reduced: Sized {
@@ -22,34 +25,44 @@ pub(crate) trait Reduced: Sized {
 }
 
 /// Sums `items` across the ranks through `reducer` (nothing without one), in place, through
-/// the reused `buffer`.
+/// the reused `buffer`; an error (items unchanged) if the host's reduction failed.
 pub(crate) fn sum_all<T: Reduced>(
     items: &mut [T],
     reducer: Option<&Reducer>,
     buffer: &mut Vec<Real>,
-) {
+) -> Result<()> {
     let Some(reduce) = reducer else {
-        return;
+        return Ok(());
     };
     buffer.clear();
     buffer.resize(items.len() * T::LEN, 0.0);
     for (item, out) in items.iter().zip(buffer.chunks_mut(T::LEN)) {
         item.pack(out);
     }
-    reduce(buffer);
+    reduce(buffer).map_err(|why| failed(buffer.len(), why))?;
     for (item, values) in items.iter_mut().zip(buffer.chunks(T::LEN)) {
         item.unpack(values);
     }
+    Ok(())
 }
 
-/// Sums one rotor's load sums across the ranks, without allocating.
-pub(crate) fn sum_one(sums: &mut PartialSums, reducer: Option<&Reducer>) {
+/// Sums one rotor's load sums across the ranks, without allocating; an error (sums
+/// unchanged) if the host's reduction failed.
+pub(crate) fn sum_one(sums: &mut PartialSums, reducer: Option<&Reducer>) -> Result<()> {
     if let Some(reduce) = reducer {
         let mut values = [0.0; PartialSums::LEN];
         sums.pack(&mut values);
-        reduce(&mut values);
+        reduce(&mut values).map_err(|why| failed(values.len(), why))?;
         sums.unpack(&values);
     }
+    Ok(())
+}
+
+/// The error of a host reduction of `len` values that failed for `why`.
+fn failed(len: usize, why: String) -> Error {
+    Error::system(format!(
+        "the host's reduction (the sum across ranks) of {len} values failed: {why}; nothing changed: restore the communicator and call again"
+    ))
 }
 
 fn pack_vector(v: &Vector3, out: &mut [Real]) {
@@ -187,10 +200,13 @@ mod tests {
             mach: 20,
             reynolds: 21,
         };
-        let double: Reducer = Box::new(|b: &mut [Real]| b.iter_mut().for_each(|v| *v *= 2.0));
+        let double: Reducer = Box::new(|b: &mut [Real]| {
+            b.iter_mut().for_each(|v| *v *= 2.0);
+            Ok(())
+        });
         let mut items = [(sums, clamps); 2];
         let mut buffer = Vec::new();
-        sum_all(&mut items, Some(&double), &mut buffer);
+        sum_all(&mut items, Some(&double), &mut buffer).unwrap();
         assert_eq!(
             buffer,
             (1..=21)
@@ -199,11 +215,33 @@ mod tests {
                 .collect::<Vec<_>>()
         );
         let mut one = sums;
-        sum_one(&mut one, Some(&double));
+        sum_one(&mut one, Some(&double)).unwrap();
         assert_eq!(one.force, sums.force * 2.0);
         assert_eq!(one.inflow_area, 34.0);
         assert_eq!(items[1].1.reynolds, 42);
-        sum_all(&mut items, None, &mut buffer);
+        sum_all(&mut items, None, &mut buffer).unwrap();
         assert_eq!(items[0].0.torque, 14.0, "no reducer: unchanged");
+    }
+
+    /// A failed reduction is a system error that carries the host's reason and leaves the
+    /// items as they were.
+    #[test]
+    fn a_failed_reduction_is_an_error_and_changes_nothing() {
+        let broken: Reducer = Box::new(|b: &mut [Real]| {
+            b.fill(Real::NAN);
+            Err("MPI_Allreduce returned 15".into())
+        });
+        let mut items = [1.0, 2.0];
+        let e = sum_all(&mut items, Some(&broken), &mut Vec::new()).unwrap_err();
+        assert_eq!(e.kind(), crate::ErrorKind::System);
+        assert!(
+            e.to_string()
+                .contains("of 2 values failed: MPI_Allreduce returned 15"),
+            "{e}"
+        );
+        assert_eq!(items, [1.0, 2.0]);
+        let mut sums = PartialSums::default();
+        assert!(sum_one(&mut sums, Some(&broken)).is_err());
+        assert_eq!(sums.torque, 0.0);
     }
 }

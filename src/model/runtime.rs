@@ -51,6 +51,43 @@ impl RotorRuntime {
     }
 }
 
+/// What a `compute_sources` call may change of one rotor's run-time state, as it was before
+/// the call: put back when the call fails.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RuntimeMark {
+    controls: Controls,
+    flap_jacobian: Option<Jacobian>,
+    clamp_counts: ClampCounts,
+    trim_updates: u64,
+    trim_calls: u64,
+    /// Trim history records (the call only appends; pruning waits for its success).
+    trim_records: usize,
+}
+
+impl RuntimeMark {
+    /// The mark of `runtime` now.
+    pub fn of(runtime: &RotorRuntime) -> Self {
+        RuntimeMark {
+            controls: runtime.controls,
+            flap_jacobian: runtime.flap_jacobian,
+            clamp_counts: runtime.clamp_counts,
+            trim_updates: runtime.trim.updates,
+            trim_calls: runtime.trim.calls,
+            trim_records: runtime.trim.history.len(),
+        }
+    }
+
+    /// Puts `runtime` back as it was at the mark.
+    pub fn restore(&self, runtime: &mut RotorRuntime) {
+        runtime.controls = self.controls;
+        runtime.flap_jacobian = self.flap_jacobian;
+        runtime.clamp_counts = self.clamp_counts;
+        runtime.trim.updates = self.trim_updates;
+        runtime.trim.calls = self.trim_calls;
+        runtime.trim.history.truncate(self.trim_records);
+    }
+}
+
 /// What one rotor's last evaluation gave.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct LastEvaluation {

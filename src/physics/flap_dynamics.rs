@@ -68,6 +68,19 @@ pub enum StepFailure {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobian(Matrix6);
 
+impl Jacobian {
+    /// Its 36 entries, column by column.
+    pub(crate) fn to_values(self) -> Vec<Real> {
+        self.0.as_slice().to_vec()
+    }
+
+    /// The Jacobian of 36 finite entries given column by column, else `None`.
+    pub(crate) fn from_values(values: &[Real]) -> Option<Self> {
+        (values.len() == 36 && values.iter().all(|v| v.is_finite()))
+            .then(|| Jacobian(Matrix6::from_column_slice(values)))
+    }
+}
+
 /// Newton iterations a stage may take on a kept Jacobian before it is recomputed.
 const STALE_ITERATIONS: usize = 8;
 

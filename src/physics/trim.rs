@@ -18,7 +18,7 @@
 //! joint Jacobian carries the pitch–flap coupling (δ3, the flap response to cyclic) that the
 //! nested one approximates by re-solving.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::physics::flap::FLAP_LIMIT;
 use crate::physics::loads::RotorLoads;
@@ -27,7 +27,7 @@ use crate::rotor::{FlapModel, TargetKind, TrimMode, TrimSettings};
 use crate::util::math::Real;
 
 /// Outcome of the latest update.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum TrimStatus {
     /// No update yet (or no trim).
@@ -99,7 +99,9 @@ pub struct TrimRecord {
 pub struct Trim {
     /// Mode, targets, limits and step control.
     pub settings: TrimSettings,
-    /// The latest `HISTORY_LIMIT` updates (a run of days must not grow without bound).
+    /// The updates, oldest first: the latest `HISTORY_LIMIT` once [`Trim::keep_latest`] has
+    /// run (the model runs it after every call, so that a run of days does not grow without
+    /// bound).
     pub history: Vec<TrimRecord>,
     /// Updates made since the start.
     pub updates: u64,
@@ -142,13 +144,18 @@ impl Trim {
         self.is_active() && self.calls % u64::from(self.settings.update_frequency.max(1)) == 0
     }
 
-    /// Appends an update to the history, dropping the oldest beyond `HISTORY_LIMIT`.
+    /// Appends an update to the history.
     fn record(&mut self, record: TrimRecord) {
         self.updates += 1;
-        if self.history.len() == HISTORY_LIMIT {
-            self.history.remove(0);
-        }
         self.history.push(record);
+    }
+
+    /// Drops the oldest updates beyond `HISTORY_LIMIT` from the history.
+    pub fn keep_latest(&mut self) {
+        let excess = self.history.len().saturating_sub(HISTORY_LIMIT);
+        if excess > 0 {
+            self.history.drain(..excess);
+        }
     }
 
     /// The latest residual and status (Idle, residual 0 before any update).

@@ -48,6 +48,11 @@ impl Blade {
         }
     }
 
+    /// The stations, root to tip.
+    pub fn stations(&self) -> &[Station] {
+        &self.stations
+    }
+
     /// True if `r` \[m] lies on the loaded span root ≤ r ≤ tip.
     #[inline]
     pub fn carries_load(&self, r: Real) -> bool {

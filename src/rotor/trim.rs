@@ -5,7 +5,8 @@ pub use crate::config::{FlapModel, TrimMode};
 use crate::util::math::Real;
 
 /// What the second and third trim targets are.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum TargetKind {
     /// Hub moment coefficients CMx, CMy.
     #[default]
@@ -14,8 +15,9 @@ pub enum TargetKind {
     Flapping,
 }
 
-/// Trim settings.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// Trim settings (angles in radians, also in a saved state).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TrimSettings {
     /// What is trimmed.
     pub mode: TrimMode,

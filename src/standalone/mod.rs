@@ -380,6 +380,7 @@ impl Standalone {
                 let (controls, settings) = (self.controls(index), trim.settings);
                 let current = self.outputs_at(index, &settings, &controls);
                 let next = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                trim.keep_latest();
                 self.set_controls(index, &next)?;
             }
             if all_done {
@@ -394,6 +395,7 @@ impl Standalone {
                 let (controls, settings) = (self.controls(index), trim.settings);
                 let current = self.outputs_at(index, &settings, &controls);
                 let _ = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                trim.keep_latest();
                 self.set_controls(index, &controls)?;
             }
         }

@@ -46,8 +46,9 @@ module vbm
        vbm_model_write_trim_history_csv, vbm_last_error_message, vbm_version, &
        vbm_model_set_rotor_cells, vbm_model_rotor_cell_count, vbm_model_rotor_records, &
        vbm_model_rotor_cell_forces, vbm_record_column_name, vbm_record_column_unit, &
-       vbm_model_set_rotor_acceleration, &
-       vbm_c_string, vbm_error_message, vbm_record_column
+       vbm_model_set_rotor_acceleration, vbm_model_set_allreduce_checked, &
+       vbm_model_save_state, vbm_model_restore_state, &
+       vbm_c_string, vbm_error_message, vbm_record_column, vbm_save_state, vbm_restore_state
 
   interface
      function vbm_model_create_from_file(json_path, out) bind(c, name="vbm_model_create_from_file") result(status)
@@ -141,6 +142,33 @@ module vbm
        type(c_ptr), value :: ctx
        integer(c_int) :: status
      end function vbm_model_set_allreduce
+
+     !> As vbm_model_set_allreduce, with a callback that returns integer(c_int) 0 on success or
+     !> an error code (e.g. the MPI error), which fails the vbm call with VBM_ERR_SYSTEM.
+     function vbm_model_set_allreduce_checked(m, sum, ctx) &
+          bind(c, name="vbm_model_set_allreduce_checked") result(status)
+       import :: c_ptr, c_funptr, c_int
+       type(c_ptr), value :: m
+       type(c_funptr), value :: sum
+       type(c_ptr), value :: ctx
+       integer(c_int) :: status
+     end function vbm_model_set_allreduce_checked
+
+     function vbm_model_save_state(m, buf, cap, len) bind(c, name="vbm_model_save_state") result(status)
+       import :: c_ptr, c_size_t, c_int
+       type(c_ptr), value :: m
+       type(c_ptr), value :: buf
+       integer(c_size_t), value :: cap
+       integer(c_size_t), intent(out) :: len
+       integer(c_int) :: status
+     end function vbm_model_save_state
+
+     function vbm_model_restore_state(m, json) bind(c, name="vbm_model_restore_state") result(status)
+       import :: c_ptr, c_char, c_int
+       type(c_ptr), value :: m
+       character(kind=c_char), dimension(*), intent(in) :: json
+       integer(c_int) :: status
+     end function vbm_model_restore_state
 
      function vbm_model_compute_sources(m, n, velocity, density, source, implicit_coeff) &
           bind(c, name="vbm_model_compute_sources") result(status)
@@ -334,6 +362,33 @@ contains
        end if
     end do
   end function vbm_record_column
+
+  !> The model's run-time state (vbm_model_save_state) as a Fortran string, for the host's
+  !> checkpoint; `status` is the call's status.
+  subroutine vbm_save_state(m, state, status)
+    type(c_ptr), intent(in) :: m
+    character(len=:), allocatable, intent(out) :: state
+    integer(c_int), intent(out) :: status
+    character(kind=c_char), allocatable, target :: buf(:)
+    integer(c_size_t) :: needed, written, i
+    status = vbm_model_save_state(m, c_null_ptr, 0_c_size_t, needed)
+    if (status /= VBM_OK) return
+    allocate(buf(needed))
+    status = vbm_model_save_state(m, c_loc(buf), needed, written)
+    if (status /= VBM_OK) return
+    allocate(character(len=needed - 1) :: state)
+    do i = 1, needed - 1
+       state(i:i) = buf(i)
+    end do
+  end subroutine vbm_save_state
+
+  !> Puts back a state from vbm_save_state (vbm_model_restore_state); returns the status.
+  function vbm_restore_state(m, state) result(status)
+    type(c_ptr), intent(in) :: m
+    character(len=*), intent(in) :: state
+    integer(c_int) :: status
+    status = vbm_model_restore_state(m, state // c_null_char)
+  end function vbm_restore_state
 
   !> The message of the calling thread's last failure.
   function vbm_error_message() result(message)

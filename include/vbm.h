@@ -94,6 +94,11 @@ typedef struct vbm_model vbm_model;
 // `MPI_Allreduce(MPI_IN_PLACE, buf, n, MPI_DOUBLE, MPI_SUM, comm)`); `ctx` is passed through.
 typedef void (*vbm_allreduce_fn)(double *buf, size_t n, void *ctx);
 
+// `vbm_allreduce_fn` that reports failure: returns 0 when the sum is done, else the host's
+// error code (e.g. what `MPI_Allreduce` returned), which fails the vbm call in progress with
+// VBM_ERR_SYSTEM and leaves the model as it was before the call. Since 0.4.
+typedef int (*vbm_allreduce_checked_fn)(double *buf, size_t n, void *ctx);
+
 // The state of one rotor after the last `vbm_model_compute_sources` (SI units, angles in
 // degrees, coefficients as in docs/theory/frames.md).
 //
@@ -307,10 +312,21 @@ int vbm_model_advance(struct vbm_model *m, double dt);
 // vbm calls it for every global quantity, in the same order on every rank, so that every
 // rank holds identical totals and trim angles. Set it right after creating the model, before
 // `vbm_model_set_cells`. `ctx` is passed to every call. Returns VBM_OK, VBM_ERR_NULL.
+// New hosts use `vbm_model_set_allreduce_checked`, whose callback can report a failure.
 //
 // # Safety
 // `sum` must be NULL or a function that may be called until the model is destroyed.
 int vbm_model_set_allreduce(struct vbm_model *m, vbm_allreduce_fn sum, void *ctx);
+
+// `vbm_model_set_allreduce` with a callback that returns 0 on success or an error code: a
+// failed sum fails the vbm call in progress with VBM_ERR_SYSTEM (the message names the code)
+// on every rank, as a collective operation fails on all of them, and leaves the model as it
+// was before the call (angles, trim controller, time, records). Returns VBM_OK, VBM_ERR_NULL.
+// Since 0.4.
+//
+// # Safety
+// `sum` must be NULL or a function that may be called until the model is destroyed.
+int vbm_model_set_allreduce_checked(struct vbm_model *m, vbm_allreduce_checked_fn sum, void *ctx);
 
 // Evaluates every rotor at the host's velocity and writes the momentum sources.
 //
@@ -466,6 +482,30 @@ int vbm_model_write_disk_loading_csv(const struct vbm_model *m, size_t rotor, co
 // # Safety
 // `path` must be a NUL-terminated string.
 int vbm_model_write_trim_history_csv(const struct vbm_model *m, size_t rotor, const char *path);
+
+// Writes every rotor's run-time state and the clock (pitch, flapping and its rates, body
+// rates, trim controller, pose, time) as versioned JSON into `buf`, NUL-terminated, for the
+// host's checkpoint. `*len` receives the bytes the state needs, the NUL included; with `buf`
+// NULL only `*len` is set (ask, allocate, call again). A `cap` below `*len` writes nothing and
+// returns VBM_ERR_SIZE. The mesh (cells, geometry, named disk cells, halo) is not in it: a
+// restarted host registers it again. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE. Since 0.4.
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL); `len` must be writable (or
+// NULL); `buf` must point to `cap` writable bytes (or be NULL).
+int vbm_model_save_state(const struct vbm_model *m, char *buf, size_t cap, size_t *len);
+
+// Puts back a state that `vbm_model_save_state` wrote (NUL-terminated JSON) on a model made
+// from the same configuration, after the host registered its cells again: the next
+// `vbm_model_compute_sources` equals that of the run that saved it, bit for bit. A state of
+// other rotors (their number, names, blades, radii, stations, airfoils, rotor speed) is
+// refused naming the first difference; a refused state changes nothing. Returns VBM_OK,
+// VBM_ERR_NULL, VBM_ERR_UTF8, VBM_ERR_INPUT. Since 0.4.
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL); `json` a NUL-terminated string
+// (or NULL).
+int vbm_model_restore_state(struct vbm_model *m, const char *json);
 
 // Copies the message of the calling thread's last failure into `buf` (at most `len` bytes
 // including the terminating NUL; always NUL-terminated when `len` > 0) and returns the

@@ -205,7 +205,10 @@ fn build_both_and_compare(compiler: &Path, args: &[String], name: &str) -> Vec<S
             let mut cmd = Command::new(compiler);
             cmd.args(args).arg("-o").arg(&exe);
             run(link(&mut cmd));
-            let output = run(Command::new(&exe).arg("examples/host_rotor.json"));
+            let checkpoint = out.join(format!("{name}_{kind}.state.json"));
+            let output = run(Command::new(&exe)
+                .arg("examples/host_rotor.json")
+                .arg(&checkpoint));
             assert_matches_reference(&output, &format!("{name} ({kind})"));
             output
         })
@@ -232,6 +235,8 @@ fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
             output.contains(&format!("vbm {}", env!("CARGO_PKG_VERSION"))),
             "{output}"
         );
+        // The time steps after the restart match the uninterrupted Rust run (time_*).
+        assert!(output.contains("restarted_at_step 10"), "{output}");
     }
     // The shared library's soname carries the major version, and the host records it.
     let Some(readelf) = tool("readelf") else {
@@ -279,6 +284,8 @@ fn fortran_host_links_dynamically_and_statically_and_matches_the_rust_api() {
     for output in build_both_and_compare(&fc, &args, "host_f") {
         // The host also registers its cells as hexahedra through the polyhedra binding.
         assert!(output.contains("polyhedra 9216 registered"), "{output}");
+        // The time steps after the restart match the uninterrupted Rust run (time_*).
+        assert!(output.contains("restarted_at_step 10"), "{output}");
     }
 }
 
@@ -365,7 +372,8 @@ fn misuse_gives_the_documented_status_codes_and_messages_also_under_valgrind() {
 }
 
 #[test]
-fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
+fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_faults_and_a_restart()
+{
     let (Some(mpicc), Some(mpirun)) = (tool("mpicc"), tool("mpirun")) else {
         return;
     };
@@ -383,9 +391,10 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
     ])
     .arg(&exe);
     run(link_dynamic(&mut cmd));
-    let mut results = Vec::new();
-    for ranks in [1, 2, 3] {
-        let file = out.join(format!("sources_{ranks}.txt"));
+    // Each run refuses a NaN on one rank and a failing reduction, and restarts half-way
+    // through its time steps ("plain": neither).
+    let launch = |ranks: usize, mode: &str| {
+        let file = out.join(format!("sources_{ranks}_{mode}.txt"));
         let output = run(Command::new(&mpirun)
             .args([
                 "--allow-run-as-root",
@@ -398,7 +407,8 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
             .env("OMPI_MCA_rmaps_base_oversubscribe", "1")
             .arg(&exe)
             .arg("examples/host_rotor.json")
-            .arg(&file));
+            .arg(&file)
+            .arg(mode));
         assert_eq!(
             value(&output, "same_on_all_ranks"),
             1.0,
@@ -409,8 +419,29 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
             .lines()
             .map(|l| l.parse().unwrap())
             .collect();
+        (output, sources)
+    };
+    let mut results = Vec::new();
+    for ranks in [1, 2, 3] {
+        let (output, sources) = launch(ranks, "faults-and-restart");
+        for key in ["faults_refused_on_all_ranks", "state_same_on_all_ranks"] {
+            assert_eq!(value(&output, key), 1.0, "{key}:\n{output}");
+        }
         results.push((output, sources));
     }
+    // On 2 ranks the faults and the restart change nothing, bit for bit.
+    let (plain, plain_sources) = launch(2, "plain");
+    let history = |o: &str| -> Vec<String> {
+        o.lines()
+            .filter(|l| l.starts_with("history ") || l.starts_with("time_"))
+            .map(str::to_string)
+            .collect()
+    };
+    assert_eq!(history(&plain), history(&results[1].0));
+    assert!(
+        plain_sources == results[1].1,
+        "2 ranks: the restarted sources differ"
+    );
     let (serial, serial_sources) = &results[0];
     assert_matches_reference(serial, "mpi 1 rank");
     let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -425,13 +456,13 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks() {
         }
         // The time history, step by step (the flap equations' Newton iterations see sums
         // in another order: round-off, 1e-10 of the angles).
-        let history = |o: &str| -> Vec<Vec<f64>> {
+        let numbers = |o: &str| -> Vec<Vec<f64>> {
             o.lines()
                 .filter_map(|l| l.strip_prefix("history "))
                 .map(|l| l.split_whitespace().map(|v| v.parse().unwrap()).collect())
                 .collect()
         };
-        let (one, many) = (history(serial), history(output));
+        let (one, many) = (numbers(serial), numbers(output));
         assert_eq!(one.len(), 20, "{serial}");
         assert_eq!(one.len(), many.len());
         for (a, b) in one.iter().zip(&many) {

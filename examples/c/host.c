@@ -1,12 +1,14 @@
 /* A minimal finite-volume "solver dummy" in C: a Cartesian box of cells around a rotor,
  * uniform inflow, ten source evaluations (the rotor trims every second one), then the
- * rotor's thrust, torque, CT and collective to full precision. It uses the sparse path: vbm
+ * rotor's thrust, torque, CT and collective to full precision; then 20 time steps, with a
+ * checkpoint and a restart half-way (the vbm state written to a file with the host's
+ * checkpoint, a new model made and the state read back). It uses the sparse path: vbm
  * names its disk cells once, and each iteration the host gathers their velocity and scatters
  * their sources, so the cost does not grow with the mesh (vbm_model_compute_sources is the
  * dense call over every cell).
  *
  *   gcc -std=c99 -Iinclude examples/c/host.c -Ltarget/release -lvbm -o host
- *   ./host examples/host_rotor.json
+ *   ./host examples/host_rotor.json [CHECKPOINT_FILE]
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,8 +27,49 @@ static void check(int status, const char *what) {
     }
 }
 
+/* The host's checkpoint: the vbm state (versioned JSON) into `path`, beside the host's own
+ * fields. A real host writes to a temporary name and renames it into place. */
+static void save_checkpoint(const vbm_model *model, const char *path) {
+    size_t length = 0;
+    check(vbm_model_save_state(model, NULL, 0, &length), "vbm_model_save_state (size)");
+    char *state = malloc(length);
+    if (!state) exit(1);
+    check(vbm_model_save_state(model, state, length, &length), "vbm_model_save_state");
+    FILE *file = fopen(path, "w");
+    if (!file || fputs(state, file) == EOF || fclose(file) != 0) {
+        fprintf(stderr, "cannot write the checkpoint %s\n", path);
+        exit(1);
+    }
+    free(state);
+}
+
+/* The restart: a new model from the same configuration, the cells registered again, then the
+ * state of the checkpoint `path` put back. */
+static vbm_model *restart(const char *config, const char *path, size_t n, const double *centres,
+                          const double *volumes) {
+    FILE *file = fopen(path, "r");
+    if (!file) {
+        fprintf(stderr, "cannot read the checkpoint %s\n", path);
+        exit(1);
+    }
+    fseek(file, 0, SEEK_END);
+    long length = ftell(file);
+    rewind(file);
+    char *state = malloc((size_t)length + 1);
+    if (!state || fread(state, 1, (size_t)length, file) != (size_t)length) exit(1);
+    state[length] = '\0';
+    fclose(file);
+    vbm_model *model = NULL;
+    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file");
+    check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells");
+    check(vbm_model_restore_state(model, state), "vbm_model_restore_state");
+    free(state);
+    return model;
+}
+
 int main(int argc, char **argv) {
     const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
+    const char *checkpoint = argc > 2 ? argv[2] : "vbm_checkpoint.json";
     const size_t n = (size_t)NX * NY * NZ;
     const double h = 0.05, lo[3] = {-1.2, -1.2, -0.1};
     double *centres = malloc(3 * n * sizeof *centres);
@@ -106,10 +149,17 @@ int main(int argc, char **argv) {
     free(records);
     free(forces);
     /* Since vbm 0.4, time (docs/theory/time.md): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms,
-     * each announced with vbm_model_advance before the step's sources. */
+     * each announced with vbm_model_advance before the step's sources. After step 10 the host
+     * checkpoints and restarts (docs/integration/restart.md): the run goes on bit for bit. */
     const double pitch_rate[3] = {0.0, 0.5, 0.0};
     check(vbm_model_set_rotor_rates(model, 0, pitch_rate), "vbm_model_set_rotor_rates");
     for (int step = 0; step < 20; ++step) {
+        if (step == 10) {
+            save_checkpoint(model, checkpoint);
+            vbm_model_destroy(model);
+            model = restart(config, checkpoint, n, centres, volumes);
+            printf("restarted_at_step %d\n", step);
+        }
         check(vbm_model_advance(model, 0.002), "vbm_model_advance");
         for (size_t i = 0; i < m; ++i)
             for (int k = 0; k < 3; ++k) disk_velocity[3 * i + k] = velocity[3 * cells[i] + k];

@@ -18,6 +18,8 @@ program host
   type(c_ptr) :: model
   type(vbm_rotor_state) :: state
   character(len=512) :: config
+  character(len=:), allocatable :: saved
+  integer(c_int) :: status
   integer :: i, j, k, c, iteration, step, dt_column
 
   if (command_argument_count() >= 1) then
@@ -127,10 +129,23 @@ program host
   if (dt_column == 0) stop 1
   write (*, '(a, i0)') "records_positive_dt ", &
        count(records(dt_column : int(VBM_RECORD_COLUMNS) * int(rows) : int(VBM_RECORD_COLUMNS)) > 0.0_c_double)
-  ! Since vbm 0.4, time (docs/theory/time.md): a pitch rate of 0.5 rad/s, 20 steps of 2 ms.
+  ! Since vbm 0.4, time (docs/theory/time.md): a pitch rate of 0.5 rad/s, 20 steps of 2 ms,
+  ! with a restart after step 10: the state saved with the host's checkpoint, a new model made
+  ! from the same configuration, its cells registered again and the state put back.
   call check(vbm_model_set_rotor_rates(model, 0_c_size_t, [0.0_c_double, 0.5_c_double, 0.0_c_double]), &
        "vbm_model_set_rotor_rates")
   do step = 1, 20
+     if (step == 11) then
+        call vbm_save_state(model, saved, status)
+        call check(status, "vbm_save_state")
+        call vbm_model_destroy(model)
+        call check(vbm_model_create_from_file(vbm_c_string(config), model), "vbm_model_create_from_file")
+        call check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells")
+        call check(vbm_model_set_cell_polyhedra(model, n, cell_faces, n_faces, face_nodes, n_nodes, &
+             nodes, n_vertices, vertices), "vbm_model_set_cell_polyhedra")
+        call check(vbm_restore_state(model, saved), "vbm_restore_state")
+        write (*, '(a, i0, a, i0)') "restarted_at_step ", step - 1, " state_bytes ", len(saved)
+     end if
      call check(vbm_model_advance(model, 0.002_c_double), "vbm_model_advance")
      do d = 1, m
         c = int(disk_cells(d))

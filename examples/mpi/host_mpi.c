@@ -9,20 +9,41 @@
  * Rank 0 prints the totals, the flapping history and, if a second argument is given, writes
  * every owned cell's source after the time steps (gathered in global cell order) to that file.
  *
+ * The run also shows what a host can count on when things go wrong, and how it restarts:
+ * - a NaN velocity in one cell of one rank: every rank's call fails the same way, and nothing
+ *   changes (the saved state before and after is the same text);
+ * - the reduction failing in the middle of a trim update (the callback returns MPI's error
+ *   code; here the failure is simulated at the same reduction on every rank, as a collective
+ *   operation fails everywhere): every rank's call fails with VBM_ERR_SYSTEM, nothing changes;
+ * - a checkpoint after 10 of the 20 time steps: every rank saves the same state, the model is
+ *   made anew, the cells registered again and rank 0's state put back on every rank.
+ * Neither changes the results: they equal those of a plain run (third argument "plain").
+ *
  *   mpicc -std=c99 -Iinclude examples/mpi/host_mpi.c -Ltarget/release -lvbm -o host_mpi
- *   mpirun -np 3 ./host_mpi examples/host_rotor.json sources.txt
+ *   mpirun -np 3 ./host_mpi examples/host_rotor.json sources.txt [plain]
  */
+#include <math.h>
 #include <mpi.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "vbm.h"
 
 enum { NX = 48, NY = 48, NZ = 4 };
 
-static void sum_over_ranks(double *buf, size_t n, void *ctx) {
+/* Reductions left before a simulated failure of the communication (-1: none). */
+static int reductions_before_failure = -1;
+
+/* The sum across ranks; MPI's error code on failure (the communicator returns errors). */
+static int sum_over_ranks(double *buf, size_t n, void *ctx) {
+    if (reductions_before_failure == 0) {
+        reductions_before_failure = -1;
+        return MPI_ERR_OTHER;
+    }
+    if (reductions_before_failure > 0) --reductions_before_failure;
     MPI_Comm comm = *(MPI_Comm *)ctx;
-    MPI_Allreduce(MPI_IN_PLACE, buf, (int)n, MPI_DOUBLE, MPI_SUM, comm);
+    return MPI_Allreduce(MPI_IN_PLACE, buf, (int)n, MPI_DOUBLE, MPI_SUM, comm);
 }
 
 static void check(int status, const char *what, int rank) {
@@ -34,13 +55,97 @@ static void check(int status, const char *what, int rank) {
     }
 }
 
+/* The model's state as text (the caller frees it). */
+static char *saved_state(const vbm_model *model, int rank) {
+    size_t length = 0;
+    check(vbm_model_save_state(model, NULL, 0, &length), "vbm_model_save_state (size)", rank);
+    char *state = malloc(length);
+    if (!state) MPI_Abort(MPI_COMM_WORLD, 1);
+    check(vbm_model_save_state(model, state, length, &length), "vbm_model_save_state", rank);
+    return state;
+}
+
+/* A model of `config` on this rank's cells, summing through `comm`. */
+static vbm_model *make_model(const char *config, MPI_Comm *comm, size_t registered, size_t n, const double *centres,
+                             const double *volumes, int rank) {
+    vbm_model *model = NULL;
+    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file", rank);
+    check(vbm_model_set_allreduce_checked(model, sum_over_ranks, comm), "vbm_model_set_allreduce_checked", rank);
+    check(vbm_model_set_cells(model, registered, centres, volumes), "vbm_model_set_cells", rank);
+    check(vbm_model_set_halo_cells(model, registered - n), "vbm_model_set_halo_cells", rank);
+    return model;
+}
+
+/* 1 on every rank if `ok` holds on every rank. */
+static int everywhere(int ok, MPI_Comm comm) {
+    int all = 0;
+    MPI_Allreduce(&ok, &all, 1, MPI_INT, MPI_LAND, comm);
+    return all;
+}
+
+/* The faults of the header comment, before steady call 6 (a trim update); 1 if every rank
+ * refused both calls with the expected status and its state did not change. */
+static int refuse_faults(vbm_model *model, double *velocity, size_t registered, double *source, MPI_Comm comm,
+                         int rank) {
+    char *before = saved_state(model, rank);
+    /* The NaN: in the first disk cell of the highest rank that has one. */
+    size_t m = 0;
+    check(vbm_model_disk_cell_count(model, &m), "vbm_model_disk_cell_count", rank);
+    size_t *cells = malloc((m ? m : 1) * sizeof *cells);
+    check(vbm_model_disk_cells(model, cells, m), "vbm_model_disk_cells", rank);
+    int mine = m > 0 ? rank : -1, target = -1;
+    MPI_Allreduce(&mine, &target, 1, MPI_INT, MPI_MAX, comm);
+    double kept = 0.0;
+    if (rank == target) {
+        kept = velocity[3 * cells[0] + 2];
+        velocity[3 * cells[0] + 2] = NAN;
+    }
+    int nan_refused = vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL) == VBM_ERR_INPUT;
+    if (rank == target) velocity[3 * cells[0] + 2] = kept;
+    free(cells);
+    /* The failing reduction: the first column of the trim update's Jacobian (after the
+     * bad-input flags and the current loads). */
+    reductions_before_failure = 2;
+    int status = vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL);
+    char message[2048];
+    vbm_last_error_message(message, sizeof message);
+    int reduce_refused = status == VBM_ERR_SYSTEM && strstr(message, "the host's callback returned") != NULL;
+    char *after = saved_state(model, rank);
+    int unchanged = strcmp(before, after) == 0;
+    free(before);
+    free(after);
+    return everywhere(nan_refused && reduce_refused && unchanged, comm);
+}
+
+/* The checkpoint and restart: every rank's state is rank 0's, which every rank puts back on a
+ * new model; returns it. */
+static vbm_model *checkpoint_and_restart(vbm_model *model, const char *config, MPI_Comm *comm, size_t registered,
+                                         size_t n, const double *centres, const double *volumes, int rank,
+                                         int *same_state) {
+    char *state = saved_state(model, rank);
+    unsigned long long length = strlen(state) + 1;
+    MPI_Bcast(&length, 1, MPI_UNSIGNED_LONG_LONG, 0, *comm);
+    char *root = malloc(length);
+    if (rank == 0) memcpy(root, state, length);
+    MPI_Bcast(root, (int)length, MPI_CHAR, 0, *comm);
+    *same_state = everywhere(strcmp(state, root) == 0, *comm);
+    vbm_model_destroy(model);
+    model = make_model(config, comm, registered, n, centres, volumes, rank);
+    check(vbm_model_restore_state(model, root), "vbm_model_restore_state", rank);
+    free(state);
+    free(root);
+    return model;
+}
+
 int main(int argc, char **argv) {
     MPI_Init(&argc, &argv);
     int rank, size;
     MPI_Comm comm = MPI_COMM_WORLD;
     MPI_Comm_rank(comm, &rank);
     MPI_Comm_size(comm, &size);
+    MPI_Comm_set_errhandler(comm, MPI_ERRORS_RETURN);
     const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
+    const int plain = argc > 3 && strcmp(argv[3], "plain") == 0;
     const size_t total = (size_t)NX * NY * NZ;
     const size_t first = total * (size_t)rank / (size_t)size, last = total * (size_t)(rank + 1) / (size_t)size;
     const size_t n = last - first, layer = (size_t)NX * NY;
@@ -63,14 +168,13 @@ int main(int argc, char **argv) {
         velocity[3 * c + 2] = -2.0 - 4.0 * centres[3 * c + 2];
     }
 
-    vbm_model *model = NULL;
-    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file", rank);
-    check(vbm_model_set_allreduce(model, sum_over_ranks, &comm), "vbm_model_set_allreduce", rank);
-    check(vbm_model_set_cells(model, registered, centres, volumes), "vbm_model_set_cells", rank);
-    check(vbm_model_set_halo_cells(model, registered - n), "vbm_model_set_halo_cells", rank);
-    for (int iteration = 0; iteration < 10; ++iteration)
+    vbm_model *model = make_model(config, &comm, registered, n, centres, volumes, rank);
+    int faults_refused = -1, same_state = -1;
+    for (int iteration = 0; iteration < 10; ++iteration) {
+        if (iteration == 5 && !plain) faults_refused = refuse_faults(model, velocity, registered, source, comm, rank);
         check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL), "vbm_model_compute_sources",
               rank);
+    }
     vbm_rotor_state state;
     check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
     /* Time (docs/theory/time.md): the hub starts to pitch at 0.5 rad/s; 20 steps of 2 ms. Rank 0 prints
@@ -79,6 +183,8 @@ int main(int argc, char **argv) {
     const double pitch_rate[3] = {0.0, 0.5, 0.0};
     check(vbm_model_set_rotor_rates(model, 0, pitch_rate), "vbm_model_set_rotor_rates", rank);
     for (int step = 1; step <= 20; ++step) {
+        if (step == 11 && !plain)
+            model = checkpoint_and_restart(model, config, &comm, registered, n, centres, volumes, rank, &same_state);
         check(vbm_model_advance(model, 0.002), "vbm_model_advance", rank);
         check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL), "vbm_model_compute_sources",
               rank);
@@ -115,6 +221,7 @@ int main(int argc, char **argv) {
                (unsigned long long)state.disk_cells_global, all_same, state.beta0_deg, state.inflow);
         printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", timed.beta0_deg,
                timed.beta1c_deg, timed.beta1s_deg, timed.ct);
+        printf("faults_refused_on_all_ranks %d\nstate_same_on_all_ranks %d\n", faults_refused, same_state);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

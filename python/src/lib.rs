@@ -275,6 +275,14 @@ impl Model {
         self.inner.time()
     }
 
+    fn save_state(&self) -> String {
+        self.inner.save_state()
+    }
+
+    fn restore_state(&mut self, py: Python<'_>, state: String) -> PyResult<()> {
+        self.run(py, |m| m.restore_state(&state))
+    }
+
     /// The sources [N/m³] (3n flat) and, if asked for, the implicit coefficients (n).
     #[pyo3(signature = (velocity, density, implicit))]
     fn compute_sources<'py>(

@@ -284,6 +284,20 @@ class Model:
         """Time advanced so far [s] (0 for a steady model)."""
         return self._m.time()
 
+    # -- checkpoint and restart -----------------------------------------------------------------
+
+    def save_state(self) -> str:
+        """Every rotor's run-time state and the clock as versioned JSON text (pitch, flapping
+        and rates, body rates, trim controller, pose, time), for the host's checkpoint. The
+        cells are not in it: a restarted host registers them again."""
+        return self._m.save_state()
+
+    def restore_state(self, state: str) -> None:
+        """Puts back a state from ``save_state`` on a model of the same configuration (after
+        ``set_cells``): the next ``compute_sources`` equals the saving run's, bit for bit. A
+        state of other rotors raises InputError naming what differs, and changes nothing."""
+        self._m.restore_state(state)
+
     # -- sources ------------------------------------------------------------------------------
 
     def compute_sources(

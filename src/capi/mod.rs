@@ -1190,6 +1190,63 @@ pub unsafe extern "C" fn vbm_model_write_trim_history_csv(
     })
 }
 
+/// Writes every rotor's run-time state and the clock (pitch, flapping and its rates, body
+/// rates, trim controller, pose, time) as versioned JSON into `buf`, NUL-terminated, for the
+/// host's checkpoint. `*len` receives the bytes the state needs, the NUL included; with `buf`
+/// NULL only `*len` is set (ask, allocate, call again). A `cap` below `*len` writes nothing and
+/// returns VBM_ERR_SIZE. The mesh (cells, geometry, named disk cells, halo) is not in it: a
+/// restarted host registers it again. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_SIZE. Since 0.4.
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL); `len` must be writable (or
+/// NULL); `buf` must point to `cap` writable bytes (or be NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_save_state(
+    m: *const vbm_model,
+    buf: *mut c_char,
+    cap: usize,
+    len: *mut usize,
+) -> c_int {
+    guard("vbm_model_save_state", || {
+        let model = model(m)?;
+        let len = len.as_mut().ok_or_else(|| null("len"))?;
+        let state = model.save_state();
+        let needed = state.len() + 1;
+        *len = needed;
+        if buf.is_null() {
+            return Ok(());
+        }
+        if cap < needed {
+            return Err(Error::size(format!(
+                "the state needs {needed} bytes (with its NUL), but the buffer holds {cap}; call with buf NULL to ask for the size"
+            )));
+        }
+        let out = slice_mut(buf.cast::<u8>(), needed, "buf")?;
+        out[..state.len()].copy_from_slice(state.as_bytes());
+        out[state.len()] = 0;
+        Ok(())
+    })
+}
+
+/// Puts back a state that `vbm_model_save_state` wrote (NUL-terminated JSON) on a model made
+/// from the same configuration, after the host registered its cells again: the next
+/// `vbm_model_compute_sources` equals that of the run that saved it, bit for bit. A state of
+/// other rotors (their number, names, blades, radii, stations, airfoils, rotor speed) is
+/// refused naming the first difference; a refused state changes nothing. Returns VBM_OK,
+/// VBM_ERR_NULL, VBM_ERR_UTF8, VBM_ERR_INPUT. Since 0.4.
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL); `json` a NUL-terminated string
+/// (or NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_restore_state(m: *mut vbm_model, json: *const c_char) -> c_int {
+    guard("vbm_model_restore_state", || {
+        let model = model_mut(m)?;
+        model.restore_state(string(json, "json")?)?;
+        Ok(())
+    })
+}
+
 /// Copies the message of the calling thread's last failure into `buf` (at most `len` bytes
 /// including the terminating NUL; always NUL-terminated when `len` > 0) and returns the
 /// message's full length in bytes, as snprintf does. `buf` may be NULL when `len` is 0.

@@ -22,6 +22,15 @@ static void expect(int got, int want, const char *needle, const char *what) {
     }
 }
 
+/* A host reduction that fails (returns 7) once `failing` is set; serial otherwise. */
+static int failing = 0;
+static int flaky_sum(double *buf, size_t n, void *ctx) {
+    (void)buf;
+    (void)n;
+    (void)ctx;
+    return failing ? 7 : 0;
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) return 2;
     vbm_model *m = NULL;
@@ -139,6 +148,36 @@ int main(int argc, char **argv) {
     expect(vbm_model_set_rotor_cells(m, 0, 2, own, good), VBM_ERR_INPUT, "ascending without repeats",
            "rotor cells: out of order");
     expect(vbm_model_set_rotor_cells(m, 0, 2, NULL, good), VBM_ERR_NULL, "cells is NULL", "rotor cells: NULL");
+    /* The saved state: NULL buf asks for the size; a short buffer is a size error and untouched. */
+    size_t needed = 0;
+    expect(vbm_model_save_state(m, NULL, 0, &needed), VBM_OK, NULL, "state size");
+    expect(vbm_model_save_state(m, NULL, 0, NULL), VBM_ERR_NULL, "len is NULL", "state: NULL len");
+    char small[16] = "untouched";
+    expect(vbm_model_save_state(m, small, sizeof small, &needed), VBM_ERR_SIZE, "bytes (with its NUL), but the buffer holds 16",
+           "state: short buffer");
+    expect(strcmp(small, "untouched") == 0 ? VBM_OK : -1, VBM_OK, NULL, "short buffer untouched");
+    char *state_text = malloc(needed);
+    expect(vbm_model_save_state(m, state_text, needed, &needed), VBM_OK, NULL, "save state");
+    expect(strlen(state_text) + 1 == needed ? VBM_OK : -1, VBM_OK, NULL, "state NUL-terminated at its length");
+    expect(vbm_model_restore_state(m, "{}"), VBM_ERR_INPUT, "the saved state is not valid", "restore garbage");
+    expect(vbm_model_restore_state(m, NULL), VBM_ERR_NULL, "json is NULL", "restore NULL");
+    expect(vbm_model_restore_state(m, "\xff"), VBM_ERR_UTF8, "not valid UTF-8", "restore non-UTF-8");
+    expect(vbm_model_restore_state(m, state_text), VBM_OK, NULL, "restore own state");
+    free(state_text);
+    /* A host reduction that fails: the call fails with VBM_ERR_SYSTEM naming the code, writes
+     * nothing, and the next call goes through. */
+    vbm_model *r = NULL;
+    expect(vbm_model_create_from_file(argv[1], &r), VBM_OK, NULL, "create (checked reduction)");
+    expect(vbm_model_set_allreduce_checked(r, flaky_sum, NULL), VBM_OK, NULL, "set a checked reduction");
+    expect(vbm_model_set_cells(r, 2, centres, volumes), VBM_OK, NULL, "cells (reduction working)");
+    double reduced[6] = {7, 7, 7, 7, 7, 7};
+    failing = 1;
+    expect(vbm_model_compute_sources(r, 2, velocity, NULL, reduced, NULL), VBM_ERR_SYSTEM,
+           "the host's callback returned 7", "reduction fails");
+    expect(reduced[0] == 7 && reduced[5] == 7 ? VBM_OK : -1, VBM_OK, NULL, "source untouched after a failed reduction");
+    failing = 0;
+    expect(vbm_model_compute_sources(r, 2, velocity, NULL, reduced, NULL), VBM_OK, NULL, "reduction works again");
+    vbm_model_destroy(r);
     /* last_error into a 1-byte buffer: NUL only, full length returned. */
     vbm_model_rotor_count(NULL, &count);
     char one[1] = {'x'};

@@ -246,10 +246,39 @@ def test_a_python_reduction_sums_every_global_quantity_and_its_exception_is_rais
         raise RuntimeError("the communicator is gone")
 
     model.set_allreduce(broken)
+    before = model.save_state()
     with pytest.raises(RuntimeError, match="the communicator is gone"):
         model.compute_sources(velocity)
+    assert model.save_state() == before, "the failed call changed the model"
     model.set_allreduce(None)
     model.compute_sources(velocity)
+
+
+def test_a_saved_state_restarts_a_new_model_bit_for_bit_and_another_rotor_is_refused():
+    centres, volumes, velocity = host_cells()
+    through = vbm.Model.from_file(HOST_ROTOR)
+    through.set_cells(centres, volumes)
+    first = vbm.Model.from_file(HOST_ROTOR)
+    first.set_cells(centres, volumes)
+    for _ in range(5):
+        through.compute_sources(velocity)
+        first.compute_sources(velocity)
+    state = first.save_state()
+    assert json.loads(state)["format"] == "vbm-state"
+    second = vbm.Model.from_file(HOST_ROTOR)
+    second.set_cells(centres, volumes)
+    second.restore_state(state)
+    for _ in range(5):
+        a = through.compute_sources(velocity)
+        b = second.compute_sources(velocity)
+        assert np.array_equal(a, b)
+    assert through.rotor_state(0) == second.rotor_state(0)
+    config = json.loads(open(HOST_ROTOR).read())
+    config["rotors"][0]["blades"] = 4
+    other = vbm.Model.from_dict(config, base_dir=ROOT / "examples")
+    other.set_cells(centres, volumes)
+    with pytest.raises(vbm.InputError, match="the number of blades is 3 in the state but 4 in this model"):
+        other.restore_state(state)
 
 
 def lattice_polyhedra(n=(48, 48, 4), h=0.05, lo=(-1.2, -1.2, -0.1)):

@@ -1,8 +1,8 @@
-//! Soak: a host loop of 100 000 `compute_sources` calls with full trim (an update every 2 calls)
-//! and a pose change every 1 000 calls (a floating disk in a box mesh, the shipped NACA 0012
-//! table). Resident memory must not grow once the trim history is full (it keeps the latest
-//! 10 000 updates), and the run must be deterministic (two runs of 20 000 calls give bitwise the
-//! same sources and angles).
+//! Soak: a host loop of 1 000 000 `compute_sources` calls with full trim (an update every 10
+//! calls), a pose change every 10 000 calls, a new trim target every 25 000 and new body rates
+//! every 5 000 (a floating disk in a box mesh, the shipped NACA 0012 table). Resident memory
+//! must not grow once the trim history is full (it keeps the latest 10 000 updates), and the run
+//! must be deterministic (two runs of 20 000 calls give bitwise the same sources and angles).
 
 mod common;
 
@@ -10,11 +10,15 @@ use common::*;
 use serde_json::json;
 use vbm::Model;
 
-const CALLS: usize = 100_000;
-const POSE_EVERY: usize = 1_000;
-/// Calls after which the trim history is full (10 000 updates, one every 2 calls) and the
+const CALLS: usize = 1_000_000;
+/// Calls between trim updates.
+const UPDATE_EVERY: usize = 10;
+const POSE_EVERY: usize = 10_000;
+const TARGET_EVERY: usize = 25_000;
+const RATES_EVERY: usize = 5_000;
+/// Calls after which the trim history is full (10 000 updates, one every 10 calls) and the
 /// memory must stay flat.
-const WARM: usize = 25_000;
+const WARM: usize = 150_000;
 
 /// Held by each test for its whole run: the tests share the process whose memory they measure.
 static MEASURING: std::sync::Mutex<()> = std::sync::Mutex::new(());
@@ -33,11 +37,11 @@ fn model() -> (Model, Vec<f64>, Vec<f64>) {
         &mut rotor,
         json!({"mode": "floating", "tip_loss": {"model": "prandtl"},
                "trim": {"mode": "full", "target": {"ct": 0.004, "cmx": 0.0, "cmy": 0.0},
-                        "update_frequency": 2, "relaxation": 0.8}}),
+                        "update_frequency": UPDATE_EVERY, "relaxation": 0.8}}),
     );
     rotor.as_object_mut().unwrap().remove("thickness");
     let mut m = Model::from_json(&config(vec![rotor]), std::path::Path::new("/"), Some(1)).unwrap();
-    let n = 16;
+    let n = 12;
     let h = 3.0 / n as f64;
     let (mut centres, mut volumes, mut lo, mut hi) = (vec![], vec![], vec![], vec![]);
     for k in 0..n {
@@ -75,6 +79,20 @@ fn soak(calls: usize) -> (Vec<f64>, [f64; 3], u64, u64) {
             m.set_rotor_pose(0, centre, pitch.to_radians(), 0.0)
                 .unwrap();
         }
+        if call % TARGET_EVERY == 0 {
+            let cycle = (call / TARGET_EVERY) as f64;
+            let mut trim = m.trim(0).unwrap().clone();
+            trim.settings.target = [0.004 + 0.001 * (0.9 * cycle).sin(), 1e-5 * cycle.cos(), 0.0];
+            m.set_trim(0, trim).unwrap();
+        }
+        if call % RATES_EVERY == 0 {
+            let cycle = (call / RATES_EVERY) as f64;
+            m.set_rotor_rates(
+                0,
+                [0.05 * (0.4 * cycle).sin(), 0.05 * (0.6 * cycle).cos(), 0.0],
+            )
+            .unwrap();
+        }
         m.compute_sources(&velocity, None, &mut source, Some(&mut implicit))
             .unwrap();
         if call == WARM {
@@ -85,7 +103,7 @@ fn soak(calls: usize) -> (Vec<f64>, [f64; 3], u64, u64) {
         late = resident_kb();
     }
     assert!(source.iter().chain(&implicit).all(|v| v.is_finite()));
-    let updates = calls / 2;
+    let updates = calls / UPDATE_EVERY;
     assert_eq!(m.rotor_state(0).unwrap().trim_iterations, updates);
     let history = m.trim_history(0).unwrap();
     assert_eq!(
@@ -103,7 +121,7 @@ fn soak(calls: usize) -> (Vec<f64>, [f64; 3], u64, u64) {
 }
 
 #[test]
-fn a_hundred_thousand_calls_with_trim_and_pose_changes_keep_memory_flat_and_repeat_exactly() {
+fn a_million_calls_with_changing_poses_targets_and_rates_keep_memory_flat_and_repeat_exactly() {
     let _alone = MEASURING.lock().unwrap_or_else(|e| e.into_inner());
     let (_, _, early, late) = soak(CALLS);
     println!("resident memory after {WARM} calls: {early} kB, after {CALLS}: {late} kB");

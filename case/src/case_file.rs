@@ -289,13 +289,20 @@ fn default_cfl() -> f64 {
 }
 
 documented! {
-/// Where a case writes its outputs.
+/// Where a case writes its outputs. The folder is the run's: each run replaces its whole set
+/// at once (the previous set or the new one, never a mix) and refuses a folder holding files
+/// no vbm run wrote.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputConfig {
     /// Output folder (relative to the case file's folder). Default "out".
     #[serde(default = "default_output_dir")]
     pub dir: String,
+    /// Write the output set with its checkpoint every this many iterations of the built-in
+    /// solver or steps of a time history, so that a run killed on the way can go on from
+    /// there (`vbm run --restart`); 0: only at the end and on an interruption. Default 0.
+    #[serde(default)]
+    pub checkpoint_every: usize,
 }
 }
 
@@ -407,6 +414,7 @@ impl Default for OutputConfig {
     fn default() -> Self {
         OutputConfig {
             dir: default_output_dir(),
+            checkpoint_every: 0,
         }
     }
 }

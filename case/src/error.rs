@@ -24,7 +24,7 @@ pub enum Error {
     #[error("{0}")]
     Diverged(String),
     /// An output file could not be written.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source}{}", path.display(), what_to_do(source))]
     Io {
         /// The file.
         path: PathBuf,
@@ -60,5 +60,19 @@ impl Error {
             Error::Diverged(_) => ErrorKind::Diverged,
             Error::Io { .. } | Error::Plot { .. } => ErrorKind::Io,
         }
+    }
+}
+
+/// What to do about a write the system refused, for the message.
+fn what_to_do(e: &std::io::Error) -> &'static str {
+    use std::io::ErrorKind::*;
+    match e.kind() {
+        StorageFull | QuotaExceeded => {
+            "; the device is full: free some space or write elsewhere (-o); the output folder still holds the last complete set"
+        }
+        PermissionDenied | ReadOnlyFilesystem => {
+            "; no permission to write there: choose another output folder (-o); the output folder still holds the last complete set"
+        }
+        _ => "",
     }
 }

@@ -5,11 +5,13 @@
 //! show beyond the files (a progress bar, PNG plots) they hand in as a [`Report`].
 
 pub mod case_file;
+pub mod checkpoint;
 pub mod convergence;
 pub mod describe;
 pub mod error;
 pub mod flow;
 pub mod grid_study;
+pub mod output_set;
 mod outputs;
 pub mod report;
 pub mod runner;
@@ -20,5 +22,6 @@ pub mod vtk;
 pub use case_file::Case;
 pub use describe::describe;
 pub use error::{Error, Result};
-pub use report::{Plotter, Progress, Report, Series, TiltMarker};
-pub use runner::{output_dir, run, run_case, RotorSummary, RunSummary, TrimSummary};
+pub use report::{Interrupt, Plotter, Progress, Report, Series, TiltMarker};
+pub use runner::{output_dir, restart_case, run, run_case, RotorSummary, RunSummary, TrimSummary};
+pub use summary::RunStatus;

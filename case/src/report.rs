@@ -83,21 +83,45 @@ pub trait Progress: Sync {
     fn finish(&self);
 }
 
-/// What a run draws and shows: both optional.
+/// Tells a run to stop early (Ctrl-C, a batch system's SIGTERM before its time limit). A run
+/// asks once per iteration or time step; it then writes what it has, with its checkpoint,
+/// marked interrupted.
+pub trait Interrupt: Sync {
+    /// True once the run should stop.
+    fn requested(&self) -> bool;
+}
+
+/// What a run draws and shows, and whether it is asked to stop: all optional.
 #[derive(Clone, Copy, Default)]
 pub struct Report<'a> {
     /// Draws the plots (none: no images).
     pub plotter: Option<&'a dyn Plotter>,
     /// Shows the progress (none: quiet).
     pub progress: Option<&'a dyn Progress>,
+    /// Asks the run to stop (none: it runs to its end).
+    pub interrupt: Option<&'a dyn Interrupt>,
 }
 
 impl Report<'_> {
-    /// Quiet, no plots.
+    /// Quiet, no plots, never interrupted.
     pub const NONE: Report<'static> = Report {
         plotter: None,
         progress: None,
+        interrupt: None,
     };
+
+    /// True if the run has been asked to stop.
+    pub fn interrupted(&self) -> bool {
+        self.interrupt.is_some_and(|i| i.requested())
+    }
+
+    /// The same report without its plotter (for the output sets written on the way).
+    pub fn without_plots(&self) -> Self {
+        Report {
+            plotter: None,
+            ..*self
+        }
+    }
 
     /// Draws `chart` into `dir/<stem>.<ext>` if there is a plotter; the file written, if any.
     pub fn line_chart(&self, dir: &Path, stem: &str, chart: &LineChart) -> Result<Option<PathBuf>> {

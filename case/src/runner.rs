@@ -18,13 +18,15 @@ use vbm::standalone::{DiskGrid, InflowModel, InflowState, Standalone};
 use vbm::Model;
 
 use crate::case_file::{Case, FlowConfig, FlowModel};
+use crate::checkpoint::{CaseIdentity, Checkpoint, Progress, SavedRecord};
 use crate::error::{Error, Result};
-use crate::flow::{ConvergenceRecord, Coupled};
+use crate::flow::{ConvergenceRecord, Coupled, Outcome};
+use crate::output_set::OutputSet;
 use crate::outputs::{self, Files};
 use crate::report::Report;
-use crate::summary::{summarize, write_summary};
+use crate::summary::{commit_set, summarize, RunStatus};
 pub use crate::summary::{RotorSummary, RunSummary, TrimSummary};
-use crate::time_history;
+use crate::time_history::TimeMarch;
 
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
 /// relative to the case's folder); `report` shows progress and draws the plots.
@@ -43,10 +45,27 @@ pub fn output_dir(case: &Case, output: Option<&Path>) -> PathBuf {
 
 /// Runs a parsed case, writing into `dir`.
 pub fn run_case(case: &Case, dir: &Path, report: &Report) -> Result<RunSummary> {
+    run_from(case, dir, report, None)
+}
+
+/// Goes on with a run of `case` from the checkpoint in the output folder `from` (a run's
+/// `checkpoint/`, written at its end, an interruption or every `output.checkpoint_every`),
+/// writing into `dir`: the results equal those of the run that was never stopped.
+pub fn restart_case(case: &Case, dir: &Path, report: &Report, from: &Path) -> Result<RunSummary> {
+    run_from(case, dir, report, Some(from))
+}
+
+fn run_from(case: &Case, dir: &Path, report: &Report, from: Option<&Path>) -> Result<RunSummary> {
     let flow = case.flow()?.clone();
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let model = Model::from_config(&case.config, &case.source, case.config.threads)?;
-    let start = Instant::now();
+    let run = Run {
+        flow: &flow,
+        dir,
+        report,
+        every: case.output.checkpoint_every,
+        start: Instant::now(),
+        from,
+    };
     let inflow = match flow.model {
         FlowModel::Uniform => InflowModel::Uniform {
             longitudinal: flow.longitudinal.then_some(flow.glauert.into()),
@@ -55,62 +74,305 @@ pub fn run_case(case: &Case, dir: &Path, report: &Report) -> Result<RunSummary> 
             tip_loss: flow.bemt_tip_loss,
         },
         FlowModel::PittPeters => InflowModel::PittPeters,
-        FlowModel::Cfd => return run_cfd(model, &flow, dir, report, start),
+        FlowModel::Cfd => return run.cfd(model),
     };
-    run_standalone(model, inflow, &flow, dir, report, start)
+    run.standalone(model, inflow)
 }
 
-/// A case on a built-in inflow model: trimmed on its disk-point grid, then marched in time if
-/// the case asks.
-fn run_standalone(
-    model: Model,
-    inflow: InflowModel,
-    flow: &FlowConfig,
-    dir: &Path,
-    report: &Report,
+/// One run's settings: where it writes, how it reports, how often it checkpoints, where it
+/// restarts from.
+struct Run<'a> {
+    flow: &'a FlowConfig,
+    dir: &'a Path,
+    report: &'a Report<'a>,
+    /// Iterations or steps between checkpoints (0: none on the way).
+    every: usize,
     start: Instant,
-) -> Result<RunSummary> {
-    let grid = DiskGrid {
-        radial: flow.rings,
-        azimuthal: flow.points_per_ring,
-    };
-    let mut run = Standalone::new(model, inflow, flow.freestream, grid)?;
-    let updates = run.run(flow.trim_updates)?;
-    let mut history = Files::new();
-    if let Some(time) = &flow.time {
-        time_history::run(&mut run, time, dir, report, &mut history)?;
+    from: Option<&'a Path>,
+}
+
+impl Run<'_> {
+    /// True if `done` iterations or steps call for a checkpoint on the way.
+    fn checkpoint_due(&self, done: usize) -> bool {
+        self.every > 0 && done % self.every == 0
     }
-    let statistics = json!({
-        "model": model_name(flow.model),
-        "freestream": flow.freestream,
-        "rings": flow.rings,
-        "points_per_ring": flow.points_per_ring,
-        "inflow_iterations": run.inflow_iterations,
-        "trim_updates": updates,
-        "wall_time_s": start.elapsed().as_secs_f64(),
-    });
-    let inflow: Vec<Option<InflowState>> = (0..run.model().rotor_count())
-        .map(|i| run.inflow_state(i).cloned())
-        .collect();
-    let marker = 1.0 / flow.rings as Real;
-    let mut summary = summarize(run.model(), inflow, statistics);
-    let mut files = Files::new();
-    outputs::write_rotors(run.model(), dir, marker, report, &mut files)?;
-    files.extend(history);
-    list(&mut summary, &files);
-    finish(summary, dir)
+
+    /// The checkpoint to go on from, if restarting: read and checked to be of `case`.
+    fn restart_point(&self, case: &CaseIdentity) -> Result<Option<Checkpoint>> {
+        self.from.map(|dir| Checkpoint::read(dir, case)).transpose()
+    }
+
+    /// The statistics every summary has at its end: the restart and the wall time.
+    fn statistics(
+        &self,
+        mut statistics: serde_json::Value,
+        at: Option<usize>,
+    ) -> serde_json::Value {
+        if let (Some(from), Some(at)) = (self.from, at) {
+            statistics["restarted"] = json!({"from": from.display().to_string(), "at": at});
+        }
+        statistics["wall_time_s"] = json!(self.start.elapsed().as_secs_f64());
+        statistics
+    }
+
+    /// A case on a built-in inflow model: trimmed on its disk-point grid (or put back as a
+    /// checkpoint left it), then marched in time if the case asks.
+    fn standalone(&self, model: Model, inflow: InflowModel) -> Result<RunSummary> {
+        let flow = self.flow;
+        let grid = DiskGrid {
+            radial: flow.rings,
+            azimuthal: flow.points_per_ring,
+        };
+        let mut run = Standalone::new(model, inflow, flow.freestream, grid)?;
+        let case = CaseIdentity {
+            model: model_name(flow.model).into(),
+            freestream: flow.freestream,
+            grid_dims: None,
+            time_step_s: flow.time.as_ref().map(|t| t.dt),
+        };
+        let (mut march, updates, resumed) = match self.restart_point(&case)? {
+            None => {
+                let updates = run.run(flow.trim_updates)?;
+                (TimeMarch::start(&run), updates, None)
+            }
+            Some(checkpoint) => resume_march(&mut run, checkpoint)?,
+        };
+        let mut status = RunStatus::Complete;
+        if let Some(time) = &flow.time {
+            while !march.done(time) {
+                march.step(&mut run, time)?;
+                if self.report.interrupted() {
+                    status = RunStatus::Interrupted;
+                    break;
+                }
+                if self.checkpoint_due(march.step) && !march.done(time) {
+                    let sets = self.report.without_plots();
+                    self.standalone_set(
+                        &run,
+                        &march,
+                        (&case, updates, resumed),
+                        &sets,
+                        RunStatus::Checkpoint,
+                    )?;
+                }
+            }
+        }
+        self.standalone_set(&run, &march, (&case, updates, resumed), self.report, status)
+    }
+
+    /// Writes and commits the output set of a standalone run.
+    fn standalone_set(
+        &self,
+        run: &Standalone,
+        march: &TimeMarch,
+        (case, updates, resumed): (&CaseIdentity, usize, Option<usize>),
+        report: &Report,
+        status: RunStatus,
+    ) -> Result<RunSummary> {
+        let flow = self.flow;
+        let set = OutputSet::begin(self.dir)?;
+        let dir = set.staging();
+        let statistics = json!({
+            "model": model_name(flow.model),
+            "freestream": flow.freestream,
+            "rings": flow.rings,
+            "points_per_ring": flow.points_per_ring,
+            "inflow_iterations": run.inflow_iterations,
+            "trim_updates": updates,
+        });
+        let statistics = self.statistics(statistics, resumed);
+        let inflow: Vec<Option<InflowState>> = (0..run.model().rotor_count())
+            .map(|i| run.inflow_state(i).cloned())
+            .collect();
+        let mut summary = summarize(run.model(), inflow, statistics);
+        summary.status = status;
+        let mut files = Files::new();
+        outputs::write_rotors(
+            run.model(),
+            dir,
+            1.0 / flow.rings as Real,
+            report,
+            &mut files,
+        )?;
+        if flow.time.is_some() {
+            march.write(run, dir, report, &mut files)?;
+            let progress = Progress::Time {
+                step: march.step,
+                events_applied: march.events_applied,
+                trim_updates: updates,
+                rows: march.rows.clone(),
+            };
+            let checkpoint = Checkpoint::of_time(case.clone(), &run.save_state(), progress);
+            files.extend(checkpoint.write(dir)?);
+            if status == RunStatus::Interrupted {
+                summary
+                    .notices
+                    .push(self.interrupted_notice(march.step, "time steps"));
+            }
+        }
+        commit_set(&mut summary, set, &files)?;
+        Ok(summary)
+    }
+
+    /// A case on the built-in flow solver: iterated to convergence (or its iteration limit,
+    /// with a notice) from the start or a checkpoint, with the progress shown by the report.
+    fn cfd(&self, model: Model) -> Result<RunSummary> {
+        let flow = self.flow;
+        let mut coupled = Coupled::new(model, flow)?;
+        let case = CaseIdentity {
+            model: "cfd".into(),
+            freestream: flow.freestream,
+            grid_dims: Some(coupled.solver().grid.dims()),
+            time_step_s: None,
+        };
+        let resumed = match self.restart_point(&case)? {
+            None => None,
+            Some(checkpoint) => Some(resume_flow(&mut coupled, checkpoint)?),
+        };
+        let report = self.report;
+        report.start(flow.max_iterations as u64);
+        let mut status = RunStatus::Complete;
+        while !coupled.done() {
+            let r = coupled.iterate()?;
+            report.update(r.iteration as u64, || progress_line(r));
+            if report.interrupted() {
+                status = RunStatus::Interrupted;
+                break;
+            }
+            let done = coupled.history().len();
+            if self.checkpoint_due(done) && !coupled.done() {
+                let checkpoint = Checkpoint::of_flow(case.clone(), &coupled);
+                let on_the_way = Outcome {
+                    iterations: done,
+                    converged: false,
+                };
+                let sets = report.without_plots();
+                self.flow_set(
+                    &coupled,
+                    (on_the_way, checkpoint, resumed),
+                    &sets,
+                    RunStatus::Checkpoint,
+                )?;
+            }
+        }
+        report.finish();
+        // The checkpoint before the final evaluation: a restart goes on where the loop stopped.
+        let checkpoint = Checkpoint::of_flow(case, &coupled);
+        let outcome = coupled.finish()?;
+        self.flow_set(&coupled, (outcome, checkpoint, resumed), report, status)
+    }
+
+    /// Writes and commits the output set of a run on the built-in solver.
+    fn flow_set(
+        &self,
+        coupled: &Coupled,
+        (outcome, checkpoint, resumed): (Outcome, Checkpoint, Option<usize>),
+        report: &Report,
+        status: RunStatus,
+    ) -> Result<RunSummary> {
+        let flow = self.flow;
+        let set = OutputSet::begin(self.dir)?;
+        let dir = set.staging();
+        let solver = coupled.solver();
+        let grid = &solver.grid;
+        let statistics = json!({
+            "model": "cfd",
+            "freestream": solver.freestream(),
+            "grid_cells": grid.cell_count(),
+            "grid_dims": grid.dims(),
+            "cells_per_radius": flow.grid.cells_per_radius,
+            "iterations": outcome.iterations,
+            "converged": outcome.converged,
+            "tolerance": flow.tolerance,
+            "final_load_change": coupled.history().last().map(|r| r.load_change),
+            "pressure_iterations": coupled.history().iter().map(|r| r.residual.pressure_iterations).sum::<usize>(),
+            "viscosity": solver.viscosity(),
+        });
+        let statistics = self.statistics(statistics, resumed);
+        let rotors = coupled.model().rotor_count();
+        let mut summary = summarize(coupled.model(), vec![None; rotors], statistics);
+        summary.status = status;
+        let marker = 1.0 / flow.grid.cells_per_radius;
+        let mut files = Files::new();
+        outputs::write_rotors(coupled.model(), dir, marker, report, &mut files)?;
+        outputs::write_flow(coupled, dir, report, &mut files)?;
+        files.extend(checkpoint.write(dir)?);
+        match status {
+            RunStatus::Interrupted => summary
+                .notices
+                .push(self.interrupted_notice(outcome.iterations, "iterations")),
+            _ if !outcome.converged => {
+                summary
+                    .notices
+                    .push(unconverged(coupled, flow, outcome.iterations))
+            }
+            _ => {}
+        }
+        commit_set(&mut summary, set, &files)?;
+        Ok(summary)
+    }
+
+    /// The notice of a run stopped after `done` `what`.
+    fn interrupted_notice(&self, done: usize, what: &str) -> String {
+        format!(
+            "interrupted after {done} {what}: the outputs so far are in {}; go on with `vbm run CASE --restart {}`",
+            self.dir.display(),
+            self.dir.display()
+        )
+    }
 }
 
-/// Lists `files` in `summary`, after those it lists.
-fn list(summary: &mut RunSummary, files: &Files) {
-    let names = files.iter().map(|f| f.display().to_string());
-    summary.files.extend(names);
+/// The progress line of an iteration of the built-in solver.
+fn progress_line(r: &ConvergenceRecord) -> String {
+    let ct: Vec<String> = r.ct.iter().map(|c| format!("{c:.5}")).collect();
+    format!(
+        "momentum {:.2e} continuity {:.2e} load change {:.1e} CT {}",
+        r.residual.momentum,
+        r.residual.continuity,
+        r.load_change,
+        ct.join(" ")
+    )
 }
 
-/// Writes `summary.json` and hands the summary back.
-fn finish(mut summary: RunSummary, dir: &Path) -> Result<RunSummary> {
-    write_summary(&mut summary, dir)?;
-    Ok(summary)
+/// A standalone run put back as `checkpoint` left it: the march, the trim updates made before
+/// it, and the step it went on from.
+fn resume_march(
+    run: &mut Standalone,
+    checkpoint: Checkpoint,
+) -> Result<(TimeMarch, usize, Option<usize>)> {
+    let Progress::Time {
+        step,
+        events_applied,
+        trim_updates,
+        rows,
+    } = checkpoint.progress
+    else {
+        return Err(Error::Case(
+            "the checkpoint is of a run on the built-in solver, not of a time history".into(),
+        ));
+    };
+    run.restore_state(&checkpoint.state.to_string())?;
+    let march = TimeMarch {
+        rows,
+        step,
+        events_applied,
+    };
+    Ok((march, trim_updates, Some(step)))
+}
+
+/// The built-in solver's run put back as `checkpoint` left it; the iterations it had made.
+fn resume_flow(coupled: &mut Coupled, checkpoint: Checkpoint) -> Result<usize> {
+    let (Progress::Flow { history, quiet_run }, Some(fields)) =
+        (checkpoint.progress, checkpoint.fields)
+    else {
+        return Err(Error::Case(
+            "the checkpoint is of a time history, not of a run on the built-in solver".into(),
+        ));
+    };
+    let history: Vec<ConvergenceRecord> = history.iter().map(SavedRecord::record).collect();
+    let done = history.len();
+    coupled.restore(&checkpoint.state.to_string(), fields, (history, quiet_run))?;
+    Ok(done)
 }
 
 /// The name of a flow model, as in the case file.
@@ -121,61 +383,6 @@ pub(crate) fn model_name(model: FlowModel) -> &'static str {
         FlowModel::Bemt => "bemt",
         FlowModel::PittPeters => "pitt-peters",
     }
-}
-
-/// A case on the built-in flow solver: iterated to convergence (or its iteration limit, with a
-/// notice) with the progress shown by `report`.
-fn run_cfd(
-    model: Model,
-    flow: &FlowConfig,
-    dir: &Path,
-    report: &Report,
-    start: Instant,
-) -> Result<RunSummary> {
-    let mut coupled = Coupled::new(model, flow)?;
-    report.start(flow.max_iterations as u64);
-    let outcome = coupled.run(|r: &ConvergenceRecord| {
-        report.update(r.iteration as u64, || {
-            let ct: Vec<String> = r.ct.iter().map(|c| format!("{c:.5}")).collect();
-            format!(
-                "momentum {:.2e} continuity {:.2e} load change {:.1e} CT {}",
-                r.residual.momentum,
-                r.residual.continuity,
-                r.load_change,
-                ct.join(" ")
-            )
-        });
-    });
-    report.finish();
-    let outcome = outcome?;
-    let solver = coupled.solver();
-    let grid = &solver.grid;
-    let statistics = json!({
-        "model": "cfd",
-        "freestream": solver.freestream(),
-        "grid_cells": grid.cell_count(),
-        "grid_dims": grid.dims(),
-        "cells_per_radius": flow.grid.cells_per_radius,
-        "iterations": outcome.iterations,
-        "converged": outcome.converged,
-        "tolerance": flow.tolerance,
-        "final_load_change": coupled.history().last().map(|r| r.load_change),
-        "pressure_iterations": coupled.history().iter().map(|r| r.residual.pressure_iterations).sum::<usize>(),
-        "viscosity": solver.viscosity(),
-        "wall_time_s": start.elapsed().as_secs_f64(),
-    });
-    let rotors = coupled.model().rotor_count();
-    let mut summary = summarize(coupled.model(), vec![None; rotors], statistics);
-    let marker = 1.0 / flow.grid.cells_per_radius;
-    let mut files = Files::new();
-    outputs::write_rotors(coupled.model(), dir, marker, report, &mut files)?;
-    outputs::write_flow(&coupled, dir, report, &mut files)?;
-    list(&mut summary, &files);
-    if !outcome.converged {
-        let notice = unconverged(&coupled, flow, outcome.iterations);
-        summary.notices.push(notice);
-    }
-    finish(summary, dir)
 }
 
 /// The notice of a flow that did not converge within its iterations: which criterion failed.

@@ -1,7 +1,7 @@
 //! `summary.json`: per rotor its loads, coefficients, angles, trim outcome, clamping and
 //! inflow state; the run's statistics and the files written.
 
-use std::path::Path;
+use std::path::PathBuf;
 
 use serde::Serialize;
 use vbm::airfoil::ClampCounts;
@@ -10,7 +10,8 @@ use vbm::physics::{FlapAngles, RotorLoads};
 use vbm::standalone::InflowState;
 use vbm::Model;
 
-use crate::error::{Error, Result};
+use crate::error::Result;
+use crate::output_set::OutputSet;
 
 /// One rotor's results.
 #[derive(Clone, Debug, Serialize)]
@@ -66,9 +67,23 @@ pub struct TrimSummary {
     pub residual: f64,
 }
 
+/// How far a run got when its outputs were written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunStatus {
+    /// It ran to its end (converged or at its iteration limit).
+    Complete,
+    /// It was asked to stop (SIGINT, SIGTERM) and wrote what it had; `--restart` goes on.
+    Interrupted,
+    /// It is still running: this set was written on the way (`output.checkpoint_every`).
+    Checkpoint,
+}
+
 /// What a run produced.
 #[derive(Clone, Debug, Serialize)]
 pub struct RunSummary {
+    /// How far the run got.
+    pub status: RunStatus,
     /// Per rotor.
     pub rotors: Vec<RotorSummary>,
     /// Run statistics: flow model, grid, iterations, convergence, wall time.
@@ -123,6 +138,7 @@ pub(crate) fn summarize(
         })
         .collect();
     RunSummary {
+        status: RunStatus::Complete,
         rotors,
         run: statistics,
         files: Vec::new(),
@@ -131,10 +147,19 @@ pub(crate) fn summarize(
     }
 }
 
-/// Writes `summary.json` into `dir`, first in the summary's list of files.
-pub(crate) fn write_summary(summary: &mut RunSummary, dir: &Path) -> Result<()> {
-    let path = dir.join("summary.json");
-    summary.files.insert(0, path.display().to_string());
+/// Lists `files` (written into `set`'s staging folder) in `summary` by where they will be,
+/// writes `summary.json` first in the list, and commits the set.
+pub(crate) fn commit_set(
+    summary: &mut RunSummary,
+    set: OutputSet,
+    files: &[PathBuf],
+) -> Result<()> {
+    let path = set.staging().join("summary.json");
+    summary.files = std::iter::once(&path)
+        .chain(files)
+        .map(|f| set.final_path(f).display().to_string())
+        .collect();
     let text = serde_json::to_string_pretty(summary).expect("serialisable");
-    std::fs::write(&path, text + "\n").map_err(|e| Error::io(&path, e))
+    vbm::util::files::write_text(&path, &(text + "\n"))?;
+    set.commit()
 }

@@ -9,7 +9,7 @@ use vbm::rotor::Pitch;
 use vbm::standalone::Standalone;
 
 use crate::case_file::{TimeConfig, TimeEvent};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::outputs::Files;
 use crate::report::{LineChart, Report, Series};
 
@@ -36,30 +36,71 @@ const HISTORY_COLUMNS: [&str; 19] = [
     "hub_thrust",
 ];
 
-/// Marches `run` from its steady state through `time`'s steps and events; writes
-/// `time_history.csv` (the start and every step), the plot of CT and λ0 of each rotor against
-/// t relative to the start and, with computed flapping, the plot of β0, β1c, β1s.
-pub(crate) fn run(
-    run: &mut Standalone,
-    time: &TimeConfig,
-    dir: &Path,
-    report: &Report,
-    files: &mut Files,
-) -> Result<()> {
-    let rows = march(run, time)?;
-    let names: Vec<String> = run
-        .model()
-        .rotors()
-        .iter()
-        .map(|r| r.name().to_string())
-        .collect();
-    let path = dir.join("time_history.csv");
-    write_csv(&path, &names, &rows)?;
-    files.push(path);
-    let flapping: Vec<usize> = (0..names.len())
-        .filter(|&i| run.model().rotors()[i].flap_settings().is_computed())
-        .collect();
-    plot(&rows, &names, &flapping, dir, report, files)
+/// A time history in progress: its rows so far (the start, then one per step), the steps
+/// taken and the events applied.
+pub(crate) struct TimeMarch {
+    pub rows: Vec<Vec<Real>>,
+    pub step: usize,
+    pub events_applied: usize,
+}
+
+impl TimeMarch {
+    /// A march from `run`'s steady state.
+    pub fn start(run: &Standalone) -> Self {
+        TimeMarch {
+            rows: vec![row(run)],
+            step: 0,
+            events_applied: 0,
+        }
+    }
+
+    /// True once every step of `time` is taken.
+    pub fn done(&self, time: &TimeConfig) -> bool {
+        self.step >= time.steps
+    }
+
+    /// The next step of `time`, the events due at its start applied first.
+    pub fn step(&mut self, run: &mut Standalone, time: &TimeConfig) -> Result<()> {
+        let mut events: Vec<&TimeEvent> = time.events.iter().collect();
+        events.sort_by(|a, b| a.t.total_cmp(&b.t));
+        let start = self.step as Real * time.dt;
+        while let Some(event) = events
+            .get(self.events_applied)
+            .filter(|e| e.t <= start + 1e-9 * time.dt)
+        {
+            apply(run, event)?;
+            self.events_applied += 1;
+        }
+        run.advance(time.dt)?;
+        self.rows.push(row(run));
+        self.step += 1;
+        Ok(())
+    }
+
+    /// Writes `time_history.csv` (the start and every step so far), the plot of CT and λ0 of
+    /// each rotor against t relative to the start and, with computed flapping, the plot of
+    /// β0, β1c, β1s.
+    pub fn write(
+        &self,
+        run: &Standalone,
+        dir: &Path,
+        report: &Report,
+        files: &mut Files,
+    ) -> Result<()> {
+        let names: Vec<String> = run
+            .model()
+            .rotors()
+            .iter()
+            .map(|r| r.name().to_string())
+            .collect();
+        let path = dir.join("time_history.csv");
+        write_csv(&path, &names, &self.rows)?;
+        files.push(path);
+        let flapping: Vec<usize> = (0..names.len())
+            .filter(|&i| run.model().rotors()[i].flap_settings().is_computed())
+            .collect();
+        plot(&self.rows, &names, &flapping, dir, report, files)
+    }
 }
 
 /// One row of the history: t, then per rotor the [`HISTORY_COLUMNS`].
@@ -92,23 +133,6 @@ fn row(run: &Standalone) -> Vec<Real> {
         ]);
     }
     values
-}
-
-/// The rows of the march: the start, then every step, each step's events applied first.
-fn march(run: &mut Standalone, time: &TimeConfig) -> Result<Vec<Vec<Real>>> {
-    let mut events: Vec<&TimeEvent> = time.events.iter().collect();
-    events.sort_by(|a, b| a.t.total_cmp(&b.t));
-    let mut pending = events.into_iter().peekable();
-    let mut rows = vec![row(run)];
-    for step in 0..time.steps {
-        let start = step as Real * time.dt;
-        while let Some(event) = pending.next_if(|e| e.t <= start + 1e-9 * time.dt) {
-            apply(run, event)?;
-        }
-        run.advance(time.dt)?;
-        rows.push(row(run));
-    }
-    Ok(rows)
 }
 
 /// An event's collective and body rates, on every rotor.
@@ -145,7 +169,7 @@ fn write_csv(path: &Path, names: &[String], rows: &[Vec<Real>]) -> Result<()> {
         text.push_str(&line.join(","));
     }
     text.push('\n');
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    vbm::util::files::write_text(path, &text).map_err(Into::into)
 }
 
 /// The plots of the history: CT and λ0 of each rotor relative to the start, and the flapping

@@ -29,6 +29,7 @@ use vbm::airfoil::{summarize, Airfoil, Provenance};
 use vbm::ErrorKind;
 use vbm_case::Report;
 use vbm_cli::png::Png;
+use vbm_cli::stop::Stop;
 use vbm_cli::terminal::Terminal;
 
 /// Why a command failed: its kind, from which the exit code comes (10 + the C status, the
@@ -74,6 +75,7 @@ fn report<'a>(terminal: &'a Terminal, quiet: bool) -> Report<'a> {
     Report {
         plotter: Some(&Png),
         progress: (!quiet).then_some(terminal as &dyn vbm_case::Progress),
+        interrupt: None,
     }
 }
 
@@ -102,6 +104,11 @@ enum Command {
         /// Richardson-extrapolated loads and the grid-convergence index (grid_study.json, .png).
         #[arg(long, value_delimiter = ',', value_name = "CELLS_PER_RADIUS")]
         grid_study: Option<Vec<f64>>,
+        /// Go on from the checkpoint of an earlier run's output folder (written at its end, on
+        /// Ctrl-C or SIGTERM, and every output.checkpoint_every): the results equal those of a
+        /// run never stopped. The folder may be the output folder itself.
+        #[arg(long, value_name = "DIR", conflicts_with = "grid_study")]
+        restart: Option<PathBuf>,
     },
     /// Checks a configuration and its airfoil tables and prints what vbm will do.
     Check {
@@ -219,12 +226,14 @@ fn main() -> ExitCode {
             output,
             quiet,
             grid_study: None,
-        } => run_case(&case, output.as_deref(), quiet),
+            restart,
+        } => return run_case(&case, output.as_deref(), quiet, restart.as_deref()),
         Command::Run {
             case,
             output,
             quiet,
             grid_study: Some(cells),
+            restart: _,
         } => grid_study(&case, output.as_deref(), &cells, quiet),
         Command::Check { config } => check(&config),
         Command::ConfigReference => {
@@ -237,6 +246,11 @@ fn main() -> ExitCode {
         Command::Airfoil(AirfoilCommand::Convert(args)) => convert(&args),
         Command::Airfoil(AirfoilCommand::Build(args)) => build(&args),
     };
+    exit(result)
+}
+
+/// The exit code of a command's outcome, with its error printed.
+fn exit(result: Outcome) -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure { kind, message }) => {
@@ -246,9 +260,42 @@ fn main() -> ExitCode {
     }
 }
 
-fn run_case(case: &Path, output: Option<&Path>, quiet: bool) -> Outcome {
+/// `vbm run`: stopped cleanly by SIGINT or SIGTERM, with exit code 128 + the signal.
+fn run_case(case: &Path, output: Option<&Path>, quiet: bool, restart: Option<&Path>) -> ExitCode {
+    let stop = match Stop::install() {
+        Ok(stop) => stop,
+        Err(e) => {
+            return exit(Err(Failure {
+                kind: ErrorKind::System,
+                message: format!("cannot install the signal handlers: {e}"),
+            }))
+        }
+    };
+    let result = run_stoppable(case, output, quiet, restart, &stop);
+    match (result, stop.exit_code()) {
+        (Ok(()), Some(code)) => ExitCode::from(code),
+        (result, _) => exit(result),
+    }
+}
+
+fn run_stoppable(
+    case: &Path,
+    output: Option<&Path>,
+    quiet: bool,
+    restart: Option<&Path>,
+    stop: &Stop,
+) -> Outcome {
     let terminal = Terminal::default();
-    let summary = vbm_case::run(case, output, &report(&terminal, quiet))?;
+    let report = Report {
+        interrupt: Some(stop),
+        ..report(&terminal, quiet)
+    };
+    let parsed = vbm_case::Case::from_file(case)?;
+    let dir = vbm_case::output_dir(&parsed, output);
+    let summary = match restart {
+        None => vbm_case::run_case(&parsed, &dir, &report)?,
+        Some(from) => vbm_case::restart_case(&parsed, &dir, &report, from)?,
+    };
     for notice in &summary.notices {
         eprintln!("{notice}");
     }

@@ -8,59 +8,8 @@ use std::process::Command;
 
 use serde_json::Value;
 
-fn vbm() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vbm"));
-    c.current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
-    c
-}
-
-fn scratch(name: &str) -> std::path::PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// A copy of example `name` in `dir` with absolute airfoil paths and, on the flow solver, a
-/// coarse grid and few iterations (`vbm run` must still write every output).
-fn reduced_case(name: &str, dir: &Path) -> (std::path::PathBuf, Value) {
-    let root = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
-    let mut case: Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("examples").join(name)).unwrap())
-            .unwrap();
-    for rotor in case["rotors"].as_array_mut().unwrap() {
-        if let Some(airfoils) = rotor["airfoils"].as_object_mut() {
-            for path in airfoils.values_mut() {
-                let absolute = root.join("examples").join(path.as_str().unwrap());
-                *path = Value::from(absolute.to_string_lossy().into_owned());
-            }
-        }
-    }
-    if case["flow"]["model"] == "cfd" {
-        case["flow"]["grid"]["cells_per_radius"] = Value::from(3.0);
-        case["flow"]["max_iterations"] = Value::from(30);
-    }
-    let path = dir.join(name);
-    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
-    (path, case)
-}
-
-/// Runs `vbm run --quiet path -o out` and asserts that it succeeds.
-fn run_quiet(path: &Path, out: &Path) {
-    let output = vbm()
-        .args(["run", "--quiet"])
-        .arg(path)
-        .arg("-o")
-        .arg(out)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}: {}",
-        path.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-}
+mod common;
+use common::{reduced_case, run_quiet, scratch, vbm};
 
 fn assert_png(path: &Path) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));

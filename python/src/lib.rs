@@ -613,6 +613,7 @@ fn run_case(
         let report = vbm_case::Report {
             plotter: None,
             progress: progress.then_some(&Stderr as &dyn vbm_case::Progress),
+            interrupt: None,
         };
         let summary = vbm_case::run_case(&case, &dir, &report)?;
         let json =

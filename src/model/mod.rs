@@ -12,7 +12,7 @@ mod evaluation;
 pub mod output;
 mod reduction;
 mod runtime;
-mod state;
+pub(crate) mod state;
 
 use std::path::Path;
 

@@ -1,12 +1,14 @@
 //! Output files written from the records of the last evaluation (no physics recomputed here):
 //! disk loading and trim history as CSV, one row per disk cell or trim update, with the rotor's
-//! name in the first column. (The built-in solver's convergence history is the program's.)
+//! name in the first column, each file written whole or not at all. (The built-in solver's
+//! convergence history is the program's.)
 
 use std::path::Path;
 
 use crate::physics::record::{DiskRecord, RecordColumn, DISK_RECORD_COLUMNS};
 use crate::physics::trim::TrimRecord;
-use crate::util::error::{Error, Result};
+use crate::util::error::Result;
+use crate::util::files::write_atomically;
 
 /// Header of the trim-history CSV.
 pub const TRIM_HISTORY_HEADER: [&str; 14] = [
@@ -89,15 +91,14 @@ pub fn write_trim_history_csv<'a>(
     )
 }
 
+/// Writes a CSV file whole or not at all ([`write_atomically`]).
 fn write_csv(path: &Path, header: &[&str], rows: impl Iterator<Item = Vec<String>>) -> Result<()> {
-    let io = |e: csv::Error| Error::Io {
-        path: path.to_path_buf(),
-        source: std::io::Error::other(e.to_string()),
-    };
-    let mut w = csv::Writer::from_path(path).map_err(io)?;
-    w.write_record(header).map_err(io)?;
-    for row in rows {
-        w.write_record(&row).map_err(io)?;
-    }
-    w.flush().map_err(|e| Error::io(path, e))
+    write_atomically(path, |w| {
+        let mut csv = csv::Writer::from_writer(w);
+        csv.write_record(header)?;
+        for row in rows {
+            csv.write_record(&row)?;
+        }
+        csv.flush()
+    })
 }

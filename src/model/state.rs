@@ -90,9 +90,10 @@ struct SavedPose {
     normal: [Real; 3],
 }
 
+/// A trim controller's saved state (also the standalone runner's controllers).
 #[derive(Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-struct SavedTrim {
+pub(crate) struct SavedTrim {
     settings: TrimSettings,
     updates: u64,
     calls: u64,
@@ -219,7 +220,7 @@ impl SavedPose {
 }
 
 impl SavedTrim {
-    fn of(trim: &Trim) -> Self {
+    pub(crate) fn of(trim: &Trim) -> Self {
         let history = trim.history.iter().map(|r| {
             let values = [
                 r.collective_deg,
@@ -244,7 +245,7 @@ impl SavedTrim {
         }
     }
 
-    fn trim(&self) -> Trim {
+    pub(crate) fn trim(&self) -> Trim {
         let history = self.history.iter().map(|(iteration, v, status)| {
             let v = v.map(|n| n.0);
             TrimRecord {
@@ -364,15 +365,23 @@ impl Model {
     /// The run-time state of every rotor and the clock as versioned JSON (see the module
     /// documentation; `docs/integration/restart.md`).
     pub fn save_state(&self) -> String {
-        let saved = SavedModel {
+        serde_json::to_string(&self.saved()).expect("a saved state serialises")
+    }
+
+    /// [`Model::save_state`] as a JSON value, to nest in a larger state.
+    pub(crate) fn save_state_value(&self) -> serde_json::Value {
+        serde_json::to_value(self.saved()).expect("a saved state serialises")
+    }
+
+    fn saved(&self) -> SavedModel {
+        SavedModel {
             format: STATE_FORMAT.into(),
             version: STATE_VERSION,
             clock: self.clock.map(|c| [c.time, c.pending]),
             rotors: (0..self.rotors.len())
                 .map(|i| SavedRotor::of(&self.rotors[i], &self.disks[i], &self.runtimes[i]))
                 .collect(),
-        };
-        serde_json::to_string(&saved).expect("a saved state serialises")
+        }
     }
 
     /// Puts back a state from [`Model::save_state`] of a model of the same configuration:
@@ -381,13 +390,23 @@ impl Model {
     /// if its version is newer, or if its rotors are not this model's (the first difference
     /// is named).
     pub fn restore_state(&mut self, text: &str) -> Result<()> {
-        let bad =
-            |why: String| Error::input(format!("the saved state {why}")).in_call("restore_state");
-        let saved: SavedModel = serde_json::from_str(text).map_err(|e| {
-            bad(format!(
+        let saved = serde_json::from_str(text).map_err(|e| {
+            refused(format!(
                 "is not valid: {e} (a state is the text save_state wrote)"
             ))
         })?;
+        self.restore_saved(saved)
+    }
+
+    /// [`Model::restore_state`] from a JSON value.
+    pub(crate) fn restore_state_value(&mut self, value: serde_json::Value) -> Result<()> {
+        let saved =
+            serde_json::from_value(value).map_err(|e| refused(format!("is not valid: {e}")))?;
+        self.restore_saved(saved)
+    }
+
+    fn restore_saved(&mut self, saved: SavedModel) -> Result<()> {
+        let bad = refused;
         if saved.format != STATE_FORMAT {
             return Err(bad(format!(
                 "has format \"{}\", not \"{STATE_FORMAT}\"",
@@ -450,4 +469,9 @@ impl Model {
         self.clock = clock;
         Ok(())
     }
+}
+
+/// The error of a state that cannot be restored, for `why`.
+fn refused(why: String) -> Error {
+    Error::input(format!("the saved state {why}")).in_call("restore_state")
 }

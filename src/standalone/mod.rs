@@ -20,6 +20,8 @@
 //! states, records and cell forces; it trims with its own controllers and sets the pitch with
 //! `Model::set_rotor_pitch`.
 
+mod state;
+
 use std::f64::consts::{PI, TAU};
 
 use serde::{Deserialize, Serialize};
@@ -88,7 +90,8 @@ pub struct DiskGrid {
 }
 
 /// The inflow state of one rotor.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct InflowState {
     /// Uniform (and Pitt–Peters mean) induced inflow ratio λ0.
     pub lambda0: Real,
@@ -763,7 +766,7 @@ fn momentum(climb: Real, v: Real) -> Real {
 }
 
 /// Which momentum branch a BEMT ring's solution is on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Branch {
     /// v ≥ 0: the normal working state (positive thrust).

@@ -352,18 +352,65 @@ impl Coupled {
 
     /// Iterates until the loads converge or the iteration cap; `progress` sees every record.
     pub fn run(&mut self, mut progress: impl FnMut(&ConvergenceRecord)) -> Result<Outcome> {
-        let mut converged = false;
-        while !converged && self.history.len() < self.max_iterations {
-            let record = self.iterate()?;
-            progress(record);
-            converged = self.quiet_run >= WINDOW && self.trims_converged();
+        while !self.done() {
+            progress(self.iterate()?);
         }
-        // The returned sources and loads belong to the final velocity field.
+        self.finish()
+    }
+
+    /// True once the loads have converged: every rotor's load change under the tolerance for
+    /// `WINDOW` iterations in a row, and every trimmed rotor's latest update within its own.
+    pub fn converged(&self) -> bool {
+        self.quiet_run >= WINDOW && self.trims_converged()
+    }
+
+    /// True once the loads have converged or the iterations reached their cap.
+    pub fn done(&self) -> bool {
+        self.converged() || self.history.len() >= self.max_iterations
+    }
+
+    /// Ends the run: the sources and loads evaluated once more, at the final velocity field
+    /// (converged or not as the iterations left it).
+    pub fn finish(&mut self) -> Result<Outcome> {
+        let converged = self.converged();
         self.compute_sources()?;
         Ok(Outcome {
             iterations: self.history.len(),
             converged,
         })
+    }
+
+    /// What a restart needs beyond the flow field: the convergence history and the count of
+    /// quiet iterations in a row.
+    pub fn progress(&self) -> (&[ConvergenceRecord], usize) {
+        (&self.history, self.quiet_run)
+    }
+
+    /// Puts back a saved run: the rotors' state ([`Model::save_state`]), the flow field
+    /// ([`FlowSolver::fields`]) and the progress ([`Coupled::progress`]). Nothing changes on
+    /// an error.
+    pub fn restore(
+        &mut self,
+        state: &str,
+        fields: [Vec<Real>; 5],
+        (history, quiet_run): (Vec<ConvergenceRecord>, usize),
+    ) -> Result<()> {
+        let rotors = self.model.rotor_count();
+        if let Some(r) = history.iter().find(|r| r.thrust.len() != rotors) {
+            return Err(Error::Case(format!(
+                "the saved iteration {} has {} rotors, this case {rotors}",
+                r.iteration,
+                r.thrust.len()
+            )));
+        }
+        let before = self.model.save_state();
+        self.model.restore_state(state)?;
+        if let Err(e) = self.solver.set_fields(fields) {
+            self.model.restore_state(&before)?;
+            return Err(e);
+        }
+        (self.history, self.quiet_run) = (history, quiet_run);
+        Ok(())
     }
 
     /// Whether every trimmed rotor's latest trim update met its tolerance.

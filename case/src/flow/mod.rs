@@ -5,6 +5,7 @@ pub mod coupled;
 pub mod grid;
 pub mod poisson;
 pub mod solver;
+pub mod sum;
 
 pub use coupled::{largest_tip_radius, solver_grid, ConvergenceRecord, Coupled, Outcome};
 pub use grid::{Axis, Grid};

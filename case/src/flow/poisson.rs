@@ -219,11 +219,8 @@ fn v_cycle(levels: &mut [Level], coarse_factor: &[Real]) {
 }
 
 fn dot(a: &[Real], b: &[Real]) -> Real {
-    a.par_iter()
-        .zip(b.par_iter())
-        .with_min_len(MIN_LEN)
-        .map(|(a, b)| a * b)
-        .sum()
+    debug_assert_eq!(a.len(), b.len());
+    super::sum::ordered_sum(a.len(), |i| a[i] * b[i])
 }
 
 fn norm(a: &[Real]) -> Real {

@@ -18,6 +18,7 @@ use rayon::prelude::*;
 
 use super::grid::{face_count, face_dims, face_index, face_position, Grid};
 use super::poisson::Poisson;
+use super::sum::ordered_sum;
 use crate::error::{Error, Result};
 use vbm::math::{Real, Vector3};
 
@@ -141,6 +142,31 @@ impl FlowSolver {
         self.freestream.into()
     }
 
+    /// The fields a restart needs, in order: the face velocities u, v, w [m/s], the kinematic
+    /// pressure [m²/s²] and the last pressure increment (the next solve's start). Everything
+    /// else the next step derives from them.
+    pub fn fields(&self) -> [&[Real]; 5] {
+        let [u, v, w] = &self.u;
+        [u, v, w, &self.p, &self.increment]
+    }
+
+    /// Puts back the fields of [`FlowSolver::fields`] (each the length of this grid's); an
+    /// error, changing nothing, if a length differs.
+    pub fn set_fields(&mut self, fields: [Vec<Real>; 5]) -> Result<()> {
+        let lengths = self.fields().map(<[Real]>::len);
+        if let Some(k) = (0..5).find(|&k| fields[k].len() != lengths[k]) {
+            return Err(Error::Case(format!(
+                "the saved flow field {k} has {} values, but this grid needs {}: restart on the grid of the run that saved it",
+                fields[k].len(),
+                lengths[k]
+            )));
+        }
+        let [u, v, w, p, increment] = fields;
+        self.u = [u, v, w];
+        (self.p, self.increment) = (p, increment);
+        Ok(())
+    }
+
     /// The speed scale of the time-step floor and the residuals [m/s].
     pub fn reference_speed(&self) -> Real {
         self.settings.reference_speed
@@ -245,12 +271,9 @@ impl FlowSolver {
         // Residuals and the update.
         let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.settings.reference_speed);
         for d in 0..3 {
-            let (sum, fastest) = self.u[d]
-                .par_iter()
-                .zip(self.predictor[d].par_iter())
-                .zip(self.dt[d].par_iter())
-                .map(|((a, b), dt)| (((a - b) / dt).powi(2), b.abs()))
-                .reduce(|| (0.0, 0.0), |x, y| (x.0 + y.0, x.1.max(y.1)));
+            let (u, next, dt) = (&self.u[d], &self.predictor[d], &self.dt[d]);
+            let sum = ordered_sum(u.len(), |f| ((u[f] - next[f]) / dt[f]).powi(2));
+            let fastest = next.par_iter().map(|b| b.abs()).reduce(|| 0.0, Real::max);
             squares += sum;
             faces += self.u[d].len();
             top_speed = top_speed.max(fastest);

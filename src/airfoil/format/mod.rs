@@ -152,5 +152,5 @@ pub fn save(
             ))
         }
     };
-    std::fs::write(path, text).map_err(|e| Error::io(path, e))
+    crate::util::files::write_text(path, &text)
 }

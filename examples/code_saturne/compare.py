@@ -70,6 +70,29 @@ if "mpi2" in history:
         print(f"{key:24}{a:22.12g}{b:22.12g}{rel:22.3e}{wobble(key):16.2e}")
         if rel > allowed:
             failures.append(f"serial and 2-rank {key} differ by {rel:.3e} (> {allowed:.2e})")
+restarted_csv = os.path.join(resu, "restarted", "rotor.csv")
+if os.path.exists(restarted_csv):
+    # The serial run made in two halves: the second goes on from the first's checkpoint (the
+    # flow, and vbm's state and relaxed force). It must end where the run made in one go ends,
+    # within that run's own wobble over its last 60 iterations (Code_Saturne's restart is not
+    # bitwise: it rebuilds some of its own state, e.g. its time-step history).
+    half = rows("half", "rotor.csv")
+    again = rows("restarted", "rotor.csv")
+    print(f"restart: first half to iteration {half[-1]['iteration']:.0f}, restarted from "
+          f"{again[0]['iteration']:.0f} to {again[-1]['iteration']:.0f}")
+    if int(again[0]["iteration"]) != int(half[-1]["iteration"]) + 1:
+        failures.append("the restarted run does not go on from the first half's last iteration")
+    if again[0]["trim_iterations"] < half[-1]["trim_iterations"]:
+        failures.append("the restarted run lost its trim: it counts fewer updates than the first half")
+    for key in keys:
+        a, b = serial[key], again[-1][key]
+        rel = abs(a - b) / max(abs(a), 1e-300)
+        tail = [r[key] for r in history["serial"][-60:]]
+        wobble = (max(tail) - min(tail)) / max(abs(tail[-1]), 1e-300)
+        allowed = max(1e-9, wobble)
+        print(f"  {key:22} one run {a:.12g}, restarted {b:.12g}: {rel:.3e} apart (wobble {wobble:.2e})")
+        if rel > allowed:
+            failures.append(f"the restarted run's {key} differs from the one run's by {rel:.3e} (> {allowed:.2e})")
 print(f"disk cells {serial['disk_cells']:.0f}, disk area {serial['disk_area']:.6f} m2, trim updates {serial['trim_iterations']:.0f}")
 if target is not None:
     trim_error = abs(serial["ct"] - target) / target

@@ -4,9 +4,10 @@ model classes (headless): steady, laminar (constant viscosity = the fluid's plus
 viscosity vbm's built-in solver uses for the same rotor), constant density, velocity inlet on
 "inlet" (the free stream), outlet on "outlet", symmetry on "sides", the mesh box.msh, and the
 hydrostatic-pressure setting (iphydr = 1), which makes the face interpolation balance the
-pressure gradient against the rotor force (VBM_CS_PLAIN=1: without it).
+pressure gradient against the rotor force (VBM_CS_PLAIN=1: without it). With RESTART, the run
+goes on from that checkpoint folder up to ITERATIONS in all.
 
-Usage: make_setup.py ROTOR.json ITERATIONS OUT.xml"""
+Usage: make_setup.py ROTOR.json ITERATIONS OUT.xml [RESTART]"""
 import json
 import math
 import os
@@ -24,6 +25,7 @@ from code_saturne.model.TimeStepModel import TimeStepModel
 from code_saturne.model.LocalizationModel import LocalizationModel, Zone
 from code_saturne.model.Boundary import Boundary
 from code_saturne.model.NumericalParamGlobalModel import NumericalParamGlobalModel
+from code_saturne.model.StartRestartModel import StartRestartModel
 
 config = json.load(open(sys.argv[1]))
 iterations = int(sys.argv[2])
@@ -62,5 +64,7 @@ if os.environ.get("VBM_CS_PLAIN") != "1":
     # forces, the explicit user source terms among them. Without it the rotor force of the
     # thin disk decouples the pressure (VBM_CS_PLAIN=1 shows it).
     NumericalParamGlobalModel(case).setHydrostaticPressure("on")
+if len(sys.argv) > 4:
+    StartRestartModel(case).setRestartPath(sys.argv[4])
 case.xmlSaveDocument()
 print(f"{sys.argv[3]}: steady laminar, mu = {viscosity:.6g} Pa s, inlet {freestream} m/s, {iterations} iterations")

@@ -13,6 +13,9 @@
 # here); VBM_CS_SERIAL_ONLY=1 skips the 2-rank run; VBM_CS_PLAIN=1 leaves Code_Saturne's
 # hydrostatic-pressure setting (iphydr) off and VBM_CS_IMPLICIT=1 splits the rotor force with
 # vbm's implicit coefficient (both the recipe's opposite: see SRC/cs_user_source_terms.c).
+# The serial run is also made in two halves, the second restarted from the first's checkpoint
+# (Code_Saturne's and vbm's state): it must end where the run made in one go ends
+# (VBM_CS_NO_RESTART=1 skips it).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -52,8 +55,8 @@ PY
 cp "$here/DATA/cs_user_scripts.py" "$case_dir/DATA/"
 cp "$here"/SRC/*.c "$case_dir/SRC/"
 
-run() { # run ID NPROCS
-  (cd "$case_dir/DATA" && code_saturne run --param setup.xml --id "$1" --nprocs "$2" > "$work/run_$1.log" 2>&1) || {
+run() { # run ID NPROCS [SETUP]
+  (cd "$case_dir/DATA" && code_saturne run --param "${3:-setup.xml}" --id "$1" --nprocs "$2" > "$work/run_$1.log" 2>&1) || {
     echo "Code_Saturne run $1 failed; see $work/run_$1.log and $case_dir/RESU/$1/"
     tail -30 "$work/run_$1.log"
     exit 1
@@ -65,6 +68,13 @@ run serial 1
 if [ "${VBM_CS_SERIAL_ONLY:-0}" != 1 ]; then
   echo "== Code_Saturne, 2 ranks"
   run mpi2 2
+fi
+if [ "${VBM_CS_NO_RESTART:-0}" != 1 ]; then
+  echo "== Code_Saturne, serial, stopped half-way and restarted from its checkpoint"
+  /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$((iterations / 2))" "$case_dir/DATA/setup_half.xml" > /dev/null
+  run half 1 setup_half.xml
+  /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$iterations" "$case_dir/DATA/setup_restart.xml" "$case_dir/RESU/half/checkpoint" > /dev/null
+  run restarted 1 setup_restart.xml
 fi
 if [ "${VBM_CS_NO_ROTOR:-0}" = 1 ]; then
   echo "== Code_Saturne, serial, without the rotor"

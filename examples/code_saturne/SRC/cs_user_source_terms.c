@@ -19,6 +19,13 @@
  *     st_exp += V (S - a n (n.u)),   st_imp += V a n n^T
  * (Code_Saturne solves rho V du/dt + ... = st_imp u + st_exp), which damps a stiff rotor (hover)
  * but hides the part a n (n.u) from the balance.
+ * Checkpoint and restart: whenever Code_Saturne writes its checkpoint (and at the last
+ * iteration), the vbm state (vbm_model_save_state: pitch, trim memory, flapping, inflow, time)
+ * goes with it into checkpoint/vbm_state.json, and each rank's relaxed force (this adapter's own
+ * state) into checkpoint/vbm_applied_<rank>.bin; a run restarted from that checkpoint reads
+ * both from restart/ and goes on as if never stopped (same partition).
+ * The MPI sum is the checked kind: a failing MPI_Allreduce stops the call on every rank with
+ * nothing changed, and the run with a message.
  * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration. At the
  * last iteration every rank writes the cells next to the rotor axis (centre within 0.75 of
  * its size of the axis) to axis.csv (axis_<rank>.csv on several ranks): the distance s from the
@@ -30,6 +37,7 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #if defined(HAVE_MPI)
 #include <mpi.h>
@@ -44,7 +52,9 @@
 #include "cs_halo.h"
 #include "cs_mesh.h"
 #include "cs_mesh_quantities.h"
+#include "cs_file.h"
 #include "cs_prototypes.h"
+#include "cs_restart.h"
 #include "cs_time_step.h"
 #include "cs_timer.h"
 
@@ -71,11 +81,14 @@ static void check(int status, const char *call)
 }
 
 #if defined(HAVE_MPI)
-static void mpi_sum(double *buf, size_t n, void *ctx)
+/* The sum across ranks; its MPI status goes back to vbm (0: done), which then refuses the call
+ * on every rank with nothing changed. Code_Saturne's communicator returns errors rather than
+ * aborting only if the host asks (MPI_ERRORS_RETURN); by default MPI aborts first. */
+static int mpi_sum(double *buf, size_t n, void *ctx)
 {
   (void)ctx;
-  if (cs_glob_n_ranks > 1)
-    MPI_Allreduce(MPI_IN_PLACE, buf, (int)n, MPI_DOUBLE, MPI_SUM, cs_glob_mpi_comm);
+  if (cs_glob_n_ranks < 2) return 0;
+  return MPI_Allreduce(MPI_IN_PLACE, buf, (int)n, MPI_DOUBLE, MPI_SUM, cs_glob_mpi_comm);
 }
 #endif
 
@@ -126,7 +139,7 @@ static void setup(void)
   const char *config = getenv("VBM_CONFIG");
   check(vbm_model_create_from_file(config ? config : "rotor.json", &model), "create");
 #if defined(HAVE_MPI)
-  check(vbm_model_set_allreduce(model, mpi_sum, NULL), "set_allreduce");
+  check(vbm_model_set_allreduce_checked(model, mpi_sum, NULL), "set_allreduce_checked");
 #endif
   /* This rank's cells, then its ghost cells (Code_Saturne keeps them last, with their centres,
    * volumes and velocities): vbm reads the ghosts for the velocity around its disk cells and never
@@ -197,6 +210,90 @@ static void write_axis(const double centre[3], const double nv[3])
   fclose(out);
 }
 
+/* The file `name` of this rank in `folder`, e.g. checkpoint/vbm_applied_0.bin. */
+static void applied_file(char *out, size_t cap, const char *folder)
+{
+  snprintf(out, cap, "%s/vbm_applied_%d.bin", folder, cs_glob_rank_id < 0 ? 0 : cs_glob_rank_id);
+}
+
+/* Writes `len` bytes to `path` whole or not at all: into path.tmp, then renamed over it. */
+static void write_whole(const char *path, const void *data, size_t len)
+{
+  char tmp[512];
+  snprintf(tmp, sizeof tmp, "%s.tmp", path);
+  FILE *f = fopen(tmp, "wb");
+  if (f == NULL || fwrite(data, 1, len, f) != len || fclose(f) != 0 || rename(tmp, path) != 0)
+    bft_error(__FILE__, __LINE__, 0, "vbm: cannot write %s\n", path);
+}
+
+/* The vbm state and this rank's relaxed force into checkpoint/, beside Code_Saturne's own. */
+static void save_checkpoint(void)
+{
+  size_t len = 0;
+  check(vbm_model_save_state(model, NULL, 0, &len), "save_state (size)");
+  char *state;
+  BFT_MALLOC(state, len, char);
+  check(vbm_model_save_state(model, state, len, &len), "save_state");
+  cs_file_mkdir_default("checkpoint");
+  if (cs_glob_rank_id <= 0) write_whole("checkpoint/vbm_state.json", state, len - 1);
+  BFT_FREE(state);
+  if (applied != NULL) {
+    char path[256];
+    applied_file(path, sizeof path, "checkpoint");
+    write_whole(path, applied, 3 * n_disk * sizeof(double));
+  }
+}
+
+/* Reads a whole file into a new NUL-terminated buffer (BFT_FREE it); its size in *len. */
+static char *read_whole(const char *path, size_t *len)
+{
+  FILE *f = fopen(path, "rb");
+  if (f == NULL) bft_error(__FILE__, __LINE__, 0, "vbm: restart: cannot open %s\n", path);
+  fseek(f, 0, SEEK_END);
+  *len = (size_t)ftell(f);
+  rewind(f);
+  char *data;
+  BFT_MALLOC(data, *len + 1, char);
+  if (fread(data, 1, *len, f) != *len)
+    bft_error(__FILE__, __LINE__, 0, "vbm: restart: cannot read %s\n", path);
+  fclose(f);
+  data[*len] = '\0';
+  return data;
+}
+
+/* On a restart: the vbm state as the checkpoint left it (1), or nothing to restore (0: a
+ * checkpoint of a run without the rotor; the rotor starts from its configuration). */
+static int restore_state(void)
+{
+  FILE *probe = fopen("restart/vbm_state.json", "rb");
+  if (probe == NULL) {
+    bft_printf("vbm: the restart has no vbm state: the rotor starts from its configuration\n");
+    return 0;
+  }
+  fclose(probe);
+  size_t len;
+  char *state = read_whole("restart/vbm_state.json", &len);
+  check(vbm_model_restore_state(model, state), "restore_state");
+  BFT_FREE(state);
+  bft_printf("vbm: restarted from restart/vbm_state.json\n");
+  return 1;
+}
+
+/* On a restart: this rank's relaxed force (n values) as the checkpoint left it. */
+static void restore_applied(double *force, size_t n)
+{
+  char path[256];
+  applied_file(path, sizeof path, "restart");
+  size_t len;
+  char *saved = read_whole(path, &len);
+  if (len != n * sizeof(double))
+    bft_error(__FILE__, __LINE__, 0,
+              "vbm: restart: %s holds %zu values, this rank has %zu: restart on the same "
+              "partition (number of ranks)\n", path, len / sizeof(double), n);
+  memcpy(force, saved, len);
+  BFT_FREE(saved);
+}
+
 void
 cs_user_source_terms(cs_domain_t  *domain,
                      int           f_id,
@@ -209,7 +306,12 @@ cs_user_source_terms(cs_domain_t  *domain,
   static int disabled = -1;
   if (disabled < 0) disabled = getenv("VBM_DISABLE") != NULL;
   if (disabled) return;
-  if (model == NULL) setup();
+  /* 1 once a restart has put the vbm state back: the relaxed force comes back too. */
+  static int restarted = 0;
+  if (model == NULL) {
+    setup();
+    restarted = cs_restart_present() && restore_state();
+  }
   const double start = cs_timer_wtime();
 
   const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;
@@ -236,6 +338,10 @@ cs_user_source_terms(cs_domain_t  *domain,
       const char *w = getenv("VBM_CS_RELAXATION");
       relaxation = w ? atof(w) : 0.5;
       BFT_MALLOC(applied, 3 * n_disk, double);
+      if (restarted) {
+        restore_applied(applied, 3 * n_disk);
+        first = 0;
+      }
     }
     for (size_t k = 0; k < 3 * n_disk; k++)
       applied[k] = first ? source[k] : applied[k] + relaxation * (source[k] - applied[k]);
@@ -261,6 +367,8 @@ cs_user_source_terms(cs_domain_t  *domain,
     }
   }
   vbm_seconds += cs_timer_wtime() - start;
+  const cs_time_step_t *ts = cs_glob_time_step;
+  if (cs_restart_checkpoint_required(ts) || ts->nt_cur == ts->nt_max) save_checkpoint();
   report();
   if (cs_glob_time_step->nt_cur == cs_glob_time_step->nt_max) write_axis(state.centre, nv);
 }

@@ -4,7 +4,6 @@
 
 use std::f64::consts::TAU;
 use std::path::Path;
-use std::process::Command;
 
 use serde_json::Value;
 

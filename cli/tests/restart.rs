@@ -216,7 +216,7 @@ fn assert_consistent(out: &Path) {
     }
     for entry in std::fs::read_dir(out).unwrap() {
         let name = entry.unwrap().file_name().to_string_lossy().into_owned();
-        let ours = name == "checkpoint" || listed.iter().any(|l| *l == name);
+        let ours = name == "checkpoint" || listed.contains(&name);
         assert!(ours, "{name} is in the folder but not in its summary");
     }
     let iterations = s["run"]["iterations"].as_u64().unwrap() as usize;

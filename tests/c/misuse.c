@@ -79,6 +79,10 @@ int main(int argc, char **argv) {
     expect(source[0] == 7 && source[5] == 7 ? VBM_OK : -1, VBM_OK, NULL, "source untouched after NaN");
     velocity[4] = 0.0;
     expect(vbm_model_compute_sources(m, 2, velocity, NULL, source, NULL), VBM_OK, NULL, "compute");
+    expect(vbm_model_write_disk_loading_csv(m, 0, "/dev/full"), VBM_ERR_IO, "/dev/full: No space left on device",
+           "disk loading to a full device");
+    expect(vbm_model_write_trim_history_csv(m, 0, "/no/such/folder/trim.csv"), VBM_ERR_IO, "/no/such/folder/trim.csv",
+           "trim history into a missing folder");
     /* Time and body rates: a bad step or rate is refused with its value named. */
     expect(vbm_model_advance(m, 0.0), VBM_ERR_INPUT, "positive number of seconds, got 0", "advance by 0");
     expect(vbm_model_advance(m, -0.5), VBM_ERR_INPUT, "got -0.5", "advance by a negative dt");

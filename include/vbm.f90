@@ -34,6 +34,8 @@ module vbm
      real(c_double) :: beta0_rate_deg_s, beta1c_rate_deg_s, beta1s_rate_deg_s
      integer(c_int64_t) :: trim_status
      real(c_double) :: flap_residual, aero_mx, aero_my, hub_thrust
+     ! Since 0.4 (run-time control):
+     real(c_double) :: rpm
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
@@ -48,7 +50,8 @@ module vbm
        vbm_model_rotor_cell_forces, vbm_record_column_name, vbm_record_column_unit, &
        vbm_model_set_rotor_acceleration, vbm_model_set_allreduce_checked, &
        vbm_model_save_state, vbm_model_restore_state, &
-       vbm_c_string, vbm_error_message, vbm_record_column, vbm_save_state, vbm_restore_state
+       vbm_model_set_rotor_pitch, vbm_model_set_rotor_speed, vbm_model_update_rotor, &
+       vbm_update_rotor, vbm_c_string, vbm_error_message, vbm_record_column, vbm_save_state, vbm_restore_state
 
   interface
      function vbm_model_create_from_file(json_path, out) bind(c, name="vbm_model_create_from_file") result(status)
@@ -118,6 +121,37 @@ module vbm
        real(c_double), dimension(3), intent(in) :: omega
        integer(c_int) :: status
      end function vbm_model_set_rotor_rates
+
+     ! Blade pitch: collective, cosine and sine cyclic [deg]; a trim goes on from it.
+     function vbm_model_set_rotor_pitch(m, rotor, deg) &
+          bind(c, name="vbm_model_set_rotor_pitch") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), dimension(3), intent(in) :: deg
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_pitch
+
+     ! Rotor speed [rev/min] (> 0); an rpm trim goes on from it.
+     function vbm_model_set_rotor_speed(m, rotor, rpm) &
+          bind(c, name="vbm_model_set_rotor_speed") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), value :: rpm
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_speed
+
+     ! Run-time keys of a rotor (rpm, pitch, flapping, advance_speed, trim) as NUL-terminated
+     ! JSON; checked and atomic. vbm_update_rotor takes a Fortran string.
+     function vbm_model_update_rotor(m, rotor, json) &
+          bind(c, name="vbm_model_update_rotor") result(status)
+       import :: c_ptr, c_size_t, c_char, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       character(kind=c_char), dimension(*), intent(in) :: json
+       integer(c_int) :: status
+     end function vbm_model_update_rotor
 
      ! Time moves on by dt [s] before the next compute_sources (flap equations in time).
      function vbm_model_advance(m, dt) bind(c, name="vbm_model_advance") result(status)
@@ -389,6 +423,16 @@ contains
     integer(c_int) :: status
     status = vbm_model_restore_state(m, state // c_null_char)
   end function vbm_restore_state
+
+  !> Changes rotor `rotor` (0-based) from the JSON `update` of its run-time keys
+  !> (vbm_model_update_rotor); returns the status.
+  function vbm_update_rotor(m, rotor, update) result(status)
+    type(c_ptr), intent(in) :: m
+    integer(c_size_t), intent(in) :: rotor
+    character(len=*), intent(in) :: update
+    integer(c_int) :: status
+    status = vbm_model_update_rotor(m, rotor, update // c_null_char)
+  end function vbm_update_rotor
 
   !> The message of the calling thread's last failure.
   function vbm_error_message() result(message)

@@ -181,6 +181,8 @@ typedef struct vbm_rotor_state {
   // The force along n the hub receives [N]: the thrust less the blades' inertial force of
   // coning in time, plus their apparent weight.
   double hub_thrust;
+  // Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
+  double rpm;
 } vbm_rotor_state;
 
 #ifdef __cplusplus
@@ -296,6 +298,38 @@ int vbm_model_set_rotor_rates(struct vbm_model *m, size_t rotor, const double *o
 // # Safety
 // `acceleration` must point to 3 doubles.
 int vbm_model_set_rotor_acceleration(struct vbm_model *m, size_t rotor, const double *acceleration);
+
+// Sets rotor `rotor`'s blade pitch: `deg` holds the collective θ0, the cosine and the sine
+// cyclic θ1c, θ1s [deg] (finite). The next `vbm_model_compute_sources` evaluates it there; a
+// trimming rotor's controller goes on from it. Since 0.4. Returns VBM_OK, VBM_ERR_NULL,
+// VBM_ERR_RANGE, VBM_ERR_INPUT (not finite: nothing changes).
+//
+// # Safety
+// `deg` must point to 3 doubles.
+int vbm_model_set_rotor_pitch(struct vbm_model *m, size_t rotor, const double *deg);
+
+// Sets rotor `rotor`'s speed `rpm` [rev/min] (finite, > 0): the next
+// `vbm_model_compute_sources` evaluates the blades there and the coefficients count on the
+// new tip speed; an rpm trim goes on from it. Since 0.4. Returns VBM_OK, VBM_ERR_NULL,
+// VBM_ERR_RANGE, VBM_ERR_INPUT (nothing changes).
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL).
+int vbm_model_set_rotor_speed(struct vbm_model *m, size_t rotor, double rpm);
+
+// Changes rotor `rotor` while the run goes on, from a NUL-terminated JSON object of the
+// run-time keys of its configuration section: `rpm`, `pitch`, prescribed `flapping`,
+// `advance_speed` and `trim` (mode, controls, targets, limits, step control; its `target`
+// replaced whole), e.g. `{"trim": {"target": {"ct": 0.007}}}` or
+// `{"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 120}}}`. Checked as
+// the configuration is (the message names the key and its line) and atomic: a refused
+// update changes nothing. JSON keeps this call stable as keys are added. Since 0.4. Returns
+// VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_CONFIG.
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL); `json` a NUL-terminated string
+// (or NULL).
+int vbm_model_update_rotor(struct vbm_model *m, size_t rotor, const char *json);
 
 // Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 // `vbm_model_compute_sources`, which integrates the flap equations of every hinged or

@@ -229,6 +229,14 @@ impl Model {
         self.run(py, |m| m.set_rotor_pitch(index, pitch))
     }
 
+    fn set_rotor_speed(&mut self, py: Python<'_>, index: usize, rpm: f64) -> PyResult<()> {
+        self.run(py, |m| m.set_rotor_speed(index, rpm))
+    }
+
+    fn update_rotor(&mut self, py: Python<'_>, index: usize, json: &str) -> PyResult<()> {
+        self.run(py, |m| m.update_rotor(index, json))
+    }
+
     fn set_rotor_flapping(
         &mut self,
         py: Python<'_>,
@@ -349,6 +357,7 @@ impl Model {
             "flapping_deg": s.flapping.to_array().map(deg),
             "flap_rates_deg_s": s.rates.flap.map(deg),
             "hub_rates": [s.rates.hub.x, s.rates.hub.y, s.rates.hub.z],
+            "rpm": s.speed * 60.0 / std::f64::consts::TAU,
             "clamp_counts": {
                 "lookups": s.clamp_counts.lookups,
                 "alpha": s.clamp_counts.alpha,

@@ -105,6 +105,8 @@ class RotorState:
     flap_rates_deg_s: Tuple[float, float, float]
     #: The hub's angular velocity [rad/s], global frame.
     hub_rates: Tuple[float, float, float]
+    #: Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
+    rpm: float = 0.0
     #: Airfoil lookups and how many were clamped in α, Mach, Re.
     clamp_counts: Dict[str, int] = field(default_factory=dict)
     trim_residual: float = 0.0
@@ -252,6 +254,16 @@ class Model:
     ) -> None:
         """Sets rotor `index`'s blade pitch [deg]; a trimming rotor goes on from it."""
         self._m.set_rotor_pitch(index, collective_deg, cyclic_cos_deg, cyclic_sin_deg)
+
+    def set_rotor_speed(self, index: int, rpm: float) -> None:
+        """Sets rotor `index`'s speed [rev/min] (> 0); an rpm trim goes on from it."""
+        self._m.set_rotor_speed(index, rpm)
+
+    def update_rotor(self, index: int, update: Union[str, Dict[str, Any]]) -> None:
+        """Changes rotor `index` from its run-time keys (rpm, pitch, flapping, advance_speed,
+        trim), as a dict or JSON text; checked as the configuration is, and atomic."""
+        text = update if isinstance(update, str) else json.dumps(update)
+        self._m.update_rotor(index, text)
 
     def set_rotor_flapping(
         self, index: int, coning_deg: float, cos_deg: float = 0.0, sin_deg: float = 0.0

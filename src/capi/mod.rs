@@ -18,6 +18,7 @@ use std::path::Path;
 use crate::model::output;
 use crate::model::Model;
 use crate::physics::{DiskRecord, RecordColumn, TrimStatus, DISK_RECORD_COLUMNS};
+use crate::rotor::Pitch;
 use crate::util::error::{Error, ErrorKind};
 
 /// Success.
@@ -148,6 +149,9 @@ pub struct vbm_rotor_state {
     /// The force along n the hub receives [N]: the thrust less the blades' inertial force of
     /// coning in time, plus their apparent weight.
     pub hub_thrust: f64,
+    // Since 0.4 (run-time control, docs/integration/run-time-control.md):
+    /// Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
+    pub rpm: f64,
 }
 
 /// `vbm_rotor_state.trim_status`: no update yet, or no trim.
@@ -596,6 +600,80 @@ pub unsafe extern "C" fn vbm_model_set_rotor_acceleration(
     })
 }
 
+/// Sets rotor `rotor`'s blade pitch: `deg` holds the collective θ0, the cosine and the sine
+/// cyclic θ1c, θ1s [deg] (finite). The next `vbm_model_compute_sources` evaluates it there; a
+/// trimming rotor's controller goes on from it. Since 0.4. Returns VBM_OK, VBM_ERR_NULL,
+/// VBM_ERR_RANGE, VBM_ERR_INPUT (not finite: nothing changes).
+///
+/// # Safety
+/// `deg` must point to 3 doubles.
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_pitch(
+    m: *mut vbm_model,
+    rotor: usize,
+    deg: *const f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_pitch", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        let d = slice(deg, 3, "deg")?;
+        let pitch = Pitch {
+            collective: d[0].to_radians(),
+            cyclic_cos: d[1].to_radians(),
+            cyclic_sin: d[2].to_radians(),
+        };
+        model.set_rotor_pitch(index, pitch)?;
+        Ok(())
+    })
+}
+
+/// Sets rotor `rotor`'s speed `rpm` [rev/min] (finite, > 0): the next
+/// `vbm_model_compute_sources` evaluates the blades there and the coefficients count on the
+/// new tip speed; an rpm trim goes on from it. Since 0.4. Returns VBM_OK, VBM_ERR_NULL,
+/// VBM_ERR_RANGE, VBM_ERR_INPUT (nothing changes).
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_speed(
+    m: *mut vbm_model,
+    rotor: usize,
+    rpm: f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_speed", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        model.set_rotor_speed(index, rpm)?;
+        Ok(())
+    })
+}
+
+/// Changes rotor `rotor` while the run goes on, from a NUL-terminated JSON object of the
+/// run-time keys of its configuration section: `rpm`, `pitch`, prescribed `flapping`,
+/// `advance_speed` and `trim` (mode, controls, targets, limits, step control; its `target`
+/// replaced whole), e.g. `{"trim": {"target": {"ct": 0.007}}}` or
+/// `{"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 120}}}`. Checked as
+/// the configuration is (the message names the key and its line) and atomic: a refused
+/// update changes nothing. JSON keeps this call stable as keys are added. Since 0.4. Returns
+/// VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_CONFIG.
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL); `json` a NUL-terminated string
+/// (or NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_update_rotor(
+    m: *mut vbm_model,
+    rotor: usize,
+    json: *const c_char,
+) -> c_int {
+    guard("vbm_model_update_rotor", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        model.update_rotor(index, string(json, "json")?)?;
+        Ok(())
+    })
+}
+
 /// Tells vbm that time moves on by `dt` [s] (finite, > 0) before the next
 /// `vbm_model_compute_sources`, which integrates the flap equations of every hinged or
 /// gimballed rotor over dt on the velocity it is given and returns the sources at the new
@@ -974,6 +1052,7 @@ unsafe fn write_rotor_state(
         aero_mx: l.aero_mx,
         aero_my: l.aero_my,
         hub_thrust: l.hub_thrust,
+        rpm: s.speed * 60.0 / std::f64::consts::TAU,
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

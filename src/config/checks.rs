@@ -3,7 +3,8 @@
 
 use super::problems::{JsonPath, Problems};
 use super::schema::{
-    BladeConfig, Config, DiskMode, Extrapolation, FlapModel, LoadingKind, RotorConfig,
+    BladeConfig, Config, DiskMode, Extrapolation, FlapModel, LoadingKind, RotorConfig, TrimConfig,
+    TrimControl, TrimMode,
 };
 
 /// Widest spreading kernel, in disk-cell sizes.
@@ -162,54 +163,7 @@ impl RotorConfig {
     }
 
     fn check_trim(&self, at: &JsonPath, p: &mut Problems) {
-        let trim = at.key("trim");
-        let t = &self.trim;
-        if t.update_frequency == 0 {
-            p.add(&trim.key("update_frequency"), "must be ≥ 1, got 0");
-        }
-        if !(t.relaxation > 0.0 && t.relaxation <= 1.0) {
-            p.add(
-                &trim.key("relaxation"),
-                format!("must lie in (0, 1], got {}", t.relaxation),
-            );
-        }
-        p.positive(&trim.key("perturbation_deg"), t.perturbation_deg);
-        p.positive(&trim.key("max_step_deg"), t.max_step_deg);
-        p.positive(&trim.key("cyclic_limit_deg"), t.cyclic_limit_deg);
-        p.positive(&trim.key("tolerance"), t.tolerance);
-        let [lo, hi] = t.collective_limits_deg;
-        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-            p.add(
-                &trim.key("collective_limits_deg"),
-                format!("must be [low, high] with low < high, got [{lo}, {hi}]"),
-            );
-        }
-        let target = trim.key("target");
-        p.finite(&target.key("ct"), t.target.ct);
-        let optional = [
-            ("cmx", t.target.cmx),
-            ("cmy", t.target.cmy),
-            ("beta_1c_deg", t.target.beta_1c_deg),
-            ("beta_1s_deg", t.target.beta_1s_deg),
-        ];
-        for (key, v) in optional {
-            if let Some(v) = v {
-                p.finite(&target.key(key), v);
-            }
-        }
-        let to_flapping = t.target.beta_1c_deg.is_some() || t.target.beta_1s_deg.is_some();
-        if to_flapping && (t.target.cmx.is_some() || t.target.cmy.is_some()) {
-            p.add(
-                &target,
-                "give either cmx/cmy or beta_1c_deg/beta_1s_deg as the second and third targets, not both",
-            );
-        }
-        if to_flapping && self.flapping.model == FlapModel::Prescribed {
-            p.add(
-                &target.key(if t.target.beta_1c_deg.is_some() { "beta_1c_deg" } else { "beta_1s_deg" }),
-                "trims to flapping, which needs a computed flapping model (\"flapping\": {\"model\": \"hinged\"} or \"gimbal\")",
-            );
-        }
+        self.trim.check(self.flapping.model, &at.key("trim"), p);
     }
 
     fn check_tip_loss(&self, at: &JsonPath, p: &mut Problems) {
@@ -495,6 +449,117 @@ impl RotorConfig {
                     );
                 }
             }
+        }
+    }
+}
+
+impl TrimConfig {
+    /// Records the problems of a trim section at `trim` for a rotor of flapping model `flap`
+    /// (also the checks of a run-time update of it).
+    pub(crate) fn check(&self, flap: FlapModel, trim: &JsonPath, p: &mut Problems) {
+        let t = self;
+        if t.update_frequency == 0 {
+            p.add(&trim.key("update_frequency"), "must be ≥ 1, got 0");
+        }
+        if !(t.relaxation > 0.0 && t.relaxation <= 1.0) {
+            p.add(
+                &trim.key("relaxation"),
+                format!("must lie in (0, 1], got {}", t.relaxation),
+            );
+        }
+        p.positive(&trim.key("perturbation_deg"), t.perturbation_deg);
+        p.positive(&trim.key("max_step_deg"), t.max_step_deg);
+        p.positive(&trim.key("cyclic_limit_deg"), t.cyclic_limit_deg);
+        p.positive(&trim.key("tolerance"), t.tolerance);
+        let [lo, hi] = t.collective_limits_deg;
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            p.add(
+                &trim.key("collective_limits_deg"),
+                format!("must be [low, high] with low < high, got [{lo}, {hi}]"),
+            );
+        }
+        if let Some([lo, hi]) = t.rpm_limits {
+            if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo < hi) {
+                p.add(
+                    &trim.key("rpm_limits"),
+                    format!("must be [low, high] rev/min with 0 < low < high, got [{lo}, {hi}]"),
+                );
+            }
+        }
+        self.check_controls(&trim.key("controls"), p);
+        let target = trim.key("target");
+        let optional = [
+            ("ct", t.target.ct),
+            ("thrust", t.target.thrust),
+            ("torque", t.target.torque),
+            ("power", t.target.power),
+            ("cmx", t.target.cmx),
+            ("cmy", t.target.cmy),
+            ("beta_1c_deg", t.target.beta_1c_deg),
+            ("beta_1s_deg", t.target.beta_1s_deg),
+        ];
+        for (key, v) in optional {
+            if let Some(v) = v {
+                p.finite(&target.key(key), v);
+            }
+        }
+        let first: Vec<&str> = optional[..4]
+            .iter()
+            .filter(|(_, v)| v.is_some())
+            .map(|(k, _)| *k)
+            .collect();
+        if first.len() > 1 {
+            p.add(
+                &target,
+                format!(
+                    "gives {} as the first target: give one of ct, thrust, torque or power",
+                    first.join(" and ")
+                ),
+            );
+        }
+        let speed = t.controls.contains(&TrimControl::Rpm);
+        if speed && t.mode != TrimMode::None && first.iter().all(|k| *k == "ct") {
+            p.add(
+                &target.key("ct"),
+                "an rpm trim needs a dimensional first target: CT = T/(ρπR²(ΩR)²) hardly depends on the rotor speed, so give \"thrust\" [N], \"torque\" [N·m] or \"power\" [W] instead",
+            );
+        }
+        let to_flapping = t.target.beta_1c_deg.is_some() || t.target.beta_1s_deg.is_some();
+        if to_flapping && (t.target.cmx.is_some() || t.target.cmy.is_some()) {
+            p.add(
+                &target,
+                "give either cmx/cmy or beta_1c_deg/beta_1s_deg as the second and third targets, not both",
+            );
+        }
+        if to_flapping && flap == FlapModel::Prescribed {
+            p.add(
+                &target.key(if t.target.beta_1c_deg.is_some() { "beta_1c_deg" } else { "beta_1s_deg" }),
+                "trims to flapping, which needs a computed flapping model (\"flapping\": {\"model\": \"hinged\"} or \"gimbal\")",
+            );
+        }
+    }
+
+    /// The controls must be one of the sets a trim can move, and hold the cyclic for "full".
+    fn check_controls(&self, at: &JsonPath, p: &mut Problems) {
+        let mut set = self.controls.clone();
+        set.sort();
+        set.dedup();
+        use TrimControl::{Collective, Cyclic, Rpm};
+        let allowed: [&[TrimControl]; 4] =
+            [&[Collective, Cyclic], &[Collective], &[Cyclic, Rpm], &[Rpm]];
+        if set.len() != self.controls.len() || !allowed.contains(&set.as_slice()) {
+            p.add(
+                at,
+                format!(
+                    "must be [\"collective\", \"cyclic\"], [\"collective\"], [\"rpm\"] or [\"rpm\", \"cyclic\"], got {:?}",
+                    self.controls
+                ),
+            );
+        } else if self.mode == TrimMode::Full && !set.contains(&Cyclic) {
+            p.add(
+                at,
+                "a \"full\" trim moves the cyclic too: add \"cyclic\" to the controls, or trim \"thrust\" only",
+            );
         }
     }
 }

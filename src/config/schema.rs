@@ -553,18 +553,38 @@ impl Default for TipLossConfig {
     }
 }
 
+/// What a trim controller may move.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrimControl {
+    /// The collective pitch θ0.
+    Collective,
+    /// The cyclic pitch θ1c, θ1s.
+    Cyclic,
+    /// The rotor speed Ω.
+    Rpm,
+}
+
 documented! {
 /// Trim (`docs/theory/trim.md`).
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimConfig {
-    /// "none", "thrust" (collective to the CT target) or "full" (collective and cyclic to CT,
-    /// CMx, CMy). Default "none".
+    /// "none", "thrust" (the collective, or the rotor speed, to the first target) or "full"
+    /// (that and the cyclic to CMx, CMy or the flapping targets). Default "none".
     #[serde(default)]
     pub mode: TrimMode,
-    /// Target coefficients. Default all 0.
+    /// What the trim moves: ["collective", "cyclic"], ["rpm"] (a fixed-pitch propeller or a
+    /// multirotor trimming its speed) or ["rpm", "cyclic"]; "full" needs "cyclic". Default
+    /// ["collective", "cyclic"].
+    #[serde(default = "default_trim_controls")]
+    pub controls: Vec<TrimControl>,
+    /// Targets. Default all 0.
     #[serde(default)]
     pub target: TrimTarget,
+    /// Rotor speed limits of an rpm trim [rev/min], 0 < low < high. Default [0.2, 5] × rpm.
+    #[serde(default)]
+    pub rpm_limits: Option<[f64; 2]>,
     /// Source evaluations between trim updates (≥ 1). Default 20.
     #[serde(default = "default_update_frequency")]
     pub update_frequency: u32,
@@ -593,7 +613,9 @@ impl Default for TrimConfig {
     fn default() -> Self {
         TrimConfig {
             mode: TrimMode::None,
+            controls: default_trim_controls(),
             target: TrimTarget::default(),
+            rpm_limits: None,
             update_frequency: default_update_frequency(),
             relaxation: default_relaxation(),
             perturbation_deg: default_perturbation(),
@@ -606,30 +628,44 @@ impl Default for TrimConfig {
 }
 
 documented! {
-/// Trim targets, in vbm's coefficient definitions (tip-speed based, `docs/theory/frames.md` eqs. 7–8): CT with either the
-/// hub moment coefficients or the flapping angles.
-#[derive(Clone, Debug, Default, Deserialize)]
+/// Trim targets, in vbm's coefficient definitions (tip-speed based, `docs/theory/frames.md`
+/// eqs. 7–8): one of CT, thrust, torque or power, with either the hub moment coefficients or
+/// the flapping angles.
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TrimTarget {
-    /// Thrust coefficient CT = T/(ρπR²(ΩR)²). Default 0.
-    #[serde(default)]
-    pub ct: f64,
+    /// Thrust coefficient CT = T/(ρπR²(ΩR)²) (not with an rpm trim: CT hardly depends on the
+    /// speed). Default 0 unless thrust, torque or power is given.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ct: Option<f64>,
+    /// Thrust T \[N] instead of `ct`. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thrust: Option<f64>,
+    /// Shaft torque Q \[N·m] instead of `ct`. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque: Option<f64>,
+    /// Shaft power P = ΩQ \[W] instead of `ct`. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub power: Option<f64>,
     /// Hub moment coefficient about x', Mx/(ρπR²(ΩR)²R). Default 0.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cmx: Option<f64>,
     /// Hub moment coefficient about y'. Default 0.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub cmy: Option<f64>,
     /// Longitudinal flapping β1c \[deg] instead of `cmx`/`cmy` (with `beta_1s_deg`; needs
     /// computed flapping). Default: none.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beta_1c_deg: Option<f64>,
     /// Lateral flapping β1s \[deg] instead of `cmx`/`cmy` (with `beta_1c_deg`). Default: none.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub beta_1s_deg: Option<f64>,
 }
 }
 
+fn default_trim_controls() -> Vec<TrimControl> {
+    vec![TrimControl::Collective, TrimControl::Cyclic]
+}
 fn default_update_frequency() -> u32 {
     20
 }

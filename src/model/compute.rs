@@ -471,7 +471,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
             flap_moments(pass.global_loads(rotor, frame, &c, sums))
         };
-        let spin = (rotor.omega(), &hub);
+        let spin = (controls.speed, &hub);
         let kept = &mut runtime.flap_jacobian;
         let end = flap_dynamics::step(flap, spin, dt, start, kept, moments)?;
         Ok(Some(at(&end)))
@@ -493,11 +493,11 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let current = {
                 let loads =
                     pass.global_loads(rotor, frame, &runtime.controls, scratch.summaries[i].sums);
-                trim::outputs(&rotor.trim, &loads)
+                trim::outputs(&settings, &loads)
             };
             let next = trim.update(runtime.controls, current, |c| {
                 let sums = pass.evaluate((rotor, disk), last, c, false).sums;
-                trim::outputs(&rotor.trim, &pass.global_loads(rotor, frame, c, sums))
+                trim::outputs(&settings, &pass.global_loads(rotor, frame, c, sums))
             });
             runtime.trim = trim;
             runtime.controls = next;
@@ -523,6 +523,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let at = LoadsAt {
                 flapping: &c.flapping,
                 rates: &c.rates,
+                speed: c.speed,
                 advance_speed: runtime.advance_speed,
                 in_time: self.pass.in_time,
             };

@@ -25,6 +25,26 @@ impl Model {
         Ok(())
     }
 
+    /// Sets rotor `index`'s rotor speed `rpm` [rev/min] (finite, > 0); the next
+    /// `compute_sources` evaluates it there (an rpm trim goes on from it). The coefficients
+    /// then count on the new tip speed ΩR.
+    pub fn set_rotor_speed(&mut self, index: usize, rpm: Real) -> Result<()> {
+        self.check_rotor("set_rotor_speed", index)?;
+        if !(rpm.is_finite() && rpm > 0.0) {
+            return Err(Error::input(format!(
+                "the rotor speed must be a positive number of rev/min, got {rpm}"
+            ))
+            .in_call("set_rotor_speed"));
+        }
+        self.set_rotor_omega(index, rpm * std::f64::consts::TAU / 60.0);
+        Ok(())
+    }
+
+    /// Sets rotor `index`'s (checked) rotor speed `omega` [rad/s] exactly.
+    pub(crate) fn set_rotor_omega(&mut self, index: usize, omega: Real) {
+        self.runtimes[index].controls.speed = omega;
+    }
+
     /// Sets rotor `index`'s flapping (β0, β1c, β1s \[rad], finite, |β| ≤ 30°); the next
     /// `compute_sources` evaluates it there (a computed model's controller goes on from it).
     pub fn set_rotor_flapping(&mut self, index: usize, flapping: Flapping) -> Result<()> {

@@ -156,6 +156,7 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
         let at = LoadsAt {
             flapping: &controls.flapping,
             rates: &controls.rates,
+            speed: controls.speed,
             advance_speed: None,
             in_time: self.in_time,
         };

@@ -13,6 +13,7 @@ pub mod output;
 mod reduction;
 mod runtime;
 pub(crate) mod state;
+mod update;
 
 use std::path::Path;
 
@@ -46,6 +47,8 @@ pub struct RotorState {
     pub flapping: Flapping,
     /// Flapping rates (in time) and the hub's body rates.
     pub rates: Rates,
+    /// Current rotor speed Ω [rad/s] (the configured one unless a host or an rpm trim moved it).
+    pub speed: Real,
     /// Airfoil clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
     /// Residual of the latest trim update (L2 norm of target − coefficients).
@@ -263,6 +266,7 @@ impl Model {
             pitch: e.controls.pitch,
             flapping: e.controls.flapping,
             rates: e.controls.rates,
+            speed: e.controls.speed,
             clamp_counts: e.clamp_counts,
             trim_residual: e.trim.latest().0,
             trim_iterations: e.trim.updates as usize,

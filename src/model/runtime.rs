@@ -38,6 +38,7 @@ impl RotorRuntime {
             controls: Controls {
                 pitch: rotor.pitch,
                 flapping: rotor.flap.initial,
+                speed: rotor.omega,
                 rates: Rates {
                     gravity,
                     ..Rates::default()

@@ -51,6 +51,8 @@ struct SavedRotor {
     pitch_rad: [Real; 3],
     /// β0, β1c, β1s \[rad].
     flapping_rad: [Real; 3],
+    /// Rotor speed Ω \[rad/s].
+    speed_rad_s: Real,
     /// β̇0, β̇1c, β̇1s \[rad/s].
     flap_rates_rad_s: [Real; 3],
     /// The hub's angular velocity, global frame \[rad/s].
@@ -97,10 +99,10 @@ pub(crate) struct SavedTrim {
     settings: TrimSettings,
     updates: u64,
     calls: u64,
-    /// Per update: its number, the 11 numbers of `trim_history.csv` (collective, cosine and
-    /// sine cyclic \[deg], CT, CMx, CMy, β0, β1c, β1s \[deg], residual, flap residual) and its
-    /// status.
-    history: Vec<(u32, [Number; 11], TrimStatus)>,
+    /// Per update: its number, the 12 numbers of `trim_history.csv` (collective, cosine and
+    /// sine cyclic \[deg], CT, CMx, CMy, β0, β1c, β1s \[deg], rpm, residual, flap residual)
+    /// and its status.
+    history: Vec<(u32, [Number; 12], TrimStatus)>,
 }
 
 /// A number that may not be finite (a failed trim update records NaN outputs): written as a
@@ -232,6 +234,7 @@ impl SavedTrim {
                 r.coning_deg,
                 r.flap_cos_deg,
                 r.flap_sin_deg,
+                r.rpm,
                 r.residual,
                 r.flap_residual,
             ];
@@ -259,8 +262,9 @@ impl SavedTrim {
                 coning_deg: v[6],
                 flap_cos_deg: v[7],
                 flap_sin_deg: v[8],
-                residual: v[9],
-                flap_residual: v[10],
+                rpm: v[9],
+                residual: v[10],
+                flap_residual: v[11],
                 status: *status,
             }
         });
@@ -281,6 +285,7 @@ impl SavedRotor {
             pose: SavedPose::of(disk.frame()),
             pitch_rad: [c.pitch.collective, c.pitch.cyclic_cos, c.pitch.cyclic_sin],
             flapping_rad: c.flapping.to_array(),
+            speed_rad_s: c.speed,
             flap_rates_rad_s: c.rates.flap,
             hub_rates_rad_s: c.rates.hub.into(),
             gravity_m_s2: c.rates.gravity.into(),
@@ -305,6 +310,12 @@ impl SavedRotor {
             .find(|(_, v)| !v.iter().all(|x| x.is_finite()))
         {
             return Err(format!("{key} {v:?} is not finite"));
+        }
+        if !(self.speed_rad_s.is_finite() && self.speed_rad_s > 0.0) {
+            return Err(format!(
+                "speed_rad_s {} is not a positive number",
+                self.speed_rad_s
+            ));
         }
         let p = &self.pose;
         let axes = [p.centre_m, p.x_axis, p.y_axis, p.normal];
@@ -334,6 +345,7 @@ impl SavedRotor {
                     cos: flapping[1],
                     sin: flapping[2],
                 },
+                speed: self.speed_rad_s,
                 rates: Rates {
                     flap: self.flap_rates_rad_s,
                     hub: Vector3::from(self.hub_rates_rad_s),

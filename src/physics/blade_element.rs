@@ -50,13 +50,13 @@ pub(crate) fn cell_source(
     implicit: bool,
 ) -> CellResult {
     if !matches!(rotor.loading, Loading::Bet) {
-        return prescribed_source(rotor, normal, cell, rho);
+        return prescribed_source(rotor, normal, cell, rho, controls.speed);
     }
     let u = relative_velocity(u, controls, cell);
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
     let blade = flapped_blade(rotor, controls, cell, normal, (u_r, u_n));
     let triangle = VelocityTriangle::new(
-        rotor.omega * cell.r - u_psi,
+        controls.speed * cell.r - u_psi,
         blade.flap_velocity - blade.u_n,
         u_r,
         rotor.radial_in_mach_reynolds,
@@ -172,10 +172,10 @@ fn flapped_blade(
     let slope = flapping.slope(cell.cos_psi, cell.sin_psi);
     let rate = match (flap.velocity, rates.flap_is_zero()) {
         (false, _) => 0.0,
-        (true, true) => arm * rotor.omega * slope,
+        (true, true) => arm * controls.speed * slope,
         (true, false) => {
             let [r0, r1c, r1s] = rates.flap;
-            arm * (rotor.omega * slope + r0 + r1c * cell.cos_psi + r1s * cell.sin_psi)
+            arm * (controls.speed * slope + r0 + r1c * cell.cos_psi + r1s * cell.sin_psi)
         }
     };
     FlappedBlade {
@@ -301,12 +301,19 @@ fn implicit_coefficient(
     (cell.share * cos_beta * cos_beta * d_dt * cell.inv_volume).min(0.0)
 }
 
-/// The source of a prescribed-loading disk (an actuator disk): with q = ρπR²(ΩR)², uniform
+/// The source of a prescribed-loading disk (an actuator disk) at rotor speed `speed` Ω
+/// [rad/s]: with q = ρπR²(ΩR)², uniform
 /// CT gives the pressure jump Δp = CT q / (π(R² − r₀²)) over ΔS; a radial table gives
 /// dT/dr = q (dCT/dx)/R and dQ/dr = q R (dCQ/dx)/R, shared as ΔS/(2πr) of the annulus.
-fn prescribed_source(rotor: &Rotor, normal: Vector3, cell: &DiskCell, rho: Real) -> CellResult {
+fn prescribed_source(
+    rotor: &Rotor,
+    normal: Vector3,
+    cell: &DiskCell,
+    rho: Real,
+    speed: Real,
+) -> CellResult {
     let radius = rotor.tip_radius();
-    let q = rho * std::f64::consts::PI * radius * radius * (rotor.omega * radius).powi(2);
+    let q = rho * std::f64::consts::PI * radius * radius * (speed * radius).powi(2);
     let blades = rotor.blades as Real;
     // Per unit span and blade, as the blade-element records: dT' and dQ' [N/m].
     let (dt, dq) = match &rotor.loading {

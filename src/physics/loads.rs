@@ -179,6 +179,8 @@ pub(crate) struct LoadsAt<'a> {
     pub flapping: &'a Flapping,
     /// The flapping rates and the hub's motion.
     pub rates: &'a Rates,
+    /// The rotor speed Ω [rad/s].
+    pub speed: Real,
     /// The flight speed along the axis [m/s], if known.
     pub advance_speed: Option<Real>,
     /// The flap equations are followed in time.
@@ -204,18 +206,18 @@ pub(crate) fn finish(
     };
     let radius = rotor.tip_radius();
     let area = PI * radius * radius;
-    let tip_speed = rotor.omega * radius;
+    let tip_speed = at.speed * radius;
     let q_ref = density * area * tip_speed * tip_speed;
     let thrust = force.dot(&frame.normal);
     let torque = sums.torque;
-    let power = rotor.omega * torque;
+    let power = at.speed * torque;
     let blade = blade_loads(rotor, frame, at, sums, q_ref * radius);
     let (mx, my) = (
         blade.hub_moment.dot(&frame.x_axis),
         blade.hub_moment.dot(&frame.y_axis),
     );
     let propeller = rotor.propeller.then(|| {
-        let n = rotor.omega / TAU;
+        let n = at.speed / TAU;
         let d = 2.0 * radius;
         let advance_ratio = at.advance_speed.map(|v| v / (n * d));
         PropellerCoefficients {
@@ -302,7 +304,7 @@ fn blade_loads(
         };
     }
     let hub = HubRates::of(at.rates, frame);
-    let omega = rotor.omega;
+    let omega = at.speed;
     let residual = flap.residuals(at.flapping, &moments, omega, &hub);
     let accelerations = if at.in_time && flap.inertia > 0.0 {
         flap.accelerations((at.flapping, &at.rates.flap), &moments, omega, &hub)

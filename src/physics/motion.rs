@@ -1,25 +1,30 @@
-//! The blade motion of one evaluation: the angles the trim controller moves (pitch and
-//! flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
+//! The blade motion of one evaluation: what the trim controller moves (pitch, flapping and
+//! rotor speed) and the rates it leaves alone (flapping rates in time, the hub's body rates).
 
 use crate::geometry::frames::DiskFrame;
 use crate::rotor::blade::{Flapping, Pitch};
 use crate::util::math::{Real, Vector3};
 
-/// The blade motion of an evaluation: the angles the controller moves (blade pitch and
-/// flapping) and the rates it leaves alone (flapping rates in time, the hub's body rates).
+/// The blade motion of an evaluation: what the controller moves (blade pitch, flapping and
+/// rotor speed) and the rates it leaves alone (flapping rates in time, the hub's body rates).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Controls {
     /// Blade pitch.
     pub pitch: Pitch,
     /// Flapping angles.
     pub flapping: Flapping,
+    /// Rotor speed Ω [rad/s] (> 0).
+    pub speed: Real,
     /// Flapping and hub rates.
     pub rates: Rates,
 }
 
+/// The index of the rotor speed Ω among the controls' values ([`Controls::to_array`]).
+pub(crate) const SPEED: usize = 6;
+
 impl Controls {
-    /// The angles as [θ0, θ1c, θ1s, β0, β1c, β1s].
-    pub(crate) fn to_array(self) -> [Real; 6] {
+    /// The values the controller may move: [θ0, θ1c, θ1s, β0, β1c, β1s, Ω].
+    pub(crate) fn to_array(self) -> [Real; 7] {
         let (p, f) = (self.pitch, self.flapping);
         [
             p.collective,
@@ -28,11 +33,12 @@ impl Controls {
             f.coning,
             f.cos,
             f.sin,
+            self.speed,
         ]
     }
 
-    /// These controls with the angles [θ0, θ1c, θ1s, β0, β1c, β1s] `x`.
-    pub(crate) fn with_angles(self, x: [Real; 6]) -> Self {
+    /// These controls with the values [θ0, θ1c, θ1s, β0, β1c, β1s, Ω] `x`.
+    pub(crate) fn with_values(self, x: [Real; 7]) -> Self {
         Controls {
             pitch: Pitch {
                 collective: x[0],
@@ -40,6 +46,7 @@ impl Controls {
                 cyclic_sin: x[2],
             },
             flapping: Flapping::from_array([x[3], x[4], x[5]]),
+            speed: x[SPEED],
             rates: self.rates,
         }
     }

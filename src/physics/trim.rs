@@ -1,16 +1,19 @@
-//! Trim and computed flapping (`docs/theory/trim.md`, `docs/theory/flapping.md`): one controller drives the collective and
-//! cyclic pitch to target CT, CMx, CMy (or CT, β1c, β1s) and, for a hinged or gimballed rotor,
-//! the flapping angles to the solution of the flap equation, by relaxed Newton steps on all of
-//! them at once.
+//! Trim and computed flapping (`docs/theory/trim.md`, `docs/theory/flapping.md`): one controller drives the collective (or the
+//! rotor speed) and the cyclic pitch to targets — CT, thrust, torque or power, then CMx, CMy
+//! or β1c, β1s — and, for a hinged or gimballed rotor, the flapping angles to the solution of
+//! the flap equation, by relaxed Newton steps on all of them at once.
 //!
-//! One update: the outputs g(x) at the current angles x = (θ0, θ1c, θ1s, β0, β1c, β1s) (the
-//! active ones), the Jacobian by central differences ±δ on each active angle, the step Δx from
+//! One update: the outputs g(x) at the current controls x (the active ones of θ0, θ1c, θ1s,
+//! β0, β1c, β1s, Ω), the Jacobian by central differences ±δ on each active control (±δΩ on
+//! the rotor speed, whose column is per unit of relative change), the step Δx from
 //! J Δx = target − g(x) (a Levenberg–Marquardt step where J is singular or ill-conditioned),
-//! limited to `max_step`, then x ← x + ωΔx clamped to the angle limits. The outputs are
-//! [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s], r the flap equation's residuals in units of
-//! ρπR²(ΩR)²R/N_b (target 0) — see [`outputs`]. The output function is whatever the caller
-//! freezes: a CFD host's velocity field, or a built-in inflow model re-converged at each trial.
-//! No NaN ever leaves an update: a non-finite output keeps the angles and reports the failure.
+//! limited to `max_step` (a quarter of Ω for the speed), then x ← x + ωΔx clamped to the
+//! limits. The outputs are [first target, CMx or β1c, CMy or β1s, r0, r1c, r1s], r the flap
+//! equation's residuals in units of ρπR²(ΩR)²R/N_b (target 0) — see [`outputs`]; a thrust,
+//! torque or power target counts in units of its coefficient at the configured speed, so
+//! that one tolerance serves all. The output function is whatever the caller freezes: a CFD
+//! host's velocity field, or a built-in inflow model re-converged at each trial. No NaN ever
+//! leaves an update: a non-finite output keeps the controls and reports the failure.
 //!
 //! Why one joint Newton rather than flapping solved inside each trim evaluation: the joint
 //! step costs 1 + 2·(unknowns) ≤ 13 evaluations per update, the nested one (1 + 2k) times a
@@ -22,8 +25,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::physics::flap::FLAP_LIMIT;
 use crate::physics::loads::RotorLoads;
-use crate::physics::motion::Controls;
-use crate::rotor::{FlapModel, TargetKind, TrimMode, TrimSettings};
+use crate::physics::motion::{Controls, SPEED};
+use crate::rotor::{FirstTarget, FlapModel, TargetKind, TrimMode, TrimSettings};
 use crate::util::math::Real;
 
 /// Outcome of the latest update.
@@ -45,9 +48,10 @@ pub enum TrimStatus {
     Failed,
 }
 
-/// The controller's outputs of one evaluation: [CT, CMx or β1c, CMy or β1s, r0, r1c, r1s] (the
-/// rows it drives to their targets), then CMx and CMy (for the history).
-pub type Outputs = [Real; 8];
+/// The controller's outputs of one evaluation: [first target (CT, or thrust, torque or power
+/// over `first_scale`), CMx or β1c, CMy or β1s, r0, r1c, r1s] (the rows it drives to their
+/// targets), then CT, CMx and CMy (for the history).
+pub type Outputs = [Real; 9];
 
 /// The controller's outputs from a rotor's `loads` (which carry the flapping they were
 /// evaluated at and the flap equation's residuals).
@@ -60,7 +64,14 @@ pub fn outputs(settings: &TrimSettings, loads: &RotorLoads) -> Outputs {
             loads.flapping.sin_deg.to_radians(),
         ),
     };
-    [loads.ct, second, third, r0, r1c, r1s, loads.cmx, loads.cmy]
+    let first = match settings.first {
+        FirstTarget::Ct => loads.ct,
+        FirstTarget::Thrust => loads.thrust / settings.first_scale,
+        FirstTarget::Torque => loads.torque / settings.first_scale,
+        FirstTarget::Power => loads.power / settings.first_scale,
+    };
+    let (ct, cmx, cmy) = (loads.ct, loads.cmx, loads.cmy);
+    [first, second, third, r0, r1c, r1s, ct, cmx, cmy]
 }
 
 /// One line of the trim history.
@@ -86,6 +97,8 @@ pub struct TrimRecord {
     pub flap_cos_deg: Real,
     /// Lateral flapping β1s after the update \[deg].
     pub flap_sin_deg: Real,
+    /// Rotor speed after the update [rev/min].
+    pub rpm: Real,
     /// L2 norm of target − coefficients, before the update.
     pub residual: Real,
     /// L2 norm of the flap equation's residuals (units of ρπR²(ΩR)²R/N_b), before the update.
@@ -122,6 +135,9 @@ pub const HISTORY_LIMIT: usize = 10_000;
 /// Condition number above which the Jacobian counts as ill-conditioned.
 const MAX_CONDITION: Real = 1e10;
 
+/// Largest change of the rotor speed in one update, as a fraction of it.
+const MAX_SPEED_STEP: Real = 0.25;
+
 impl Trim {
     /// A controller with no history.
     pub fn new(settings: TrimSettings) -> Self {
@@ -133,7 +149,7 @@ impl Trim {
         }
     }
 
-    /// True if the controller moves any angle (trim on, or flapping computed).
+    /// True if the controller moves anything (trim on, or flapping computed).
     pub fn is_active(&self) -> bool {
         self.settings.mode != TrimMode::None || self.settings.flap != FlapModel::Prescribed
     }
@@ -166,7 +182,7 @@ impl Trim {
     }
 
     /// One update from `controls`, where the outputs are `current` and `outputs(c)` gives them
-    /// at other angles (for the Jacobian). Returns the new angles (the same if the update
+    /// at other controls (for the Jacobian). Returns the new controls (the same if the update
     /// failed) and records the update.
     pub fn update(
         &mut self,
@@ -175,15 +191,22 @@ impl Trim {
         outputs: impl FnMut(&Controls) -> Outputs,
     ) -> Controls {
         let s = self.settings;
-        let active = s.unknowns();
-        let goal = |i: usize| if i < 3 { s.target[i] } else { 0.0 };
-        let residuals: Vec<Real> = active.iter().map(|&i| goal(i) - current[i]).collect();
+        let active = unknowns(&s);
+        let goal = |row: usize| match row {
+            0 => s.target[0] / s.first_scale,
+            1 | 2 => s.target[row],
+            _ => 0.0,
+        };
+        let residuals: Vec<Real> = active
+            .iter()
+            .map(|u| goal(u.row) - current[u.row])
+            .collect();
         // The trim rows' and the flap rows' norms.
         let norm = |flap: bool| {
             let rows = active
                 .iter()
                 .zip(&residuals)
-                .filter(|(i, _)| (**i >= 3) == flap);
+                .filter(|(u, _)| (u.row >= 3) == flap);
             rows.map(|(_, r)| r * r).sum::<Real>().sqrt()
         };
         let (residual, flap_residual) = (norm(false), norm(true));
@@ -212,12 +235,13 @@ impl TrimRecord {
             collective_deg: 0.0,
             cyclic_cos_deg: 0.0,
             cyclic_sin_deg: 0.0,
-            ct: current[0],
-            cmx: current[6],
-            cmy: current[7],
+            ct: current[6],
+            cmx: current[7],
+            cmy: current[8],
             coning_deg: 0.0,
             flap_cos_deg: 0.0,
             flap_sin_deg: 0.0,
+            rpm: 0.0,
             residual,
             flap_residual,
             status: TrimStatus::Failed,
@@ -234,46 +258,57 @@ impl TrimRecord {
             coning_deg: c.flapping.coning.to_degrees(),
             flap_cos_deg: c.flapping.cos.to_degrees(),
             flap_sin_deg: c.flapping.sin.to_degrees(),
+            rpm: c.speed * 60.0 / std::f64::consts::TAU,
             ..self
         }
     }
 }
 
-/// The Jacobian of the `active` outputs by central differences ±δ on each active angle
+/// The unit of control `column` at `controls`: 1 for an angle \[rad], Ω for the rotor speed
+/// (whose Jacobian column and step are per unit of relative change).
+fn unit(controls: &Controls, column: usize) -> Real {
+    if column == SPEED {
+        controls.speed
+    } else {
+        1.0
+    }
+}
+
+/// The Jacobian of the `active` outputs by central differences ±δ on each active control
 /// (`docs/theory/trim.md` eq. 2), by columns: `[col][row]` = ∂g_row/∂x_col. `None` if any
 /// output was not finite.
 fn central_jacobian(
     s: &TrimSettings,
-    active: &[usize],
+    active: &[Unknown],
     controls: &Controls,
     mut outputs: impl FnMut(&Controls) -> Outputs,
 ) -> Option<Vec<[Real; 6]>> {
     let x = controls.to_array();
     let nudged = |j: usize, delta: Real| {
         let mut y = x;
-        y[j] += delta;
-        controls.with_angles(y)
+        y[j] += delta * unit(controls, j);
+        controls.with_values(y)
     };
     let mut jacobian = vec![[0.0; 6]; active.len()];
-    for (column, &j) in jacobian.iter_mut().zip(active) {
-        let up = outputs(&nudged(j, s.perturbation));
-        let down = outputs(&nudged(j, -s.perturbation));
+    for (column, u) in jacobian.iter_mut().zip(active) {
+        let up = outputs(&nudged(u.column, s.perturbation));
+        let down = outputs(&nudged(u.column, -s.perturbation));
         if !(up.iter().chain(&down).all(|c| c.is_finite())) {
             return None;
         }
-        for (row, &i) in active.iter().enumerate() {
-            column[row] = (up[i] - down[i]) / (2.0 * s.perturbation);
+        for (row, v) in active.iter().enumerate() {
+            column[row] = (up[v.row] - down[v.row]) / (2.0 * s.perturbation);
         }
     }
     Some(jacobian)
 }
 
 /// The relaxed Newton step from `controls` (`docs/theory/trim.md` eqs. 3–4): Δ from
-/// J Δ = `residuals`, cut to the largest step, x + ωΔ clamped to the angle limits; the new
+/// J Δ = `residuals`, cut to the largest step, x + ωΔ clamped to the limits; the new
 /// controls and the update's status.
 fn newton_step(
     s: &TrimSettings,
-    active: &[usize],
+    active: &[Unknown],
     controls: &Controls,
     jacobian: &[[Real; 6]],
     residuals: &[Real],
@@ -284,15 +319,25 @@ fn newton_step(
     } else {
         TrimStatus::Converging
     };
-    let largest = step.iter().map(|d| d.abs()).fold(0.0, Real::max);
-    if largest * s.relaxation > s.max_step {
-        let scale = s.max_step / (largest * s.relaxation);
-        step.iter_mut().for_each(|d| *d *= scale);
+    let limit = |column: usize| {
+        if column == SPEED {
+            MAX_SPEED_STEP
+        } else {
+            s.max_step
+        }
+    };
+    let largest = step
+        .iter()
+        .zip(active)
+        .map(|(d, u)| (d * s.relaxation).abs() / limit(u.column))
+        .fold(0.0, Real::max);
+    if largest > 1.0 {
+        step.iter_mut().for_each(|d| *d /= largest);
         status = TrimStatus::Limited;
     }
     let mut next = controls.to_array();
-    for (d, &j) in step.iter().zip(active) {
-        next[j] += s.relaxation * d;
+    for (d, u) in step.iter().zip(active) {
+        next[u.column] += s.relaxation * d * unit(controls, u.column);
     }
     let mut clamped = next;
     clamped[0] = next[0].clamp(s.collective_limits[0], s.collective_limits[1]);
@@ -302,10 +347,42 @@ fn newton_step(
     for j in [3, 4, 5] {
         clamped[j] = next[j].clamp(-FLAP_LIMIT, FLAP_LIMIT);
     }
+    if s.speed_control {
+        clamped[SPEED] = next[SPEED].clamp(s.speed_limits[0], s.speed_limits[1]);
+    }
     if clamped != next {
         status = TrimStatus::Limited;
     }
-    (controls.with_angles(clamped), status)
+    (controls.with_values(clamped), status)
+}
+
+/// What the controller moves (indices into
+/// [`Controls`](crate::physics::motion::Controls)' values) and the output rows each
+/// drives: the collective or the rotor speed to the first target, the cyclics to the
+/// second and third, the flapping angles to their equations' residuals.
+pub(crate) fn unknowns(settings: &TrimSettings) -> Vec<Unknown> {
+    let flap: &[usize] = match settings.flap {
+        FlapModel::Prescribed => &[],
+        FlapModel::Hinged => &[3, 4, 5],
+        FlapModel::Gimbal => &[4, 5],
+    };
+    let first = if settings.speed_control { SPEED } else { 0 };
+    let pitch = (0..settings.mode.unknowns()).map(|row| Unknown {
+        column: if row == 0 { first } else { row },
+        row,
+    });
+    let flap = flap.iter().map(|&k| Unknown { column: k, row: k });
+    pitch.chain(flap).collect()
+}
+
+/// One unknown of the controller: the control it moves (an index of
+/// [`Controls::to_array`]) and the output row it drives to its target.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Unknown {
+    /// The control moved.
+    pub column: usize,
+    /// The output driven.
+    pub row: usize,
 }
 
 /// Solves J Δ = r for the k active unknowns (J given by columns). Where J is singular or its
@@ -354,6 +431,10 @@ mod tests {
             tolerance: 1e-12,
             targets: TargetKind::Moments,
             flap: FlapModel::Prescribed,
+            first: FirstTarget::Ct,
+            first_scale: 1.0,
+            speed_control: false,
+            speed_limits: [1.0, 100.0],
         }
     }
 
@@ -361,7 +442,7 @@ mod tests {
     fn outputs_of(c: impl Fn(&Pitch) -> [Real; 3]) -> impl Fn(&Controls) -> Outputs {
         move |x: &Controls| {
             let [a, b, d] = c(&x.pitch);
-            [a, b, d, 0.0, 0.0, 0.0, b, d]
+            [a, b, d, 0.0, 0.0, 0.0, a, b, d]
         }
     }
 
@@ -427,7 +508,7 @@ mod tests {
             ..Pitch::default()
         };
         let mut trim = Trim::new(settings(TrimMode::Thrust));
-        let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0];
         let p = trim.update(at(start), nan, |_| nan).pitch;
         assert_eq!(p, start);
         assert_eq!(trim.latest().1, TrimStatus::Failed);

@@ -21,7 +21,7 @@ pub use coupling::{Coupling, VelocityAt};
 pub use flap::{FlapModel, FlapSettings};
 pub use selection::Selection;
 pub use tip_loss::TipLoss;
-pub use trim::{TargetKind, TrimMode, TrimSettings};
+pub use trim::{FirstTarget, TargetKind, TrimMode, TrimReference, TrimSettings};
 
 use crate::airfoil::compressibility::Compressibility;
 use crate::airfoil::format;
@@ -299,41 +299,6 @@ fn loading(config: &RotorConfig) -> Loading {
     }
 }
 
-/// The trim settings of a (checked) rotor configuration, in radians.
-fn trim_settings(config: &RotorConfig) -> TrimSettings {
-    let (trim, target) = (&config.trim, &config.trim.target);
-    let to_flapping = target.beta_1c_deg.is_some() || target.beta_1s_deg.is_some();
-    TrimSettings {
-        mode: trim.mode,
-        target: if to_flapping {
-            [
-                target.ct,
-                target.beta_1c_deg.unwrap_or(0.0).to_radians(),
-                target.beta_1s_deg.unwrap_or(0.0).to_radians(),
-            ]
-        } else {
-            [
-                target.ct,
-                target.cmx.unwrap_or(0.0),
-                target.cmy.unwrap_or(0.0),
-            ]
-        },
-        targets: if to_flapping {
-            TargetKind::Flapping
-        } else {
-            TargetKind::Moments
-        },
-        flap: config.flapping.model,
-        update_frequency: trim.update_frequency,
-        relaxation: trim.relaxation,
-        perturbation: trim.perturbation_deg.to_radians(),
-        max_step: trim.max_step_deg.to_radians(),
-        collective_limits: trim.collective_limits_deg.map(f64::to_radians),
-        cyclic_limit: trim.cyclic_limit_deg.to_radians(),
-        tolerance: trim.tolerance,
-    }
-}
-
 impl Rotor {
     /// Builds a rotor from its (checked) configuration; `index` is its place in `rotors` and
     /// `base_dir` the folder relative airfoil paths resolve against.
@@ -394,7 +359,15 @@ impl Rotor {
                 velocity: config.coupling.velocity,
             },
             loading: loading(config),
-            trim: trim_settings(config),
+            trim: TrimSettings::from_config(
+                &config.trim,
+                config.flapping.model,
+                &TrimReference {
+                    speed: config.rpm * std::f64::consts::TAU / 60.0,
+                    radius: config.tip_radius,
+                    density,
+                },
+            ),
         })
     }
 

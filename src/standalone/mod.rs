@@ -110,9 +110,9 @@ pub struct InflowState {
 struct RotorGrid {
     /// First cell of this rotor's grid.
     first: usize,
-    /// In-plane free-stream ratio μ and the axial ratio λ_c (along −n).
-    mu: Real,
-    lambda_c: Real,
+    /// The free stream's in-plane speed and its speed along −n (climb) [m/s].
+    in_plane: Real,
+    climb: Real,
     /// Azimuth of the downstream direction in the rotor's frame [rad].
     psi_downstream: Real,
     state: InflowState,
@@ -205,8 +205,8 @@ impl Standalone {
             }
             rotors.push(RotorGrid {
                 first,
-                mu,
-                lambda_c: -freestream.dot(&n) / omega_r,
+                in_plane: in_plane.norm(),
+                climb: -freestream.dot(&n),
                 psi_downstream,
                 state: InflowState {
                     ring_velocity: vec![0.0; grid.radial],
@@ -257,6 +257,23 @@ impl Standalone {
     /// in [`Standalone::advance`]). The inflow follows at the next advance.
     pub fn set_rotor_pitch(&mut self, index: usize, pitch: Pitch) -> Result<()> {
         self.model.set_rotor_pitch(index, pitch)
+    }
+
+    /// Changes rotor `index` from a JSON object of run-time keys, as [`Model::update_rotor`]
+    /// does; its `trim` keys go to the runner's controller (the model's own stays off).
+    pub fn update_rotor(&mut self, index: usize, json: &str) -> Result<()> {
+        let trim = self.trims.get(index).cloned();
+        let Some(mut trim) = trim else {
+            return self.model.update_rotor(index, json);
+        };
+        let off = self.model.trim(index).expect("in range").clone();
+        self.model.set_trim(index, Trim::new(trim.settings))?;
+        let updated = self.model.update_rotor(index, json);
+        trim.settings = self.model.trim(index).expect("in range").settings;
+        self.model.set_trim(index, off)?;
+        updated?;
+        self.trims[index] = trim;
+        Ok(())
     }
 
     /// Time advanced so far by [`Standalone::advance`] \[s].
@@ -349,9 +366,9 @@ impl Standalone {
     fn inflow_rate(&mut self, index: usize, x: [Real; 3], dt: Real) -> Result<[Real; 3]> {
         self.check_inflow(index, x, dt)?;
         let residual = self.momentum_residual(index, x, None)?;
-        let g = &self.rotors[index];
-        let gain = PittPetersGain::at(g.mu, g.lambda_c, x[0]).matrix();
-        let omega = self.model.rotor(index).expect("in range").omega();
+        let (mu, lambda_c) = self.flow_ratios(index);
+        let gain = PittPetersGain::at(mu, lambda_c, x[0]).matrix();
+        let omega = self.model.rotor_state(index).expect("in range").speed;
         let rate = gain
             .lu()
             .solve(&nalgebra::Vector3::from(residual))
@@ -437,7 +454,7 @@ impl Standalone {
         self.set_controls(index, &saved)
             .expect("the saved angles are valid");
         self.rotors[index].state = saved_state;
-        result.unwrap_or([Real::NAN; 8])
+        result.unwrap_or([Real::NAN; 9])
     }
 
     /// Rotor `index`'s current pitch and flapping.
@@ -446,6 +463,7 @@ impl Standalone {
         Controls {
             pitch: state.pitch,
             flapping: state.flapping,
+            speed: state.speed,
             rates: state.rates,
         }
     }
@@ -453,7 +471,9 @@ impl Standalone {
     /// Sets rotor `index`'s pitch and flapping.
     fn set_controls(&mut self, index: usize, controls: &Controls) -> Result<()> {
         self.model.set_rotor_pitch(index, controls.pitch)?;
-        self.model.set_rotor_flapping(index, controls.flapping)
+        self.model.set_rotor_flapping(index, controls.flapping)?;
+        self.model.set_rotor_omega(index, controls.speed);
+        Ok(())
     }
 
     /// Converges every rotor's inflow at its current pitch.
@@ -474,10 +494,10 @@ impl Standalone {
 
     /// Sets the velocity at rotor `index`'s grid points from its inflow state.
     fn set_velocity(&mut self, index: usize) {
+        let omega_r = self.tip_speed(index);
         let g = &self.rotors[index];
         let rotor = self.model.rotor(index).expect("in range");
         let disk = self.model.disk(index).expect("in range");
-        let omega_r = rotor.tip_speed();
         let n = disk.frame().normal;
         let per_ring = self.grid.azimuthal;
         for (k, cell) in disk.cells().iter().enumerate() {
@@ -575,7 +595,7 @@ impl Standalone {
         x: [Real; 3],
         uniform: Option<Option<Glauert>>,
     ) -> Result<[Real; 3]> {
-        let (mu, lambda_c) = (self.rotors[index].mu, self.rotors[index].lambda_c);
+        let (mu, lambda_c) = self.flow_ratios(index);
         self.set_state(index, x);
         self.evaluate()?;
         let (ct, cl, cm) = self.wind_coefficients(index);
@@ -605,6 +625,19 @@ impl Standalone {
         Ok([target[0] - x[0], target[1] - x[1], target[2] - x[2]])
     }
 
+    /// Rotor `index`'s tip speed ΩR at its current rotor speed [m/s].
+    fn tip_speed(&self, index: usize) -> Real {
+        let radius = self.model.rotor(index).expect("in range").tip_radius();
+        self.model.rotor_state(index).expect("in range").speed * radius
+    }
+
+    /// Rotor `index`'s in-plane and axial free-stream ratios μ and λ_c (along −n) at its
+    /// current tip speed.
+    fn flow_ratios(&self, index: usize) -> (Real, Real) {
+        let (g, tip_speed) = (&self.rotors[index], self.tip_speed(index));
+        (g.in_plane / tip_speed, g.climb / tip_speed)
+    }
+
     fn set_state(&mut self, index: usize, state: [Real; 3]) {
         let s = &mut self.rotors[index].state;
         (s.lambda0, s.lambda1s, s.lambda1c) = (state[0], state[1], state[2]);
@@ -617,7 +650,7 @@ impl Standalone {
         let rotor = self.model.rotor(index).expect("in range");
         let state = self.model.rotor_state(index).expect("in range");
         let radius = rotor.tip_radius();
-        let q = state.loads.density * PI * radius * radius * rotor.tip_speed().powi(2) * radius;
+        let q = state.loads.density * PI * radius * radius * self.tip_speed(index).powi(2) * radius;
         let psi_down = self.rotors[index].psi_downstream;
         let (mut cl, mut cm) = (0.0, 0.0);
         for rec in self.model.records(index).expect("in range") {
@@ -638,7 +671,7 @@ impl Standalone {
         let disk = self.model.disk(index).expect("in range");
         let rho = self.model.fluid().density;
         let (tip, blades) = (rotor.tip_radius(), rotor.blades());
-        let climb = self.rotors[index].lambda_c * rotor.tip_speed();
+        let climb = self.rotors[index].climb;
         let per_ring = self.grid.azimuthal;
         let dr = (tip - rotor.root_radius()) / self.grid.radial as Real;
         let n = disk.frame().normal;

@@ -96,25 +96,8 @@ fn value(output: &str, key: &str) -> f64 {
 /// host prints, by key (the disk area and the normal's z come after the integer fields of
 /// `vbm_rotor_state`, so they also check the Fortran type's layout).
 fn reference() -> Vec<(&'static str, f64)> {
-    let mut model =
-        vbm::Model::from_file(&root().join("examples/host_rotor.json"), Some(1)).unwrap();
-    let (nx, ny, nz, h) = (48, 48, 4, 0.05);
-    let (mut centres, mut volumes) = (Vec::new(), Vec::new());
-    for k in 0..nz {
-        for j in 0..ny {
-            for i in 0..nx {
-                centres.extend([
-                    -1.2 + (i as f64 + 0.5) * h,
-                    -1.2 + (j as f64 + 0.5) * h,
-                    -0.1 + (k as f64 + 0.5) * h,
-                ]);
-                volumes.push(h * h * h);
-            }
-        }
-    }
-    model.set_cells(&centres, &volumes).unwrap();
-    let velocity: Vec<f64> = (0..volumes.len()).flat_map(|_| [0.0, 0.0, -2.0]).collect();
-    let mut source = vec![0.0; centres.len()];
+    let (mut model, velocity) = host_model();
+    let mut source = vec![0.0; velocity.len()];
     for _ in 0..10 {
         model
             .compute_sources(&velocity, None, &mut source, None)
@@ -161,6 +144,89 @@ fn reference() -> Vec<(&'static str, f64)> {
         ("time_beta1s", t.flapping.sin.to_degrees()),
         ("time_ct", t.loads.ct),
     ]
+}
+
+/// The solver dummy's model (examples/host_rotor.json) on its 48 × 48 × 4 box of cells, and
+/// the box's velocity (2 m/s along −z).
+fn host_model() -> (vbm::Model, Vec<f64>) {
+    let mut model =
+        vbm::Model::from_file(&root().join("examples/host_rotor.json"), Some(1)).unwrap();
+    let (nx, ny, nz, h) = (48, 48, 4, 0.05);
+    let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                centres.extend([
+                    -1.2 + (i as f64 + 0.5) * h,
+                    -1.2 + (j as f64 + 0.5) * h,
+                    -0.1 + (k as f64 + 0.5) * h,
+                ]);
+                volumes.push(h * h * h);
+            }
+        }
+    }
+    model.set_cells(&centres, &volumes).unwrap();
+    let velocity: Vec<f64> = (0..volumes.len()).flat_map(|_| [0.0, 0.0, -2.0]).collect();
+    (model, velocity)
+}
+
+/// What the Rust API gives for the hosts' run-time control (a new run: 10 calls, 9°
+/// collective, a CT target of 0.005 updated every call, 12 calls, 1000 rpm and an rpm trim to
+/// 250 N, 12 calls), by the keys the hosts print; the targets are checked reached.
+fn control_reference() -> Vec<(&'static str, f64)> {
+    let (mut model, velocity) = host_model();
+    let mut source = vec![0.0; velocity.len()];
+    let mut iterate = |model: &mut vbm::Model, count: usize| {
+        for _ in 0..count {
+            model
+                .compute_sources(&velocity, None, &mut source, None)
+                .unwrap();
+        }
+    };
+    iterate(&mut model, 10);
+    let pitch = vbm::rotor::Pitch {
+        collective: 9f64.to_radians(),
+        ..Default::default()
+    };
+    model.set_rotor_pitch(0, pitch).unwrap();
+    let ct_target =
+        r#"{"trim": {"target": {"ct": 0.005}, "update_frequency": 1, "tolerance": 1e-9}}"#;
+    model.update_rotor(0, ct_target).unwrap();
+    iterate(&mut model, 12);
+    let a = model.rotor_state(0).unwrap();
+    assert!((a.loads.ct - 0.005).abs() < 1e-9, "{}", a.loads.ct);
+    model.set_rotor_speed(0, 1000.0).unwrap();
+    let rpm_trim =
+        r#"{"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 250}}}"#;
+    model.update_rotor(0, rpm_trim).unwrap();
+    iterate(&mut model, 12);
+    let b = model.rotor_state(0).unwrap();
+    assert!(
+        (b.loads.thrust - 250.0).abs() < 1e-6 * 250.0,
+        "{}",
+        b.loads.thrust
+    );
+    vec![
+        ("control_ct", a.loads.ct),
+        ("control_collective", a.pitch.collective.to_degrees()),
+        ("control_thrust", b.loads.thrust),
+        ("control_rpm", b.speed * 60.0 / std::f64::consts::TAU),
+    ]
+}
+
+/// The host's run-time control values are the Rust API's, and the refused update was refused.
+fn assert_control_matches_reference(output: &str, what: &str) {
+    for (key, want) in control_reference() {
+        let got = value(output, key);
+        assert!(
+            (got - want).abs() <= 1e-12 * want.abs(),
+            "{what}: {key} {got} vs Rust {want}"
+        );
+    }
+    assert!(
+        output.contains("refused_update 4 names trim.target.ct"),
+        "{what}: {output}"
+    );
 }
 
 fn assert_matches_reference(output: &str, what: &str) {
@@ -237,6 +303,7 @@ fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
         );
         // The time steps after the restart match the uninterrupted Rust run (time_*).
         assert!(output.contains("restarted_at_step 10"), "{output}");
+        assert_control_matches_reference(&output, "C host");
     }
     // The shared library's soname carries the major version, and the host records it.
     let Some(readelf) = tool("readelf") else {
@@ -270,7 +337,9 @@ fn cpp_host_links_dynamically_and_statically_and_matches_the_rust_api() {
         "-Iinclude",
         "examples/cpp/host.cpp",
     ]);
-    build_both_and_compare(&cxx, &args, "host_cpp");
+    for output in build_both_and_compare(&cxx, &args, "host_cpp") {
+        assert_control_matches_reference(&output, "C++ host");
+    }
 }
 
 #[test]
@@ -286,6 +355,7 @@ fn fortran_host_links_dynamically_and_statically_and_matches_the_rust_api() {
         assert!(output.contains("polyhedra 9216 registered"), "{output}");
         // The time steps after the restart match the uninterrupted Rust run (time_*).
         assert!(output.contains("restarted_at_step 10"), "{output}");
+        assert_control_matches_reference(&output, "Fortran host");
     }
 }
 

@@ -2,7 +2,9 @@
  * uniform inflow, ten source evaluations (the rotor trims every second one), then the
  * rotor's thrust, torque, CT and collective to full precision; then 20 time steps, with a
  * checkpoint and a restart half-way (the vbm state written to a file with the host's
- * checkpoint, a new model made and the state read back). It uses the sparse path: vbm
+ * checkpoint, a new model made and the state read back); then a new run steered at run time
+ * (a pitch set, a new CT target, then the rotor speed trimmed to a thrust). It uses the
+ * sparse path: vbm
  * names its disk cells once, and each iteration the host gathers their velocity and scatters
  * their sources, so the cost does not grow with the mesh (vbm_model_compute_sources is the
  * dense call over every cell).
@@ -65,6 +67,48 @@ static vbm_model *restart(const char *config, const char *path, size_t n, const 
     check(vbm_model_restore_state(model, state), "vbm_model_restore_state");
     free(state);
     return model;
+}
+
+/* `count` dense evaluations on the host's velocity. */
+static void iterate(vbm_model *model, int count, size_t n, const double *velocity, double *source) {
+    for (int i = 0; i < count; ++i)
+        check(vbm_model_compute_sources(model, n, velocity, NULL, source, NULL), "vbm_model_compute_sources");
+}
+
+/* Since vbm 0.4, run-time control (docs/integration/run-time-control.md): the host steers the
+ * rotor between iterations — a pitch, a new trim target, the rotor speed and an rpm trim to a
+ * thrust — each change checked and atomic (a refused one changes nothing). */
+static void run_time_control(const char *config, size_t n, const double *centres, const double *volumes,
+                             const double *velocity, double *source) {
+    vbm_model *model = NULL;
+    vbm_rotor_state state;
+    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file");
+    check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells");
+    iterate(model, 10, n, velocity, source);
+    /* A pilot's input: 9° collective; the trim (to CT 0.004) goes on from there. */
+    const double pitch[3] = {9.0, 0.0, 0.0};
+    check(vbm_model_set_rotor_pitch(model, 0, pitch), "vbm_model_set_rotor_pitch");
+    /* A new target, updated every call. */
+    check(vbm_model_update_rotor(model, 0, "{\"trim\": {\"target\": {\"ct\": 0.005}, \"update_frequency\": 1, \"tolerance\": 1e-9}}"),
+          "vbm_model_update_rotor (CT target)");
+    iterate(model, 12, n, velocity, source);
+    check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+    printf("control_ct %.17g\ncontrol_collective %.17g\n", state.ct, state.collective_deg);
+    /* A refused update (a CT target cannot steer the rotor speed) names the key, changes nothing. */
+    int status = vbm_model_update_rotor(model, 0, "{\"trim\": {\"controls\": [\"rpm\"]}}");
+    char message[1024];
+    vbm_last_error_message(message, sizeof message);
+    printf("refused_update %d %s\n", status, strstr(message, "trim.target.ct") ? "names trim.target.ct" : message);
+    /* The rotor at 1000 rpm with this collective, then its speed trimmed to 250 N. */
+    check(vbm_model_set_rotor_speed(model, 0, 1000.0), "vbm_model_set_rotor_speed");
+    check(vbm_model_update_rotor(model, 0,
+                                 "{\"trim\": {\"mode\": \"thrust\", \"controls\": [\"rpm\"], "
+                                 "\"target\": {\"thrust\": 250}}}"),
+          "vbm_model_update_rotor (rpm trim)");
+    iterate(model, 12, n, velocity, source);
+    check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+    printf("control_thrust %.17g\ncontrol_rpm %.17g\n", state.thrust, state.rpm);
+    vbm_model_destroy(model);
 }
 
 int main(int argc, char **argv) {
@@ -170,6 +214,7 @@ int main(int argc, char **argv) {
     printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", state.beta0_deg,
            state.beta1c_deg, state.beta1s_deg, state.ct);
     vbm_model_destroy(model);
+    run_time_control(config, n, centres, volumes, velocity, source);
     free(centres);
     free(volumes);
     free(velocity);

@@ -84,6 +84,37 @@ int main(int argc, char **argv) {
         check(vbm_model_rotor_state_sized(model.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
         std::printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", state.beta0_deg,
                     state.beta1c_deg, state.beta1s_deg, state.ct);
+        // Since vbm 0.4, run-time control (docs/integration/run-time-control.md): a new run
+        // steered by the host — a pitch, a new CT target, then the rotor speed trimmed to 250 N.
+        check(vbm_model_create_from_file(config, &raw), "vbm_model_create_from_file");
+        std::unique_ptr<vbm_model, Destroy> steered(raw);
+        check(vbm_model_set_cells(steered.get(), n, centres.data(), volumes.data()), "vbm_model_set_cells");
+        auto iterate = [&](int count) {
+            for (int i = 0; i < count; ++i)
+                check(vbm_model_compute_sources(steered.get(), n, velocity.data(), nullptr, source.data(), nullptr),
+                      "vbm_model_compute_sources");
+        };
+        iterate(10);
+        const double pitch[3] = {9.0, 0.0, 0.0};
+        check(vbm_model_set_rotor_pitch(steered.get(), 0, pitch), "vbm_model_set_rotor_pitch");
+        check(vbm_model_update_rotor(steered.get(), 0,
+                                     R"({"trim": {"target": {"ct": 0.005}, "update_frequency": 1, "tolerance": 1e-9}})"),
+              "vbm_model_update_rotor");
+        iterate(12);
+        check(vbm_model_rotor_state_sized(steered.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+        std::printf("control_ct %.17g\ncontrol_collective %.17g\n", state.ct, state.collective_deg);
+        const int refused = vbm_model_update_rotor(steered.get(), 0, R"({"trim": {"controls": ["rpm"]}})");
+        std::string message(vbm_last_error_message(nullptr, 0) + 1, '\0');
+        vbm_last_error_message(message.data(), message.size());
+        const bool named = message.find("trim.target.ct") != std::string::npos;
+        std::printf("refused_update %d %s\n", refused, named ? "names trim.target.ct" : message.c_str());
+        check(vbm_model_set_rotor_speed(steered.get(), 0, 1000.0), "vbm_model_set_rotor_speed");
+        check(vbm_model_update_rotor(steered.get(), 0,
+                                     R"({"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 250}}})"),
+              "vbm_model_update_rotor");
+        iterate(12);
+        check(vbm_model_rotor_state_sized(steered.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+        std::printf("control_thrust %.17g\ncontrol_rpm %.17g\n", state.thrust, state.rpm);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

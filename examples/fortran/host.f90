@@ -162,7 +162,47 @@ program host
   write (*, '(a, es25.17e3)') "time_ct ", state%ct
   call vbm_model_destroy(model)
 
+  ! Since vbm 0.4, run-time control (docs/integration/run-time-control.md): a new run steered
+  ! by the host — a pitch, a new CT target, then the rotor speed trimmed to 250 N.
+  call check(vbm_model_create_from_file(vbm_c_string(config), model), "vbm_model_create_from_file")
+  call check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells")
+  call iterate(10)
+  call check(vbm_model_set_rotor_pitch(model, 0_c_size_t, [9.0_c_double, 0.0_c_double, 0.0_c_double]), &
+       "vbm_model_set_rotor_pitch")
+  call check(vbm_update_rotor(model, 0_c_size_t, &
+       '{"trim": {"target": {"ct": 0.005}, "update_frequency": 1, "tolerance": 1e-9}}'), "vbm_update_rotor")
+  call iterate(12)
+  call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
+       "vbm_model_rotor_state_sized")
+  write (*, '(a, es25.17e3)') "control_ct ", state%ct
+  write (*, '(a, es25.17e3)') "control_collective ", state%collective_deg
+  status = vbm_update_rotor(model, 0_c_size_t, '{"trim": {"controls": ["rpm"]}}')
+  if (index(vbm_error_message(), "trim.target.ct") > 0) then
+     write (*, '(a, i0, a)') "refused_update ", status, " names trim.target.ct"
+  else
+     write (*, '(a, i0, 2a)') "refused_update ", status, " ", vbm_error_message()
+  end if
+  call check(vbm_model_set_rotor_speed(model, 0_c_size_t, 1000.0_c_double), "vbm_model_set_rotor_speed")
+  call check(vbm_update_rotor(model, 0_c_size_t, &
+       '{"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 250}}}'), "vbm_update_rotor")
+  call iterate(12)
+  call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
+       "vbm_model_rotor_state_sized")
+  write (*, '(a, es25.17e3)') "control_thrust ", state%thrust
+  write (*, '(a, es25.17e3)') "control_rpm ", state%rpm
+  call vbm_model_destroy(model)
+
 contains
+
+  ! `count` dense evaluations on the host's velocity.
+  subroutine iterate(count)
+    integer, intent(in) :: count
+    integer :: i_call
+    do i_call = 1, count
+       call check(vbm_model_compute_sources(model, n, velocity, c_null_ptr, source, c_null_ptr), &
+            "vbm_model_compute_sources")
+    end do
+  end subroutine iterate
 
   ! The 0-based index of lattice vertex (i, j, k).
   integer(c_size_t) function vertex(i, j, k)

@@ -497,6 +497,10 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_fa
         for key in ["faults_refused_on_all_ranks", "state_same_on_all_ranks"] {
             assert_eq!(value(&output, key), 1.0, "{key}:\n{output}");
         }
+        // The rpm trim the host switched on in time follows its thrust within 0.1 % after 30
+        // steps of 2 ms (the pitching hub keeps the flapping moving under it).
+        let thrust = value(&output, "control_thrust");
+        assert!((thrust - 250.0).abs() < 1e-3 * 250.0, "{thrust} N:\n{output}");
         results.push((output, sources));
     }
     // On 2 ranks the faults and the restart change nothing, bit for bit.
@@ -517,7 +521,8 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_fa
     let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (output, sources) in &results[1..] {
         // Totals are sums in a different order on more ranks: equal to round-off (1e-12).
-        for key in ["thrust", "torque", "ct", "collective", "beta0", "inflow"] {
+        let keys = ["thrust", "torque", "ct", "collective", "beta0", "inflow"];
+        for key in keys.into_iter().chain(["control_thrust", "control_rpm"]) {
             let (a, b) = (value(serial, key), value(output, key));
             assert!(
                 (a - b).abs() <= 1e-12 * a.abs(),

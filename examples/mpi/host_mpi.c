@@ -194,6 +194,21 @@ int main(int argc, char **argv) {
                    timed.ct);
     }
 
+    /* Run-time control (docs/integration/run-time-control.md): every rank makes the same change
+     * between two steps, here an rpm trim to 250 N updated every step (30 steps of 2 ms), and
+     * reaches the same speed. */
+    check(vbm_model_update_rotor(model, 0,
+                                 "{\"trim\": {\"mode\": \"thrust\", \"controls\": [\"rpm\"], \"target\": {\"thrust\": 250}, "
+                                 "\"update_frequency\": 1, \"tolerance\": 1e-9}}"),
+          "vbm_model_update_rotor", rank);
+    for (int step = 1; step <= 30; ++step) {
+        check(vbm_model_advance(model, 0.002), "vbm_model_advance", rank);
+        check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL), "vbm_model_compute_sources",
+              rank);
+    }
+    vbm_rotor_state steered;
+    check(vbm_model_rotor_state_sized(model, 0, &steered, sizeof steered), "vbm_model_rotor_state_sized", rank);
+
     /* Every rank must hold the same totals: check it against rank 0. */
     double mine[4] = {state.thrust, state.torque, state.ct, state.collective_deg}, root[4];
     for (int k = 0; k < 4; ++k) root[k] = mine[k];
@@ -222,6 +237,7 @@ int main(int argc, char **argv) {
         printf("time_beta0 %.17g\ntime_beta1c %.17g\ntime_beta1s %.17g\ntime_ct %.17g\n", timed.beta0_deg,
                timed.beta1c_deg, timed.beta1s_deg, timed.ct);
         printf("faults_refused_on_all_ranks %d\nstate_same_on_all_ranks %d\n", faults_refused, same_state);
+        printf("control_thrust %.17g\ncontrol_rpm %.17g\n", steered.thrust, steered.rpm);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

@@ -500,7 +500,10 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_fa
         // The rpm trim the host switched on in time follows its thrust within 0.1 % after 30
         // steps of 2 ms (the pitching hub keeps the flapping moving under it).
         let thrust = value(&output, "control_thrust");
-        assert!((thrust - 250.0).abs() < 1e-3 * 250.0, "{thrust} N:\n{output}");
+        assert!(
+            (thrust - 250.0).abs() < 1e-3 * 250.0,
+            "{thrust} N:\n{output}"
+        );
         results.push((output, sources));
     }
     // On 2 ranks the faults and the restart change nothing, bit for bit.

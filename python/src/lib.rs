@@ -408,6 +408,7 @@ impl Model {
                     t.coning_deg,
                     t.flap_cos_deg,
                     t.flap_sin_deg,
+                    t.rpm,
                     t.residual,
                     t.flap_residual,
                 ]
@@ -424,6 +425,7 @@ impl Model {
             "coning_deg",
             "flap_cos_deg",
             "flap_sin_deg",
+            "rpm",
             "residual",
             "flap_residual",
         ];

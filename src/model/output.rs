@@ -11,7 +11,7 @@ use crate::util::error::Result;
 use crate::util::files::write_atomically;
 
 /// Header of the trim-history CSV.
-pub const TRIM_HISTORY_HEADER: [&str; 14] = [
+pub const TRIM_HISTORY_HEADER: [&str; 15] = [
     "rotor",
     "iteration",
     "collective_deg",
@@ -23,6 +23,7 @@ pub const TRIM_HISTORY_HEADER: [&str; 14] = [
     "beta0_deg",
     "beta1c_deg",
     "beta1s_deg",
+    "rpm",
     "residual",
     "flap_residual",
     "status",
@@ -57,7 +58,8 @@ pub fn write_disk_loading_csv<'a>(
 }
 
 /// Writes trim-history rows (rotor name, record) as CSV: update, pitch after it \[deg], CT,
-/// CMx, CMy before it, flapping after it \[deg], trim and flap residuals, status.
+/// CMx, CMy before it, flapping after it \[deg], rotor speed after it [rev/min], trim and flap
+/// residuals, status.
 pub fn write_trim_history_csv<'a>(
     path: &Path,
     rows: impl IntoIterator<Item = (&'a str, &'a TrimRecord)>,
@@ -77,6 +79,7 @@ pub fn write_trim_history_csv<'a>(
                 t.coning_deg,
                 t.flap_cos_deg,
                 t.flap_sin_deg,
+                t.rpm,
                 t.residual,
                 t.flap_residual,
             ];

@@ -518,3 +518,63 @@ fn absurd_counts_are_errors_not_allocations() {
     let error = format::parse(dat, Path::new("huge.dat"), Format::FluentDat).unwrap_err();
     assert!(error.to_string().contains("huge.dat"), "{error}");
 }
+
+#[test]
+fn a_polar_in_plain_columns_loads_as_users_have_it_in_degrees_or_radians() {
+    // The shipped NACA 0012 (XFOIL) at Re = 1e6 and its lowest Mach number, written as a
+    // QBlade/CCBlade user's polar: whitespace columns in degrees with an "Re" header, and
+    // comma columns in radians with a named header; both read back to the table's values.
+    let shipped = format::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils/naca0012.json"),
+        None,
+    )
+    .unwrap();
+    let curve = |k: usize| {
+        let curves = shipped.to_curves();
+        let lowest_mach = |c: &&Curve| c.reynolds == Some(1e6) && c.mach.unwrap_or(0.0) < 0.15;
+        curves[k].iter().find(lowest_mach).unwrap().clone()
+    };
+    let (cl, cd) = (curve(0), curve(1));
+    let mut degrees = String::from("NACA 0012, XFOIL\nRe = 1.0e6\n");
+    let mut radians = String::from("# exported\nalpha_rad, cl, cd\n");
+    for k in 0..cl.alpha_deg.len() {
+        let a = cl.alpha_deg[k];
+        let Some(j) = cd.alpha_deg.iter().position(|x| *x == a) else {
+            continue;
+        };
+        let d = cd.value[j];
+        degrees += &format!("{a:>10.4} {:>12.6} {:>12.6}\n", cl.value[k], d);
+        radians += &format!("{},{},{}\n", a.to_radians(), cl.value[k], d);
+    }
+    let dir = std::env::temp_dir().join("vbm_columns_test");
+    std::fs::create_dir_all(&dir).unwrap();
+    for (text, unit) in [(&degrees, "degrees"), (&radians, "radians")] {
+        let path = dir.join(format!("naca0012_{unit}.txt"));
+        std::fs::write(&path, text).unwrap();
+        assert_eq!(Format::detect(text), Format::Columns, "{unit}");
+        let foil = format::load(&path, None).unwrap();
+        assert!(
+            foil.provenance().notes[0].contains(unit),
+            "{:?}",
+            foil.provenance()
+        );
+        for alpha in [-8.0, 0.0, 4.0, 10.0] {
+            let (want, got) = (deg(&shipped, alpha, 1e6, 0.0), deg(&foil, alpha, 1e6, 0.0));
+            assert!(
+                (want.0 - got.0).abs() < 1e-6,
+                "{unit} α {alpha}: Cl {got:?} vs {want:?}"
+            );
+            assert!(
+                (want.1 - got.1).abs() < 1e-6,
+                "{unit} α {alpha}: Cd {got:?} vs {want:?}"
+            );
+        }
+    }
+    // The degree table states its Reynolds number; the radian one has none.
+    let at = |name: &str| {
+        let foil = format::load(&dir.join(name), None).unwrap();
+        foil.to_curves()[0][0].reynolds
+    };
+    assert_eq!(at("naca0012_degrees.txt"), Some(1e6));
+    assert_eq!(at("naca0012_radians.txt"), None);
+}

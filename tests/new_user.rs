@@ -145,7 +145,10 @@ fn a_propeller_in_a_free_stream_reports_its_advance_ratio_and_efficiency() {
     let speed = 40.0;
     let mut run = Standalone::new(
         model,
-        InflowModel::Bemt { tip_loss: true },
+        InflowModel::Bemt {
+            tip_loss: true,
+            swirl: true,
+        },
         [speed, 0.0, 0.0],
         grid,
     )
@@ -399,8 +402,16 @@ fn bemt_solves_rings_of_negative_thrust_across_a_collective_sweep() {
             radial: 24,
             azimuthal: 4,
         };
-        let mut run =
-            Standalone::new(model, InflowModel::Bemt { tip_loss: true }, [0.0; 3], grid).unwrap();
+        let mut run = Standalone::new(
+            model,
+            InflowModel::Bemt {
+                tip_loss: true,
+                swirl: true,
+            },
+            [0.0; 3],
+            grid,
+        )
+        .unwrap();
         run.run(0).unwrap_or_else(|e| panic!("θ0 = {theta}°: {e}"));
         let state = run.inflow_state(0).unwrap().clone();
         sweep.push((theta, run.model().rotor_state(0).unwrap().loads.ct, state));

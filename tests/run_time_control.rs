@@ -46,7 +46,10 @@ fn embedded(trim: serde_json::Value) -> String {
 fn on_bemt(trim: serde_json::Value) -> Standalone {
     let model = Model::from_json(&config(vec![propeller(trim)]), Path::new("."), Some(1))
         .unwrap_or_else(|e| panic!("{e}"));
-    let inflow = InflowModel::Bemt { tip_loss: true };
+    let inflow = InflowModel::Bemt {
+        tip_loss: true,
+        swirl: true,
+    };
     Standalone::new(model, inflow, [-20.0, 0.0, 0.0], GRID).unwrap_or_else(|e| panic!("{e}"))
 }
 

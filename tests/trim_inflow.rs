@@ -193,7 +193,7 @@ fn forward_flight_trim_converges_with_the_expected_cyclic_signs() {
         vbm::model::output::write_trim_history_csv(&csv, history.iter().map(|h| ("main", h)))
             .unwrap();
         let text = std::fs::read_to_string(&csv).unwrap();
-        assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,beta0_deg,beta1c_deg,beta1s_deg,residual,flap_residual,status\n"), "{text}");
+        assert!(text.starts_with("rotor,iteration,collective_deg,cyclic_cos_deg,cyclic_sin_deg,ct,cmx,cmy,beta0_deg,beta1c_deg,beta1s_deg,rpm,residual,flap_residual,status\n"), "{text}");
         assert!(
             text.lines().nth(1).unwrap().starts_with("test,1,")
                 || text.lines().nth(1).unwrap().starts_with("main,1,"),
@@ -328,10 +328,15 @@ fn ring_ratios(run: &Standalone) -> Vec<f64> {
 fn bemt_ideal_twist_hover_is_uniform_with_figure_of_merit_near_one() {
     let dir = scratch("bemt_ideal");
     let foil = linear_airfoil(&dir, "lin", A, 1e-7);
+    // The ideal twist makes the axial balance uniform; the swirl (a′ ≈ λ²/x² in hover, a third
+    // at the innermost ring) is left out, as in the classical result (Leishman 2006, § 3.3).
     let mut run = standalone(
         &dir,
         vec![ideal_rotor(&foil, 0.04)],
-        InflowModel::Bemt { tip_loss: false },
+        InflowModel::Bemt {
+            tip_loss: false,
+            swirl: false,
+        },
         [0.0; 3],
         DiskGrid {
             radial: 60,
@@ -368,7 +373,10 @@ fn bemt_climb_reproduces_the_momentum_induced_velocity() {
     let mut run = standalone(
         &dir,
         vec![ideal_rotor(&foil, 0.06)],
-        InflowModel::Bemt { tip_loss: false },
+        InflowModel::Bemt {
+            tip_loss: false,
+            swirl: true,
+        },
         [0.0, 0.0, -climb],
         DiskGrid {
             radial: 60,
@@ -459,7 +467,10 @@ fn bemt_collective_sweep_is_smooth_and_monotonic_in_the_attached_range() {
         let mut run = standalone(
             &dir,
             vec![rotor],
-            InflowModel::Bemt { tip_loss: true },
+            InflowModel::Bemt {
+                tip_loss: true,
+                swirl: true,
+            },
             [0.0; 3],
             DiskGrid {
                 radial: 40,

@@ -166,9 +166,14 @@ pub struct FlowConfig {
     /// or a number (a constant K, e.g. 0.8). Default "coleman".
     #[serde(default)]
     pub glauert: GlauertFactor,
-    /// BEMT: Prandtl tip loss in the momentum balance. Default true.
+    /// BEMT: Prandtl's tip and hub loss in the momentum balance (the hub's at the root
+    /// radius). Default true.
     #[serde(default = "default_true")]
     pub bemt_tip_loss: bool,
+    /// BEMT: the swirl a′Ωr each annulus' torque puts in the air at the disk, from its angular
+    /// momentum, in the blades' velocity triangle. Default true.
+    #[serde(default = "default_true")]
+    pub bemt_swirl: bool,
     /// Most trim updates of a standalone run. Default 30.
     #[serde(default = "default_trim_updates")]
     pub trim_updates: usize,

@@ -72,6 +72,7 @@ fn run_from(case: &Case, dir: &Path, report: &Report, from: Option<&Path>) -> Re
         },
         FlowModel::Bemt => InflowModel::Bemt {
             tip_loss: flow.bemt_tip_loss,
+            swirl: flow.bemt_swirl,
         },
         FlowModel::PittPeters => InflowModel::PittPeters,
         FlowModel::Cfd => return run.cfd(model),

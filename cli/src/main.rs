@@ -23,7 +23,7 @@ macro_rules! say_raw {
 use clap::{Args, Parser, Subcommand};
 use serde_json::Value;
 
-use vbm::airfoil::format::{self, c81, xfoil, Format};
+use vbm::airfoil::format::{self, c81, columns, xfoil, Format};
 use vbm::airfoil::post_stall::{self, PostStall};
 use vbm::airfoil::{summarize, Airfoil, Provenance};
 use vbm::ErrorKind;
@@ -185,6 +185,24 @@ struct ConvertArgs {
     /// α grid for C81 as comma-separated FROM:TO:STEP ranges [deg], e.g. -180:-20:5,-20:20:1,20:180:5.
     #[arg(long)]
     alpha_grid: Option<String>,
+    /// Plain columns: the unit of α, "deg" or "rad" (default: the header's, else detected from
+    /// the lift slope).
+    #[arg(long, value_parser = parse_angle_unit)]
+    alpha_unit: Option<columns::AngleUnit>,
+    /// Plain columns: the Reynolds number of a file whose header gives none.
+    #[arg(long)]
+    input_reynolds: Option<f64>,
+}
+
+/// "deg" or "rad".
+fn parse_angle_unit(text: &str) -> Result<columns::AngleUnit, String> {
+    match text {
+        "deg" | "degrees" => Ok(columns::AngleUnit::Degrees),
+        "rad" | "radians" => Ok(columns::AngleUnit::Radians),
+        other => Err(format!(
+            "{other:?} is not an angle unit: give \"deg\" or \"rad\""
+        )),
+    }
 }
 
 #[derive(Args)]
@@ -444,6 +462,9 @@ fn print_airfoil(file: &Path, airfoil: &Airfoil) {
     if let Some(model) = &p.post_stall {
         say!("  post-stall: {model}");
     }
+    for note in &p.notes {
+        say!("  note: {note}");
+    }
     say!(
         "  Cd floor (table minimum): {:.5}; Cm table: {}",
         airfoil.min_cd(),
@@ -486,7 +507,19 @@ fn print_airfoil(file: &Path, airfoil: &Airfoil) {
 }
 
 fn convert(args: &ConvertArgs) -> Outcome {
-    let mut airfoil = format::load(&args.input, args.from)?;
+    let known = columns::Options {
+        alpha: args.alpha_unit,
+        reynolds: args.input_reynolds,
+    };
+    let mut airfoil = format::load_with(&args.input, args.from, &known)?;
+    for note in airfoil
+        .provenance()
+        .notes
+        .iter()
+        .filter(|n| n.starts_with("α read in"))
+    {
+        say!("{}: {note}", args.input.display());
+    }
     if args.extend {
         let model = PostStall {
             cd_max: args.cd_max,

@@ -30,7 +30,7 @@ use crate::model::Model;
 use crate::physics::motion::Controls;
 use crate::physics::trim::{self, Outputs, Trim, TrimStatus};
 use crate::rotor::blade::Pitch;
-use crate::rotor::tip_loss::TipLoss;
+use crate::rotor::tip_loss::{root_loss_factor, TipLoss};
 use crate::rotor::TrimSettings;
 use crate::util::error::{Error, Result};
 use crate::util::math::{Point3, Real, Vector3};
@@ -45,11 +45,15 @@ pub enum InflowModel {
         /// none (uniform λ_i).
         longitudinal: Option<Glauert>,
     },
-    /// Annulus blade-element momentum theory (axial flight and hover), with or without
-    /// Prandtl's tip loss in the momentum balance.
+    /// Annulus blade-element momentum theory (axial flight and hover): each annulus' thrust
+    /// against its axial momentum and, with `swirl`, its torque against its angular momentum.
     Bemt {
-        /// Prandtl's factor F in the momentum balance of each annulus.
+        /// Prandtl's tip and hub factors F = F_tip F_hub in the momentum balance of each
+        /// annulus.
         tip_loss: bool,
+        /// The swirl a′Ωr the annulus' torque puts in the air at the disk, in its velocity
+        /// triangle (U_T = Ωr − a′Ωr).
+        swirl: bool,
     },
     /// Steady Pitt–Peters three-state inflow.
     PittPeters,
@@ -101,6 +105,9 @@ pub struct InflowState {
     pub lambda1c: Real,
     /// BEMT: induced velocity of each ring [m/s].
     pub ring_velocity: Vec<Real>,
+    /// BEMT: the swirl a′Ωr of each ring at the disk, along the blades' motion [m/s].
+    #[serde(default)]
+    pub ring_swirl: Vec<Real>,
     /// BEMT: the momentum branch of each ring's solution.
     pub ring_branch: Vec<Branch>,
 }
@@ -210,6 +217,7 @@ impl Standalone {
                 psi_downstream,
                 state: InflowState {
                     ring_velocity: vec![0.0; grid.radial],
+                    ring_swirl: vec![0.0; grid.radial],
                     ring_branch: vec![Branch::Normal; grid.radial],
                     ..InflowState::default()
                 },
@@ -512,7 +520,11 @@ impl Standalone {
                             + x * (g.state.lambda1s * psi_w.sin() + g.state.lambda1c * psi_w.cos()))
                 }
             };
-            let u = self.freestream - n * v;
+            let swirl = match self.inflow {
+                InflowModel::Bemt { .. } => g.state.ring_swirl.get(ring).copied().unwrap_or(0.0),
+                _ => 0.0,
+            };
+            let u = self.freestream - n * v + cell.tangential * swirl;
             let c = g.first + k;
             self.velocity[3 * c..3 * c + 3].copy_from_slice(u.as_slice());
         }
@@ -521,7 +533,7 @@ impl Standalone {
     /// Converges rotor `index`'s inflow at its current pitch.
     fn converge_rotor(&mut self, index: usize) -> Result<()> {
         match self.inflow {
-            InflowModel::Bemt { tip_loss } => self.converge_bemt(index, tip_loss),
+            InflowModel::Bemt { tip_loss, swirl } => self.converge_bemt(index, tip_loss, swirl),
             InflowModel::Uniform { longitudinal } => {
                 self.converge_momentum(index, Some(longitudinal))
             }
@@ -662,24 +674,77 @@ impl Standalone {
         (state.loads.ct, cl / q, cm / q)
     }
 
-    /// BEMT: for each ring, the induced velocity v where the ring's blade-element thrust
-    /// equals 4πρ r F (V_c + v) v Δr, bracketed and bisected — all rings at once, each
-    /// evaluation one `compute_sources` with every ring at its trial velocity (the ring's
-    /// blade-element thrust is its first point's times the points per ring).
-    fn converge_bemt(&mut self, index: usize, tip_loss: bool) -> Result<()> {
+    /// BEMT (`docs/theory/inflow-models.md` eqs. 3–4): for each ring, the induced velocity v
+    /// where the ring's blade-element thrust equals 4πρ r F (V_c + v) v Δr, bracketed and
+    /// bisected — all rings at once, each evaluation one `compute_sources` with every ring at
+    /// its trial velocity (the ring's blade-element thrust is its first point's times the
+    /// points per ring). With `swirl`, the swirl w = a′Ωr of each ring then follows from its
+    /// torque, Q_ring = 4πρ r² F (V_c + v) w Δr, and the axial solve is repeated at the new
+    /// swirl until w settles. F = F_tip F_hub (Prandtl) with `tip_loss`, else 1.
+    fn converge_bemt(&mut self, index: usize, tip_loss: bool, swirl: bool) -> Result<()> {
+        let rings = self.grid.radial;
+        if self.rotors[index].state.ring_swirl.len() != rings {
+            self.rotors[index].state.ring_swirl = vec![0.0; rings];
+        }
+        if !swirl {
+            self.rotors[index].state.ring_swirl.fill(0.0);
+            return self.solve_rings(index, tip_loss).map(|_| ());
+        }
+        let scale = self.tip_speed(index);
+        let omega = self.model.rotor_state(index).expect("in range").speed;
+        let limits: Vec<Real> = {
+            let (disk, per_ring) = (
+                self.model.disk(index).expect("in range"),
+                self.grid.azimuthal,
+            );
+            (0..rings)
+                .map(|ring| 0.5 * omega * disk.cells()[ring * per_ring].r)
+                .collect()
+        };
+        for _ in 0..SWIRL_ITERATIONS {
+            let balance = self.solve_rings(index, tip_loss)?;
+            let state = &mut self.rotors[index].state;
+            let mut change: Real = 0.0;
+            for (ring, w) in state.ring_swirl.iter_mut().enumerate() {
+                let next = balance.swirl(ring, state.ring_velocity[ring], limits[ring]);
+                change = change.max((next - *w).abs());
+                *w = next;
+            }
+            if change <= SWIRL_TOLERANCE * scale {
+                return self.solve_rings(index, tip_loss).map(|_| ());
+            }
+        }
+        Err(Error::diverged(format!(
+            "rotor \"{}\": the BEMT swirl did not settle in {SWIRL_ITERATIONS} iterations; run with \"bemt_swirl\": false to see the axial solution",
+            self.model.rotors()[index].name()
+        )))
+    }
+
+    /// Solves every ring's axial balance at the current swirl (see
+    /// [`Standalone::converge_bemt`]) and evaluates the rotor there; returns what the swirl
+    /// update needs.
+    fn solve_rings(&mut self, index: usize, tip_loss: bool) -> Result<RingBalance> {
         let rotor = self.model.rotor(index).expect("in range");
         let disk = self.model.disk(index).expect("in range");
         let rho = self.model.fluid().density;
-        let (tip, blades) = (rotor.tip_radius(), rotor.blades());
+        let (tip, root, blades) = (rotor.tip_radius(), rotor.root_radius(), rotor.blades());
         let climb = self.rotors[index].climb;
         let per_ring = self.grid.azimuthal;
-        let dr = (tip - rotor.root_radius()) / self.grid.radial as Real;
+        let dr = (tip - root) / self.grid.radial as Real;
         let n = disk.frame().normal;
         let radii: Vec<Real> = (0..self.grid.radial)
             .map(|ring| disk.cells()[ring * per_ring].r)
             .collect();
         let name = rotor.name().to_string();
-        let prandtl = TipLoss::Prandtl { tuning: 1.0 };
+        let loss = |r: Real, sin_phi: Real| {
+            if tip_loss {
+                let prandtl = TipLoss::Prandtl { tuning: 1.0 };
+                prandtl.factor(r, tip, blades, sin_phi)
+                    * root_loss_factor(r, root, blades, 1.0, sin_phi)
+            } else {
+                1.0
+            }
+        };
         let mut bisection = RingBisection::new(self.grid.radial, climb);
         while let Some(trial) = bisection.trial() {
             self.rotors[index]
@@ -694,11 +759,7 @@ impl Standalone {
                 .map(|ring| {
                     let (k, r, v) = (ring * per_ring, radii[ring], trial[ring]);
                     let bet = forces[k].dot(&n) * per_ring as Real;
-                    let f = if tip_loss {
-                        prandtl.factor(r, tip, blades, records[k].phi.sin())
-                    } else {
-                        1.0
-                    };
+                    let f = loss(r, records[k].phi.sin());
                     bet - 4.0 * PI * rho * r * f * momentum(climb, v) * dr
                 })
                 .collect();
@@ -713,7 +774,51 @@ impl Standalone {
         self.rotors[index].state.ring_branch =
             velocities.iter().map(|&v| Branch::of(climb, v)).collect();
         self.rotors[index].state.ring_velocity = velocities;
-        self.evaluate()
+        self.evaluate()?;
+        let disk = self.model.disk(index).expect("in range");
+        let forces = self.model.cell_forces(index).expect("in range");
+        let records = self.model.records(index).expect("in range");
+        let rings = (0..radii.len()).map(|ring| {
+            let (k, r) = (ring * per_ring, radii[ring]);
+            let torque = -forces[k].dot(&disk.cells()[k].tangential) * r * per_ring as Real;
+            let flux = 4.0 * PI * rho * r * r * loss(r, records[k].phi.sin()) * dr;
+            (torque, flux)
+        });
+        Ok(RingBalance {
+            climb,
+            rings: rings.collect(),
+        })
+    }
+}
+
+/// Most swirl iterations of a BEMT convergence.
+const SWIRL_ITERATIONS: usize = 100;
+
+/// Largest change of any ring's swirl, in units of the tip speed, at which it has settled.
+const SWIRL_TOLERANCE: Real = 1e-13;
+
+/// What a BEMT swirl update needs of each ring at its axial solution: its blade-element
+/// torque \[N·m] and its angular-momentum factor 4πρ r² F Δr [kg/m].
+struct RingBalance {
+    climb: Real,
+    rings: Vec<(Real, Real)>,
+}
+
+impl RingBalance {
+    /// The swirl w [m/s] of ring `ring` (at radius `r` [m], rotor speed `omega` [rad/s]) at
+    /// induced velocity `v`: Q/(4πρ r² F (V_c + v) Δr), at most Ωr/2 in size (a′ = 1/2, where
+    /// a′(1 − a′) peaks: momentum has no solution beyond, as for a lightly loaded ring in
+    /// hover whose drag torque outweighs its through-flow); 0 where no air passes through the
+    /// ring (or it passes the wrong way: the vortex-ring and turbulent-wake states, where
+    /// momentum gives no swirl).
+    fn swirl(&self, ring: usize, v: Real, limit: Real) -> Real {
+        let (torque, factor) = self.rings[ring];
+        let mass = factor * (self.climb + v);
+        if mass > 0.0 && torque.is_finite() {
+            (torque / mass).clamp(-limit, limit)
+        } else {
+            0.0
+        }
     }
 }
 

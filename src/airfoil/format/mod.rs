@@ -1,7 +1,9 @@
 //! Airfoil file formats: readers for vbm's own JSON, C81, XFOIL polars, the commercial VBM's
-//! `.dat` and OpenFOAM lookup profiles; writers for vbm's own format and C81.
+//! `.dat`, OpenFOAM lookup profiles and plain α–Cl–Cd columns; writers for vbm's own format
+//! and C81.
 
 pub mod c81;
+pub mod columns;
 pub mod fluent_dat;
 pub mod openfoam;
 pub mod own;
@@ -28,16 +30,19 @@ pub enum Format {
     FluentDat,
     /// OpenFOAM `lookupProfile` data.
     OpenFoam,
+    /// Plain α–Cl–Cd(–Cm) columns.
+    Columns,
 }
 
 impl Format {
     /// Every format, for messages.
-    pub const ALL: [Format; 5] = [
+    pub const ALL: [Format; 6] = [
         Format::Vbm,
         Format::C81,
         Format::Xfoil,
         Format::FluentDat,
         Format::OpenFoam,
+        Format::Columns,
     ];
 
     /// The format's name on the command line.
@@ -48,6 +53,7 @@ impl Format {
             Format::Xfoil => "xfoil",
             Format::FluentDat => "dat",
             Format::OpenFoam => "openfoam",
+            Format::Columns => "columns",
         }
     }
 
@@ -75,6 +81,9 @@ impl Format {
                 .is_some_and(|l| l.starts_with("cl") || l.starts_with("cd") || l.starts_with("cm"))
         {
             return Format::FluentDat;
+        }
+        if columns::looks_like(text) {
+            return Format::Columns;
         }
         Format::C81
     }
@@ -104,23 +113,44 @@ impl FromStr for Format {
 
 /// Reads an airfoil file, detecting its format from the content unless `format` is given.
 pub fn load(path: &Path, format: Option<Format>) -> Result<Airfoil> {
+    load_with(path, format, &columns::Options::default())
+}
+
+/// [`load`] with what the caller knows of a plain-columns file (α's unit, the Reynolds
+/// number).
+pub fn load_with(
+    path: &Path,
+    format: Option<Format>,
+    options: &columns::Options,
+) -> Result<Airfoil> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    parse(&text, path, format.unwrap_or_else(|| Format::detect(&text)))
+    let format = format.unwrap_or_else(|| Format::detect(&text));
+    parse_with(&text, path, format, options)
 }
 
 /// Parses the text of an airfoil file in `format`; `path` names it in errors.
 pub fn parse(text: &str, path: &Path, format: Format) -> Result<Airfoil> {
+    parse_with(text, path, format, &columns::Options::default())
+}
+
+/// [`parse`] with what the caller knows of a plain-columns file.
+pub fn parse_with(
+    text: &str,
+    path: &Path,
+    format: Format,
+    options: &columns::Options,
+) -> Result<Airfoil> {
+    let stem = || {
+        path.file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default()
+    };
     match format {
+        Format::Columns => columns::read(text, path, &stem(), options),
         Format::Vbm => own::read(text, path),
         Format::C81 => c81::read(text, path),
         Format::FluentDat => fluent_dat::read(text, path),
-        Format::OpenFoam => {
-            let name = path
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            openfoam::read(text, path, &name)
-        }
+        Format::OpenFoam => openfoam::read(text, path, &stem()),
         Format::Xfoil => {
             let polar = xfoil::read_polar(text, path)?;
             let assembly = xfoil::Assembly {

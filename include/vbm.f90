@@ -34,8 +34,8 @@ module vbm
      real(c_double) :: beta0_rate_deg_s, beta1c_rate_deg_s, beta1s_rate_deg_s
      integer(c_int64_t) :: trim_status
      real(c_double) :: flap_residual, aero_mx, aero_my, hub_thrust
-     ! Since 0.4 (run-time control):
-     real(c_double) :: rpm
+     ! Since 0.4 (run-time control, turbines):
+     real(c_double) :: rpm, tip_speed_ratio, cp_wind, ct_wind
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &

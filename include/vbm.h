@@ -183,6 +183,13 @@ typedef struct vbm_rotor_state {
   double hub_thrust;
   // Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
   double rpm;
+  // A turbine's tip-speed ratio ΩR/V on its wind V (the advance speed); 0 for a rotor not
+  // marked `"turbine": true` or without a wind.
+  double tip_speed_ratio;
+  // A turbine's power coefficient −P/(½ρπR²V³) (positive when it extracts power); else 0.
+  double cp_wind;
+  // A turbine's thrust coefficient −T/(½ρπR²V²) (positive along the flow); else 0.
+  double ct_wind;
 } vbm_rotor_state;
 
 #ifdef __cplusplus

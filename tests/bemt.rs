@@ -191,3 +191,87 @@ fn the_swirl_costs_a_propeller_about_five_percent_of_its_thrust() {
     assert!(change < -0.005 && change > -0.2, "{change}");
     assert!(swirl.torque < axial.torque);
 }
+
+/// A three-bladed turbine of R = 5 m (hub 0.5 m) designed for λ = 7 after Betz and Glauert
+/// (φ = ⅔ atan(1/λ_r), c = 8πr(1 − cos φ)/(N_b Cl), α = 6° on the analytic table), at
+/// 60 rpm, its disk normal into the wind; on BEMT with tip and hub loss and swirl in a wind
+/// of `wind` m/s. Returns the run.
+fn turbine(dir: &Path, wind: f64) -> Standalone {
+    let foil = linear_airfoil(dir, "lin", SLOPE, 0.01);
+    let (design, alpha, cl) = (7.0, 6f64.to_radians(), SLOPE * 6f64.to_radians());
+    let stations: Vec<serde_json::Value> = (1..=10)
+        .map(|k| {
+            let x = k as f64 / 10.0;
+            let phi = (2.0 / 3.0) * (1.0 / (design * x)).atan();
+            let chord = 8.0 * PI * 5.0 * x * (1.0 - phi.cos()) / (3.0 * cl);
+            json!({"r_over_R": x, "chord": chord, "twist_deg": (phi - alpha).to_degrees(),
+                "airfoil": "foil"})
+        })
+        .collect();
+    let rotor = json!({"name": "turbine", "centre": [0, 0, 0], "tip_radius": 5.0,
+        "root_radius": 0.5, "blades": 3, "rpm": 60.0, "mode": "floating", "turbine": true,
+        "blade": {"stations": stations}, "airfoils": {"foil": foil}});
+    let model = Model::from_json(&config(vec![rotor]), dir, Some(1)).unwrap();
+    let grid = DiskGrid {
+        radial: 30,
+        azimuthal: 2,
+    };
+    let inflow = InflowModel::Bemt {
+        tip_loss: true,
+        swirl: true,
+    };
+    let mut run = Standalone::new(model, inflow, [0.0, 0.0, -wind], grid).unwrap();
+    run.run(0)
+        .unwrap_or_else(|e| panic!("wind {wind} m/s: {e}"));
+    run
+}
+
+#[test]
+fn a_turbine_on_bemt_runs_from_tip_speed_ratio_3_to_10_without_a_jump_at_a_0_4() {
+    use vbm::standalone::Branch;
+    let dir = scratch("bemt_turbine");
+    let tip_speed = 60.0 * TAU / 60.0 * 5.0;
+    let mut curve = Vec::new();
+    for k in 0..=28 {
+        let tsr = 3.0 + 0.25 * k as f64;
+        let run = turbine(&dir, tip_speed / tsr);
+        let loads = run.model().rotor_state(0).unwrap().loads;
+        let t = loads.turbine.expect("a turbine reports its coefficients");
+        assert!((t.tip_speed_ratio - tsr).abs() < 1e-12, "{t:?}");
+        let turbulent = run
+            .inflow_state(0)
+            .unwrap()
+            .ring_branch
+            .iter()
+            .filter(|b| **b == Branch::Empirical)
+            .count();
+        curve.push((tsr, t.cp, t.ct, turbulent));
+    }
+    for (tsr, cp, ct, turbulent) in &curve {
+        println!("λ {tsr:5.2}: CP {cp:.4}, CT {ct:.4}, {turbulent} ring(s) past a = 0.4");
+    }
+    // The sweep crosses into the turbulent-wake state ring by ring: at λ = 3 only the rings
+    // next to the tip and the hub (where F is small) are past a = 0.4, at λ = 10 a third.
+    assert!(curve[0].3 <= 3, "{:?}", curve[0]);
+    assert!(curve[28].3 >= curve[0].3 + 6, "{:?}", curve[28]);
+    // No jump: CT rises smoothly and its second differences stay small.
+    for w in curve.windows(3) {
+        let (a, b, c) = (w[0].2, w[1].2, w[2].2);
+        assert!(b > a && c > b, "CT not rising at λ {}: {a} {b} {c}", w[1].0);
+        assert!(
+            (c - 2.0 * b + a).abs() < 0.02,
+            "CT kinks at λ {}: {a} {b} {c}",
+            w[1].0
+        );
+    }
+    // The design point: CP near its maximum, below Betz's 16/27; CT near 8/9.
+    let best = curve
+        .iter()
+        .cloned()
+        .fold((0.0, 0.0, 0.0, 0), |m, c| if c.1 > m.1 { c } else { m });
+    println!("best CP {:.4} at λ {}", best.1, best.0);
+    assert!(best.1 > 0.42 && best.1 < 16.0 / 27.0, "{best:?}");
+    assert!(best.0 >= 5.5 && best.0 <= 8.5, "{best:?}");
+    let design = curve.iter().find(|c| c.0 == 7.0).unwrap();
+    assert!(design.2 > 0.7 && design.2 < 1.0, "{design:?}");
+}

@@ -152,6 +152,13 @@ pub struct vbm_rotor_state {
     // Since 0.4 (run-time control, docs/integration/run-time-control.md):
     /// Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
     pub rpm: f64,
+    /// A turbine's tip-speed ratio ΩR/V on its wind V (the advance speed); 0 for a rotor not
+    /// marked `"turbine": true` or without a wind.
+    pub tip_speed_ratio: f64,
+    /// A turbine's power coefficient −P/(½ρπR²V³) (positive when it extracts power); else 0.
+    pub cp_wind: f64,
+    /// A turbine's thrust coefficient −T/(½ρπR²V²) (positive along the flow); else 0.
+    pub ct_wind: f64,
 }
 
 /// `vbm_rotor_state.trim_status`: no update yet, or no trim.
@@ -1053,6 +1060,9 @@ unsafe fn write_rotor_state(
         aero_my: l.aero_my,
         hub_thrust: l.hub_thrust,
         rpm: s.speed * 60.0 / std::f64::consts::TAU,
+        tip_speed_ratio: l.turbine.map_or(0.0, |t| t.tip_speed_ratio),
+        cp_wind: l.turbine.map_or(0.0, |t| t.cp),
+        ct_wind: l.turbine.map_or(0.0, |t| t.ct),
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

@@ -233,6 +233,11 @@ pub struct RotorConfig {
     /// Report propeller coefficients (CT = T/(ρn²D⁴), CP, J, η) as well. Default false.
     #[serde(default)]
     pub propeller: bool,
+    /// A wind or tidal turbine: report its tip-speed ratio λ = ΩR/V, CP = −P/(½ρπR²V³) and
+    /// CT = −T/(½ρπR²V²) on the free stream V (`advance_speed`, the wind arriving against the
+    /// disk normal, which points upstream) as well. Default false.
+    #[serde(default)]
+    pub turbine: bool,
     /// Flight (advance) speed V [m/s] for the propeller advance ratio J = V/(nD) and
     /// efficiency η = TV/P, where the host does not know the flight: `vbm run` (standalone
     /// and built-in solver) takes V from the free stream's axial component instead, a library

@@ -378,9 +378,16 @@ fn section_coefficients(
     mach: Real,
 ) -> SectionCoefficients {
     let (a, b, w) = cell.airfoils;
+    // A turbine's sections are mirrored: its tables read α' = −α (= φ − θ, the wind-energy
+    // convention) and their lift turns the rotor (`docs/theory/blade-element.md`).
+    let (sign, alpha) = if rotor.turbine {
+        (-1.0, -alpha)
+    } else {
+        (1.0, alpha)
+    };
     let lookup = |k: usize| {
         let mut c = rotor.airfoils[k].lookup(alpha, reynolds, mach);
-        c.cl = rotor.compressibility[k].correct(c.cl, mach);
+        c.cl = sign * rotor.compressibility[k].correct(c.cl, mach);
         c
     };
     let inner = lookup(a);

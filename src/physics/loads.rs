@@ -34,6 +34,19 @@ pub struct PropellerCoefficients {
     pub efficiency: Option<Real>,
 }
 
+/// Wind- or tidal-turbine coefficients on the swept area A = πR² and the free stream V (the
+/// advance speed: the wind arriving against the disk normal, which points upstream), with the
+/// thrust along the flow and the power extracted.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct TurbineCoefficients {
+    /// Tip-speed ratio λ = ΩR/V.
+    pub tip_speed_ratio: Real,
+    /// Power coefficient CP = −P/(½ρAV³) (positive for a turbine extracting power).
+    pub cp: Real,
+    /// Thrust coefficient CT = −T/(½ρAV²) (positive for the thrust along the flow).
+    pub ct: Real,
+}
+
 /// The loads of one rotor from one evaluation.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct RotorLoads {
@@ -85,6 +98,9 @@ pub struct RotorLoads {
     pub flap_accelerations: [Real; 3],
     /// Propeller coefficients, for rotors marked as propellers.
     pub propeller: Option<PropellerCoefficients>,
+    /// Turbine coefficients, for rotors marked as turbines whose advance speed (the wind) is
+    /// known and positive.
+    pub turbine: Option<TurbineCoefficients>,
     /// Reference density ρ (area-weighted mean over the disk cells) [kg/m³].
     pub density: Real,
     /// Number of disk cells.
@@ -253,6 +269,19 @@ pub(crate) fn finish(
         flap_residual: blade.residual,
         flap_accelerations: blade.accelerations,
         propeller,
+        turbine: rotor
+            .turbine
+            .then_some(at.advance_speed)
+            .flatten()
+            .filter(|v| *v > 0.0)
+            .map(|v| {
+                let q = 0.5 * density * area * v * v;
+                TurbineCoefficients {
+                    tip_speed_ratio: tip_speed / v,
+                    cp: -power / (q * v),
+                    ct: -thrust / q,
+                }
+            }),
         density,
         disk_cells: sums.cells,
         disk_area: sums.area,

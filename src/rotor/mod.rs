@@ -80,6 +80,8 @@ pub struct Rotor {
     pub(crate) radial_in_mach_reynolds: bool,
     /// Report propeller coefficients.
     pub(crate) propeller: bool,
+    /// Report turbine coefficients.
+    pub(crate) turbine: bool,
     /// Advance speed for J and η [m/s].
     pub(crate) advance_speed: Option<Real>,
     /// Cell selection rule.
@@ -347,6 +349,7 @@ impl Rotor {
             loss_on_drag: config.tip_loss.apply_to_drag,
             radial_in_mach_reynolds: config.radial_velocity_in_mach_reynolds,
             propeller: config.propeller,
+            turbine: config.turbine,
             advance_speed: config.advance_speed,
             selection: match (config.mode, &config.cells) {
                 (DiskMode::Floating, _) => Selection::Floating(config.coverage),

@@ -760,7 +760,7 @@ impl Standalone {
                     let (k, r, v) = (ring * per_ring, radii[ring], trial[ring]);
                     let bet = forces[k].dot(&n) * per_ring as Real;
                     let f = loss(r, records[k].phi.sin());
-                    bet - 4.0 * PI * rho * r * f * momentum(climb, v) * dr
+                    bet - 4.0 * PI * rho * r * momentum(climb, v, f) * dr
                 })
                 .collect();
             bisection.take(&gaps);
@@ -888,18 +888,29 @@ fn momentum_limit(climb: Real) -> Real {
     (-0.5 * climb).min(0.0)
 }
 
-/// Momentum's thrust per 4πρrF dr of an annulus at induced velocity `v` (positive along −n)
-/// in climb `climb` [m/s]: (V_c + v)v on the valid branch v ≥ v* (normal working state and,
-/// in climb, the windmill state down to v* = −V_c/2); below it, through the vortex-ring and
-/// turbulent-wake region where momentum theory has no solution, the empirical continuation
-/// g(v*) − (v − v*)², which keeps the balance monotonic and in hover is the upwash mirror
-/// −v² = |v|·v of a ring with negative thrust.
-fn momentum(climb: Real, v: Real) -> Real {
+/// Axial induction a = −v/V_c above which a windmill (a turbine: V_c > 0, v < 0) is in the
+/// turbulent-wake state, where Buhl's empirical thrust replaces momentum's.
+const BUHL_INDUCTION: Real = 0.4;
+
+/// Momentum's thrust per 4πρ r Δr of an annulus with loss factor `f` at induced velocity `v`
+/// (positive along −n) in climb `climb` [m/s] (`docs/theory/inflow-models.md` eqs. 3, 6):
+/// f(V_c + v)v on the valid branch — the normal working state and, in climb, the windmill
+/// state down to a = −v/V_c = 0.4; beyond it Buhl's (2005) turbulent-wake thrust
+/// −(V_c²/4)(8/9 + (4f − 40/9)a + (50/9 − 4f)a²), which meets momentum at a = 0.4 in value
+/// and slope. Without climb, below v* = min(−V_c/2, 0) (the vortex-ring region), the
+/// empirical continuation f[g(v*) − (v − v*)²], which keeps the balance monotonic and in
+/// hover is the upwash mirror −f v² of a ring with negative thrust.
+fn momentum(climb: Real, v: Real, f: Real) -> Real {
+    if climb > 0.0 && v < -BUHL_INDUCTION * climb {
+        let a = -v / climb;
+        let ct = 8.0 / 9.0 + (4.0 * f - 40.0 / 9.0) * a + (50.0 / 9.0 - 4.0 * f) * a * a;
+        return -0.25 * climb * climb * ct;
+    }
     let limit = momentum_limit(climb);
     if v >= limit {
-        (climb + v) * v
+        f * (climb + v) * v
     } else {
-        (climb + limit) * limit - (v - limit) * (v - limit)
+        f * ((climb + limit) * limit - (v - limit) * (v - limit))
     }
 }
 
@@ -909,10 +920,12 @@ fn momentum(climb: Real, v: Real) -> Real {
 pub enum Branch {
     /// v ≥ 0: the normal working state (positive thrust).
     Normal,
-    /// −V_c/2 ≤ v < 0 in climb: the windmill state (negative thrust, momentum valid).
+    /// −0.4 V_c ≤ v < 0 in climb: the windmill state of a turbine (negative thrust, momentum
+    /// valid).
     Windmill,
-    /// Below momentum's valid branch: negative thrust with upwash (hover), the vortex-ring
-    /// and turbulent-wake region, on the empirical continuation.
+    /// Beyond momentum's valid branch: a turbine's turbulent-wake state (a > 0.4, Buhl's
+    /// thrust), or negative thrust with upwash (hover) and the vortex-ring region, on the
+    /// empirical continuation.
     Empirical,
 }
 
@@ -920,6 +933,8 @@ impl Branch {
     fn of(climb: Real, v: Real) -> Branch {
         if v >= 0.0 {
             Branch::Normal
+        } else if climb > 0.0 && v < -BUHL_INDUCTION * climb {
+            Branch::Empirical
         } else if v >= momentum_limit(climb) {
             Branch::Windmill
         } else {
@@ -1067,5 +1082,45 @@ impl RingBisection {
                 _ => Err(ring),
             })
             .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The local thrust coefficient dT/(½ρV²·2πr dr) of a turbine's annulus at induction a
+    /// (loss factor f) in a wind of 1 m/s, from `momentum`.
+    fn turbine_ct(a: Real, f: Real) -> Real {
+        -4.0 * momentum(1.0, -a, f)
+    }
+
+    #[test]
+    fn a_turbine_annulus_follows_momentum_to_a_0_4_and_buhl_beyond_it_smoothly() {
+        for f in [1.0, 0.7, 0.3] {
+            // Momentum: 4af(1 − a).
+            assert!((turbine_ct(0.3, f) - 4.0 * 0.3 * f * 0.7).abs() < 1e-15);
+            // Buhl: 8/9 + (4f − 40/9)a + (50/9 − 4f)a², 2 at a = 1 for any f.
+            let buhl =
+                |a: Real| 8.0 / 9.0 + (4.0 * f - 40.0 / 9.0) * a + (50.0 / 9.0 - 4.0 * f) * a * a;
+            assert!((turbine_ct(0.7, f) - buhl(0.7)).abs() < 1e-14, "{f}");
+            assert!((turbine_ct(1.0, f) - 2.0).abs() < 1e-14, "{f}");
+            // The same value and slope either side of a = 0.4.
+            let h = 1e-7;
+            let (below, above) = (turbine_ct(0.4 - h, f), turbine_ct(0.4 + h, f));
+            assert!(
+                (above - below).abs() < 4.0 * h,
+                "{f}: jump {}",
+                above - below
+            );
+            let slope = |a: Real| (turbine_ct(a + h, f) - turbine_ct(a - h, f)) / (2.0 * h);
+            assert!(
+                (slope(0.4 - 2.0 * h) - slope(0.4 + 2.0 * h)).abs() < 1e-5,
+                "{f}"
+            );
+            assert!((slope(0.4 - 2.0 * h) - 0.8 * f).abs() < 1e-5, "{f}");
+        }
+        assert_eq!(Branch::of(1.0, -0.3), Branch::Windmill);
+        assert_eq!(Branch::of(1.0, -0.5), Branch::Empirical);
     }
 }

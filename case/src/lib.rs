@@ -16,6 +16,7 @@ mod outputs;
 pub mod report;
 pub mod runner;
 mod summary;
+pub mod sweep;
 mod time_history;
 pub mod vtk;
 

@@ -40,6 +40,8 @@ pub struct RotorSummary {
     pub cyclic_cos_deg: f64,
     /// Sine cyclic θ1s [deg].
     pub cyclic_sin_deg: f64,
+    /// Rotor speed [rev/min] (an rpm trim's result, or the configured speed).
+    pub rpm: f64,
     /// β0, β1c, β1s (prescribed, or the flap equation's solution).
     pub flapping: FlapAngles,
     /// In-plane hub force H along −x' [N].
@@ -123,6 +125,7 @@ pub(crate) fn summarize(
                 collective_deg: s.pitch.collective.to_degrees(),
                 cyclic_cos_deg: s.pitch.cyclic_cos.to_degrees(),
                 cyclic_sin_deg: s.pitch.cyclic_sin.to_degrees(),
+                rpm: s.speed * 60.0 / std::f64::consts::TAU,
                 flapping: FlapAngles::from(s.flapping),
                 h_force: l.h_force,
                 y_force: l.y_force,

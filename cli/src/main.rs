@@ -110,6 +110,27 @@ enum Command {
         #[arg(long, value_name = "DIR", conflicts_with = "grid_study")]
         restart: Option<PathBuf>,
     },
+    /// Runs a case over a range of one value (rotor speed, collective, free-stream speed or
+    /// any key) and writes one table (sweep.csv) and one plot (sweep.png) of every rotor's
+    /// loads and coefficients; the points run in parallel.
+    Sweep {
+        /// The case file.
+        case: PathBuf,
+        /// What to vary and over which values: KEY=FROM:TO:STEP, KEY one of rpm, collective
+        /// (every rotor), speed (the free stream's magnitude) or a path into the case file
+        /// such as rotors[0].pitch.cyclic_sin_deg.
+        #[arg(long, value_parser = vbm_case::sweep::Over::parse)]
+        over: vbm_case::sweep::Over,
+        /// Output folder (default: the case's output.dir, relative to the case file).
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+        /// Keep each point's own outputs in OUTPUT/points/point_<k>/.
+        #[arg(long)]
+        keep_points: bool,
+        /// Print nothing but errors.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Checks a configuration and its airfoil tables and prints what vbm will do.
     Check {
         /// The configuration or case file.
@@ -253,6 +274,13 @@ fn main() -> ExitCode {
             grid_study: Some(cells),
             restart: _,
         } => grid_study(&case, output.as_deref(), &cells, quiet),
+        Command::Sweep {
+            case,
+            over,
+            output,
+            keep_points,
+            quiet,
+        } => sweep(&case, &over, output.as_deref(), keep_points, quiet),
         Command::Check { config } => check(&config),
         Command::ConfigReference => {
             say_raw!("{}", vbm_case::case_file::reference());
@@ -331,6 +359,29 @@ fn run_stoppable(
         for f in &summary.files {
             say!("wrote {f}");
         }
+    }
+    Ok(())
+}
+
+fn sweep(
+    case: &Path,
+    over: &vbm_case::sweep::Over,
+    output: Option<&Path>,
+    keep_points: bool,
+    quiet: bool,
+) -> Outcome {
+    let dir = vbm_case::output_dir(&vbm_case::Case::from_file(case)?, output);
+    let terminal = Terminal::default();
+    let points = vbm_case::sweep::run(case, over, &dir, keep_points, &report(&terminal, quiet))?;
+    if !quiet {
+        say!(
+            "{} points of {} from {} to {}: {}",
+            points.len(),
+            over.key,
+            over.values[0],
+            over.values[over.values.len() - 1],
+            dir.join("sweep.csv").display()
+        );
     }
     Ok(())
 }

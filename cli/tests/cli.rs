@@ -661,3 +661,56 @@ fn a_time_history_on_the_flow_solver_with_a_negative_event_time_or_an_empty_even
         assert!(stderr.contains(needle), "no {needle:?} in {stderr}");
     }
 }
+
+#[test]
+fn a_sweep_writes_one_table_and_one_plot_and_its_points_only_on_request() {
+    // The shipped BEMT hover over the collective (its trim switched off by the sweep), and a
+    // bad key.
+    let dir = scratch("cli_sweep");
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/hover_bemt.json");
+    let sweep = |out: &Path, over: &str, keep: bool| {
+        let mut cmd = vbm();
+        cmd.arg("sweep")
+            .arg(&case)
+            .arg("-o")
+            .arg(out)
+            .args(["--over", over]);
+        if keep {
+            cmd.arg("--keep-points");
+        }
+        cmd.output().unwrap()
+    };
+    let out = dir.join("collective");
+    let output = sweep(&out, "collective=4:10:3", false);
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let table = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = table.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 4, "{table}");
+    assert!(
+        rows[0][0] == "collective" && rows[0][4] == "caradonna-tung:ct",
+        "{table}"
+    );
+    let column =
+        |k: usize| -> Vec<f64> { rows[1..].iter().map(|r| r[k].parse().unwrap()).collect() };
+    assert_eq!(column(0), vec![4.0, 7.0, 10.0]);
+    // The collective is held where the sweep puts it; CT rises with it.
+    assert_eq!(column(6), vec![4.0, 7.0, 10.0]);
+    let ct = column(4);
+    assert!(ct[0] > 0.0 && ct[1] > ct[0] && ct[2] > ct[1], "{ct:?}");
+    assert_png(&out.join("sweep.png"));
+    assert!(!out.join("points").exists());
+    let kept = dir.join("kept");
+    assert!(sweep(&kept, "rpm=1000:1200:200", true).status.success());
+    assert!(kept.join("points/point_1/summary.json").exists());
+    let bad = sweep(&dir.join("bad"), "rotors[5].rpm=1:2:1", false);
+    assert!(!bad.status.success());
+    let message = String::from_utf8_lossy(&bad.stderr);
+    assert!(
+        message.contains("rotors[5].rpm") && message.contains("no such key"),
+        "{message}"
+    );
+}

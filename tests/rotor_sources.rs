@@ -641,6 +641,96 @@ fn prescribed_radial_table_integrates_to_its_coefficients() {
     assert!(l.thrust > 0.0 && l.torque > 0.0);
 }
 
+/// The sum of the sources times the volumes, per component (−the force on the blades).
+fn source_sum(source: &[f64], volumes: &[f64]) -> [f64; 3] {
+    let mut sum = [0.0; 3];
+    for (c, v) in volumes.iter().enumerate() {
+        for k in 0..3 {
+            sum[k] += source[3 * c + k] * v;
+        }
+    }
+    sum
+}
+
+#[test]
+fn a_propeller_curve_disk_gives_its_curve_exactly_on_any_mesh_in_goldsteins_shape() {
+    // 600 rpm (n = 10/s), D = 2 m, V = 10 m/s: J = 0.5, K_T = 0.3, K_Q = 0.045 from the table:
+    // T = ρn²D⁴K_T = 588 N, Q = ρn²D⁵K_Q = 176.4 N·m, on a coarse and a fine polar mesh.
+    let dir = scratch("propeller_curve");
+    let curve = json!({"propeller_curve": {"advance_ratio": [0.0, 0.5, 1.0],
+        "kt": [0.5, 0.3, 0.05], "kq": [0.06, 0.045, 0.015]}});
+    let mut rotor = actuator(curve);
+    patch(&mut rotor, json!({"advance_speed": 10.0}));
+    for (rings, sectors) in [(5, 7), (23, 60)] {
+        let mut m = model(&dir, vec![rotor.clone()]);
+        let (centres, volumes) = polar_mesh(0.2, 1.0, rings, sectors, 1, 0.1);
+        let s = run(&mut m, &centres, &volumes, |x| {
+            [0.0, 3.0 * x[0], -12.0 - x[1]]
+        });
+        let l = m.rotor_state(0).unwrap().loads;
+        let (t, q) = (1.225 * 100.0 * 16.0 * 0.3, 1.225 * 100.0 * 32.0 * 0.045);
+        assert!(
+            rel(l.thrust, t) < 1e-12 && rel(l.torque, q) < 1e-12,
+            "{rings} rings: {} N, {} N·m",
+            l.thrust,
+            l.torque
+        );
+        assert!(rel(-source_sum(&s, &volumes)[2], l.force[2]) < 1e-12);
+        // Goldstein's shape: thrust per area ∝ r*√(1 − r*), r* = (r − 0.2)/0.8.
+        let per_area = |c: usize| -s[3 * c + 2] * volumes[c] / (volumes[c] / 0.1);
+        let shape = |c: usize| {
+            let r = centres[3 * c].hypot(centres[3 * c + 1]);
+            let x = (r - 0.2) / 0.8;
+            x * (1.0 - x).sqrt()
+        };
+        let (inner, outer) = (0, (rings - 1) * sectors);
+        assert!(
+            rel(
+                per_area(inner) / per_area(outer),
+                shape(inner) / shape(outer)
+            ) < 1e-12
+        );
+    }
+}
+
+#[test]
+fn a_ct_curve_disk_takes_its_velocity_averaged_over_the_disk() {
+    // The air through the disk at 5 + x m/s: U = Σ ΔS (5 + x)/Σ ΔS; C_T 0.8 and C_P from 0.4
+    // at 0 to 0.5 at 10 m/s. The thrust ½ρAU²C_T points along the flow (−n), the power
+    // ½ρAU³C_P is taken out (negative shaft power).
+    let dir = scratch("ct_curve");
+    let curve = json!({"ct_curve": {"speed": [0.0, 10.0], "ct": [0.8, 0.8], "cp": [0.4, 0.5]}});
+    let mut m = model(&dir, vec![actuator(curve)]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 9, 31, 1, 0.1);
+    let s = run(&mut m, &centres, &volumes, |x| [0.0, 0.0, -5.0 - x[0]]);
+    let l = m.rotor_state(0).unwrap().loads;
+    let area: f64 = volumes.iter().map(|v| v / 0.1).sum();
+    let flux: f64 = volumes
+        .iter()
+        .zip(centres.chunks(3))
+        .map(|(v, c)| v / 0.1 * (5.0 + c[0]))
+        .sum();
+    let u = flux / area;
+    let q = 0.5 * 1.225 * PI * u * u;
+    let cp = 0.4 + 0.1 * u / 10.0;
+    assert!(
+        rel(l.thrust, -q * 0.8) < 1e-12,
+        "{} vs {}",
+        l.thrust,
+        -q * 0.8
+    );
+    assert!(
+        rel(l.power, -q * u * cp) < 1e-12,
+        "{} vs {}",
+        l.power,
+        -q * u * cp
+    );
+    assert!(rel(-source_sum(&s, &volumes)[2], l.force[2]) < 1e-12);
+    // Spread evenly: the same thrust per area on every cell.
+    let per_area: Vec<f64> = (0..volumes.len()).map(|c| s[3 * c + 2] * 0.1).collect();
+    assert!(per_area.iter().all(|p| rel(*p, per_area[0]) < 1e-12));
+}
+
 #[test]
 fn prescribed_and_bet_loading_need_their_own_keys() {
     let err =

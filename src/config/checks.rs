@@ -139,10 +139,14 @@ impl RotorConfig {
         if let Some(v) = self.advance_speed {
             p.finite(&at.key("advance_speed"), v);
         }
-        if self.advance_speed.is_some() && !self.propeller {
+        let curve = self
+            .prescribed
+            .as_ref()
+            .is_some_and(|p| p.propeller_curve.is_some());
+        if self.advance_speed.is_some() && !(self.propeller || self.turbine || curve) {
             p.add(
                 &at.key("advance_speed"),
-                "is used only with \"propeller\": true",
+                "is used only with \"propeller\": true, \"turbine\": true or a propeller_curve",
             );
         }
     }
@@ -191,6 +195,33 @@ impl RotorConfig {
             p.add(&here, "is required for \"prescribed\" loading: {\"uniform_ct\": CT} or {\"r_over_R\": [...], \"dct_dr\": [...], \"dcq_dr\": [...]}");
             return;
         };
+        let curves = [table.propeller_curve.is_some(), table.ct_curve.is_some()];
+        let given = [table.uniform_ct.is_some(), !table.r_over_r.is_empty()]
+            .iter()
+            .chain(&curves)
+            .filter(|g| **g)
+            .count();
+        if given > 1 {
+            p.add(
+                &here,
+                "give one of uniform_ct, a radial table (r_over_R, dct_dr, dcq_dr), propeller_curve or ct_curve",
+            );
+        }
+        if let Some(c) = &table.propeller_curve {
+            let at = here.key("propeller_curve");
+            check_curve(
+                &at,
+                ("advance_ratio", &c.advance_ratio),
+                [("kt", &c.kt), ("kq", &c.kq)],
+                p,
+            );
+            return;
+        }
+        if let Some(c) = &table.ct_curve {
+            let at = here.key("ct_curve");
+            check_curve(&at, ("speed", &c.speed), [("ct", &c.ct), ("cp", &c.cp)], p);
+            return;
+        }
         match table.uniform_ct {
             Some(ct) => {
                 p.finite(&here.key("uniform_ct"), ct);
@@ -560,6 +591,41 @@ impl TrimConfig {
                 at,
                 "a \"full\" trim moves the cyclic too: add \"cyclic\" to the controls, or trim \"thrust\" only",
             );
+        }
+    }
+}
+
+/// A performance curve at `at`: its abscissa (≥ 2 finite values, strictly increasing) and two
+/// columns of as many finite values.
+fn check_curve(
+    at: &JsonPath,
+    (name, x): (&str, &[f64]),
+    columns: [(&str, &Vec<f64>); 2],
+    p: &mut Problems,
+) {
+    if x.len() < 2 {
+        p.add(
+            &at.key(name),
+            format!("needs at least 2 points, got {}", x.len()),
+        );
+    }
+    for (k, v) in x.iter().enumerate() {
+        if !v.is_finite() || (k > 0 && *v <= x[k - 1]) {
+            p.add(
+                &at.key(name).index(k),
+                format!("must be finite and increase strictly, got {v}"),
+            );
+        }
+    }
+    for (key, values) in columns {
+        if values.len() != x.len() {
+            p.add(
+                &at.key(key),
+                format!("has {} values for {} points", values.len(), x.len()),
+            );
+        }
+        for (k, v) in values.iter().enumerate() {
+            p.finite(&at.key(key).index(k), *v);
         }
     }
 }

@@ -239,7 +239,7 @@ pub struct RotorConfig {
     #[serde(default)]
     pub turbine: bool,
     /// Flight (advance) speed V [m/s] for the propeller advance ratio J = V/(nD) and
-    /// efficiency η = TV/P, where the host does not know the flight: `vbm run` (standalone
+    /// efficiency η = TV/P (a turbine's wind; a propeller curve's V), where the host does not know the flight: `vbm run` (standalone
     /// and built-in solver) takes V from the free stream's axial component instead, a library
     /// host may set it with `Model::set_rotor_advance_speed`. Default: none (J and η not
     /// reported unless the host sets V).
@@ -326,11 +326,18 @@ pub enum LoadingKind {
 }
 
 documented! {
-/// Prescribed loading: either `uniform_ct` (thrust spread evenly over the annulus, no torque) or
-/// a radial table of dCT/d(r/R) and dCQ/d(r/R), linear between its points and zero outside.
+/// Prescribed loading: `uniform_ct` (thrust spread evenly over the annulus, no torque), a
+/// radial table of dCT/d(r/R) and dCQ/d(r/R) (linear between its points and zero outside), or
+/// a performance curve: `propeller_curve` or `ct_curve` (`docs/theory/blade-element.md`).
 #[derive(Clone, Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PrescribedConfig {
+    /// A propeller's K_T and K_Q against its advance ratio J. Default: none.
+    #[serde(default)]
+    pub propeller_curve: Option<PropellerCurveConfig>,
+    /// A turbine's C_T and C_P against the disk-averaged velocity. Default: none.
+    #[serde(default)]
+    pub ct_curve: Option<CtCurveConfig>,
     /// Thrust coefficient spread uniformly over the annulus.
     #[serde(default)]
     pub uniform_ct: Option<f64>,
@@ -343,6 +350,39 @@ pub struct PrescribedConfig {
     /// dCQ/d(r/R) at the stations (default: zero torque).
     #[serde(default)]
     pub dcq_dr: Vec<f64>,
+}
+}
+
+documented! {
+/// A propeller's open-water curve: T = ρn²D⁴K_T(J), Q = ρn²D⁵K_Q(J) at J = V/(nD), V the
+/// advance speed (the host's or `advance_speed`; else the disk-averaged velocity), spread over
+/// the disk in the radial shape of Goldstein's optimum; linear between points, held at the
+/// ends.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PropellerCurveConfig {
+    /// Advance ratios J, strictly increasing. Required.
+    pub advance_ratio: Vec<f64>,
+    /// Thrust coefficients K_T at them. Required.
+    pub kt: Vec<f64>,
+    /// Torque coefficients K_Q at them. Required.
+    pub kq: Vec<f64>,
+}
+}
+
+documented! {
+/// A turbine's curve: the thrust ½ρAU²C_T(U) along the flow and the power ½ρAU³C_P(U) taken
+/// out, A = πR², U the disk-averaged velocity through the disk (against its normal), spread
+/// evenly over the disk; linear between points, held at the ends.
+#[derive(Clone, Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CtCurveConfig {
+    /// Velocities U [m/s], strictly increasing. Required.
+    pub speed: Vec<f64>,
+    /// Thrust coefficients C_T at them. Required.
+    pub ct: Vec<f64>,
+    /// Power coefficients C_P at them. Required.
+    pub cp: Vec<f64>,
 }
 }
 
@@ -699,6 +739,8 @@ pub const TABLES: &[Table] = &[
     FluidConfig::TABLE,
     RotorConfig::TABLE,
     PrescribedConfig::TABLE,
+    PropellerCurveConfig::TABLE,
+    CtCurveConfig::TABLE,
     BladeConfig::TABLE,
     StationConfig::TABLE,
     PitchConfig::TABLE,

@@ -28,10 +28,11 @@ use crate::physics::flap::FlapMoments;
 use crate::physics::flap_dynamics::{self, FlapState, StepFailure};
 use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::{Controls, HubRates, Rates};
+use crate::physics::table_disk;
 use crate::physics::trim::{self, Trim};
-use crate::rotor::Rotor;
+use crate::rotor::{Loading, Rotor};
 use crate::util::error::{Error, Result};
-use crate::util::math::Real;
+use crate::util::math::{vector_at, Real};
 
 /// The per-call buffers of `compute_sources`, reused from call to call: per rotor the summary
 /// of its current evaluation and its bad-input flag, and the buffer of the reductions.
@@ -362,10 +363,49 @@ struct Call<'a, D: Fn(usize) -> Real + Sync> {
 impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// The stages in order; the first error ends the call (the caller puts the state back).
     fn run(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
+        self.load_table_disks(scratch)?;
         self.evaluate_all(scratch)?;
         self.step_in_time(clock, scratch)?;
         self.update_trims(scratch)?;
         self.finish_loads(scratch)
+    }
+
+    /// Stage 0: every table-driven disk's load for this call, from its curve on the flow it is
+    /// given (one reduction for all of them; [`table_disk`]).
+    fn load_table_disks(&mut self, scratch: &mut Scratch) -> Result<()> {
+        let tables: Vec<usize> = (0..self.rotors.len())
+            .filter(|&i| {
+                matches!(
+                    self.rotors[i].loading(),
+                    Loading::PropellerCurve(_) | Loading::CtCurve(_)
+                )
+            })
+            .collect();
+        if tables.is_empty() {
+            return Ok(());
+        }
+        scratch.flags.clear();
+        scratch.flags.resize(tables.len() * table_disk::SUMS, 0.0);
+        let flow = &self.pass.flow;
+        for (k, &i) in tables.iter().enumerate() {
+            let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+            let sums = &mut scratch.flags[k * table_disk::SUMS..(k + 1) * table_disk::SUMS];
+            let normal = disk.frame().normal;
+            for cell in disk.owned_cells() {
+                let at = flow.layout.index(cell);
+                let u = vector_at(flow.velocity, at);
+                table_disk::add(rotor, normal, cell, u, (flow.density)(at), sums);
+            }
+        }
+        sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer)?;
+        for (k, &i) in tables.iter().enumerate() {
+            let sums = &scratch.flags[k * table_disk::SUMS..(k + 1) * table_disk::SUMS];
+            let runtime = &mut self.runtimes[i];
+            let (speed, advance) = (runtime.controls.speed, runtime.advance_speed);
+            let load = table_disk::load(&self.rotors[i], sums, speed, advance, self.pass.reference);
+            runtime.controls.disk_load = load;
+        }
+        Ok(())
     }
 
     /// Stage 1: every rotor at its current angles into its last evaluation, with its summary

@@ -8,7 +8,7 @@ use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::loads::RotorLoads;
-use crate::physics::motion::{Controls, Rates};
+use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::record::DiskRecord;
 use crate::physics::trim::Trim;
 use crate::rotor::Rotor;
@@ -43,6 +43,7 @@ impl RotorRuntime {
                     gravity,
                     ..Rates::default()
                 },
+                disk_load: DiskLoad::default(),
             },
             advance_speed: rotor.advance_speed,
             trim: Trim::new(rotor.trim),

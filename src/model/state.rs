@@ -17,7 +17,7 @@ use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
 use crate::geometry::{DiskFrame, RotationSense};
 use crate::physics::flap_dynamics::Jacobian;
-use crate::physics::motion::{Controls, Rates};
+use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::trim::{Trim, TrimRecord, TrimStatus};
 use crate::rotor::{Flapping, Pitch, Rotor, TrimSettings};
 use crate::util::error::{Error, Result};
@@ -351,6 +351,7 @@ impl SavedRotor {
                     hub: Vector3::from(self.hub_rates_rad_s),
                     gravity: Vector3::from(self.gravity_m_s2),
                 },
+                disk_load: DiskLoad::default(),
             },
             advance_speed: self.advance_speed_m_s,
             trim: self.trim.trim(),

@@ -14,6 +14,7 @@ use crate::airfoil::{Clamped, SectionCoefficients};
 use crate::disk::DiskCell;
 use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
+use crate::physics::table_disk;
 use crate::rotor::tip_loss::root_loss_factor;
 use crate::rotor::{Fluid, Loading, Rotor};
 use crate::util::math::{Real, Vector3};
@@ -50,7 +51,7 @@ pub(crate) fn cell_source(
     implicit: bool,
 ) -> CellResult {
     if !matches!(rotor.loading, Loading::Bet) {
-        return prescribed_source(rotor, normal, cell, rho, controls.speed);
+        return prescribed_source(rotor, normal, cell, rho, controls);
     }
     let u = relative_velocity(u, controls, cell);
     let (u_r, u_psi, u_n) = (u.dot(&cell.radial), u.dot(&cell.tangential), u.dot(&normal));
@@ -301,19 +302,21 @@ fn implicit_coefficient(
     (cell.share * cos_beta * cos_beta * d_dt * cell.inv_volume).min(0.0)
 }
 
-/// The source of a prescribed-loading disk (an actuator disk) at rotor speed `speed` Ω
-/// [rad/s]: with q = ρπR²(ΩR)², uniform
+/// The source of a prescribed-loading disk (an actuator disk) at the rotor speed Ω of
+/// `controls` [rad/s]: with q = ρπR²(ΩR)², uniform
 /// CT gives the pressure jump Δp = CT q / (π(R² − r₀²)) over ΔS; a radial table gives
-/// dT/dr = q (dCT/dx)/R and dQ/dr = q R (dCQ/dx)/R, shared as ΔS/(2πr) of the annulus.
+/// dT/dr = q (dCT/dx)/R and dQ/dr = q R (dCQ/dx)/R, shared as ΔS/(2πr) of the annulus; a
+/// performance curve gives thrust and in-plane force per unit area `disk_load` × the radial
+/// weights ([`table_disk::weights`]).
 fn prescribed_source(
     rotor: &Rotor,
     normal: Vector3,
     cell: &DiskCell,
     rho: Real,
-    speed: Real,
+    controls: &Controls,
 ) -> CellResult {
     let radius = rotor.tip_radius();
-    let q = rho * std::f64::consts::PI * radius * radius * (speed * radius).powi(2);
+    let q = rho * std::f64::consts::PI * radius * radius * (controls.speed * radius).powi(2);
     let blades = rotor.blades as Real;
     // Per unit span and blade, as the blade-element records: dT' and dQ' [N/m].
     let (dt, dq) = match &rotor.loading {
@@ -333,6 +336,12 @@ fn prescribed_source(
                 q * at(dct_dr) / radius / blades,
                 q * at(dcq_dr) / cell.r / blades,
             )
+        }
+        Loading::PropellerCurve(_) | Loading::CtCurve(_) => {
+            let (w_t, w_q) = table_disk::weights(rotor, cell.r);
+            let per_span = std::f64::consts::TAU * cell.r / blades;
+            let load = controls.disk_load;
+            (load.thrust * w_t * per_span, load.torque * w_q * per_span)
         }
         Loading::Bet => unreachable!("handled by cell_source"),
     };

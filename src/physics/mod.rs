@@ -9,6 +9,7 @@ pub mod flap_dynamics;
 pub mod loads;
 pub mod motion;
 pub mod record;
+pub mod table_disk;
 pub mod trim;
 
 pub use blade_element::CellResult;

@@ -17,6 +17,19 @@ pub struct Controls {
     pub speed: Real,
     /// Flapping and hub rates.
     pub rates: Rates,
+    /// What a table-driven disk is loaded with in this call (from its curve and the flow).
+    pub disk_load: DiskLoad,
+}
+
+/// The loading of a table-driven disk in one call: thrust and torque per unit of their radial
+/// weights, so that each disk cell's force is `thrust` w_T ΔS along n and `torque` w_Q ΔS
+/// against the blades' motion, and the disk's totals are the curve's exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiskLoad {
+    /// Thrust per unit of Σ w_T ΔS [N/m²].
+    pub thrust: Real,
+    /// Torque per unit of Σ w_Q r ΔS [N/m³].
+    pub torque: Real,
 }
 
 /// The index of the rotor speed Ω among the controls' values ([`Controls::to_array`]).
@@ -48,6 +61,7 @@ impl Controls {
             flapping: Flapping::from_array([x[3], x[4], x[5]]),
             speed: x[SPEED],
             rates: self.rates,
+            disk_load: self.disk_load,
         }
     }
 }

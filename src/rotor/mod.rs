@@ -112,6 +112,34 @@ pub enum Loading {
         /// dCQ/d(r/R) at the stations.
         dcq_dr: Vec<Real>,
     },
+    /// A propeller's K_T(J), K_Q(J), shaped radially as Goldstein's optimum.
+    PropellerCurve(Curve),
+    /// A turbine's C_T(U), C_P(U) on the disk-averaged velocity U [m/s], spread evenly.
+    CtCurve(Curve),
+}
+
+/// A performance curve: two coefficients against one variable, linear between points and
+/// held at the ends.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Curve {
+    /// The variable (J, or U [m/s]), strictly increasing.
+    pub x: Vec<Real>,
+    /// The thrust coefficient at each point (K_T or C_T).
+    pub thrust: Vec<Real>,
+    /// The torque or power coefficient at each point (K_Q or C_P).
+    pub torque: Vec<Real>,
+}
+
+impl Curve {
+    /// The two coefficients at `x` (held at the table's ends).
+    pub fn at(&self, x: Real) -> (Real, Real) {
+        let last = self.x.len() - 1;
+        let x = x.clamp(self.x[0], self.x[last]);
+        let i = self.x.partition_point(|v| *v <= x).clamp(1, last);
+        let t = (x - self.x[i - 1]) / (self.x[i] - self.x[i - 1]);
+        let lerp = |v: &[Real]| (1.0 - t) * v[i - 1] + t * v[i];
+        (lerp(&self.thrust), lerp(&self.torque))
+    }
 }
 
 /// Loads airfoil files once per path.
@@ -287,6 +315,20 @@ fn loading(config: &RotorConfig) -> Loading {
     let (LoadingKind::Prescribed, Some(p)) = (config.loading, &config.prescribed) else {
         return Loading::Bet;
     };
+    if let Some(c) = &p.propeller_curve {
+        return Loading::PropellerCurve(Curve {
+            x: c.advance_ratio.clone(),
+            thrust: c.kt.clone(),
+            torque: c.kq.clone(),
+        });
+    }
+    if let Some(c) = &p.ct_curve {
+        return Loading::CtCurve(Curve {
+            x: c.speed.clone(),
+            thrust: c.ct.clone(),
+            torque: c.cp.clone(),
+        });
+    }
     match p.uniform_ct {
         Some(ct) => Loading::UniformCt(ct),
         None => Loading::Radial {

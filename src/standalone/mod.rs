@@ -473,6 +473,7 @@ impl Standalone {
             flapping: state.flapping,
             speed: state.speed,
             rates: state.rates,
+            disk_load: Default::default(),
         }
     }
 

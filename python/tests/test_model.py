@@ -357,3 +357,30 @@ def test_the_hub_loads_carry_the_blades_weight_and_a_load_factor():
     assert states[1].flapping_deg[0] < states[0].flapping_deg[0]
     with pytest.raises(vbm.InputError, match="must be finite"):
         model.set_rotor_acceleration(0, [float("nan"), 0.0, 0.0])
+
+
+def test_a_python_host_steers_the_rotor_at_run_time_as_the_c_hosts_do():
+    # The sequence of examples/c/host.c's run-time control, with the values it prints there
+    # (checked against the Rust API in tests/c_hosts.rs): the same to the last bit.
+    centres, volumes, velocity = host_cells()
+    model = vbm.Model.from_file(HOST_ROTOR)
+    model.set_cells(centres, volumes)
+    for _ in range(10):
+        model.compute_sources(velocity)
+    model.set_rotor_pitch(0, 9.0)
+    model.update_rotor(0, {"trim": {"target": {"ct": 0.005}, "update_frequency": 1, "tolerance": 1e-9}})
+    for _ in range(12):
+        model.compute_sources(velocity)
+    assert abs(model.rotor_state(0).ct - 0.005) < 1e-9
+    with pytest.raises(vbm.ConfigError, match="trim.target.ct"):
+        model.update_rotor(0, '{"trim": {"controls": ["rpm"]}}')
+    with pytest.raises(vbm.InputError, match="rev/min"):
+        model.set_rotor_speed(0, -1.0)
+    model.set_rotor_speed(0, 1000.0)
+    assert abs(model.rotor_state(0).rpm - 1000.0) < 1e-9
+    model.update_rotor(0, {"trim": {"mode": "thrust", "controls": ["rpm"], "target": {"thrust": 250}}})
+    for _ in range(12):
+        model.compute_sources(velocity)
+    state = model.rotor_state(0)
+    assert abs(state.thrust - 250.0) < 1e-6 * 250.0
+    assert abs(state.rpm - 1050.5397515215395) < 1e-9, state.rpm

@@ -369,6 +369,7 @@ class Model:
             flapping_deg=tuple(s["flapping_deg"]),
             flap_rates_deg_s=tuple(s["flap_rates_deg_s"]),
             hub_rates=tuple(s["hub_rates"]),
+            rpm=s["rpm"],
             clamp_counts=s["clamp_counts"],
             trim_residual=s["trim_residual"],
             trim_iterations=s["trim_iterations"],

@@ -45,8 +45,16 @@ impl Case {
     /// program's sections are reported together.
     pub fn parse(text: &str, source: Source) -> Result<Case> {
         let origin = source.origin.as_str();
-        let library = Config::parse(text, origin);
-        let sections = config::problems::deserialize::<Sections>(text, origin).and_then(|s| {
+        let sections = config::problems::deserialize::<Sections>(text, origin);
+        // On an inflow model the runner names the disk cells itself: no slab to size.
+        let standalone = sections
+            .as_ref()
+            .is_ok_and(|s| s.flow.as_ref().is_some_and(|f| f.model != FlowModel::Cfd));
+        let usage = config::Usage {
+            named_cells: standalone,
+        };
+        let library = Config::parse_for(text, origin, usage);
+        let sections = sections.and_then(|s| {
             let mut problems = Problems::new(text);
             if let Some(flow) = &s.flow {
                 flow.check(&JsonPath::default().key("flow"), &mut problems);
@@ -493,6 +501,24 @@ mod tests {
         ));
         assert_eq!(found.len(), 1, "{found:?}");
         assert!(found[0].contains("unknown field `ring`, expected one of `model`, `freestream`"));
+    }
+
+    #[test]
+    fn an_inflow_model_case_needs_no_slab_thickness_and_the_flow_solver_asks_for_it() {
+        let rotor = ROTOR.replace("\"thickness\": 0.1,", "");
+        let case = |model: &str| {
+            format!("{{\"rotors\": [{rotor}], \"flow\": {{\"model\": \"{model}\"}}}}")
+        };
+        for model in ["uniform", "bemt", "pitt-peters"] {
+            assert!(parse(&case(model)).is_ok(), "{model}");
+        }
+        let found = problems(&case("cfd"));
+        assert!(
+            found.len() == 1
+                && found[0].contains("rotors[0].thickness")
+                && found[0].contains("embedded"),
+            "{found:?}"
+        );
     }
 
     #[test]

@@ -6,13 +6,14 @@ use super::schema::{
     BladeConfig, Config, DiskMode, Extrapolation, FlapModel, LoadingKind, RotorConfig, TrimConfig,
     TrimControl, TrimMode,
 };
+use super::Usage;
 
 /// Widest spreading kernel, in disk-cell sizes.
 const MAX_SPREAD_CELLS: f64 = 8.0;
 
 impl Config {
     /// Records every problem of a parsed configuration.
-    pub(super) fn check(&self, p: &mut Problems) {
+    pub(super) fn check(&self, p: &mut Problems, usage: Usage) {
         let root = JsonPath::default();
         let fluid = root.key("fluid");
         p.positive(&fluid.key("density"), self.fluid.density);
@@ -32,7 +33,7 @@ impl Config {
         }
         let rotors = root.key("rotors");
         for (i, rotor) in self.rotors.iter().enumerate() {
-            rotor.check(&rotors.index(i), p);
+            rotor.check(&rotors.index(i), p, usage);
             if let Some(j) = self.rotors[..i].iter().position(|r| r.name == rotor.name) {
                 p.add(
                     &rotors.index(i).key("name"),
@@ -47,9 +48,9 @@ impl Config {
 }
 
 impl RotorConfig {
-    fn check(&self, at: &JsonPath, p: &mut Problems) {
+    fn check(&self, at: &JsonPath, p: &mut Problems, usage: Usage) {
         self.check_placement(at, p);
-        self.check_size(at, p);
+        self.check_size(at, p, usage);
         match self.loading {
             LoadingKind::Bet => match &self.blade {
                 Some(blade) => self.check_blade(blade, at, p),
@@ -104,7 +105,7 @@ impl RotorConfig {
     }
 
     /// Radii, slab, blades, speed.
-    fn check_size(&self, at: &JsonPath, p: &mut Problems) {
+    fn check_size(&self, at: &JsonPath, p: &mut Problems, usage: Usage) {
         p.positive(&at.key("tip_radius"), self.tip_radius);
         if !(self.root_radius.is_finite()
             && self.root_radius >= 0.0
@@ -119,12 +120,12 @@ impl RotorConfig {
             );
         }
         match (self.mode, self.thickness) {
-            (DiskMode::Embedded, None) => p.add(
+            (DiskMode::Embedded, None) if !usage.named_cells => p.add(
                 &at.key("thickness"),
                 "is required for an embedded disk (the slab thickness [m])",
             ),
             (_, Some(t)) => p.positive(&at.key("thickness"), t),
-            (DiskMode::Floating, None) => {}
+            (_, None) => {}
         }
         if self.mode == DiskMode::Floating && self.cells.is_some() {
             p.add(

@@ -44,12 +44,25 @@ impl Source {
     }
 }
 
+/// How a configuration will be used, for the checks that depend on it.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Usage {
+    /// The program names every disk's cells itself (`set_rotor_cells`), as the standalone
+    /// runner does: an embedded disk needs no slab thickness.
+    pub named_cells: bool,
+}
+
 impl Config {
     /// Parses and checks a configuration's text. `origin` names it in messages.
     pub fn parse(text: &str, origin: &str) -> Result<Config> {
+        Config::parse_for(text, origin, Usage::default())
+    }
+
+    /// [`Config::parse`] for a configuration used as `usage` says.
+    pub fn parse_for(text: &str, origin: &str, usage: Usage) -> Result<Config> {
         let config: Config = problems::deserialize(text, origin)?;
         let mut problems = Problems::new(text);
-        config.check(&mut problems);
+        config.check(&mut problems, usage);
         problems.into_result(origin)?;
         Ok(config)
     }

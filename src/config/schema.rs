@@ -181,7 +181,9 @@ pub struct RotorConfig {
     /// Root (hub cut-out) radius \[m], 0 ≤ root < tip. Default 0.
     #[serde(default)]
     pub root_radius: f64,
-    /// Thickness of the embedded disk slab \[m] (> 0). Required for the embedded mode.
+    /// Thickness of the embedded disk slab \[m] (> 0). Required for the embedded mode, except
+    /// on the inflow models (uniform, BEMT, Pitt–Peters), whose runner places the disk points
+    /// itself.
     #[serde(default)]
     pub thickness: Option<f64>,
     /// Number of blades (≥ 1). Required.

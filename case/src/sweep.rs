@@ -117,10 +117,9 @@ pub fn run(
     keep_points: bool,
     report: &Report,
 ) -> Result<Vec<Point>> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+    let (text, source) = vbm::config::Source::read(path)?;
     let base: Value =
         serde_json::from_str(&text).map_err(|e| Error::Case(format!("{}: {e}", path.display())))?;
-    let source = Case::from_file(path)?.source;
     let cases: Vec<Case> = over
         .values
         .iter()

@@ -373,21 +373,23 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// Stage 0: every table-driven disk's load for this call, from its curve on the flow it is
     /// given (one reduction for all of them; [`table_disk`]).
     fn load_table_disks(&mut self, scratch: &mut Scratch) -> Result<()> {
-        let tables: Vec<usize> = (0..self.rotors.len())
-            .filter(|&i| {
-                matches!(
-                    self.rotors[i].loading(),
-                    Loading::PropellerCurve(_) | Loading::CtCurve(_)
-                )
-            })
-            .collect();
-        if tables.is_empty() {
+        let rotors = self.rotors;
+        let is_table = |&i: &usize| {
+            matches!(
+                rotors[i].loading(),
+                Loading::PropellerCurve(_) | Loading::CtCurve(_)
+            )
+        };
+        // Allocation-free: the rotors are picked out again in each loop.
+        let tables = || (0..rotors.len()).filter(is_table).enumerate();
+        let count = tables().count();
+        if count == 0 {
             return Ok(());
         }
         scratch.flags.clear();
-        scratch.flags.resize(tables.len() * table_disk::SUMS, 0.0);
+        scratch.flags.resize(count * table_disk::SUMS, 0.0);
         let flow = &self.pass.flow;
-        for (k, &i) in tables.iter().enumerate() {
+        for (k, i) in tables() {
             let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
             let sums = &mut scratch.flags[k * table_disk::SUMS..(k + 1) * table_disk::SUMS];
             let normal = disk.frame().normal;
@@ -398,7 +400,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             }
         }
         sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer)?;
-        for (k, &i) in tables.iter().enumerate() {
+        for (k, i) in tables() {
             let sums = &scratch.flags[k * table_disk::SUMS..(k + 1) * table_disk::SUMS];
             let runtime = &mut self.runtimes[i];
             let (speed, advance) = (runtime.controls.speed, runtime.advance_speed);

@@ -692,25 +692,17 @@ impl Standalone {
             return self.solve_rings(index, tip_loss).map(|_| ());
         }
         let scale = self.tip_speed(index);
-        let omega = self.model.rotor_state(index).expect("in range").speed;
-        let limits: Vec<Real> = {
-            let (disk, per_ring) = (
-                self.model.disk(index).expect("in range"),
-                self.grid.azimuthal,
-            );
-            (0..rings)
-                .map(|ring| 0.5 * omega * disk.cells()[ring * per_ring].r)
-                .collect()
-        };
         for _ in 0..SWIRL_ITERATIONS {
             let balance = self.solve_rings(index, tip_loss)?;
             let state = &mut self.rotors[index].state;
             let mut change: Real = 0.0;
             for (ring, w) in state.ring_swirl.iter_mut().enumerate() {
-                let next = balance.swirl(ring, state.ring_velocity[ring], limits[ring]);
+                let next = balance.swirl(ring, state.ring_velocity[ring]);
                 change = change.max((next - *w).abs());
                 *w = next;
             }
+            // The axial balance solved once more at the settled swirl: v and w then agree to
+            // round-off (the drag-free relation to 1e-13).
             if change <= SWIRL_TOLERANCE * scale {
                 return self.solve_rings(index, tip_loss).map(|_| ());
             }
@@ -728,6 +720,7 @@ impl Standalone {
         let rotor = self.model.rotor(index).expect("in range");
         let disk = self.model.disk(index).expect("in range");
         let rho = self.model.fluid().density;
+        let omega = self.model.rotor_state(index).expect("in range").speed;
         let (tip, root, blades) = (rotor.tip_radius(), rotor.root_radius(), rotor.blades());
         let climb = self.rotors[index].climb;
         let per_ring = self.grid.azimuthal;
@@ -783,7 +776,7 @@ impl Standalone {
             let (k, r) = (ring * per_ring, radii[ring]);
             let torque = -forces[k].dot(&disk.cells()[k].tangential) * r * per_ring as Real;
             let flux = 4.0 * PI * rho * r * r * loss(r, records[k].phi.sin()) * dr;
-            (torque, flux)
+            (torque, flux, 0.5 * omega * r)
         });
         Ok(RingBalance {
             climb,
@@ -799,21 +792,22 @@ const SWIRL_ITERATIONS: usize = 100;
 const SWIRL_TOLERANCE: Real = 1e-13;
 
 /// What a BEMT swirl update needs of each ring at its axial solution: its blade-element
-/// torque \[N·m] and its angular-momentum factor 4πρ r² F Δr [kg/m].
+/// torque \[N·m], its angular-momentum factor 4πρ r² F Δr [kg/m] and its largest swirl Ωr/2
+/// [m/s].
 struct RingBalance {
     climb: Real,
-    rings: Vec<(Real, Real)>,
+    rings: Vec<(Real, Real, Real)>,
 }
 
 impl RingBalance {
-    /// The swirl w [m/s] of ring `ring` (at radius `r` [m], rotor speed `omega` [rad/s]) at
-    /// induced velocity `v`: Q/(4πρ r² F (V_c + v) Δr), at most Ωr/2 in size (a′ = 1/2, where
+    /// The swirl w [m/s] of ring `ring` at induced velocity `v`: Q/(4πρ r² F (V_c + v) Δr),
+    /// at most Ωr/2 in size (a′ = 1/2, where
     /// a′(1 − a′) peaks: momentum has no solution beyond, as for a lightly loaded ring in
     /// hover whose drag torque outweighs its through-flow); 0 where no air passes through the
     /// ring (or it passes the wrong way: the vortex-ring and turbulent-wake states, where
     /// momentum gives no swirl).
-    fn swirl(&self, ring: usize, v: Real, limit: Real) -> Real {
-        let (torque, factor) = self.rings[ring];
+    fn swirl(&self, ring: usize, v: Real) -> Real {
+        let (torque, factor, limit) = self.rings[ring];
         let mass = factor * (self.climb + v);
         if mass > 0.0 && torque.is_finite() {
             (torque / mass).clamp(-limit, limit)

@@ -36,6 +36,7 @@ module vbm
      real(c_double) :: flap_residual, aero_mx, aero_my, hub_thrust
      ! Since 0.4 (run-time control, turbines):
      real(c_double) :: rpm, tip_speed_ratio, cp_wind, ct_wind
+     real(c_double) :: shaft_torque
   end type vbm_rotor_state
 
   public :: vbm_model_create_from_file, vbm_model_create_from_string, vbm_model_destroy, &
@@ -51,6 +52,7 @@ module vbm
        vbm_model_set_rotor_acceleration, vbm_model_set_allreduce_checked, &
        vbm_model_save_state, vbm_model_restore_state, &
        vbm_model_set_rotor_pitch, vbm_model_set_rotor_speed, vbm_model_update_rotor, &
+       vbm_model_set_rotor_drive_torque, &
        vbm_update_rotor, vbm_c_string, vbm_error_message, vbm_record_column, vbm_save_state, vbm_restore_state
 
   interface
@@ -141,6 +143,17 @@ module vbm
        real(c_double), value :: rpm
        integer(c_int) :: status
      end function vbm_model_set_rotor_speed
+
+     ! Shaft torque [N·m] (positive: taken from the rotor) of a drive whose torque the host
+     ! sets ("drive": {"torque": "host"}), from the next time step on.
+     function vbm_model_set_rotor_drive_torque(m, rotor, torque) &
+          bind(c, name="vbm_model_set_rotor_drive_torque") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor
+       real(c_double), value :: torque
+       integer(c_int) :: status
+     end function vbm_model_set_rotor_drive_torque
 
      ! Run-time keys of a rotor (rpm, pitch, flapping, advance_speed, trim) as NUL-terminated
      ! JSON; checked and atomic. vbm_update_rotor takes a Fortran string.

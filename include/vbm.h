@@ -190,6 +190,9 @@ typedef struct vbm_rotor_state {
   double cp_wind;
   // A turbine's thrust coefficient −T/(½ρπR²V²) (positive along the flow); else 0.
   double ct_wind;
+  // The shaft torque the rotor's drive took over the last time step (positive: taken from
+  // the rotor, as a generator's) [N·m]; 0 without a drive (docs/theory/drive.md).
+  double shaft_torque;
 } vbm_rotor_state;
 
 #ifdef __cplusplus
@@ -323,6 +326,15 @@ int vbm_model_set_rotor_pitch(struct vbm_model *m, size_t rotor, const double *d
 // # Safety
 // `m` must be a handle from `vbm_model_create_*` (or NULL).
 int vbm_model_set_rotor_speed(struct vbm_model *m, size_t rotor, double rpm);
+
+// Sets the shaft torque `torque` [N·m] (finite; positive: taken from the rotor) that rotor
+// `rotor`'s drive takes from the next time step on, for a drive whose torque the host sets
+// (`"drive": {"inertia": J, "torque": "host"}`; docs/theory/drive.md). Since 0.4. Returns
+// VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (nothing changes).
+//
+// # Safety
+// `m` must be a handle from `vbm_model_create_*` (or NULL).
+int vbm_model_set_rotor_drive_torque(struct vbm_model *m, size_t rotor, double torque);
 
 // Changes rotor `rotor` while the run goes on, from a NUL-terminated JSON object of the
 // run-time keys of its configuration section: `rpm`, `pitch`, prescribed `flapping`,

@@ -247,6 +247,10 @@ pub struct TimeEvent {
     /// [ω_x, ω_y, ω_z]. Default: unchanged.
     #[serde(default)]
     pub rates: Option<[f64; 3]>,
+    /// The new free stream [m/s] (a wind step or gust; the BEMT model takes axial ones only).
+    /// Default: unchanged.
+    #[serde(default)]
+    pub freestream: Option<[f64; 3]>,
 }
 }
 

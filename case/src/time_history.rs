@@ -14,7 +14,7 @@ use crate::outputs::Files;
 use crate::report::{LineChart, Report, Series};
 
 /// Columns of `time_history.csv` per rotor, after `t_s`.
-const HISTORY_COLUMNS: [&str; 19] = [
+const HISTORY_COLUMNS: [&str; 22] = [
     "thrust",
     "torque",
     "ct",
@@ -34,6 +34,9 @@ const HISTORY_COLUMNS: [&str; 19] = [
     "aero_mx",
     "aero_my",
     "hub_thrust",
+    "rpm",
+    "power",
+    "shaft_torque",
 ];
 
 /// A time history in progress: its rows so far (the start, then one per step), the steps
@@ -130,13 +133,19 @@ fn row(run: &Standalone) -> Vec<Real> {
             l.aero_mx,
             l.aero_my,
             l.hub_thrust,
+            state.speed * 60.0 / std::f64::consts::TAU,
+            l.power,
+            state.shaft_torque,
         ]);
     }
     values
 }
 
-/// An event's collective and body rates, on every rotor.
+/// An event's free stream, and its collective and body rates on every rotor.
 fn apply(run: &mut Standalone, event: &TimeEvent) -> Result<()> {
+    if let Some(freestream) = event.freestream {
+        run.set_freestream(freestream)?;
+    }
     for i in 0..run.model().rotor_count() {
         if let Some(collective) = event.collective_deg {
             let pitch = run.model().rotor_state(i).expect("in range").pitch;

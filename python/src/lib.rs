@@ -233,6 +233,10 @@ impl Model {
         self.run(py, |m| m.set_rotor_speed(index, rpm))
     }
 
+    fn set_rotor_drive_torque(&mut self, py: Python<'_>, index: usize, torque: f64) -> PyResult<()> {
+        self.run(py, |m| m.set_rotor_drive_torque(index, torque))
+    }
+
     fn update_rotor(&mut self, py: Python<'_>, index: usize, json: &str) -> PyResult<()> {
         self.run(py, |m| m.update_rotor(index, json))
     }
@@ -358,6 +362,7 @@ impl Model {
             "flap_rates_deg_s": s.rates.flap.map(deg),
             "hub_rates": [s.rates.hub.x, s.rates.hub.y, s.rates.hub.z],
             "rpm": s.speed * 60.0 / std::f64::consts::TAU,
+            "shaft_torque": s.shaft_torque,
             "clamp_counts": {
                 "lookups": s.clamp_counts.lookups,
                 "alpha": s.clamp_counts.alpha,

@@ -107,6 +107,8 @@ class RotorState:
     hub_rates: Tuple[float, float, float]
     #: Rotor speed [rev/min] (the configured one unless the host or an rpm trim moved it).
     rpm: float = 0.0
+    #: The shaft torque the drive took over the last time step [N·m] (0 without a drive).
+    shaft_torque: float = 0.0
     #: Airfoil lookups and how many were clamped in α, Mach, Re.
     clamp_counts: Dict[str, int] = field(default_factory=dict)
     trim_residual: float = 0.0
@@ -259,6 +261,11 @@ class Model:
         """Sets rotor `index`'s speed [rev/min] (> 0); an rpm trim goes on from it."""
         self._m.set_rotor_speed(index, rpm)
 
+    def set_rotor_drive_torque(self, index: int, torque: float) -> None:
+        """Sets the shaft torque [N·m] (positive: taken from the rotor) of rotor `index`'s
+        drive whose torque the host sets ("drive": {"torque": "host"}), from the next step."""
+        self._m.set_rotor_drive_torque(index, torque)
+
     def update_rotor(self, index: int, update: Union[str, Dict[str, Any]]) -> None:
         """Changes rotor `index` from its run-time keys (rpm, pitch, flapping, advance_speed,
         trim), as a dict or JSON text; checked as the configuration is, and atomic."""
@@ -370,6 +377,7 @@ class Model:
             flap_rates_deg_s=tuple(s["flap_rates_deg_s"]),
             hub_rates=tuple(s["hub_rates"]),
             rpm=s["rpm"],
+            shaft_torque=s["shaft_torque"],
             clamp_counts=s["clamp_counts"],
             trim_residual=s["trim_residual"],
             trim_iterations=s["trim_iterations"],

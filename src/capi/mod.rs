@@ -159,6 +159,9 @@ pub struct vbm_rotor_state {
     pub cp_wind: f64,
     /// A turbine's thrust coefficient −T/(½ρπR²V²) (positive along the flow); else 0.
     pub ct_wind: f64,
+    /// The shaft torque the rotor's drive took over the last time step (positive: taken from
+    /// the rotor, as a generator's) [N·m]; 0 without a drive (docs/theory/drive.md).
+    pub shaft_torque: f64,
 }
 
 /// `vbm_rotor_state.trim_status`: no update yet, or no trim.
@@ -655,6 +658,27 @@ pub unsafe extern "C" fn vbm_model_set_rotor_speed(
     })
 }
 
+/// Sets the shaft torque `torque` [N·m] (finite; positive: taken from the rotor) that rotor
+/// `rotor`'s drive takes from the next time step on, for a drive whose torque the host sets
+/// (`"drive": {"inertia": J, "torque": "host"}`; docs/theory/drive.md). Since 0.4. Returns
+/// VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_INPUT (nothing changes).
+///
+/// # Safety
+/// `m` must be a handle from `vbm_model_create_*` (or NULL).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_set_rotor_drive_torque(
+    m: *mut vbm_model,
+    rotor: usize,
+    torque: f64,
+) -> c_int {
+    guard("vbm_model_set_rotor_drive_torque", || {
+        let model = model_mut(m)?;
+        let index = rotor_index(model, rotor)?;
+        model.set_rotor_drive_torque(index, torque)?;
+        Ok(())
+    })
+}
+
 /// Changes rotor `rotor` while the run goes on, from a NUL-terminated JSON object of the
 /// run-time keys of its configuration section: `rpm`, `pitch`, prescribed `flapping`,
 /// `advance_speed` and `trim` (mode, controls, targets, limits, step control; its `target`
@@ -1063,6 +1087,7 @@ unsafe fn write_rotor_state(
         tip_speed_ratio: l.turbine.map_or(0.0, |t| t.tip_speed_ratio),
         cp_wind: l.turbine.map_or(0.0, |t| t.cp),
         ct_wind: l.turbine.map_or(0.0, |t| t.ct),
+        shaft_torque: s.shaft_torque,
     };
     let bytes = size.min(std::mem::size_of::<vbm_rotor_state>());
     std::ptr::copy_nonoverlapping(

@@ -3,8 +3,9 @@
 
 use super::problems::{JsonPath, Problems};
 use super::schema::{
-    BladeConfig, Config, DiskMode, Extrapolation, FlapModel, LoadingKind, RotorConfig, TrimConfig,
-    TrimControl, TrimMode,
+    BladeConfig, Config, DiskMode, DriveConfig, DriveTorque, Extrapolation, FlapModel,
+    GeneratorConfig, LoadingKind, PitchControlConfig, RotorConfig, TrimConfig, TrimControl,
+    TrimMode,
 };
 use super::Usage;
 
@@ -72,6 +73,9 @@ impl RotorConfig {
         }
         self.check_trim(at, p);
         self.check_tip_loss(at, p);
+        if let Some(drive) = &self.drive {
+            drive.check(&self.trim, &at.key("drive"), p);
+        }
     }
 
     /// Name, centre and orientation.
@@ -627,6 +631,139 @@ fn check_curve(
         }
         for (k, v) in values.iter().enumerate() {
             p.finite(&at.key(key).index(k), *v);
+        }
+    }
+}
+
+impl DriveConfig {
+    /// Records the problems of a rotor's drive at `at` (`trim` the rotor's trim: a trim that
+    /// sets the speed, or the pitch beside a pitch controller, conflicts with it).
+    fn check(&self, trim: &TrimConfig, at: &JsonPath, p: &mut Problems) {
+        p.positive(&at.key("inertia"), self.inertia);
+        p.finite(&at.key("shaft_torque"), self.shaft_torque);
+        if self.torque != DriveTorque::Constant && self.shaft_torque != 0.0 {
+            p.add(
+                &at.key("shaft_torque"),
+                "is used only with \"torque\": \"constant\"",
+            );
+        }
+        match (&self.generator, self.torque) {
+            (Some(g), DriveTorque::Generator) => g.check(&at.key("generator"), p),
+            (None, DriveTorque::Generator) => p.add(
+                &at.key("generator"),
+                "is required for \"torque\": \"generator\" (its torque law: cut_in_rpm, region2_rpm, optimal_gain, rated_rpm, rated_power)",
+            ),
+            (Some(_), _) => p.add(
+                &at.key("generator"),
+                "is used only with \"torque\": \"generator\"",
+            ),
+            (None, _) => {}
+        }
+        if let Some(control) = &self.pitch_control {
+            let here = at.key("pitch_control");
+            if self.torque != DriveTorque::Generator {
+                p.add(&here, "is used only with \"torque\": \"generator\"");
+            }
+            control.check(&here, p);
+            if trim.mode != TrimMode::None {
+                p.add(
+                    &here,
+                    "and a trim both move the collective; switch the trim off (\"trim\": {\"mode\": \"none\"}) or drop the pitch controller",
+                );
+            }
+        }
+        if trim.mode != TrimMode::None && trim.controls.contains(&TrimControl::Rpm) {
+            p.add(
+                at,
+                "and an rpm trim both set the rotor speed; in time the drive does: trim the collective instead, or drop the drive",
+            );
+        }
+    }
+}
+
+impl GeneratorConfig {
+    fn check(&self, at: &JsonPath, p: &mut Problems) {
+        if !(self.gearbox_ratio.is_finite() && self.gearbox_ratio >= 1.0) {
+            p.add(
+                &at.key("gearbox_ratio"),
+                format!("must be a finite number ≥ 1, got {}", self.gearbox_ratio),
+            );
+        }
+        if !(self.cut_in_rpm.is_finite() && self.cut_in_rpm >= 0.0) {
+            p.add(
+                &at.key("cut_in_rpm"),
+                format!("must be ≥ 0, got {}", self.cut_in_rpm),
+            );
+        }
+        let increasing = [
+            ("region2_rpm", self.region2_rpm, self.cut_in_rpm, "cut_in_rpm"),
+            ("rated_rpm", self.rated_rpm, self.region2_rpm, "region2_rpm"),
+        ];
+        for (key, value, below, name) in increasing {
+            if !(value.is_finite() && value > below) {
+                p.add(
+                    &at.key(key),
+                    format!("must be finite and above {name} ({below}), got {value}"),
+                );
+            }
+        }
+        if !(self.optimal_gain.is_finite() && self.optimal_gain >= 0.0) {
+            p.add(
+                &at.key("optimal_gain"),
+                format!("must be ≥ 0, got {}", self.optimal_gain),
+            );
+        }
+        p.positive(&at.key("rated_power"), self.rated_power);
+        p.positive(&at.key("slip_percent"), self.slip_percent);
+        p.finite(&at.key("region3_pitch_deg"), self.region3_pitch_deg);
+        for (key, value) in [
+            ("max_torque", self.max_torque),
+            ("max_torque_rate", self.max_torque_rate),
+            ("filter_hz", self.filter_hz),
+        ] {
+            if let Some(v) = value {
+                p.positive(&at.key(key), v);
+            }
+        }
+        let rpm = std::f64::consts::TAU / 60.0;
+        let rated_torque = self.rated_power / (self.rated_rpm * rpm);
+        let optimal_at_rated = self.optimal_gain * self.rated_rpm * self.rated_rpm;
+        if optimal_at_rated > rated_torque {
+            p.add(
+                &at.key("optimal_gain"),
+                format!(
+                    "gives {optimal_at_rated:.6e} N·m at rated speed, above the rated torque rated_power/rated speed = {rated_torque:.6e} N·m: lower the gain or raise rated_power"
+                ),
+            );
+        }
+        if let Some(max) = self.max_torque.filter(|m| *m < rated_torque) {
+            p.add(
+                &at.key("max_torque"),
+                format!("{max} N·m is below the rated torque {rated_torque:.6e} N·m"),
+            );
+        }
+    }
+}
+
+impl PitchControlConfig {
+    fn check(&self, at: &JsonPath, p: &mut Problems) {
+        p.positive(&at.key("reference_rpm"), self.reference_rpm);
+        if !(self.kp.is_finite() && self.kp >= 0.0) {
+            p.add(&at.key("kp"), format!("must be ≥ 0, got {}", self.kp));
+        }
+        p.positive(&at.key("ki"), self.ki);
+        if let Some(v) = self.gain_doubling_deg {
+            p.positive(&at.key("gain_doubling_deg"), v);
+        }
+        if let Some(v) = self.max_rate_deg_per_s {
+            p.positive(&at.key("max_rate_deg_per_s"), v);
+        }
+        let [low, high] = self.limits_deg;
+        if !(low.is_finite() && high.is_finite() && low < high) {
+            p.add(
+                &at.key("limits_deg"),
+                format!("must be finite with low < high, got [{low}, {high}]"),
+            );
         }
     }
 }

@@ -261,7 +261,133 @@ pub struct RotorConfig {
     /// where the velocity is read. Default: see its keys.
     #[serde(default)]
     pub coupling: CouplingConfig,
+    /// Rotor-speed dynamics in time (`docs/theory/drive.md`): the speed follows
+    /// J Ω̇ = Q_aero − Q_shaft after the first `advance`. Default: none (the speed stays as set).
+    #[serde(default)]
+    pub drive: Option<DriveConfig>,
 }
+}
+
+/// What takes torque from a rotor's shaft.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DriveTorque {
+    /// A constant shaft torque (`shaft_torque`).
+    #[default]
+    Constant,
+    /// A variable-speed generator (`generator`), with an optional collective-pitch speed
+    /// controller (`pitch_control`).
+    Generator,
+    /// The host sets the shaft torque each step (`set_rotor_drive_torque`).
+    Host,
+}
+
+documented! {
+/// Rotor-speed dynamics: the rotor and drive train's inertia and what takes torque from the
+/// shaft.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveConfig {
+    /// Inertia J of the rotor and drive train about the shaft, referred to the rotor speed
+    /// [kg·m²] (> 0; a generator's inertia counts N² times). Required.
+    pub inertia: f64,
+    /// What takes the shaft torque: "constant", "generator" or "host". Default "constant".
+    #[serde(default)]
+    pub torque: DriveTorque,
+    /// The constant shaft torque Q_shaft [N·m] the drive takes from the rotor (positive: a
+    /// generator or brake; negative: a motor driving a propeller). Default 0 (free-wheeling).
+    #[serde(default)]
+    pub shaft_torque: f64,
+    /// The generator's torque law ("generator" only; required there).
+    #[serde(default)]
+    pub generator: Option<GeneratorConfig>,
+    /// A collective-pitch PI controller on the generator speed ("generator" only). Default:
+    /// none (the pitch stays as set).
+    #[serde(default)]
+    pub pitch_control: Option<PitchControlConfig>,
+}
+}
+
+documented! {
+/// A variable-speed generator's torque against its speed, in the regions of the NREL 5-MW
+/// baseline controller (Jonkman et al. 2009): none below cut-in, a linear ramp to the optimal
+/// k Ω² curve, the optimal curve, a linear transition to rated power, and constant power above
+/// rated speed or once the pitch controller has pitched the blades. Speeds and torques are the
+/// generator's (high-speed side), as published.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeneratorConfig {
+    /// Gearbox ratio N = generator speed / rotor speed (≥ 1 finite). Default 1.
+    #[serde(default = "default_gearbox_ratio")]
+    pub gearbox_ratio: f64,
+    /// Cut-in generator speed [rev/min] (≥ 0): no torque below. Required.
+    pub cut_in_rpm: f64,
+    /// Generator speed where the optimal curve begins [rev/min] (> cut-in). Required.
+    pub region2_rpm: f64,
+    /// Optimal-mode gain k of Q = k Ω_g² [N·m/rpm²] (≥ 0). Required.
+    pub optimal_gain: f64,
+    /// Rated generator speed [rev/min] (> region2_rpm). Required.
+    pub rated_rpm: f64,
+    /// Rated (mechanical) power [W] (> 0), held constant above rated. Required.
+    pub rated_power: f64,
+    /// Slip of the transition to rated power [%] (> 0). Default 10.
+    #[serde(default = "default_slip")]
+    pub slip_percent: f64,
+    /// Largest generator torque [N·m] (> 0). Default: none.
+    #[serde(default)]
+    pub max_torque: Option<f64>,
+    /// Largest rate of change of the generator torque [N·m/s] (> 0). Default: none.
+    #[serde(default)]
+    pub max_torque_rate: Option<f64>,
+    /// Blade pitch above which the torque is held at rated power whatever the speed [deg].
+    /// Default 1.
+    #[serde(default = "default_region3_pitch")]
+    pub region3_pitch_deg: f64,
+    /// Corner frequency of the low-pass filter on the measured generator speed [Hz] (> 0),
+    /// for both controllers. Default: none (unfiltered).
+    #[serde(default)]
+    pub filter_hz: Option<f64>,
+}
+}
+
+documented! {
+/// A gain-scheduled collective-pitch PI controller on the (filtered) generator speed: θ =
+/// G(θ)(K_P e + K_I ∫e dt), e = Ω_g − Ω_ref, G(θ) = 1/(1 + θ/θ_K) (Jonkman et al. 2009).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PitchControlConfig {
+    /// Reference generator speed Ω_ref [rev/min] (> 0). Required.
+    pub reference_rpm: f64,
+    /// Proportional gain K_P at zero pitch [s] (rad of pitch per rad/s of generator speed,
+    /// ≥ 0). Required.
+    pub kp: f64,
+    /// Integral gain K_I at zero pitch (rad of pitch per rad of generator speed, > 0).
+    /// Required.
+    pub ki: f64,
+    /// Pitch θ_K where the power's sensitivity to pitch has doubled [deg] (> 0). Default: none
+    /// (no gain scheduling).
+    #[serde(default)]
+    pub gain_doubling_deg: Option<f64>,
+    /// Pitch limits [deg], low < high. Default [0, 90].
+    #[serde(default = "default_pitch_control_limits")]
+    pub limits_deg: [f64; 2],
+    /// Largest pitch rate [deg/s] (> 0). Default: none.
+    #[serde(default)]
+    pub max_rate_deg_per_s: Option<f64>,
+}
+}
+
+fn default_gearbox_ratio() -> f64 {
+    1.0
+}
+fn default_slip() -> f64 {
+    10.0
+}
+fn default_region3_pitch() -> f64 {
+    1.0
+}
+fn default_pitch_control_limits() -> [f64; 2] {
+    [0.0, 90.0]
 }
 
 documented! {
@@ -751,4 +877,7 @@ pub const TABLES: &[Table] = &[
     TrimConfig::TABLE,
     TrimTarget::TABLE,
     CouplingConfig::TABLE,
+    DriveConfig::TABLE,
+    GeneratorConfig::TABLE,
+    PitchControlConfig::TABLE,
 ];

@@ -24,6 +24,7 @@ use super::runtime::{LastEvaluation, RotorRuntime, RuntimeMark};
 use super::{Clock, Model};
 use crate::airfoil::ClampCounts;
 use crate::disk::{Disk, Entry};
+use crate::physics::drive::{self, DriveFailure};
 use crate::physics::flap::FlapMoments;
 use crate::physics::flap_dynamics::{self, FlapState, StepFailure};
 use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
@@ -468,9 +469,6 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                 }
             }
         }
-        if let Some(clock) = clock.as_mut() {
-            clock.pending = 0.0;
-        }
         for (i, next) in stepped.into_iter().enumerate() {
             if let Some(next) = next {
                 self.runtimes[i].controls = next;
@@ -480,6 +478,52 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                         .evaluate(rotor, &mut self.last[i], &next, self.implicit);
             }
         }
+        for i in 0..self.rotors.len() {
+            let step = self.step_drive(i, pending, scratch);
+            if let Some(e) = self.pass.failure.take() {
+                return Err(e);
+            }
+            if let Err(failure) = step {
+                self.step_failed = true;
+                let clock = clock.as_mut().expect("a pending step has a clock");
+                clock.time -= pending;
+                clock.pending = 0.0;
+                return Err(drive_failed(&self.rotors[i], pending, failure));
+            }
+        }
+        if let Some(clock) = clock.as_mut() {
+            clock.pending = 0.0;
+        }
+        Ok(())
+    }
+
+    /// Rotor `i`'s drive over `dt` \[s] after its flap step (sequential: the flapping of the
+    /// step's end, the speed's torques on it), then the rotor evaluated at its new speed and
+    /// collective. Nothing for a rotor without a drive.
+    fn step_drive(&mut self, i: usize, dt: Real, scratch: &mut Scratch) -> Result<(), DriveFailure> {
+        let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+        let Some(drive) = rotor.drive() else {
+            return Ok(());
+        };
+        let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
+        let (controls, frame) = (runtime.controls, disk.frame());
+        let pass = &mut self.pass;
+        // The aerodynamic torque driving the rotor is minus the torque the shaft must supply.
+        let aero_now = -pass
+            .global_loads(rotor, frame, &controls, scratch.summaries[i].sums)
+            .torque;
+        let aero = |speed: Real| {
+            let c = Controls { speed, ..controls };
+            let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
+            Some(-pass.global_loads(rotor, frame, &c, sums).torque)
+        };
+        let state = (controls.speed, controls.pitch.collective);
+        let end = drive::step(drive, runtime.drive, state, dt, aero_now, aero)?;
+        runtime.drive = end.state;
+        runtime.shaft_torque = end.shaft_torque;
+        runtime.controls.speed = end.speed;
+        runtime.controls.pitch.collective = end.collective;
+        scratch.summaries[i] = pass.evaluate((rotor, disk), last, &runtime.controls, self.implicit);
         Ok(())
     }
 
@@ -581,6 +625,18 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
 fn flap_moments(loads: RotorLoads) -> Option<FlapMoments> {
     let m = loads.flap_moments;
     m.moment.iter().all(|v| v.is_finite()).then_some(m)
+}
+
+/// The error for a failed time step of `dt` \[s] of rotor `rotor`'s drive.
+fn drive_failed(rotor: &Rotor, dt: Real, failure: DriveFailure) -> Error {
+    let why = match failure {
+        DriveFailure::NotFinite => "the aerodynamic torque was not finite",
+        DriveFailure::Stopped => "the rotor would stop: the shaft takes more torque than the air gives over the step",
+    };
+    Error::diverged(format!(
+        "rotor \"{}\": its drive failed over a time step of {dt} s ({why}); nothing changed: check the drive's torque law and inertia, or take a smaller time step",
+        rotor.name
+    ))
 }
 
 /// The error for a failed time step of `dt` \[s] of rotor `rotor`'s flap equations.

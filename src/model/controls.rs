@@ -5,7 +5,7 @@ use super::{Clock, Model};
 use crate::physics::flap::FLAP_LIMIT;
 use crate::physics::motion::HubRates;
 use crate::physics::trim::Trim;
-use crate::rotor::{FlapModel, Flapping, Pitch, Rotor};
+use crate::rotor::{FlapModel, Flapping, Pitch, Rotor, TorqueLaw};
 use crate::util::error::{Error, Result};
 use crate::util::math::{Real, Vector3};
 
@@ -43,6 +43,27 @@ impl Model {
     /// Sets rotor `index`'s (checked) rotor speed `omega` [rad/s] exactly.
     pub(crate) fn set_rotor_omega(&mut self, index: usize, omega: Real) {
         self.runtimes[index].controls.speed = omega;
+    }
+
+    /// Sets the shaft torque `torque` [N·m] (finite; positive: taken from the rotor, as a
+    /// generator's) that rotor `index`'s drive takes from the next time step on: for a drive
+    /// whose torque is the host's (`"drive": {"torque": "host"}`).
+    pub fn set_rotor_drive_torque(&mut self, index: usize, torque: Real) -> Result<()> {
+        self.check_rotor("set_rotor_drive_torque", index)?;
+        let rotor = &self.rotors[index];
+        if !matches!(rotor.drive().map(|d| &d.law), Some(TorqueLaw::Host)) {
+            return Err(Error::input(format!(
+                "rotor \"{}\" has no drive whose torque the host sets; give it \"drive\": {{\"inertia\": J, \"torque\": \"host\"}}",
+                rotor.name
+            ))
+            .in_call("set_rotor_drive_torque"));
+        }
+        if !torque.is_finite() {
+            return Err(Error::input(format!("the torque {torque} N·m must be finite"))
+                .in_call("set_rotor_drive_torque"));
+        }
+        self.runtimes[index].drive.host_torque = torque;
+        Ok(())
     }
 
     /// Sets rotor `index`'s flapping (β0, β1c, β1s \[rad], finite, |β| ≤ 30°); the next

@@ -57,6 +57,9 @@ pub struct RotorState {
     pub trim_iterations: usize,
     /// Status of the latest trim update.
     pub trim_status: TrimStatus,
+    /// The shaft torque the drive took over the last time step [N·m] (0 without a drive or
+    /// before the first step).
+    pub shaft_torque: Real,
 }
 
 /// Rotors, cells and the evaluation of their sources.
@@ -271,6 +274,7 @@ impl Model {
             trim_residual: e.trim.latest().0,
             trim_iterations: e.trim.updates as usize,
             trim_status: e.trim.latest().1,
+            shaft_torque: e.shaft_torque,
         })
     }
 

@@ -6,6 +6,7 @@
 
 use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
+use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::loads::RotorLoads;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
@@ -26,6 +27,10 @@ pub(crate) struct RotorRuntime {
     pub trim: Trim,
     /// The Jacobian of the flap equations' last time step, for the next.
     pub flap_jacobian: Option<Jacobian>,
+    /// The drive's controller memory (unused without a drive).
+    pub drive: DriveState,
+    /// The shaft torque the drive took over the last time step [N·m] (0 before any).
+    pub shaft_torque: Real,
     /// Table clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
 }
@@ -48,6 +53,8 @@ impl RotorRuntime {
             advance_speed: rotor.advance_speed,
             trim: Trim::new(rotor.trim),
             flap_jacobian: None,
+            drive: DriveState::default(),
+            shaft_torque: 0.0,
             clamp_counts: ClampCounts::default(),
         }
     }
@@ -59,6 +66,8 @@ impl RotorRuntime {
 pub(crate) struct RuntimeMark {
     controls: Controls,
     flap_jacobian: Option<Jacobian>,
+    drive: DriveState,
+    shaft_torque: Real,
     clamp_counts: ClampCounts,
     trim_updates: u64,
     trim_calls: u64,
@@ -72,6 +81,8 @@ impl RuntimeMark {
         RuntimeMark {
             controls: runtime.controls,
             flap_jacobian: runtime.flap_jacobian,
+            drive: runtime.drive,
+            shaft_torque: runtime.shaft_torque,
             clamp_counts: runtime.clamp_counts,
             trim_updates: runtime.trim.updates,
             trim_calls: runtime.trim.calls,
@@ -83,6 +94,8 @@ impl RuntimeMark {
     pub fn restore(&self, runtime: &mut RotorRuntime) {
         runtime.controls = self.controls;
         runtime.flap_jacobian = self.flap_jacobian;
+        runtime.drive = self.drive;
+        runtime.shaft_torque = self.shaft_torque;
         runtime.clamp_counts = self.clamp_counts;
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;

@@ -16,6 +16,7 @@ use super::{Clock, Model};
 use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
 use crate::geometry::{DiskFrame, RotationSense};
+use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::trim::{Trim, TrimRecord, TrimStatus};
@@ -66,6 +67,12 @@ struct SavedRotor {
     flap_jacobian: Option<Vec<Real>>,
     /// Section lookups, and those clamped in α, Mach and Reynolds.
     clamp_counts: [u64; 4],
+    /// The drive's controller memory (absent: not started).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    drive: Option<DriveState>,
+    /// The shaft torque of the last time step \[N·m].
+    #[serde(default)]
+    shaft_torque_n_m: Real,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -293,6 +300,8 @@ impl SavedRotor {
             trim: SavedTrim::of(&runtime.trim),
             flap_jacobian: runtime.flap_jacobian.map(Jacobian::to_values),
             clamp_counts: [counts.lookups, counts.alpha, counts.mach, counts.reynolds],
+            drive: (runtime.drive != DriveState::default()).then_some(runtime.drive),
+            shaft_torque_n_m: runtime.shaft_torque,
         }
     }
 
@@ -331,6 +340,13 @@ impl SavedRotor {
                 )
             })?),
         };
+        let drive = self.drive.unwrap_or_default();
+        if !(drive.is_finite() && self.shaft_torque_n_m.is_finite()) {
+            return Err(format!(
+                "the drive's state {drive:?} or shaft torque {} is not finite",
+                self.shaft_torque_n_m
+            ));
+        }
         let [pitch, flapping] = [self.pitch_rad, self.flapping_rad];
         let [lookups, alpha, mach, reynolds] = self.clamp_counts;
         Ok(RotorRuntime {
@@ -356,6 +372,8 @@ impl SavedRotor {
             advance_speed: self.advance_speed_m_s,
             trim: self.trim.trim(),
             flap_jacobian,
+            drive,
+            shaft_torque: self.shaft_torque_n_m,
             clamp_counts: ClampCounts {
                 lookups,
                 alpha,

@@ -4,6 +4,7 @@
 //! layers below it; the model drives it.
 
 pub mod blade_element;
+pub mod drive;
 pub mod flap;
 pub mod flap_dynamics;
 pub mod loads;

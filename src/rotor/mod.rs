@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 pub mod blade;
 pub mod coupling;
+pub mod drive;
 pub mod flap;
 pub mod selection;
 pub mod tip_loss;
@@ -18,6 +19,7 @@ pub mod trim;
 
 pub use blade::{Blade, Flapping, Pitch, Section, Station};
 pub use coupling::{Coupling, VelocityAt};
+pub use drive::{DriveSettings, TorqueLaw};
 pub use flap::{FlapModel, FlapSettings};
 pub use selection::Selection;
 pub use tip_loss::TipLoss;
@@ -94,6 +96,8 @@ pub struct Rotor {
     pub(crate) loading: Loading,
     /// How its forces and velocities meet the host's cells.
     pub(crate) coupling: Coupling,
+    /// Its drive train, if its speed follows its torques in time.
+    pub(crate) drive: Option<DriveSettings>,
 }
 
 /// How a rotor's disk is loaded.
@@ -404,6 +408,7 @@ impl Rotor {
                 velocity: config.coupling.velocity,
             },
             loading: loading(config),
+            drive: config.drive.as_ref().map(DriveSettings::from_config),
             trim: TrimSettings::from_config(
                 &config.trim,
                 config.flapping.model,
@@ -494,5 +499,10 @@ impl Rotor {
     /// How the disk is loaded (blade elements or a prescribed actuator-disk loading).
     pub fn loading(&self) -> &Loading {
         &self.loading
+    }
+
+    /// Its drive train, if its speed follows its torques in time.
+    pub fn drive(&self) -> Option<&DriveSettings> {
+        self.drive.as_ref()
     }
 }

@@ -170,9 +170,6 @@ impl Standalone {
             let trim = model.trim(index).expect("index in range").clone();
             model.set_trim(index, Trim::new(trim.settings.switched_off()))?;
             trims.push(trim);
-            // The free stream's axial component is the flight speed of J and η.
-            let normal = model.disk(index).expect("index in range").frame().normal;
-            model.set_rotor_advance_speed(index, Some(-freestream.dot(&normal)))?;
             let rotor = model.rotor(index).expect("index in range");
             let frame = *model.disk(index).expect("index in range").frame();
             let first = volumes.len();
@@ -198,23 +195,11 @@ impl Standalone {
                     areas.push(volume / t);
                 }
             }
-            let omega_r = rotor.tip_speed();
-            let n = frame.normal;
-            let in_plane = freestream - n * freestream.dot(&n);
-            let psi_downstream = (frame.sense.sign() * in_plane.dot(&frame.y_axis))
-                .atan2(in_plane.dot(&frame.x_axis));
-            let mu = in_plane.norm() / omega_r;
-            if matches!(inflow, InflowModel::Bemt { .. }) && mu > 1e-6 {
-                return Err(Error::input(format!(
-                    "rotor \"{}\": the bemt inflow model is for axial flight and hover, but the free stream has an in-plane advance ratio μ = {mu:.4}; use uniform or pitt-peters",
-                    rotor.name()
-                )));
-            }
             rotors.push(RotorGrid {
                 first,
-                in_plane: in_plane.norm(),
-                climb: -freestream.dot(&n),
-                psi_downstream,
+                in_plane: 0.0,
+                climb: 0.0,
+                psi_downstream: 0.0,
                 state: InflowState {
                     ring_velocity: vec![0.0; grid.radial],
                     ring_swirl: vec![0.0; grid.radial],
@@ -237,7 +222,7 @@ impl Standalone {
             first = next;
         }
         let n = volumes.len();
-        Ok(Standalone {
+        let mut run = Standalone {
             model,
             inflow,
             freestream,
@@ -248,7 +233,48 @@ impl Standalone {
             trims,
             inflow_iterations: 0,
             time: 0.0,
-        })
+        };
+        run.set_freestream(freestream.into())?;
+        Ok(run)
+    }
+
+    /// Sets the free stream [m/s] (the air's velocity relative to the rotors; a wind step or
+    /// gust in a time history): every rotor's flight components and advance speed (the free
+    /// stream's axial component, the V of J, η and a turbine's λ, CP, CT). The inflow follows
+    /// at the next convergence or step. A free stream with an in-plane component on the BEMT
+    /// model is an error that changes nothing.
+    pub fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
+        let freestream = Vector3::from(freestream);
+        if !freestream.iter().all(|v| v.is_finite()) {
+            return Err(Error::input(format!(
+                "the free stream {:?} m/s must be finite",
+                <[Real; 3]>::from(freestream)
+            )));
+        }
+        let mut flows = Vec::with_capacity(self.rotors.len());
+        for index in 0..self.rotors.len() {
+            let rotor = self.model.rotor(index).expect("index in range");
+            let frame = self.model.disk(index).expect("index in range").frame();
+            let n = frame.normal;
+            let in_plane = freestream - n * freestream.dot(&n);
+            let psi_downstream = (frame.sense.sign() * in_plane.dot(&frame.y_axis))
+                .atan2(in_plane.dot(&frame.x_axis));
+            let mu = in_plane.norm() / self.tip_speed(index);
+            if matches!(self.inflow, InflowModel::Bemt { .. }) && mu > 1e-6 {
+                return Err(Error::input(format!(
+                    "rotor \"{}\": the bemt inflow model is for axial flight and hover, but the free stream has an in-plane advance ratio μ = {mu:.4}; use uniform or pitt-peters",
+                    rotor.name()
+                )));
+            }
+            flows.push((in_plane.norm(), -freestream.dot(&n), psi_downstream));
+        }
+        for (index, (in_plane, climb, psi_downstream)) in flows.into_iter().enumerate() {
+            let g = &mut self.rotors[index];
+            (g.in_plane, g.climb, g.psi_downstream) = (in_plane, climb, psi_downstream);
+            self.model.set_rotor_advance_speed(index, Some(climb))?;
+        }
+        self.freestream = freestream;
+        Ok(())
     }
 
     /// The model (rotor states, records, trim histories).
@@ -299,7 +325,8 @@ impl Standalone {
     /// M ν̇ + L⁻¹ ν = C, M = diag(128/(75π), −16/(45π), −16/(45π))/Ω, integrated by the
     /// classical Runge–Kutta scheme with the loads evaluated at each stage (fourth order in
     /// dt); the uniform and BEMT models are quasi-steady and re-converge. Hinged and gimballed
-    /// blades follow their flap equations ([`Model::advance`]): then the step is split
+    /// blades follow their flap equations, and rotors with a drive their speed
+    /// ([`Model::advance`]): then the step is split
     /// symmetrically (Strang) — inflow over dt/2, blades over dt on that inflow, inflow over
     /// dt/2 — second order overall, and a state where both are steady stays. The loads and
     /// records are those of the new state. A `dt` that is not a positive number of seconds is
@@ -311,13 +338,14 @@ impl Standalone {
             ))
             .in_call("advance"));
         }
-        let flapping = self
+        // Blades or drives with equations of their own in time.
+        let dynamic = self
             .model
             .rotors()
             .iter()
-            .any(|r| r.flap_settings().is_computed());
+            .any(|r| r.flap_settings().is_computed() || r.drive().is_some());
         let saved: Vec<InflowState> = self.rotors.iter().map(|r| r.state.clone()).collect();
-        let stepped = if flapping {
+        let stepped = if dynamic {
             self.inflow_step(0.5 * dt)
                 .and_then(|()| self.model.advance(dt))
                 .and_then(|()| self.evaluate())

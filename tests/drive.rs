@@ -19,8 +19,7 @@ fn rotor(dir: &str, drive: Value) -> (Model, Vec<f64>) {
     let foil = linear_airfoil(&dir, "foil", 5.7, 0.011);
     let mut r = rotor_json(&foil, 0.1);
     patch(&mut r, json!({ "drive": drive }));
-    let mut m = Model::from_json(&config(vec![r]), &dir, Some(1))
-        .unwrap_or_else(|e| panic!("{e}"));
+    let mut m = Model::from_json(&config(vec![r]), &dir, Some(1)).unwrap_or_else(|e| panic!("{e}"));
     let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 16, 1, 0.1);
     m.set_cells(&centres, &volumes).unwrap();
     let u = uniform([0.0, 0.0, -2.0], volumes.len());
@@ -111,14 +110,23 @@ fn a_motor_torque_equal_to_the_rotors_holds_its_speed_and_the_host_can_set_it() 
     m.set_rotor_drive_torque(0, -2.0 * absorbed).unwrap();
     let up = spin(&mut m, &u, 0.001, 1)[0];
     let expected = 600.0 + absorbed * 0.001 / 0.05 / RPM;
-    assert!(up > 600.0 && rel(up - 600.0, expected - 600.0) < 0.02, "{up} vs {expected}");
+    assert!(
+        up > 600.0 && rel(up - 600.0, expected - 600.0) < 0.02,
+        "{up} vs {expected}"
+    );
     for bad in [f64::NAN, f64::INFINITY] {
         let e = m.set_rotor_drive_torque(0, bad).unwrap_err().to_string();
-        assert!(e.contains("finite") && e.contains("set_rotor_drive_torque"), "{e}");
+        assert!(
+            e.contains("finite") && e.contains("set_rotor_drive_torque"),
+            "{e}"
+        );
     }
     // A drive of another law does not take the host's torque.
     let (mut other, _) = rotor("drive_host_refused", json!({"inertia": 0.05}));
-    let e = other.set_rotor_drive_torque(0, 1.0).unwrap_err().to_string();
+    let e = other
+        .set_rotor_drive_torque(0, 1.0)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("\"torque\": \"host\""), "{e}");
 }
 
@@ -142,7 +150,10 @@ fn a_drive_that_conflicts_with_the_trim_or_misses_its_law_is_refused_by_key() {
     let dir = scratch("drive_checks");
     let foil = linear_airfoil(&dir, "foil", 5.7, 0.011);
     let cases = [
-        (json!({"drive": {"inertia": 0.0}}), "rotors[0].drive.inertia"),
+        (
+            json!({"drive": {"inertia": 0.0}}),
+            "rotors[0].drive.inertia",
+        ),
         (
             json!({"drive": {"inertia": 1.0, "torque": "generator"}}),
             "rotors[0].drive.generator",
@@ -186,5 +197,8 @@ fn a_drive_that_conflicts_with_the_trim_or_misses_its_law_is_refused_by_key() {
         .err()
         .expect("refused")
         .to_string();
-    assert!(e.contains("optimal_gain") && e.contains("rated torque"), "{e}");
+    assert!(
+        e.contains("optimal_gain") && e.contains("rated torque"),
+        "{e}"
+    );
 }

@@ -408,17 +408,20 @@ impl FlowConfig {
                         format!("must be a time ≥ 0 s after the start, got {}", event.t),
                     );
                 }
-                match (event.collective_deg, event.rates) {
-                    (None, None) => p.add(
+                match (event.collective_deg, event.rates, event.freestream) {
+                    (None, None, None) => p.add(
                         &at,
-                        "changes nothing: give \"collective_deg\" [deg], \"rates\" [p, q, r] in rad/s, or both",
+                        "changes nothing: give \"collective_deg\" [deg], \"rates\" [p, q, r] in rad/s, \"freestream\" [m/s], or several",
                     ),
-                    (collective, rates) => {
+                    (collective, rates, freestream) => {
                         if let Some(c) = collective {
                             p.finite(&at.key("collective_deg"), c);
                         }
                         for (k, w) in rates.iter().flatten().enumerate() {
                             p.finite(&at.key("rates").index(k), *w);
+                        }
+                        for (k, v) in freestream.iter().flatten().enumerate() {
+                            p.finite(&at.key("freestream").index(k), *v);
                         }
                     }
                 }

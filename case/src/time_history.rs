@@ -99,10 +99,14 @@ impl TimeMarch {
         let path = dir.join("time_history.csv");
         write_csv(&path, &names, &self.rows)?;
         files.push(path);
+        let rotors = run.model().rotors();
         let flapping: Vec<usize> = (0..names.len())
-            .filter(|&i| run.model().rotors()[i].flap_settings().is_computed())
+            .filter(|&i| rotors[i].flap_settings().is_computed())
             .collect();
-        plot(&self.rows, &names, &flapping, dir, report, files)
+        let driven: Vec<usize> = (0..names.len())
+            .filter(|&i| rotors[i].drive().is_some())
+            .collect();
+        plot(&self.rows, &names, [&flapping, &driven], dir, report, files)
     }
 }
 
@@ -181,12 +185,13 @@ fn write_csv(path: &Path, names: &[String], rows: &[Vec<Real>]) -> Result<()> {
     vbm::util::files::write_text(path, &text).map_err(Into::into)
 }
 
-/// The plots of the history: CT and λ0 of each rotor relative to the start, and the flapping
-/// of the rotors `flapping` (none: no flapping plot).
+/// The plots of the history: CT and λ0 of each rotor relative to the start, the flapping of
+/// the rotors `flapping` and the speed, collective and power of the rotors `driven` (none: no
+/// such plot).
 fn plot(
     rows: &[Vec<Real>],
     names: &[String],
-    flapping: &[usize],
+    [flapping, driven]: [&[usize]; 2],
     dir: &Path,
     report: &Report,
     files: &mut Files,
@@ -227,6 +232,22 @@ fn plot(
         log_y: false,
     };
     files.extend(report.line_chart(dir, "time_history", &chart)?);
+    if !driven.is_empty() {
+        let mut series = Vec::new();
+        for &i in driven {
+            series.push(relative(i, "rpm", "Ω"));
+            series.push(relative(i, "power", "P"));
+            series.push(relative(i, "collective_deg", "θ0"));
+        }
+        let chart = LineChart {
+            title: "Rotor speed, power and collective",
+            x_label: "t [s]",
+            y_label: "relative to the steady start",
+            series: &series,
+            log_y: false,
+        };
+        files.extend(report.line_chart(dir, "time_drive", &chart)?);
+    }
     if flapping.is_empty() {
         return Ok(());
     }

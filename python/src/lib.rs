@@ -233,7 +233,12 @@ impl Model {
         self.run(py, |m| m.set_rotor_speed(index, rpm))
     }
 
-    fn set_rotor_drive_torque(&mut self, py: Python<'_>, index: usize, torque: f64) -> PyResult<()> {
+    fn set_rotor_drive_torque(
+        &mut self,
+        py: Python<'_>,
+        index: usize,
+        torque: f64,
+    ) -> PyResult<()> {
         self.run(py, |m| m.set_rotor_drive_torque(index, torque))
     }
 

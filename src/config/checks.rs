@@ -696,7 +696,12 @@ impl GeneratorConfig {
             );
         }
         let increasing = [
-            ("region2_rpm", self.region2_rpm, self.cut_in_rpm, "cut_in_rpm"),
+            (
+                "region2_rpm",
+                self.region2_rpm,
+                self.cut_in_rpm,
+                "cut_in_rpm",
+            ),
             ("rated_rpm", self.rated_rpm, self.region2_rpm, "region2_rpm"),
         ];
         for (key, value, below, name) in increasing {

@@ -500,7 +500,12 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// Rotor `i`'s drive over `dt` \[s] after its flap step (sequential: the flapping of the
     /// step's end, the speed's torques on it), then the rotor evaluated at its new speed and
     /// collective. Nothing for a rotor without a drive.
-    fn step_drive(&mut self, i: usize, dt: Real, scratch: &mut Scratch) -> Result<(), DriveFailure> {
+    fn step_drive(
+        &mut self,
+        i: usize,
+        dt: Real,
+        scratch: &mut Scratch,
+    ) -> Result<(), DriveFailure> {
         let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
         let Some(drive) = rotor.drive() else {
             return Ok(());
@@ -631,7 +636,9 @@ fn flap_moments(loads: RotorLoads) -> Option<FlapMoments> {
 fn drive_failed(rotor: &Rotor, dt: Real, failure: DriveFailure) -> Error {
     let why = match failure {
         DriveFailure::NotFinite => "the aerodynamic torque was not finite",
-        DriveFailure::Stopped => "the rotor would stop: the shaft takes more torque than the air gives over the step",
+        DriveFailure::Stopped => {
+            "the rotor would stop: the shaft takes more torque than the air gives over the step"
+        }
     };
     Error::diverged(format!(
         "rotor \"{}\": its drive failed over a time step of {dt} s ({why}); nothing changed: check the drive's torque law and inertia, or take a smaller time step",

@@ -59,8 +59,10 @@ impl Model {
             .in_call("set_rotor_drive_torque"));
         }
         if !torque.is_finite() {
-            return Err(Error::input(format!("the torque {torque} N·m must be finite"))
-                .in_call("set_rotor_drive_torque"));
+            return Err(
+                Error::input(format!("the torque {torque} N·m must be finite"))
+                    .in_call("set_rotor_drive_torque"),
+            );
         }
         self.runtimes[index].drive.host_torque = torque;
         Ok(())

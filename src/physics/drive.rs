@@ -144,9 +144,14 @@ fn start(settings: &DriveSettings, state: DriveState, speed: Real, collective: R
 impl DriveState {
     /// True if every number is finite.
     pub fn is_finite(&self) -> bool {
-        [self.filtered_speed, self.torque, self.integral, self.host_torque]
-            .iter()
-            .all(|v| v.is_finite())
+        [
+            self.filtered_speed,
+            self.torque,
+            self.integral,
+            self.host_torque,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
     }
 }
 
@@ -181,10 +186,9 @@ impl PitchController {
         let [low, high] = self.limits;
         let gain = self.gain(collective);
         let error = state.filtered_speed - self.reference;
-        state.integral = (state.integral + error * dt)
-            .clamp(low / (gain * self.ki), high / (gain * self.ki));
-        let command =
-            (gain * (self.kp * error + self.ki * state.integral)).clamp(low, high);
+        state.integral =
+            (state.integral + error * dt).clamp(low / (gain * self.ki), high / (gain * self.ki));
+        let command = (gain * (self.kp * error + self.ki * state.integral)).clamp(low, high);
         let rate = self.max_rate * dt;
         (collective + (command - collective).clamp(-rate, rate)).clamp(low, high)
     }
@@ -243,7 +247,10 @@ mod tests {
         assert!((g.gain - 2.332_287).abs() < 2e-6, "{}", g.gain);
         assert!((g.synchronous - 121.6805 / 1.1).abs() < 1e-3);
         let transition_rpm = g.transition / rpm;
-        assert!((1120.0..1162.0).contains(&transition_rpm), "{transition_rpm}");
+        assert!(
+            (1120.0..1162.0).contains(&transition_rpm),
+            "{transition_rpm}"
+        );
         assert_eq!(g.torque(600.0 * rpm, 0.0), 0.0);
         // Half-way up the cut-in ramp: half the optimal torque at its end.
         let mid = 0.5 * (g.cut_in + g.region2);
@@ -253,7 +260,10 @@ mod tests {
         let w = 1000.0 * rpm;
         assert!((g.torque(w, 0.0) - g.gain * w * w).abs() < 1e-9);
         // Continuous where the curve meets the transition line.
-        let (below, above) = (g.torque(g.transition * (1.0 - 1e-12), 0.0), g.torque(g.transition, 0.0));
+        let (below, above) = (
+            g.torque(g.transition * (1.0 - 1e-12), 0.0),
+            g.torque(g.transition, 0.0),
+        );
         assert!((below - above).abs() < 1e-6 * above, "{below} {above}");
         // Constant power above rated or once pitched.
         assert!((g.torque(1200.0 * rpm, 0.0) * 1200.0 * rpm - 5_296_610.0).abs() < 1e-6);
@@ -290,8 +300,8 @@ mod tests {
                 let (mut speed, mut state) = (10.0, DriveState::default());
                 let steps = (1.0 / dt).round() as usize;
                 for _ in 0..steps {
-                    let s = step(&settings, state, (speed, 0.0), dt, q(speed), |w| Some(q(w)))
-                        .unwrap();
+                    let s =
+                        step(&settings, state, (speed, 0.0), dt, q(speed), |w| Some(q(w))).unwrap();
                     (speed, state) = (s.speed, s.state);
                 }
                 (speed - (20.0 - 10.0 * (-2.0f64).exp())).abs()
@@ -310,14 +320,27 @@ mod tests {
         // the generator's: nothing moves.
         let theta = 10f64.to_radians();
         let shaft = 97.0 * 5_296_610.0 / (1173.7 * rpm);
-        let held = step(&s, DriveState::default(), (omega, theta), 0.01, shaft, |_| Some(shaft))
-            .unwrap();
+        let held = step(
+            &s,
+            DriveState::default(),
+            (omega, theta),
+            0.01,
+            shaft,
+            |_| Some(shaft),
+        )
+        .unwrap();
         assert!((held.speed - omega).abs() < 1e-12 * omega);
         assert!((held.collective - theta).abs() < 1e-15);
         // 5 % overspeed: the proportional term pitches up at once, within the rate limit.
         let state = held.state;
-        let fast = step(&s, state, (1.05 * omega, theta), 0.01, shaft, |_| Some(shaft)).unwrap();
+        let fast = step(&s, state, (1.05 * omega, theta), 0.01, shaft, |_| {
+            Some(shaft)
+        })
+        .unwrap();
         let rate = (fast.collective - theta) / 0.01;
-        assert!(rate > 0.0 && rate <= 8f64.to_radians() * (1.0 + 1e-12), "{rate}");
+        assert!(
+            rate > 0.0 && rate <= 8f64.to_radians() * (1.0 + 1e-12),
+            "{rate}"
+        );
     }
 }

@@ -150,9 +150,7 @@ impl Generator {
                 ki: p.ki,
                 gain_doubling: p.gain_doubling_deg.map_or(Real::INFINITY, f64::to_radians),
                 limits: [p.limits_deg[0].to_radians(), p.limits_deg[1].to_radians()],
-                max_rate: p
-                    .max_rate_deg_per_s
-                    .map_or(Real::INFINITY, f64::to_radians),
+                max_rate: p.max_rate_deg_per_s.map_or(Real::INFINITY, f64::to_radians),
             }),
         }
     }

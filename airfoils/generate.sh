@@ -12,7 +12,7 @@
 #      +/-180 deg with the Viterna-Corrigan / flat-plate post-stall model.
 #      (M = 0.8 is not run: NACA 0012 is already supercritical there at alpha = 0.)
 #
-# Needs: xfoil, xvfb (xvfb-run), cargo. CI does not run this: the generated files are committed.
+# Needs: xfoil, xvfb (xvfb-run), xfonts-base (XFOIL asks the X server for its fonts), cargo. CI does not run this: the generated files are committed.
 set -euo pipefail
 cd "$(dirname "$0")"
 
@@ -23,6 +23,10 @@ ALPHA_MAX=22     # sweep limit [deg]
 ALPHA_STEP=0.5   # sweep step [deg]
 REYNOLDS="1e5 5e5 1e6 5e6"
 MACHS="0.0 0.3 0.5 0.6 0.7"
+# NACA 4412 is for small propellers (the APC 10x7 SF of examples/apc10x7.json): chord
+# Reynolds numbers of 5e4 to 2e5, tip Mach numbers below 0.25.
+SMALL_REYNOLDS="5e4 1e5 2e5 4e5"
+SMALL_MACHS="0.0"
 
 run_sweep() { # naca-digits reynolds mach alpha-from alpha-to alpha-step output
   # XFOIL sometimes dies (SIGFPE) deep in stall; the polar file keeps every point converged
@@ -59,12 +63,14 @@ CMD
   rm -rf "$work"
 }
 
-for digits in 0012 23012; do
+for digits in ${AIRFOILS:-0012 23012 4412}; do
   name=naca$digits
   mkdir -p "xfoil/$name"
   polars=()
-  for re in $REYNOLDS; do
-    for mach in $MACHS; do
+  reynolds=$REYNOLDS machs=$MACHS
+  if [ "$digits" = 4412 ]; then reynolds=$SMALL_REYNOLDS machs=$SMALL_MACHS; fi
+  for re in $reynolds; do
+    for mach in $machs; do
       stem="xfoil/$name/re${re}_m${mach}"
       echo "XFOIL NACA $digits Re=$re M=$mach"
       run_sweep "$digits" "$re" "$mach" 0 "$ALPHA_MAX" "$ALPHA_STEP" "${stem}_up.pol"

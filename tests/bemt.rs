@@ -275,3 +275,57 @@ fn a_turbine_on_bemt_runs_from_tip_speed_ratio_3_to_10_without_a_jump_at_a_0_4()
     let design = curve.iter().find(|c| c.0 == 7.0).unwrap();
     assert!(design.2 > 0.7 && design.2 < 1.0, "{design:?}");
 }
+
+#[test]
+fn the_bemt_loads_do_not_depend_on_where_the_rotor_axis_points() {
+    // The APC 10x7 SF example at 10 m/s with its axis along x, z and two oblique directions:
+    // each annulus is solved on its own points, so the loads are the same to round-off. (A
+    // disk point that read its neighbour rings' velocity, as the coupling's "around" reading
+    // once did where the points' heights along n differed by round-off, fails this.)
+    let case = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/apc10x7.json");
+    let text = std::fs::read_to_string(&case).unwrap();
+    let mut loads = Vec::new();
+    for normal in [
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [0.6, 0.0, 0.8],
+        [1.0, 2.0, 3.0],
+    ] {
+        let mut config: serde_json::Value = serde_json::from_str(&text).unwrap();
+        config["rotors"][0]["normal"] = json!(normal);
+        let config = config.to_string();
+        let parsed = vbm::config::Config::parse_for(
+            &config,
+            "apc10x7",
+            vbm::config::Usage { named_cells: true },
+        )
+        .unwrap();
+        let source = vbm::config::Source {
+            origin: "apc10x7".into(),
+            base_dir: case.parent().unwrap().to_path_buf(),
+        };
+        let model = Model::from_config(&parsed, &source, Some(1)).unwrap();
+        let size = normal.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let wind = normal.map(|v| -10.0 * v / size);
+        let inflow = InflowModel::Bemt {
+            tip_loss: true,
+            swirl: true,
+        };
+        let grid = DiskGrid {
+            radial: 30,
+            azimuthal: 8,
+        };
+        let mut run = Standalone::new(model, inflow, wind, grid).unwrap();
+        run.run(0).unwrap();
+        let l = run.model().rotor_state(0).unwrap().loads;
+        println!(
+            "n = {normal:?}: T = {:.12} N, Q = {:.12} N·m",
+            l.thrust, l.torque
+        );
+        loads.push((l.thrust, l.torque));
+    }
+    for (t, q) in &loads[1..] {
+        assert!(rel(*t, loads[0].0) < 1e-9, "{t} vs {}", loads[0].0);
+        assert!(rel(*q, loads[0].1) < 1e-9, "{q} vs {}", loads[0].1);
+    }
+}

@@ -221,7 +221,7 @@ pub(crate) fn columns(
             VelocityAt::Around => (near.centre(i) - frame.centre).dot(&frame.normal),
             _ => 0.0,
         };
-        let bracket = bracket(coupling, &column, i, at);
+        let bracket = bracket(coupling, &column, (i, h), at);
         match bracket {
             Some(pair) => out.reads.extend(pair.map(|(cell, w)| entry(cell, w, 0.0))),
             None => {
@@ -242,7 +242,8 @@ pub(crate) fn columns(
 }
 
 /// The point a disk cell reads, at distance `at` \[m] from the plane (0: the plane; around
-/// cell `i`: its own centre, itself left out), between the nearest cells of its column on
+/// cell `i` of size `h` \[m]: its own centre, itself and the cells of its own layer — within
+/// 1e-9 h of it along the normal — left out), between the nearest cells of its column on
 /// either side: (cell, weight) twice, or `None` where one side has no cell (or the coupling
 /// reads the cell itself). At the plane without spreading the force goes to the same two
 /// cells with the same weights, so that the blade element reads and loads the host at one
@@ -251,11 +252,16 @@ pub(crate) fn columns(
 fn bracket(
     coupling: &Coupling,
     column: &[&Candidate],
-    i: usize,
+    (i, h): (usize, Real),
     at: Real,
 ) -> Option<[(usize, Real); 2]> {
-    let left_out = (coupling.velocity == VelocityAt::Around).then_some(i);
-    let beside = column.iter().filter(|c| Some(c.cell) != left_out);
+    let around = coupling.velocity == VelocityAt::Around;
+    // Around a cell, only the layers above and below it: a neighbour of its own layer (the
+    // points of a flat disk grid, whose centres differ along n by round-off) is no side.
+    let layer = 1e-9 * h;
+    let beside = column
+        .iter()
+        .filter(|c| !(around && (c.cell == i || (c.distance - at).abs() <= layer)));
     let above = beside
         .clone()
         .filter(|c| c.distance >= at)

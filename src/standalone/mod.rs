@@ -717,22 +717,33 @@ impl Standalone {
         }
         if !swirl {
             self.rotors[index].state.ring_swirl.fill(0.0);
-            return self.solve_rings(index, tip_loss).map(|_| ());
+            return self.solve_rings(index, tip_loss, false).map(|_| ());
         }
         let scale = self.tip_speed(index);
-        for _ in 0..SWIRL_ITERATIONS {
-            let balance = self.solve_rings(index, tip_loss)?;
+        // Per ring, the fraction of its swirl update taken and the sign of its last update:
+        // a ring whose update flips sign (an oscillating fixed point, e.g. in stall) halves
+        // its step, so that every ring settles.
+        let mut steps = vec![(1.0 as Real, 0.0 as Real); rings];
+        for iteration in 0..SWIRL_ITERATIONS {
+            // From the second pass on, each ring's axial root is followed from where it was
+            // (a stalled ring with several roots stays on the branch its swirl settles on).
+            let balance = self.solve_rings(index, tip_loss, iteration > 0)?;
             let state = &mut self.rotors[index].state;
             let mut change: Real = 0.0;
             for (ring, w) in state.ring_swirl.iter_mut().enumerate() {
-                let next = balance.swirl(ring, state.ring_velocity[ring]);
-                change = change.max((next - *w).abs());
-                *w = next;
+                let update = balance.swirl(ring, state.ring_velocity[ring]) - *w;
+                change = change.max(update.abs());
+                let (fraction, last) = &mut steps[ring];
+                if update * *last < 0.0 {
+                    *fraction *= 0.5;
+                }
+                *last = update;
+                *w += *fraction * update;
             }
             // The axial balance solved once more at the settled swirl: v and w then agree to
             // round-off (the drag-free relation to 1e-13).
             if change <= SWIRL_TOLERANCE * scale {
-                return self.solve_rings(index, tip_loss).map(|_| ());
+                return self.solve_rings(index, tip_loss, true).map(|_| ());
             }
         }
         Err(Error::diverged(format!(
@@ -744,7 +755,7 @@ impl Standalone {
     /// Solves every ring's axial balance at the current swirl (see
     /// [`Standalone::converge_bemt`]) and evaluates the rotor there; returns what the swirl
     /// update needs.
-    fn solve_rings(&mut self, index: usize, tip_loss: bool) -> Result<RingBalance> {
+    fn solve_rings(&mut self, index: usize, tip_loss: bool, follow: bool) -> Result<RingBalance> {
         let rotor = self.model.rotor(index).expect("in range");
         let disk = self.model.disk(index).expect("in range");
         let rho = self.model.fluid().density;
@@ -767,7 +778,10 @@ impl Standalone {
                 1.0
             }
         };
-        let mut bisection = RingBisection::new(self.grid.radial, climb);
+        let first_step = BRACKET_START * self.tip_speed(index);
+        let previous = follow.then(|| self.rotors[index].state.ring_velocity.clone());
+        let mut bisection =
+            RingBisection::new(self.grid.radial, climb, first_step, previous.as_deref());
         while let Some(trial) = bisection.trial() {
             self.rotors[index]
                 .state
@@ -975,7 +989,7 @@ fn norm(v: &[Real; 3]) -> Real {
 enum Search {
     /// Waiting for the gap at the lower end `lo`.
     Start,
-    /// Doubling the bracket from `lo` (up where the gap is positive there, down where it is
+    /// Growing the bracket from `lo` (up where the gap is positive there, down where it is
     /// negative) until the gap changes sign (`tries` so far).
     Bracketing {
         a: Real,
@@ -996,24 +1010,39 @@ enum Search {
     Failed,
 }
 
-/// The root of each ring's gap(v) for the induced velocity v ≥ −climb/2 (momentum's valid
-/// branch), bracketed by doubling from the start and refined by bisection to round-off; all
-/// rings advance together, one trial velocity each per step.
+/// The first root of each ring's gap(v) for the induced velocity v ≥ −climb/2 (momentum's
+/// valid branch), or the root next to where a ring's root was: bracketed from its start in
+/// steps that grow by a quarter from `first_step`, fine enough near the start that a ring
+/// whose gap crosses zero more than once (a stalled section) always finds the same root; then
+/// refined by bisection to round-off. All rings advance together, one trial velocity each per
+/// step.
 struct RingBisection {
-    lo: Real,
-    climb: Real,
+    /// Where each ring's search starts.
+    lo: Vec<Real>,
+    first_step: Real,
     searches: Vec<Search>,
     trial: Vec<Real>,
 }
 
+/// The first bracketing step of the BEMT's ring roots, in tip speeds.
+const BRACKET_START: Real = 0.005;
+/// The growth of the bracketing steps.
+const BRACKET_GROWTH: Real = 1.25;
+
 impl RingBisection {
-    fn new(rings: usize, climb: Real) -> Self {
-        let lo = momentum_limit(climb);
+    /// The searches of `rings` rings from momentum's limit, or a step below each ring's
+    /// `previous` root.
+    fn new(rings: usize, climb: Real, first_step: Real, previous: Option<&[Real]>) -> Self {
+        let limit = momentum_limit(climb);
+        let lo: Vec<Real> = match previous {
+            Some(v) => v.iter().map(|v| (v - first_step).max(limit)).collect(),
+            None => vec![limit; rings],
+        };
         RingBisection {
+            trial: lo.clone(),
             lo,
-            climb,
+            first_step,
             searches: vec![Search::Start; rings],
-            trial: vec![lo; rings],
         }
     }
 
@@ -1029,15 +1058,21 @@ impl RingBisection {
 
     /// Takes the gaps at the trial velocities and moves every ring's search on.
     fn take(&mut self, gaps: &[Real]) {
-        for ((search, trial), &g) in self.searches.iter_mut().zip(&mut self.trial).zip(gaps) {
+        for (((search, trial), &g), &lo) in self
+            .searches
+            .iter_mut()
+            .zip(&mut self.trial)
+            .zip(gaps)
+            .zip(&self.lo)
+        {
             let v = *trial;
             *search = match *search {
-                Search::Start if g == 0.0 => Search::Done(self.lo),
+                Search::Start if g == 0.0 => Search::Done(lo),
                 Search::Start => {
                     // The gap falls with v: a negative gap at lo has its root below.
-                    let step = 1.0f64.max(self.climb.abs()) * if g > 0.0 { 1.0 } else { -1.0 };
+                    let step = self.first_step * if g > 0.0 { 1.0 } else { -1.0 };
                     Search::Bracketing {
-                        a: self.lo,
+                        a: lo,
                         g_a: g,
                         step,
                         tries: 0,
@@ -1051,11 +1086,11 @@ impl RingBisection {
                         steps: 0,
                     }
                 }
-                Search::Bracketing { tries, .. } if tries > 60 => Search::Failed,
+                Search::Bracketing { tries, .. } if tries > 120 => Search::Failed,
                 Search::Bracketing { step, tries, .. } => Search::Bracketing {
                     a: v,
                     g_a: g,
-                    step: 2.0 * step,
+                    step: BRACKET_GROWTH * step,
                     tries: tries + 1,
                 },
                 Search::Bisecting { a, g_a, b, steps } => {
@@ -1086,8 +1121,8 @@ impl RingBisection {
                 other => other,
             };
             *trial = match *search {
-                Search::Start => self.lo,
-                Search::Bracketing { step, .. } => self.lo + step,
+                Search::Start => lo,
+                Search::Bracketing { step, .. } => lo + step,
                 Search::Bisecting { a, b, .. } => 0.5 * (a + b),
                 Search::Done(root) => root,
                 Search::Failed => v,

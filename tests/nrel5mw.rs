@@ -206,3 +206,25 @@ fn a_wind_step_settles_back_to_rated_speed_and_power_at_the_pitch_of_the_steady_
         rpm(peak)
     );
 }
+
+#[test]
+fn a_turbine_on_an_inflow_model_without_the_turbulent_wake_state_is_warned_about() {
+    let (text, source) = Source::read(&example("nrel5mw.json")).unwrap();
+    let config = Config::parse_for(&text, &source.origin, Usage { named_cells: true }).unwrap();
+    let warnings = |inflow| {
+        let model = Model::from_config(&config, &source, Some(1)).unwrap();
+        Standalone::new(model, inflow, [8.0, 0.0, 0.0], GRID)
+            .unwrap()
+            .warnings()
+    };
+    let uniform = warnings(InflowModel::Uniform { longitudinal: None });
+    assert!(
+        uniform.len() == 1 && uniform[0].contains("is a turbine") && uniform[0].contains("bemt"),
+        "{uniform:?}"
+    );
+    let bemt = warnings(InflowModel::Bemt {
+        tip_loss: true,
+        swirl: true,
+    });
+    assert!(bemt.is_empty(), "{bemt:?}");
+}

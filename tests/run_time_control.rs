@@ -226,3 +226,24 @@ fn the_rotor_speed_goes_with_a_saved_state() {
     assert_eq!(sa, sb);
     assert_eq!(b.rotor_state(0).unwrap().speed, 3100.0 * TAU / 60.0);
 }
+
+#[test]
+fn a_speed_moved_beyond_the_airfoil_tables_is_a_warning_while_it_lasts() {
+    // The propeller's NACA 0012 tables end at M = 0.7: at 2400 rpm every section is inside,
+    // at 3600 rpm the tip (ΩR = 283 m/s, M = 0.83) is not.
+    let mut run = on_bemt(json!({"mode": "none"}));
+    run.run(0).unwrap();
+    assert!(run.warnings().is_empty(), "{:?}", run.warnings());
+    run.update_rotor(0, r#"{"rpm": 3600}"#).unwrap();
+    run.run(0).unwrap();
+    let warnings = run.warnings();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("3600.0 rpm") && warnings[0].contains("Mach range"),
+        "{}",
+        warnings[0]
+    );
+    run.update_rotor(0, r#"{"rpm": 2400}"#).unwrap();
+    run.run(0).unwrap();
+    assert!(run.warnings().is_empty(), "{:?}", run.warnings());
+}

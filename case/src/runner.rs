@@ -185,7 +185,7 @@ impl Run<'_> {
         let inflow: Vec<Option<InflowState>> = (0..run.model().rotor_count())
             .map(|i| run.inflow_state(i).cloned())
             .collect();
-        let mut summary = summarize(run.model(), inflow, statistics);
+        let mut summary = summarize(run.model(), inflow, statistics, run.warnings());
         summary.status = status;
         let mut files = Files::new();
         outputs::write_rotors(
@@ -291,7 +291,13 @@ impl Run<'_> {
         });
         let statistics = self.statistics(statistics, resumed);
         let rotors = coupled.model().rotor_count();
-        let mut summary = summarize(coupled.model(), vec![None; rotors], statistics);
+        let warnings = coupled
+            .model()
+            .warnings()
+            .iter()
+            .map(|w| w.to_string())
+            .collect();
+        let mut summary = summarize(coupled.model(), vec![None; rotors], statistics, warnings);
         summary.status = status;
         let marker = 1.0 / flow.grid.cells_per_radius;
         let mut files = Files::new();

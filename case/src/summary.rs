@@ -106,6 +106,7 @@ pub(crate) fn summarize(
     model: &Model,
     inflow: Vec<Option<InflowState>>,
     statistics: serde_json::Value,
+    warnings: Vec<String>,
 ) -> RunSummary {
     let rotors = (0..model.rotor_count())
         .zip(inflow)
@@ -145,7 +146,7 @@ pub(crate) fn summarize(
         rotors,
         run: statistics,
         files: Vec::new(),
-        warnings: model.warnings().iter().map(|w| w.to_string()).collect(),
+        warnings,
         notices: Vec::new(),
     }
 }

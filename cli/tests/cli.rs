@@ -50,7 +50,16 @@ fn run_writes_every_output_of_every_example() {
     for name in examples {
         count += 1;
         let dir = scratch(&format!("cli_{}", name.trim_end_matches(".json")));
-        let (path, case) = reduced_case(&name, &dir);
+        let (path, mut case) = reduced_case(&name, &dir);
+        // A long time history, shortened: what it writes is the point here.
+        if case["flow"]["time"]["steps"]
+            .as_u64()
+            .is_some_and(|s| s > 40)
+        {
+            case["flow"]["time"]["steps"] = Value::from(40);
+            case["flow"]["time"]["events"] = Value::Array(Vec::new());
+            std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+        }
         let out = dir.join("out");
         run_quiet(&path, &out);
         let summary: Value =
@@ -74,7 +83,10 @@ fn run_writes_every_output_of_every_example() {
             ] {
                 assert!(rotor[key].as_f64().unwrap().is_finite(), "{name}: {key}");
             }
-            assert!(rotor["thrust"].as_f64().unwrap() > 0.0, "{name}");
+            // Along the normal: a turbine's thrust is against it.
+            let turbine = rotor["loads"]["turbine"].is_object();
+            let thrust = rotor["thrust"].as_f64().unwrap();
+            assert!(if turbine { thrust < 0.0 } else { thrust > 0.0 }, "{name}");
             assert!(!rotor["trim"]["status"].is_null(), "{name}");
             let png = out.join(format!(
                 "disk_loading_{}.png",
@@ -157,7 +169,7 @@ fn run_writes_every_output_of_every_example() {
         } else {
             // Inflow models converge the trim fully (a rotor held at its pitch stays idle).
             for (rotor, config) in rotors.iter().zip(case["rotors"].as_array().unwrap()) {
-                let status = if config["trim"]["mode"] == "none" {
+                let status = if config["trim"]["mode"].as_str().unwrap_or("none") == "none" {
                     "idle"
                 } else {
                     "converged"

@@ -93,6 +93,28 @@ if os.path.exists(restarted_csv):
         print(f"  {key:22} one run {a:.12g}, restarted {b:.12g}: {rel:.3e} apart (wobble {wobble:.2e})")
         if rel > allowed:
             failures.append(f"the restarted run's {key} differs from the one run's by {rel:.3e} (> {allowed:.2e})")
+steered_csv = os.path.join(resu, "steered", "rotor.csv")
+if os.path.exists(steered_csv):
+    # Steered at a third (CT target VBM_CS_STEER_CT) and two thirds (an rpm trim to the thrust
+    # VBM_CS_STEER_THRUST, pitch held) of its iterations: each stage must end at its target.
+    steered = rows("steered", "rotor.csv")
+    n = len(steered)
+    new_ct = float(os.environ.get("VBM_CS_STEER_CT", "0.0075"))
+    new_thrust = float(os.environ.get("VBM_CS_STEER_THRUST", "560"))
+    second = steered[2 * n // 3 - 2]
+    last = steered[-1]
+    ct_error = abs(second["ct"] - new_ct) / new_ct
+    thrust_error = abs(last["thrust"] - new_thrust) / new_thrust
+    print(f"steered: CT {second['ct']:.6f} at iteration {second['iteration']:.0f} (target {new_ct}, "
+          f"{ct_error:.1e}), collective {second['collective_deg']:.4f} deg; then {last['thrust']:.3f} N "
+          f"at {last['rpm']:.2f} rpm (target {new_thrust} N, {thrust_error:.1e}), collective "
+          f"{last['collective_deg']:.4f} deg")
+    if ct_error > 2e-3:
+        failures.append(f"the steered run missed its new CT target by {ct_error:.2e} (> 2e-3)")
+    if thrust_error > 2e-3:
+        failures.append(f"the steered run's rpm trim missed its thrust by {thrust_error:.2e} (> 2e-3)")
+    if last["collective_deg"] != second["collective_deg"] or abs(last["rpm"] - 2400.0) < 1.0:
+        failures.append("the rpm trim moved the collective, or did not move the rotor speed")
 print(f"disk cells {serial['disk_cells']:.0f}, disk area {serial['disk_area']:.6f} m2, trim updates {serial['trim_iterations']:.0f}")
 if target is not None:
     trim_error = abs(serial["ct"] - target) / target

@@ -15,7 +15,9 @@
 # vbm's implicit coefficient (both the recipe's opposite: see SRC/cs_user_source_terms.c).
 # The serial run is also made in two halves, the second restarted from the first's checkpoint
 # (Code_Saturne's and vbm's state): it must end where the run made in one go ends
-# (VBM_CS_NO_RESTART=1 skips it).
+# (VBM_CS_NO_RESTART=1 skips it). A third serial run of 1.5 times the iterations is steered
+# while it runs (VBM_CS_STEER in SRC/cs_user_source_terms.c: a new CT target at a third, an
+# rpm trim of the fixed-pitch propeller to a thrust at two thirds; VBM_CS_NO_STEER=1 skips it).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -75,6 +77,11 @@ if [ "${VBM_CS_NO_RESTART:-0}" != 1 ]; then
   run half 1 setup_half.xml
   /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$iterations" "$case_dir/DATA/setup_restart.xml" "$case_dir/RESU/half/checkpoint" > /dev/null
   run restarted 1 setup_restart.xml
+fi
+if [ "${VBM_CS_NO_STEER:-0}" != 1 ]; then
+  echo "== Code_Saturne, serial, steered while it runs (a new CT target, then an rpm trim to a thrust)"
+  /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$((iterations * 3 / 2))" "$case_dir/DATA/setup_steer.xml" > /dev/null
+  VBM_CS_STEER=1 run steered 1 setup_steer.xml
 fi
 if [ "${VBM_CS_NO_ROTOR:-0}" = 1 ]; then
   echo "== Code_Saturne, serial, without the rotor"

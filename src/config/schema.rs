@@ -320,15 +320,15 @@ pub struct GeneratorConfig {
     /// Gearbox ratio N = generator speed / rotor speed (≥ 1 finite). Default 1.
     #[serde(default = "default_gearbox_ratio")]
     pub gearbox_ratio: f64,
-    /// Cut-in generator speed [rev/min] (≥ 0): no torque below. Required.
+    /// Cut-in generator speed \[rev/min] (≥ 0): no torque below. Required.
     pub cut_in_rpm: f64,
-    /// Generator speed where the optimal curve begins [rev/min] (> cut-in). Required.
+    /// Generator speed where the optimal curve begins \[rev/min] (> cut-in). Required.
     pub region2_rpm: f64,
     /// Optimal-mode gain k of Q = k Ω_g² [N·m/rpm²] (≥ 0). Required.
     pub optimal_gain: f64,
-    /// Rated generator speed [rev/min] (> region2_rpm). Required.
+    /// Rated generator speed \[rev/min] (> region2_rpm). Required.
     pub rated_rpm: f64,
-    /// Rated (mechanical) power [W] (> 0), held constant above rated. Required.
+    /// Rated (mechanical) power \[W] (> 0), held constant above rated. Required.
     pub rated_power: f64,
     /// Slip of the transition to rated power [%] (> 0). Default 10.
     #[serde(default = "default_slip")]
@@ -339,11 +339,11 @@ pub struct GeneratorConfig {
     /// Largest rate of change of the generator torque [N·m/s] (> 0). Default: none.
     #[serde(default)]
     pub max_torque_rate: Option<f64>,
-    /// Blade pitch above which the torque is held at rated power whatever the speed [deg].
+    /// Blade pitch above which the torque is held at rated power whatever the speed \[deg].
     /// Default 1.
     #[serde(default = "default_region3_pitch")]
     pub region3_pitch_deg: f64,
-    /// Corner frequency of the low-pass filter on the measured generator speed [Hz] (> 0),
+    /// Corner frequency of the low-pass filter on the measured generator speed \[Hz] (> 0),
     /// for both controllers. Default: none (unfiltered).
     #[serde(default)]
     pub filter_hz: Option<f64>,
@@ -356,19 +356,19 @@ documented! {
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct PitchControlConfig {
-    /// Reference generator speed Ω_ref [rev/min] (> 0). Required.
+    /// Reference generator speed Ω_ref \[rev/min] (> 0). Required.
     pub reference_rpm: f64,
-    /// Proportional gain K_P at zero pitch [s] (rad of pitch per rad/s of generator speed,
+    /// Proportional gain K_P at zero pitch \[s] (rad of pitch per rad/s of generator speed,
     /// ≥ 0). Required.
     pub kp: f64,
     /// Integral gain K_I at zero pitch (rad of pitch per rad of generator speed, > 0).
     /// Required.
     pub ki: f64,
-    /// Pitch θ_K where the power's sensitivity to pitch has doubled [deg] (> 0). Default: none
+    /// Pitch θ_K where the power's sensitivity to pitch has doubled \[deg] (> 0). Default: none
     /// (no gain scheduling).
     #[serde(default)]
     pub gain_doubling_deg: Option<f64>,
-    /// Pitch limits [deg], low < high. Default [0, 90].
+    /// Pitch limits \[deg], low < high. Default [0, 90].
     #[serde(default = "default_pitch_control_limits")]
     pub limits_deg: [f64; 2],
     /// Largest pitch rate [deg/s] (> 0). Default: none.

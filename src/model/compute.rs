@@ -165,6 +165,7 @@ impl Model {
             runtime.trim.keep_latest();
         }
         self.check_stops();
+        self.check_speeds();
         self.write_sources(layout, &mut source[..3 * n], implicit);
         self.scratch = scratch;
         Ok(())
@@ -179,6 +180,28 @@ impl Model {
             if trial.forces.len() != last.forces.len() {
                 trial.clone_from(last);
             }
+        }
+    }
+
+    /// Records, per rotor whose speed was moved from its configured one (by the host, an rpm
+    /// trim or its drive), whether its blade sections now look up the airfoil tables beyond
+    /// their Reynolds or Mach range (held at the edge there): the rotor's warning while it lasts.
+    fn check_speeds(&mut self) {
+        for (i, warning) in self.speed_warnings.iter_mut().enumerate() {
+            let (rotor, speed) = (&self.rotors[i], self.runtimes[i].controls.speed);
+            let c = self.last[i].clamps;
+            let outside = c.reynolds.max(c.mach);
+            *warning = (speed != rotor.omega && outside > 0 && c.lookups > 0).then(|| {
+                let rpm = |w: Real| w * 60.0 / std::f64::consts::TAU;
+                let what = if c.reynolds >= c.mach { "Reynolds" } else { "Mach" };
+                format!(
+                    "rotor \"{}\": at {:.1} rpm (configured {:.1}), {:.1} % of the blade sections lie outside the airfoil tables' {what} range and take the coefficients of its edge; give tables that cover the speed, or bound it (trim.rpm_limits)",
+                    rotor.name,
+                    rpm(speed),
+                    rpm(rotor.omega),
+                    100.0 * outside as Real / c.lookups as Real
+                )
+            });
         }
     }
 
@@ -620,6 +643,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             };
             let frame = self.disks[i].frame();
             self.last[i].loads = loads::finish(rotor, frame, &at, sums, self.pass.reference);
+            self.last[i].clamps = *clamps;
             runtime.clamp_counts.merge(clamps);
         }
         Ok(())

@@ -89,6 +89,8 @@ pub struct Model {
     warnings: Vec<Option<String>>,
     /// Per rotor, the latest warning of its blades reaching their flap stop, if any.
     stop_warnings: Vec<Option<String>>,
+    /// Per rotor, whether its moved speed takes its sections outside the airfoil tables.
+    speed_warnings: Vec<Option<String>>,
     /// Per rotor, what its configuration leaves for the user to know (a root inside the hinge).
     notes: Vec<Option<String>>,
     /// The model's worker threads.
@@ -170,6 +172,7 @@ impl Model {
             last: vec![LastEvaluation::default(); rotors.len()],
             trial: vec![LastEvaluation::default(); rotors.len()],
             stop_warnings: vec![None; rotors.len()],
+            speed_warnings: vec![None; rotors.len()],
             notes: config
                 .rotors
                 .iter()
@@ -209,15 +212,18 @@ impl Model {
     }
 
     /// Warnings from the configuration (a root inside the flap hinge), the disks' current
-    /// location (partial coverage of a floating disk) and the blades' flap stops (the latest
-    /// contact), at most one of each per rotor.
+    /// location (partial coverage of a floating disk), the blades' flap stops (the latest
+    /// contact) and a moved rotor speed that takes the sections beyond the airfoil tables' range
+    /// (while it does), at most one of each per rotor.
     pub fn warnings(&self) -> Vec<&str> {
         let notes = self.notes.iter().flatten();
         let located = self.warnings.iter().flatten();
         let stops = self.stop_warnings.iter().flatten();
+        let speeds = self.speed_warnings.iter().flatten();
         notes
             .chain(located)
             .chain(stops)
+            .chain(speeds)
             .map(String::as_str)
             .collect()
     }

@@ -114,6 +114,9 @@ pub(crate) struct LastEvaluation {
     pub records: Vec<DiskRecord>,
     /// The rotor's loads.
     pub loads: RotorLoads,
+    /// The airfoil lookups of the evaluation the loads are from, over all ranks, and those
+    /// clamped.
+    pub clamps: ClampCounts,
 }
 
 impl LastEvaluation {

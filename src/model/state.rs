@@ -496,6 +496,7 @@ impl Model {
             }
             self.runtimes[i] = r.runtime;
             self.stop_warnings[i] = None;
+            self.speed_warnings[i] = None;
         }
         self.clock = clock;
         Ok(())

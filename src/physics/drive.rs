@@ -24,7 +24,7 @@ pub struct DriveState {
     /// Generator torque of the last step [N·m] (generator side; the shaft torque for the
     /// other laws).
     pub torque: Real,
-    /// Integral of the generator-speed error [rad].
+    /// Integral of the generator-speed error \[rad].
     pub integral: Real,
     /// The host's shaft torque [N·m] ("host" law).
     pub host_torque: Real,
@@ -35,7 +35,7 @@ pub struct DriveState {
 pub struct DriveStep {
     /// Rotor speed at the end [rad/s].
     pub speed: Real,
-    /// Collective at the end [rad].
+    /// Collective at the end \[rad].
     pub collective: Real,
     /// Shaft torque taken over the step [N·m] (rotor side).
     pub shaft_torque: Real,
@@ -100,7 +100,7 @@ pub fn step(
     let acceleration = |q: Real| (q - shaft_torque) / settings.inertia;
     let slope = acceleration(aero_now);
     let predicted = speed + dt * slope;
-    if !(predicted > 0.0) {
+    if predicted.is_nan() || predicted <= 0.0 {
         return Err(DriveFailure::Stopped);
     }
     let aero_predicted = aero(predicted)

@@ -41,7 +41,7 @@ pub struct Generator {
     pub gain: Real,
     /// Rated speed.
     pub rated_speed: Real,
-    /// Rated power [W].
+    /// Rated power \[W].
     pub rated_power: Real,
     /// Synchronous speed of the transition (rated speed over 1 + slip).
     pub synchronous: Real,
@@ -55,7 +55,7 @@ pub struct Generator {
     pub max_torque: Real,
     /// Largest torque rate [N·m/s].
     pub max_rate: Real,
-    /// Pitch above which the torque holds rated power [rad].
+    /// Pitch above which the torque holds rated power \[rad].
     pub region3_pitch: Real,
     /// Corner frequency of the speed filter [rad/s], if any.
     pub filter: Option<Real>,
@@ -68,13 +68,13 @@ pub struct Generator {
 pub struct PitchController {
     /// Reference generator speed [rad/s].
     pub reference: Real,
-    /// Proportional gain at zero pitch [s].
+    /// Proportional gain at zero pitch \[s].
     pub kp: Real,
     /// Integral gain at zero pitch.
     pub ki: Real,
-    /// Pitch where the gain has halved [rad] (∞: no scheduling).
+    /// Pitch where the gain has halved \[rad] (∞: no scheduling).
     pub gain_doubling: Real,
-    /// Pitch limits [rad].
+    /// Pitch limits \[rad].
     pub limits: [Real; 2],
     /// Largest pitch rate [rad/s].
     pub max_rate: Real,

@@ -426,6 +426,11 @@ impl Rotor {
         &self.name
     }
 
+    /// True for a power-extracting rotor (`"turbine": true`).
+    pub fn is_turbine(&self) -> bool {
+        self.turbine
+    }
+
     /// Tip radius R \[m].
     pub fn tip_radius(&self) -> Real {
         self.blade.tip_radius

@@ -277,6 +277,27 @@ impl Standalone {
         Ok(())
     }
 
+    /// The model's warnings ([`Model::warnings`]) and the run's own: a turbine on an inflow
+    /// model without the turbulent-wake state.
+    pub fn warnings(&self) -> Vec<String> {
+        let mut all: Vec<String> = self
+            .model
+            .warnings()
+            .iter()
+            .map(|w| w.to_string())
+            .collect();
+        if !matches!(self.inflow, InflowModel::Bemt { .. }) {
+            let turbines = self.model.rotors().iter().filter(|r| r.is_turbine());
+            all.extend(turbines.map(|r| {
+                format!(
+                    "rotor \"{}\" is a turbine: the uniform and Pitt–Peters inflow models are momentum theory's propeller branch, with no high-induction (turbulent-wake) correction, and hold at light loading only; run it on \"bemt\" (Buhl's correction above a = 0.4) or the built-in solver",
+                    r.name()
+                )
+            }));
+        }
+        all
+    }
+
     /// The model (rotor states, records, trim histories).
     pub fn model(&self) -> &Model {
         &self.model
@@ -720,25 +741,43 @@ impl Standalone {
             return self.solve_rings(index, tip_loss, false).map(|_| ());
         }
         let scale = self.tip_speed(index);
-        // Per ring, the fraction of its swirl update taken and the sign of its last update:
-        // a ring whose update flips sign (an oscillating fixed point, e.g. in stall) halves
-        // its step, so that every ring settles.
-        let mut steps = vec![(1.0 as Real, 0.0 as Real); rings];
+        // Per ring, the fraction of its swirl update taken and its last update (none after a
+        // jump): a ring whose update flips sign (an oscillating fixed point, e.g. in stall)
+        // halves its step; one whose updates shrink geometrically jumps to the sequence's limit
+        // (Aitken), so that every ring settles in a few passes.
+        let mut steps = vec![(1.0 as Real, None::<Real>); rings];
+        // Once solved (a pass before, an earlier trim update or time step), each ring's axial
+        // root is followed from where it was: a stalled ring with several roots stays on the
+        // branch its swirl settles on, and the search is short.
+        let solved = self.rotors[index]
+            .state
+            .ring_velocity
+            .iter()
+            .any(|v| *v != 0.0);
         for iteration in 0..SWIRL_ITERATIONS {
-            // From the second pass on, each ring's axial root is followed from where it was
-            // (a stalled ring with several roots stays on the branch its swirl settles on).
-            let balance = self.solve_rings(index, tip_loss, iteration > 0)?;
+            let balance = self.solve_rings(index, tip_loss, solved || iteration > 0)?;
             let state = &mut self.rotors[index].state;
             let mut change: Real = 0.0;
             for (ring, w) in state.ring_swirl.iter_mut().enumerate() {
                 let update = balance.swirl(ring, state.ring_velocity[ring]) - *w;
                 change = change.max(update.abs());
                 let (fraction, last) = &mut steps[ring];
-                if update * *last < 0.0 {
-                    *fraction *= 0.5;
+                let ratio = last.map(|l| update / l);
+                match ratio {
+                    Some(q) if q < 0.0 => {
+                        *fraction *= 0.5;
+                        *w += *fraction * update;
+                        *last = Some(update);
+                    }
+                    Some(q) if q > 0.05 && q < 0.95 => {
+                        *w += *fraction * update / (1.0 - q);
+                        *last = None;
+                    }
+                    _ => {
+                        *w += *fraction * update;
+                        *last = Some(update);
+                    }
                 }
-                *last = update;
-                *w += *fraction * update;
             }
             // The axial balance solved once more at the settled swirl: v and w then agree to
             // round-off (the drag-free relation to 1e-13).
@@ -997,12 +1036,15 @@ enum Search {
         step: Real,
         tries: usize,
     },
-    /// Bisecting [a, b] (`steps` so far).
+    /// Narrowing [a, b] by the Illinois variant of false position (`steps` so far; `kept`:
+    /// which end the last two steps kept, to halve its gap), every fourth step a bisection.
     Bisecting {
         a: Real,
         g_a: Real,
         b: Real,
+        g_b: Real,
         steps: usize,
+        kept: Real,
     },
     /// Found.
     Done(Real),
@@ -1014,7 +1056,7 @@ enum Search {
 /// valid branch), or the root next to where a ring's root was: bracketed from its start in
 /// steps that grow by a quarter from `first_step`, fine enough near the start that a ring
 /// whose gap crosses zero more than once (a stalled section) always finds the same root; then
-/// refined by bisection to round-off. All rings advance together, one trial velocity each per
+/// narrowed to round-off by false position (Illinois), safeguarded by bisection. All rings advance together, one trial velocity each per
 /// step.
 struct RingBisection {
     /// Where each ring's search starts.
@@ -1083,7 +1125,9 @@ impl RingBisection {
                         a,
                         g_a,
                         b: v,
+                        g_b: g,
                         steps: 0,
+                        kept: 0.0,
                     }
                 }
                 Search::Bracketing { tries, .. } if tries > 120 => Search::Failed,
@@ -1093,17 +1137,29 @@ impl RingBisection {
                     step: BRACKET_GROWTH * step,
                     tries: tries + 1,
                 },
-                Search::Bisecting { a, g_a, b, steps } => {
-                    let (a, g_a, b) = if g.signum() == g_a.signum() {
-                        (v, g, b)
+                Search::Bisecting { .. } if g == 0.0 => Search::Done(v),
+                Search::Bisecting {
+                    a,
+                    g_a,
+                    b,
+                    g_b,
+                    steps,
+                    kept,
+                } => {
+                    // v replaces the end whose gap has its sign; the end kept twice in a row
+                    // has its gap halved (Illinois), so that neither end sticks.
+                    let (a, g_a, b, g_b, kept) = if g.signum() == g_a.signum() {
+                        (v, g, b, if kept > 0.0 { 0.5 * g_b } else { g_b }, 1.0)
                     } else {
-                        (a, g_a, v)
+                        (a, if kept < 0.0 { 0.5 * g_a } else { g_a }, v, g, -1.0)
                     };
                     Search::Bisecting {
                         a,
                         g_a,
                         b,
+                        g_b,
                         steps: steps + 1,
+                        kept,
                     }
                 }
                 done => done,
@@ -1113,7 +1169,7 @@ impl RingBisection {
                 Search::Bisecting { a, b, steps, .. } => {
                     let m = 0.5 * (a + b);
                     if steps >= 200 || m == a || m == b {
-                        Search::Done(0.5 * (a + b))
+                        Search::Done(m)
                     } else {
                         *search
                     }
@@ -1123,7 +1179,22 @@ impl RingBisection {
             *trial = match *search {
                 Search::Start => lo,
                 Search::Bracketing { step, .. } => lo + step,
-                Search::Bisecting { a, b, .. } => 0.5 * (a + b),
+                Search::Bisecting {
+                    a,
+                    g_a,
+                    b,
+                    g_b,
+                    steps,
+                    ..
+                } => {
+                    let secant = b - g_b * (b - a) / (g_b - g_a);
+                    let (low, high) = (a.min(b), a.max(b));
+                    if steps % 4 == 3 || !(secant > low && secant < high) {
+                        0.5 * (a + b)
+                    } else {
+                        secant
+                    }
+                }
                 Search::Done(root) => root,
                 Search::Failed => v,
             };

@@ -40,6 +40,7 @@ pub fn reduced_case(name: &str, dir: &Path) -> (std::path::PathBuf, Value) {
         case["flow"]["grid"]["cells_per_radius"] = Value::from(3.0);
         case["flow"]["max_iterations"] = Value::from(30);
     }
+
     let path = dir.join(name);
     std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     (path, case)

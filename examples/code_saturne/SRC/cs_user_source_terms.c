@@ -26,6 +26,10 @@
  * both from restart/ and goes on as if never stopped (same partition).
  * The MPI sum is the checked kind: a failing MPI_Allreduce stops the call on every rank with
  * nothing changed, and the run with a message.
+ * VBM_CS_STEER=1 steers the rotor while the run goes on, as a host's run-time control would:
+ * at a third of the iterations the CT target changes (VBM_CS_STEER_CT, default 0.0075), at two
+ * thirds the trim switches to the rotor speed, the pitch held, to a thrust (VBM_CS_STEER_THRUST
+ * [N], default 560): vbm_model_update_rotor with the run-time keys of the rotor's section.
  * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration. At the
  * last iteration every rank writes the cells next to the rotor axis (centre within 0.75 of
  * its size of the axis) to axis.csv (axis_<rank>.csv on several ranks): the distance s from the
@@ -164,6 +168,30 @@ static void setup(void)
              vbm_version(), (long)n_all, (long)(n_all - n), (long)n_disk);
 }
 
+/* VBM_CS_STEER=1: the run-time changes of the top of this file, at a third and two thirds of
+ * the run. */
+static void steer(void)
+{
+  static int on = -1;
+  if (on < 0) on = getenv("VBM_CS_STEER") != NULL;
+  if (!on) return;
+  const int it = cs_glob_time_step->nt_cur, n = cs_glob_time_step->nt_max;
+  char update[160];
+  if (it == n / 3) {
+    const char *ct = getenv("VBM_CS_STEER_CT");
+    snprintf(update, sizeof update, "{\"trim\": {\"target\": {\"ct\": %s}}}", ct ? ct : "0.0075");
+  } else if (it == 2 * n / 3) {
+    const char *thrust = getenv("VBM_CS_STEER_THRUST");
+    snprintf(update, sizeof update,
+             "{\"trim\": {\"controls\": [\"rpm\"], \"target\": {\"thrust\": %s}}}",
+             thrust ? thrust : "560");
+  } else {
+    return;
+  }
+  check(vbm_model_update_rotor(model, 0, update), "update_rotor");
+  bft_printf("vbm: iteration %d: update_rotor %s\n", it, update);
+}
+
 static void report(void)
 {
   vbm_rotor_state s;
@@ -173,12 +201,12 @@ static void report(void)
   if (out == NULL) {
     out = fopen("rotor.csv", "w");
     fprintf(out, "iteration,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
-                 "trim_iterations,disk_cells,disk_area,inflow,vbm_seconds\n");
+                 "trim_iterations,disk_cells,disk_area,inflow,vbm_seconds,rpm\n");
   }
-  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.17g,%.6g\n",
+  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.17g,%.6g,%.17g\n",
           cs_glob_time_step->nt_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
           s.collective_deg, s.trim_residual, (unsigned long long)s.trim_iterations,
-          (unsigned long long)s.disk_cells_global, s.disk_area, s.inflow, vbm_seconds);
+          (unsigned long long)s.disk_cells_global, s.disk_area, s.inflow, vbm_seconds, s.rpm);
   fflush(out);
 }
 
@@ -312,6 +340,7 @@ cs_user_source_terms(cs_domain_t  *domain,
     setup();
     restarted = cs_restart_present() && restore_state();
   }
+  steer();
   const double start = cs_timer_wtime();
 
   const cs_real_t *vol = cs_glob_mesh_quantities->cell_vol;

@@ -1,10 +1,26 @@
 //! Every shipped airfoil file loads, holds the Re/Mach coverage the project promises, records
-//! its XFOIL settings, round-trips exactly and is physically sane at Re ≈ 1e6, low Mach.
+//! its XFOIL settings, round-trips exactly and is physically sane at Re ≈ 1e6, low Mach. The
+//! rotorcraft sections (NACA 0012, 23012) cover Re 1e5–5e6 and M 0–0.7; the small-propeller
+//! one (NACA 4412) Re 5e4–4e5 at M = 0, checked at its highest Re.
 
 use std::path::{Path, PathBuf};
 
 use vbm::airfoil::format::{self, c81, own};
 use vbm::airfoil::{summarize, Airfoil};
+
+/// True for the small-propeller section: low Reynolds numbers, incompressible.
+fn small_propeller(a: &Airfoil) -> bool {
+    a.name().contains("4412")
+}
+
+/// The Reynolds number its sanity is checked at.
+fn reference_reynolds(a: &Airfoil) -> f64 {
+    if small_propeller(a) {
+        4e5
+    } else {
+        1e6
+    }
+}
 
 fn shipped() -> Vec<(PathBuf, Airfoil)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils");
@@ -36,14 +52,22 @@ fn shipped_files_cover_reynolds_and_mach_and_record_xfoil_settings() {
             v.sort_by(|x, y| x.partial_cmp(y).unwrap());
             v.dedup();
         }
-        assert!(
-            res.len() >= 3 && res[0] <= 1e5 && *res.last().unwrap() >= 5e6,
-            "{path:?}: Re {res:?}"
-        );
-        assert!(
-            machs.len() >= 4 && machs[0] == 0.0 && *machs.last().unwrap() <= 0.8,
-            "{path:?}: M {machs:?}"
-        );
+        if small_propeller(&a) {
+            assert!(
+                res.len() >= 3 && res[0] <= 5e4 && *res.last().unwrap() >= 4e5,
+                "{path:?}: Re {res:?}"
+            );
+            assert_eq!(machs, [0.0], "{path:?}: M {machs:?}");
+        } else {
+            assert!(
+                res.len() >= 3 && res[0] <= 1e5 && *res.last().unwrap() >= 5e6,
+                "{path:?}: Re {res:?}"
+            );
+            assert!(
+                machs.len() >= 4 && machs[0] == 0.0 && *machs.last().unwrap() <= 0.8,
+                "{path:?}: M {machs:?}"
+            );
+        }
         let p = a.provenance();
         assert!(p.source.starts_with("XFOIL 6.99"), "{path:?}: {}", p.source);
         for key in ["ncrit", "panels", "iterations"] {
@@ -77,9 +101,10 @@ fn shipped_files_cover_reynolds_and_mach_and_record_xfoil_settings() {
 #[test]
 fn shipped_files_are_physically_sane_at_re_1e6_low_mach() {
     for (path, a) in shipped() {
+        let re = reference_reynolds(&a);
         let s = summarize(&a)
             .into_iter()
-            .find(|s| s.reynolds == Some(1e6) && s.mach == Some(0.0))
+            .find(|s| s.reynolds == Some(re) && s.mach == Some(0.0))
             .unwrap();
         assert!(
             (5.5..=7.5).contains(&s.lift_slope_per_rad),

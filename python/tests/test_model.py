@@ -384,3 +384,34 @@ def test_a_python_host_steers_the_rotor_at_run_time_as_the_c_hosts_do():
     state = model.rotor_state(0)
     assert abs(state.thrust - 250.0) < 1e-6 * 250.0
     assert abs(state.rpm - 1050.5397515215395) < 1e-9, state.rpm
+
+
+def test_a_host_drives_the_rotor_speed_with_its_own_torque():
+    # "drive": {"torque": "host"}: the shaft takes what the host sets; a motor torque equal to
+    # what the blades absorb holds the speed, and more spins the rotor up by about ΔQ dt / J.
+    centres, volumes, velocity = host_cells()
+    config = json.loads(HOST_ROTOR.read_text())
+    config["rotors"][0]["drive"] = {"inertia": 2.0, "torque": "host"}
+    config["rotors"][0]["trim"] = {"mode": "none"}
+    config["rotors"][0]["flapping"] = {"model": "prescribed"}
+    for rotor in config["rotors"]:
+        rotor["airfoils"] = {k: str((HOST_ROTOR.parent / v).resolve()) for k, v in rotor.get("airfoils", {}).items()}
+    model = vbm.Model.from_dict(config)
+    model.set_cells(centres, volumes)
+    model.compute_sources(velocity)
+    state = model.rotor_state(0)
+    absorbed, rpm = state.torque, state.rpm
+    model.set_rotor_drive_torque(0, -absorbed)
+    for _ in range(5):
+        model.advance(0.01)
+        model.compute_sources(velocity)
+    state = model.rotor_state(0)
+    assert abs(state.rpm - rpm) < 1e-9 * rpm, state.rpm
+    assert state.shaft_torque == -absorbed
+    model.set_rotor_drive_torque(0, -2.0 * absorbed)
+    model.advance(0.001)
+    model.compute_sources(velocity)
+    gained = (model.rotor_state(0).rpm - rpm) * 2 * np.pi / 60
+    assert abs(gained / (absorbed * 0.001 / 2.0) - 1) < 0.05, gained
+    with pytest.raises(vbm.InputError, match="finite"):
+        model.set_rotor_drive_torque(0, float("nan"))

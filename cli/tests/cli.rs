@@ -726,3 +726,32 @@ fn a_sweep_writes_one_table_and_one_plot_and_its_points_only_on_request() {
         "{message}"
     );
 }
+
+#[test]
+fn a_fixed_pitch_propeller_trims_its_rpm_to_a_thrust_on_the_built_in_solver() {
+    // The propeller example (671 N at 2400 rpm and 18°) asked for 600 N by its speed alone.
+    let dir = scratch("cli_rpm_trim");
+    let (path, mut case) = reduced_case("propeller.json", &dir);
+    case["flow"]["grid"]["cells_per_radius"] = Value::from(4.0);
+    case["flow"]["max_iterations"] = Value::from(800);
+    case["rotors"][0]["trim"] = serde_json::json!({"mode": "thrust", "controls": ["rpm"],
+        "target": {"thrust": 600.0}, "relaxation": 1.0, "tolerance": 1e-7});
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let out = dir.join("out");
+    run_quiet(&path, &out);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let rotor = &summary["rotors"][0];
+    let (thrust, rpm) = (
+        rotor["thrust"].as_f64().unwrap(),
+        rotor["rpm"].as_f64().unwrap(),
+    );
+    println!(
+        "{thrust} N at {rpm} rpm, {} iterations",
+        summary["run"]["iterations"]
+    );
+    assert_eq!(rotor["trim"]["status"], "converged");
+    assert!((thrust - 600.0).abs() < 1e-3 * 600.0, "{thrust} N");
+    assert!(rpm < 2400.0 && rpm > 2000.0, "{rpm} rpm");
+    assert_eq!(rotor["collective_deg"].as_f64().unwrap(), 18.0);
+}

@@ -66,6 +66,11 @@ pub struct FlowSolver {
     predictor: [Vec<Real>; 3],
     divergence: Vec<Real>,
     poisson: Poisson,
+    /// The physical time step the face weights hold, once time-accurate steps began [s].
+    uniform_step: Option<Real>,
+    /// Scratch of a time step: the face velocities at its start, the first stage's pressure.
+    start: [Vec<Real>; 3],
+    stage_p: Vec<Real>,
 }
 
 /// Per-cell inputs of one step: force per unit mass (3n) and the implicit coefficient of the
@@ -132,6 +137,9 @@ impl FlowSolver {
             freestream,
             settings,
             dt,
+            uniform_step: None,
+            start: std::array::from_fn(|_| Vec::new()),
+            stage_p: Vec::new(),
         };
         solver.update_time_steps();
         Ok(solver)
@@ -253,8 +261,126 @@ impl FlowSolver {
         }
     }
 
+    /// Sets the free stream (the inlet velocity) [m/s]: a gust or a change of flight speed in
+    /// time. Its direction must keep each axis' sense (the sides stay inlets, outlets or slip
+    /// walls).
+    pub fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
+        let v = Vector3::from(freestream);
+        let tiny = 1e-12 * v.norm().max(self.freestream.norm());
+        let sense = |x: Real| if x > tiny { 1 } else if x < -tiny { -1 } else { 0 };
+        if v.iter().any(|x| !x.is_finite())
+            || (0..3).any(|a| sense(v[a]) != sense(self.freestream[a]))
+        {
+            return Err(Error::Case(format!(
+                "the built-in solver's free stream can change its speed but not the sense of its components (its inlets and outlets): {:?} m/s after {:?}",
+                freestream,
+                <[Real; 3]>::from(self.freestream)
+            )));
+        }
+        self.freestream = v;
+        Ok(())
+    }
+
+    /// One physical time step of `dt` \[s] with the cell forcing `forcing` held over it
+    /// (`docs/theory/flow-solver.md`, time-accurate runs): Heun's method (the second-order
+    /// strong-stability-preserving Runge–Kutta scheme), each stage a predictor and a projection
+    /// onto divergence-free faces with the same uniform step, u = (uⁿ + u⁽²⁾)/2 and the pressure
+    /// of the two stages' mean. The residuals are the step's.
+    pub fn time_step(&mut self, dt: Real, forcing: &CellForcing) -> Result<StepResidual> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(Error::Case(format!(
+                "the time step must be a positive number of seconds, got {dt}"
+            )));
+        }
+        if self.uniform_step != Some(dt) {
+            for faces in &mut self.dt {
+                faces.fill(dt);
+            }
+            self.poisson.set_weights(&self.dt);
+            self.uniform_step = Some(dt);
+        }
+        for d in 0..3 {
+            self.start[d].clone_from(&self.u[d]);
+        }
+        let first = self.advance_stage(forcing)?;
+        self.stage_p.clone_from(&self.p);
+        let second = self.advance_stage(forcing)?;
+        let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.settings.reference_speed);
+        for d in 0..3 {
+            let start = &self.start[d];
+            self.u[d]
+                .par_iter_mut()
+                .zip(start.par_iter())
+                .with_min_len(1024)
+                .for_each(|(u, u0)| *u = 0.5 * (*u + u0));
+            let u = &self.u[d];
+            squares += ordered_sum(u.len(), |f| ((u[f] - start[f]) / dt).powi(2));
+            faces += u.len();
+            top_speed = top_speed.max(u.par_iter().map(|b| b.abs()).reduce(|| 0.0, Real::max));
+        }
+        self.p
+            .par_iter_mut()
+            .zip(self.stage_p.par_iter())
+            .for_each(|(p, p1)| *p = 0.5 * (*p + p1));
+        let mut residual = self.measure(squares, faces, top_speed)?;
+        residual.pressure_iterations = first + second;
+        Ok(residual)
+    }
+
+    /// One predictor and projection with the faces' current steps; the faces take the result.
+    /// Returns the pressure solve's iterations.
+    fn advance_stage(&mut self, forcing: &CellForcing) -> Result<usize> {
+        for d in 0..3 {
+            let mut predictor = std::mem::take(&mut self.predictor[d]);
+            predictor
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(1024)
+                .for_each(|(f, out)| {
+                    *out = self.predict(d, f, forcing);
+                });
+            self.predictor[d] = predictor;
+        }
+        self.extrapolate_outlets();
+        let iterations = self.project()?;
+        for d in 0..3 {
+            std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
+        }
+        Ok(iterations)
+    }
+
+    /// Sets each outlet face's predicted velocity to its inner neighbour's predicted one (the
+    /// zero-gradient outflow of the same stage); the projection then corrects it by the
+    /// pressure increment only, −Δt ∇δp = O(Δt²). The pseudo-time steps take the old inner
+    /// value less Δt ∇p: in time that outflow lags a stage and is off by Δt ∇p, and the time
+    /// step would be first order.
+    fn extrapolate_outlets(&mut self) {
+        let dims = self.grid.dims();
+        for d in 0..3 {
+            for high in [false, true] {
+                if self.sides[d][high as usize] != Side::Outlet {
+                    continue;
+                }
+                let (a, b) = ((d + 1) % 3, (d + 2) % 3);
+                let fd = face_dims(dims, d);
+                for j in 0..fd[b] {
+                    for i in 0..fd[a] {
+                        let mut q = [0; 3];
+                        (q[a], q[b]) = (i, j);
+                        q[d] = if high { dims[d] } else { 0 };
+                        let mut inner = q;
+                        inner[d] = if high { dims[d] - 1 } else { 1 };
+                        let f = face_index(dims, d, q);
+                        self.predictor[d][f] = self.predictor[d][face_index(dims, d, inner)];
+                    }
+                }
+            }
+        }
+    }
+
     /// One pseudo-time step with the given cell forcing.
     pub fn step(&mut self, forcing: &CellForcing) -> Result<StepResidual> {
+        self.uniform_step = None;
         self.update_time_steps();
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
@@ -279,6 +405,14 @@ impl FlowSolver {
             top_speed = top_speed.max(fastest);
             std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
         }
+        let mut residual = self.measure(squares, faces, top_speed)?;
+        residual.pressure_iterations = iterations;
+        Ok(residual)
+    }
+
+    /// The residuals of a step whose velocity change summed `squares` (Σ (Δu/Δt)² over
+    /// `faces` faces) with `top_speed` the largest face speed; an error if it diverged.
+    fn measure(&mut self, squares: Real, faces: usize, top_speed: Real) -> Result<StepResidual> {
         let momentum = (squares / faces as Real).sqrt();
         if !momentum.is_finite()
             || self.u.iter().any(|c| {
@@ -306,7 +440,7 @@ impl FlowSolver {
         Ok(StepResidual {
             momentum: momentum * length / (top_speed * top_speed),
             continuity,
-            pressure_iterations: iterations,
+            pressure_iterations: 0,
         })
     }
 
@@ -655,6 +789,91 @@ fn tvd(f: Real, phi_m1: Real, phi_0: Real, phi_1: Real, phi_2: Real) -> Real {
 mod tests {
     use super::*;
     use crate::flow::grid::Axis;
+
+    const AMPLITUDE: Real = 1.0;
+
+    /// A Taylor–Green vortex in the x–y plane of a unit box with slip walls on its four x and
+    /// y sides (the free stream runs along z, through an inlet and an outlet):
+    /// u = sin πx cos πy, v = −cos πx sin πy decays as e^(−2π²νt). Stepped to t = 0.2 s with
+    /// time steps of 20, 10 and 5 ms on a 24² × 2 grid, returned as the face velocities of each.
+    fn taylor_green(steps: &[usize]) -> Vec<[Vec<Real>; 3]> {
+        let axis = |n: usize| Axis {
+            faces: (0..=n).map(|i| i as Real / n as Real).collect(),
+        };
+        let settings = FlowSettings {
+            freestream: [0.0, 0.0, 0.5],
+            viscosity: 0.01,
+            cfl: 0.5,
+            pressure_tolerance: 1e-12,
+            reference_speed: 1.0,
+        };
+        steps
+            .iter()
+            .map(|&count| {
+                let grid = Grid {
+                    axes: [axis(24), axis(24), axis(2)],
+                };
+                let mut solver = FlowSolver::new(grid, settings).unwrap();
+                let dims = solver.grid.dims();
+                let pi = std::f64::consts::PI;
+                for d in 0..2 {
+                    for f in 0..solver.u[d].len() {
+                        let q = face_position(dims, d, f);
+                        let at = |a: usize| {
+                            let axis = &solver.grid.axes[a];
+                            if a == d {
+                                axis.faces[q[a]]
+                            } else {
+                                axis.centre(q[a])
+                            }
+                        };
+                        let (x, y) = (at(0), at(1));
+                        solver.u[d][f] = if d == 0 {
+                            AMPLITUDE * (pi * x).sin() * (pi * y).cos()
+                        } else {
+                            -AMPLITUDE * (pi * x).cos() * (pi * y).sin()
+                        };
+                    }
+                }
+                let n = solver.grid.cell_count();
+                let (force, implicit, direction) = (vec![0.0; 3 * n], vec![0.0; n], vec![0.0; 3 * n]);
+                let forcing = CellForcing {
+                    force: &force,
+                    implicit: &implicit,
+                    direction: &direction,
+                };
+                let dt = 0.2 / count as Real;
+                for _ in 0..count {
+                    let r = solver.time_step(dt, &forcing).unwrap();
+                    assert!(r.continuity < 1e-9, "divergence {}", r.continuity);
+                }
+                solver.u.clone()
+            })
+            .collect()
+    }
+
+    /// The time step is second order: the differences between the solutions at dt, dt/2 and
+    /// dt/4 (the same grid, so its spatial error cancels) fall by 4 per halving, and the
+    /// vortex decays at the viscous rate (to the grid's accuracy). With the outflow taken from
+    /// the old inner face less Δt ∇p (as the pseudo-time steps do) the order is 0.96.
+    #[test]
+    fn time_steps_are_second_order_on_a_decaying_taylor_green_vortex() {
+        let u = taylor_green(&[10, 20, 40]);
+        let difference = |a: &[Vec<Real>; 3], b: &[Vec<Real>; 3]| {
+            (0..2)
+                .flat_map(|d| a[d].iter().zip(&b[d]).map(|(x, y)| (x - y).abs()))
+                .fold(0.0, Real::max)
+        };
+        let (coarse, fine) = (difference(&u[0], &u[1]), difference(&u[1], &u[2]));
+        let order = (coarse / fine).log2();
+        println!("differences {coarse:.3e}, {fine:.3e}: order {order:.3}");
+        assert!((1.8..2.3).contains(&order), "order {order}");
+        // The amplitude: the largest |u| against e^(−2π²ν t), ν = 0.01, t = 0.2 s.
+        let peak = u[2][0].iter().fold(0.0, |m: Real, v| m.max(v.abs()));
+        let exact = (-2.0 * std::f64::consts::PI.powi(2) * 0.01 * 0.2).exp();
+        // 1.4 % low: 24 cells across the vortex, and the inlet's air along z has no swirl.
+        assert!((peak / exact - 1.0).abs() < 0.02, "{peak} vs {exact}");
+    }
 
     /// The interior fast path is the general predictor with strides: on every face where it
     /// applies, both give bitwise the same value, on a stretched grid with a swirling field,

@@ -208,17 +208,18 @@ pub struct FlowConfig {
     /// Built-in solver: Courant number of the local pseudo-time step. Default 0.5.
     #[serde(default = "default_cfl")]
     pub cfl: f64,
-    /// Inflow models: a time history after the steady (trimmed) start. Default none.
+    /// A time history after the steady (trimmed) start, on an inflow model or the built-in
+    /// solver. Default none.
     #[serde(default)]
     pub time: Option<TimeConfig>,
 }
 }
 
 documented! {
-/// A time history on an inflow model: from the steady, trimmed state, `steps` steps of `dt`
-/// with the events applied at their times (trim off: the events set the pitch and the body
-/// rates). Pitt–Peters inflow is dynamic (M ν̇ + L⁻¹ ν = C); uniform and BEMT inflow are
-/// quasi-steady; hinged and gimballed blades follow their flap equations.
+/// A time history: from the steady, trimmed state, `steps` steps of `dt` with the events
+/// applied at their times. Pitt–Peters inflow is dynamic (M ν̇ + L⁻¹ ν = C); uniform and BEMT
+/// inflow are quasi-steady; the built-in solver is time-accurate (second order, a projection
+/// each stage); hinged and gimballed blades follow their flap equations, drives their speed.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TimeConfig {
@@ -229,7 +230,15 @@ pub struct TimeConfig {
     /// Changes during the run, each at time `t` [s] after the start. Default none.
     #[serde(default)]
     pub events: Vec<TimeEvent>,
+    /// Built-in solver: the largest divergence max |∇·u| L/U a step may leave (L the longest
+    /// domain side, U the largest speed); a step above it stops the run. Default 1e-6.
+    #[serde(default = "default_divergence_tolerance")]
+    pub divergence_tolerance: f64,
 }
+}
+
+fn default_divergence_tolerance() -> f64 {
+    1e-6
 }
 
 documented! {
@@ -320,6 +329,10 @@ pub struct OutputConfig {
     /// there (`vbm run --restart`); 0: only at the end and on an interruption. Default 0.
     #[serde(default)]
     pub checkpoint_every: usize,
+    /// Built-in solver in time: write the flow (`flow_NNNN.vtk`: velocity, pressure, source)
+    /// every this many time steps; 0: none. Default 0.
+    #[serde(default)]
+    pub every: usize,
 }
 }
 
@@ -393,10 +406,8 @@ impl FlowConfig {
         }
         if let Some(time) = &self.time {
             let at = at.key("time");
-            if self.model == FlowModel::Cfd {
-                p.add(&at, "time histories run on the inflow models (uniform, bemt, pitt-peters); the built-in solver marches in pseudo-time to a steady state only");
-            }
             p.positive(&at.key("dt"), time.dt);
+            p.positive(&at.key("divergence_tolerance"), time.divergence_tolerance);
             if time.steps == 0 {
                 p.add(&at.key("steps"), "must be ≥ 1, got 0");
             }
@@ -435,6 +446,7 @@ impl Default for OutputConfig {
         OutputConfig {
             dir: default_output_dir(),
             checkpoint_every: 0,
+            every: 0,
         }
     }
 }

@@ -277,14 +277,7 @@ pub(crate) fn write_flow(
     write_axis_csv(&path, coupled, &velocity, &pressure)?;
     files.push(path);
     let path = dir.join("flow.vtk");
-    let source = coupled.source();
-    let fields = [
-        Field::vector("velocity", &velocity),
-        Field::scalar("pressure", &pressure),
-        Field::vector("source", &source),
-    ];
-    let title = "vbm built-in flow solver";
-    vtk::write_rectilinear(&path, title, &coupled.solver().grid, &fields)?;
+    write_field(coupled, &path, &velocity, &pressure)?;
     files.push(path);
     let history = coupled.history();
     let curve = |name: &str, f: fn(&ConvergenceRecord) -> Real| Series {
@@ -308,6 +301,23 @@ pub(crate) fn write_flow(
     };
     files.extend(report.line_chart(dir, "residuals", &chart)?);
     Ok(())
+}
+
+/// Writes the flow of `coupled` (velocity, pressure, source per cell) as a VTK rectilinear
+/// grid at `path` (a time-accurate run's snapshot).
+pub(crate) fn write_flow_field(coupled: &Coupled, path: &Path) -> Result<()> {
+    write_field(coupled, path, &coupled.velocity(), &coupled.pressure())
+}
+
+fn write_field(coupled: &Coupled, path: &Path, velocity: &[Real], pressure: &[Real]) -> Result<()> {
+    let source = coupled.source();
+    let fields = [
+        Field::vector("velocity", velocity),
+        Field::scalar("pressure", pressure),
+        Field::vector("source", &source),
+    ];
+    let title = "vbm built-in flow solver";
+    vtk::write_rectilinear(path, title, &coupled.solver().grid, &fields)
 }
 
 /// Writes, per rotor, the flow along its axis through the hub: at every half cell of the core

@@ -28,6 +28,20 @@ use crate::summary::{commit_set, summarize, RunStatus};
 pub use crate::summary::{RotorSummary, RunSummary, TrimSummary};
 use crate::time_history::TimeMarch;
 
+/// The largest Courant number a time step on the built-in solver may have (Heun's method with
+/// the bounded TVD convection).
+const MAX_COURANT: Real = 1.0;
+/// The relative tolerance of the pressure solves in time (the steady iteration's is 1e-3).
+const TIME_PRESSURE_TOLERANCE: Real = 1e-8;
+
+/// What a time-accurate run on the built-in solver hands to its output set: the set (begun
+/// before the march, for the flow snapshots), the files written so far and its notice.
+struct TimeOutputs {
+    set: OutputSet,
+    files: Files,
+    notice: String,
+}
+
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
 /// relative to the case's folder); `report` shows progress and draws the plots.
 pub fn run(path: &Path, output: Option<&Path>, report: &Report) -> Result<RunSummary> {
@@ -63,6 +77,7 @@ fn run_from(case: &Case, dir: &Path, report: &Report, from: Option<&Path>) -> Re
         dir,
         report,
         every: case.output.checkpoint_every,
+        snapshots: case.output.every,
         start: Instant::now(),
         from,
     };
@@ -88,6 +103,8 @@ struct Run<'a> {
     report: &'a Report<'a>,
     /// Iterations or steps between checkpoints (0: none on the way).
     every: usize,
+    /// Time steps between flow snapshots of the built-in solver (0: none).
+    snapshots: usize,
     start: Instant,
     from: Option<&'a Path>,
 }
@@ -216,9 +233,15 @@ impl Run<'_> {
     }
 
     /// A case on the built-in flow solver: iterated to convergence (or its iteration limit,
-    /// with a notice) from the start or a checkpoint, with the progress shown by the report.
+    /// with a notice) from the start or a checkpoint, with the progress shown by the report;
+    /// then, with `flow.time`, marched in physical time from that steady state.
     fn cfd(&self, model: Model) -> Result<RunSummary> {
         let flow = self.flow;
+        if flow.time.is_some() && self.from.is_some() {
+            return Err(Error::Case(
+                "a time-accurate run on the built-in solver cannot go on from a checkpoint yet: run it again from its start (without --restart)".into(),
+            ));
+        }
         let mut coupled = Coupled::new(model, flow)?;
         let case = CaseIdentity {
             model: "cfd".into(),
@@ -241,7 +264,7 @@ impl Run<'_> {
                 break;
             }
             let done = coupled.history().len();
-            if self.checkpoint_due(done) && !coupled.done() {
+            if self.checkpoint_due(done) && !coupled.done() && flow.time.is_none() {
                 let checkpoint = Checkpoint::of_flow(case.clone(), &coupled);
                 let on_the_way = Outcome {
                     iterations: done,
@@ -250,9 +273,9 @@ impl Run<'_> {
                 let sets = report.without_plots();
                 self.flow_set(
                     &coupled,
-                    (on_the_way, checkpoint, resumed),
+                    (on_the_way, Some(checkpoint), resumed),
                     &sets,
-                    RunStatus::Checkpoint,
+                    (RunStatus::Checkpoint, None),
                 )?;
             }
         }
@@ -260,19 +283,80 @@ impl Run<'_> {
         // The checkpoint before the final evaluation: a restart goes on where the loop stopped.
         let checkpoint = Checkpoint::of_flow(case, &coupled);
         let outcome = coupled.finish()?;
-        self.flow_set(&coupled, (outcome, checkpoint, resumed), report, status)
+        let Some(time) = flow.time.as_ref().filter(|_| status == RunStatus::Complete) else {
+            return self.flow_set(
+                &coupled,
+                (outcome, Some(checkpoint), resumed),
+                report,
+                (status, None),
+            );
+        };
+        // In time from the steady state: the output set is begun first, for the snapshots.
+        let set = OutputSet::begin(self.dir)?;
+        let mut files = Files::new();
+        let courant = coupled.courant(time.dt);
+        if courant > MAX_COURANT {
+            return Err(Error::Case(format!(
+                "flow.time.dt = {} s gives a Courant number of {courant:.3} on the steady flow; the explicit convection needs at most {MAX_COURANT}: take dt ≤ {:.3e} s",
+                time.dt,
+                time.dt * MAX_COURANT / courant
+            )));
+        }
+        coupled.start_time(time.dt, TIME_PRESSURE_TOLERANCE)?;
+        let mut march = TimeMarch::start(&coupled);
+        report.start(time.steps as u64);
+        let mut divergence: Real = 0.0;
+        while !march.done(time) {
+            march.step(&mut coupled, time)?;
+            let continuity = coupled.last_time_step().map_or(0.0, |r| r.continuity);
+            divergence = divergence.max(continuity);
+            if continuity > time.divergence_tolerance {
+                return Err(Error::Diverged(format!(
+                    "time step {} left a divergence of {continuity:.3e} (max |∇·u| L/U) above flow.time.divergence_tolerance = {:.1e}: take a smaller dt",
+                    march.step, time.divergence_tolerance
+                )));
+            }
+            report.update(march.step as u64, || {
+                format!("t = {:.4} s, step {}", coupled.time(), march.step)
+            });
+            if self.snapshots > 0 && march.step % self.snapshots == 0 {
+                let path = set.staging().join(format!("flow_{:04}.vtk", march.step));
+                outputs::write_flow_field(&coupled, &path)?;
+                files.push(path);
+            }
+            if report.interrupted() {
+                status = RunStatus::Interrupted;
+                break;
+            }
+        }
+        report.finish();
+        march.write(&coupled, set.staging(), report, &mut files)?;
+        let notice = format!(
+            "time steps of {} s: Courant number {courant:.3} on the steady flow (keep it below about 0.5 for accuracy, at most {MAX_COURANT}); largest divergence after a step {divergence:.2e} (tolerance {:.1e})",
+            time.dt, time.divergence_tolerance
+        );
+        let time_outputs = TimeOutputs { set, files, notice };
+        self.flow_set(
+            &coupled,
+            (outcome, None, resumed),
+            report,
+            (status, Some(time_outputs)),
+        )
     }
 
     /// Writes and commits the output set of a run on the built-in solver.
     fn flow_set(
         &self,
         coupled: &Coupled,
-        (outcome, checkpoint, resumed): (Outcome, Checkpoint, Option<usize>),
+        (outcome, checkpoint, resumed): (Outcome, Option<Checkpoint>, Option<usize>),
         report: &Report,
-        status: RunStatus,
+        (status, time): (RunStatus, Option<TimeOutputs>),
     ) -> Result<RunSummary> {
         let flow = self.flow;
-        let set = OutputSet::begin(self.dir)?;
+        let (set, mut files, notice) = match time {
+            Some(t) => (t.set, t.files, Some(t.notice)),
+            None => (OutputSet::begin(self.dir)?, Files::new(), None),
+        };
         let dir = set.staging();
         let solver = coupled.solver();
         let grid = &solver.grid;
@@ -300,10 +384,12 @@ impl Run<'_> {
         let mut summary = summarize(coupled.model(), vec![None; rotors], statistics, warnings);
         summary.status = status;
         let marker = 1.0 / flow.grid.cells_per_radius;
-        let mut files = Files::new();
         outputs::write_rotors(coupled.model(), dir, marker, report, &mut files)?;
         outputs::write_flow(coupled, dir, report, &mut files)?;
-        files.extend(checkpoint.write(dir)?);
+        if let Some(checkpoint) = checkpoint {
+            files.extend(checkpoint.write(dir)?);
+        }
+        summary.notices.extend(notice);
         match status {
             RunStatus::Interrupted => summary
                 .notices

@@ -1,12 +1,15 @@
-//! Time histories on the inflow models (`flow.time`): the march from the steady trimmed
-//! state through the case's steps and events, `time_history.csv` (the start and every step)
-//! and its plots.
+//! Time histories (`flow.time`) on the inflow models and on the built-in solver: the march
+//! from the steady trimmed state through the case's steps and events, `time_history.csv` (the
+//! start and every step) and its plots.
 
 use std::path::Path;
 
 use vbm::math::Real;
 use vbm::rotor::Pitch;
 use vbm::standalone::Standalone;
+use vbm::Model;
+
+use crate::flow::Coupled;
 
 use crate::case_file::{TimeConfig, TimeEvent};
 use crate::error::Result;
@@ -39,6 +42,78 @@ const HISTORY_COLUMNS: [&str; 22] = [
     "shaft_torque",
 ];
 
+/// A run that marches in time: an inflow model's or the built-in solver's.
+pub(crate) trait Marching {
+    /// The rotors.
+    fn model(&self) -> &Model;
+    /// Time marched so far \[s].
+    fn time(&self) -> Real;
+    /// One step of `dt` \[s].
+    fn advance(&mut self, dt: Real) -> Result<()>;
+    /// Rotor `i`'s inflow ratios λ0, λ1c, λ1s (on the solver: its mean inflow over ΩR, no
+    /// harmonics).
+    fn inflow_ratios(&self, i: usize) -> [Real; 3];
+    /// Sets rotor `i`'s pitch.
+    fn set_rotor_pitch(&mut self, i: usize, pitch: Pitch) -> Result<()>;
+    /// Sets rotor `i`'s hub angular velocity [rad/s].
+    fn set_rotor_rates(&mut self, i: usize, rates: [Real; 3]) -> Result<()>;
+    /// Sets the free stream [m/s].
+    fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()>;
+}
+
+impl Marching for Standalone {
+    fn model(&self) -> &Model {
+        Standalone::model(self)
+    }
+    fn time(&self) -> Real {
+        Standalone::time(self)
+    }
+    fn advance(&mut self, dt: Real) -> Result<()> {
+        Ok(Standalone::advance(self, dt)?)
+    }
+    fn inflow_ratios(&self, i: usize) -> [Real; 3] {
+        let s = self.inflow_state(i).expect("in range");
+        [s.lambda0, s.lambda1c, s.lambda1s]
+    }
+    fn set_rotor_pitch(&mut self, i: usize, pitch: Pitch) -> Result<()> {
+        Ok(Standalone::set_rotor_pitch(self, i, pitch)?)
+    }
+    fn set_rotor_rates(&mut self, i: usize, rates: [Real; 3]) -> Result<()> {
+        Ok(Standalone::set_rotor_rates(self, i, rates)?)
+    }
+    fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
+        Ok(Standalone::set_freestream(self, freestream)?)
+    }
+}
+
+impl Marching for Coupled {
+    fn model(&self) -> &Model {
+        Coupled::model(self)
+    }
+    fn time(&self) -> Real {
+        Coupled::time(self)
+    }
+    fn advance(&mut self, dt: Real) -> Result<()> {
+        Coupled::time_step(self, dt).map(|_| ())
+    }
+    fn inflow_ratios(&self, i: usize) -> [Real; 3] {
+        let model = Coupled::model(self);
+        let tip_speed =
+            model.rotor_state(i).expect("in range").speed * model.rotors()[i].tip_radius();
+        let inflow = model.rotor_loads(i).expect("in range").inflow;
+        [inflow / tip_speed, 0.0, 0.0]
+    }
+    fn set_rotor_pitch(&mut self, i: usize, pitch: Pitch) -> Result<()> {
+        Ok(self.model_mut().set_rotor_pitch(i, pitch)?)
+    }
+    fn set_rotor_rates(&mut self, i: usize, rates: [Real; 3]) -> Result<()> {
+        Ok(self.model_mut().set_rotor_rates(i, rates)?)
+    }
+    fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
+        Coupled::set_freestream(self, freestream)
+    }
+}
+
 /// A time history in progress: its rows so far (the start, then one per step), the steps
 /// taken and the events applied.
 pub(crate) struct TimeMarch {
@@ -49,7 +124,7 @@ pub(crate) struct TimeMarch {
 
 impl TimeMarch {
     /// A march from `run`'s steady state.
-    pub fn start(run: &Standalone) -> Self {
+    pub fn start(run: &impl Marching) -> Self {
         TimeMarch {
             rows: vec![row(run)],
             step: 0,
@@ -63,7 +138,7 @@ impl TimeMarch {
     }
 
     /// The next step of `time`, the events due at its start applied first.
-    pub fn step(&mut self, run: &mut Standalone, time: &TimeConfig) -> Result<()> {
+    pub fn step(&mut self, run: &mut impl Marching, time: &TimeConfig) -> Result<()> {
         let mut events: Vec<&TimeEvent> = time.events.iter().collect();
         events.sort_by(|a, b| a.t.total_cmp(&b.t));
         let start = self.step as Real * time.dt;
@@ -85,7 +160,7 @@ impl TimeMarch {
     /// β0, β1c, β1s.
     pub fn write(
         &self,
-        run: &Standalone,
+        run: &impl Marching,
         dir: &Path,
         report: &Report,
         files: &mut Files,
@@ -111,11 +186,11 @@ impl TimeMarch {
 }
 
 /// One row of the history: t, then per rotor the [`HISTORY_COLUMNS`].
-fn row(run: &Standalone) -> Vec<Real> {
+fn row(run: &impl Marching) -> Vec<Real> {
     let mut values = vec![run.time()];
     for i in 0..run.model().rotor_count() {
         let state = run.model().rotor_state(i).expect("in range");
-        let inflow = run.inflow_state(i).expect("in range");
+        let [lambda0, lambda1c, lambda1s] = run.inflow_ratios(i);
         let (l, f, w) = (&state.loads, &state.loads.flapping, &state.rates.hub);
         values.extend([
             l.thrust,
@@ -126,9 +201,9 @@ fn row(run: &Standalone) -> Vec<Real> {
             f.coning_deg,
             f.cos_deg,
             f.sin_deg,
-            inflow.lambda0,
-            inflow.lambda1c,
-            inflow.lambda1s,
+            lambda0,
+            lambda1c,
+            lambda1s,
             w.x,
             w.y,
             w.z,
@@ -146,7 +221,7 @@ fn row(run: &Standalone) -> Vec<Real> {
 }
 
 /// An event's free stream, and its collective and body rates on every rotor.
-fn apply(run: &mut Standalone, event: &TimeEvent) -> Result<()> {
+fn apply(run: &mut impl Marching, event: &TimeEvent) -> Result<()> {
     if let Some(freestream) = event.freestream {
         run.set_freestream(freestream)?;
     }

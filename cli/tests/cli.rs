@@ -652,19 +652,19 @@ fn a_pitch_rate_tilts_the_articulated_rotor_and_the_tilt_returns_when_it_stops()
 }
 
 #[test]
-fn a_time_history_on_the_flow_solver_with_a_negative_event_time_or_an_empty_event_is_refused() {
+fn a_time_history_with_a_negative_event_time_an_empty_event_or_no_divergence_margin_is_refused() {
     let dir = scratch("cli_time_bad");
     let (_, mut case) = reduced_case("hover.json", &dir);
-    case["flow"]["time"] = serde_json::json!({"dt": 0.01, "steps": 10, "events": [
-        {"t": -1.0, "collective_deg": 9.0}, {"t": 0.02}]});
+    case["flow"]["time"] = serde_json::json!({"dt": 0.01, "steps": 10, "divergence_tolerance": 0.0,
+        "events": [{"t": -1.0, "collective_deg": 9.0}, {"t": 0.02}]});
     let path = dir.join("bad.json");
     std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     let output = vbm().arg("check").arg(&path).output().unwrap();
     assert!(!output.status.success());
     let stderr = String::from_utf8_lossy(&output.stderr);
     for needle in [
-        "flow.time (line",
-        "the built-in solver marches in pseudo-time",
+        "flow.time.divergence_tolerance (line",
+        "must be > 0",
         "flow.time.events[0].t (line",
         "must be a time ≥ 0 s",
         "flow.time.events[1] (line",
@@ -754,4 +754,77 @@ fn a_fixed_pitch_propeller_trims_its_rpm_to_a_thrust_on_the_built_in_solver() {
     assert!((thrust - 600.0).abs() < 1e-3 * 600.0, "{thrust} N");
     assert!(rpm < 2400.0 && rpm > 2000.0, "{rpm} rpm");
     assert_eq!(rotor["collective_deg"].as_f64().unwrap(), 18.0);
+}
+
+#[test]
+fn the_built_in_solver_marches_in_time_from_its_steady_state() {
+    // The hover example held at 8° (no trim) on a coarse grid; 0.16 s in steps of 4 ms (a
+    // third of a revolution each 16 ms), the collective stepped to 10° at 0.04 s.
+    let dir = scratch("cli_solver_time");
+    let (path, mut case) = reduced_case("hover.json", &dir);
+    case["flow"]["max_iterations"] = Value::from(150);
+    case["rotors"][0]["trim"] = serde_json::json!({"mode": "none"});
+    case["flow"]["time"] = serde_json::json!({"dt": 0.004, "steps": 40,
+        "events": [{"t": 0.04, "collective_deg": 10.0}]});
+    case["output"]["every"] = Value::from(20);
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let out = dir.join("out");
+    run_quiet(&path, &out);
+    for file in [
+        "time_history.csv",
+        "flow_0020.vtk",
+        "flow_0040.vtk",
+        "flow.vtk",
+    ] {
+        assert!(out.join(file).is_file(), "no {file}");
+    }
+    let text = std::fs::read_to_string(out.join("time_history.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 41);
+    let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+    let (t, thrust, lambda) = (column("t_s"), column("thrust"), column("lambda0"));
+    // Steady before the step (the start is the converged state), …
+    let before = rows[10][thrust];
+    assert!(
+        (before / rows[0][thrust] - 1.0).abs() < 0.01,
+        "{} → {before}",
+        rows[0][thrust]
+    );
+    // … a jump at once when the collective steps (the inflow has no time to follow), then the
+    // inflow builds up and the thrust falls back: the dynamic inflow the solver resolves.
+    let jump = rows[11][thrust];
+    let end = rows[40][thrust];
+    println!(
+        "thrust {before:.2} N → {jump:.2} N at t = {} s → {end:.2} N at {} s; λ0 {:.5} → {:.5}",
+        rows[11][t], rows[40][t], rows[10][lambda], rows[40][lambda]
+    );
+    assert!(jump > 1.3 * before, "{jump} vs {before}");
+    assert!(end < 0.95 * jump && end > before, "{end}");
+    assert!(rows[40][lambda] > 1.05 * rows[10][lambda]);
+}
+
+#[test]
+fn a_time_step_too_large_for_the_built_in_solver_or_a_restart_in_time_is_refused() {
+    let dir = scratch("cli_solver_time_dt");
+    let (path, mut case) = reduced_case("hover.json", &dir);
+    case["flow"]["max_iterations"] = Value::from(20);
+    case["flow"]["time"] = serde_json::json!({"dt": 0.2, "steps": 2});
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let output = vbm()
+        .args(["run", "--quiet"])
+        .arg(&path)
+        .arg("-o")
+        .arg(dir.join("out"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("Courant number") && stderr.contains("take dt ≤"),
+        "{stderr}"
+    );
 }

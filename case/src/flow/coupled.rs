@@ -129,6 +129,8 @@ pub struct Coupled {
     max_iterations: usize,
     history: Vec<ConvergenceRecord>,
     quiet_run: usize,
+    /// The residuals of the latest time step, once in time.
+    last_time_step: Option<StepResidual>,
 }
 
 /// Bytes per grid cell of a coupled run: the solver's fields, its pressure solve, the rotors'
@@ -240,6 +242,7 @@ impl Coupled {
             max_iterations: flow.max_iterations,
             history: Vec::new(),
             quiet_run: 0,
+            last_time_step: None,
         })
     }
 
@@ -270,6 +273,79 @@ impl Coupled {
         velocity
     }
 
+    /// The rotors, to steer.
+    pub fn model_mut(&mut self) -> &mut Model {
+        &mut self.model
+    }
+
+    /// Time marched by [`Coupled::time_step`] \[s] (0 while steady).
+    pub fn time(&self) -> Real {
+        self.model.time()
+    }
+
+    /// Sets the free stream [m/s] (a gust or a change of flight speed in time): the solver's
+    /// inlets and the rotors' advance speeds. Its components keep their senses.
+    pub fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
+        self.solver.set_freestream(freestream)?;
+        let v = Vector3::from(freestream);
+        for i in 0..self.model.rotor_count() {
+            let normal = self.model.disk(i).expect("in range").frame().normal;
+            self.model
+                .set_rotor_advance_speed(i, Some(-v.dot(&normal)))?;
+        }
+        Ok(())
+    }
+
+    /// Readies the flow for time-accurate steps of `dt` \[s] with pressure solves to the
+    /// relative `tolerance`: the steady field projected once more at that tolerance.
+    pub fn start_time(&mut self, dt: Real, tolerance: Real) -> Result<()> {
+        self.solver.set_pressure_tolerance(tolerance);
+        self.solver.project_velocity(dt)
+    }
+
+    /// The residuals of the latest time step, if any.
+    pub fn last_time_step(&self) -> Option<&StepResidual> {
+        self.last_time_step.as_ref()
+    }
+
+    /// One physical time step of `dt` \[s]: the rotors advanced by it (flap equations, drives
+    /// and trim controllers in time) and evaluated at the velocity of the step's start (their
+    /// loads are these), then the flow stepped with those sources held
+    /// (`docs/theory/flow-solver.md`).
+    pub fn time_step(&mut self, dt: Real) -> Result<StepResidual> {
+        self.model.advance(dt)?;
+        self.compute_sources()?;
+        self.load_forcing();
+        let residual = self.solver.time_step(
+            dt,
+            &CellForcing {
+                force: &self.force_per_mass,
+                implicit: &self.implicit_per_mass,
+                direction: &self.direction,
+            },
+        )?;
+        self.last_time_step = Some(residual);
+        Ok(residual)
+    }
+
+    /// The largest Courant number of a time step `dt` \[s] at the current flow: max over the
+    /// cells of Σ_d |u_d| dt / h_d.
+    pub fn courant(&self, dt: Real) -> Real {
+        self.solver.courant(dt)
+    }
+
+    /// The disk cells' sources as the solver's forcing per unit mass.
+    fn load_forcing(&mut self) {
+        let inv_rho = 1.0 / self.density;
+        // Only the disk cells carry a source; the others stay 0.
+        for (i, &c) in self.disk_cells.iter().enumerate() {
+            for k in 0..3 {
+                self.force_per_mass[3 * c + k] = self.disk_source[3 * i + k] * inv_rho;
+            }
+            self.implicit_per_mass[c] = self.disk_implicit[i] * inv_rho;
+        }
+    }
+
     /// Sources at the current velocity, read and written for the disk cells only.
     fn compute_sources(&mut self) -> Result<()> {
         self.solver
@@ -297,14 +373,7 @@ impl Coupled {
     /// One iteration: sources at the current velocity, one solver step.
     pub fn iterate(&mut self) -> Result<&ConvergenceRecord> {
         self.compute_sources()?;
-        let inv_rho = 1.0 / self.density;
-        // Only the disk cells carry a source; the others stay 0.
-        for (i, &c) in self.disk_cells.iter().enumerate() {
-            for k in 0..3 {
-                self.force_per_mass[3 * c + k] = self.disk_source[3 * i + k] * inv_rho;
-            }
-            self.implicit_per_mass[c] = self.disk_implicit[i] * inv_rho;
-        }
+        self.load_forcing();
         let residual = self.solver.step(&CellForcing {
             force: &self.force_per_mass,
             implicit: &self.implicit_per_mass,

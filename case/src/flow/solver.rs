@@ -261,13 +261,50 @@ impl FlowSolver {
         }
     }
 
+    /// The largest Courant number of a step `dt` \[s]: max over the cells of Σ_d |u_d| dt / h_d
+    /// (each component's larger face speed).
+    pub fn courant(&self, dt: Real) -> Real {
+        let dims = self.grid.dims();
+        let [nx, ny, _] = dims;
+        (0..self.grid.cell_count())
+            .into_par_iter()
+            .map(|c| {
+                let q = [c % nx, (c / nx) % ny, c / (nx * ny)];
+                (0..3)
+                    .map(|d| {
+                        let mut hi = q;
+                        hi[d] += 1;
+                        let speed = self.u[d][face_index(dims, d, q)]
+                            .abs()
+                            .max(self.u[d][face_index(dims, d, hi)].abs());
+                        speed * dt / self.grid.axes[d].width(q[d])
+                    })
+                    .sum::<Real>()
+            })
+            .reduce(|| 0.0, Real::max)
+    }
+
+    /// Sets the relative tolerance of the pressure solves (a time-accurate run asks for more
+    /// than the steady iteration's).
+    pub fn set_pressure_tolerance(&mut self, tolerance: Real) {
+        self.settings.pressure_tolerance = tolerance;
+    }
+
     /// Sets the free stream (the inlet velocity) [m/s]: a gust or a change of flight speed in
     /// time. Its direction must keep each axis' sense (the sides stay inlets, outlets or slip
     /// walls).
     pub fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
         let v = Vector3::from(freestream);
         let tiny = 1e-12 * v.norm().max(self.freestream.norm());
-        let sense = |x: Real| if x > tiny { 1 } else if x < -tiny { -1 } else { 0 };
+        let sense = |x: Real| {
+            if x > tiny {
+                1
+            } else if x < -tiny {
+                -1
+            } else {
+                0
+            }
+        };
         if v.iter().any(|x| !x.is_finite())
             || (0..3).any(|a| sense(v[a]) != sense(self.freestream[a]))
         {
@@ -281,6 +318,32 @@ impl FlowSolver {
         Ok(())
     }
 
+    /// Projects the current faces onto divergence-free ones at the pressure solves' tolerance
+    /// (the start of a time-accurate march from a steady state converged more loosely; the
+    /// pressure takes the increment).
+    pub fn project_velocity(&mut self, dt: Real) -> Result<()> {
+        self.use_uniform_step(dt);
+        for d in 0..3 {
+            self.predictor[d].clone_from(&self.u[d]);
+        }
+        self.project()?;
+        for d in 0..3 {
+            std::mem::swap(&mut self.u[d], &mut self.predictor[d]);
+        }
+        Ok(())
+    }
+
+    /// Face weights of the uniform physical step `dt` (rebuilt only when it changes).
+    fn use_uniform_step(&mut self, dt: Real) {
+        if self.uniform_step != Some(dt) {
+            for faces in &mut self.dt {
+                faces.fill(dt);
+            }
+            self.poisson.set_weights(&self.dt);
+            self.uniform_step = Some(dt);
+        }
+    }
+
     /// One physical time step of `dt` \[s] with the cell forcing `forcing` held over it
     /// (`docs/theory/flow-solver.md`, time-accurate runs): Heun's method (the second-order
     /// strong-stability-preserving Runge–Kutta scheme), each stage a predictor and a projection
@@ -292,13 +355,7 @@ impl FlowSolver {
                 "the time step must be a positive number of seconds, got {dt}"
             )));
         }
-        if self.uniform_step != Some(dt) {
-            for faces in &mut self.dt {
-                faces.fill(dt);
-            }
-            self.poisson.set_weights(&self.dt);
-            self.uniform_step = Some(dt);
-        }
+        self.use_uniform_step(dt);
         for d in 0..3 {
             self.start[d].clone_from(&self.u[d]);
         }
@@ -836,7 +893,8 @@ mod tests {
                     }
                 }
                 let n = solver.grid.cell_count();
-                let (force, implicit, direction) = (vec![0.0; 3 * n], vec![0.0; n], vec![0.0; 3 * n]);
+                let (force, implicit, direction) =
+                    (vec![0.0; 3 * n], vec![0.0; n], vec![0.0; 3 * n]);
                 let forcing = CellForcing {
                     force: &force,
                     implicit: &implicit,

@@ -387,17 +387,7 @@ impl FlowSolver {
     /// One predictor and projection with the faces' current steps; the faces take the result.
     /// Returns the pressure solve's iterations.
     fn advance_stage(&mut self, forcing: &CellForcing) -> Result<usize> {
-        for d in 0..3 {
-            let mut predictor = std::mem::take(&mut self.predictor[d]);
-            predictor
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(1024)
-                .for_each(|(f, out)| {
-                    *out = self.predict(d, f, forcing);
-                });
-            self.predictor[d] = predictor;
-        }
+        self.predict_all(forcing);
         self.extrapolate_outlets();
         let iterations = self.project()?;
         for d in 0..3 {
@@ -435,10 +425,8 @@ impl FlowSolver {
         }
     }
 
-    /// One pseudo-time step with the given cell forcing.
-    pub fn step(&mut self, forcing: &CellForcing) -> Result<StepResidual> {
-        self.uniform_step = None;
-        self.update_time_steps();
+    /// The predicted velocity of every face into the predictor.
+    fn predict_all(&mut self, forcing: &CellForcing) {
         for d in 0..3 {
             let mut predictor = std::mem::take(&mut self.predictor[d]);
             predictor
@@ -450,6 +438,13 @@ impl FlowSolver {
                 });
             self.predictor[d] = predictor;
         }
+    }
+
+    /// One pseudo-time step with the given cell forcing.
+    pub fn step(&mut self, forcing: &CellForcing) -> Result<StepResidual> {
+        self.uniform_step = None;
+        self.update_time_steps();
+        self.predict_all(forcing);
         let iterations = self.project()?;
         // Residuals and the update.
         let (mut squares, mut faces, mut top_speed) = (0.0, 0, self.settings.reference_speed);

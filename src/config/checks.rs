@@ -689,12 +689,7 @@ impl GeneratorConfig {
                 format!("must be a finite number ≥ 1, got {}", self.gearbox_ratio),
             );
         }
-        if !(self.cut_in_rpm.is_finite() && self.cut_in_rpm >= 0.0) {
-            p.add(
-                &at.key("cut_in_rpm"),
-                format!("must be ≥ 0, got {}", self.cut_in_rpm),
-            );
-        }
+        p.non_negative(&at.key("cut_in_rpm"), self.cut_in_rpm);
         let increasing = [
             (
                 "region2_rpm",
@@ -712,12 +707,7 @@ impl GeneratorConfig {
                 );
             }
         }
-        if !(self.optimal_gain.is_finite() && self.optimal_gain >= 0.0) {
-            p.add(
-                &at.key("optimal_gain"),
-                format!("must be ≥ 0, got {}", self.optimal_gain),
-            );
-        }
+        p.non_negative(&at.key("optimal_gain"), self.optimal_gain);
         p.positive(&at.key("rated_power"), self.rated_power);
         p.positive(&at.key("slip_percent"), self.slip_percent);
         p.finite(&at.key("region3_pitch_deg"), self.region3_pitch_deg);
@@ -753,9 +743,7 @@ impl GeneratorConfig {
 impl PitchControlConfig {
     fn check(&self, at: &JsonPath, p: &mut Problems) {
         p.positive(&at.key("reference_rpm"), self.reference_rpm);
-        if !(self.kp.is_finite() && self.kp >= 0.0) {
-            p.add(&at.key("kp"), format!("must be ≥ 0, got {}", self.kp));
-        }
+        p.non_negative(&at.key("kp"), self.kp);
         p.positive(&at.key("ki"), self.ki);
         if let Some(v) = self.gain_doubling_deg {
             p.positive(&at.key("gain_doubling_deg"), v);

@@ -92,6 +92,13 @@ impl<'a> Problems<'a> {
         }
     }
 
+    /// Checks `value ≥ 0` (and finite).
+    pub fn non_negative(&mut self, path: &JsonPath, value: f64) {
+        if !(value.is_finite() && value >= 0.0) {
+            self.add(path, format!("must be ≥ 0, got {value}"));
+        }
+    }
+
     /// Checks that `value` is finite.
     pub fn finite(&mut self, path: &JsonPath, value: f64) {
         if !value.is_finite() {

@@ -548,7 +548,6 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         let state = (controls.speed, controls.pitch.collective);
         let end = drive::step(drive, runtime.drive, state, dt, aero_now, aero)?;
         runtime.drive = end.state;
-        runtime.shaft_torque = end.shaft_torque;
         runtime.controls.speed = end.speed;
         runtime.controls.pitch.collective = end.collective;
         scratch.summaries[i] = pass.evaluate((rotor, disk), last, &runtime.controls, self.implicit);

@@ -280,7 +280,7 @@ impl Model {
             trim_residual: e.trim.latest().0,
             trim_iterations: e.trim.updates as usize,
             trim_status: e.trim.latest().1,
-            shaft_torque: e.shaft_torque,
+            shaft_torque: rotor.drive().map_or(0.0, |d| e.drive.shaft_torque(d)),
         })
     }
 

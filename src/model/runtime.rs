@@ -29,8 +29,6 @@ pub(crate) struct RotorRuntime {
     pub flap_jacobian: Option<Jacobian>,
     /// The drive's controller memory (unused without a drive).
     pub drive: DriveState,
-    /// The shaft torque the drive took over the last time step [N·m] (0 before any).
-    pub shaft_torque: Real,
     /// Table clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
 }
@@ -54,7 +52,6 @@ impl RotorRuntime {
             trim: Trim::new(rotor.trim),
             flap_jacobian: None,
             drive: DriveState::default(),
-            shaft_torque: 0.0,
             clamp_counts: ClampCounts::default(),
         }
     }
@@ -67,7 +64,6 @@ pub(crate) struct RuntimeMark {
     controls: Controls,
     flap_jacobian: Option<Jacobian>,
     drive: DriveState,
-    shaft_torque: Real,
     clamp_counts: ClampCounts,
     trim_updates: u64,
     trim_calls: u64,
@@ -82,7 +78,6 @@ impl RuntimeMark {
             controls: runtime.controls,
             flap_jacobian: runtime.flap_jacobian,
             drive: runtime.drive,
-            shaft_torque: runtime.shaft_torque,
             clamp_counts: runtime.clamp_counts,
             trim_updates: runtime.trim.updates,
             trim_calls: runtime.trim.calls,
@@ -95,7 +90,6 @@ impl RuntimeMark {
         runtime.controls = self.controls;
         runtime.flap_jacobian = self.flap_jacobian;
         runtime.drive = self.drive;
-        runtime.shaft_torque = self.shaft_torque;
         runtime.clamp_counts = self.clamp_counts;
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;

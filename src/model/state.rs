@@ -70,9 +70,6 @@ struct SavedRotor {
     /// The drive's controller memory (absent: not started).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     drive: Option<DriveState>,
-    /// The shaft torque of the last time step \[N·m].
-    #[serde(default)]
-    shaft_torque_n_m: Real,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -301,7 +298,6 @@ impl SavedRotor {
             flap_jacobian: runtime.flap_jacobian.map(Jacobian::to_values),
             clamp_counts: [counts.lookups, counts.alpha, counts.mach, counts.reynolds],
             drive: (runtime.drive != DriveState::default()).then_some(runtime.drive),
-            shaft_torque_n_m: runtime.shaft_torque,
         }
     }
 
@@ -341,11 +337,8 @@ impl SavedRotor {
             })?),
         };
         let drive = self.drive.unwrap_or_default();
-        if !(drive.is_finite() && self.shaft_torque_n_m.is_finite()) {
-            return Err(format!(
-                "the drive's state {drive:?} or shaft torque {} is not finite",
-                self.shaft_torque_n_m
-            ));
+        if !drive.is_finite() {
+            return Err(format!("the drive's state {drive:?} is not finite"));
         }
         let [pitch, flapping] = [self.pitch_rad, self.flapping_rad];
         let [lookups, alpha, mach, reynolds] = self.clamp_counts;
@@ -373,7 +366,6 @@ impl SavedRotor {
             trim: self.trim.trim(),
             flap_jacobian,
             drive,
-            shaft_torque: self.shaft_torque_n_m,
             clamp_counts: ClampCounts {
                 lookups,
                 alpha,

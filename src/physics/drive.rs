@@ -30,15 +30,14 @@ pub struct DriveState {
     pub host_torque: Real,
 }
 
-/// One step's outcome: the speed and collective at its end and the shaft torque over it.
+/// One step's outcome: the speed and collective at its end, and the drive's memory (whose
+/// torque was the step's: [`DriveState::shaft_torque`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriveStep {
     /// Rotor speed at the end [rad/s].
     pub speed: Real,
     /// Collective at the end \[rad].
     pub collective: Real,
-    /// Shaft torque taken over the step [N·m] (rotor side).
-    pub shaft_torque: Real,
     /// The drive's memory at the end.
     pub state: DriveState,
 }
@@ -117,7 +116,6 @@ pub fn step(
     Ok(DriveStep {
         speed: end,
         collective,
-        shaft_torque,
         state,
     })
 }
@@ -142,6 +140,12 @@ fn start(settings: &DriveSettings, state: DriveState, speed: Real, collective: R
 }
 
 impl DriveState {
+    /// The shaft torque [N·m] (rotor side; positive: taken from the rotor) the drive of
+    /// `settings` took over the step this memory is of (0 before any).
+    pub fn shaft_torque(&self, settings: &DriveSettings) -> Real {
+        settings.ratio() * self.torque
+    }
+
     /// True if every number is finite.
     pub fn is_finite(&self) -> bool {
         [

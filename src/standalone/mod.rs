@@ -818,9 +818,8 @@ impl Standalone {
             }
         };
         let first_step = BRACKET_START * self.tip_speed(index);
-        let previous = follow.then(|| self.rotors[index].state.ring_velocity.clone());
-        let mut bisection =
-            RingBisection::new(self.grid.radial, climb, first_step, previous.as_deref());
+        let previous = follow.then_some(self.rotors[index].state.ring_velocity.as_slice());
+        let mut bisection = RingBisection::new(self.grid.radial, climb, first_step, previous);
         while let Some(trial) = bisection.trial() {
             self.rotors[index]
                 .state
@@ -1056,8 +1055,8 @@ enum Search {
 /// valid branch), or the root next to where a ring's root was: bracketed from its start in
 /// steps that grow by a quarter from `first_step`, fine enough near the start that a ring
 /// whose gap crosses zero more than once (a stalled section) always finds the same root; then
-/// narrowed to round-off by false position (Illinois), safeguarded by bisection. All rings advance together, one trial velocity each per
-/// step.
+/// narrowed to round-off by false position (Illinois), safeguarded by bisection. All rings
+/// advance together, one trial velocity each per step.
 struct RingBisection {
     /// Where each ring's search starts.
     lo: Vec<Real>,

@@ -107,6 +107,16 @@ pub fn solver_grid(model: &Model, flow: &FlowConfig) -> Result<Grid> {
     })
 }
 
+/// Sets every rotor's advance speed from the free stream `freestream` [m/s]: its axial
+/// component, the flight speed of J and η (a turbine's wind).
+fn set_advance_speeds(model: &mut Model, freestream: Vector3) -> Result<()> {
+    for i in 0..model.rotor_count() {
+        let normal = model.disk(i).expect("in range").frame().normal;
+        model.set_rotor_advance_speed(i, Some(-freestream.dot(&normal)))?;
+    }
+    Ok(())
+}
+
 /// Rotors in the built-in flow solver.
 pub struct Coupled {
     model: Model,
@@ -182,11 +192,7 @@ impl Coupled {
         } else {
             HOVER_REFERENCE_SPEED * tip_speed
         };
-        for i in 0..model.rotor_count() {
-            // The free stream's axial component is the flight speed of J and η.
-            let normal = model.disk(i).expect("in range").frame().normal;
-            model.set_rotor_advance_speed(i, Some(-freestream.dot(&normal)))?;
-        }
+        set_advance_speeds(&mut model, freestream)?;
         let (centres, volumes, min, max) = grid.cell_arrays();
         model.set_cells(&centres, &volumes).map_err(|e| {
             let h = radius / flow.grid.cells_per_radius;
@@ -287,13 +293,7 @@ impl Coupled {
     /// inlets and the rotors' advance speeds. Its components keep their senses.
     pub fn set_freestream(&mut self, freestream: [Real; 3]) -> Result<()> {
         self.solver.set_freestream(freestream)?;
-        let v = Vector3::from(freestream);
-        for i in 0..self.model.rotor_count() {
-            let normal = self.model.disk(i).expect("in range").frame().normal;
-            self.model
-                .set_rotor_advance_speed(i, Some(-v.dot(&normal)))?;
-        }
-        Ok(())
+        set_advance_speeds(&mut self.model, Vector3::from(freestream))
     }
 
     /// Readies the flow for time-accurate steps of `dt` \[s] with pressure solves to the

@@ -3,7 +3,7 @@
 
 use super::problems::{JsonPath, Problems};
 use super::schema::{
-    BladeConfig, Config, DiskMode, DriveConfig, DriveTorque, Extrapolation, FlapModel,
+    Actuator, BladeConfig, Config, DiskMode, DriveConfig, DriveTorque, Extrapolation, FlapModel,
     GeneratorConfig, LoadingKind, PitchControlConfig, RotorConfig, TrimConfig, TrimControl,
     TrimMode,
 };
@@ -11,6 +11,9 @@ use super::Usage;
 
 /// Widest spreading kernel, in disk-cell sizes.
 const MAX_SPREAD_CELLS: f64 = 8.0;
+
+/// Most elements per blade of an actuator line.
+const MAX_LINE_POINTS: usize = 1000;
 
 impl Config {
     /// Records every problem of a parsed configuration.
@@ -76,6 +79,68 @@ impl RotorConfig {
         if let Some(drive) = &self.drive {
             drive.check(&self.trim, &at.key("drive"), p);
         }
+        self.check_line(at, p);
+    }
+
+    /// An actuator line's settings, and what a line rotor cannot have (yet).
+    fn check_line(&self, at: &JsonPath, p: &mut Problems) {
+        let here = at.key("line");
+        if self.actuator != Actuator::Line {
+            if self.line.is_some() {
+                p.add(&here, "is used only with \"actuator\": \"line\"");
+            }
+            return;
+        }
+        let line = self.line.clone().unwrap_or_default();
+        if !(1..=MAX_LINE_POINTS).contains(&line.points) {
+            p.add(
+                &here.key("points"),
+                format!(
+                    "must lie in [1, {MAX_LINE_POINTS}] (elements per blade), got {}",
+                    line.points
+                ),
+            );
+        }
+        if let Some(epsilon) = line.epsilon {
+            p.positive(&here.key("epsilon"), epsilon);
+        }
+        let actuator = at.key("actuator");
+        if self.loading != LoadingKind::Bet {
+            p.add(
+                &actuator,
+                "\"line\" needs blade elements (\"loading\": \"bet\"); a prescribed loading has no blades to place",
+            );
+        }
+        if self.cells.is_some() {
+            p.add(
+                &at.key("cells"),
+                "lists disk cells; an actuator line finds the cells around its elements itself",
+            );
+        }
+        if self.mode == DiskMode::Floating {
+            p.add(
+                &at.key("mode"),
+                "\"floating\" places a disk; an actuator line reads only the cells' centres and volumes (leave mode out)",
+            );
+        }
+        if self.flapping.model != FlapModel::Prescribed {
+            p.add(
+                &at.key("flapping").key("model"),
+                "\"hinged\" and \"gimbal\" are not available on an actuator line yet (each blade's own flap equation); prescribe the flapping (\"model\": \"prescribed\") or use \"actuator\": \"disk\"",
+            );
+        }
+        if self.trim.mode != TrimMode::None {
+            p.add(
+                &at.key("trim").key("mode"),
+                "a trim on an actuator line is not available yet (it acts on revolution averages); trim the disk first and give the line its angles, or use \"actuator\": \"disk\"",
+            );
+        }
+        if self.drive.is_some() {
+            p.add(
+                &at.key("drive"),
+                "rotor-speed dynamics on an actuator line are not available yet; give the speed (rpm), or use \"actuator\": \"disk\"",
+            );
+        }
     }
 
     /// Name, centre and orientation.
@@ -124,10 +189,12 @@ impl RotorConfig {
             );
         }
         match (self.mode, self.thickness) {
-            (DiskMode::Embedded, None) if !usage.named_cells => p.add(
-                &at.key("thickness"),
-                "is required for an embedded disk (the slab thickness [m])",
-            ),
+            (DiskMode::Embedded, None) if !usage.named_cells && self.actuator != Actuator::Line => {
+                p.add(
+                    &at.key("thickness"),
+                    "is required for an embedded disk (the slab thickness [m])",
+                )
+            }
             (_, Some(t)) => p.positive(&at.key("thickness"), t),
             (_, None) => {}
         }

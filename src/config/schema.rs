@@ -265,7 +265,76 @@ pub struct RotorConfig {
     /// J Ω̇ = Q_aero − Q_shaft after the first `advance`. Default: none (the speed stays as set).
     #[serde(default)]
     pub drive: Option<DriveConfig>,
+    /// How the rotor acts on the flow: "disk" (its sources averaged over a revolution on the
+    /// disk cells) or "line" (each blade at its own azimuth in time, an actuator line:
+    /// `docs/theory/actuator-line.md`; the host advances time before every call). Default
+    /// "disk".
+    #[serde(default)]
+    pub actuator: Actuator,
+    /// The actuator line's elements, kernel and tip loss ("line" only). Default: see its keys.
+    #[serde(default)]
+    pub line: Option<LineConfig>,
 }
+}
+
+/// How a rotor acts on the flow.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Actuator {
+    /// The revolution-averaged sources on the disk cells.
+    #[default]
+    Disk,
+    /// Each blade a line of elements at its own azimuth, in time.
+    Line,
+}
+
+/// Where an actuator-line element reads the host's velocity.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineVelocity {
+    /// The average over the cells its force kernel touches, with the kernel's weights.
+    #[default]
+    Kernel,
+}
+
+documented! {
+/// An actuator line: each blade split into elements of equal span whose forces are spread
+/// over the host cells around them with a Gaussian kernel.
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LineConfig {
+    /// Elements per blade, of equal span between root and tip (≥ 1). Default 40.
+    #[serde(default = "default_line_points")]
+    pub points: usize,
+    /// Width ε of the Gaussian force kernel [m] (> 0; truncated at 3ε). Default: twice the
+    /// mean size (cube root of the volume) of the host cells the disk passes through.
+    #[serde(default)]
+    pub epsilon: Option<f64>,
+    /// Where an element reads the velocity: "kernel" (the average over the cells its force
+    /// kernel touches, with the kernel's weights). Default "kernel".
+    #[serde(default)]
+    pub velocity: LineVelocity,
+    /// Apply the rotor's tip-loss model to the elements (the resolved wake of a line already
+    /// holds most of the tip's induction; on only where ε is large against the chord).
+    /// Default false.
+    #[serde(default)]
+    pub tip_loss: bool,
+}
+}
+
+impl Default for LineConfig {
+    fn default() -> Self {
+        LineConfig {
+            points: default_line_points(),
+            epsilon: None,
+            velocity: LineVelocity::Kernel,
+            tip_loss: false,
+        }
+    }
+}
+
+fn default_line_points() -> usize {
+    40
 }
 
 /// What takes torque from a rotor's shaft.
@@ -878,6 +947,7 @@ pub const TABLES: &[Table] = &[
     TrimTarget::TABLE,
     CouplingConfig::TABLE,
     DriveConfig::TABLE,
+    LineConfig::TABLE,
     GeneratorConfig::TABLE,
     PitchControlConfig::TABLE,
 ];

@@ -8,8 +8,10 @@ use std::f64::consts::TAU;
 
 use serde::Serialize;
 
+pub mod line;
 pub mod stencil;
 
+pub use line::LineCells;
 pub use stencil::{Columns, Entry};
 
 use crate::config::CoveragePolicy;
@@ -116,6 +118,8 @@ pub struct Disk {
     coverage: Option<Coverage>,
     /// The host cells each disk cell reads and loads beyond itself (none: only itself).
     columns: Option<Columns>,
+    /// An actuator line's cells and the grid over them (none for a disk).
+    line: Option<LineCells>,
 }
 
 impl Disk {
@@ -127,6 +131,7 @@ impl Disk {
             owned: 0,
             coverage: None,
             columns: None,
+            line: None,
         }
     }
 

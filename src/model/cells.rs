@@ -4,7 +4,7 @@
 
 use super::reduction::sum_all;
 use super::Model;
-use crate::disk::{Coverage, Disk};
+use crate::disk::{line, Coverage, Disk};
 use crate::geometry::{CellGeometry, DiskFrame};
 use crate::rotor::Selection;
 use crate::util::error::{Error, Result};
@@ -181,13 +181,16 @@ impl Model {
             return Ok(None);
         };
         let (rotor, selection) = (&self.rotors[index], &self.selections[index]);
-        let mut disk = Disk::locate(
-            rotor,
-            selection,
-            frame,
-            (centres, volumes, volumes.len() - self.halo),
-            self.geometry.as_ref(),
-        )?;
+        let hosts = (
+            centres.as_slice(),
+            volumes.as_slice(),
+            volumes.len() - self.halo,
+        );
+        let width = self.line_widths(&[(index, frame)], hosts)?[0];
+        let mut disk = match width {
+            Some(epsilon) => Disk::locate_line(rotor, frame, hosts, epsilon),
+            None => Disk::locate(rotor, selection, frame, hosts, self.geometry.as_ref())?,
+        };
         self.reduce_coverage(std::slice::from_mut(&mut disk))?;
         let warning = disk.check_coverage(rotor, selection)?;
         Ok(Some((disk, warning)))
@@ -253,14 +256,17 @@ impl Model {
         halo: usize,
     ) -> Result<(Vec<Disk>, Vec<Option<String>>)> {
         let mut disks = Vec::with_capacity(self.rotors.len());
-        for ((rotor, selection), disk) in self.rotors.iter().zip(&self.selections).zip(&self.disks)
-        {
-            let frame = *disk.frame();
-            disks.push(if selection.is_floating() && geometry.is_none() {
-                Disk::unlocated(frame)
-            } else {
-                let owned = volumes.len() - halo;
-                Disk::locate(rotor, selection, frame, (centres, volumes, owned), geometry)?
+        let owned = volumes.len() - halo;
+        let frames: Vec<_> = self.disks.iter().map(|d| *d.frame()).enumerate().collect();
+        let widths = self.line_widths(&frames, (centres, volumes, owned))?;
+        for (i, (rotor, selection)) in self.rotors.iter().zip(&self.selections).enumerate() {
+            let frame = frames[i].1;
+            disks.push(match widths[i] {
+                Some(epsilon) => {
+                    Disk::locate_line(rotor, frame, (centres, volumes, owned), epsilon)
+                }
+                None if selection.is_floating() && geometry.is_none() => Disk::unlocated(frame),
+                None => Disk::locate(rotor, selection, frame, (centres, volumes, owned), geometry)?,
             });
         }
         self.reduce_coverage(&mut disks)?;
@@ -272,6 +278,36 @@ impl Model {
             .map(|((rotor, selection), disk)| disk.check_coverage(rotor, selection))
             .collect::<Result<_>>()?;
         Ok((disks, warnings))
+    }
+
+    /// The kernel width \[m] of each actuator line among the rotors `located` (index, frame),
+    /// `None` for a disk, from the sizes of the cells (`centres` 3n \[m], `volumes` n \[m³], the
+    /// first `owned` this rank's) summed across the ranks in one reduction.
+    fn line_widths(
+        &self,
+        located: &[(usize, DiskFrame)],
+        cells: (&[Real], &[Real], usize),
+    ) -> Result<Vec<Option<Real>>> {
+        let is_line = |i: usize| self.rotors[i].line().is_some();
+        if !located.iter().any(|&(i, _)| is_line(i)) {
+            return Ok(vec![None; located.len()]);
+        }
+        let mut sums: Vec<Real> = located
+            .iter()
+            .flat_map(|&(i, frame)| match is_line(i) {
+                true => line::cell_size_sums(&self.rotors[i], &frame, cells),
+                false => [0.0; 2],
+            })
+            .collect();
+        sum_all(&mut sums, self.reducer.as_ref(), &mut Vec::new())?;
+        located
+            .iter()
+            .zip(sums.chunks(2))
+            .map(|(&(i, _), s)| match is_line(i) {
+                true => line::kernel_width(&self.rotors[i], [s[0], s[1]]).map(Some),
+                false => Ok(None),
+            })
+            .collect()
     }
 
     /// Sums the disks' coverage (cells, area, centre reads) across the ranks of a parallel host.

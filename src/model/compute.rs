@@ -19,6 +19,7 @@ use rayon::prelude::*;
 
 use super::diagnose::check_summary;
 use super::evaluation::{Flow, Layout, Pass, Summary};
+use super::line;
 use super::reduction::sum_all;
 use super::runtime::{LastEvaluation, RotorRuntime, RuntimeMark};
 use super::{Clock, Model};
@@ -47,6 +48,19 @@ pub(super) struct Scratch {
     chunks: Vec<Summary>,
     /// Per rotor, its run-time state before the call.
     marks: Vec<RuntimeMark>,
+}
+
+/// An actuator line's kernel sums of one call begin in the reduction buffer after the rotors'
+/// bad-input flags at this offset (per line rotor, in rotor order).
+fn line_offsets(rotors: &[Rotor]) -> impl Iterator<Item = (usize, usize)> + '_ {
+    let mut next = rotors.len();
+    rotors.iter().enumerate().filter_map(move |(i, r)| {
+        r.line().map(|_| {
+            let at = next;
+            next += line::SUMS * line::element_count(r);
+            (i, at)
+        })
+    })
 }
 
 /// Host cells per parallel work item when the sources are written.
@@ -387,8 +401,9 @@ struct Call<'a, D: Fn(usize) -> Real + Sync> {
 impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// The stages in order; the first error ends the call (the caller puts the state back).
     fn run(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
+        self.check_lines_advanced(clock)?;
         self.load_table_disks(scratch)?;
-        self.evaluate_all(scratch)?;
+        self.evaluate_all(clock.map_or(0.0, |c| c.pending), scratch)?;
         self.step_in_time(clock, scratch)?;
         self.update_trims(scratch)?;
         self.finish_loads(scratch)
@@ -434,24 +449,51 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         Ok(())
     }
 
+    /// Every actuator line moves in time: a call without an `advance` since the last is an
+    /// error.
+    fn check_lines_advanced(&self, clock: &Option<Clock>) -> Result<()> {
+        let pending = clock.map_or(0.0, |c| c.pending);
+        match self.rotors.iter().find(|r| r.line().is_some()) {
+            Some(rotor) if pending <= 0.0 => Err(Error::order(format!(
+                "rotor \"{}\" is an actuator line: its blades move with time, so every compute_sources follows an advance (the time step); call advance(dt) first, or give the rotor \"actuator\": \"disk\" for a steady solution",
+                rotor.name
+            ))),
+            _ => Ok(()),
+        }
+    }
+
     /// Stage 1: every rotor at its current angles into its last evaluation, with its summary
-    /// in `scratch`; bad input in any rotor on any rank is an error on every rank.
-    fn evaluate_all(&mut self, scratch: &mut Scratch) -> Result<()> {
+    /// in `scratch`; bad input in any rotor on any rank is an error on every rank. An actuator
+    /// line sits at the middle of the `pending` step \[s] and moves to its end: its kernel sums
+    /// go through the same reduction as the flags, then its elements are evaluated.
+    fn evaluate_all(&mut self, pending: Real, scratch: &mut Scratch) -> Result<()> {
         scratch.summaries.clear();
+        scratch.flags.clear();
+        scratch.flags.resize(self.rotors.len(), 0.0);
         for (i, (runtime, last)) in self.runtimes.iter().zip(self.last.iter_mut()).enumerate() {
             let rotor = (&self.rotors[i], &self.disks[i]);
-            let summary = self
-                .pass
-                .evaluate(rotor, last, &runtime.controls, self.implicit);
+            let summary = match self.rotors[i].line() {
+                Some(_) => {
+                    let psi = middle_azimuth(runtime, pending);
+                    let n = line::SUMS * line::element_count(rotor.0);
+                    let at = scratch.flags.len();
+                    scratch.flags.resize(at + n, 0.0);
+                    let sums = &mut scratch.flags[at..];
+                    let flow = &self.pass.flow;
+                    let bad = line::gather(rotor, flow, &runtime.controls, psi, last, sums);
+                    Summary {
+                        bad_input: bad,
+                        ..Summary::default()
+                    }
+                }
+                None => self
+                    .pass
+                    .evaluate(rotor, last, &runtime.controls, self.implicit),
+            };
+            let bad = summary.bad_input.is_some() || summary.non_finite.is_some();
+            scratch.flags[i] = bad as u8 as Real;
             scratch.summaries.push(summary);
         }
-        scratch.flags.clear();
-        scratch.flags.extend(
-            scratch
-                .summaries
-                .iter()
-                .map(|e| (e.bad_input.is_some() || e.non_finite.is_some()) as u8 as Real),
-        );
         sum_all(&mut scratch.flags, self.pass.reducer, &mut scratch.buffer)?;
         let flow = &self.pass.flow;
         for (i, (summary, flag)) in scratch.summaries.iter().zip(&scratch.flags).enumerate() {
@@ -463,6 +505,15 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                     rotor.name
                 )));
             }
+        }
+        for (i, at) in line_offsets(self.rotors) {
+            let (rotor, runtime) = ((&self.rotors[i], &self.disks[i]), &mut self.runtimes[i]);
+            let psi = middle_azimuth(runtime, pending);
+            let sums = &scratch.flags[at..];
+            let (controls, last) = (&runtime.controls, &mut self.last[i]);
+            scratch.summaries[i] = line::evaluate(rotor, flow, controls, psi, last, sums)?;
+            let turned = runtime.azimuth + pending * runtime.controls.speed;
+            runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
         }
         Ok(())
     }
@@ -626,10 +677,30 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// the ranks in one reduction.
     fn finish_loads(&mut self, scratch: &mut Scratch) -> Result<()> {
         scratch.totals.clear();
+        // An actuator line's sums are already the same on every rank.
+        let rotors = self.rotors;
+        let is_line = |i: usize| rotors[i].line().is_some();
         scratch
             .totals
-            .extend(scratch.summaries.iter().map(|s| (s.sums, s.clamps)));
+            .extend(
+                scratch
+                    .summaries
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| match is_line(i) {
+                        true => Default::default(),
+                        false => (s.sums, s.clamps),
+                    }),
+            );
         sum_all(&mut scratch.totals, self.pass.reducer, &mut scratch.buffer)?;
+        for (i, s) in scratch
+            .summaries
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| is_line(*i))
+        {
+            scratch.totals[i] = (s.sums, s.clamps);
+        }
         for (i, (sums, clamps)) in scratch.totals.iter().enumerate() {
             let (rotor, runtime) = (&self.rotors[i], &mut self.runtimes[i]);
             let c = &runtime.controls;
@@ -647,6 +718,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         Ok(())
     }
+}
+
+/// An actuator line's blade 0 azimuth \[rad] at the middle of the `pending` step \[s], where
+/// its elements read the flow and place their forces (the time staggering of
+/// `docs/theory/actuator-line.md`).
+fn middle_azimuth(runtime: &RotorRuntime, pending: Real) -> Real {
+    runtime.azimuth + 0.5 * pending * runtime.controls.speed
 }
 
 /// One blade's aerodynamic flap moments from the global loads; `None` if they are not finite.

@@ -9,6 +9,7 @@ mod compute;
 mod controls;
 mod diagnose;
 mod evaluation;
+mod line;
 pub mod output;
 mod reduction;
 mod runtime;
@@ -24,13 +25,14 @@ use crate::airfoil::ClampCounts;
 use crate::config::{Config, Source};
 use crate::disk::Disk;
 use crate::geometry::CellGeometry;
+use crate::physics::actuator_line::BladeLoads;
 use crate::physics::loads::RotorLoads;
 use crate::physics::motion::Rates;
 use crate::physics::record::DiskRecord;
 use crate::physics::trim::{Trim, TrimRecord, TrimStatus};
 use crate::rotor::{AirfoilCache, Flapping, Fluid, Pitch, Rotor, Selection};
 use crate::util::error::{Error, Result};
-use crate::util::math::{Real, Vector3};
+use crate::util::math::{Point3, Real, Vector3};
 use compute::Scratch;
 use runtime::{LastEvaluation, RotorRuntime};
 
@@ -301,10 +303,23 @@ impl Model {
     }
 
     /// The per-cell disk-loading records of rotor `index` from the last evaluation, in the
-    /// order of its disk's cells (before the first evaluation: each cell's geometry only).
+    /// order of its disk's cells (before the first evaluation: each cell's geometry only); an
+    /// actuator line's: its elements', blade by blade from root to tip.
     pub fn records(&self, index: usize) -> Option<&[DiskRecord]> {
+        if self.rotors.get(index)?.line().is_some() {
+            return Some(&self.last[index].elements);
+        }
         let owned = self.disks.get(index)?.owned_cells().len();
         self.last.get(index).map(|e| &e.records[..owned])
+    }
+
+    /// Rotor `index`'s actuator-line elements in the last evaluation, blade by blade from root
+    /// to tip: where their forces act \[m] (at the middle of the time step) and each blade's
+    /// root loads; `None` for a disk (or no such rotor).
+    pub fn line_elements(&self, index: usize) -> Option<(&[Point3], &[BladeLoads])> {
+        self.rotors.get(index)?.line()?;
+        let last = &self.last[index];
+        Some((&last.positions, &last.blades))
     }
 
     /// The force on the blades \[N] (global frame) of each of rotor `index`'s disk cells in the

@@ -6,6 +6,7 @@
 
 use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
+use crate::physics::actuator_line::BladeLoads;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::loads::RotorLoads;
@@ -13,7 +14,7 @@ use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::record::DiskRecord;
 use crate::physics::trim::Trim;
 use crate::rotor::Rotor;
-use crate::util::math::{Real, Vector3};
+use crate::util::math::{Point3, Real, Vector3};
 
 /// One rotor's run-time state.
 #[derive(Clone, Debug)]
@@ -31,6 +32,8 @@ pub(crate) struct RotorRuntime {
     pub drive: DriveState,
     /// Table clamping counted over all evaluations.
     pub clamp_counts: ClampCounts,
+    /// An actuator line's blade 0 azimuth at the model's time \[rad] (unused by a disk).
+    pub azimuth: Real,
 }
 
 impl RotorRuntime {
@@ -53,6 +56,7 @@ impl RotorRuntime {
             flap_jacobian: None,
             drive: DriveState::default(),
             clamp_counts: ClampCounts::default(),
+            azimuth: 0.0,
         }
     }
 }
@@ -65,6 +69,7 @@ pub(crate) struct RuntimeMark {
     flap_jacobian: Option<Jacobian>,
     drive: DriveState,
     clamp_counts: ClampCounts,
+    azimuth: Real,
     trim_updates: u64,
     trim_calls: u64,
     /// Trim history records (the call only appends; pruning waits for its success).
@@ -79,6 +84,7 @@ impl RuntimeMark {
             flap_jacobian: runtime.flap_jacobian,
             drive: runtime.drive,
             clamp_counts: runtime.clamp_counts,
+            azimuth: runtime.azimuth,
             trim_updates: runtime.trim.updates,
             trim_calls: runtime.trim.calls,
             trim_records: runtime.trim.history.len(),
@@ -91,6 +97,7 @@ impl RuntimeMark {
         runtime.flap_jacobian = self.flap_jacobian;
         runtime.drive = self.drive;
         runtime.clamp_counts = self.clamp_counts;
+        runtime.azimuth = self.azimuth;
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;
         runtime.trim.history.truncate(self.trim_records);
@@ -100,7 +107,8 @@ impl RuntimeMark {
 /// What one rotor's last evaluation gave.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct LastEvaluation {
-    /// Force on the blades of each disk cell [N] (order of the disk).
+    /// Force on the blades of each disk cell [N] (order of the disk; an actuator line's: the
+    /// spread forces of its elements on the cells around them).
     pub forces: Vec<Vector3>,
     /// ∂(S·n)/∂(u·n) of each disk cell (0 unless requested).
     pub implicit: Vec<Real>,
@@ -111,6 +119,12 @@ pub(crate) struct LastEvaluation {
     /// The airfoil lookups of the evaluation the loads are from, over all ranks, and those
     /// clamped.
     pub clamps: ClampCounts,
+    /// An actuator line's elements (blade by blade, root to tip): their blade-element state
+    /// and where their forces act \[m] (none for a disk).
+    pub elements: Vec<DiskRecord>,
+    pub positions: Vec<Point3>,
+    /// An actuator line's blade root loads (none for a disk).
+    pub blades: Vec<BladeLoads>,
 }
 
 impl LastEvaluation {

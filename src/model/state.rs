@@ -70,6 +70,9 @@ struct SavedRotor {
     /// The drive's controller memory (absent: not started).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     drive: Option<DriveState>,
+    /// An actuator line's blade 0 azimuth \[rad] (absent: a disk).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    azimuth_rad: Option<Real>,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -298,6 +301,7 @@ impl SavedRotor {
             flap_jacobian: runtime.flap_jacobian.map(Jacobian::to_values),
             clamp_counts: [counts.lookups, counts.alpha, counts.mach, counts.reynolds],
             drive: (runtime.drive != DriveState::default()).then_some(runtime.drive),
+            azimuth_rad: rotor.line().map(|_| runtime.azimuth),
         }
     }
 
@@ -340,6 +344,10 @@ impl SavedRotor {
         if !drive.is_finite() {
             return Err(format!("the drive's state {drive:?} is not finite"));
         }
+        let azimuth = self.azimuth_rad.unwrap_or(0.0);
+        if !azimuth.is_finite() {
+            return Err(format!("azimuth_rad {azimuth} is not finite"));
+        }
         let [pitch, flapping] = [self.pitch_rad, self.flapping_rad];
         let [lookups, alpha, mach, reynolds] = self.clamp_counts;
         Ok(RotorRuntime {
@@ -372,6 +380,7 @@ impl SavedRotor {
                 mach,
                 reynolds,
             },
+            azimuth,
         })
     }
 }

@@ -3,6 +3,7 @@
 //! moments, the flap equations in time, and the trim controller. Uses [`crate::disk`] and the
 //! layers below it; the model drives it.
 
+pub mod actuator_line;
 pub mod blade_element;
 pub mod drive;
 pub mod flap;
@@ -13,6 +14,7 @@ pub mod record;
 pub mod table_disk;
 pub mod trim;
 
+pub use actuator_line::BladeLoads;
 pub use blade_element::CellResult;
 pub use flap::{FlapAngles, FlapMoments, FLAP_LIMIT};
 pub use loads::{PropellerCoefficients, RotorLoads};

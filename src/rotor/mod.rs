@@ -13,6 +13,7 @@ pub mod blade;
 pub mod coupling;
 pub mod drive;
 pub mod flap;
+pub mod line;
 pub mod selection;
 pub mod tip_loss;
 pub mod trim;
@@ -21,6 +22,7 @@ pub use blade::{Blade, Flapping, Pitch, Section, Station};
 pub use coupling::{Coupling, VelocityAt};
 pub use drive::{DriveSettings, TorqueLaw};
 pub use flap::{FlapModel, FlapSettings};
+pub use line::LineSettings;
 pub use selection::Selection;
 pub use tip_loss::TipLoss;
 pub use trim::{FirstTarget, TargetKind, TrimMode, TrimReference, TrimSettings};
@@ -98,6 +100,8 @@ pub struct Rotor {
     pub(crate) coupling: Coupling,
     /// Its drive train, if its speed follows its torques in time.
     pub(crate) drive: Option<DriveSettings>,
+    /// Its actuator line, if it acts as one (else as a disk).
+    pub(crate) line: Option<LineSettings>,
 }
 
 /// How a rotor's disk is loaded.
@@ -409,6 +413,8 @@ impl Rotor {
             },
             loading: loading(config),
             drive: config.drive.as_ref().map(DriveSettings::from_config),
+            line: (config.actuator == crate::config::Actuator::Line)
+                .then(|| LineSettings::from_config(&config.line.clone().unwrap_or_default())),
             trim: TrimSettings::from_config(
                 &config.trim,
                 config.flapping.model,
@@ -509,5 +515,10 @@ impl Rotor {
     /// Its drive train, if its speed follows its torques in time.
     pub fn drive(&self) -> Option<&DriveSettings> {
         self.drive.as_ref()
+    }
+
+    /// Its actuator line, if it acts as one.
+    pub fn line(&self) -> Option<&LineSettings> {
+        self.line.as_ref()
     }
 }

@@ -1,0 +1,142 @@
+//! An actuator line's evaluation in one `compute_sources` call (`docs/theory/actuator-line.md`):
+//! its blades at the azimuth of the step's middle t_n+½, each element's kernel sums over this
+//! rank's cells ([`gather`]: Σw, Σw·u, Σw·ρ, summed across the ranks by the caller), then
+//! each element's blade-element force from the kernel-averaged velocity and its spreading
+//! over the same cells with the weights normalised by the global Σw ([`evaluate`]): the cell
+//! forces of all ranks add up to the element forces exactly.
+
+use super::evaluation::{Flow, Summary};
+use super::runtime::LastEvaluation;
+use crate::disk::Disk;
+use crate::physics::actuator_line::{
+    add_to_blade, blade_azimuth, element, element_position, kernel_weight, BladeLoads,
+};
+use crate::physics::blade_element::cell_source;
+use crate::physics::motion::Controls;
+use crate::rotor::Rotor;
+use crate::util::error::{Error, Result};
+use crate::util::math::{vector_at, Real, Vector3};
+
+/// Kernel sums per element: Σw, Σw·u (3), Σw·ρ.
+pub(super) const SUMS: usize = 5;
+
+/// The number of elements of `rotor`'s line (all blades).
+pub(super) fn element_count(rotor: &Rotor) -> usize {
+    rotor
+        .line()
+        .map_or(0, |l| l.points * rotor.blades() as usize)
+}
+
+/// Places `rotor`'s elements with blade 0 at `psi` \[rad] (the step's middle) into `last`'s
+/// element buffers, and writes each element's kernel sums over this rank's cells of `disk`
+/// into `sums` ([`SUMS`] per element). Returns the first of the disk's cells with a bad
+/// velocity or density.
+pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
+    (rotor, disk): (&Rotor, &Disk),
+    flow: &Flow<'_, D>,
+    controls: &Controls,
+    psi: Real,
+    last: &mut LastEvaluation,
+    sums: &mut [Real],
+) -> Option<usize> {
+    let (line, cells, frame) = (rotor.line().expect("a line"), disk.line(), disk.frame());
+    let cells = cells.expect("a line rotor's disk has its line cells");
+    let span = (rotor.blade.root_radius, rotor.tip_radius());
+    let count = element_count(rotor);
+    last.elements.resize(count, Default::default());
+    last.positions.resize(count, Default::default());
+    let mut bad = None;
+    let epsilon = cells.epsilon();
+    for k in 0..rotor.blades() as usize {
+        let azimuth = blade_azimuth(psi, k, rotor.blades());
+        for j in 0..line.points {
+            let e = k * line.points + j;
+            let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
+            let x = element_position(rotor, frame, &el, controls);
+            let out = &mut sums[SUMS * e..SUMS * (e + 1)];
+            out.fill(0.0);
+            cells.for_each_near(&x, |c, d2| {
+                let at = flow.layout.index(&disk.cells()[c]);
+                let (u, rho) = (vector_at(flow.velocity, at), (flow.density)(at));
+                if !(u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0) {
+                    bad = Some(bad.map_or(c, |b: usize| b.min(c)));
+                    return;
+                }
+                let w = kernel_weight(d2, epsilon);
+                out[0] += w;
+                for i in 0..3 {
+                    out[1 + i] += w * u[i];
+                }
+                out[4] += w * rho;
+            });
+            last.positions[e] = x;
+        }
+    }
+    bad
+}
+
+/// Evaluates `rotor`'s elements (placed by [`gather`]) from their global kernel `sums` into
+/// `last`: the element records and blade root loads, the forces on this rank's cells of
+/// `disk` (the fluid receives the opposite), and the rotor's load sums (the same on every
+/// rank). An element whose kernel touches no cell anywhere is an error.
+pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
+    (rotor, disk): (&Rotor, &Disk),
+    flow: &Flow<'_, D>,
+    controls: &Controls,
+    psi: Real,
+    last: &mut LastEvaluation,
+    sums: &[Real],
+) -> Result<Summary> {
+    let (line, frame) = (rotor.line().expect("a line"), disk.frame());
+    let cells = disk.line().expect("a line rotor's disk has its line cells");
+    let span = (rotor.blade.root_radius, rotor.tip_radius());
+    let normal = frame.normal;
+    let hinge = rotor.flap.hinge_offset;
+    last.forces.fill(Vector3::zeros());
+    last.blades.clear();
+    let mut summary = Summary::default();
+    for k in 0..rotor.blades() as usize {
+        let azimuth = blade_azimuth(psi, k, rotor.blades());
+        let mut blade = BladeLoads::default();
+        for j in 0..line.points {
+            let e = k * line.points + j;
+            let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
+            let s = &sums[SUMS * e..SUMS * (e + 1)];
+            if !(s[0] > 0.0) {
+                return Err(Error::input(format!(
+                    "rotor \"{}\": the actuator-line element of blade {k} at r = {:.4} m (position {:?}) touches no cell centre within 3ε = {:.4} m: it lies outside the mesh, or the kernel is narrower than the cells; raise line.epsilon to at least the cell size there",
+                    rotor.name(),
+                    el.r,
+                    last.positions[e].coords.as_slice(),
+                    3.0 * cells.epsilon()
+                )));
+            }
+            let u = Vector3::new(s[1], s[2], s[3]) / s[0];
+            let rho = s[4] / s[0];
+            let result = cell_source(rotor, normal, flow.fluid, controls, &el, u, rho, false);
+            if !result.force.iter().all(|v| v.is_finite()) {
+                return Err(Error::input(format!(
+                    "rotor \"{}\": the force of the actuator-line element of blade {k} at r = {:.4} m is not finite (velocity {:?}); nothing was written",
+                    rotor.name(),
+                    el.r,
+                    u.as_slice()
+                )));
+            }
+            let (dt, dq) = (result.record.dt, result.record.dq);
+            summary
+                .sums
+                .add_cell(&el, &result.force, (dt, dq), None, (rho, -u.dot(&normal)));
+            summary.clamps.record(result.clamped);
+            add_to_blade(&mut blade, &el, (dt, dq), &normal, &result.force, hinge);
+            last.elements[e] = result.record;
+            // The element's force over the cells its kernel touches on this rank.
+            let scale = 1.0 / s[0];
+            let (x, forces) = (&last.positions[e], &mut last.forces);
+            cells.for_each_near(x, |c, d2| {
+                forces[c] += result.force * (kernel_weight(d2, cells.epsilon()) * scale);
+            });
+        }
+        last.blades.push(blade);
+    }
+    Ok(summary)
+}

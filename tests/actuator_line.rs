@@ -1,0 +1,359 @@
+//! The actuator line against the disk of the same rotor, its time staggering, and its force
+//! kernel's totals on any mesh and partition (`docs/theory/actuator-line.md`).
+
+mod common;
+
+use std::sync::{Arc, Barrier, Mutex};
+
+use common::{config, linear_airfoil, patch, polar_mesh, rel, rotor_json, scratch, uniform};
+use serde_json::json;
+use vbm::Model;
+
+const RPM: f64 = 600.0;
+const OMEGA: f64 = RPM * std::f64::consts::TAU / 60.0;
+
+/// The test rotor (R 1 m, root 0.2 m, 3 blades, 600 rpm) with cyclic pitch and prescribed
+/// coning and flapping, as a disk or (with `line`) an actuator line of 40 elements per blade.
+fn rotor(dir: &std::path::Path, line: Option<serde_json::Value>) -> serde_json::Value {
+    let foil = linear_airfoil(dir, "foil", 5.7, 0.011);
+    let mut r = rotor_json(&foil, 0.05);
+    patch(
+        &mut r,
+        json!({
+            "pitch": {"collective_deg": 8.0, "cyclic_cos_deg": 1.5, "cyclic_sin_deg": -2.0},
+            "flapping": {"coning_deg": 3.0, "cos_deg": -1.0, "sin_deg": 0.5},
+            "tip_loss": {"model": "prandtl"}
+        }),
+    );
+    if let Some(l) = line {
+        patch(&mut r, json!({"actuator": "line", "line": l}));
+    }
+    r
+}
+
+/// A one-thread model of configuration `text` whose airfoils lie in `dir`.
+fn model(text: &str, dir: &std::path::Path) -> Model {
+    Model::from_json(text, dir, Some(1)).unwrap()
+}
+
+/// Thrust (along n = z) and shaft torque of `model`'s rotor averaged over `steps` steps of one
+/// revolution on the frozen `velocity`.
+fn revolution_average(model: &mut Model, velocity: &[f64], steps: usize) -> (f64, f64) {
+    let n = velocity.len() / 3;
+    let mut source = vec![0.0; 3 * n];
+    let dt = std::f64::consts::TAU / OMEGA / steps as f64;
+    let (mut thrust, mut torque) = (0.0, 0.0);
+    for _ in 0..steps {
+        model.advance(dt).unwrap();
+        model
+            .compute_sources(velocity, None, &mut source, None)
+            .unwrap();
+        let loads = model.rotor_loads(0).unwrap();
+        thrust += loads.thrust / steps as f64;
+        torque += loads.torque / steps as f64;
+    }
+    (thrust, torque)
+}
+
+#[test]
+fn on_a_frozen_uniform_flow_the_revolution_average_of_the_line_is_the_disk() {
+    let dir = scratch("actuator_line");
+    // A polar mesh whose rings sit at the line's 40 element stations: the disk's radial
+    // quadrature is the line's, so the two differ only in how they average over the azimuth.
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 120, 1, 0.05);
+    let n = volumes.len();
+    // Climb with an edgewise component: loads vary round the azimuth.
+    let velocity = uniform([6.0, -2.0, -4.0], n);
+    let mut disk = model(&config(vec![rotor(&dir, None)]), &dir);
+    disk.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    disk.compute_sources(&velocity, None, &mut source, None)
+        .unwrap();
+    let reference = disk.rotor_loads(0).unwrap();
+    let line = json!({"points": 40, "tip_loss": true});
+    let mut lines = model(&config(vec![rotor(&dir, Some(line))]), &dir);
+    lines.set_cells(&centres, &volumes).unwrap();
+    // 1° per step.
+    let (thrust, torque) = revolution_average(&mut lines, &velocity, 360);
+    println!(
+        "disk: T {:.6} N, Q {:.6} N·m; line average: T {thrust:.6} N, Q {torque:.6} N·m",
+        reference.thrust, reference.torque
+    );
+    assert!(reference.thrust > 40.0, "{}", reference.thrust);
+    assert!(
+        rel(thrust, reference.thrust) < 1e-4,
+        "{thrust} vs {}",
+        reference.thrust
+    );
+    assert!(
+        rel(torque, reference.torque) < 1e-4,
+        "{torque} vs {}",
+        reference.torque
+    );
+}
+
+#[test]
+fn a_line_needs_time_and_its_forces_add_up_to_its_loads() {
+    let dir = scratch("actuator_line_time");
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 20, 60, 3, 0.15);
+    let n = volumes.len();
+    let velocity = uniform([3.0, 1.0, -5.0], n);
+    let mut m = model(
+        &config(vec![rotor(&dir, Some(json!({"points": 25})))]),
+        &dir,
+    );
+    m.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    let e = m
+        .compute_sources(&velocity, None, &mut source, None)
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("actuator line") && e.to_string().contains("advance"),
+        "{e}"
+    );
+    m.advance(1e-3).unwrap();
+    m.compute_sources(&velocity, None, &mut source, None)
+        .unwrap();
+    // A second call without a step is refused too.
+    assert!(m
+        .compute_sources(&velocity, None, &mut source, None)
+        .is_err());
+    let loads = m.rotor_loads(0).unwrap();
+    // The sources (per unit volume, on the fluid) add up to minus the force on the blades.
+    let mut total = [0.0; 3];
+    for c in 0..n {
+        for k in 0..3 {
+            total[k] -= source[3 * c + k] * volumes[c];
+        }
+    }
+    let norm = loads.force.iter().map(|f| f * f).sum::<f64>().sqrt();
+    for k in 0..3 {
+        assert!(
+            (total[k] - loads.force[k]).abs() < 1e-10 * norm,
+            "{total:?} vs {:?}",
+            loads.force
+        );
+    }
+    // The blades' root loads add up to the rotor's thrust and (without a hinge offset) torque.
+    let (positions, blades) = m.line_elements(0).unwrap();
+    assert_eq!((positions.len(), blades.len()), (75, 3));
+    let thrust: f64 = blades.iter().map(|b| b.thrust).sum();
+    let lag: f64 = blades.iter().map(|b| b.lag_moment).sum();
+    assert!(
+        rel(thrust, loads.thrust) < 1e-12,
+        "{thrust} vs {}",
+        loads.thrust
+    );
+    assert!(rel(lag, loads.torque) < 1e-12, "{lag} vs {}", loads.torque);
+    // Blade 0 sits at the azimuth of the step's middle: Ω·dt/2 from x' (ccw about z).
+    let psi = 0.5e-3 * OMEGA;
+    let tip = positions[24];
+    assert!((tip.y.atan2(tip.x) - psi).abs() < 1e-12, "{tip:?}");
+    // Raised by its flapping β(ψ) at r − e = 0.984 m.
+    let beta = (3.0 - psi.cos() + 0.5 * psi.sin()).to_radians();
+    assert!((tip.z - 0.984 * beta.sin()).abs() < 1e-12, "{tip:?}");
+}
+
+/// Each cell's impulse Σ Δt·F over the steps that cover `angle` \[rad] of azimuth in `steps`
+/// steps, on the frozen `velocity`.
+fn impulses(
+    (text, dir): (&str, &std::path::Path),
+    mesh: &(Vec<f64>, Vec<f64>),
+    velocity: &[f64],
+    angle: f64,
+    steps: usize,
+) -> Vec<f64> {
+    let mut m = model(text, dir);
+    m.set_cells(&mesh.0, &mesh.1).unwrap();
+    let n = mesh.1.len();
+    let mut source = vec![0.0; 3 * n];
+    let mut impulse = vec![0.0; 3 * n];
+    let dt = angle / OMEGA / steps as f64;
+    for _ in 0..steps {
+        m.advance(dt).unwrap();
+        m.compute_sources(velocity, None, &mut source, None)
+            .unwrap();
+        for (i, s) in impulse.iter_mut().zip(&source) {
+            *i += dt * s;
+        }
+    }
+    impulse
+}
+
+#[test]
+fn forces_placed_at_the_middle_of_the_step_give_the_impulse_to_second_order_in_dt() {
+    let dir = scratch("actuator_line_order");
+    let mesh = polar_mesh(0.2, 1.0, 16, 48, 2, 0.1);
+    let velocity = uniform([0.0, 0.0, -4.0], mesh.1.len());
+    let text = config(vec![rotor(
+        &dir,
+        Some(json!({"points": 16, "epsilon": 0.12})),
+    )]);
+    // Over 24° of azimuth: the cells' impulses against 1/64 of the finest step.
+    let angle = 24f64.to_radians();
+    let exact = impulses((&text, &dir), &mesh, &velocity, angle, 256);
+    let norm = |a: &[f64]| a.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let errors: Vec<f64> = [4, 8, 16]
+        .iter()
+        .map(|&steps| {
+            let i = impulses((&text, &dir), &mesh, &velocity, angle, steps);
+            let diff: Vec<f64> = i.iter().zip(&exact).map(|(a, b)| a - b).collect();
+            norm(&diff) / norm(&exact)
+        })
+        .collect();
+    let orders: Vec<f64> = errors.windows(2).map(|w| (w[0] / w[1]).log2()).collect();
+    println!("relative impulse errors at 6°, 3°, 1.5° per step: {errors:?}; orders {orders:?}");
+    for order in orders {
+        assert!((order - 2.0).abs() < 0.15, "{order}");
+    }
+}
+
+/// A box mesh stretched geometrically away from the disk plane and the axis: n × n × m cells.
+fn stretched_mesh() -> (Vec<f64>, Vec<f64>) {
+    let edges = |count: usize, half: f64, ratio: f64| {
+        // Symmetric about 0, cells growing by `ratio` outward.
+        let mut widths: Vec<f64> = (0..count / 2).map(|i| ratio.powi(i as i32)).collect();
+        let scale = half / widths.iter().sum::<f64>();
+        widths.iter_mut().for_each(|w| *w *= scale);
+        let mut e = vec![0.0];
+        for w in &widths {
+            e.push(e.last().unwrap() + w);
+        }
+        let mut all: Vec<f64> = e.iter().rev().map(|v| -v).collect();
+        all.extend(&e[1..]);
+        all
+    };
+    let (xy, z) = (edges(36, 1.6, 1.06), edges(14, 0.5, 1.2));
+    let mut centres = Vec::new();
+    let mut volumes = Vec::new();
+    for k in 0..z.len() - 1 {
+        for j in 0..xy.len() - 1 {
+            for i in 0..xy.len() - 1 {
+                let (dx, dy, dz) = (xy[i + 1] - xy[i], xy[j + 1] - xy[j], z[k + 1] - z[k]);
+                centres.extend([xy[i] + 0.5 * dx, xy[j] + 0.5 * dy, z[k] + 0.5 * dz]);
+                volumes.push(dx * dy * dz);
+            }
+        }
+    }
+    (centres, volumes)
+}
+
+/// Runs `rank` (0 or 1) of a two-rank host on threads, with a reducer that sums through shared
+/// memory; returns what each rank's closure returns.
+fn two_ranks<T: Send + 'static>(
+    run: impl Fn(usize, vbm::Reducer) -> T + Send + Sync + 'static,
+) -> Vec<T> {
+    let shared = Arc::new((Mutex::new(Vec::<f64>::new()), Barrier::new(2)));
+    let run = Arc::new(run);
+    let handles: Vec<_> = (0..2)
+        .map(|rank| {
+            let (shared, run) = (shared.clone(), run.clone());
+            std::thread::spawn(move || {
+                let reducer: vbm::Reducer = Box::new(move |buffer: &mut [f64]| {
+                    let (sum, barrier) = (&shared.0, &shared.1);
+                    {
+                        let mut s = sum.lock().unwrap();
+                        if s.len() != buffer.len() {
+                            *s = vec![0.0; buffer.len()];
+                        }
+                        for (a, b) in s.iter_mut().zip(buffer.iter()) {
+                            *a += b;
+                        }
+                    }
+                    barrier.wait();
+                    buffer.copy_from_slice(&sum.lock().unwrap());
+                    barrier.wait();
+                    if rank == 0 {
+                        sum.lock().unwrap().clear();
+                    }
+                    barrier.wait();
+                    Ok(())
+                });
+                run(rank, reducer)
+            })
+        })
+        .collect();
+    handles.into_iter().map(|h| h.join().unwrap()).collect()
+}
+
+#[test]
+fn the_kernel_spreads_exact_totals_on_a_stretched_mesh_and_across_a_partition() {
+    let dir = scratch("actuator_line_partition");
+    let text = config(vec![rotor(&dir, Some(json!({"points": 30})))]);
+    let (centres, volumes) = stretched_mesh();
+    let n = volumes.len();
+    // A sheared flow, so that the kernel-averaged velocities depend on the cells read.
+    let velocity: Vec<f64> = (0..n)
+        .flat_map(|c| {
+            let (x, y) = (centres[3 * c], centres[3 * c + 1]);
+            [2.0 + 0.5 * y, 1.0 - 0.3 * x, -5.0 + 0.8 * x * y]
+        })
+        .collect();
+    let steps = 7;
+    let dt = 2.5f64.to_radians() / OMEGA;
+    // Serial.
+    let mut serial = model(&text, &dir);
+    serial.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    for _ in 0..steps {
+        serial.advance(dt).unwrap();
+        serial
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let loads = serial.rotor_loads(0).unwrap();
+    let force = nalgebra::Vector3::from(loads.force);
+    let mut total = nalgebra::Vector3::zeros();
+    for c in 0..n {
+        total -= nalgebra::Vector3::new(source[3 * c], source[3 * c + 1], source[3 * c + 2])
+            * volumes[c];
+    }
+    assert!(
+        (total - force).norm() < 1e-11 * force.norm(),
+        "{total} vs {force}"
+    );
+    // Two ranks: the cells split by a wavy plane through the disk, each rank in its own order.
+    let owner: Vec<usize> = (0..n)
+        .map(|c| (centres[3 * c] + 0.3 * (3.0 * centres[3 * c + 1]).sin() > 0.1) as usize)
+        .collect();
+    let (centres, volumes, velocity) = (Arc::new(centres), Arc::new(volumes), Arc::new(velocity));
+    let owner = Arc::new(owner);
+    let ranks = two_ranks(move |rank, reducer| {
+        let cells: Vec<usize> = (0..n).filter(|&c| owner[c] == rank).rev().collect();
+        let pick = |v: &[f64], per: usize| -> Vec<f64> {
+            cells
+                .iter()
+                .flat_map(|&c| v[per * c..per * (c + 1)].to_vec())
+                .collect()
+        };
+        let mut m = Model::from_json(&text, &dir, Some(1)).unwrap();
+        m.set_reducer(Some(reducer));
+        m.set_cells(&pick(&centres, 3), &pick(&volumes, 1)).unwrap();
+        let u = pick(&velocity, 3);
+        let mut s = vec![0.0; 3 * cells.len()];
+        for _ in 0..steps {
+            m.advance(dt).unwrap();
+            m.compute_sources(&u, None, &mut s, None).unwrap();
+        }
+        (cells, s, m.rotor_loads(0).unwrap())
+    });
+    let mut parallel = vec![0.0; 3 * n];
+    for (cells, s, rank_loads) in &ranks {
+        let f = nalgebra::Vector3::from(rank_loads.force);
+        assert!((f - force).norm() < 1e-12 * force.norm(), "{f} vs {force}");
+        assert!(rel(rank_loads.torque, loads.torque) < 1e-12);
+        for (i, &c) in cells.iter().enumerate() {
+            parallel[3 * c..3 * c + 3].copy_from_slice(&s[3 * i..3 * i + 3]);
+        }
+    }
+    let scale = source.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    let worst = parallel
+        .iter()
+        .zip(&source)
+        .fold(0.0f64, |a, (p, s)| a.max((p - s).abs()));
+    println!(
+        "largest cell difference between 1 and 2 ranks: {:.2e} of the largest source",
+        worst / scale
+    );
+    assert!(worst < 1e-12 * scale, "{worst} of {scale}");
+}

@@ -234,7 +234,23 @@ pub struct TimeConfig {
     /// domain side, U the largest speed); a step above it stops the run. Default 1e-6.
     #[serde(default = "default_divergence_tolerance")]
     pub divergence_tolerance: f64,
+    /// Built-in solver: where the march starts, "steady" (the converged steady solution, with
+    /// actuator lines as their disks) or "rest" (the free stream everywhere, the rotors
+    /// starting up at once). Default "steady".
+    #[serde(default)]
+    pub start: TimeStart,
 }
+}
+
+/// Where a time-accurate run on the built-in solver starts.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TimeStart {
+    /// From the steady solution (actuator lines as their disks).
+    #[default]
+    Steady,
+    /// From the free stream, the rotors switched on at t = 0.
+    Rest,
 }
 
 fn default_divergence_tolerance() -> f64 {

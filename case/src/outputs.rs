@@ -205,7 +205,41 @@ pub(crate) fn write_rotors(
     write_tables(model, dir, files)?;
     plot_disk_maps(model, dir, marker, report, files)?;
     write_disk_vtk(model, dir, files)?;
+    if model.rotors().iter().any(|r| r.line().is_some()) {
+        let path = dir.join("blade_loads.csv");
+        output::write_blade_loads_csv(&path, model)?;
+        files.push(path);
+        let path = dir.join("blades.vtk");
+        write_blades_vtk(model, &path)?;
+        files.push(path);
+    }
     plot_radial_and_trim(model, dir, marker, report, files)
+}
+
+/// Writes every actuator line's elements as VTK points at `path`: where their forces act, with
+/// the force per unit span along the normal and in the plane, the rotor and blade, and every
+/// record column.
+pub(crate) fn write_blades_vtk(model: &Model, path: &Path) -> Result<()> {
+    let (mut position, mut rotor, mut blade) = (Vec::new(), Vec::new(), Vec::new());
+    let mut columns: Vec<Vec<Real>> = vec![Vec::new(); DISK_RECORD_COLUMNS.len()];
+    for (i, r) in model.rotors().iter().enumerate() {
+        let (Some(line), Some((positions, _))) = (r.line(), model.line_elements(i)) else {
+            continue;
+        };
+        for (e, (x, record)) in positions.iter().zip(model.records(i).expect("in range")).enumerate() {
+            position.extend_from_slice(x.coords.as_slice());
+            rotor.push(i as Real);
+            blade.push((e / line.points + 1) as Real);
+            for (values, column) in columns.iter_mut().zip(&DISK_RECORD_COLUMNS) {
+                values.push((column.value)(record));
+            }
+        }
+    }
+    let mut fields = vec![Field::scalar("rotor", &rotor), Field::scalar("blade", &blade)];
+    for (column, values) in DISK_RECORD_COLUMNS.iter().zip(&columns) {
+        fields.push(Field::scalar(column.name, values));
+    }
+    vtk::write_points(path, "vbm actuator-line elements", &position, &fields)
 }
 
 /// Points (x, y) of a curve.

@@ -15,9 +15,10 @@ use std::time::Instant;
 use serde_json::json;
 use vbm::math::Real;
 use vbm::standalone::{DiskGrid, InflowModel, InflowState, Standalone};
+use vbm::config::{Actuator, DiskMode};
 use vbm::Model;
 
-use crate::case_file::{Case, FlowConfig, FlowModel};
+use crate::case_file::{Case, FlowConfig, FlowModel, TimeStart};
 use crate::checkpoint::{CaseIdentity, Checkpoint, Progress, SavedRecord};
 use crate::error::{Error, Result};
 use crate::flow::{ConvergenceRecord, Coupled, Outcome};
@@ -90,9 +91,42 @@ fn run_from(case: &Case, dir: &Path, report: &Report, from: Option<&Path>) -> Re
             swirl: flow.bemt_swirl,
         },
         FlowModel::PittPeters => InflowModel::PittPeters,
-        FlowModel::Cfd => return run.cfd(model),
+        FlowModel::Cfd => return run.cfd(model, disk_twin(case)?),
     };
+    if let Some(i) = case.config.rotors.iter().position(|r| r.actuator == Actuator::Line) {
+        return Err(Error::Case(format!(
+            "rotors[{i}].actuator = \"line\" places each blade in the flow: it runs on the built-in solver (flow.model \"cfd\" with flow.time), not on an inflow model; use \"actuator\": \"disk\" here"
+        )));
+    }
     run.standalone(model, inflow)
+}
+
+/// The rotors of `case` with every actuator line as its disk (floating where it has no slab
+/// thickness), for the steady solution a time-accurate run on the built-in solver starts from;
+/// `None` without lines. Lines need the built-in solver in time.
+fn disk_twin(case: &Case) -> Result<Option<Model>> {
+    let lines: Vec<usize> = (case.config.rotors.iter().enumerate())
+        .filter(|(_, r)| r.actuator == Actuator::Line)
+        .map(|(i, _)| i)
+        .collect();
+    let Some(&first) = lines.first() else {
+        return Ok(None);
+    };
+    if case.flow()?.time.is_none() {
+        return Err(Error::Case(format!(
+            "rotors[{first}].actuator = \"line\" moves its blades in time: give the case a flow.time (dt, steps), or use \"actuator\": \"disk\" for a steady solution"
+        )));
+    }
+    let mut config = case.config.clone();
+    for &i in &lines {
+        let rotor = &mut config.rotors[i];
+        rotor.actuator = Actuator::Disk;
+        rotor.line = None;
+        if rotor.thickness.is_none() {
+            rotor.mode = DiskMode::Floating;
+        }
+    }
+    Ok(Some(Model::from_config(&config, &case.source, config.threads)?))
 }
 
 /// One run's settings: where it writes, how it reports, how often it checkpoints, where it
@@ -235,14 +269,21 @@ impl Run<'_> {
     /// A case on the built-in flow solver: iterated to convergence (or its iteration limit,
     /// with a notice) from the start or a checkpoint, with the progress shown by the report;
     /// then, with `flow.time`, marched in physical time from that steady state.
-    fn cfd(&self, model: Model) -> Result<RunSummary> {
+    /// Actuator lines run their steady phase as their disks (`twin`), then march as lines
+    /// at the pitch the disks ended with; from rest the march starts at once.
+    fn cfd(&self, model: Model, twin: Option<Model>) -> Result<RunSummary> {
         let flow = self.flow;
         if flow.time.is_some() && self.from.is_some() {
             return Err(Error::Case(
                 "a time-accurate run on the built-in solver cannot go on from a checkpoint yet: run it again from its start (without --restart)".into(),
             ));
         }
-        let mut coupled = Coupled::new(model, flow)?;
+        let from_rest = flow.time.as_ref().is_some_and(|t| t.start == TimeStart::Rest);
+        let (steady, mut lines) = match twin {
+            Some(disks) if !from_rest => (disks, Some(model)),
+            _ => (model, None),
+        };
+        let mut coupled = Coupled::new(steady, flow)?;
         let case = CaseIdentity {
             model: "cfd".into(),
             freestream: flow.freestream,
@@ -256,7 +297,7 @@ impl Run<'_> {
         let report = self.report;
         report.start(flow.max_iterations as u64);
         let mut status = RunStatus::Complete;
-        while !coupled.done() {
+        while !coupled.done() && !from_rest {
             let r = coupled.iterate()?;
             report.update(r.iteration as u64, || progress_line(r));
             if report.interrupted() {
@@ -282,7 +323,13 @@ impl Run<'_> {
         report.finish();
         // The checkpoint before the final evaluation: a restart goes on where the loop stopped.
         let checkpoint = Checkpoint::of_flow(case, &coupled);
-        let outcome = coupled.finish()?;
+        let outcome = match from_rest {
+            true => Outcome {
+                iterations: 0,
+                converged: false,
+            },
+            false => coupled.finish()?,
+        };
         let Some(time) = flow.time.as_ref().filter(|_| status == RunStatus::Complete) else {
             return self.flow_set(
                 &coupled,
@@ -302,14 +349,33 @@ impl Run<'_> {
                 time.dt * MAX_COURANT / courant
             )));
         }
+        if let Some(mut lines) = lines.take() {
+            // The lines fly at the angles their disks ended the steady solution with.
+            for i in 0..lines.rotor_count() {
+                let disk = coupled.model().rotor_state(i).expect("in range");
+                lines.set_rotor_pitch(i, disk.pitch)?;
+            }
+            coupled.replace_model(lines, flow.grid.cells_per_radius)?;
+        }
         coupled.start_time(time.dt, TIME_PRESSURE_TOLERANCE)?;
         let mut march = TimeMarch::start(&coupled);
         report.start(time.steps as u64);
         let mut divergence: Real = 0.0;
+        let mut courant_reached = courant;
         while !march.done(time) {
             march.step(&mut coupled, time)?;
             let continuity = coupled.last_time_step().map_or(0.0, |r| r.continuity);
             divergence = divergence.max(continuity);
+            let now = coupled.courant(time.dt);
+            if now > MAX_COURANT {
+                return Err(Error::Diverged(format!(
+                    "after time step {} the flow reached a Courant number of {now:.3} at flow.time.dt = {} s; the explicit convection needs at most {MAX_COURANT}: take dt ≤ {:.3e} s",
+                    march.step,
+                    time.dt,
+                    time.dt * MAX_COURANT / now
+                )));
+            }
+            courant_reached = courant_reached.max(now);
             if continuity > time.divergence_tolerance {
                 return Err(Error::Diverged(format!(
                     "time step {} left a divergence of {continuity:.3e} (max |∇·u| L/U) above flow.time.divergence_tolerance = {:.1e}: take a smaller dt",
@@ -323,6 +389,11 @@ impl Run<'_> {
                 let path = set.staging().join(format!("flow_{:04}.vtk", march.step));
                 outputs::write_flow_field(&coupled, &path)?;
                 files.push(path);
+                if coupled.model().rotors().iter().any(|r| r.line().is_some()) {
+                    let path = set.staging().join(format!("blades_{:04}.vtk", march.step));
+                    outputs::write_blades_vtk(coupled.model(), &path)?;
+                    files.push(path);
+                }
             }
             if report.interrupted() {
                 status = RunStatus::Interrupted;
@@ -332,7 +403,7 @@ impl Run<'_> {
         report.finish();
         march.write(&coupled, set.staging(), report, &mut files)?;
         let notice = format!(
-            "time steps of {} s: Courant number {courant:.3} on the steady flow (keep it below about 0.5 for accuracy, at most {MAX_COURANT}); largest divergence after a step {divergence:.2e} (tolerance {:.1e})",
+            "time steps of {} s: Courant number {courant:.3} on the starting flow, {courant_reached:.3} at most on the way (keep it below about 0.5 for accuracy, at most {MAX_COURANT}); largest divergence after a step {divergence:.2e} (tolerance {:.1e})",
             time.dt, time.divergence_tolerance
         );
         let time_outputs = TimeOutputs { set, files, notice };

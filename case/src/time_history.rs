@@ -172,8 +172,9 @@ impl TimeMarch {
             .map(|r| r.name().to_string())
             .collect();
         let path = dir.join("time_history.csv");
-        write_csv(&path, &names, &self.rows)?;
+        write_csv(&path, &names, &line_columns(run.model()), &self.rows)?;
         files.push(path);
+        plot_blade_over_azimuth(run.model(), &self.rows, dir, report, files)?;
         let rotors = run.model().rotors();
         let flapping: Vec<usize> = (0..names.len())
             .filter(|&i| rotors[i].flap_settings().is_computed())
@@ -217,7 +218,87 @@ fn row(run: &impl Marching) -> Vec<Real> {
             state.shaft_torque,
         ]);
     }
+    for i in lines(run.model()) {
+        let model = run.model();
+        let psi = model.records(i).expect("in range").first().map_or(0.0, |r| r.psi);
+        values.push(psi.to_degrees().rem_euclid(360.0));
+        let blades = model.line_elements(i).expect("a line").1;
+        for k in 0..model.rotors()[i].blades() as usize {
+            let b = blades.get(k).copied().unwrap_or_default();
+            values.extend([b.thrust, b.flap_moment, b.lag_moment]);
+        }
+    }
     values
+}
+
+/// The actuator-line rotors of `model`.
+fn lines(model: &Model) -> impl Iterator<Item = usize> + '_ {
+    (0..model.rotor_count()).filter(|&i| model.rotors()[i].line().is_some())
+}
+
+/// The columns after every rotor's [`HISTORY_COLUMNS`]: per actuator line, blade 1's azimuth
+/// at the middle of the step and each blade's root thrust, flap and lag moments.
+fn line_columns(model: &Model) -> Vec<String> {
+    let mut columns = Vec::new();
+    for i in lines(model) {
+        let rotor = &model.rotors()[i];
+        let name = rotor.name();
+        columns.push(format!("azimuth_deg_{name}"));
+        for k in 1..=rotor.blades() {
+            for load in ["thrust", "flap_moment", "lag_moment"] {
+                columns.push(format!("blade{k}_{load}_{name}"));
+            }
+        }
+    }
+    columns
+}
+
+/// Per actuator line, blade 1's root thrust and flap moment over the last revolution of the
+/// history against its azimuth, each over its mean (`blade_azimuth_<rotor>` plot).
+fn plot_blade_over_azimuth(
+    model: &Model,
+    rows: &[Vec<Real>],
+    dir: &Path,
+    report: &Report,
+    files: &mut Files,
+) -> Result<()> {
+    let columns = line_columns(model);
+    let first = 1 + model.rotor_count() * HISTORY_COLUMNS.len();
+    let Some(end) = rows.last().map(|r| r[0]) else {
+        return Ok(());
+    };
+    for i in lines(model) {
+        let name = model.rotors()[i].name();
+        let at = |c: String| first + columns.iter().position(|n| *n == c).expect("a column");
+        let psi = at(format!("azimuth_deg_{name}"));
+        let period = std::f64::consts::TAU / model.rotor_state(i).expect("in range").speed;
+        // The last revolution, after the start row.
+        let last: Vec<&Vec<Real>> = rows[1..].iter().filter(|r| r[0] > end - period).collect();
+        let mut series = Vec::new();
+        for (load, label) in [("thrust", "root thrust"), ("flap_moment", "root flap moment")] {
+            let c = at(format!("blade1_{load}_{name}"));
+            let mean = last.iter().map(|r| r[c]).sum::<Real>() / last.len().max(1) as Real;
+            let mut points: Vec<(Real, Real)> = last
+                .iter()
+                .map(|r| (r[psi], if mean != 0.0 { r[c] / mean } else { r[c] }))
+                .collect();
+            points.sort_by(|a, b| a.0.total_cmp(&b.0));
+            series.push(Series {
+                name: format!("{name}: blade 1 {label} / its mean ({mean:.4e})"),
+                points,
+            });
+        }
+        let title = format!("{name}: blade 1 over the last revolution");
+        let chart = LineChart {
+            title: &title,
+            x_label: "azimuth ψ [deg]",
+            y_label: "load / its revolution mean",
+            series: &series,
+            log_y: false,
+        };
+        files.extend(report.line_chart(dir, &format!("blade_azimuth_{name}"), &chart)?);
+    }
+    Ok(())
 }
 
 /// An event's free stream, and its collective and body rates on every rotor.
@@ -244,12 +325,15 @@ fn apply(run: &mut impl Marching, event: &TimeEvent) -> Result<()> {
     Ok(())
 }
 
-fn write_csv(path: &Path, names: &[String], rows: &[Vec<Real>]) -> Result<()> {
+fn write_csv(path: &Path, names: &[String], more: &[String], rows: &[Vec<Real>]) -> Result<()> {
     let mut text = String::from("t_s");
     for name in names {
         for column in HISTORY_COLUMNS {
             text.push_str(&format!(",{column}_{name}"));
         }
+    }
+    for column in more {
+        text.push_str(&format!(",{column}"));
     }
     for values in rows {
         let line: Vec<String> = values.iter().map(|v| v.to_string()).collect();

@@ -13,6 +13,7 @@ use crate::physics::actuator_line::{
 };
 use crate::physics::blade_element::cell_source;
 use crate::physics::motion::Controls;
+use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Real, Vector3};
@@ -102,7 +103,7 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
             let e = k * line.points + j;
             let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
             let s = &sums[SUMS * e..SUMS * (e + 1)];
-            if !(s[0] > 0.0) {
+            if s[0] <= 0.0 || s[0].is_nan() {
                 return Err(Error::input(format!(
                     "rotor \"{}\": the actuator-line element of blade {k} at r = {:.4} m (position {:?}) touches no cell centre within 3ε = {:.4} m: it lies outside the mesh, or the kernel is narrower than the cells; raise line.epsilon to at least the cell size there",
                     rotor.name(),
@@ -128,7 +129,11 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                 .add_cell(&el, &result.force, (dt, dq), None, (rho, -u.dot(&normal)));
             summary.clamps.record(result.clamped);
             add_to_blade(&mut blade, &el, (dt, dq), &normal, &result.force, hinge);
-            last.elements[e] = result.record;
+            // Records name the element (blade by blade, root to tip), not a host cell.
+            last.elements[e] = DiskRecord {
+                cell: e,
+                ..result.record
+            };
             // The element's force over the cells its kernel touches on this rank.
             let scale = 1.0 / s[0];
             let (x, forces) = (&last.positions[e], &mut last.forces);

@@ -57,6 +57,41 @@ pub fn write_disk_loading_csv<'a>(
     )
 }
 
+/// The blade-loads CSV's header: `rotor`, `blade`, `element`, the element's position \[m],
+/// then the record columns that the disk-loading CSV holds.
+pub fn blade_loads_header() -> Vec<&'static str> {
+    ["rotor", "blade", "element", "x_m", "y_m", "z_m"]
+        .into_iter()
+        .chain(csv_columns().map(|c| c.name))
+        .collect()
+}
+
+/// Writes every actuator line's elements of `model`'s last evaluation as CSV (the
+/// [`blade_loads_header`]): blade by blade (from 1), root to tip, where each element's force
+/// acts and its blade-element record.
+pub fn write_blade_loads_csv(path: &Path, model: &crate::Model) -> Result<()> {
+    let mut rows = Vec::new();
+    for (i, rotor) in model.rotors().iter().enumerate() {
+        let (Some(line), Some((positions, _))) = (rotor.line(), model.line_elements(i)) else {
+            continue;
+        };
+        let records = model.records(i).expect("in range");
+        for (e, (x, r)) in positions.iter().zip(records).enumerate() {
+            let head = [
+                rotor.name().to_string(),
+                (e / line.points + 1).to_string(),
+                (e % line.points + 1).to_string(),
+                x.x.to_string(),
+                x.y.to_string(),
+                x.z.to_string(),
+            ];
+            let values = csv_columns().map(|c| (c.value)(r).to_string());
+            rows.push(head.into_iter().chain(values).collect());
+        }
+    }
+    write_csv(path, &blade_loads_header(), rows.into_iter())
+}
+
 /// Writes trim-history rows (rotor name, record) as CSV: update, pitch after it \[deg], CT,
 /// CMx, CMy before it, flapping after it \[deg], rotor speed after it [rev/min], trim and flap
 /// residuals, status.

@@ -174,6 +174,51 @@ fn check_size(grid: &Grid, flow: &FlowConfig) -> Result<()> {
     Ok(())
 }
 
+/// Registers `grid`'s cells (and their boxes, for floating disks) with `model`, its advance
+/// speeds from `freestream` first; returns the model's disk cells. `cells_per_radius` names
+/// the grid's setting in the message of a slab too thin for it.
+fn attach(
+    model: &mut Model,
+    grid: &Grid,
+    freestream: Vector3,
+    cells_per_radius: Real,
+) -> Result<Vec<usize>> {
+    let radius = largest_tip_radius(model);
+    set_advance_speeds(model, freestream)?;
+    let (centres, volumes, min, max) = grid.cell_arrays();
+    model.set_cells(&centres, &volumes).map_err(|e| {
+        let h = radius / cells_per_radius;
+        match e.call_error() {
+            // vbm makes this grid: say which of its settings to change.
+            Some(c) if c.kind == vbm::ErrorKind::Input && c.message.contains("embedded disk") => {
+                crate::Error::Case(format!(
+                    "{}. On the built-in solver the cells near the rotors are h = R/cells_per_radius = {h:.4} m: give a thickness of at least 2h = {:.4} m, raise flow.grid.cells_per_radius, or use \"mode\": \"floating\"",
+                    c.message,
+                    2.0 * h
+                ))
+            }
+            _ => e.into(),
+        }
+    })?;
+    if model.rotors().iter().any(|r| r.is_floating()) {
+        model.set_cell_boxes(&min, &max)?;
+    }
+    Ok(model.disk_cells().to_vec())
+}
+
+/// Per cell of `n`, the normal of the (first) rotor whose disk holds it: the direction of
+/// the implicit coefficient.
+fn disk_directions(model: &Model, n: usize) -> Vec<Real> {
+    let mut direction = vec![0.0; 3 * n];
+    for i in (0..model.rotor_count()).rev() {
+        let disk = model.disk(i).expect("in range");
+        for c in disk.host_cells() {
+            direction[3 * c..3 * c + 3].copy_from_slice(disk.frame().normal.as_slice());
+        }
+    }
+    direction
+}
+
 impl Coupled {
     /// Generates the grid of `flow` around the rotors of `model`, registers its cells and sets
     /// up the solver.
@@ -192,25 +237,7 @@ impl Coupled {
         } else {
             HOVER_REFERENCE_SPEED * tip_speed
         };
-        set_advance_speeds(&mut model, freestream)?;
-        let (centres, volumes, min, max) = grid.cell_arrays();
-        model.set_cells(&centres, &volumes).map_err(|e| {
-            let h = radius / flow.grid.cells_per_radius;
-            match e.call_error() {
-                // vbm makes this grid: say which of its settings to change.
-                Some(c) if c.kind == vbm::ErrorKind::Input && c.message.contains("embedded disk") => {
-                    crate::Error::Case(format!(
-                        "{}. On the built-in solver the cells near the rotors are h = R/cells_per_radius = {h:.4} m: give a thickness of at least 2h = {:.4} m, raise flow.grid.cells_per_radius, or use \"mode\": \"floating\"",
-                        c.message,
-                        2.0 * h
-                    ))
-                }
-                _ => e.into(),
-            }
-        })?;
-        if model.rotors().iter().any(|r| r.is_floating()) {
-            model.set_cell_boxes(&min, &max)?;
-        }
+        let disk_cells = attach(&mut model, &grid, freestream, flow.grid.cells_per_radius)?;
         let fluid = model.fluid();
         let eddy = flow
             .eddy_viscosity
@@ -223,15 +250,8 @@ impl Coupled {
             reference_speed,
         };
         let n = grid.cell_count();
-        let mut direction = vec![0.0; 3 * n];
-        for i in (0..model.rotor_count()).rev() {
-            let disk = model.disk(i).expect("in range");
-            for c in disk.host_cells() {
-                direction[3 * c..3 * c + 3].copy_from_slice(disk.frame().normal.as_slice());
-            }
-        }
+        let direction = disk_directions(&model, n);
         let solver = FlowSolver::new(grid, settings)?;
-        let disk_cells = model.disk_cells().to_vec();
         let m = disk_cells.len();
         Ok(Coupled {
             model,
@@ -255,6 +275,25 @@ impl Coupled {
     /// The rotors.
     pub fn model(&self) -> &Model {
         &self.model
+    }
+
+    /// Puts `model` in place of the rotors on the same grid and flow (actuator lines after
+    /// the steady solution of their disks): its cells registered, its advance speeds set from
+    /// the free stream (`cells_per_radius` as the grid was made). Returns the rotors it
+    /// replaces; nothing changes on an error.
+    pub fn replace_model(&mut self, mut model: Model, cells_per_radius: Real) -> Result<Model> {
+        let freestream = Vector3::from(self.solver.freestream());
+        let grid = &self.solver.grid;
+        let disk_cells = attach(&mut model, grid, freestream, cells_per_radius)?;
+        let m = disk_cells.len();
+        self.direction = disk_directions(&model, grid.cell_count());
+        self.disk_cells = disk_cells;
+        self.disk_velocity = vec![0.0; 3 * m];
+        self.disk_source = vec![0.0; 3 * m];
+        self.disk_implicit = vec![0.0; m];
+        self.force_per_mass.fill(0.0);
+        self.implicit_per_mass.fill(0.0);
+        Ok(std::mem::replace(&mut self.model, model))
     }
 
     /// The flow solver (grid, face velocities, pressure).

@@ -357,3 +357,57 @@ fn the_kernel_spreads_exact_totals_on_a_stretched_mesh_and_across_a_partition() 
     );
     assert!(worst < 1e-12 * scale, "{worst} of {scale}");
 }
+
+#[test]
+fn the_cell_reading_sees_the_velocity_at_the_element_and_the_kernel_average_reaches_past_it() {
+    let dir = scratch("actuator_line_reading");
+    // A slipstream: 5 m/s down inside r < 1 m, still air outside, on cells of 5 cm.
+    let h = 0.05;
+    let (mut centres, mut volumes, mut velocity) = (Vec::new(), Vec::new(), Vec::new());
+    for k in 0..20 {
+        for j in 0..60 {
+            for i in 0..60 {
+                let x = [
+                    -1.5 + (i as f64 + 0.5) * h,
+                    -1.5 + (j as f64 + 0.5) * h,
+                    -0.5 + (k as f64 + 0.5) * h,
+                ];
+                centres.extend(x);
+                volumes.push(h * h * h);
+                let inside = x[0].hypot(x[1]) < 1.0;
+                velocity.extend([0.0, 0.0, if inside { -5.0 } else { 0.0 }]);
+            }
+        }
+    }
+    // The inflow each element read, from its inflow angle: U_P = Ωr tan φ (no flapping).
+    let inflow = |reading: &str| -> Vec<(f64, f64)> {
+        let mut r = rotor(&dir, Some(json!({"points": 40, "velocity": reading})));
+        patch(
+            &mut r,
+            json!({"flapping": {"coning_deg": 0.0, "cos_deg": 0.0, "sin_deg": 0.0}}),
+        );
+        let mut m = model(&config(vec![r]), &dir);
+        m.set_cells(&centres, &volumes).unwrap();
+        let mut source = vec![0.0; velocity.len()];
+        m.advance(1e-4).unwrap();
+        m.compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+        let records = m.records(0).unwrap();
+        records[..40]
+            .iter()
+            .map(|e| (e.r, OMEGA * e.r * e.phi.tan()))
+            .collect()
+    };
+    let (cell, kernel) = (inflow("cell"), inflow("kernel"));
+    // Element 15 at r = 0.51 m, element 34 at r = 0.89 m: 0.11 m inside the slipstream's edge.
+    for j in [15, 34] {
+        println!(
+            "r = {:.2} m: cell reads {:.4} m/s, kernel {:.4} m/s",
+            cell[j].0, cell[j].1, kernel[j].1
+        );
+        assert!((cell[j].1 - 5.0).abs() < 1e-6, "{:?}", cell[j]);
+    }
+    assert!((kernel[15].1 - 5.0).abs() < 1e-9, "{:?}", kernel[15]);
+    // The kernel (ε = 2h = 0.1 m, reaching 0.3 m) takes in the still air beyond r = 1 m.
+    assert!(kernel[34].1 < 4.8, "{:?}", kernel[34]);
+}

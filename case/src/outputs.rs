@@ -226,7 +226,11 @@ pub(crate) fn write_blades_vtk(model: &Model, path: &Path) -> Result<()> {
         let (Some(line), Some((positions, _))) = (r.line(), model.line_elements(i)) else {
             continue;
         };
-        for (e, (x, record)) in positions.iter().zip(model.records(i).expect("in range")).enumerate() {
+        for (e, (x, record)) in positions
+            .iter()
+            .zip(model.records(i).expect("in range"))
+            .enumerate()
+        {
             position.extend_from_slice(x.coords.as_slice());
             rotor.push(i as Real);
             blade.push((e / line.points + 1) as Real);
@@ -235,7 +239,10 @@ pub(crate) fn write_blades_vtk(model: &Model, path: &Path) -> Result<()> {
             }
         }
     }
-    let mut fields = vec![Field::scalar("rotor", &rotor), Field::scalar("blade", &blade)];
+    let mut fields = vec![
+        Field::scalar("rotor", &rotor),
+        Field::scalar("blade", &blade),
+    ];
     for (column, values) in DISK_RECORD_COLUMNS.iter().zip(&columns) {
         fields.push(Field::scalar(column.name, values));
     }

@@ -13,9 +13,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use serde_json::json;
+use vbm::config::{Actuator, DiskMode};
 use vbm::math::Real;
 use vbm::standalone::{DiskGrid, InflowModel, InflowState, Standalone};
-use vbm::config::{Actuator, DiskMode};
 use vbm::Model;
 
 use crate::case_file::{Case, FlowConfig, FlowModel, TimeStart};
@@ -93,7 +93,12 @@ fn run_from(case: &Case, dir: &Path, report: &Report, from: Option<&Path>) -> Re
         FlowModel::PittPeters => InflowModel::PittPeters,
         FlowModel::Cfd => return run.cfd(model, disk_twin(case)?),
     };
-    if let Some(i) = case.config.rotors.iter().position(|r| r.actuator == Actuator::Line) {
+    if let Some(i) = case
+        .config
+        .rotors
+        .iter()
+        .position(|r| r.actuator == Actuator::Line)
+    {
         return Err(Error::Case(format!(
             "rotors[{i}].actuator = \"line\" places each blade in the flow: it runs on the built-in solver (flow.model \"cfd\" with flow.time), not on an inflow model; use \"actuator\": \"disk\" here"
         )));
@@ -126,7 +131,11 @@ fn disk_twin(case: &Case) -> Result<Option<Model>> {
             rotor.mode = DiskMode::Floating;
         }
     }
-    Ok(Some(Model::from_config(&config, &case.source, config.threads)?))
+    Ok(Some(Model::from_config(
+        &config,
+        &case.source,
+        config.threads,
+    )?))
 }
 
 /// One run's settings: where it writes, how it reports, how often it checkpoints, where it
@@ -278,7 +287,10 @@ impl Run<'_> {
                 "a time-accurate run on the built-in solver cannot go on from a checkpoint yet: run it again from its start (without --restart)".into(),
             ));
         }
-        let from_rest = flow.time.as_ref().is_some_and(|t| t.start == TimeStart::Rest);
+        let from_rest = flow
+            .time
+            .as_ref()
+            .is_some_and(|t| t.start == TimeStart::Rest);
         let (steady, mut lines) = match twin {
             Some(disks) if !from_rest => (disks, Some(model)),
             _ => (model, None),

@@ -220,7 +220,11 @@ fn row(run: &impl Marching) -> Vec<Real> {
     }
     for i in lines(run.model()) {
         let model = run.model();
-        let psi = model.records(i).expect("in range").first().map_or(0.0, |r| r.psi);
+        let psi = model
+            .records(i)
+            .expect("in range")
+            .first()
+            .map_or(0.0, |r| r.psi);
         values.push(psi.to_degrees().rem_euclid(360.0));
         let blades = model.line_elements(i).expect("a line").1;
         for k in 0..model.rotors()[i].blades() as usize {
@@ -275,7 +279,10 @@ fn plot_blade_over_azimuth(
         // The last revolution, after the start row.
         let last: Vec<&Vec<Real>> = rows[1..].iter().filter(|r| r[0] > end - period).collect();
         let mut series = Vec::new();
-        for (load, label) in [("thrust", "root thrust"), ("flap_moment", "root flap moment")] {
+        for (load, label) in [
+            ("thrust", "root thrust"),
+            ("flap_moment", "root flap moment"),
+        ] {
             let c = at(format!("blade1_{load}_{name}"));
             let mean = last.iter().map(|r| r[c]).sum::<Real>() / last.len().max(1) as Real;
             let mut points: Vec<(Real, Real)> = last

@@ -292,8 +292,10 @@ pub enum Actuator {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum LineVelocity {
-    /// The average over the cells its force kernel touches, with the kernel's weights.
+    /// At the element: the cells nearest it, with a Gaussian of half the cell size.
     #[default]
+    Cell,
+    /// The average over the cells its force kernel touches, with the kernel's weights.
     Kernel,
 }
 
@@ -310,8 +312,11 @@ pub struct LineConfig {
     /// mean size (cube root of the volume) of the host cells the disk passes through.
     #[serde(default)]
     pub epsilon: Option<f64>,
-    /// Where an element reads the velocity: "kernel" (the average over the cells its force
-    /// kernel touches, with the kernel's weights). Default "kernel".
+    /// Where an element reads the velocity: "cell" (at the element: the cells nearest it,
+    /// weighted by a Gaussian of half the mean cell size, so that the reading moves smoothly
+    /// from cell to cell) or "kernel" (the average over the cells its force kernel touches,
+    /// with the kernel's weights: with ε of a few cells it reaches far past the blade and
+    /// reads too little of the induced velocity). Default "cell".
     #[serde(default)]
     pub velocity: LineVelocity,
     /// Apply the rotor's tip-loss model to the elements (the resolved wake of a line already
@@ -327,7 +332,7 @@ impl Default for LineConfig {
         LineConfig {
             points: default_line_points(),
             epsilon: None,
-            velocity: LineVelocity::Kernel,
+            velocity: LineVelocity::Cell,
             tip_loss: false,
         }
     }

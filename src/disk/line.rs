@@ -21,6 +21,8 @@ const MIN_BUCKETS: usize = 4096;
 pub struct LineCells {
     /// Width ε of the force kernel \[m].
     epsilon: Real,
+    /// Width of the Gaussian the elements read the velocity with \[m].
+    velocity_width: Real,
     /// The cells' centres, in the order of the disk's cells \[m].
     centres: Vec<Point3>,
     /// The grid's lowest corner \[m] and its bucket edge (the kernel's reach 3ε) \[m].
@@ -35,8 +37,9 @@ pub struct LineCells {
 }
 
 impl LineCells {
-    /// The grid over `centres` for a kernel of width `epsilon` \[m].
-    fn new(centres: Vec<Point3>, epsilon: Real) -> Self {
+    /// The grid over `centres` for a force kernel of width `epsilon` \[m], the velocity read
+    /// with a Gaussian of width `velocity_width` \[m].
+    fn new(centres: Vec<Point3>, (epsilon, velocity_width): (Real, Real)) -> Self {
         let mut lo = Point3::new(Real::MAX, Real::MAX, Real::MAX);
         let mut hi = Point3::new(Real::MIN, Real::MIN, Real::MIN);
         for c in &centres {
@@ -55,6 +58,7 @@ impl LineCells {
         let dims = [0, 1, 2].map(|k| ((hi[k] - lo[k]) / bucket).floor() as usize + 1);
         let mut grid = LineCells {
             epsilon,
+            velocity_width,
             centres,
             origin: lo,
             bucket,
@@ -79,9 +83,14 @@ impl LineCells {
         grid
     }
 
-    /// The kernel width ε \[m].
+    /// The force kernel's width ε \[m].
     pub fn epsilon(&self) -> Real {
         self.epsilon
+    }
+
+    /// The width of the Gaussian the elements read the velocity with \[m].
+    pub fn velocity_width(&self) -> Real {
+        self.velocity_width
     }
 
     /// The centre of the disk's cell `k` \[m].
@@ -155,34 +164,35 @@ pub(crate) fn cell_size_sums(
     sums
 }
 
-/// The kernel width \[m] of `rotor`'s line: the configured one, else twice the mean cell
-/// size from the global `sums` of [`cell_size_sums`].
-pub(crate) fn kernel_width(rotor: &Rotor, sums: [Real; 2]) -> Result<Real> {
+/// The widths \[m] of `rotor`'s line kernels from the global `sums` of [`cell_size_sums`]: the
+/// force kernel's ε (the configured one, else twice the mean cell size h) and the velocity
+/// reading's.
+pub(crate) fn kernel_widths(rotor: &Rotor, sums: [Real; 2]) -> Result<(Real, Real)> {
     let line = rotor.line().expect("a line rotor");
-    if let Some(epsilon) = line.epsilon {
-        return Ok(epsilon);
-    }
     if sums[1] == 0.0 {
         return Err(Error::input(format!(
-            "rotor \"{}\": its disk (centre {:?}, radius {} m) passes through no cell, so the actuator line has no cell size to take its kernel width from: place the rotor inside the mesh, or give line.epsilon",
+            "rotor \"{}\": its disk (centre {:?}, radius {} m) passes through no cell, so the actuator line has no cells to act on: place the rotor inside the mesh",
             rotor.name(),
             rotor.frame.centre.coords.as_slice(),
             rotor.tip_radius()
         )));
     }
-    Ok(2.0 * sums[0] / sums[1])
+    let cell_size = sums[0] / sums[1];
+    let epsilon = line.epsilon.unwrap_or(2.0 * cell_size);
+    Ok((epsilon, line.velocity_width(epsilon, cell_size)))
 }
 
 impl Disk {
     /// An actuator line's "disk": the frame, and as its cells this rank's cells (the first
     /// `owned` of `centres` 3n \[m], `volumes` n \[m³]) within R + 3ε of the hub, with the grid
-    /// over their centres for a kernel of width `epsilon` \[m].
+    /// over their centres for the kernel `widths` ([`kernel_widths`]).
     pub(crate) fn locate_line(
         rotor: &Rotor,
         frame: DiskFrame,
         (centres, volumes, owned): (&[Real], &[Real], usize),
-        epsilon: Real,
+        widths: (Real, Real),
     ) -> Disk {
+        let epsilon = widths.0;
         let mut disk = Disk::unlocated(frame);
         let reach = rotor.tip_radius() + KERNEL_REACH * epsilon;
         let mut points = Vec::new();
@@ -212,7 +222,7 @@ impl Disk {
             });
         }
         disk.owned = disk.cells.len();
-        disk.line = Some(LineCells::new(points, epsilon));
+        disk.line = Some(LineCells::new(points, widths));
         disk
     }
 
@@ -239,7 +249,7 @@ mod tests {
                 )
             })
             .collect();
-        let grid = LineCells::new(points.clone(), 0.1);
+        let grid = LineCells::new(points.clone(), (0.1, 0.1));
         for x in [
             Point3::new(1.0, 1.0, 0.5),
             Point3::new(-0.2, 0.1, 0.0),

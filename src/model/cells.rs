@@ -188,7 +188,7 @@ impl Model {
         );
         let width = self.line_widths(&[(index, frame)], hosts)?[0];
         let mut disk = match width {
-            Some(epsilon) => Disk::locate_line(rotor, frame, hosts, epsilon),
+            Some(widths) => Disk::locate_line(rotor, frame, hosts, widths),
             None => Disk::locate(rotor, selection, frame, hosts, self.geometry.as_ref())?,
         };
         self.reduce_coverage(std::slice::from_mut(&mut disk))?;
@@ -280,14 +280,14 @@ impl Model {
         Ok((disks, warnings))
     }
 
-    /// The kernel width \[m] of each actuator line among the rotors `located` (index, frame),
+    /// The kernel widths \[m] of each actuator line among the rotors `located` (index, frame),
     /// `None` for a disk, from the sizes of the cells (`centres` 3n \[m], `volumes` n \[m³], the
     /// first `owned` this rank's) summed across the ranks in one reduction.
     fn line_widths(
         &self,
         located: &[(usize, DiskFrame)],
         cells: (&[Real], &[Real], usize),
-    ) -> Result<Vec<Option<Real>>> {
+    ) -> Result<Vec<Option<(Real, Real)>>> {
         let is_line = |i: usize| self.rotors[i].line().is_some();
         if !located.iter().any(|&(i, _)| is_line(i)) {
             return Ok(vec![None; located.len()]);
@@ -304,7 +304,7 @@ impl Model {
             .iter()
             .zip(sums.chunks(2))
             .map(|(&(i, _), s)| match is_line(i) {
-                true => line::kernel_width(&self.rotors[i], [s[0], s[1]]).map(Some),
+                true => line::kernel_widths(&self.rotors[i], [s[0], s[1]]).map(Some),
                 false => Ok(None),
             })
             .collect()

@@ -1,7 +1,8 @@
 //! An actuator line's evaluation in one `compute_sources` call (`docs/theory/actuator-line.md`):
 //! its blades at the azimuth of the step's middle t_n+½, each element's kernel sums over this
-//! rank's cells ([`gather`]: Σw, Σw·u, Σw·ρ, summed across the ranks by the caller), then
-//! each element's blade-element force from the kernel-averaged velocity and its spreading
+//! rank's cells ([`gather`]: Σw of the force kernel, and Σw·u, Σw·ρ, Σw of the velocity
+//! reading's, summed across the ranks by the caller), then each element's blade-element
+//! force from the velocity it reads and its spreading
 //! over the same cells with the weights normalised by the global Σw ([`evaluate`]): the cell
 //! forces of all ranks add up to the element forces exactly.
 
@@ -18,8 +19,9 @@ use crate::rotor::Rotor;
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Real, Vector3};
 
-/// Kernel sums per element: Σw, Σw·u (3), Σw·ρ.
-pub(super) const SUMS: usize = 5;
+/// Kernel sums per element: the force kernel's Σw, then the velocity reading's Σw·u (3),
+/// Σw·ρ and Σw.
+pub(super) const SUMS: usize = 6;
 
 /// The number of elements of `rotor`'s line (all blades).
 pub(super) fn element_count(rotor: &Rotor) -> usize {
@@ -47,7 +49,7 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     last.elements.resize(count, Default::default());
     last.positions.resize(count, Default::default());
     let mut bad = None;
-    let epsilon = cells.epsilon();
+    let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
     for k in 0..rotor.blades() as usize {
         let azimuth = blade_azimuth(psi, k, rotor.blades());
         for j in 0..line.points {
@@ -63,12 +65,13 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
                     bad = Some(bad.map_or(c, |b: usize| b.min(c)));
                     return;
                 }
-                let w = kernel_weight(d2, epsilon);
-                out[0] += w;
+                out[0] += kernel_weight(d2, epsilon);
+                let w = kernel_weight(d2, reading);
                 for i in 0..3 {
                     out[1 + i] += w * u[i];
                 }
                 out[4] += w * rho;
+                out[5] += w;
             });
             last.positions[e] = x;
         }
@@ -103,7 +106,7 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
             let e = k * line.points + j;
             let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
             let s = &sums[SUMS * e..SUMS * (e + 1)];
-            if s[0] <= 0.0 || s[0].is_nan() {
+            if s[0] <= 0.0 || s[5] <= 0.0 || s[0].is_nan() {
                 return Err(Error::input(format!(
                     "rotor \"{}\": the actuator-line element of blade {k} at r = {:.4} m (position {:?}) touches no cell centre within 3ε = {:.4} m: it lies outside the mesh, or the kernel is narrower than the cells; raise line.epsilon to at least the cell size there",
                     rotor.name(),
@@ -112,8 +115,8 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                     3.0 * cells.epsilon()
                 )));
             }
-            let u = Vector3::new(s[1], s[2], s[3]) / s[0];
-            let rho = s[4] / s[0];
+            let u = Vector3::new(s[1], s[2], s[3]) / s[5];
+            let rho = s[4] / s[5];
             let result = cell_source(rotor, normal, flow.fluid, controls, &el, u, rho, false);
             if !result.force.iter().all(|v| v.is_finite()) {
                 return Err(Error::input(format!(

@@ -2,7 +2,7 @@
 //! blade has, the width of the force kernel and whether the tip-loss model applies. The
 //! elements' placement and kernel are [`crate::physics::actuator_line`].
 
-use crate::config::LineConfig;
+use crate::config::{LineConfig, LineVelocity};
 use crate::util::math::Real;
 
 /// A rotor's actuator-line settings.
@@ -13,6 +13,8 @@ pub struct LineSettings {
     /// Width ε of the Gaussian force kernel \[m]; `None`: twice the mean size of the cells
     /// the disk passes through.
     pub epsilon: Option<Real>,
+    /// Where the elements read the velocity.
+    pub velocity: LineVelocity,
     /// Apply the rotor's tip-loss model to the elements.
     pub tip_loss: bool,
 }
@@ -23,7 +25,17 @@ impl LineSettings {
         LineSettings {
             points: config.points,
             epsilon: config.epsilon,
+            velocity: config.velocity,
             tip_loss: config.tip_loss,
+        }
+    }
+
+    /// The width \[m] of the Gaussian an element reads the velocity with, for a force kernel
+    /// of width `epsilon` \[m] among cells of mean size `cell_size` \[m].
+    pub fn velocity_width(&self, epsilon: Real, cell_size: Real) -> Real {
+        match self.velocity {
+            LineVelocity::Cell => 0.5 * cell_size,
+            LineVelocity::Kernel => epsilon,
         }
     }
 
@@ -45,6 +57,7 @@ mod tests {
         let line = LineSettings {
             points: 4,
             epsilon: None,
+            velocity: LineVelocity::Cell,
             tip_loss: false,
         };
         let elements: Vec<_> = (0..4).map(|j| line.element(j, (0.2, 1.0))).collect();

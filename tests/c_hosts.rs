@@ -127,7 +127,11 @@ fn reference() -> Vec<(&'static str, f64)> {
     let t = model.rotor_state(0).unwrap();
     // The pitch rate tilts the tip-path plane by a tenth of a degree or more.
     assert!(t.flapping.cos.to_degrees() - s.flapping.cos.to_degrees() > 0.1);
+    let (line_thrust, line_mean_thrust, line_source_z) = line_reference(&velocity);
     vec![
+        ("line_thrust", line_thrust),
+        ("line_mean_thrust", line_mean_thrust),
+        ("line_source_z", line_source_z),
         ("records_rows", rows as f64),
         ("records_thrust", records_thrust),
         ("records_positive_dt", positive_dt as f64),
@@ -146,11 +150,37 @@ fn reference() -> Vec<(&'static str, f64)> {
     ]
 }
 
+/// The hosts' actuator line (examples/host_line.json) on their cells and `velocity`: 24 steps
+/// of 1 ms; the last thrust, the mean thrust and Σ S_z V of the last step (= −F_z).
+fn line_reference(velocity: &[f64]) -> (f64, f64, f64) {
+    let (mut model, _) = host_model_of("examples/host_line.json");
+    let volume = 0.05f64.powi(3);
+    let mut source = vec![0.0; velocity.len()];
+    let mut mean = 0.0;
+    for _ in 0..24 {
+        model.advance(0.001).unwrap();
+        model
+            .compute_sources(velocity, None, &mut source, None)
+            .unwrap();
+        mean += model.rotor_loads(0).unwrap().thrust / 24.0;
+    }
+    let loads = model.rotor_loads(0).unwrap();
+    let source_z: f64 = source.chunks(3).map(|s| s[2] * volume).sum();
+    // The line's sources add up to minus its force; its blades move, so the thrust does too.
+    assert!((source_z + loads.force[2]).abs() < 1e-10 * loads.thrust);
+    assert!(loads.thrust > 50.0 && (loads.thrust - mean).abs() > 1e-6 * mean);
+    (loads.thrust, mean, source_z)
+}
+
 /// The solver dummy's model (examples/host_rotor.json) on its 48 × 48 × 4 box of cells, and
 /// the box's velocity (2 m/s along −z).
 fn host_model() -> (vbm::Model, Vec<f64>) {
-    let mut model =
-        vbm::Model::from_file(&root().join("examples/host_rotor.json"), Some(1)).unwrap();
+    host_model_of("examples/host_rotor.json")
+}
+
+/// The model of configuration `file` on the solver dummy's cells, and the box's velocity.
+fn host_model_of(file: &str) -> (vbm::Model, Vec<f64>) {
+    let mut model = vbm::Model::from_file(&root().join(file), Some(1)).unwrap();
     let (nx, ny, nz, h) = (48, 48, 4, 0.05);
     let (mut centres, mut volumes) = (Vec::new(), Vec::new());
     for k in 0..nz {
@@ -231,8 +261,9 @@ fn assert_control_matches_reference(output: &str, what: &str) {
 
 fn assert_matches_reference(output: &str, what: &str) {
     for (key, want) in reference() {
-        // The per-cell records are read back by the serial hosts (the MPI host sums loads).
-        if key.starts_with("records_") && what.starts_with("mpi") {
+        // The per-cell records are read back by the serial hosts (the MPI host sums loads);
+        // its line runs in its own velocity field (compared across the ranks).
+        if (key.starts_with("records_") || key.starts_with("line_")) && what.starts_with("mpi") {
             continue;
         }
         let got = value(output, key);
@@ -524,8 +555,14 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_fa
     let scale = serial_sources.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     for (output, sources) in &results[1..] {
         // Totals are sums in a different order on more ranks: equal to round-off (1e-12).
+        // The actuator line's too: its kernel sums are reduced, its cells split by the ranks.
         let keys = ["thrust", "torque", "ct", "collective", "beta0", "inflow"];
-        for key in keys.into_iter().chain(["control_thrust", "control_rpm"]) {
+        let line = ["line_mean_thrust", "line_source_z"];
+        for key in keys
+            .into_iter()
+            .chain(["control_thrust", "control_rpm"])
+            .chain(line)
+        {
             let (a, b) = (value(serial, key), value(output, key));
             assert!(
                 (a - b).abs() <= 1e-12 * a.abs(),

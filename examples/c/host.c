@@ -10,7 +10,9 @@
  * dense call over every cell).
  *
  *   gcc -std=c99 -Iinclude examples/c/host.c -Ltarget/release -lvbm -o host
- *   ./host examples/host_rotor.json [CHECKPOINT_FILE]
+ *   ./host examples/host_rotor.json [CHECKPOINT_FILE [LINE_CONFIG]]
+ *
+ * Last, an actuator line (examples/host_line.json) steps through 24 time steps.
  */
 #include <stdio.h>
 #include <stdlib.h>
@@ -111,9 +113,35 @@ static void run_time_control(const char *config, size_t n, const double *centres
     vbm_model_destroy(model);
 }
 
+/* Since vbm 0.5, an actuator line (docs/theory/actuator-line.md): the rotor of `config` with
+ * each blade at its own azimuth, 24 steps of 1 ms (130° at 900 rpm), each announced with
+ * vbm_model_advance before its sources (a line refuses a call without one). Its cells are
+ * those within reach of its blades anywhere on the revolution, so the sparse path's cells stay
+ * fixed; this host uses the dense call. */
+static void line_rotor(const char *config, size_t n, const double *centres, const double *volumes,
+                       const double *velocity, double *source) {
+    vbm_model *model = NULL;
+    check(vbm_model_create_from_file(config, &model), "vbm_model_create_from_file (line)");
+    check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells (line)");
+    vbm_rotor_state state;
+    double mean_thrust = 0.0;
+    for (int step = 0; step < 24; ++step) {
+        check(vbm_model_advance(model, 0.001), "vbm_model_advance (line)");
+        check(vbm_model_compute_sources(model, n, velocity, NULL, source, NULL), "vbm_model_compute_sources (line)");
+        check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized (line)");
+        mean_thrust += state.thrust / 24.0;
+    }
+    /* The fluid receives minus the blades' force: the sources add up to -thrust along z. */
+    double source_z = 0.0;
+    for (size_t c = 0; c < n; ++c) source_z += source[3 * c + 2] * volumes[c];
+    printf("line_thrust %.17g\nline_mean_thrust %.17g\nline_source_z %.17g\n", state.thrust, mean_thrust, source_z);
+    vbm_model_destroy(model);
+}
+
 int main(int argc, char **argv) {
     const char *config = argc > 1 ? argv[1] : "examples/host_rotor.json";
     const char *checkpoint = argc > 2 ? argv[2] : "vbm_checkpoint.json";
+    const char *line_config = argc > 3 ? argv[3] : "examples/host_line.json";
     const size_t n = (size_t)NX * NY * NZ;
     const double h = 0.05, lo[3] = {-1.2, -1.2, -0.1};
     double *centres = malloc(3 * n * sizeof *centres);
@@ -215,6 +243,7 @@ int main(int argc, char **argv) {
            state.beta1c_deg, state.beta1s_deg, state.ct);
     vbm_model_destroy(model);
     run_time_control(config, n, centres, volumes, velocity, source);
+    line_rotor(line_config, n, centres, volumes, velocity, source);
     free(centres);
     free(volumes);
     free(velocity);

@@ -115,6 +115,23 @@ int main(int argc, char **argv) {
         iterate(12);
         check(vbm_model_rotor_state_sized(steered.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
         std::printf("control_thrust %.17g\ncontrol_rpm %.17g\n", state.thrust, state.rpm);
+        // Since vbm 0.5, an actuator line (docs/theory/actuator-line.md): each blade at its own
+        // azimuth, 24 steps of 1 ms, each advanced before its sources.
+        check(vbm_model_create_from_file("examples/host_line.json", &raw), "vbm_model_create_from_file (line)");
+        std::unique_ptr<vbm_model, Destroy> line(raw);
+        check(vbm_model_set_cells(line.get(), n, centres.data(), volumes.data()), "vbm_model_set_cells (line)");
+        double mean_thrust = 0.0;
+        for (int step = 0; step < 24; ++step) {
+            check(vbm_model_advance(line.get(), 0.001), "vbm_model_advance (line)");
+            check(vbm_model_compute_sources(line.get(), n, velocity.data(), nullptr, source.data(), nullptr),
+                  "vbm_model_compute_sources (line)");
+            check(vbm_model_rotor_state_sized(line.get(), 0, &state, sizeof state), "vbm_model_rotor_state_sized");
+            mean_thrust += state.thrust / 24.0;
+        }
+        double source_z = 0.0;
+        for (std::size_t k = 0; k < n; ++k) source_z += source[3 * k + 2] * volumes[k];
+        std::printf("line_thrust %.17g\nline_mean_thrust %.17g\nline_source_z %.17g\n", state.thrust, mean_thrust,
+                    source_z);
     } catch (const std::exception &e) {
         std::fprintf(stderr, "%s\n", e.what());
         return 1;

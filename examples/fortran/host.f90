@@ -21,6 +21,7 @@ program host
   character(len=:), allocatable :: saved
   integer(c_int) :: status
   integer :: i, j, k, c, iteration, step, dt_column
+  real(c_double) :: mean_thrust
 
   if (command_argument_count() >= 1) then
      call get_command_argument(1, config)
@@ -190,6 +191,24 @@ program host
        "vbm_model_rotor_state_sized")
   write (*, '(a, es25.17e3)') "control_thrust ", state%thrust
   write (*, '(a, es25.17e3)') "control_rpm ", state%rpm
+  call vbm_model_destroy(model)
+
+  ! Since vbm 0.5, an actuator line (docs/theory/actuator-line.md): each blade at its own
+  ! azimuth, 24 steps of 1 ms, each advanced before its sources.
+  call check(vbm_model_create_from_file(vbm_c_string("examples/host_line.json"), model), &
+       "vbm_model_create_from_file (line)")
+  call check(vbm_model_set_cells(model, n, centres, volumes), "vbm_model_set_cells (line)")
+  mean_thrust = 0.0d0
+  do step = 1, 24
+     call check(vbm_model_advance(model, 0.001_c_double), "vbm_model_advance (line)")
+     call iterate(1)
+     call check(vbm_model_rotor_state_sized(model, 0_c_size_t, state, c_sizeof(state)), &
+          "vbm_model_rotor_state_sized (line)")
+     mean_thrust = mean_thrust + state%thrust / 24.0d0
+  end do
+  write (*, '(a, es25.17e3)') "line_thrust ", state%thrust
+  write (*, '(a, es25.17e3)') "line_mean_thrust ", mean_thrust
+  write (*, '(a, es25.17e3)') "line_source_z ", sum(source(3::3) * volumes)
   call vbm_model_destroy(model)
 
 contains

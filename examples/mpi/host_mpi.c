@@ -137,6 +137,32 @@ static vbm_model *checkpoint_and_restart(vbm_model *model, const char *config, M
     return model;
 }
 
+/* Since vbm 0.5, an actuator line (docs/theory/actuator-line.md): examples/host_line.json on
+ * this rank's cells, 24 steps of 1 ms. Each element's kernel sums go through the reduction,
+ * so the loads are the same on every rank and the cell forces of all ranks add up to them
+ * exactly; the halo is not needed. Returns the mean thrust over the steps; `source_z` gets
+ * the sum over every rank's cells of the source along z times the volume. */
+static double line_rotor(MPI_Comm *comm, size_t registered, size_t n, const double *centres, const double *volumes,
+                         const double *velocity, double *source_z, int rank) {
+    vbm_model *model = make_model("examples/host_line.json", comm, registered, n, centres, volumes, rank);
+    double *source = malloc(3 * registered * sizeof *source);
+    if (!source) MPI_Abort(MPI_COMM_WORLD, 1);
+    vbm_rotor_state state;
+    double mean_thrust = 0.0, mine = 0.0;
+    for (int step = 0; step < 24; ++step) {
+        check(vbm_model_advance(model, 0.001), "vbm_model_advance (line)", rank);
+        check(vbm_model_compute_sources(model, registered, velocity, NULL, source, NULL),
+              "vbm_model_compute_sources (line)", rank);
+        check(vbm_model_rotor_state_sized(model, 0, &state, sizeof state), "vbm_model_rotor_state_sized", rank);
+        mean_thrust += state.thrust / 24.0;
+    }
+    for (size_t c = 0; c < n; ++c) mine += source[3 * c + 2] * volumes[c];
+    MPI_Allreduce(&mine, source_z, 1, MPI_DOUBLE, MPI_SUM, *comm);
+    vbm_model_destroy(model);
+    free(source);
+    return mean_thrust;
+}
+
 int main(int argc, char **argv) {
     MPI_Init(&argc, &argv);
     int rank, size;
@@ -208,6 +234,9 @@ int main(int argc, char **argv) {
     }
     vbm_rotor_state steered;
     check(vbm_model_rotor_state_sized(model, 0, &steered, sizeof steered), "vbm_model_rotor_state_sized", rank);
+    double line_source_z = 0.0;
+    const double line_mean_thrust =
+        line_rotor(&comm, registered, n, centres, volumes, velocity, &line_source_z, rank);
 
     /* Every rank must hold the same totals: check it against rank 0. */
     double mine[4] = {state.thrust, state.torque, state.ct, state.collective_deg}, root[4];
@@ -238,6 +267,7 @@ int main(int argc, char **argv) {
                timed.beta1c_deg, timed.beta1s_deg, timed.ct);
         printf("faults_refused_on_all_ranks %d\nstate_same_on_all_ranks %d\n", faults_refused, same_state);
         printf("control_thrust %.17g\ncontrol_rpm %.17g\n", steered.thrust, steered.rpm);
+        printf("line_mean_thrust %.17g\nline_source_z %.17g\n", line_mean_thrust, line_source_z);
         if (argc > 2) {
             FILE *f = fopen(argv[2], "w");
             for (size_t k = 0; f && k < 3 * total; ++k) fprintf(f, "%.17g\n", all[k]);

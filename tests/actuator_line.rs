@@ -37,12 +37,12 @@ fn model(text: &str, dir: &std::path::Path) -> Model {
 }
 
 /// Thrust (along n = z) and shaft torque of `model`'s rotor averaged over `steps` steps of one
-/// revolution on the frozen `velocity`.
-fn revolution_average(model: &mut Model, velocity: &[f64], steps: usize) -> (f64, f64) {
+/// revolution on the frozen `velocity`, and the thrust of every step.
+fn revolution_average(model: &mut Model, velocity: &[f64], steps: usize) -> (f64, f64, Vec<f64>) {
     let n = velocity.len() / 3;
     let mut source = vec![0.0; 3 * n];
     let dt = std::f64::consts::TAU / OMEGA / steps as f64;
-    let (mut thrust, mut torque) = (0.0, 0.0);
+    let (mut thrust, mut torque, mut history) = (0.0, 0.0, Vec::new());
     for _ in 0..steps {
         model.advance(dt).unwrap();
         model
@@ -51,8 +51,21 @@ fn revolution_average(model: &mut Model, velocity: &[f64], steps: usize) -> (f64
         let loads = model.rotor_loads(0).unwrap();
         thrust += loads.thrust / steps as f64;
         torque += loads.torque / steps as f64;
+        history.push(loads.thrust);
     }
-    (thrust, torque)
+    (thrust, torque, history)
+}
+
+/// The amplitude of harmonic `k` (per revolution) of `history`, one revolution in equal steps.
+fn harmonic(history: &[f64], k: usize) -> f64 {
+    let n = history.len() as f64;
+    let (mut c, mut s) = (0.0, 0.0);
+    for (i, v) in history.iter().enumerate() {
+        let a = std::f64::consts::TAU * k as f64 * (i as f64 + 0.5) / n;
+        c += v * a.cos() * 2.0 / n;
+        s += v * a.sin() * 2.0 / n;
+    }
+    c.hypot(s)
 }
 
 #[test]
@@ -74,7 +87,7 @@ fn on_a_frozen_uniform_flow_the_revolution_average_of_the_line_is_the_disk() {
     let mut lines = model(&config(vec![rotor(&dir, Some(line))]), &dir);
     lines.set_cells(&centres, &volumes).unwrap();
     // 1° per step.
-    let (thrust, torque) = revolution_average(&mut lines, &velocity, 360);
+    let (thrust, torque, history) = revolution_average(&mut lines, &velocity, 360);
     println!(
         "disk: T {:.6} N, Q {:.6} N·m; line average: T {thrust:.6} N, Q {torque:.6} N·m",
         reference.thrust, reference.torque
@@ -90,6 +103,17 @@ fn on_a_frozen_uniform_flow_the_revolution_average_of_the_line_is_the_disk() {
         "{torque} vs {}",
         reference.torque
     );
+    // In edgewise flow each blade's thrust varies once per revolution and more; the three
+    // blades' sum keeps only the multiples of 3/rev (6/rev is 1.5e-7 of the mean here).
+    let amplitudes: Vec<f64> = (1..=6).map(|k| harmonic(&history, k) / thrust).collect();
+    println!("thrust harmonics 1–6/rev over the mean: {amplitudes:?}");
+    for (k, a) in amplitudes.iter().enumerate().map(|(k, a)| (k + 1, *a)) {
+        match k {
+            3 => assert!(a > 5e-3, "{k}/rev: {a}"),
+            6 => assert!(a < 1e-5, "{k}/rev: {a}"),
+            _ => assert!(a < 1e-12, "{k}/rev: {a}"),
+        }
+    }
 }
 
 #[test]

@@ -233,6 +233,8 @@ pub struct Settings {
     pub mesh_sizes: Vec<usize>,
     /// Flow iterations before timing (the first pressure solves are not typical).
     pub flow_warm_up: usize,
+    /// Grids of the actuator-line rows, in cells per radius (8, 16, 32).
+    pub line_grids: Vec<usize>,
     /// Time spent per measurement.
     pub budget: Duration,
     /// Which parts to run (all when empty).
@@ -254,17 +256,20 @@ pub enum Part {
     Flow,
     /// Cost per host cell: dense and sparse source calls in meshes of growing size.
     Mesh,
+    /// An actuator line's time step against the same rotor's disk, on the same cells.
+    Line,
 }
 
 impl Part {
     /// Every part, in report order.
-    pub const ALL: [Part; 6] = [
+    pub const ALL: [Part; 7] = [
         Part::Lookups,
         Part::Sources,
         Part::Locate,
         Part::Trim,
         Part::Flow,
         Part::Mesh,
+        Part::Line,
     ];
 
     /// The name on the command line.
@@ -276,6 +281,7 @@ impl Part {
             Part::Trim => "trim",
             Part::Flow => "flow",
             Part::Mesh => "mesh",
+            Part::Line => "line",
         }
     }
 }
@@ -305,6 +311,7 @@ impl Settings {
             mesh_disk: (200, 250),
             mesh_sizes: vec![80_000, 1_000_000, 10_000_000],
             flow_warm_up: 100,
+            line_grids: vec![8, 16, 32],
             budget: Duration::from_secs(2),
             only: Vec::new(),
         }
@@ -318,6 +325,7 @@ impl Settings {
             mesh_disk: (50, 63),
             mesh_sizes: vec![5_000, 62_500, 625_000],
             flow_warm_up: 5,
+            line_grids: vec![8, 16],
             budget: Duration::from_millis(200),
             ..Settings::full(root)
         }
@@ -384,7 +392,85 @@ pub fn run(settings: &Settings, mut progress: impl FnMut(&Row)) -> Result<Vec<Ro
             }
         }
     }
+    if settings.runs(Part::Line) {
+        for &grid in &settings.line_grids {
+            for row in line_against_disk(settings, grid)? {
+                push(row);
+            }
+        }
+    }
     Ok(rows)
+}
+
+/// The Caradonna–Tung rotor of `examples/hover_line.json` on boxes of R/`cells_per_radius`
+/// over [−1.5R, 1.5R]² × [−0.75R, 0.75R], in a uniform 7 m/s downwash: the median time of one
+/// actuator-line step (advance, sparse sources) and of one sparse evaluation of the same rotor
+/// as a floating disk on the same cells, on all worker threads.
+fn line_against_disk(settings: &Settings, cells_per_radius: usize) -> Result<Vec<Row>> {
+    let case = Case::from_file(&settings.hover_case.with_file_name("hover_line.json"))?;
+    let radius = case.config.rotors[0].tip_radius;
+    let h = radius / cells_per_radius as Real;
+    let (nx, nz) = (3 * cells_per_radius, (3 * cells_per_radius).div_ceil(2));
+    let mut mesh = BoxMesh {
+        centres: Vec::new(),
+        volumes: vec![h * h * h; nx * nx * nz],
+        min: Vec::new(),
+        max: Vec::new(),
+    };
+    for k in 0..nz {
+        for j in 0..nx {
+            for i in 0..nx {
+                let lo = [i, j, k].map(|v| v as Real * h);
+                let lo = [
+                    lo[0] - 1.5 * radius,
+                    lo[1] - 1.5 * radius,
+                    lo[2] - 0.75 * radius,
+                ];
+                mesh.centres.extend(lo.map(|x| x + 0.5 * h));
+                mesh.min.extend(lo);
+                mesh.max.extend(lo.map(|x| x + h));
+            }
+        }
+    }
+    let mut disk_config = case.config.clone();
+    disk_config.rotors[0].actuator = vbm::config::Actuator::Disk;
+    disk_config.rotors[0].line = None;
+    disk_config.rotors[0].mode = vbm::config::DiskMode::Floating;
+    let mut times = Vec::new();
+    for config in [&case.config, &disk_config] {
+        let mut model = Model::from_config(config, &case.source, None)?;
+        model.set_cells(&mesh.centres, &mesh.volumes)?;
+        model.set_cell_boxes(&mesh.min, &mesh.max)?;
+        let cells = model.disk_cells().to_vec();
+        let velocity: Vec<Real> = cells.iter().flat_map(|_| [0.0, 0.0, -7.0]).collect();
+        let mut source = vec![0.0; velocity.len()];
+        let line = model.rotors()[0].line().is_some();
+        let time = median_time(settings.budget, 3, || {
+            if line {
+                model.advance(2e-4).expect("a positive time step");
+            }
+            model
+                .compute_sources_sparse(&cells, &velocity, None, &mut source, None)
+                .expect("valid inputs");
+        });
+        times.push((time, cells.len()));
+    }
+    let elements = case.config.rotors[0].line.as_ref().map_or(0, |l| l.points) * 2;
+    let ratio = times[0].0.as_secs_f64() / times[1].0.as_secs_f64();
+    Ok(vec![
+        Row {
+            what: format!("actuator-line step (advance, sparse sources), {elements} elements, {cells_per_radius} cells/R"),
+            size: format!("{} cells in reach", thousands(times[0].1)),
+            time: seconds(times[0].0),
+            rate: format!("{ratio:.1} disk evaluations"),
+        },
+        Row {
+            what: format!("the same rotor as a floating disk, {cells_per_radius} cells/R"),
+            size: format!("{} disk cells", thousands(times[1].1)),
+            time: seconds(times[1].0),
+            rate: format!("{} cells/s", millions(times[1].1 as f64 / times[1].0.as_secs_f64())),
+        },
+    ])
 }
 
 fn lookups(settings: &Settings) -> Result<Row> {

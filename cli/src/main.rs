@@ -157,7 +157,7 @@ struct BenchArgs {
     /// to quote).
     #[arg(long)]
     quick: bool,
-    /// Only these parts (lookups, sources, locate, trim, flow, mesh); all by default.
+    /// Only these parts (lookups, sources, locate, trim, flow, mesh, line); all by default.
     #[arg(long, value_delimiter = ',')]
     only: Vec<vbm_cli::benchmark::Part>,
     /// The vbm repository (for airfoils/naca0012.json and examples/hover.json).

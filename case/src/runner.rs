@@ -477,7 +477,8 @@ impl Run<'_> {
             RunStatus::Interrupted => summary
                 .notices
                 .push(self.interrupted_notice(outcome.iterations, "iterations")),
-            _ if !outcome.converged => {
+            // From rest there is no steady phase to converge.
+            _ if !outcome.converged && outcome.iterations > 0 => {
                 summary
                     .notices
                     .push(unconverged(coupled, flow, outcome.iterations))

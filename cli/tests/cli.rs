@@ -828,3 +828,124 @@ fn a_time_step_too_large_for_the_built_in_solver_or_a_restart_in_time_is_refused
         "{stderr}"
     );
 }
+
+#[test]
+fn actuator_lines_march_on_the_built_in_solver_from_their_disks_steady_state_or_from_rest() {
+    // The hover example's rotor as two lines on a coarse grid: the steady phase on its disk,
+    // then one revolution in steps of 10°.
+    let dir = scratch("cli_solver_lines");
+    let (path, mut case) = reduced_case("hover_line.json", &dir);
+    case["flow"]["max_iterations"] = Value::from(60);
+    let omega = 1250.0 * std::f64::consts::TAU / 60.0;
+    let dt = 10f64.to_radians() / omega;
+    case["flow"]["time"] = serde_json::json!({"dt": dt, "steps": 36});
+    case["output"]["every"] = Value::from(18);
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let out = dir.join("out");
+    run_quiet(&path, &out);
+    for file in [
+        "blades_0018.vtk",
+        "blades_0036.vtk",
+        "blades.vtk",
+        "flow_0036.vtk",
+    ] {
+        assert!(out.join(file).is_file(), "no {file}");
+    }
+    let table = |file: &str| -> (Vec<String>, Vec<Vec<String>>) {
+        let text = std::fs::read_to_string(out.join(file)).unwrap();
+        let mut lines = text.lines();
+        let header = lines.next().unwrap().split(',').map(String::from).collect();
+        let rows = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        (header, rows)
+    };
+    // blade_loads.csv: both blades' 40 elements, root to tip.
+    let (header, rows) = table("blade_loads.csv");
+    assert_eq!(
+        &header[..6],
+        ["rotor", "blade", "element", "x_m", "y_m", "z_m"]
+    );
+    assert_eq!(rows.len(), 80);
+    assert_eq!((rows[40][1].as_str(), rows[40][2].as_str()), ("2", "1"));
+    // time_history.csv: each step's blade root thrusts add up to the rotor's, and blade 1 sits
+    // at the middle of each step: 5°, 15°, … (its azimuth advancing Ω Δt per step).
+    let (header, rows) = table("time_history.csv");
+    let rows: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
+    let (thrust, psi) = (column("thrust_"), column("azimuth_deg_"));
+    let (b1, b2) = (column("blade1_thrust_"), column("blade2_thrust_"));
+    assert_eq!(rows.len(), 37);
+    for (step, row) in rows.iter().enumerate().skip(1) {
+        let expected = (10.0 * step as f64 - 5.0) % 360.0;
+        assert!(
+            (row[psi] - expected).abs() < 1e-9,
+            "step {step}: ψ {}",
+            row[psi]
+        );
+        assert!(
+            (row[b1] + row[b2] - row[thrust]).abs() < 1e-9 * row[thrust],
+            "step {step}: {} + {} vs {}",
+            row[b1],
+            row[b2],
+            row[thrust]
+        );
+        assert!(row[thrust] > 100.0, "step {step}: {}", row[thrust]);
+    }
+    // From rest: no steady phase, the first step's thrust on still air (no inflow yet) is
+    // above what the lines give once their wake has started to move.
+    case["flow"]["time"] = serde_json::json!({"dt": dt, "steps": 6, "start": "rest"});
+    case["output"]["every"] = Value::from(0);
+    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+    let out = dir.join("rest");
+    run_quiet(&path, &out);
+    let summary: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["run"]["iterations"], 0, "{summary}");
+    assert!(
+        summary["notices"]
+            .as_array()
+            .is_none_or(|n| n.iter().all(|n| !n.to_string().contains("converge"))),
+        "{summary}"
+    );
+    let text = std::fs::read_to_string(out.join("time_history.csv")).unwrap();
+    let thrusts: Vec<f64> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+        .collect();
+    println!("from rest: {thrusts:?}");
+    assert!(thrusts[1] > thrusts[6] && thrusts[6] > 0.0, "{thrusts:?}");
+}
+
+#[test]
+fn an_actuator_line_needs_the_built_in_solver_in_time() {
+    let dir = scratch("cli_line_refused");
+    for (model, time, expect) in [
+        ("bemt", true, "not on an inflow model"),
+        ("cfd", false, "give the case a flow.time"),
+    ] {
+        let (path, mut case) = reduced_case("hover_line.json", &dir);
+        case["flow"]["model"] = Value::from(model);
+        if !time {
+            case["flow"].as_object_mut().unwrap().remove("time");
+        }
+        std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
+        let output = vbm()
+            .args(["run", "--quiet"])
+            .arg(&path)
+            .arg("-o")
+            .arg(dir.join("out"))
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!output.status.success());
+        assert!(
+            stderr.contains("rotors[0].actuator") && stderr.contains(expect),
+            "{stderr}"
+        );
+    }
+}

@@ -308,7 +308,7 @@ pub struct LineConfig {
     /// Elements per blade, of equal span between root and tip (≥ 1). Default 40.
     #[serde(default = "default_line_points")]
     pub points: usize,
-    /// Width ε of the Gaussian force kernel [m] (> 0; truncated at 3ε). Default: twice the
+    /// Width ε of the Gaussian force kernel \[m] (> 0; truncated at 3ε). Default: twice the
     /// mean size (cube root of the volume) of the host cells the disk passes through.
     #[serde(default)]
     pub epsilon: Option<f64>,

@@ -13,7 +13,7 @@ use crate::util::math::{Point3, Real, Vector3};
 /// The loads at the root of one blade of an actuator line, from its elements.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BladeLoads {
-    /// Thrust along the disk normal [N].
+    /// Thrust along the disk normal \[N].
     pub thrust: Real,
     /// Flap moment about the flap hinge (the hub without one) [N·m], positive flapping up.
     pub flap_moment: Real,

@@ -158,6 +158,15 @@ fn a_line_needs_time_and_its_forces_add_up_to_its_loads() {
             loads.force
         );
     }
+    // The element forces (the records' rows) add up to the rotor's force.
+    let elements = m.cell_forces(0).unwrap();
+    assert_eq!((elements.len(), m.records(0).unwrap().len()), (75, 75));
+    let sum: nalgebra::Vector3<f64> = elements.iter().sum();
+    assert!(
+        (sum.z - loads.force[2]).abs() < 1e-12 * norm,
+        "{sum} vs {:?}",
+        loads.force
+    );
     // The blades' root loads add up to the rotor's thrust and (without a hinge offset) torque.
     let (positions, blades) = m.line_elements(0).unwrap();
     assert_eq!((positions.len(), blades.len()), (75, 3));

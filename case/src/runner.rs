@@ -40,7 +40,7 @@ const TIME_PRESSURE_TOLERANCE: Real = 1e-8;
 struct TimeOutputs {
     set: OutputSet,
     files: Files,
-    notice: String,
+    notices: Vec<String>,
 }
 
 /// Runs the case file at `path`, writing into `output` (default: the case's `output.dir`,
@@ -361,6 +361,12 @@ impl Run<'_> {
                 time.dt * MAX_COURANT / courant
             )));
         }
+        // Each line's disk's thrust in the steady solution, to compare the lines with.
+        let disk_thrusts: Option<Vec<Real>> = lines.as_ref().map(|l| {
+            (0..l.rotor_count())
+                .map(|i| coupled.model().rotor_loads(i).expect("in range").thrust)
+                .collect()
+        });
         if let Some(mut lines) = lines.take() {
             // The lines fly at the angles their disks ended the steady solution with.
             for i in 0..lines.rotor_count() {
@@ -414,11 +420,26 @@ impl Run<'_> {
         }
         report.finish();
         march.write(&coupled, set.staging(), report, &mut files)?;
-        let notice = format!(
+        let mut notices = vec![format!(
             "time steps of {} s: Courant number {courant:.3} on the starting flow, {courant_reached:.3} at most on the way (keep it below about 0.5 for accuracy, at most {MAX_COURANT}); largest divergence after a step {divergence:.2e} (tolerance {:.1e})",
             time.dt, time.divergence_tolerance
-        );
-        let time_outputs = TimeOutputs { set, files, notice };
+        )];
+        let model = coupled.model();
+        for (i, disk) in disk_thrusts.iter().flatten().enumerate() {
+            let rotor = &model.rotors()[i];
+            if let (Some(_), Some(line)) = (rotor.line(), march.last_revolution_thrust(model, i)) {
+                notices.push(format!(
+                    "actuator line \"{}\": thrust {line:.2} N over the last revolution; its disk's steady solution {disk:.2} N ({:+.2} %)",
+                    rotor.name(),
+                    100.0 * (line / disk - 1.0)
+                ));
+            }
+        }
+        let time_outputs = TimeOutputs {
+            set,
+            files,
+            notices,
+        };
         self.flow_set(
             &coupled,
             (outcome, None, resumed),
@@ -436,9 +457,9 @@ impl Run<'_> {
         (status, time): (RunStatus, Option<TimeOutputs>),
     ) -> Result<RunSummary> {
         let flow = self.flow;
-        let (set, mut files, notice) = match time {
-            Some(t) => (t.set, t.files, Some(t.notice)),
-            None => (OutputSet::begin(self.dir)?, Files::new(), None),
+        let (set, mut files, notices) = match time {
+            Some(t) => (t.set, t.files, t.notices),
+            None => (OutputSet::begin(self.dir)?, Files::new(), Vec::new()),
         };
         let dir = set.staging();
         let solver = coupled.solver();
@@ -472,7 +493,7 @@ impl Run<'_> {
         if let Some(checkpoint) = checkpoint {
             files.extend(checkpoint.write(dir)?);
         }
-        summary.notices.extend(notice);
+        summary.notices.extend(notices);
         match status {
             RunStatus::Interrupted => summary
                 .notices

@@ -132,6 +132,23 @@ impl TimeMarch {
         }
     }
 
+    /// Rotor `i`'s thrust \[N] averaged over the steps of the history's last revolution of
+    /// `model` (at its current speed); `None` before a whole revolution has been marched.
+    pub fn last_revolution_thrust(&self, model: &Model, i: usize) -> Option<Real> {
+        let period = std::f64::consts::TAU / model.rotor_state(i)?.speed;
+        let end = self.rows.last()?[0];
+        let start = self.rows.get(1)?[0];
+        if end - start < period * (1.0 - 1e-9) {
+            return None;
+        }
+        let column = 1 + i * HISTORY_COLUMNS.len();
+        let last: Vec<Real> = (self.rows[1..].iter())
+            .filter(|r| r[0] > end - period * (1.0 - 1e-9))
+            .map(|r| r[column])
+            .collect();
+        Some(last.iter().sum::<Real>() / last.len() as Real)
+    }
+
     /// True once every step of `time` is taken.
     pub fn done(&self, time: &TimeConfig) -> bool {
         self.step >= time.steps

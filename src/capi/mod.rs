@@ -1163,9 +1163,10 @@ fn c_strings(field: fn(&RecordColumn) -> &'static str) -> Vec<std::ffi::CString>
         .collect()
 }
 
-/// Writes to `*out` the number of rotor `rotor`'s disk cells on this rank: the rows of
-/// `vbm_model_rotor_records` and `vbm_model_rotor_cell_forces`. It changes where the disk
-/// cells do (`vbm_model_set_cells`, a cell geometry, a pose change).
+/// Writes to `*out` the number of rotor `rotor`'s disk cells on this rank (an actuator
+/// line's: its elements, the same on every rank): the rows of `vbm_model_rotor_records` and
+/// `vbm_model_rotor_cell_forces`. It changes where the disk cells do (`vbm_model_set_cells`, a
+/// cell geometry, a pose change).
 /// Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE.
 ///
 /// # Safety

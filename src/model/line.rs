@@ -48,6 +48,7 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     let count = element_count(rotor);
     last.elements.resize(count, Default::default());
     last.positions.resize(count, Default::default());
+    last.element_forces.resize(count, Vector3::zeros());
     let mut bad = None;
     let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
     for k in 0..rotor.blades() as usize {
@@ -132,6 +133,7 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                 .add_cell(&el, &result.force, (dt, dq), None, (rho, -u.dot(&normal)));
             summary.clamps.record(result.clamped);
             add_to_blade(&mut blade, &el, (dt, dq), &normal, &result.force, hinge);
+            last.element_forces[e] = result.force;
             // Records name the element (blade by blade, root to tip), not a host cell.
             last.elements[e] = DiskRecord {
                 cell: e,

@@ -323,8 +323,12 @@ impl Model {
     }
 
     /// The force on the blades \[N] (global frame) of each of rotor `index`'s disk cells in the
-    /// last evaluation, in the order of its disk's cells; the fluid receives the opposite.
+    /// last evaluation, in the order of its disk's cells (an actuator line's: of each element,
+    /// in the order of its records); the fluid receives the opposite.
     pub fn cell_forces(&self, index: usize) -> Option<&[Vector3]> {
+        if self.rotors.get(index)?.line().is_some() {
+            return Some(&self.last[index].element_forces);
+        }
         let owned = self.disks.get(index)?.owned_cells().len();
         self.last.get(index).map(|e| &e.forces[..owned])
     }

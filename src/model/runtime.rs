@@ -123,6 +123,8 @@ pub(crate) struct LastEvaluation {
     /// and where their forces act \[m] (none for a disk).
     pub elements: Vec<DiskRecord>,
     pub positions: Vec<Point3>,
+    /// An actuator line's element forces on the blades \[N] (none for a disk).
+    pub element_forces: Vec<Vector3>,
     /// An actuator line's blade root loads (none for a disk).
     pub blades: Vec<BladeLoads>,
 }

@@ -52,7 +52,7 @@ module vbm
        vbm_model_set_rotor_acceleration, vbm_model_set_allreduce_checked, &
        vbm_model_save_state, vbm_model_restore_state, &
        vbm_model_set_rotor_pitch, vbm_model_set_rotor_speed, vbm_model_update_rotor, &
-       vbm_model_set_rotor_drive_torque, &
+       vbm_model_set_rotor_drive_torque, vbm_model_rotor_line_elements, &
        vbm_update_rotor, vbm_c_string, vbm_error_message, vbm_record_column, vbm_save_state, vbm_restore_state
 
   interface
@@ -362,6 +362,17 @@ module vbm
        real(c_double), dimension(*), intent(out) :: forces
        integer(c_int) :: status
      end function vbm_model_rotor_cell_forces
+
+     function vbm_model_rotor_line_elements(m, rotor, n, positions, blades, blade_loads) &
+          bind(c, name="vbm_model_rotor_line_elements") result(status)
+       import :: c_ptr, c_size_t, c_double, c_int
+       type(c_ptr), value :: m
+       integer(c_size_t), value :: rotor, n
+       real(c_double), dimension(*), intent(out) :: positions
+       integer(c_size_t), value :: blades
+       real(c_double), dimension(*), intent(out) :: blade_loads
+       integer(c_int) :: status
+     end function vbm_model_rotor_line_elements
 
      function vbm_record_column_name(column) bind(c, name="vbm_record_column_name") result(name)
        import :: c_ptr, c_size_t

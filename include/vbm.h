@@ -523,6 +523,22 @@ int vbm_model_rotor_records(const struct vbm_model *m, size_t rotor, size_t n, d
 // `forces` must point to 3n writable values (or be NULL with n = 0).
 int vbm_model_rotor_cell_forces(const struct vbm_model *m, size_t rotor, size_t n, double *forces);
 
+// Writes actuator line `rotor`'s elements of the last evaluation: where each element's force
+// acts (`positions`, 3 × n values \[m], the element order of `vbm_model_rotor_records`, n from
+// `vbm_model_rotor_cell_count`) and each blade's root thrust \[N], flap and lag moments \[N·m]
+// (`blade_loads`, 3 × `blades` values, zero before the first evaluation). Returns VBM_OK,
+// VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE, VBM_ERR_INPUT (a disk rotor).
+//
+// # Safety
+// `positions` must point to 3n writable values and `blade_loads` to 3 × `blades` (either may
+// be NULL with a count of 0).
+int vbm_model_rotor_line_elements(const struct vbm_model *m,
+                                  size_t rotor,
+                                  size_t n,
+                                  double *positions,
+                                  size_t blades,
+                                  double *blade_loads);
+
 // Writes rotor `rotor`'s disk loading of the last evaluation (this rank's cells) as CSV to
 // `path`. Returns VBM_OK, VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_UTF8, VBM_ERR_IO.
 //

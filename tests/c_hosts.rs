@@ -127,11 +127,11 @@ fn reference() -> Vec<(&'static str, f64)> {
     let t = model.rotor_state(0).unwrap();
     // The pitch rate tilts the tip-path plane by a tenth of a degree or more.
     assert!(t.flapping.cos.to_degrees() - s.flapping.cos.to_degrees() > 0.1);
-    let (line_thrust, line_mean_thrust, line_source_z) = line_reference(&velocity);
+    let line = line_reference(&velocity);
     vec![
-        ("line_thrust", line_thrust),
-        ("line_mean_thrust", line_mean_thrust),
-        ("line_source_z", line_source_z),
+        ("line_thrust", line.0),
+        ("line_mean_thrust", line.1),
+        ("line_source_z", line.2),
         ("records_rows", rows as f64),
         ("records_thrust", records_thrust),
         ("records_positive_dt", positive_dt as f64),
@@ -151,8 +151,9 @@ fn reference() -> Vec<(&'static str, f64)> {
 }
 
 /// The hosts' actuator line (examples/host_line.json) on their cells and `velocity`: 24 steps
-/// of 1 ms; the last thrust, the mean thrust and Σ S_z V of the last step (= −F_z).
-fn line_reference(velocity: &[f64]) -> (f64, f64, f64) {
+/// of 1 ms; the last thrust, the mean thrust, Σ S_z V of the last step (= −F_z), the blades'
+/// root thrusts summed and blade 1's tip x.
+fn line_reference(velocity: &[f64]) -> (f64, f64, f64, f64, f64) {
     let (mut model, _) = host_model_of("examples/host_line.json");
     let volume = 0.05f64.powi(3);
     let mut source = vec![0.0; velocity.len()];
@@ -165,11 +166,14 @@ fn line_reference(velocity: &[f64]) -> (f64, f64, f64) {
         mean += model.rotor_loads(0).unwrap().thrust / 24.0;
     }
     let loads = model.rotor_loads(0).unwrap();
+    let (positions, blades) = model.line_elements(0).unwrap();
+    let blade_thrust = blades[0].thrust + blades[1].thrust + blades[2].thrust;
+    let tip_x = positions[29].x;
     let source_z: f64 = source.chunks(3).map(|s| s[2] * volume).sum();
     // The line's sources add up to minus its force; its blades move, so the thrust does too.
     assert!((source_z + loads.force[2]).abs() < 1e-10 * loads.thrust);
     assert!(loads.thrust > 50.0 && (loads.thrust - mean).abs() > 1e-6 * mean);
-    (loads.thrust, mean, source_z)
+    (loads.thrust, mean, source_z, blade_thrust, tip_x)
 }
 
 /// The solver dummy's model (examples/host_rotor.json) on its 48 × 48 × 4 box of cells, and
@@ -334,6 +338,16 @@ fn c_host_links_dynamically_and_statically_and_matches_the_rust_api() {
         );
         // The time steps after the restart match the uninterrupted Rust run (time_*).
         assert!(output.contains("restarted_at_step 10"), "{output}");
+        // The line's elements and blade loads through vbm_model_rotor_line_elements.
+        let (_, _, _, blade_thrust, tip_x) = line_reference(&host_model().1);
+        assert_eq!(value(&output, "line_elements"), 90.0);
+        for (key, want) in [("line_blade_thrust", blade_thrust), ("line_tip_x", tip_x)] {
+            let got = value(&output, key);
+            assert!(
+                (got - want).abs() <= 1e-12 * want.abs(),
+                "{key}: {got} vs {want}"
+            );
+        }
         assert_control_matches_reference(&output, "C host");
     }
     // The shared library's soname carries the major version, and the host records it.

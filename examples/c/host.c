@@ -135,6 +135,16 @@ static void line_rotor(const char *config, size_t n, const double *centres, cons
     double source_z = 0.0;
     for (size_t c = 0; c < n; ++c) source_z += source[3 * c + 2] * volumes[c];
     printf("line_thrust %.17g\nline_mean_thrust %.17g\nline_source_z %.17g\n", state.thrust, mean_thrust, source_z);
+    /* Where its elements act (the rows of its records) and each blade's root loads. */
+    size_t elements = 0;
+    check(vbm_model_rotor_cell_count(model, 0, &elements), "vbm_model_rotor_cell_count (line)");
+    double *positions = malloc(3 * elements * sizeof *positions), blade_loads[3 * 3];
+    if (!positions) exit(1);
+    check(vbm_model_rotor_line_elements(model, 0, elements, positions, 3, blade_loads),
+          "vbm_model_rotor_line_elements");
+    printf("line_elements %zu\nline_blade_thrust %.17g\nline_tip_x %.17g\n", elements,
+           blade_loads[0] + blade_loads[3] + blade_loads[6], positions[3 * (elements / 3 - 1)]);
+    free(positions);
     vbm_model_destroy(model);
 }
 

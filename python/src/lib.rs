@@ -453,6 +453,29 @@ impl Model {
         table(py, &rows, 3)
     }
 
+    /// Actuator line `index`'s element positions (n, 3) [m] and each blade's root thrust,
+    /// flap and lag moments (blades, 3); an error for a disk.
+    #[allow(clippy::type_complexity)]
+    fn line_elements<'py>(
+        &self,
+        py: Python<'py>,
+        index: usize,
+    ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>)> {
+        let call = ("line_elements", index);
+        let Some((at, loads)) = self.rotor(py, call, |m| Some(m.line_elements(index)))? else {
+            let why = format!(
+                "line_elements: rotor {index} is a disk; only an actuator line (\"actuator\": \"line\") has elements"
+            );
+            return Err(raise(py, &vbm::Error::input(why)));
+        };
+        let positions: Vec<Vec<f64>> = at.iter().map(|x| vec![x.x, x.y, x.z]).collect();
+        let blades: Vec<Vec<f64>> = loads
+            .iter()
+            .map(|b| vec![b.thrust, b.flap_moment, b.lag_moment])
+            .collect();
+        Ok((table(py, &positions, 3)?, table(py, &blades, 3)?))
+    }
+
     fn warnings(&self) -> Vec<String> {
         self.inner
             .warnings()

@@ -415,3 +415,30 @@ def test_a_host_drives_the_rotor_speed_with_its_own_torque():
     assert abs(gained / (absorbed * 0.001 / 2.0) - 1) < 0.05, gained
     with pytest.raises(vbm.InputError, match="finite"):
         model.set_rotor_drive_torque(0, float("nan"))
+
+
+def test_an_actuator_line_steps_and_gives_its_elements_and_blade_loads():
+    """examples/host_line.json on the solver dummy's cells: 24 steps of 1 ms as the hosts take
+    them; the elements' forces, the blades' root loads and the sources add up to the loads."""
+    centres, volumes, velocity = host_cells()
+    model = vbm.Model.from_file(ROOT / "examples" / "host_line.json")
+    model.set_cells(centres, volumes)
+    with pytest.raises(vbm.errors.OrderError, match="advance"):
+        model.compute_sources(velocity)
+    for _ in range(24):
+        model.advance(0.001)
+        source = model.compute_sources(velocity)
+    state = model.rotor_state(0)
+    positions, blades = model.line_elements(0)
+    assert positions.shape == (90, 3) and blades.shape == (3, 3)
+    assert len(model.records(0)) == 90
+    np.testing.assert_allclose(blades[:, 0].sum(), state.thrust, rtol=1e-12)
+    np.testing.assert_allclose(model.cell_forces(0)[:, 2].sum(), state.thrust, rtol=1e-12)
+    volumes = np.asarray(volumes)
+    np.testing.assert_allclose(-(source[:, 2] * volumes).sum(), state.thrust, rtol=1e-10)
+    # The tips turn at the rotor's radius (1 m), lifted by the 2° coning.
+    tips = positions[29::30]
+    np.testing.assert_allclose(np.hypot(tips[:, 0], tips[:, 1]), 1.0 - 0.8 / 60, rtol=1e-12)
+    disk = vbm.Model.from_file(HOST_ROTOR)
+    with pytest.raises(vbm.errors.InputError, match="is a disk"):
+        disk.line_elements(0)

@@ -402,6 +402,12 @@ class Model:
         """The force on the blades [N] of each of rotor `index`'s disk cells, (m, 3)."""
         return self._m.cell_forces(index)
 
+    def line_elements(self, index: int) -> Tuple[np.ndarray, np.ndarray]:
+        """Actuator line `index`'s elements in the last evaluation: where their forces act
+        [m], (n, 3), in the order of `records`; and each blade's root thrust [N], flap and lag
+        moments [N·m], (blades, 3). Raises for a disk."""
+        return self._m.line_elements(index)
+
     @property
     def warnings(self) -> List[str]:
         """The disks' current warnings (partial coverage), at most one per rotor."""

@@ -1240,6 +1240,56 @@ pub unsafe extern "C" fn vbm_model_rotor_cell_forces(
     })
 }
 
+/// Writes actuator line `rotor`'s elements of the last evaluation: where each element's force
+/// acts (`positions`, 3 × n values \[m], the element order of `vbm_model_rotor_records`, n from
+/// `vbm_model_rotor_cell_count`) and each blade's root thrust \[N], flap and lag moments \[N·m]
+/// (`blade_loads`, 3 × `blades` values, zero before the first evaluation). Returns VBM_OK,
+/// VBM_ERR_NULL, VBM_ERR_RANGE, VBM_ERR_SIZE, VBM_ERR_INPUT (a disk rotor).
+///
+/// # Safety
+/// `positions` must point to 3n writable values and `blade_loads` to 3 × `blades` (either may
+/// be NULL with a count of 0).
+#[no_mangle]
+pub unsafe extern "C" fn vbm_model_rotor_line_elements(
+    m: *const vbm_model,
+    rotor: usize,
+    n: usize,
+    positions: *mut f64,
+    blades: usize,
+    blade_loads: *mut f64,
+) -> c_int {
+    guard("vbm_model_rotor_line_elements", || {
+        let model = model(m)?;
+        rotor_rows(model, rotor, n)?;
+        let index = rotor_index(model, rotor)?;
+        let Some((at, loads)) = model.line_elements(index) else {
+            return Err(Error::input(format!(
+                "rotor {rotor} is a disk; only an actuator line (\"actuator\": \"line\") has elements"
+            )));
+        };
+        let count = model.rotors()[index].blades() as usize;
+        if blades != count {
+            return Err(Error::size(format!(
+                "blades = {blades}, but rotor {rotor} has {count}"
+            )));
+        }
+        let out = slice_mut(positions, values_for(n, 3, "positions")?, "positions")?;
+        for (out, x) in out.chunks_mut(3).zip(at) {
+            out.copy_from_slice(x.coords.as_slice());
+        }
+        let out = slice_mut(
+            blade_loads,
+            values_for(blades, 3, "blade_loads")?,
+            "blade_loads",
+        )?;
+        out.fill(0.0);
+        for (out, b) in out.chunks_mut(3).zip(loads) {
+            out.copy_from_slice(&[b.thrust, b.flap_moment, b.lag_moment]);
+        }
+        Ok(())
+    })
+}
+
 /// Rotor `rotor`'s records after checking that the host sized its array for all n of them.
 fn rotor_rows(model: &Model, rotor: usize, n: usize) -> Result<&[DiskRecord], Failure> {
     let index = rotor_index(model, rotor)?;

@@ -424,7 +424,7 @@ fn line_against_disk(settings: &Settings, cells_per_radius: usize) -> Result<Vec
                 let lo = [
                     lo[0] - 1.5 * radius,
                     lo[1] - 1.5 * radius,
-                    lo[2] - 0.75 * radius,
+                    lo[2] - 0.75 * radius - 0.5 * h,
                 ];
                 mesh.centres.extend(lo.map(|x| x + 0.5 * h));
                 mesh.min.extend(lo);

@@ -480,7 +480,8 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                     scratch.flags.resize(at + n, 0.0);
                     let sums = &mut scratch.flags[at..];
                     let flow = &self.pass.flow;
-                    let bad = line::gather(rotor, flow, &runtime.controls, psi, last, sums);
+                    let (pool, controls) = (self.pass.pool, &runtime.controls);
+                    let bad = line::gather(pool, rotor, flow, controls, psi, last, sums);
                     Summary {
                         bad_input: bad,
                         ..Summary::default()

@@ -17,11 +17,15 @@ use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
 use crate::util::error::{Error, Result};
-use crate::util::math::{vector_at, Real, Vector3};
+use crate::util::math::{vector_at, Point3, Real, Vector3};
+use rayon::prelude::*;
 
 /// Kernel sums per element: the force kernel's Σw, then the velocity reading's Σw·u (3),
 /// Σw·ρ and Σw.
 pub(super) const SUMS: usize = 6;
+
+/// The velocity reading's Gaussian is cut at this many widths from the element.
+const READING_REACH: Real = 6.0;
 
 /// The number of elements of `rotor`'s line (all blades).
 pub(super) fn element_count(rotor: &Rotor) -> usize {
@@ -31,10 +35,12 @@ pub(super) fn element_count(rotor: &Rotor) -> usize {
 }
 
 /// Places `rotor`'s elements with blade 0 at `psi` \[rad] (the step's middle) into `last`'s
-/// element buffers, and writes each element's kernel sums over this rank's cells of `disk`
-/// into `sums` ([`SUMS`] per element). Returns the first of the disk's cells with a bad
+/// element buffers with the force kernel's weights of the cells each touches, and writes each
+/// element's kernel sums over this rank's cells of `disk` into `sums` ([`SUMS`] per element),
+/// the elements in parallel on `pool`. Returns the first of the disk's cells with a bad
 /// velocity or density.
 pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
+    pool: &rayon::ThreadPool,
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
     controls: &Controls,
@@ -42,42 +48,62 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     last: &mut LastEvaluation,
     sums: &mut [Real],
 ) -> Option<usize> {
-    let (line, cells, frame) = (rotor.line().expect("a line"), disk.line(), disk.frame());
-    let cells = cells.expect("a line rotor's disk has its line cells");
+    let (line, frame) = (rotor.line().expect("a line"), disk.frame());
+    let cells = disk.line().expect("a line rotor's disk has its line cells");
     let span = (rotor.blade.root_radius, rotor.tip_radius());
     let count = element_count(rotor);
     last.elements.resize(count, Default::default());
     last.positions.resize(count, Default::default());
     last.element_forces.resize(count, Vector3::zeros());
-    let mut bad = None;
+    last.kernels.resize_with(count, Vec::new);
     let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
-    for k in 0..rotor.blades() as usize {
-        let azimuth = blade_azimuth(psi, k, rotor.blades());
-        for j in 0..line.points {
-            let e = k * line.points + j;
-            let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
-            let x = element_position(rotor, frame, &el, controls);
-            let out = &mut sums[SUMS * e..SUMS * (e + 1)];
-            out.fill(0.0);
-            cells.for_each_near(&x, |c, d2| {
-                let at = flow.layout.index(&disk.cells()[c]);
-                let (u, rho) = (vector_at(flow.velocity, at), (flow.density)(at));
-                if !(u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0) {
-                    bad = Some(bad.map_or(c, |b: usize| b.min(c)));
-                    return;
-                }
-                out[0] += kernel_weight(d2, epsilon);
-                let w = kernel_weight(d2, reading);
-                for i in 0..3 {
-                    out[1 + i] += w * u[i];
-                }
-                out[4] += w * rho;
-                out[5] += w;
-            });
-            last.positions[e] = x;
-        }
-    }
-    bad
+    // The velocity reading's own reach where it is narrower than the force kernel: its weight
+    // falls below 2.4e-16 there (the sum as without the bound, to round-off).
+    let reading_reach2 = (READING_REACH * reading).powi(2);
+    let place = |e: usize, x: &mut Point3, kernel: &mut Vec<(u32, Real)>, out: &mut [Real]| {
+        let azimuth = blade_azimuth(psi, e / line.points, rotor.blades());
+        let el = element(
+            rotor,
+            frame,
+            line.element(e % line.points, span),
+            azimuth,
+            line.tip_loss,
+        );
+        *x = element_position(rotor, frame, &el, controls);
+        out.fill(0.0);
+        kernel.clear();
+        let mut bad = None;
+        cells.for_each_near(x, |c, d2| {
+            let at = flow.layout.index(&disk.cells()[c]);
+            let (u, rho) = (vector_at(flow.velocity, at), (flow.density)(at));
+            if !(u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0) {
+                bad = Some(bad.map_or(c, |b: usize| b.min(c)));
+                return;
+            }
+            let w = kernel_weight(d2, epsilon);
+            out[0] += w;
+            kernel.push((c as u32, w));
+            let w = match reading == epsilon {
+                true => w,
+                false if d2 <= reading_reach2 => kernel_weight(d2, reading),
+                false => return,
+            };
+            for i in 0..3 {
+                out[1 + i] += w * u[i];
+            }
+            out[4] += w * rho;
+            out[5] += w;
+        });
+        bad
+    };
+    pool.install(|| {
+        (last.positions.par_iter_mut())
+            .zip(last.kernels.par_iter_mut())
+            .zip(sums[..SUMS * count].par_chunks_mut(SUMS))
+            .enumerate()
+            .map(|(e, ((x, kernel), out))| place(e, x, kernel, out))
+            .reduce(|| None, |a, b| a.into_iter().chain(b).min())
+    })
 }
 
 /// Evaluates `rotor`'s elements (placed by [`gather`]) from their global kernel `sums` into
@@ -141,10 +167,9 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
             };
             // The element's force over the cells its kernel touches on this rank.
             let scale = 1.0 / s[0];
-            let (x, forces) = (&last.positions[e], &mut last.forces);
-            cells.for_each_near(x, |c, d2| {
-                forces[c] += result.force * (kernel_weight(d2, cells.epsilon()) * scale);
-            });
+            for &(c, w) in &last.kernels[e] {
+                last.forces[c as usize] += result.force * (w * scale);
+            }
         }
         last.blades.push(blade);
     }

@@ -125,6 +125,9 @@ pub(crate) struct LastEvaluation {
     pub positions: Vec<Point3>,
     /// An actuator line's element forces on the blades \[N] (none for a disk).
     pub element_forces: Vec<Vector3>,
+    /// Per actuator-line element, the cells (indices into the disk's) its force kernel
+    /// touches on this rank and their weights (none for a disk).
+    pub kernels: Vec<Vec<(u32, Real)>>,
     /// An actuator line's blade root loads (none for a disk).
     pub blades: Vec<BladeLoads>,
 }

@@ -34,7 +34,7 @@ impl LineSettings {
     /// of width `epsilon` \[m] among cells of mean size `cell_size` \[m].
     pub fn velocity_width(&self, epsilon: Real, cell_size: Real) -> Real {
         match self.velocity {
-            LineVelocity::Cell => 0.5 * cell_size,
+            LineVelocity::Cell => (0.5 * cell_size).min(epsilon),
             LineVelocity::Kernel => epsilon,
         }
     }

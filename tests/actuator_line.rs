@@ -444,3 +444,39 @@ fn the_cell_reading_sees_the_velocity_at_the_element_and_the_kernel_average_reac
     // The kernel (ε = 2h = 0.1 m, reaching 0.3 m) takes in the still air beyond r = 1 m.
     assert!(kernel[34].1 < 4.8, "{:?}", kernel[34]);
 }
+
+#[test]
+fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
+    let dir = scratch("actuator_line_restart");
+    let text = config(vec![rotor(&dir, Some(json!({"points": 12})))]);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 36, 2, 0.1);
+    let velocity = uniform([2.0, 1.0, -4.0], volumes.len());
+    let mut source = vec![0.0; velocity.len()];
+    let step = |m: &mut Model, source: &mut [f64]| {
+        m.advance(7e-4).unwrap();
+        m.compute_sources(&velocity, None, source, None).unwrap();
+    };
+    let mut straight = model(&text, &dir);
+    straight.set_cells(&centres, &volumes).unwrap();
+    let mut saved = String::new();
+    for k in 0..10 {
+        if k == 4 {
+            saved = straight.save_state();
+        }
+        step(&mut straight, &mut source);
+    }
+    let mut restarted = model(&text, &dir);
+    restarted.set_cells(&centres, &volumes).unwrap();
+    restarted.restore_state(&saved).unwrap();
+    let mut again = vec![0.0; velocity.len()];
+    for _ in 4..10 {
+        step(&mut restarted, &mut again);
+    }
+    assert_eq!(again, source);
+    let (a, b) = (
+        straight.line_elements(0).unwrap(),
+        restarted.line_elements(0).unwrap(),
+    );
+    assert_eq!(a.0, b.0);
+    assert!(saved.contains("azimuth_rad"), "{saved}");
+}

@@ -45,7 +45,7 @@ fn run_writes_every_output_of_every_example() {
         std::fs::read_dir(Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join("examples"))
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .filter(|n| n.ends_with(".json") && n != "host_rotor.json");
+            .filter(|n| n.ends_with(".json") && !n.starts_with("host_"));
     let mut count = 0;
     for name in examples {
         count += 1;

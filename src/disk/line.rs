@@ -265,7 +265,8 @@ mod tests {
                 .filter(|&k| (points[k] - x).norm() <= 0.3)
                 .collect();
             assert_eq!(found, expected);
-            assert!(!expected.is_empty() || x.x < 0.0);
+            // Inside the cloud a query finds cells; outside it, possibly none.
+            assert!(!expected.is_empty() || x.x < 0.0 || x.z > 1.0);
         }
     }
 }

@@ -8,7 +8,7 @@ use std::path::Path;
 use serde_json::Value;
 
 mod common;
-use common::{reduced_case, run_quiet, scratch, vbm};
+use common::{read_csv, read_numbers, reduced_case, run_quiet, scratch, vbm};
 
 fn assert_png(path: &Path) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
@@ -778,12 +778,7 @@ fn the_built_in_solver_marches_in_time_from_its_steady_state() {
     ] {
         assert!(out.join(file).is_file(), "no {file}");
     }
-    let text = std::fs::read_to_string(out.join("time_history.csv")).unwrap();
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let (header, rows) = read_numbers(&out.join("time_history.csv"));
     assert_eq!(rows.len(), 41);
     let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
     let (t, thrust, lambda) = (column("t_s"), column("thrust"), column("lambda0"));
@@ -851,17 +846,8 @@ fn actuator_lines_march_on_the_built_in_solver_from_their_disks_steady_state_or_
     ] {
         assert!(out.join(file).is_file(), "no {file}");
     }
-    let table = |file: &str| -> (Vec<String>, Vec<Vec<String>>) {
-        let text = std::fs::read_to_string(out.join(file)).unwrap();
-        let mut lines = text.lines();
-        let header = lines.next().unwrap().split(',').map(String::from).collect();
-        let rows = lines
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
-        (header, rows)
-    };
     // blade_loads.csv: both blades' 40 elements, root to tip.
-    let (header, rows) = table("blade_loads.csv");
+    let (header, rows) = read_csv(&out.join("blade_loads.csv"));
     assert_eq!(
         &header[..6],
         ["rotor", "blade", "element", "x_m", "y_m", "z_m"]
@@ -870,11 +856,7 @@ fn actuator_lines_march_on_the_built_in_solver_from_their_disks_steady_state_or_
     assert_eq!((rows[40][1].as_str(), rows[40][2].as_str()), ("2", "1"));
     // time_history.csv: each step's blade root thrusts add up to the rotor's, and blade 1 sits
     // at the middle of each step: 5°, 15°, … (its azimuth advancing Ω Δt per step).
-    let (header, rows) = table("time_history.csv");
-    let rows: Vec<Vec<f64>> = rows
-        .iter()
-        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
-        .collect();
+    let (header, rows) = read_numbers(&out.join("time_history.csv"));
     let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
     let (thrust, psi) = (column("thrust_"), column("azimuth_deg_"));
     let (b1, b2) = (column("blade1_thrust_"), column("blade2_thrust_"));

@@ -62,3 +62,24 @@ pub fn run_quiet(path: &Path, out: &Path) {
         String::from_utf8_lossy(&output.stderr)
     );
 }
+
+/// A CSV file's header and rows, as text.
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(String::from).collect())
+        .collect();
+    (header, rows)
+}
+
+/// A numeric CSV file's header and rows.
+pub fn read_numbers(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let (header, rows) = read_csv(path);
+    let numbers = rows
+        .iter()
+        .map(|r| r.iter().map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, numbers)
+}

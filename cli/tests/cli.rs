@@ -8,7 +8,7 @@ use std::path::Path;
 use serde_json::Value;
 
 mod common;
-use common::{read_csv, read_numbers, reduced_case, run_quiet, scratch, vbm};
+use common::{read_csv, read_numbers, reduced_case, run_quiet, run_writing, scratch, vbm};
 
 fn assert_png(path: &Path) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
@@ -767,17 +767,14 @@ fn the_built_in_solver_marches_in_time_from_its_steady_state() {
     case["flow"]["time"] = serde_json::json!({"dt": 0.004, "steps": 40,
         "events": [{"t": 0.04, "collective_deg": 10.0}]});
     case["output"]["every"] = Value::from(20);
-    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     let out = dir.join("out");
-    run_quiet(&path, &out);
-    for file in [
+    let files = [
         "time_history.csv",
         "flow_0020.vtk",
         "flow_0040.vtk",
         "flow.vtk",
-    ] {
-        assert!(out.join(file).is_file(), "no {file}");
-    }
+    ];
+    run_writing(&path, &case, &out, &files);
     let (header, rows) = read_numbers(&out.join("time_history.csv"));
     assert_eq!(rows.len(), 41);
     let column = |name: &str| header.iter().position(|h| h.starts_with(name)).unwrap();
@@ -835,17 +832,14 @@ fn actuator_lines_march_on_the_built_in_solver_from_their_disks_steady_state_or_
     let dt = 10f64.to_radians() / omega;
     case["flow"]["time"] = serde_json::json!({"dt": dt, "steps": 36});
     case["output"]["every"] = Value::from(18);
-    std::fs::write(&path, serde_json::to_string_pretty(&case).unwrap()).unwrap();
     let out = dir.join("out");
-    run_quiet(&path, &out);
-    for file in [
+    let files = [
         "blades_0018.vtk",
         "blades_0036.vtk",
         "blades.vtk",
         "flow_0036.vtk",
-    ] {
-        assert!(out.join(file).is_file(), "no {file}");
-    }
+    ];
+    run_writing(&path, &case, &out, &files);
     // blade_loads.csv: both blades' 40 elements, root to tip.
     let (header, rows) = read_csv(&out.join("blade_loads.csv"));
     assert_eq!(

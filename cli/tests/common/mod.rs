@@ -83,3 +83,13 @@ pub fn read_numbers(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
         .collect();
     (header, numbers)
 }
+
+/// Writes `case` to `path`, runs it into `out` (asserting success) and asserts that it wrote
+/// every one of `files`.
+pub fn run_writing(path: &Path, case: &Value, out: &Path, files: &[&str]) {
+    std::fs::write(path, serde_json::to_string_pretty(case).unwrap()).unwrap();
+    run_quiet(path, out);
+    for file in files {
+        assert!(out.join(file).is_file(), "no {file}");
+    }
+}

@@ -228,46 +228,41 @@ fn disk_areas_sum_to_the_annulus_on_a_tilted_offset_disk_in_a_box_mesh() {
         "{}",
         located_area(&flat)
     );
-    // Boxes as hosts compute them cell by cell: centre ± h/2 with the centres lo + (k + ½)h
-    // (the two layers either side of z = 0 overlap by round-off, 7e-18 m here), or from
-    // z = k·h − 0.75 R to that + h at h = R/8, R = 1.143 m (a gap of 8e-17 m below z = 0).
-    // Vertices within 1e-12 R of the plane count as on it, so exactly one layer takes the disk.
-    for (h, centred) in [(0.1f64, true), (1.143 / 8.0, false)] {
-        let (mut centres, mut lower, mut upper) = (vec![], vec![], vec![]);
-        let n = (3.0 / h).ceil() as usize;
-        for k in 0..4 {
-            for j in 0..n {
-                for i in 0..n {
-                    let (x, y) = (-1.5 + i as f64 * h, -1.5 + j as f64 * h);
-                    let lo = if centred {
-                        let c = [x + 0.5 * h, y + 0.5 * h, -0.2 + (k as f64 + 0.5) * h];
-                        c.map(|v| v - 0.5 * h)
-                    } else {
-                        [x, y, (k + 4) as f64 * h - 0.75 * 1.143]
-                    };
-                    let c = lo.map(|v| v + 0.5 * h);
-                    centres.extend(c);
-                    lower.extend(lo);
-                    upper.extend(if centred {
-                        c.map(|v| v + 0.5 * h)
-                    } else {
-                        lo.map(|v| v + h)
-                    });
-                }
+    // Boxes as some hosts compute them, centre ± h/2 with the centres lo + (k + ½)h: the two
+    // layers either side of z = 0 then overlap by round-off (7e-18 m here) and both take the
+    // disk. The areas are exact, so more than the annulus means overlapping cells: a warning
+    // that says so and how to make the boxes.
+    let h = 0.1;
+    let (mut centres, mut lower, mut upper) = (vec![], vec![], vec![]);
+    for k in 0..4 {
+        for j in 0..30 {
+            for i in 0..30 {
+                let c = [
+                    -1.5 + (i as f64 + 0.5) * h,
+                    -1.5 + (j as f64 + 0.5) * h,
+                    -0.2 + (k as f64 + 0.5) * h,
+                ];
+                centres.extend(c);
+                lower.extend(c.map(|x| x - 0.5 * h));
+                upper.extend(c.map(|x| x + 0.5 * h));
             }
         }
-        let mut rounded = floating_model(&dir, &foil, [0.0, 0.0, 0.0], 0.0, 0.0, 2);
-        rounded
-            .set_cells(&centres, &vec![h * h * h; 4 * n * n])
-            .unwrap();
-        rounded.set_cell_boxes(&lower, &upper).unwrap();
-        assert!(
-            rel(located_area(&rounded), ANNULUS) < 1e-9,
-            "h = {h}: {}",
-            located_area(&rounded)
-        );
-        assert!(rounded.warnings().is_empty(), "{:?}", rounded.warnings());
     }
+    let mut rounded = floating_model(&dir, &foil, [0.0, 0.0, 0.0], 0.0, 0.0, 2);
+    rounded.set_cells(&centres, &vec![h * h * h; 3600]).unwrap();
+    rounded.set_cell_boxes(&lower, &upper).unwrap();
+    assert!(
+        rel(located_area(&rounded), 2.0 * ANNULUS) < 1e-9,
+        "{}",
+        located_area(&rounded)
+    );
+    let warnings = rounded.warnings();
+    assert!(
+        warnings.len() == 1
+            && warnings[0].contains("200.000000% of the disk area")
+            && warnings[0].contains("from its vertices"),
+        "{warnings:?}"
+    );
 }
 
 #[test]

@@ -194,13 +194,11 @@ def test_a_disk_its_cells_cover_only_in_part_warns():
     with pytest.warns(vbm.VbmWarning, match=r"50.*% of the disk area lies outside the mesh"):
         floating.set_cell_boxes(lower[half], upper[half])
     # Boxes as centre ± h/2 overlap by round-off where the disk lies on a face plane (z = 0):
-    # vbm counts the face once, so the disk is whole and nothing is said.
+    # both layers take it, and vbm says so.
     whole = vbm.Model.from_dict(config, base_dir=HOST_ROTOR.parent)
     whole.set_cells(centres, volumes)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
+    with pytest.warns(vbm.VbmWarning, match=r"the cells overlap at the disk"):
         whole.set_cell_boxes(centres - 0.025, centres + 0.025)
-    assert whole.warnings == []
 
 
 def test_memory_stays_flat_over_ten_thousand_calls():

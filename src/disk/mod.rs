@@ -383,7 +383,7 @@ impl Disk {
         let message = if floating && represented > 1.0 + COVERAGE_TOLERANCE {
             // Exact areas cannot exceed the annulus unless the cells overlap.
             Some(format!(
-                "rotor \"{}\": the located cells hold {:.6}% of the disk area (disk area {} of {} m² in {} cells): the cells overlap at the disk (by more than round-off, which counts a face in the disk plane once): check that no two cells' boxes or polyhedra overlap, and compute each cell's box from its vertices",
+                "rotor \"{}\": the located cells hold {:.6}% of the disk area (disk area {} of {} m² in {} cells): the cells overlap at the disk. Boxes computed as centre ± h/2 overlap by round-off where the disk lies in a plane of cell faces, and both layers take the disk: compute each cell's box from its vertices",
                 rotor.name(),
                 100.0 * represented,
                 coverage.area,

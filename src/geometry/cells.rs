@@ -10,9 +10,8 @@
 //! so that the section lies on its left; ΔS is the area of the section inside the annulus
 //! root ≤ r ≤ tip, summed segment by segment with exact circular arcs. Neighbouring cells share
 //! their faces' segments with opposite orientations, so the areas tile the disk exactly (to
-//! round-off) on any mesh that covers it. A vertex on the plane (within 10⁻¹² R of it, so that
-//! round-off between two cells' copies of a shared vertex does not matter) counts as above it,
-//! so a face lying in the plane belongs to exactly one of its two cells. Re-locating a moved disk queries
+//! round-off) on any mesh that covers it. A vertex on the plane counts as above it, so a face
+//! lying in the plane belongs to exactly one of its two cells. Re-locating a moved disk queries
 //! the same BVH again; nothing is rebuilt.
 
 use parry3d_f64::bounding_volume::Aabb;
@@ -23,12 +22,6 @@ use rayon::prelude::*;
 use crate::geometry::frames::DiskFrame;
 use crate::util::error::{Error, Result};
 use crate::util::math::{Real, Vector3};
-
-/// Vertices closer to the disk plane than this fraction of the tip radius count as on it: the
-/// copies of a shared vertex that two cells' boxes hold may differ by round-off (a box computed
-/// as lo + k·h and the next as lo + (k + 1)·h), and a plane between them would otherwise cut
-/// both cells or neither.
-const PLANE_SNAP: Real = 1e-12;
 
 /// Fewest cells per BVH leaf.
 pub(crate) const MIN_CLUSTER: usize = 16;
@@ -310,7 +303,7 @@ impl CellGeometry {
             .par_iter()
             .map_init(Vec::new, |segments, &cell| {
                 segments.clear();
-                self.section_segments(cell, frame, PLANE_SNAP * tip, segments);
+                self.section_segments(cell, frame, segments);
                 let (area, mx, my) = annulus_moments(segments, root, tip);
                 (area > 0.0).then(|| Cut {
                     cell,
@@ -322,20 +315,12 @@ impl CellGeometry {
             .collect()
     }
 
-    /// The oriented segments (in-plane coordinates) of the section of `cell` by the disk plane;
-    /// a vertex within `snap` \[m] of the plane counts as on it.
-    fn section_segments(
-        &self,
-        cell: usize,
-        frame: &DiskFrame,
-        snap: Real,
-        out: &mut Vec<[Real; 4]>,
-    ) {
+    /// The oriented segments (in-plane coordinates) of the section of `cell` by the disk plane.
+    fn section_segments(&self, cell: usize, frame: &DiskFrame, out: &mut Vec<[Real; 4]>) {
         let project = |p: &Vector3| {
             let d = p - frame.centre.coords;
-            let h = frame.normal.dot(&d);
             (
-                if h.abs() <= snap { 0.0 } else { h },
+                frame.normal.dot(&d),
                 frame.x_axis.dot(&d),
                 frame.y_axis.dot(&d),
             )

@@ -509,10 +509,9 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         for (i, at) in line_offsets(self.rotors) {
             let (rotor, runtime) = ((&self.rotors[i], &self.disks[i]), &mut self.runtimes[i]);
-            let psi = middle_azimuth(runtime, pending);
             let sums = &scratch.flags[at..];
             let (controls, last) = (&runtime.controls, &mut self.last[i]);
-            scratch.summaries[i] = line::evaluate(rotor, flow, controls, psi, last, sums)?;
+            scratch.summaries[i] = line::evaluate(rotor, flow, controls, last, sums)?;
             let turned = runtime.azimuth + pending * runtime.controls.speed;
             runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
         }

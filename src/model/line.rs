@@ -8,7 +8,8 @@
 
 use super::evaluation::{Flow, Summary};
 use super::runtime::LastEvaluation;
-use crate::disk::Disk;
+use crate::disk::line::KERNEL_REACH;
+use crate::disk::{Disk, DiskCell};
 use crate::physics::actuator_line::{
     add_to_blade, blade_azimuth, element, element_position, kernel_weight, BladeLoads,
 };
@@ -56,20 +57,23 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     last.positions.resize(count, Default::default());
     last.element_forces.resize(count, Vector3::zeros());
     last.kernels.resize_with(count, Vec::new);
+    if last.element_cells.len() != count {
+        // Any element to size the buffer with: `place` sets each one.
+        let any = element(rotor, frame, (span.1, 0.0), 0.0, false);
+        last.element_cells.resize(count, any);
+    }
     let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
     // The velocity reading's own reach where it is narrower than the force kernel: its weight
     // falls below 2.4e-16 there (the sum as without the bound, to round-off).
     let reading_reach2 = (READING_REACH * reading).powi(2);
-    let place = |e: usize, x: &mut Point3, kernel: &mut Vec<(u32, Real)>, out: &mut [Real]| {
+    let place = |e: usize,
+                 (el, x): (&mut DiskCell, &mut Point3),
+                 kernel: &mut Vec<(u32, Real)>,
+                 out: &mut [Real]| {
         let azimuth = blade_azimuth(psi, e / line.points, rotor.blades());
-        let el = element(
-            rotor,
-            frame,
-            line.element(e % line.points, span),
-            azimuth,
-            line.tip_loss,
-        );
-        *x = element_position(rotor, frame, &el, controls);
+        let station = line.element(e % line.points, span);
+        *el = element(rotor, frame, station, azimuth, line.tip_loss);
+        *x = element_position(rotor, frame, el, controls);
         out.fill(0.0);
         kernel.clear();
         let mut bad = None;
@@ -97,11 +101,12 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
         bad
     };
     pool.install(|| {
-        (last.positions.par_iter_mut())
+        (last.element_cells.par_iter_mut())
+            .zip(last.positions.par_iter_mut())
             .zip(last.kernels.par_iter_mut())
             .zip(sums[..SUMS * count].par_chunks_mut(SUMS))
             .enumerate()
-            .map(|(e, ((x, kernel), out))| place(e, x, kernel, out))
+            .map(|(e, (((el, x), kernel), out))| place(e, (el, x), kernel, out))
             .reduce(|| None, |a, b| a.into_iter().chain(b).min())
     })
 }
@@ -114,24 +119,20 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
     controls: &Controls,
-    psi: Real,
     last: &mut LastEvaluation,
     sums: &[Real],
 ) -> Result<Summary> {
-    let (line, frame) = (rotor.line().expect("a line"), disk.frame());
+    let line = rotor.line().expect("a line");
     let cells = disk.line().expect("a line rotor's disk has its line cells");
-    let span = (rotor.blade.root_radius, rotor.tip_radius());
-    let normal = frame.normal;
+    let normal = disk.frame().normal;
     let hinge = rotor.flap.hinge_offset;
     last.forces.fill(Vector3::zeros());
     last.blades.clear();
     let mut summary = Summary::default();
     for k in 0..rotor.blades() as usize {
-        let azimuth = blade_azimuth(psi, k, rotor.blades());
         let mut blade = BladeLoads::default();
-        for j in 0..line.points {
-            let e = k * line.points + j;
-            let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
+        for e in k * line.points..(k + 1) * line.points {
+            let el = last.element_cells[e];
             let s = &sums[SUMS * e..SUMS * (e + 1)];
             if s[0] <= 0.0 || s[5] <= 0.0 || s[0].is_nan() {
                 return Err(Error::input(format!(
@@ -139,7 +140,7 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                     rotor.name(),
                     el.r,
                     last.positions[e].coords.as_slice(),
-                    3.0 * cells.epsilon()
+                    KERNEL_REACH * cells.epsilon()
                 )));
             }
             let u = Vector3::new(s[1], s[2], s[3]) / s[5];

@@ -5,7 +5,7 @@
 //! host steers and what a restart would put back, the last evaluation what it reads.
 
 use crate::airfoil::ClampCounts;
-use crate::disk::Disk;
+use crate::disk::{Disk, DiskCell};
 use crate::physics::actuator_line::BladeLoads;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
@@ -123,6 +123,8 @@ pub(crate) struct LastEvaluation {
     /// and where their forces act \[m] (none for a disk).
     pub elements: Vec<DiskRecord>,
     pub positions: Vec<Point3>,
+    /// An actuator line's elements as the blade element evaluates them (none for a disk).
+    pub element_cells: Vec<DiskCell>,
     /// An actuator line's element forces on the blades \[N] (none for a disk).
     pub element_forces: Vec<Vector3>,
     /// Per actuator-line element, the cells (indices into the disk's) its force kernel

@@ -448,7 +448,13 @@ fn the_cell_reading_sees_the_velocity_at_the_element_and_the_kernel_average_reac
 #[test]
 fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
     let dir = scratch("actuator_line_restart");
-    let text = config(vec![rotor(&dir, Some(json!({"points": 12})))]);
+    // Two hinged blades, each its own flap equation: their angles and rates are saved too.
+    let mut hinged = rotor(&dir, Some(json!({"points": 12})));
+    patch(
+        &mut hinged,
+        json!({"blades": 2, "flapping": {"model": "hinged", "lock_number": 6.0}}),
+    );
+    let text = config(vec![hinged]);
     let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 36, 2, 0.1);
     let velocity = uniform([2.0, 1.0, -4.0], volumes.len());
     let mut source = vec![0.0; velocity.len()];
@@ -478,5 +484,82 @@ fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
         restarted.line_elements(0).unwrap(),
     );
     assert_eq!(a.0, b.0);
-    assert!(saved.contains("azimuth_rad"), "{saved}");
+    assert!(saved.contains("azimuth_rad") && saved.contains("blade_flaps"), "{saved}");
+    let (a, b) = (straight.rotor_state(0).unwrap(), restarted.rotor_state(0).unwrap());
+    assert_eq!(a.flapping, b.flapping);
+    assert!(a.flapping.coning > 0.01, "{:?}", a.flapping);
+}
+
+/// Rotor `extra` as a disk (its flapping solved by the steady controller) and as an actuator
+/// line of 40 elements per blade stepped six revolutions at 1° per step on the same frozen
+/// edgewise flow: the multi-blade flapping and the thrust averaged over the last revolution,
+/// the disk's and the line's.
+fn flapping_against_the_disk(name: &str, extra: serde_json::Value) -> ([f64; 4], [f64; 4]) {
+    let dir = scratch(name);
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 120, 1, 0.05);
+    let n = volumes.len();
+    let velocity = uniform([8.0, 0.0, -3.0], n);
+    let trim = json!({"trim": {"mode": "none", "update_frequency": 1, "relaxation": 1.0,
+                               "tolerance": 1e-13, "max_step_deg": 5.0}});
+    let mut disk_rotor = rotor(&dir, None);
+    patch(&mut disk_rotor, extra.clone());
+    patch(&mut disk_rotor, trim.clone());
+    let mut disk = model(&config(vec![disk_rotor]), &dir);
+    disk.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    for _ in 0..40 {
+        disk.compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let f = disk.rotor_state(0).unwrap().flapping;
+    let reference = [f.coning, f.cos, f.sin, disk.rotor_loads(0).unwrap().thrust];
+    let mut line_rotor = rotor(&dir, Some(json!({"points": 40, "tip_loss": true})));
+    patch(&mut line_rotor, extra);
+    patch(&mut line_rotor, trim);
+    let mut lines = model(&config(vec![line_rotor]), &dir);
+    lines.set_cells(&centres, &volumes).unwrap();
+    let steps = 360;
+    let dt = std::f64::consts::TAU / OMEGA / steps as f64;
+    let mut average = [0.0; 4];
+    for revolution in 0..6 {
+        for _ in 0..steps {
+            lines.advance(dt).unwrap();
+            lines
+                .compute_sources(&velocity, None, &mut source, None)
+                .unwrap();
+            if revolution == 5 {
+                let f = lines.rotor_state(0).unwrap().flapping;
+                let thrust = lines.rotor_loads(0).unwrap().thrust;
+                for (a, v) in average.iter_mut().zip([f.coning, f.cos, f.sin, thrust]) {
+                    *a += v / steps as f64;
+                }
+            }
+        }
+    }
+    println!("{name}: disk β0, β1c, β1s [rad], T [N] {reference:?}; line {average:?}");
+    (reference, average)
+}
+
+#[test]
+fn hinged_blades_and_a_gimbal_on_lines_flap_as_the_disk_s_harmonic_balance() {
+    // Each blade's own flap equation, stepped in time: over a revolution the three blades'
+    // multi-blade coordinates average to the disk's harmonic balance (which keeps only the
+    // mean and 1/rev of β), to the 2/rev and higher harmonics the balance leaves out.
+    let hinged = json!({"flapping": {"model": "hinged", "lock_number": 6.0,
+                                     "hinge_offset": 0.04, "spring": 400.0}});
+    let gimbal = json!({"flapping": {"model": "gimbal", "lock_number": 6.0, "spring": 900.0,
+                                     "precone_deg": 2.0, "coning_deg": 0.0}});
+    for (name, extra) in [("line_hinged", hinged), ("line_gimbal", gimbal)] {
+        let (disk, line) = flapping_against_the_disk(name, extra);
+        assert!(disk[0].abs() > 0.02 && disk[1].abs().max(disk[2].abs()) > 5e-3, "{disk:?}");
+        for k in 0..3 {
+            assert!(
+                (disk[k] - line[k]).abs() < 1e-4,
+                "{name} β{k}: line {} vs disk {}",
+                line[k],
+                disk[k]
+            );
+        }
+        assert!(rel(line[3], disk[3]) < 2e-3, "{name}: T {} vs {}", line[3], disk[3]);
+    }
 }

@@ -123,12 +123,6 @@ impl RotorConfig {
                 "\"floating\" places a disk; an actuator line reads only the cells' centres and volumes (leave mode out)",
             );
         }
-        if self.flapping.model != FlapModel::Prescribed {
-            p.add(
-                &at.key("flapping").key("model"),
-                "\"hinged\" and \"gimbal\" are not available on an actuator line yet (each blade's own flap equation); prescribe the flapping (\"model\": \"prescribed\") or use \"actuator\": \"disk\"",
-            );
-        }
         if self.trim.mode != TrimMode::None {
             p.add(
                 &at.key("trim").key("mode"),

@@ -132,10 +132,12 @@ impl Model {
         let density_at = |c: usize| density.map_or(fluid.density, |d| d[c]);
         // Buffers reused from call to call; the state as it was, to put back on a failure.
         let mut scratch = std::mem::take(&mut self.scratch);
-        scratch.marks.clear();
         scratch
             .marks
-            .extend(self.runtimes.iter().map(RuntimeMark::of));
+            .resize_with(self.runtimes.len(), RuntimeMark::default);
+        for (mark, runtime) in scratch.marks.iter_mut().zip(&self.runtimes) {
+            mark.set(runtime);
+        }
         let clock = self.clock;
         self.match_trial_buffers();
         let mut call = Call {
@@ -403,7 +405,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     fn run(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
         self.check_lines_advanced(clock)?;
         self.load_table_disks(scratch)?;
-        self.evaluate_all(clock.map_or(0.0, |c| c.pending), scratch)?;
+        self.evaluate_all(clock, scratch)?;
         self.step_in_time(clock, scratch)?;
         self.update_trims(scratch)?;
         self.finish_loads(scratch)
@@ -466,22 +468,24 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// in `scratch`; bad input in any rotor on any rank is an error on every rank. An actuator
     /// line sits at the middle of the `pending` step \[s] and moves to its end: its kernel sums
     /// go through the same reduction as the flags, then its elements are evaluated.
-    fn evaluate_all(&mut self, pending: Real, scratch: &mut Scratch) -> Result<()> {
+    fn evaluate_all(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
+        let pending = clock.map_or(0.0, |c| c.pending);
         scratch.summaries.clear();
         scratch.flags.clear();
         scratch.flags.resize(self.rotors.len(), 0.0);
-        for (i, (runtime, last)) in self.runtimes.iter().zip(self.last.iter_mut()).enumerate() {
+        let runtimes = self.runtimes.iter_mut().zip(self.last.iter_mut());
+        for (i, (runtime, last)) in runtimes.enumerate() {
             let rotor = (&self.rotors[i], &self.disks[i]);
             let summary = match self.rotors[i].line() {
                 Some(_) => {
                     let psi = middle_azimuth(runtime, pending);
+                    line::place_blades(rotor.0, runtime, runtime.azimuth, pending, last);
                     let n = line::SUMS * line::element_count(rotor.0);
                     let at = scratch.flags.len();
                     scratch.flags.resize(at + n, 0.0);
                     let sums = &mut scratch.flags[at..];
-                    let flow = &self.pass.flow;
-                    let (pool, controls) = (self.pass.pool, &runtime.controls);
-                    let bad = line::gather(pool, rotor, flow, controls, psi, last, sums);
+                    let (pool, flow) = (self.pass.pool, &self.pass.flow);
+                    let bad = line::gather(pool, rotor, flow, psi, last, sums);
                     Summary {
                         bad_input: bad,
                         ..Summary::default()
@@ -508,10 +512,20 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             }
         }
         for (i, at) in line_offsets(self.rotors) {
-            let (rotor, runtime) = ((&self.rotors[i], &self.disks[i]), &mut self.runtimes[i]);
+            let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
+            let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
             let sums = &scratch.flags[at..];
-            let (controls, last) = (&runtime.controls, &mut self.last[i]);
-            scratch.summaries[i] = line::evaluate(rotor, flow, controls, last, sums)?;
+            line::read_flows(rotor, disk, last, sums)?;
+            let psi = middle_azimuth(runtime, pending);
+            let physics = (rotor, disk.frame(), flow.fluid);
+            if let Err(failure) = line::step_flapping(physics, runtime, psi, pending, last) {
+                self.step_failed = true;
+                let clock = clock.as_mut().expect("a line's step has a clock");
+                clock.time -= pending;
+                clock.pending = 0.0;
+                return Err(step_failed(rotor, pending, failure));
+            }
+            scratch.summaries[i] = line::evaluate((rotor, disk), flow, last, sums)?;
             let turned = runtime.azimuth + pending * runtime.controls.speed;
             runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
         }
@@ -611,7 +625,8 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     fn step_rotor(&mut self, i: usize, dt: Real) -> Result<Option<Controls>, StepFailure> {
         let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
         let flap = rotor.flap_settings();
-        if !flap.is_computed() {
+        // An actuator line's blades step with its evaluation.
+        if !flap.is_computed() || rotor.line().is_some() {
             return Ok(None);
         }
         let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
@@ -704,9 +719,14 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         for (i, (sums, clamps)) in scratch.totals.iter().enumerate() {
             let (rotor, runtime) = (&self.rotors[i], &mut self.runtimes[i]);
             let c = &runtime.controls;
+            // An actuator line's loads are those of the middle of its step.
+            let (flapping, rates) = match &self.last[i].line_flapping {
+                Some((flapping, flap)) => (flapping, &Rates { flap: *flap, ..c.rates }),
+                None => (&c.flapping, &c.rates),
+            };
             let at = LoadsAt {
-                flapping: &c.flapping,
-                rates: &c.rates,
+                flapping,
+                rates,
                 speed: c.speed,
                 advance_speed: runtime.advance_speed,
                 in_time: self.pass.in_time,

@@ -69,7 +69,8 @@ impl Model {
     }
 
     /// Sets rotor `index`'s flapping (β0, β1c, β1s \[rad], finite, |β| ≤ 30°); the next
-    /// `compute_sources` evaluates it there (a computed model's controller goes on from it).
+    /// `compute_sources` evaluates it there (a computed model's controller goes on from it; a
+    /// hinged actuator line's blades start again from it).
     pub fn set_rotor_flapping(&mut self, index: usize, flapping: Flapping) -> Result<()> {
         self.check_rotor("set_rotor_flapping", index)?;
         let angles = flapping.to_array();
@@ -82,6 +83,7 @@ impl Model {
             )).in_call("set_rotor_flapping"));
         }
         self.runtimes[index].controls.flapping = flapping;
+        self.runtimes[index].blade_flaps.clear();
         Ok(())
     }
 
@@ -187,10 +189,13 @@ impl Model {
         if let Some(rotor) = self
             .rotors
             .iter()
-            .find(|r| r.flap_settings().is_computed() && r.blades() < 3)
+            .find(|r| {
+                let hinged_line = r.line().is_some() && r.flap_settings().model == FlapModel::Hinged;
+                r.flap_settings().is_computed() && r.blades() < 3 && !hinged_line
+            })
         {
             return Err(Error::input(format!(
-                "rotor \"{}\" has {} blades: its flapping in time needs three or more (the three multi-blade coordinates of a two-bladed rotor are not independent, and a teetering rotor's one degree of freedom is not modelled in time); run it steady, where its harmonic balance holds, or prescribe its flapping",
+                "rotor \"{}\" has {} blades: its flapping in time needs three or more (the three multi-blade coordinates of a two-bladed rotor are not independent, and a teetering rotor's one degree of freedom is not modelled in time); run it steady, where its harmonic balance holds, prescribe its flapping, or hinge its blades on an actuator line (each blade its own flap equation)",
                 rotor.name,
                 rotor.blades()
             ))

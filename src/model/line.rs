@@ -7,18 +7,26 @@
 //! forces of all ranks add up to the element forces exactly.
 
 use super::evaluation::{Flow, Summary};
-use super::runtime::LastEvaluation;
+use super::runtime::{LastEvaluation, RotorRuntime};
 use crate::disk::line::KERNEL_REACH;
 use crate::disk::{Disk, DiskCell};
 use crate::physics::actuator_line::{
     add_to_blade, blade_azimuth, element, element_position, kernel_weight, BladeLoads,
 };
+use crate::geometry::frames::DiskFrame;
 use crate::physics::blade_element::cell_source;
-use crate::physics::motion::Controls;
+use crate::physics::blade_flap::{self, BladeFlap};
+use crate::physics::flap::FlapMoments;
+use crate::physics::flap_dynamics::StepFailure;
+use crate::physics::motion::{Controls, HubRates, Rates};
+use crate::rotor::{FlapModel, Flapping, Fluid};
 use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Point3, Real, Vector3};
+
+type Vector2 = nalgebra::Vector2<Real>;
+type Vector4 = nalgebra::Vector4<Real>;
 use rayon::prelude::*;
 
 /// Kernel sums per element: the force kernel's Σw, then the velocity reading's Σw·u (3),
@@ -35,16 +43,15 @@ pub(super) fn element_count(rotor: &Rotor) -> usize {
         .map_or(0, |l| l.points * rotor.blades() as usize)
 }
 
-/// Places `rotor`'s elements with blade 0 at `psi` \[rad] (the step's middle) into `last`'s
-/// element buffers with the force kernel's weights of the cells each touches, and writes each
-/// element's kernel sums over this rank's cells of `disk` into `sums` ([`SUMS`] per element),
-/// the elements in parallel on `pool`. Returns the first of the disk's cells with a bad
-/// velocity or density.
+/// Places `rotor`'s elements with blade 0 at `psi` \[rad] (the step's middle) and each
+/// blade flapped as `last.blade_controls` say into `last`'s element buffers with the force
+/// kernel's weights of the cells each touches, and writes each element's kernel sums over this
+/// rank's cells of `disk` into `sums` ([`SUMS`] per element), the elements in parallel on
+/// `pool`. Returns the first of the disk's cells with a bad velocity or density.
 pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     pool: &rayon::ThreadPool,
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
-    controls: &Controls,
     psi: Real,
     last: &mut LastEvaluation,
     sums: &mut [Real],
@@ -63,6 +70,7 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
         last.element_cells.resize(count, any);
     }
     let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
+    let blades = &last.blade_controls;
     // The velocity reading's own reach where it is narrower than the force kernel: its weight
     // falls below 2.4e-16 there (the sum as without the bound, to round-off).
     let reading_reach2 = (READING_REACH * reading).powi(2);
@@ -73,7 +81,7 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
         let azimuth = blade_azimuth(psi, e / line.points, rotor.blades());
         let station = line.element(e % line.points, span);
         *el = element(rotor, frame, station, azimuth, line.tip_loss);
-        *x = element_position(rotor, frame, el, controls);
+        *x = element_position(rotor, frame, el, &blades[e / line.points]);
         out.fill(0.0);
         kernel.clear();
         let mut bad = None;
@@ -111,41 +119,55 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     })
 }
 
-/// Evaluates `rotor`'s elements (placed by [`gather`]) from their global kernel `sums` into
-/// `last`: the element records and blade root loads, the forces on this rank's cells of
-/// `disk` (the fluid receives the opposite), and the rotor's load sums (the same on every
-/// rank). An element whose kernel touches no cell anywhere is an error.
+/// Reads each of `rotor`'s elements' velocity and density (placed by [`gather`]) from their
+/// global kernel `sums` into `last.element_flows`. An element whose kernel touches no cell
+/// anywhere is an error.
+pub(super) fn read_flows(rotor: &Rotor, disk: &Disk, last: &mut LastEvaluation, sums: &[Real]) -> Result<()> {
+    let cells = disk.line().expect("a line rotor's disk has its line cells");
+    last.element_flows.clear();
+    for e in 0..element_count(rotor) {
+        let s = &sums[SUMS * e..SUMS * (e + 1)];
+        if s[0] <= 0.0 || s[5] <= 0.0 || s[0].is_nan() {
+            let blade = e / rotor.line().expect("a line").points;
+            return Err(Error::input(format!(
+                "rotor \"{}\": the actuator-line element of blade {blade} at r = {:.4} m (position {:?}) touches no cell centre within 3ε = {:.4} m: it lies outside the mesh, or the kernel is narrower than the cells; raise line.epsilon to at least the cell size there",
+                rotor.name(),
+                last.element_cells[e].r,
+                last.positions[e].coords.as_slice(),
+                KERNEL_REACH * cells.epsilon()
+            )));
+        }
+        last.element_flows.push((Vector3::new(s[1], s[2], s[3]) / s[5], s[4] / s[5]));
+    }
+    Ok(())
+}
+
+/// Evaluates `rotor`'s elements (placed by [`gather`], their flows read by [`read_flows`],
+/// each blade at its `last.blade_controls`) into `last`: the element records and blade root
+/// loads, the forces on this rank's cells of `disk` (the fluid receives the opposite), and
+/// the rotor's load sums (the same on every rank). The force kernel's weights are normalised
+/// by the global Σw in `sums`.
 pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
-    controls: &Controls,
     last: &mut LastEvaluation,
     sums: &[Real],
 ) -> Result<Summary> {
     let line = rotor.line().expect("a line");
-    let cells = disk.line().expect("a line rotor's disk has its line cells");
     let normal = disk.frame().normal;
     let hinge = rotor.flap.hinge_offset;
+    let flap_sums = rotor.flap_settings().is_computed().then_some(hinge);
     last.forces.fill(Vector3::zeros());
     last.blades.clear();
     let mut summary = Summary::default();
     for k in 0..rotor.blades() as usize {
         let mut blade = BladeLoads::default();
+        let controls = last.blade_controls[k];
         for e in k * line.points..(k + 1) * line.points {
             let el = last.element_cells[e];
             let s = &sums[SUMS * e..SUMS * (e + 1)];
-            if s[0] <= 0.0 || s[5] <= 0.0 || s[0].is_nan() {
-                return Err(Error::input(format!(
-                    "rotor \"{}\": the actuator-line element of blade {k} at r = {:.4} m (position {:?}) touches no cell centre within 3ε = {:.4} m: it lies outside the mesh, or the kernel is narrower than the cells; raise line.epsilon to at least the cell size there",
-                    rotor.name(),
-                    el.r,
-                    last.positions[e].coords.as_slice(),
-                    KERNEL_REACH * cells.epsilon()
-                )));
-            }
-            let u = Vector3::new(s[1], s[2], s[3]) / s[5];
-            let rho = s[4] / s[5];
-            let result = cell_source(rotor, normal, flow.fluid, controls, &el, u, rho, false);
+            let (u, rho) = last.element_flows[e];
+            let result = cell_source(rotor, normal, flow.fluid, &controls, &el, u, rho, false);
             if !result.force.iter().all(|v| v.is_finite()) {
                 return Err(Error::input(format!(
                     "rotor \"{}\": the force of the actuator-line element of blade {k} at r = {:.4} m is not finite (velocity {:?}); nothing was written",
@@ -157,7 +179,7 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
             let (dt, dq) = (result.record.dt, result.record.dq);
             summary
                 .sums
-                .add_cell(&el, &result.force, (dt, dq), None, (rho, -u.dot(&normal)));
+                .add_cell(&el, &result.force, (dt, dq), flap_sums, (rho, -u.dot(&normal)));
             summary.clamps.record(result.clamped);
             add_to_blade(&mut blade, &el, (dt, dq), &normal, &result.force, hinge);
             last.element_forces[e] = result.force;
@@ -175,4 +197,172 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
         last.blades.push(blade);
     }
     Ok(summary)
+}
+
+/// Sets each blade's controls for the placement of its elements at the middle of a step of
+/// `dt` \[s] from blade 0's azimuth `psi` \[rad]: the rotor's own; with a gimbal its tilt
+/// predicted half a step ahead; with hinged blades each blade's own angle so predicted as
+/// its coning (the blades start from the rotor's multi-blade flapping on their first step).
+pub(super) fn place_blades(rotor: &Rotor, runtime: &mut RotorRuntime, psi: Real, dt: Real, last: &mut LastEvaluation) {
+    let controls = runtime.controls;
+    let blades = rotor.blades() as usize;
+    last.blade_controls.clear();
+    match rotor.flap_settings().model {
+        FlapModel::Prescribed => last.blade_controls.resize(blades, controls),
+        FlapModel::Gimbal => {
+            let [_, c, s] = controls.rates.flap;
+            let tilt = Controls {
+                flapping: Flapping {
+                    cos: controls.flapping.cos + 0.5 * dt * c,
+                    sin: controls.flapping.sin + 0.5 * dt * s,
+                    ..controls.flapping
+                },
+                ..controls
+            };
+            last.blade_controls.resize(blades, tilt);
+        }
+        FlapModel::Hinged => {
+            if runtime.blade_flaps.len() != blades {
+                runtime.blade_flaps = (0..blades)
+                    .map(|k| {
+                        let at = blade_azimuth(psi, k, rotor.blades()).sin_cos();
+                        let (f, r) = (&controls.flapping, &controls.rates.flap);
+                        BladeFlap::of(f, r, (at.1, at.0), controls.speed)
+                    })
+                    .collect();
+            }
+            last.blade_controls.extend(runtime.blade_flaps.iter().map(|b| {
+                let ahead = BladeFlap {
+                    angle: b.angle + 0.5 * dt * b.rate,
+                    ..*b
+                };
+                blade_controls(&controls, ahead)
+            }));
+        }
+    }
+}
+
+/// The controls a blade flapping as `blade` is evaluated at: the rotor's `controls` with the
+/// blade's own angle and rate as coning and coning rate (no cyclic flapping).
+fn blade_controls(controls: &Controls, blade: BladeFlap) -> Controls {
+    Controls {
+        flapping: Flapping {
+            coning: blade.angle,
+            cos: 0.0,
+            sin: 0.0,
+        },
+        rates: Rates {
+            flap: [blade.rate, 0.0, 0.0],
+            ..controls.rates
+        },
+        ..*controls
+    }
+}
+
+/// One blade's aerodynamic moment about the flap hinge [N·m] with its elements `e` evaluated
+/// at `controls` on the flows they read.
+fn blade_moment(
+    rotor: &Rotor,
+    (normal, fluid): (Vector3, &Fluid),
+    controls: &Controls,
+    last: &LastEvaluation,
+    elements: std::ops::Range<usize>,
+) -> Real {
+    let hinge = rotor.flap.hinge_offset;
+    let mut moment = 0.0;
+    for e in elements {
+        let el = &last.element_cells[e];
+        let (u, rho) = last.element_flows[e];
+        let result = cell_source(rotor, normal, fluid, controls, el, u, rho, false);
+        moment += (el.r - hinge) * result.record.dt * el.share;
+    }
+    moment
+}
+
+/// Steps `rotor`'s computed flapping (hinged: each blade; gimbal: the tilt) over `dt` \[s]
+/// by the implicit midpoint rule on the flows its elements read (`docs/theory/actuator-line.md`),
+/// blade 0 at `psi` \[rad] in the middle of the step: `last.blade_controls` get the blades at
+/// the middle (where the forces are evaluated), `last.line_flapping` its multi-blade
+/// coordinates, and `runtime` the state at the end. Nothing for prescribed flapping.
+pub(super) fn step_flapping(
+    (rotor, frame, fluid): (&Rotor, &DiskFrame, &Fluid),
+    runtime: &mut RotorRuntime,
+    psi: Real,
+    dt: Real,
+    last: &mut LastEvaluation,
+) -> std::result::Result<(), StepFailure> {
+    let flap = rotor.flap_settings();
+    let (controls, omega) = (runtime.controls, runtime.controls.speed);
+    let hub = HubRates::of(&controls.rates, frame);
+    let (points, blades) = (rotor.line().expect("a line").points, rotor.blades() as usize);
+    let elements = |k: usize| k * points..(k + 1) * points;
+    let azimuth = |k: usize, psi: Real| {
+        let (sin, cos) = blade_azimuth(psi, k, rotor.blades()).sin_cos();
+        (cos, sin)
+    };
+    let aero = (frame.normal, fluid);
+    let end_psi = psi + 0.5 * dt * omega;
+    last.line_flapping = None;
+    match flap.model {
+        FlapModel::Prescribed => return Ok(()),
+        FlapModel::Hinged => {
+            let scale = Vector2::new(1.0, omega);
+            for k in 0..blades {
+                let start = runtime.blade_flaps[k];
+                let at = azimuth(k, psi);
+                let f = |y: &Vector2| {
+                    let blade = BladeFlap { angle: y[0], rate: y[1] };
+                    let c = blade_controls(&controls, blade);
+                    let m = blade_moment(rotor, aero, &c, last, elements(k));
+                    let a = flap.blade_acceleration(y[0], at, m, omega, &hub);
+                    a.is_finite().then(|| Vector2::new(y[1], a))
+                };
+                let y0 = Vector2::new(start.angle, start.rate);
+                let middle = blade_flap::midpoint(y0, dt, scale, f)?;
+                let end = middle * 2.0 - y0;
+                last.blade_controls[k] = blade_controls(&controls, BladeFlap { angle: middle[0], rate: middle[1] });
+                runtime.blade_flaps[k] = BladeFlap { angle: end[0], rate: end[1] };
+            }
+            let middle: Vec<BladeFlap> = (last.blade_controls.iter())
+                .map(|c| BladeFlap { angle: c.flapping.coning, rate: c.rates.flap[0] })
+                .collect();
+            last.line_flapping = Some(blade_flap::multi_blade(&middle, |k| azimuth(k, psi), omega));
+            let (flapping, rates) = blade_flap::multi_blade(&runtime.blade_flaps, |k| azimuth(k, end_psi), omega);
+            runtime.controls.flapping = flapping;
+            runtime.controls.rates.flap = rates;
+        }
+        FlapModel::Gimbal => {
+            let tilt = |y: &Vector4| {
+                let flapping = Flapping { cos: y[0], sin: y[1], ..controls.flapping };
+                (flapping, [0.0, y[2], y[3]])
+            };
+            let scale = Vector4::new(1.0, 1.0, omega, omega);
+            let f = |y: &Vector4| {
+                let (flapping, rates) = tilt(y);
+                let mut m = FlapMoments::default();
+                let n = blades as Real;
+                for k in 0..blades {
+                    let (cos, sin) = azimuth(k, psi);
+                    let c = blade_controls(&controls, BladeFlap::of(&flapping, &rates, (cos, sin), omega));
+                    let moment = blade_moment(rotor, aero, &c, last, elements(k));
+                    m.moment[1] += 2.0 * moment * cos / n;
+                    m.moment[2] += 2.0 * moment * sin / n;
+                }
+                let a = flap.accelerations((&flapping, &rates), &m, omega, &hub);
+                let f = Vector4::new(y[2], y[3], a[1], a[2]);
+                f.iter().all(|v| v.is_finite()).then_some(f)
+            };
+            let [_, c, s] = controls.rates.flap;
+            let y0 = Vector4::new(controls.flapping.cos, controls.flapping.sin, c, s);
+            let middle = blade_flap::midpoint(y0, dt, scale, f)?;
+            let (flapping, rates) = tilt(&middle);
+            let at_middle = Controls { flapping, rates: Rates { flap: rates, ..controls.rates }, ..controls };
+            last.blade_controls.fill(at_middle);
+            last.line_flapping = Some((flapping, rates));
+            let (flapping, rates) = tilt(&(middle * 2.0 - y0));
+            runtime.controls.flapping = flapping;
+            runtime.controls.rates.flap = rates;
+        }
+    }
+    Ok(())
 }

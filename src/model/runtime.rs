@@ -7,13 +7,14 @@
 use crate::airfoil::ClampCounts;
 use crate::disk::{Disk, DiskCell};
 use crate::physics::actuator_line::BladeLoads;
+use crate::physics::blade_flap::BladeFlap;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::loads::RotorLoads;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::record::DiskRecord;
 use crate::physics::trim::Trim;
-use crate::rotor::Rotor;
+use crate::rotor::{Flapping, Rotor};
 use crate::util::math::{Point3, Real, Vector3};
 
 /// One rotor's run-time state.
@@ -34,6 +35,9 @@ pub(crate) struct RotorRuntime {
     pub clamp_counts: ClampCounts,
     /// An actuator line's blade 0 azimuth at the model's time \[rad] (unused by a disk).
     pub azimuth: Real,
+    /// A hinged actuator line's blades, each its own flap angle and rate at the model's time
+    /// (blade by blade; empty until its first step, which starts them from `controls`).
+    pub blade_flaps: Vec<BladeFlap>,
 }
 
 impl RotorRuntime {
@@ -57,19 +61,21 @@ impl RotorRuntime {
             drive: DriveState::default(),
             clamp_counts: ClampCounts::default(),
             azimuth: 0.0,
+            blade_flaps: Vec::new(),
         }
     }
 }
 
 /// What a `compute_sources` call may change of one rotor's run-time state, as it was before
 /// the call: put back when the call fails.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug, Default)]
 pub(crate) struct RuntimeMark {
     controls: Controls,
     flap_jacobian: Option<Jacobian>,
     drive: DriveState,
     clamp_counts: ClampCounts,
     azimuth: Real,
+    blade_flaps: Vec<BladeFlap>,
     trim_updates: u64,
     trim_calls: u64,
     /// Trim history records (the call only appends; pruning waits for its success).
@@ -77,18 +83,17 @@ pub(crate) struct RuntimeMark {
 }
 
 impl RuntimeMark {
-    /// The mark of `runtime` now.
-    pub fn of(runtime: &RotorRuntime) -> Self {
-        RuntimeMark {
-            controls: runtime.controls,
-            flap_jacobian: runtime.flap_jacobian,
-            drive: runtime.drive,
-            clamp_counts: runtime.clamp_counts,
-            azimuth: runtime.azimuth,
-            trim_updates: runtime.trim.updates,
-            trim_calls: runtime.trim.calls,
-            trim_records: runtime.trim.history.len(),
-        }
+    /// Marks `runtime` now (reusing the mark's buffer).
+    pub fn set(&mut self, runtime: &RotorRuntime) {
+        self.controls = runtime.controls;
+        self.flap_jacobian = runtime.flap_jacobian;
+        self.drive = runtime.drive;
+        self.clamp_counts = runtime.clamp_counts;
+        self.azimuth = runtime.azimuth;
+        self.blade_flaps.clone_from(&runtime.blade_flaps);
+        self.trim_updates = runtime.trim.updates;
+        self.trim_calls = runtime.trim.calls;
+        self.trim_records = runtime.trim.history.len();
     }
 
     /// Puts `runtime` back as it was at the mark.
@@ -98,6 +103,7 @@ impl RuntimeMark {
         runtime.drive = self.drive;
         runtime.clamp_counts = self.clamp_counts;
         runtime.azimuth = self.azimuth;
+        runtime.blade_flaps.clone_from(&self.blade_flaps);
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;
         runtime.trim.history.truncate(self.trim_records);
@@ -132,6 +138,16 @@ pub(crate) struct LastEvaluation {
     pub kernels: Vec<Vec<(u32, Real)>>,
     /// An actuator line's blade root loads (none for a disk).
     pub blades: Vec<BladeLoads>,
+    /// An actuator line's velocity [m/s] and density [kg/m³] read at each element (none for a
+    /// disk).
+    pub element_flows: Vec<(Vector3, Real)>,
+    /// Per blade of an actuator line, the pitch, flapping and rates its elements are evaluated
+    /// at: the rotor's own, or (computed flapping) the blade's own flap angle and rate as its
+    /// coning and coning rate (none for a disk).
+    pub blade_controls: Vec<Controls>,
+    /// The multi-blade flapping and rates [rad, rad/s] at the middle of the step of an
+    /// actuator line with computed flapping, which its loads are taken at (none otherwise).
+    pub line_flapping: Option<(Flapping, [Real; 3])>,
 }
 
 impl LastEvaluation {

@@ -16,6 +16,7 @@ use super::{Clock, Model};
 use crate::airfoil::ClampCounts;
 use crate::disk::Disk;
 use crate::geometry::{DiskFrame, RotationSense};
+use crate::physics::blade_flap::BladeFlap;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
@@ -73,6 +74,10 @@ struct SavedRotor {
     /// An actuator line's blade 0 azimuth \[rad] (absent: a disk).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     azimuth_rad: Option<Real>,
+    /// A hinged actuator line's blades: each blade's flap angle \[rad] and rate \[rad/s]
+    /// (absent: not started, or no such line).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    blade_flaps: Option<Vec<[Real; 2]>>,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -302,6 +307,11 @@ impl SavedRotor {
             clamp_counts: [counts.lookups, counts.alpha, counts.mach, counts.reynolds],
             drive: (runtime.drive != DriveState::default()).then_some(runtime.drive),
             azimuth_rad: rotor.line().map(|_| runtime.azimuth),
+            blade_flaps: (!runtime.blade_flaps.is_empty()).then(|| {
+                (runtime.blade_flaps.iter())
+                    .map(|b| [b.angle, b.rate])
+                    .collect()
+            }),
         }
     }
 
@@ -348,6 +358,15 @@ impl SavedRotor {
         if !azimuth.is_finite() {
             return Err(format!("azimuth_rad {azimuth} is not finite"));
         }
+        let blade_flaps = self.blade_flaps.clone().unwrap_or_default();
+        if blade_flaps.iter().flatten().any(|v| !v.is_finite())
+            || !(blade_flaps.is_empty() || blade_flaps.len() == self.identity.blades as usize)
+        {
+            return Err(format!(
+                "blade_flaps {blade_flaps:?} needs one finite angle and rate per blade ({})",
+                self.identity.blades
+            ));
+        }
         let [pitch, flapping] = [self.pitch_rad, self.flapping_rad];
         let [lookups, alpha, mach, reynolds] = self.clamp_counts;
         Ok(RotorRuntime {
@@ -381,6 +400,9 @@ impl SavedRotor {
                 reynolds,
             },
             azimuth,
+            blade_flaps: (blade_flaps.into_iter())
+                .map(|[angle, rate]| BladeFlap { angle, rate })
+                .collect(),
         })
     }
 }

@@ -84,6 +84,9 @@ impl Model {
         let updated = self.updated(index, &update, json, &mut problems);
         problems.into_result(&origin)?;
         let runtime = &mut self.runtimes[index];
+        if update.flapping.is_some() {
+            runtime.blade_flaps.clear();
+        }
         runtime.controls = updated.controls;
         if let Some(speed) = updated.advance_speed {
             runtime.advance_speed = speed.or(self.rotors[index].advance_speed);

@@ -112,6 +112,33 @@ impl FlapSettings {
         ]
     }
 
+    /// One blade's flap acceleration β̈ [rad/s²] at flap angle `beta` \[rad] and azimuth ψ
+    /// (`cos_psi`, `sin_psi`) under its aerodynamic moment about the hinge `moment` [N·m], at
+    /// rotor speed `omega` [rad/s] on a hub turning at `hub`: the flap equation of one blade
+    /// whose harmonics are [`FlapSettings::accelerations`] (`docs/theory/actuator-line.md`),
+    /// Iβ β̈ = M − (w²(Iβ + eR·Sβ) + Kβ) β + Kβ β_p + Sβ g_n − s(Iβ + eR·Sβ)(Ω + w)(ω·r̂) + M_stop,
+    /// with ω·r̂ = ω_x cos ψ + s ω_y sin ψ and the stop's −K_s (β − ±β_s) past it. Needs Iβ > 0.
+    pub fn blade_acceleration(
+        &self,
+        beta: Real,
+        (cos_psi, sin_psi): (Real, Real),
+        moment: Real,
+        omega: Real,
+        hub: &HubRates,
+    ) -> Real {
+        let spin = omega + hub.spin;
+        let rotating = self.inertia + self.hinge_offset * self.mass_moment;
+        let stiffness = spin * spin * rotating + self.spring;
+        let gyroscopic =
+            -rotating * (omega + spin) * (hub.sense * hub.x * cos_psi + hub.y * sin_psi);
+        let stop = self.stop.map_or(0.0, |stop| {
+            -self.stop_spring * (beta - beta.clamp(-stop, stop))
+        });
+        let weight = self.mass_moment * hub.gravity;
+        (moment + self.spring * self.precone - stiffness * beta + weight + gyroscopic + stop)
+            / self.inertia
+    }
+
     /// The jump of the multi-blade flap rates [rad/s] when the hub's rates jump by `change`
     /// (disk frame): a blade keeps its angular momentum about the hinge, so
     /// Δβ̇1c = (1 + eR·Sβ/Iβ) Δω_y and Δβ̇1s = −s(1 + eR·Sβ/Iβ) Δω_x. Needs Iβ > 0.
@@ -274,6 +301,52 @@ mod tests {
             &HubRates::default(),
         );
         assert!((off[1] + 300.0).abs() < 1e-9, "{off:?}");
+    }
+
+    #[test]
+    fn the_harmonics_of_each_blade_s_acceleration_are_the_multi_blade_accelerations() {
+        // Five blades under the moments M0 + M1c cos ψ + M1s sin ψ, on a turning hub with
+        // gravity: β̈_k's harmonics are β̈0, β̈1c + 2Ωβ̇1s − Ω²β1c, β̈1s − 2Ωβ̇1c − Ω²β1s.
+        let s = hinged(0.3, 5000.0);
+        let (omega, blades) = (30.0, 5);
+        let hub = HubRates {
+            x: 0.2,
+            y: -0.15,
+            spin: 0.4,
+            sense: -1.0,
+            gravity: -9.81,
+        };
+        let flapping = Flapping {
+            coning: 0.04,
+            cos: -0.01,
+            sin: 0.02,
+        };
+        let rates = [0.05, -0.3, 0.2];
+        let m = FlapMoments {
+            moment: [4000.0, -300.0, 120.0],
+            shear: [0.0; 3],
+        };
+        let multi = s.accelerations((&flapping, &rates), &m, omega, &hub);
+        let mut harmonics = [0.0; 3];
+        for k in 0..blades {
+            let psi = 0.7 + std::f64::consts::TAU * k as Real / blades as Real;
+            let (sin, cos) = psi.sin_cos();
+            let moment = m.moment[0] + m.moment[1] * cos + m.moment[2] * sin;
+            let a = s.blade_acceleration(flapping.at(cos, sin), (cos, sin), moment, omega, &hub);
+            let n = blades as Real;
+            harmonics[0] += a / n;
+            harmonics[1] += 2.0 * a * cos / n;
+            harmonics[2] += 2.0 * a * sin / n;
+        }
+        let w2 = omega * omega;
+        let expected = [
+            multi[0],
+            multi[1] + 2.0 * omega * rates[2] - w2 * flapping.cos,
+            multi[2] - 2.0 * omega * rates[1] - w2 * flapping.sin,
+        ];
+        for (h, e) in harmonics.iter().zip(expected) {
+            assert!((h - e).abs() < 1e-9 * e.abs().max(1.0), "{h} vs {e}");
+        }
     }
 
     #[test]

@@ -5,6 +5,7 @@
 
 pub mod actuator_line;
 pub mod blade_element;
+pub mod blade_flap;
 pub mod drive;
 pub mod flap;
 pub mod flap_dynamics;

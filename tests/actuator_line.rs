@@ -484,8 +484,14 @@ fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
         restarted.line_elements(0).unwrap(),
     );
     assert_eq!(a.0, b.0);
-    assert!(saved.contains("azimuth_rad") && saved.contains("blade_flaps"), "{saved}");
-    let (a, b) = (straight.rotor_state(0).unwrap(), restarted.rotor_state(0).unwrap());
+    assert!(
+        saved.contains("azimuth_rad") && saved.contains("blade_flaps"),
+        "{saved}"
+    );
+    let (a, b) = (
+        straight.rotor_state(0).unwrap(),
+        restarted.rotor_state(0).unwrap(),
+    );
     assert_eq!(a.flapping, b.flapping);
     assert!(a.flapping.coning > 0.01, "{:?}", a.flapping);
 }
@@ -551,7 +557,10 @@ fn hinged_blades_and_a_gimbal_on_lines_flap_as_the_disk_s_harmonic_balance() {
                                      "precone_deg": 2.0, "coning_deg": 0.0}});
     for (name, extra) in [("line_hinged", hinged), ("line_gimbal", gimbal)] {
         let (disk, line) = flapping_against_the_disk(name, extra);
-        assert!(disk[0].abs() > 0.02 && disk[1].abs().max(disk[2].abs()) > 5e-3, "{disk:?}");
+        assert!(
+            disk[0].abs() > 0.02 && disk[1].abs().max(disk[2].abs()) > 5e-3,
+            "{disk:?}"
+        );
         for k in 0..3 {
             assert!(
                 (disk[k] - line[k]).abs() < 1e-4,
@@ -560,6 +569,11 @@ fn hinged_blades_and_a_gimbal_on_lines_flap_as_the_disk_s_harmonic_balance() {
                 disk[k]
             );
         }
-        assert!(rel(line[3], disk[3]) < 2e-3, "{name}: T {} vs {}", line[3], disk[3]);
+        assert!(
+            rel(line[3], disk[3]) < 2e-3,
+            "{name}: T {} vs {}",
+            line[3],
+            disk[3]
+        );
     }
 }

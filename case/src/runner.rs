@@ -368,10 +368,12 @@ impl Run<'_> {
                 .collect()
         });
         if let Some(mut lines) = lines.take() {
-            // The lines fly at the angles their disks ended the steady solution with.
+            // The lines fly at the angles their disks ended the steady solution with (computed
+            // flapping: the blades start from the disk's balance).
             for i in 0..lines.rotor_count() {
                 let disk = coupled.model().rotor_state(i).expect("in range");
                 lines.set_rotor_pitch(i, disk.pitch)?;
+                lines.set_rotor_flapping(i, disk.flapping)?;
             }
             coupled.replace_model(lines, flow.grid.cells_per_radius)?;
         }

@@ -721,7 +721,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let c = &runtime.controls;
             // An actuator line's loads are those of the middle of its step.
             let (flapping, rates) = match &self.last[i].line_flapping {
-                Some((flapping, flap)) => (flapping, &Rates { flap: *flap, ..c.rates }),
+                Some((flapping, flap)) => (
+                    flapping,
+                    &Rates {
+                        flap: *flap,
+                        ..c.rates
+                    },
+                ),
                 None => (&c.flapping, &c.rates),
             };
             let at = LoadsAt {

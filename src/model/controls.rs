@@ -186,14 +186,10 @@ impl Model {
         {
             return Err(needs_inertia(rotor, "time"));
         }
-        if let Some(rotor) = self
-            .rotors
-            .iter()
-            .find(|r| {
-                let hinged_line = r.line().is_some() && r.flap_settings().model == FlapModel::Hinged;
-                r.flap_settings().is_computed() && r.blades() < 3 && !hinged_line
-            })
-        {
+        if let Some(rotor) = self.rotors.iter().find(|r| {
+            let hinged_line = r.line().is_some() && r.flap_settings().model == FlapModel::Hinged;
+            r.flap_settings().is_computed() && r.blades() < 3 && !hinged_line
+        }) {
             return Err(Error::input(format!(
                 "rotor \"{}\" has {} blades: its flapping in time needs three or more (the three multi-blade coordinates of a two-bladed rotor are not independent, and a teetering rotor's one degree of freedom is not modelled in time); run it steady, where its harmonic balance holds, prescribe its flapping, or hinge its blades on an actuator line (each blade its own flap equation)",
                 rotor.name,

@@ -10,18 +10,18 @@ use super::evaluation::{Flow, Summary};
 use super::runtime::{LastEvaluation, RotorRuntime};
 use crate::disk::line::KERNEL_REACH;
 use crate::disk::{Disk, DiskCell};
+use crate::geometry::frames::DiskFrame;
 use crate::physics::actuator_line::{
     add_to_blade, blade_azimuth, element, element_position, kernel_weight, BladeLoads,
 };
-use crate::geometry::frames::DiskFrame;
 use crate::physics::blade_element::cell_source;
 use crate::physics::blade_flap::{self, BladeFlap};
 use crate::physics::flap::FlapMoments;
 use crate::physics::flap_dynamics::StepFailure;
 use crate::physics::motion::{Controls, HubRates, Rates};
-use crate::rotor::{FlapModel, Flapping, Fluid};
 use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
+use crate::rotor::{FlapModel, Flapping, Fluid};
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Point3, Real, Vector3};
 
@@ -122,7 +122,12 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
 /// Reads each of `rotor`'s elements' velocity and density (placed by [`gather`]) from their
 /// global kernel `sums` into `last.element_flows`. An element whose kernel touches no cell
 /// anywhere is an error.
-pub(super) fn read_flows(rotor: &Rotor, disk: &Disk, last: &mut LastEvaluation, sums: &[Real]) -> Result<()> {
+pub(super) fn read_flows(
+    rotor: &Rotor,
+    disk: &Disk,
+    last: &mut LastEvaluation,
+    sums: &[Real],
+) -> Result<()> {
     let cells = disk.line().expect("a line rotor's disk has its line cells");
     last.element_flows.clear();
     for e in 0..element_count(rotor) {
@@ -137,7 +142,8 @@ pub(super) fn read_flows(rotor: &Rotor, disk: &Disk, last: &mut LastEvaluation, 
                 KERNEL_REACH * cells.epsilon()
             )));
         }
-        last.element_flows.push((Vector3::new(s[1], s[2], s[3]) / s[5], s[4] / s[5]));
+        last.element_flows
+            .push((Vector3::new(s[1], s[2], s[3]) / s[5], s[4] / s[5]));
     }
     Ok(())
 }
@@ -177,9 +183,13 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                 )));
             }
             let (dt, dq) = (result.record.dt, result.record.dq);
-            summary
-                .sums
-                .add_cell(&el, &result.force, (dt, dq), flap_sums, (rho, -u.dot(&normal)));
+            summary.sums.add_cell(
+                &el,
+                &result.force,
+                (dt, dq),
+                flap_sums,
+                (rho, -u.dot(&normal)),
+            );
             summary.clamps.record(result.clamped);
             add_to_blade(&mut blade, &el, (dt, dq), &normal, &result.force, hinge);
             last.element_forces[e] = result.force;
@@ -203,7 +213,13 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
 /// `dt` \[s] from blade 0's azimuth `psi` \[rad]: the rotor's own; with a gimbal its tilt
 /// predicted half a step ahead; with hinged blades each blade's own angle so predicted as
 /// its coning (the blades start from the rotor's multi-blade flapping on their first step).
-pub(super) fn place_blades(rotor: &Rotor, runtime: &mut RotorRuntime, psi: Real, dt: Real, last: &mut LastEvaluation) {
+pub(super) fn place_blades(
+    rotor: &Rotor,
+    runtime: &mut RotorRuntime,
+    psi: Real,
+    dt: Real,
+    last: &mut LastEvaluation,
+) {
     let controls = runtime.controls;
     let blades = rotor.blades() as usize;
     last.blade_controls.clear();
@@ -231,13 +247,14 @@ pub(super) fn place_blades(rotor: &Rotor, runtime: &mut RotorRuntime, psi: Real,
                     })
                     .collect();
             }
-            last.blade_controls.extend(runtime.blade_flaps.iter().map(|b| {
-                let ahead = BladeFlap {
-                    angle: b.angle + 0.5 * dt * b.rate,
-                    ..*b
-                };
-                blade_controls(&controls, ahead)
-            }));
+            last.blade_controls
+                .extend(runtime.blade_flaps.iter().map(|b| {
+                    let ahead = BladeFlap {
+                        angle: b.angle + 0.5 * dt * b.rate,
+                        ..*b
+                    };
+                    blade_controls(&controls, ahead)
+                }));
         }
     }
 }
@@ -294,7 +311,10 @@ pub(super) fn step_flapping(
     let flap = rotor.flap_settings();
     let (controls, omega) = (runtime.controls, runtime.controls.speed);
     let hub = HubRates::of(&controls.rates, frame);
-    let (points, blades) = (rotor.line().expect("a line").points, rotor.blades() as usize);
+    let (points, blades) = (
+        rotor.line().expect("a line").points,
+        rotor.blades() as usize,
+    );
     let elements = |k: usize| k * points..(k + 1) * points;
     let azimuth = |k: usize, psi: Real| {
         let (sin, cos) = blade_azimuth(psi, k, rotor.blades()).sin_cos();
@@ -311,7 +331,10 @@ pub(super) fn step_flapping(
                 let start = runtime.blade_flaps[k];
                 let at = azimuth(k, psi);
                 let f = |y: &Vector2| {
-                    let blade = BladeFlap { angle: y[0], rate: y[1] };
+                    let blade = BladeFlap {
+                        angle: y[0],
+                        rate: y[1],
+                    };
                     let c = blade_controls(&controls, blade);
                     let m = blade_moment(rotor, aero, &c, last, elements(k));
                     let a = flap.blade_acceleration(y[0], at, m, omega, &hub);
@@ -320,20 +343,37 @@ pub(super) fn step_flapping(
                 let y0 = Vector2::new(start.angle, start.rate);
                 let middle = blade_flap::midpoint(y0, dt, scale, f)?;
                 let end = middle * 2.0 - y0;
-                last.blade_controls[k] = blade_controls(&controls, BladeFlap { angle: middle[0], rate: middle[1] });
-                runtime.blade_flaps[k] = BladeFlap { angle: end[0], rate: end[1] };
+                last.blade_controls[k] = blade_controls(
+                    &controls,
+                    BladeFlap {
+                        angle: middle[0],
+                        rate: middle[1],
+                    },
+                );
+                runtime.blade_flaps[k] = BladeFlap {
+                    angle: end[0],
+                    rate: end[1],
+                };
             }
             let middle: Vec<BladeFlap> = (last.blade_controls.iter())
-                .map(|c| BladeFlap { angle: c.flapping.coning, rate: c.rates.flap[0] })
+                .map(|c| BladeFlap {
+                    angle: c.flapping.coning,
+                    rate: c.rates.flap[0],
+                })
                 .collect();
             last.line_flapping = Some(blade_flap::multi_blade(&middle, |k| azimuth(k, psi), omega));
-            let (flapping, rates) = blade_flap::multi_blade(&runtime.blade_flaps, |k| azimuth(k, end_psi), omega);
+            let (flapping, rates) =
+                blade_flap::multi_blade(&runtime.blade_flaps, |k| azimuth(k, end_psi), omega);
             runtime.controls.flapping = flapping;
             runtime.controls.rates.flap = rates;
         }
         FlapModel::Gimbal => {
             let tilt = |y: &Vector4| {
-                let flapping = Flapping { cos: y[0], sin: y[1], ..controls.flapping };
+                let flapping = Flapping {
+                    cos: y[0],
+                    sin: y[1],
+                    ..controls.flapping
+                };
                 (flapping, [0.0, y[2], y[3]])
             };
             let scale = Vector4::new(1.0, 1.0, omega, omega);
@@ -343,7 +383,10 @@ pub(super) fn step_flapping(
                 let n = blades as Real;
                 for k in 0..blades {
                     let (cos, sin) = azimuth(k, psi);
-                    let c = blade_controls(&controls, BladeFlap::of(&flapping, &rates, (cos, sin), omega));
+                    let c = blade_controls(
+                        &controls,
+                        BladeFlap::of(&flapping, &rates, (cos, sin), omega),
+                    );
                     let moment = blade_moment(rotor, aero, &c, last, elements(k));
                     m.moment[1] += 2.0 * moment * cos / n;
                     m.moment[2] += 2.0 * moment * sin / n;
@@ -356,7 +399,14 @@ pub(super) fn step_flapping(
             let y0 = Vector4::new(controls.flapping.cos, controls.flapping.sin, c, s);
             let middle = blade_flap::midpoint(y0, dt, scale, f)?;
             let (flapping, rates) = tilt(&middle);
-            let at_middle = Controls { flapping, rates: Rates { flap: rates, ..controls.rates }, ..controls };
+            let at_middle = Controls {
+                flapping,
+                rates: Rates {
+                    flap: rates,
+                    ..controls.rates
+                },
+                ..controls
+            };
             last.blade_controls.fill(at_middle);
             last.line_flapping = Some((flapping, rates));
             let (flapping, rates) = tilt(&(middle * 2.0 - y0));

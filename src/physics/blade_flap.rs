@@ -7,8 +7,8 @@
 //! The midpoint state is found by Newton's iterations on a Jacobian of f taken by central
 //! differences at the predictor y_n + ½dt f(y_n), to 1e-13 (angles in rad, rates over Ω).
 
-use crate::physics::flap_dynamics::StepFailure;
 use crate::physics::flap::FLAP_LIMIT;
+use crate::physics::flap_dynamics::StepFailure;
 use crate::rotor::blade::Flapping;
 use crate::util::math::Real;
 
@@ -187,7 +187,10 @@ mod tests {
         let exact = 0.01 * omega.cos();
         let (coarse, fine) = (run(100), run(200));
         let energy = 0.5 * (fine[1].powi(2) + omega * omega * fine[0].powi(2));
-        assert!((energy - 0.5 * omega * omega * 1e-4).abs() < 1e-15, "{energy}");
+        assert!(
+            (energy - 0.5 * omega * omega * 1e-4).abs() < 1e-15,
+            "{energy}"
+        );
         let order = ((coarse[0] - exact) / (fine[0] - exact)).abs().log2();
         assert!((1.95..2.05).contains(&order), "order {order}");
     }

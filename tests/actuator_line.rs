@@ -448,18 +448,21 @@ fn the_cell_reading_sees_the_velocity_at_the_element_and_the_kernel_average_reac
 #[test]
 fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
     let dir = scratch("actuator_line_restart");
-    // Two hinged blades, each its own flap equation: their angles and rates are saved too.
+    // Two hinged blades, each its own flap equation, and a trim on revolution averages:
+    // the blades' angles and rates and the trim's average so far are saved too. Five steps
+    // per revolution: the trim updates at steps 5 and 10, the state is saved after step 4.
     let mut hinged = rotor(&dir, Some(json!({"points": 12})));
     patch(
         &mut hinged,
-        json!({"blades": 2, "flapping": {"model": "hinged", "lock_number": 6.0}}),
+        json!({"blades": 2, "flapping": {"model": "hinged", "lock_number": 6.0},
+               "trim": {"mode": "thrust", "target": {"ct": 0.004}}}),
     );
     let text = config(vec![hinged]);
     let (centres, volumes) = polar_mesh(0.2, 1.0, 8, 36, 2, 0.1);
     let velocity = uniform([2.0, 1.0, -4.0], volumes.len());
     let mut source = vec![0.0; velocity.len()];
     let step = |m: &mut Model, source: &mut [f64]| {
-        m.advance(7e-4).unwrap();
+        m.advance(0.02).unwrap();
         m.compute_sources(&velocity, None, source, None).unwrap();
     };
     let mut straight = model(&text, &dir);
@@ -576,4 +579,64 @@ fn hinged_blades_and_a_gimbal_on_lines_flap_as_the_disk_s_harmonic_balance() {
             disk[3]
         );
     }
+}
+
+#[test]
+fn a_line_trims_on_its_revolution_averages_to_the_disk_s_angles() {
+    // The same full trim (CT, CMx = CMy = 0) on the frozen edgewise flow: the disk converges
+    // call by call, the line once per revolution on its averages (its Jacobian from its
+    // elements at the trial angles, step by step, on the flows they read); the line's
+    // average equals the disk at fixed angles, so their trimmed angles agree.
+    let dir = scratch("actuator_line_trim");
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 120, 1, 0.05);
+    let n = volumes.len();
+    let velocity = uniform([6.0, -2.0, -4.0], n);
+    let trim = json!({"trim": {"mode": "full", "target": {"ct": 0.006, "cmx": 0.0, "cmy": 0.0},
+                               "tolerance": 1e-9, "relaxation": 1.0}});
+    let mut disk_rotor = rotor(&dir, None);
+    patch(&mut disk_rotor, trim.clone());
+    let mut disk = model(&config(vec![disk_rotor]), &dir);
+    disk.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    for _ in 0..60 {
+        disk.compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let pitch = |m: &Model| {
+        let p = m.rotor_state(0).unwrap().pitch;
+        [p.collective, p.cyclic_cos, p.cyclic_sin].map(f64::to_degrees)
+    };
+    let trimmed = pitch(&disk);
+    assert!((disk.rotor_loads(0).unwrap().ct - 0.006).abs() < 1e-9);
+    let mut line_rotor = rotor(&dir, Some(json!({"points": 40, "tip_loss": true})));
+    patch(&mut line_rotor, trim);
+    let mut lines = model(&config(vec![line_rotor]), &dir);
+    lines.set_cells(&centres, &volumes).unwrap();
+    let (mut ct, mut cmx, mut cmy) = (0.0, 0.0, 0.0);
+    let mut updates = Vec::new();
+    for revolution in 0..8 {
+        let (thrust, _, _) = revolution_average(&mut lines, &velocity, 180);
+        updates.push((revolution, pitch(&lines), thrust));
+        if revolution == 7 {
+            // The latest update's outputs: the average over the last revolution.
+            let last = *lines.trim_history(0).unwrap().last().unwrap();
+            (ct, cmx, cmy) = (last.ct, last.cmx, last.cmy);
+        }
+    }
+    println!("disk angles {trimmed:?}; line: {updates:?}; last CT {ct}, CMx {cmx}, CMy {cmy}");
+    let flown = pitch(&lines);
+    for k in 0..3 {
+        assert!(
+            (flown[k] - trimmed[k]).abs() < 1e-6,
+            "θ{k}: line {} vs disk {}",
+            flown[k],
+            trimmed[k]
+        );
+    }
+    assert!((ct - 0.006).abs() < 1e-9 && cmx.abs() < 1e-9 && cmy.abs() < 1e-9);
+    // One update per revolution: the first limited to the largest step (2° of collective),
+    // the second on the averages of the first's angles lands (the loads are linear in the
+    // pitch on a frozen flow with a linear airfoil), the rest confirm.
+    assert_eq!(lines.trim_history(0).unwrap().len(), 8);
+    assert!((updates[0].1[0] - 10.0).abs() < 1e-12, "{:?}", updates[0]);
 }

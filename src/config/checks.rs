@@ -123,12 +123,6 @@ impl RotorConfig {
                 "\"floating\" places a disk; an actuator line reads only the cells' centres and volumes (leave mode out)",
             );
         }
-        if self.trim.mode != TrimMode::None {
-            p.add(
-                &at.key("trim").key("mode"),
-                "a trim on an actuator line is not available yet (it acts on revolution averages); trim the disk first and give the line its angles, or use \"actuator\": \"disk\"",
-            );
-        }
         if self.drive.is_some() {
             p.add(
                 &at.key("drive"),

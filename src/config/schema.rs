@@ -832,7 +832,8 @@ pub struct TrimConfig {
     /// Rotor speed limits of an rpm trim [rev/min], 0 < low < high. Default [0.2, 5] × rpm.
     #[serde(default)]
     pub rpm_limits: Option<[f64; 2]>,
-    /// Source evaluations between trim updates (≥ 1). Default 20.
+    /// Source evaluations between trim updates (≥ 1; an actuator line updates once per
+    /// revolution instead). Default 20.
     #[serde(default = "default_update_frequency")]
     pub update_frequency: u32,
     /// Relaxation ω of each step, 0 < ω ≤ 1. Default 0.8.

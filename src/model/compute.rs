@@ -32,7 +32,7 @@ use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::{Controls, HubRates, Rates};
 use crate::physics::table_disk;
 use crate::physics::trim::{self, Trim};
-use crate::rotor::{Loading, Rotor};
+use crate::rotor::{Loading, Rotor, TrimMode};
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Real};
 
@@ -404,10 +404,11 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// The stages in order; the first error ends the call (the caller puts the state back).
     fn run(&mut self, clock: &mut Option<Clock>, scratch: &mut Scratch) -> Result<()> {
         self.check_lines_advanced(clock)?;
+        let pending = clock.map_or(0.0, |c| c.pending);
         self.load_table_disks(scratch)?;
         self.evaluate_all(clock, scratch)?;
         self.step_in_time(clock, scratch)?;
-        self.update_trims(scratch)?;
+        self.update_trims(pending, scratch)?;
         self.finish_loads(scratch)
     }
 
@@ -657,9 +658,15 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     }
 
     /// Stage 3: every rotor whose trim controller is due updates its angles on the frozen
-    /// flow (its current outputs from stage 1 or 2) and is evaluated at the new angles.
-    fn update_trims(&mut self, scratch: &mut Scratch) -> Result<()> {
+    /// flow (its current outputs from stage 1 or 2) and is evaluated at the new angles; an
+    /// actuator line's controller integrates its outputs over the `pending` step \[s] and
+    /// updates once they span a revolution, its new angles flown from the next step.
+    fn update_trims(&mut self, pending: Real, scratch: &mut Scratch) -> Result<()> {
         for i in 0..self.rotors.len() {
+            if self.rotors[i].line().is_some() {
+                self.average_line(i, pending);
+                continue;
+            }
             if !self.runtimes[i].trim.due() {
                 continue;
             }
@@ -686,6 +693,40 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             scratch.summaries[i] = pass.evaluate((rotor, disk), last, &next, self.implicit);
         }
         Ok(())
+    }
+
+    /// Adds line rotor `i`'s trim outputs over `dt` \[s] (at its controls and at its
+    /// controller's trial controls, on the flows its elements read) to their revolution
+    /// average; after a whole revolution its controller updates on the averages.
+    fn average_line(&mut self, i: usize, dt: Real) {
+        let runtime = &mut self.runtimes[i];
+        let settings = runtime.trim.settings;
+        if settings.mode == TrimMode::None {
+            return;
+        }
+        let (rotor, frame) = (&self.rotors[i], self.disks[i].frame());
+        let (last, controls) = (&self.last[i], runtime.controls);
+        let physics = (rotor, frame, self.pass.flow.fluid);
+        let reference = self.pass.reference;
+        let outputs =
+            |c: &Controls| trim::outputs(&settings, &line::loads_at(physics, c, last, reference));
+        let now = outputs(&controls);
+        runtime
+            .revolution
+            .add(dt, (&settings, &controls), &now, outputs);
+        let period = std::f64::consts::TAU / controls.speed;
+        if runtime.revolution.time < period * (1.0 - 1e-9) {
+            return;
+        }
+        let next = {
+            let (mean, mut trials) = runtime.revolution.averages();
+            runtime.trim.update(controls, mean, |_| {
+                trials.next().expect("one average per trial control")
+            })
+        };
+        runtime.controls.pitch = next.pitch;
+        runtime.controls.speed = next.speed;
+        runtime.revolution.clear();
     }
 
     /// Stage 4: every rotor's loads and clamp counts from its final evaluation, summed over

@@ -18,6 +18,7 @@ use crate::physics::blade_element::cell_source;
 use crate::physics::blade_flap::{self, BladeFlap};
 use crate::physics::flap::FlapMoments;
 use crate::physics::flap_dynamics::StepFailure;
+use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::{Controls, HubRates, Rates};
 use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
@@ -415,4 +416,56 @@ pub(super) fn step_flapping(
         }
     }
     Ok(())
+}
+
+/// The loads of `rotor`'s line (its disk at `frame`) with its elements evaluated again on the
+/// flows they read this step, each blade as `last.blade_controls` say but with the pitch and
+/// speed of `controls` (a trim controller's trial), at the step's middle; `reference` the
+/// reference density if the host passed none.
+pub(super) fn loads_at(
+    (rotor, frame, fluid): (&Rotor, &DiskFrame, &Fluid),
+    controls: &Controls,
+    last: &LastEvaluation,
+    reference: Option<Real>,
+) -> RotorLoads {
+    let points = rotor.line().expect("a line").points;
+    let normal = frame.normal;
+    let flap_sums = rotor
+        .flap_settings()
+        .is_computed()
+        .then_some(rotor.flap.hinge_offset);
+    let mut sums = PartialSums::default();
+    for (k, blade) in last.blade_controls.iter().enumerate() {
+        let c = Controls {
+            pitch: controls.pitch,
+            speed: controls.speed,
+            ..*blade
+        };
+        for e in k * points..(k + 1) * points {
+            let (el, (u, rho)) = (&last.element_cells[e], last.element_flows[e]);
+            let result = cell_source(rotor, normal, fluid, &c, el, u, rho, false);
+            let (dt, dq) = (result.record.dt, result.record.dq);
+            sums.add_cell(
+                el,
+                &result.force,
+                (dt, dq),
+                flap_sums,
+                (rho, -u.dot(&normal)),
+            );
+        }
+    }
+    let (flapping, flap) = last
+        .line_flapping
+        .unwrap_or((controls.flapping, controls.rates.flap));
+    let at = LoadsAt {
+        flapping: &flapping,
+        rates: &Rates {
+            flap,
+            ..controls.rates
+        },
+        speed: controls.speed,
+        advance_speed: None,
+        in_time: true,
+    };
+    loads::finish(rotor, frame, &at, &sums, reference)
 }

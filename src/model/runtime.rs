@@ -13,7 +13,7 @@ use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::loads::RotorLoads;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
 use crate::physics::record::DiskRecord;
-use crate::physics::trim::Trim;
+use crate::physics::trim::{RevolutionAverage, Trim};
 use crate::rotor::{Flapping, Rotor};
 use crate::util::math::{Point3, Real, Vector3};
 
@@ -38,6 +38,8 @@ pub(crate) struct RotorRuntime {
     /// A hinged actuator line's blades, each its own flap angle and rate at the model's time
     /// (blade by blade; empty until its first step, which starts them from `controls`).
     pub blade_flaps: Vec<BladeFlap>,
+    /// An actuator line's trim outputs integrated since its controller's last update.
+    pub revolution: RevolutionAverage,
 }
 
 impl RotorRuntime {
@@ -62,6 +64,7 @@ impl RotorRuntime {
             clamp_counts: ClampCounts::default(),
             azimuth: 0.0,
             blade_flaps: Vec::new(),
+            revolution: RevolutionAverage::default(),
         }
     }
 }
@@ -76,6 +79,7 @@ pub(crate) struct RuntimeMark {
     clamp_counts: ClampCounts,
     azimuth: Real,
     blade_flaps: Vec<BladeFlap>,
+    revolution: RevolutionAverage,
     trim_updates: u64,
     trim_calls: u64,
     /// Trim history records (the call only appends; pruning waits for its success).
@@ -91,6 +95,7 @@ impl RuntimeMark {
         self.clamp_counts = runtime.clamp_counts;
         self.azimuth = runtime.azimuth;
         self.blade_flaps.clone_from(&runtime.blade_flaps);
+        self.revolution.clone_from(&runtime.revolution);
         self.trim_updates = runtime.trim.updates;
         self.trim_calls = runtime.trim.calls;
         self.trim_records = runtime.trim.history.len();
@@ -104,6 +109,7 @@ impl RuntimeMark {
         runtime.clamp_counts = self.clamp_counts;
         runtime.azimuth = self.azimuth;
         runtime.blade_flaps.clone_from(&self.blade_flaps);
+        runtime.revolution.clone_from(&self.revolution);
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;
         runtime.trim.history.truncate(self.trim_records);

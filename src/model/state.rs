@@ -20,6 +20,7 @@ use crate::physics::blade_flap::BladeFlap;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
 use crate::physics::motion::{Controls, DiskLoad, Rates};
+use crate::physics::trim::RevolutionAverage;
 use crate::physics::trim::{Trim, TrimRecord, TrimStatus};
 use crate::rotor::{Flapping, Pitch, Rotor, TrimSettings};
 use crate::util::error::{Error, Result};
@@ -78,6 +79,10 @@ struct SavedRotor {
     /// (absent: not started, or no such line).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     blade_flaps: Option<Vec<[Real; 2]>>,
+    /// A trimmed actuator line's outputs integrated since its controller's last update
+    /// (absent: none yet).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    trim_average: Option<RevolutionAverage>,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -312,6 +317,7 @@ impl SavedRotor {
                     .map(|b| [b.angle, b.rate])
                     .collect()
             }),
+            trim_average: (runtime.revolution.time > 0.0).then(|| runtime.revolution.clone()),
         }
     }
 
@@ -367,6 +373,10 @@ impl SavedRotor {
                 self.identity.blades
             ));
         }
+        let revolution = self.trim_average.clone().unwrap_or_default();
+        if !revolution.is_finite() {
+            return Err("trim_average is not finite".into());
+        }
         let [pitch, flapping] = [self.pitch_rad, self.flapping_rad];
         let [lookups, alpha, mach, reynolds] = self.clamp_counts;
         Ok(RotorRuntime {
@@ -403,6 +413,7 @@ impl SavedRotor {
             blade_flaps: (blade_flaps.into_iter())
                 .map(|[angle, rate]| BladeFlap { angle, rate })
                 .collect(),
+            revolution,
         })
     }
 }

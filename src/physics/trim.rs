@@ -274,8 +274,23 @@ fn unit(controls: &Controls, column: usize) -> Real {
     }
 }
 
-/// The Jacobian of the `active` outputs by central differences ±δ on each active control
-/// (`docs/theory/trim.md` eq. 2), by columns: `[col][row]` = ∂g_row/∂x_col. `None` if any
+/// The controls the Jacobian of an update from `controls` takes its outputs at: for each
+/// active control in turn, nudged by +δ then −δ (`docs/theory/trim.md` eq. 2); trial `index`
+/// of them, `None` past the last.
+pub(crate) fn trial(s: &TrimSettings, controls: &Controls, index: usize) -> Option<Controls> {
+    let u = unknowns_of(s).nth(index / 2)?;
+    let delta = if index % 2 == 0 {
+        s.perturbation
+    } else {
+        -s.perturbation
+    };
+    let mut x = controls.to_array();
+    x[u.column] += delta * unit(controls, u.column);
+    Some(controls.with_values(x))
+}
+
+/// The Jacobian of the `active` outputs by central differences from the outputs at each
+/// [`trial`] control in order, by columns: `[col][row]` = ∂g_row/∂x_col. `None` if any
 /// output was not finite.
 fn central_jacobian(
     s: &TrimSettings,
@@ -283,16 +298,10 @@ fn central_jacobian(
     controls: &Controls,
     mut outputs: impl FnMut(&Controls) -> Outputs,
 ) -> Option<Vec<[Real; 6]>> {
-    let x = controls.to_array();
-    let nudged = |j: usize, delta: Real| {
-        let mut y = x;
-        y[j] += delta * unit(controls, j);
-        controls.with_values(y)
-    };
     let mut jacobian = vec![[0.0; 6]; active.len()];
-    for (column, u) in jacobian.iter_mut().zip(active) {
-        let up = outputs(&nudged(u.column, s.perturbation));
-        let down = outputs(&nudged(u.column, -s.perturbation));
+    for (j, column) in jacobian.iter_mut().enumerate() {
+        let up = outputs(&trial(s, controls, 2 * j).expect("an active control"));
+        let down = outputs(&trial(s, controls, 2 * j + 1).expect("an active control"));
         if !(up.iter().chain(&down).all(|c| c.is_finite())) {
             return None;
         }
@@ -301,6 +310,65 @@ fn central_jacobian(
         }
     }
     Some(jacobian)
+}
+
+/// An actuator line's trim outputs integrated in time since its last update, at the controls
+/// flown and at each [`trial`] control: its controller updates on their averages over a
+/// revolution (`docs/theory/actuator-line.md`).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RevolutionAverage {
+    /// Time integrated \[s].
+    pub time: Real,
+    /// ∫ outputs dt at the controls flown.
+    pub outputs: Outputs,
+    /// ∫ outputs dt at each trial control, in [`trial`] order.
+    pub trials: Vec<Outputs>,
+}
+
+impl RevolutionAverage {
+    /// Adds `dt` \[s] of `outputs` and of the outputs `at(c)` at each trial control `c` of
+    /// `settings` from `controls`.
+    pub(crate) fn add(
+        &mut self,
+        dt: Real,
+        (settings, controls): (&TrimSettings, &Controls),
+        outputs: &Outputs,
+        mut at: impl FnMut(&Controls) -> Outputs,
+    ) {
+        let count = 2 * unknowns_of(settings).count();
+        self.trials.resize(count, [0.0; 9]);
+        self.time += dt;
+        for (sum, v) in self.outputs.iter_mut().zip(outputs) {
+            *sum += v * dt;
+        }
+        for (index, sums) in self.trials.iter_mut().enumerate() {
+            let trial = trial(settings, controls, index).expect("counted");
+            for (sum, v) in sums.iter_mut().zip(at(&trial)) {
+                *sum += v * dt;
+            }
+        }
+    }
+
+    /// The averages so far: of the outputs flown and at each trial control.
+    pub(crate) fn averages(&self) -> (Outputs, impl Iterator<Item = Outputs> + '_) {
+        let scale = 1.0 / self.time;
+        let mean = move |sums: &Outputs| sums.map(|v| v * scale);
+        (mean(&self.outputs), self.trials.iter().map(mean))
+    }
+
+    /// True if every sum is finite.
+    pub(crate) fn is_finite(&self) -> bool {
+        let sums = std::iter::once(&self.outputs).chain(&self.trials);
+        self.time.is_finite() && sums.flatten().all(|v| v.is_finite())
+    }
+
+    /// Starts the next average.
+    pub(crate) fn clear(&mut self) {
+        self.time = 0.0;
+        self.outputs = [0.0; 9];
+        self.trials.iter_mut().for_each(|t| *t = [0.0; 9]);
+    }
 }
 
 /// The relaxed Newton step from `controls` (`docs/theory/trim.md` eqs. 3–4): Δ from
@@ -361,18 +429,23 @@ fn newton_step(
 /// drives: the collective or the rotor speed to the first target, the cyclics to the
 /// second and third, the flapping angles to their equations' residuals.
 pub(crate) fn unknowns(settings: &TrimSettings) -> Vec<Unknown> {
+    unknowns_of(settings).collect()
+}
+
+/// The controller's unknowns, in order, without collecting them.
+fn unknowns_of(settings: &TrimSettings) -> impl Iterator<Item = Unknown> {
     let flap: &[usize] = match settings.flap {
         FlapModel::Prescribed => &[],
         FlapModel::Hinged => &[3, 4, 5],
         FlapModel::Gimbal => &[4, 5],
     };
     let first = if settings.speed_control { SPEED } else { 0 };
-    let pitch = (0..settings.mode.unknowns()).map(|row| Unknown {
+    let pitch = (0..settings.mode.unknowns()).map(move |row| Unknown {
         column: if row == 0 { first } else { row },
         row,
     });
     let flap = flap.iter().map(|&k| Unknown { column: k, row: k });
-    pitch.chain(flap).collect()
+    pitch.chain(flap)
 }
 
 /// One unknown of the controller: the control it moves (an index of

@@ -640,3 +640,52 @@ fn a_line_trims_on_its_revolution_averages_to_the_disk_s_angles() {
     assert_eq!(lines.trim_history(0).unwrap().len(), 8);
     assert!((updates[0].1[0] - 10.0).abs() < 1e-12, "{:?}", updates[0]);
 }
+
+#[test]
+fn a_driven_line_settles_on_the_disk_s_speed() {
+    // A motor supplying 4 N·m to a rotor that absorbs 4.38 N·m at 600 rpm: J Ω̇ = Q_motor −
+    // Q_aero(Ω) slows it to where they balance. The line's speed over its last revolution
+    // averages to the disk's settled speed (its 3/rev torque ripple makes it wobble about it).
+    let dir = scratch("actuator_line_drive");
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 120, 1, 0.05);
+    let n = volumes.len();
+    let velocity = uniform([6.0, -2.0, -4.0], n);
+    let drive = json!({"drive": {"inertia": 0.01, "shaft_torque": -4.0}});
+    let speed = |m: &Model| m.rotor_state(0).unwrap().speed;
+    let mut disk_rotor = rotor(&dir, None);
+    patch(&mut disk_rotor, drive.clone());
+    let mut disk = model(&config(vec![disk_rotor]), &dir);
+    disk.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    let dt = std::f64::consts::TAU / OMEGA / 180.0;
+    for _ in 0..2000 {
+        disk.advance(dt).unwrap();
+        disk.compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let settled = speed(&disk);
+    let torque = disk.rotor_loads(0).unwrap().torque;
+    assert!((torque - 4.0).abs() < 1e-6, "{torque}");
+    assert!(settled < 0.97 * OMEGA, "{settled}");
+    let mut line_rotor = rotor(&dir, Some(json!({"points": 40, "tip_loss": true})));
+    patch(&mut line_rotor, drive);
+    let mut lines = model(&config(vec![line_rotor]), &dir);
+    lines.set_cells(&centres, &volumes).unwrap();
+    let (mut turned, mut time, mut torque) = (0.0, 0.0, 0.0);
+    for step in 0..2000 {
+        let before = speed(&lines);
+        lines.advance(dt).unwrap();
+        lines
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+        if step >= 1000 {
+            turned += 0.5 * dt * (before + speed(&lines));
+            torque += lines.rotor_loads(0).unwrap().torque * dt;
+            time += dt;
+        }
+    }
+    let (mean, torque) = (turned / time, torque / time);
+    println!("disk settles at {settled} rad/s; line's mean {mean} rad/s, torque {torque} N·m");
+    assert!(rel(mean, settled) < 1e-4, "{mean} vs {settled}");
+    assert!((torque - 4.0).abs() < 1e-3, "{torque}");
+}

@@ -123,12 +123,6 @@ impl RotorConfig {
                 "\"floating\" places a disk; an actuator line reads only the cells' centres and volumes (leave mode out)",
             );
         }
-        if self.drive.is_some() {
-            p.add(
-                &at.key("drive"),
-                "rotor-speed dynamics on an actuator line are not available yet; give the speed (rpm), or use \"actuator\": \"disk\"",
-            );
-        }
     }
 
     /// Name, centre and orientation.

@@ -588,7 +588,9 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
 
     /// Rotor `i`'s drive over `dt` \[s] after its flap step (sequential: the flapping of the
     /// step's end, the speed's torques on it), then the rotor evaluated at its new speed and
-    /// collective. Nothing for a rotor without a drive.
+    /// collective. An actuator line's torques are its elements' on the flows they read at the
+    /// step's middle, its new speed and collective flown from the next step (its azimuth
+    /// turned at the step's mean speed). Nothing for a rotor without a drive.
     fn step_drive(
         &mut self,
         i: usize,
@@ -602,12 +604,23 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
         let (controls, frame) = (runtime.controls, disk.frame());
         let pass = &mut self.pass;
+        let is_line = rotor.line().is_some();
+        let physics = (rotor, frame, pass.flow.fluid);
+        let reference = pass.reference;
         // The aerodynamic torque driving the rotor is minus the torque the shaft must supply.
-        let aero_now = -pass
-            .global_loads(rotor, frame, &controls, scratch.summaries[i].sums)
-            .torque;
+        let aero_now = match is_line {
+            true => -line::loads_at(physics, &controls, last, reference).torque,
+            false => {
+                -pass
+                    .global_loads(rotor, frame, &controls, scratch.summaries[i].sums)
+                    .torque
+            }
+        };
         let aero = |speed: Real| {
             let c = Controls { speed, ..controls };
+            if is_line {
+                return Some(-line::loads_at(physics, &c, last, reference).torque);
+            }
             let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
             Some(-pass.global_loads(rotor, frame, &c, sums).torque)
         };
@@ -616,6 +629,11 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         runtime.drive = end.state;
         runtime.controls.speed = end.speed;
         runtime.controls.pitch.collective = end.collective;
+        if is_line {
+            let turned = runtime.azimuth + 0.5 * dt * (end.speed - controls.speed);
+            runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
+            return Ok(());
+        }
         scratch.summaries[i] = pass.evaluate((rotor, disk), last, &runtime.controls, self.implicit);
         Ok(())
     }

@@ -5,7 +5,9 @@ viscosity vbm's built-in solver uses for the same rotor), constant density, velo
 "inlet" (the free stream), outlet on "outlet", symmetry on "sides", the mesh box.msh, and the
 hydrostatic-pressure setting (iphydr = 1), which makes the face interpolation balance the
 pressure gradient against the rotor force (VBM_CS_PLAIN=1: without it). With RESTART, the run
-goes on from that checkpoint folder up to ITERATIONS in all.
+goes on from that checkpoint folder up to ITERATIONS in all. A case with flow.time (actuator
+lines) runs in time instead: Code_Saturne's constant time step flow.time.dt, ITERATIONS time
+steps.
 
 Usage: make_setup.py ROTOR.json ITERATIONS OUT.xml [RESTART]"""
 import json
@@ -47,7 +49,12 @@ properties = FluidCharacteristicsModel(case)
 properties.setInitialValueDensity(fluid["density"])
 properties.setInitialValueViscosity(viscosity)
 time = TimeStepModel(case)
-time.setTimePassing(-1)  # steady algorithm
+in_time = config["flow"].get("time")
+if in_time:
+    time.setTimePassing(0)  # constant time step
+    time.setTimeStep(in_time["dt"])
+else:
+    time.setTimePassing(-1)  # steady algorithm
 time.setStopCriterion("iterations", iterations)
 zones = LocalizationModel("BoundaryZone", case)
 # Code_Saturne's Gmsh reader names the groups after the physical numbers of make_mesh.py.
@@ -67,4 +74,4 @@ if os.environ.get("VBM_CS_PLAIN") != "1":
 if len(sys.argv) > 4:
     StartRestartModel(case).setRestartPath(sys.argv[4])
 case.xmlSaveDocument()
-print(f"{sys.argv[3]}: steady laminar, mu = {viscosity:.6g} Pa s, inlet {freestream} m/s, {iterations} iterations")
+print(f"{sys.argv[3]}: {'dt = %g s' % in_time['dt'] if in_time else 'steady'} laminar, mu = {viscosity:.6g} Pa s, inlet {freestream} m/s, {iterations} iterations")

@@ -18,6 +18,9 @@
 # (VBM_CS_NO_RESTART=1 skips it). A third serial run of 1.5 times the iterations is steered
 # while it runs (VBM_CS_STEER in SRC/cs_user_source_terms.c: a new CT target at a third, an
 # rpm trim of the fixed-pitch propeller to a thrust at two thirds; VBM_CS_NO_STEER=1 skips it).
+# Then the same propeller as actuator lines in time (line.json: Code_Saturne's own time step,
+# from the free stream), serial and on 2 ranks, against the built-in solver in time on the
+# same grid (VBM_CS_NO_LINE=1 skips it).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -92,3 +95,25 @@ echo "== the same rotor on vbm's built-in solver (same grid)"
 (cd "$root" && cargo run --release --quiet -- run "$work/builtin.json" --quiet -o "$work/builtin")
 
 /usr/bin/python3 "$here/compare.py" "$VBM_CONFIG" "$case_dir/RESU" "$work/builtin/summary.json"
+
+if [ "${VBM_CS_NO_LINE:-0}" != 1 ]; then
+  echo "== the propeller as actuator lines in time (line.json): Code_Saturne serial and 2 ranks"
+  line="$work/line"
+  mkdir -p "$line"
+  (cd "$line" && code_saturne create -s study -c case > create.log)
+  case_dir="$line/study/case"
+  export VBM_CONFIG="$here/line.json"
+  steps=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["flow"]["time"]["steps"])' "$VBM_CONFIG")
+  (cd "$root" && cargo run --release --quiet -- grid "$VBM_CONFIG") > "$line/grid.json"
+  /usr/bin/python3 "$here/make_mesh.py" "$line/grid.json" "$line/study/MESH/box.msh"
+  /usr/bin/python3 "$here/make_setup.py" "$VBM_CONFIG" "$steps" "$case_dir/DATA/setup.xml"
+  cp "$here/DATA/cs_user_scripts.py" "$case_dir/DATA/"
+  cp "$here"/SRC/*.c "$case_dir/SRC/"
+  work="$line" run serial 1
+  if [ "${VBM_CS_SERIAL_ONLY:-0}" != 1 ]; then
+    work="$line" run mpi2 2
+  fi
+  echo "== the same lines on vbm's built-in solver in time (same grid, same time step)"
+  (cd "$root" && cargo run --release --quiet -- run "$VBM_CONFIG" --quiet -o "$line/builtin")
+  /usr/bin/python3 "$here/compare_line.py" "$VBM_CONFIG" "$case_dir/RESU" "$line/builtin/time_history.csv"
+fi

@@ -30,6 +30,10 @@
  * at a third of the iterations the CT target changes (VBM_CS_STEER_CT, default 0.0075), at two
  * thirds the trim switches to the rotor speed, the pitch held, to a thrust (VBM_CS_STEER_THRUST
  * [N], default 560): vbm_model_update_rotor with the run-time keys of the rotor's section.
+ * In time (Code_Saturne's constant time step, idtvar = 0; a rotor of actuator lines needs it)
+ * vbm advances by the time step before the step's first call (vbm_model_advance), a later call
+ * of the same step (sub-iterations) reuses that step's sources, and the force goes in
+ * unrelaxed: the lines move with the flow's time.
  * Every call appends the rotor state to rotor.csv (rank 0), one line per iteration. At the
  * last iteration every rank writes the cells next to the rotor axis (centre within 0.75 of
  * its size of the axis) to axis.csv (axis_<rank>.csv on several ranks): the distance s from the
@@ -200,11 +204,11 @@ static void report(void)
   static FILE *out = NULL;
   if (out == NULL) {
     out = fopen("rotor.csv", "w");
-    fprintf(out, "iteration,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
+    fprintf(out, "iteration,time,thrust,torque,power,ct,cq,collective_deg,trim_residual,"
                  "trim_iterations,disk_cells,disk_area,inflow,vbm_seconds,rpm\n");
   }
-  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.17g,%.6g,%.17g\n",
-          cs_glob_time_step->nt_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
+  fprintf(out, "%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%llu,%llu,%.17g,%.17g,%.6g,%.17g\n",
+          cs_glob_time_step->nt_cur, cs_glob_time_step->t_cur, s.thrust, s.torque, s.power, s.ct, s.cq,
           s.collective_deg, s.trim_residual, (unsigned long long)s.trim_iterations,
           (unsigned long long)s.disk_cells_global, s.disk_area, s.inflow, vbm_seconds, s.rpm);
   fflush(out);
@@ -354,10 +358,18 @@ cs_user_source_terms(cs_domain_t  *domain,
   /* The whole source explicit, unless VBM_CS_IMPLICIT=1 (see the top of this file). */
   static int explicit_only = -1;
   if (explicit_only < 0) explicit_only = getenv("VBM_CS_IMPLICIT") == NULL;
-  check(vbm_model_compute_sources_sparse(model, n_disk, disk_cells, velocity, density, source,
-                                         explicit_only ? NULL : implicit_coeff),
-        "compute_sources_sparse");
-  if (explicit_only) {
+  /* In time: one advance and one evaluation per time step (see the top of this file). */
+  const cs_time_step_t *now = cs_glob_time_step;
+  const int in_time = cs_glob_time_step_options->idtvar == 0;
+  static int evaluated_at = -1;
+  const int fresh = !in_time || now->nt_cur != evaluated_at;
+  if (in_time && fresh) check(vbm_model_advance(model, now->dt_ref), "advance");
+  if (fresh)
+    check(vbm_model_compute_sources_sparse(model, n_disk, disk_cells, velocity, density, source,
+                                           explicit_only ? NULL : implicit_coeff),
+          "compute_sources_sparse");
+  evaluated_at = now->nt_cur;
+  if (explicit_only && !in_time) {
     /* Without the implicit part nothing damps the loop from velocity to force to velocity:
      * the force applied is relaxed toward vbm's, S <- S + w (S_vbm - S), w = VBM_CS_RELAXATION
      * (default 0.5); the converged force is vbm's. */
@@ -376,8 +388,9 @@ cs_user_source_terms(cs_domain_t  *domain,
       applied[k] = first ? source[k] : applied[k] + relaxation * (source[k] - applied[k]);
     first = 0;
     for (size_t k = 0; k < 3 * n_disk; k++) source[k] = applied[k];
-    for (size_t d = 0; d < n_disk; d++) implicit_coeff[d] = 0.0;
   }
+  if (explicit_only)
+    for (size_t d = 0; d < n_disk; d++) implicit_coeff[d] = 0.0;
 
   /* The implicit term acts along the disk normal, as the rotor stands now (one rotor). */
   vbm_rotor_state state;

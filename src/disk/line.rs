@@ -112,34 +112,61 @@ impl LineCells {
         (k * self.dims[1] + j) * self.dims[0] + i
     }
 
-    /// Calls `visit(k, d²)` for every cell `k` (index into the disk's cells) whose centre lies
-    /// within the kernel's reach 3ε of `x`, with its squared distance d² \[m²], bucket by
-    /// bucket in a fixed order.
-    #[inline]
-    pub fn for_each_near(&self, x: &Point3, mut visit: impl FnMut(usize, Real)) {
-        let reach2 = (KERNEL_REACH * self.epsilon).powi(2);
-        let at = self.coordinates(x);
+    /// Calls `visit(k, x)` for every cell `k` (index into the disk's cells) whose centre `x`
+    /// lies within the kernel's reach 3ε of the segment from `a` to `b` (a blade), bucket by
+    /// bucket in a fixed order; buckets wholly beyond the reach are skipped unread.
+    pub fn for_each_near_segment(
+        &self,
+        (a, b): (&Point3, &Point3),
+        mut visit: impl FnMut(usize, &Point3),
+    ) {
+        let reach = KERNEL_REACH * self.epsilon;
+        let (lo, hi) = (a.inf(b), a.sup(b));
+        let first = self.coordinates(&(lo - Vector3::repeat(reach)));
+        let last = self.coordinates(&(hi + Vector3::repeat(reach)));
         let range = |axis: usize| {
-            let lo = (at[axis] - 1).max(0);
-            let hi = (at[axis] + 1).min(self.dims[axis] as isize - 1);
-            lo..=hi
+            let top = self.dims[axis] as isize - 1;
+            first[axis].clamp(0, top.max(0))..=last[axis].clamp(-1, top)
         };
+        // A bucket's cells lie within half its diagonal of its centre.
+        let half_diagonal = 0.5 * self.bucket * (3.0 as Real).sqrt();
+        let bucket_reach2 = (reach + half_diagonal).powi(2);
+        let reach2 = reach * reach;
         for k in range(2) {
             for j in range(1) {
                 for i in range(0) {
-                    let b = ((k as usize * self.dims[1]) + j as usize) * self.dims[0] + i as usize;
-                    let members =
-                        &self.members[self.starts[b] as usize..self.starts[b + 1] as usize];
+                    let corner = [i, j, k].map(|v| (v as Real + 0.5) * self.bucket);
+                    let centre = self.origin + Vector3::from(corner);
+                    if segment_distance2(&centre, (a, b)) > bucket_reach2 {
+                        continue;
+                    }
+                    let bucket =
+                        ((k as usize * self.dims[1]) + j as usize) * self.dims[0] + i as usize;
+                    let members = &self.members
+                        [self.starts[bucket] as usize..self.starts[bucket + 1] as usize];
                     for &m in members {
-                        let d2 = (self.centres[m as usize] - x).norm_squared();
-                        if d2 <= reach2 {
-                            visit(m as usize, d2);
+                        let x = &self.centres[m as usize];
+                        if segment_distance2(x, (a, b)) <= reach2 {
+                            visit(m as usize, x);
                         }
                     }
                 }
             }
         }
     }
+}
+
+/// The squared distance \[m²] from `x` to the segment from `a` to `b`.
+#[inline]
+fn segment_distance2(x: &Point3, (a, b): (&Point3, &Point3)) -> Real {
+    let (d, e) = (x - a, b - a);
+    let length2 = e.norm_squared();
+    let t = if length2 > 0.0 {
+        (d.dot(&e) / length2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (d - e * t).norm_squared()
 }
 
 /// The sums for the default kernel width of `rotor`'s line with its disk at `frame`: the sizes
@@ -237,7 +264,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_grid_finds_exactly_the_cells_within_the_kernels_reach() {
+    fn the_grid_finds_exactly_the_cells_within_the_kernels_reach_of_a_segment() {
         // Scattered points; the grid's answer against a scan of all of them.
         let points: Vec<Point3> = (0..2000)
             .map(|i| {
@@ -250,23 +277,32 @@ mod tests {
             })
             .collect();
         let grid = LineCells::new(points.clone(), (0.1, 0.1));
-        for x in [
-            Point3::new(1.0, 1.0, 0.5),
-            Point3::new(-0.2, 0.1, 0.0),
-            Point3::new(2.9, 1.9, 1.2),
-        ] {
+        let segments = [
+            (Point3::new(1.0, 1.0, 0.5), Point3::new(2.2, 0.3, 0.6)),
+            (Point3::new(-0.2, 0.1, 0.0), Point3::new(-0.2, 0.1, 0.0)),
+            (Point3::new(2.9, 1.9, 1.2), Point3::new(0.5, 1.7, 0.2)),
+            (Point3::new(-1.0, -1.0, -1.0), Point3::new(-0.5, -1.0, -1.0)),
+        ];
+        for (a, b) in segments {
             let mut found = Vec::new();
-            grid.for_each_near(&x, |k, d2| {
-                assert!((d2 - (points[k] - x).norm_squared()).abs() < 1e-15);
+            grid.for_each_near_segment((&a, &b), |k, x| {
+                assert_eq!(*x, points[k]);
                 found.push(k);
             });
             found.sort_unstable();
             let expected: Vec<usize> = (0..points.len())
-                .filter(|&k| (points[k] - x).norm() <= 0.3)
+                .filter(|&k| segment_distance2(&points[k], (&a, &b)).sqrt() <= 0.3)
                 .collect();
             assert_eq!(found, expected);
-            // Inside the cloud a query finds cells; outside it, possibly none.
-            assert!(!expected.is_empty() || x.x < 0.0 || x.z > 1.0);
+            // Inside the cloud a segment finds cells; far outside it, none.
+            assert_eq!(expected.is_empty(), a.x < -0.5, "{a} {b}");
         }
+        // The distance to a segment: beyond an end, the distance to that end.
+        let (a, b) = (Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0));
+        assert_eq!(
+            segment_distance2(&Point3::new(0.5, 0.3, 0.0), (&a, &b)),
+            0.09
+        );
+        assert!((segment_distance2(&Point3::new(2.0, 1.0, 0.0), (&a, &b)) - 2.0).abs() < 1e-15);
     }
 }

@@ -252,7 +252,7 @@ impl Model {
     /// rotors' latest forces, entries laid out by `layout`: in parallel blocks of entries,
     /// each block finding its disk cells by binary search (disks are sorted by cell, and so
     /// by slot), rotors added in order — the same sums in the same order as a serial loop, in
-    /// either layout.
+    /// either layout; then each actuator line's, at the cells its kernels touched only.
     fn write_sources(&self, layout: Layout, source: &mut [Real], implicit: Option<&mut [Real]>) {
         let block = |first: usize, source: &mut [Real], mut implicit: Option<&mut [Real]>| {
             source.fill(0.0);
@@ -260,7 +260,9 @@ impl Model {
                 imp.fill(0.0);
             }
             for (disk, last) in self.disks.iter().zip(&self.last) {
-                load_block(disk, last, layout, first, source, implicit.as_deref_mut());
+                if disk.line().is_none() {
+                    load_block(disk, last, layout, first, source, implicit.as_deref_mut());
+                }
             }
         };
         self.pool.install(|| match implicit {
@@ -274,6 +276,18 @@ impl Model {
                 .enumerate()
                 .for_each(|(b, s)| block(b * SOURCE_BLOCK, s, None)),
         });
+        for (disk, last) in self.disks.iter().zip(&self.last) {
+            if disk.line().is_none() {
+                continue;
+            }
+            for &c in &last.touched {
+                let (cell, force) = (&disk.cells()[c as usize], &last.forces[c as usize]);
+                let at = layout.index(cell);
+                for k in 0..3 {
+                    source[3 * at + k] -= force[k] * cell.inv_volume;
+                }
+            }
+        }
     }
 
     /// The number of entries of the call's arrays, after checking that the call may be made

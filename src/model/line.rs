@@ -9,10 +9,10 @@
 use super::evaluation::{Flow, Summary};
 use super::runtime::{LastEvaluation, RotorRuntime};
 use crate::disk::line::KERNEL_REACH;
-use crate::disk::{Disk, DiskCell};
+use crate::disk::Disk;
 use crate::geometry::frames::DiskFrame;
 use crate::physics::actuator_line::{
-    add_to_blade, blade_azimuth, element, element_position, kernel_weight, BladeLoads,
+    add_to_blade, blade_azimuth, element, element_position, BladeKernel, BladeLoads, CellSpan,
 };
 use crate::physics::blade_element::cell_source;
 use crate::physics::blade_flap::{self, BladeFlap};
@@ -24,7 +24,7 @@ use crate::physics::record::DiskRecord;
 use crate::rotor::Rotor;
 use crate::rotor::{FlapModel, Flapping, Fluid};
 use crate::util::error::{Error, Result};
-use crate::util::math::{vector_at, Point3, Real, Vector3};
+use crate::util::math::{vector_at, Real, Vector3};
 
 type Vector2 = nalgebra::Vector2<Real>;
 type Vector4 = nalgebra::Vector4<Real>;
@@ -45,10 +45,11 @@ pub(super) fn element_count(rotor: &Rotor) -> usize {
 }
 
 /// Places `rotor`'s elements with blade 0 at `psi` \[rad] (the step's middle) and each
-/// blade flapped as `last.blade_controls` say into `last`'s element buffers with the force
-/// kernel's weights of the cells each touches, and writes each element's kernel sums over this
-/// rank's cells of `disk` into `sums` ([`SUMS`] per element), the elements in parallel on
-/// `pool`. Returns the first of the disk's cells with a bad velocity or density.
+/// blade flapped as `last.blade_controls` say into `last`'s element buffers, finds the cells
+/// of `disk` (this rank's) each blade's kernels reach with their weights ([`CellSpan`]), and
+/// writes each element's kernel sums over them into `sums` ([`SUMS`] per element), the blades
+/// in parallel on `pool`. Returns the first of the disk's cells with a bad velocity or
+/// density.
 pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     pool: &rayon::ThreadPool,
     (rotor, disk): (&Rotor, &Disk),
@@ -60,62 +61,106 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     let (line, frame) = (rotor.line().expect("a line"), disk.frame());
     let cells = disk.line().expect("a line rotor's disk has its line cells");
     let span = (rotor.blade.root_radius, rotor.tip_radius());
-    let count = element_count(rotor);
+    let (points, blades) = (line.points, rotor.blades() as usize);
+    let count = points * blades;
     last.elements.resize(count, Default::default());
     last.positions.resize(count, Default::default());
     last.element_forces.resize(count, Vector3::zeros());
-    last.kernels.resize_with(count, Vec::new);
-    if last.element_cells.len() != count {
-        // Any element to size the buffer with: `place` sets each one.
-        let any = element(rotor, frame, (span.1, 0.0), 0.0, false);
-        last.element_cells.resize(count, any);
+    // The forces of the cells this buffer's last spreading wrote go back to zero: the other
+    // cells in reach are zero already.
+    for &c in &last.touched {
+        last.forces[c as usize] = Vector3::zeros();
+        last.marked[c as usize] = false;
     }
+    last.touched.clear();
+    last.element_cells.clear();
+    last.positions.clear();
+    last.kernels.clear();
     let (epsilon, reading) = (cells.epsilon(), cells.velocity_width());
-    let blades = &last.blade_controls;
-    // The velocity reading's own reach where it is narrower than the force kernel: its weight
-    // falls below 2.4e-16 there (the sum as without the bound, to round-off).
-    let reading_reach2 = (READING_REACH * reading).powi(2);
-    let place = |e: usize,
-                 (el, x): (&mut DiskCell, &mut Point3),
-                 kernel: &mut Vec<(u32, Real)>,
-                 out: &mut [Real]| {
-        let azimuth = blade_azimuth(psi, e / line.points, rotor.blades());
-        let station = line.element(e % line.points, span);
-        *el = element(rotor, frame, station, azimuth, line.tip_loss);
-        *x = element_position(rotor, frame, el, &blades[e / line.points]);
+    let reach = KERNEL_REACH * epsilon;
+    for k in 0..blades {
+        let azimuth = blade_azimuth(psi, k, rotor.blades());
+        let controls = &last.blade_controls[k];
+        for j in 0..points {
+            let el = element(rotor, frame, line.element(j, span), azimuth, line.tip_loss);
+            last.positions
+                .push(element_position(rotor, frame, &el, controls));
+            last.element_cells.push(el);
+        }
+        // The blade is straight: element j at x_0 + jΔ.
+        let el = &last.element_cells[k * points];
+        let beta = controls.flapping.at(el.cos_psi, el.sin_psi);
+        let delta = (el.radial + frame.normal * beta.sin()) * line.element(0, span).1;
+        let force = BladeKernel::new(&delta, points, epsilon, reach);
+        // The velocity reading's own reach where it is narrower than the force kernel: its
+        // weight falls below 2.4e-16 there.
+        let read = (reading < epsilon).then(|| {
+            BladeKernel::new(
+                &delta,
+                points,
+                reading,
+                (READING_REACH * reading).min(reach),
+            )
+        });
+        last.kernels.push((delta, force, read));
+    }
+    last.spans.resize_with(blades, Vec::new);
+    let (positions, kernels) = (&last.positions, &last.kernels);
+    let blade = |k: usize, spans: &mut Vec<CellSpan>, out: &mut [Real]| {
+        let x0 = positions[k * points];
+        let (delta, force, read) = &kernels[k];
+        let end = x0 + delta * (points - 1) as Real;
         out.fill(0.0);
-        kernel.clear();
+        spans.clear();
         let mut bad = None;
-        cells.for_each_near(x, |c, d2| {
+        cells.for_each_near_segment((&x0, &end), |c, x| {
+            let d = x - x0;
+            let (a, b) = (d.norm_squared(), d.dot(delta));
+            let Some(span) = force.span(a, b) else {
+                return;
+            };
             let at = flow.layout.index(&disk.cells()[c]);
             let (u, rho) = (vector_at(flow.velocity, at), (flow.density)(at));
             if !(u.iter().all(|v| v.is_finite()) && rho.is_finite() && rho > 0.0) {
                 bad = Some(bad.map_or(c, |b: usize| b.min(c)));
                 return;
             }
-            let w = kernel_weight(d2, epsilon);
-            out[0] += w;
-            kernel.push((c as u32, w));
-            let w = match reading == epsilon {
-                true => w,
-                false if d2 <= reading_reach2 => kernel_weight(d2, reading),
-                false => return,
+            spans.push(CellSpan {
+                cell: c as u32,
+                first: span.0 as u16,
+                count: span.1 as u16,
+                weight: span.2,
+                ratio: span.3,
+            });
+            let add_reading = |s: &mut [Real], w: Real| {
+                for i in 0..3 {
+                    s[1 + i] += w * u[i];
+                }
+                s[4] += w * rho;
+                s[5] += w;
             };
-            for i in 0..3 {
-                out[1 + i] += w * u[i];
+            force.for_each_weight(span, |j, w| {
+                let s = &mut out[SUMS * j..SUMS * (j + 1)];
+                s[0] += w;
+                if read.is_none() {
+                    add_reading(s, w);
+                }
+            });
+            if let Some(read) = read {
+                if let Some(span) = read.span(a, b) {
+                    read.for_each_weight(span, |j, w| {
+                        add_reading(&mut out[SUMS * j..SUMS * (j + 1)], w)
+                    });
+                }
             }
-            out[4] += w * rho;
-            out[5] += w;
         });
         bad
     };
     pool.install(|| {
-        (last.element_cells.par_iter_mut())
-            .zip(last.positions.par_iter_mut())
-            .zip(last.kernels.par_iter_mut())
-            .zip(sums[..SUMS * count].par_chunks_mut(SUMS))
+        (last.spans.par_iter_mut())
+            .zip(sums[..SUMS * count].par_chunks_mut(SUMS * points))
             .enumerate()
-            .map(|(e, (((el, x), kernel), out))| place(e, (el, x), kernel, out))
+            .map(|(k, (spans, out))| blade(k, spans, out))
             .reduce(|| None, |a, b| a.into_iter().chain(b).min())
     })
 }
@@ -164,7 +209,6 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
     let normal = disk.frame().normal;
     let hinge = rotor.flap.hinge_offset;
     let flap_sums = rotor.flap_settings().is_computed().then_some(hinge);
-    last.forces.fill(Vector3::zeros());
     last.blades.clear();
     let mut summary = Summary::default();
     for k in 0..rotor.blades() as usize {
@@ -172,7 +216,6 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
         let controls = last.blade_controls[k];
         for e in k * line.points..(k + 1) * line.points {
             let el = last.element_cells[e];
-            let s = &sums[SUMS * e..SUMS * (e + 1)];
             let (u, rho) = last.element_flows[e];
             let result = cell_source(rotor, normal, flow.fluid, &controls, &el, u, rho, false);
             if !result.force.iter().all(|v| v.is_finite()) {
@@ -199,13 +242,30 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
                 cell: e,
                 ..result.record
             };
-            // The element's force over the cells its kernel touches on this rank.
-            let scale = 1.0 / s[0];
-            for &(c, w) in &last.kernels[e] {
-                last.forces[c as usize] += result.force * (w * scale);
-            }
         }
         last.blades.push(blade);
+    }
+    // Each element's force over the cells its kernel touches on this rank, normalised by its
+    // global Σw.
+    let points = line.points;
+    for (k, spans) in last.spans.iter().enumerate() {
+        let (_, kernel, _) = &last.kernels[k];
+        let elements = k * points..(k + 1) * points;
+        let forces = &last.element_forces[elements.clone()];
+        let totals = &sums[SUMS * elements.start..SUMS * elements.end];
+        for s in spans {
+            let mut force = Vector3::zeros();
+            let span = (s.first as usize, s.count as usize, s.weight, s.ratio);
+            kernel.for_each_weight(span, |j, w| {
+                force += forces[j] * (w / totals[SUMS * j]);
+            });
+            let c = s.cell as usize;
+            if !last.marked[c] {
+                last.marked[c] = true;
+                last.touched.push(s.cell);
+            }
+            last.forces[c] += force;
+        }
     }
     Ok(summary)
 }

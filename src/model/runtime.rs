@@ -6,7 +6,7 @@
 
 use crate::airfoil::ClampCounts;
 use crate::disk::{Disk, DiskCell};
-use crate::physics::actuator_line::BladeLoads;
+use crate::physics::actuator_line::{BladeKernel, BladeLoads, CellSpan};
 use crate::physics::blade_flap::BladeFlap;
 use crate::physics::drive::DriveState;
 use crate::physics::flap_dynamics::Jacobian;
@@ -139,9 +139,15 @@ pub(crate) struct LastEvaluation {
     pub element_cells: Vec<DiskCell>,
     /// An actuator line's element forces on the blades \[N] (none for a disk).
     pub element_forces: Vec<Vector3>,
-    /// Per actuator-line element, the cells (indices into the disk's) its force kernel
-    /// touches on this rank and their weights (none for a disk).
-    pub kernels: Vec<Vec<(u32, Real)>>,
+    /// Per blade of an actuator line, the cells its force kernels touch on this rank with
+    /// their weights, and its kernels: the elements' spacing Δ \[m], the force kernel and the
+    /// velocity reading's where it is narrower (none for a disk).
+    pub spans: Vec<Vec<CellSpan>>,
+    /// An actuator line's cells with a force (indices into the disk's, each once), and which
+    /// cells are among them (none for a disk): a step writes and clears only these.
+    pub touched: Vec<u32>,
+    pub marked: Vec<bool>,
+    pub kernels: Vec<(Vector3, BladeKernel, Option<BladeKernel>)>,
     /// An actuator line's blade root loads (none for a disk).
     pub blades: Vec<BladeLoads>,
     /// An actuator line's velocity [m/s] and density [kg/m³] read at each element (none for a
@@ -161,6 +167,12 @@ impl LastEvaluation {
     pub fn resize(&mut self, disk: &Disk) {
         let n = disk.cells().len();
         self.forces = vec![Vector3::zeros(); n];
+        // The cells of another disk: the forces are all zero.
+        self.touched.clear();
+        self.marked = match disk.line() {
+            Some(_) => vec![false; n],
+            None => Vec::new(),
+        };
         self.implicit = vec![0.0; n];
         self.records = disk
             .cells()

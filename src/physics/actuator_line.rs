@@ -99,6 +99,105 @@ pub fn kernel_weight(d2: Real, epsilon: Real) -> Real {
     (-d2 / (epsilon * epsilon)).exp()
 }
 
+/// The elements of a straight blade whose kernels reach one host cell, and their kernel
+/// weights. Blade k's element j sits at x_j = x_0 + jΔ, so a cell at x sees
+/// d_j² = A − 2jB + j²C (A = |x − x_0|², B = (x − x_0)·Δ, C = |Δ|²), and the weights
+/// w_j = exp(−d_j²/ε²) follow from the first by w_j+1 = w_j g_j, g_j+1 = g_j q with
+/// q = exp(−2C/ε²): two exponentials per cell instead of one per cell and element.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CellSpan {
+    /// The cell (index into the disk's cells).
+    pub cell: u32,
+    /// The first element (of the blade) the cell is within reach of.
+    pub first: u16,
+    /// How many elements in a row from the first.
+    pub count: u16,
+    /// The first element's weight w_first.
+    pub weight: Real,
+    /// The first element's ratio g_first = w_first+1 / w_first.
+    pub ratio: Real,
+}
+
+/// A blade's kernel geometry for cells in reach: elements `points` at x_0 + jΔ, a Gaussian of
+/// width `width` \[m] cut at `reach` \[m].
+#[derive(Clone, Copy, Debug)]
+pub struct BladeKernel {
+    /// C = |Δ|² \[m²].
+    step2: Real,
+    /// 1/ε² \[1/m²].
+    inv_width2: Real,
+    /// q = exp(−2C/ε²).
+    pub ratio_step: Real,
+    reach2: Real,
+    points: usize,
+}
+
+impl BladeKernel {
+    /// The kernel of width `width` \[m] cut at `reach` \[m] of `points` elements spaced by
+    /// `delta` \[m].
+    pub fn new(delta: &Vector3, points: usize, width: Real, reach: Real) -> Self {
+        let step2 = delta.norm_squared();
+        let inv_width2 = 1.0 / (width * width);
+        BladeKernel {
+            step2,
+            inv_width2,
+            ratio_step: (-2.0 * step2 * inv_width2).exp(),
+            reach2: reach * reach,
+            points,
+        }
+    }
+
+    /// The span of elements within reach of a cell with A = `a` \[m²] and B = `b` \[m²]
+    /// ([`CellSpan`]), `None` if there is none: its first element, count, first weight and
+    /// ratio.
+    #[inline]
+    pub fn span(&self, a: Real, b: Real) -> Option<(usize, usize, Real, Real)> {
+        let c = self.step2;
+        let last = (self.points - 1) as Real;
+        let (lo, hi) = if c > 0.0 {
+            // A − 2jB + j²C ≤ r²: j within s of B/C.
+            let centre = b / c;
+            let d2_min = a - b * centre;
+            let room = self.reach2 - d2_min;
+            if room < 0.0 {
+                return None;
+            }
+            let s = (room / c).sqrt();
+            ((centre - s).ceil().max(0.0), (centre + s).floor().min(last))
+        } else if a <= self.reach2 {
+            (0.0, last)
+        } else {
+            return None;
+        };
+        if lo > hi {
+            return None;
+        }
+        let d2 = a - 2.0 * lo * b + lo * lo * c;
+        let weight = (-d2 * self.inv_width2).exp();
+        let ratio = match hi > lo {
+            true => (-(c * (2.0 * lo + 1.0) - 2.0 * b) * self.inv_width2).exp(),
+            false => 1.0,
+        };
+        Some((lo as usize, (hi - lo) as usize + 1, weight, ratio))
+    }
+
+    /// Calls `visit(j, w_j)` for each element of the span (`first`, `count`, `weight`,
+    /// `ratio`), in order.
+    #[inline]
+    pub fn for_each_weight(
+        &self,
+        (first, count, weight, ratio): (usize, usize, Real, Real),
+        mut visit: impl FnMut(usize, Real),
+    ) {
+        let (mut w, mut g) = (weight, ratio);
+        for j in first..first + count {
+            visit(j, w);
+            w *= g;
+            g *= self.ratio_step;
+        }
+    }
+}
+
 /// Adds element `element`'s force `force` \[N] on the blade, whose root loads the blade's
 /// `loads` hold, with its load per span `dt` \[N/m] along the blade normal and `dq` \[N/m]
 /// against the rotation.
@@ -128,6 +227,43 @@ mod tests {
         assert!((blade_azimuth(0.0, 2, 4) - PI).abs() < 1e-15);
         assert!((blade_azimuth(0.0, 3, 4) + PI / 2.0).abs() < 1e-15);
         assert!((blade_azimuth(7.0 * TAU + 0.1, 0, 2) - 0.1).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_blade_kernel_s_recurrence_gives_each_element_s_weight() {
+        // Ten elements along a tilted line, cells around them: the span holds exactly the
+        // elements within reach, with the Gaussian of each one's distance.
+        let (x0, delta) = (Point3::new(0.1, -0.2, 0.05), Vector3::new(0.03, 0.04, 0.01));
+        let (width, reach) = (0.12, 0.36);
+        let kernel = BladeKernel::new(&delta, 10, width, reach);
+        for x in [
+            Point3::new(0.2, 0.0, 0.1),
+            Point3::new(0.45, 0.2, 0.0),
+            Point3::new(-0.3, -0.3, 0.2),
+            Point3::new(2.0, 0.0, 0.0),
+        ] {
+            let d = x - x0;
+            let expected: Vec<(usize, Real)> = (0..10)
+                .map(|j| (j, (x - (x0 + delta * j as Real)).norm_squared()))
+                .filter(|(_, d2)| *d2 <= reach * reach)
+                .map(|(j, d2)| (j, kernel_weight(d2, width)))
+                .collect();
+            let mut found = Vec::new();
+            if let Some(span) = kernel.span(d.norm_squared(), d.dot(&delta)) {
+                kernel.for_each_weight(span, |j, w| found.push((j, w)));
+            }
+            assert_eq!(found.len(), expected.len(), "{x}");
+            for ((j, w), (k, v)) in found.iter().zip(&expected) {
+                assert_eq!(j, k);
+                assert!((w - v).abs() <= 1e-13 * v, "{j}: {w} vs {v}");
+            }
+        }
+        // One element: within reach or not.
+        let single = BladeKernel::new(&Vector3::zeros(), 1, width, reach);
+        let (first, count, weight, ratio) = single.span(0.01, 0.0).unwrap();
+        assert_eq!((first, count, ratio), (0, 1, 1.0));
+        assert!((weight - kernel_weight(0.01, width)).abs() < 1e-15);
+        assert_eq!(single.span(0.2, 0.0), None);
     }
 
     #[test]

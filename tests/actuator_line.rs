@@ -448,10 +448,11 @@ fn the_cell_reading_sees_the_velocity_at_the_element_and_the_kernel_average_reac
 #[test]
 fn a_line_restarted_from_its_saved_state_goes_on_bit_for_bit() {
     let dir = scratch("actuator_line_restart");
-    // Two hinged blades, each its own flap equation, and a trim on revolution averages:
-    // the blades' angles and rates and the trim's average so far are saved too. Five steps
+    // Two hinged blades, each its own flap equation, a trim on revolution averages and the
+    // filtered correction: the blades' angles and rates, the trim's average so far and the
+    // correction are saved too. Five steps
     // per revolution: the trim updates at steps 5 and 10, the state is saved after step 4.
-    let mut hinged = rotor(&dir, Some(json!({"points": 12})));
+    let mut hinged = rotor(&dir, Some(json!({"points": 12, "correction": "filtered"})));
     patch(
         &mut hinged,
         json!({"blades": 2, "flapping": {"model": "hinged", "lock_number": 6.0},
@@ -688,4 +689,63 @@ fn a_driven_line_settles_on_the_disk_s_speed() {
     println!("disk settles at {settled} rad/s; line's mean {mean} rad/s, torque {torque} N·m");
     assert!(rel(mean, settled) < 1e-4, "{mean} vs {settled}");
     assert!((torque - 4.0).abs() < 1e-3, "{torque}");
+}
+
+#[test]
+fn the_filtered_correction_settles_on_the_downwash_its_own_loads_induce() {
+    // Axial flow, frozen: each step's loads give the next step's correction, relaxed; it
+    // settles where the correction is the one its own loads induce (the lifting line's fixed
+    // point), with the most downwash at the tip, and lowers the thrust the wide kernel (ε = 2h
+    // of the 0.05 m cells, 0.1 m, 1.25 chords) would leave too high.
+    let dir = scratch("actuator_line_correction");
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 20, 60, 3, 0.15);
+    let n = volumes.len();
+    let velocity = uniform([0.0, 0.0, -3.0], n);
+    let run = |line: serde_json::Value| {
+        let mut r = rotor(&dir, Some(line));
+        patch(
+            &mut r,
+            json!({"pitch": {"cyclic_cos_deg": 0.0, "cyclic_sin_deg": 0.0},
+                   "flapping": {"coning_deg": 0.0, "cos_deg": 0.0, "sin_deg": 0.0}}),
+        );
+        let mut m = model(&config(vec![r]), &dir);
+        m.set_cells(&centres, &volumes).unwrap();
+        let mut source = vec![0.0; 3 * n];
+        let mut thrusts = Vec::new();
+        for _ in 0..120 {
+            m.advance(2e-3).unwrap();
+            m.compute_sources(&velocity, None, &mut source, None)
+                .unwrap();
+            thrusts.push(m.rotor_loads(0).unwrap().thrust);
+        }
+        (m, thrusts)
+    };
+    let (_, plain) = run(json!({"points": 20}));
+    let (corrected, thrusts) = run(json!({"points": 20, "correction": "filtered"}));
+    let (last, before) = (thrusts[119], thrusts[118]);
+    println!(
+        "thrust without the correction {} N, with it {last} N",
+        plain[119]
+    );
+    assert!(rel(last, before) < 1e-9, "{last} vs {before}");
+    assert!(
+        last < 0.97 * plain[119] && last > 0.7 * plain[119],
+        "{last} vs {}",
+        plain[119]
+    );
+    // The elements' readings carry the correction: along the blade normal (up, +z), the
+    // tip element's the largest downwash; the root elements, at negative incidence in this
+    // untwisted blade's steep inflow there, shed a root vortex of the other sense: upwash.
+    let state = corrected.save_state();
+    let saved: serde_json::Value = serde_json::from_str(&state).unwrap();
+    let du: Vec<f64> = saved["rotors"][0]["line_correction"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .take(20)
+        .map(|v| v[2].as_f64().unwrap())
+        .collect();
+    let tip = du[19];
+    assert!(tip < -0.5 && du.iter().all(|w| *w >= tip), "{du:?}");
+    assert!(du[0] > 0.0, "{du:?}");
 }

@@ -104,6 +104,13 @@ impl RotorConfig {
         if let Some(epsilon) = line.epsilon {
             p.positive(&here.key("epsilon"), epsilon);
         }
+        let f = line.correction_relaxation;
+        if !(f > 0.0 && f <= 1.0) {
+            p.add(
+                &here.key("correction_relaxation"),
+                format!("must lie in (0, 1], got {f}"),
+            );
+        }
         let actuator = at.key("actuator");
         if self.loading != LoadingKind::Bet {
             p.add(

@@ -299,6 +299,18 @@ pub enum LineVelocity {
     Kernel,
 }
 
+/// A correction of the velocity an actuator-line element reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LineCorrection {
+    /// The velocity as read.
+    #[default]
+    None,
+    /// The filtered lifting-line correction: the induced velocity a kernel of width 0.25 c
+    /// would give minus the one the flow's kernel of width ε gives.
+    Filtered,
+}
+
 documented! {
 /// An actuator line: each blade split into elements of equal span whose forces are spread
 /// over the host cells around them with a Gaussian kernel.
@@ -324,6 +336,15 @@ pub struct LineConfig {
     /// Default false.
     #[serde(default)]
     pub tip_loss: bool,
+    /// "filtered": add to each element's velocity the filtered lifting-line correction
+    /// (Martínez-Tossas and Meneveau 2019), the induction of the blade's trailing vorticity
+    /// that a kernel of width ε ≫ c leaves out: computed from the blade's loads of each step
+    /// and relaxed into the next. "none": the velocity as read. Default "none".
+    #[serde(default)]
+    pub correction: LineCorrection,
+    /// Relaxation f of the filtered correction from step to step, 0 < f ≤ 1. Default 0.2.
+    #[serde(default = "default_correction_relaxation")]
+    pub correction_relaxation: f64,
 }
 }
 
@@ -334,12 +355,18 @@ impl Default for LineConfig {
             epsilon: None,
             velocity: LineVelocity::Cell,
             tip_loss: false,
+            correction: LineCorrection::None,
+            correction_relaxation: default_correction_relaxation(),
         }
     }
 }
 
 fn default_line_points() -> usize {
     40
+}
+
+fn default_correction_relaxation() -> f64 {
+    0.2
 }
 
 /// What takes torque from a rotor's shaft.

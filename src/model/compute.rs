@@ -531,6 +531,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let (runtime, last) = (&mut self.runtimes[i], &mut self.last[i]);
             let sums = &scratch.flags[at..];
             line::read_flows(rotor, disk, last, sums)?;
+            line::apply_correction(runtime, last);
             let psi = middle_azimuth(runtime, pending);
             let physics = (rotor, disk.frame(), flow.fluid);
             if let Err(failure) = line::step_flapping(physics, runtime, psi, pending, last) {
@@ -541,6 +542,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                 return Err(step_failed(rotor, pending, failure));
             }
             scratch.summaries[i] = line::evaluate((rotor, disk), flow, last, sums)?;
+            line::update_correction(physics, runtime, last);
             let turned = runtime.azimuth + pending * runtime.controls.speed;
             runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
         }

@@ -12,7 +12,8 @@ use crate::disk::line::KERNEL_REACH;
 use crate::disk::Disk;
 use crate::geometry::frames::DiskFrame;
 use crate::physics::actuator_line::{
-    add_to_blade, blade_azimuth, element, element_position, BladeKernel, BladeLoads, CellSpan,
+    add_to_blade, blade_azimuth, correction_velocities, element, element_position, BladeKernel,
+    BladeLoads, CellSpan,
 };
 use crate::physics::blade_element::cell_source;
 use crate::physics::blade_flap::{self, BladeFlap};
@@ -528,4 +529,73 @@ pub(super) fn loads_at(
         in_time: true,
     };
     loads::finish(rotor, frame, &at, &sums, reference)
+}
+
+/// Adds `runtime`'s filtered lifting-line correction (`docs/theory/actuator-line.md`) to the
+/// velocities `rotor`'s elements read this step. Nothing without the correction or before
+/// its first step.
+pub(super) fn apply_correction(runtime: &RotorRuntime, last: &mut LastEvaluation) {
+    for ((u, _), du) in last.element_flows.iter_mut().zip(&runtime.line_correction) {
+        *u += du;
+    }
+}
+
+/// The filtered lifting-line correction of `rotor`'s elements for the next step (its disk at
+/// `frame`), from this step's element loads in `last`, relaxed into `runtime`'s by the line's
+/// relaxation f: du ← du + f (du_step − du). Each element's bound circulation is
+/// Γ = L′/(ρW) along its lift, L′ = dT′ cos φ + dQ′ sin φ, W the speed it meets. Nothing
+/// without the correction.
+pub(super) fn update_correction(
+    (rotor, frame, fluid): (&Rotor, &DiskFrame, &Fluid),
+    runtime: &mut RotorRuntime,
+    last: &mut LastEvaluation,
+) {
+    let line = rotor.line().expect("a line");
+    let Some(relaxation) = line.correction else {
+        return;
+    };
+    let (points, count) = (line.points, element_count(rotor));
+    let epsilon = last.kernels.first().map_or(0.0, |k| k.1.width());
+    runtime.line_correction.resize(count, Vector3::zeros());
+    let span = line
+        .element(0, (rotor.blade.root_radius, rotor.tip_radius()))
+        .1;
+    for k in 0..rotor.blades() as usize {
+        let elements = k * points..(k + 1) * points;
+        let controls = &last.blade_controls[k];
+        last.stations.clear();
+        last.chords.clear();
+        last.circulation.clear();
+        for e in elements.clone() {
+            let (el, record) = (&last.element_cells[e], &last.elements[e]);
+            let beta = controls.flapping.at(el.cos_psi, el.sin_psi);
+            let blade_normal = frame.normal * beta.cos() - el.radial * beta.sin();
+            let (sin_phi, cos_phi) = record.phi.sin_cos();
+            let lift = record.dt * cos_phi + record.dq * sin_phi;
+            let speed = record.mach * fluid.speed_of_sound;
+            let rho = last.element_flows[e].1;
+            let gamma = if speed > 0.0 {
+                lift / (rho * speed)
+            } else {
+                0.0
+            };
+            let direction = blade_normal * cos_phi - el.tangential * sin_phi;
+            last.stations.push(el.r);
+            last.chords.push(el.chord);
+            last.circulation.push(direction * gamma);
+        }
+        last.induction.resize(points, Vector3::zeros());
+        correction_velocities(
+            (&last.stations, span),
+            &last.circulation,
+            (epsilon, &last.chords),
+            &mut last.induction,
+        );
+        for (du, step) in runtime.line_correction[elements]
+            .iter_mut()
+            .zip(&last.induction)
+        {
+            *du += (step - *du) * relaxation;
+        }
+    }
 }

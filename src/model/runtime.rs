@@ -40,6 +40,9 @@ pub(crate) struct RotorRuntime {
     pub blade_flaps: Vec<BladeFlap>,
     /// An actuator line's trim outputs integrated since its controller's last update.
     pub revolution: RevolutionAverage,
+    /// An actuator line's filtered lifting-line correction of each element's velocity for its
+    /// next step \[m/s] (empty without the correction, or before its first step).
+    pub line_correction: Vec<Vector3>,
 }
 
 impl RotorRuntime {
@@ -65,6 +68,7 @@ impl RotorRuntime {
             azimuth: 0.0,
             blade_flaps: Vec::new(),
             revolution: RevolutionAverage::default(),
+            line_correction: Vec::new(),
         }
     }
 }
@@ -80,6 +84,7 @@ pub(crate) struct RuntimeMark {
     azimuth: Real,
     blade_flaps: Vec<BladeFlap>,
     revolution: RevolutionAverage,
+    line_correction: Vec<Vector3>,
     trim_updates: u64,
     trim_calls: u64,
     /// Trim history records (the call only appends; pruning waits for its success).
@@ -96,6 +101,7 @@ impl RuntimeMark {
         self.azimuth = runtime.azimuth;
         self.blade_flaps.clone_from(&runtime.blade_flaps);
         self.revolution.clone_from(&runtime.revolution);
+        self.line_correction.clone_from(&runtime.line_correction);
         self.trim_updates = runtime.trim.updates;
         self.trim_calls = runtime.trim.calls;
         self.trim_records = runtime.trim.history.len();
@@ -110,6 +116,7 @@ impl RuntimeMark {
         runtime.azimuth = self.azimuth;
         runtime.blade_flaps.clone_from(&self.blade_flaps);
         runtime.revolution.clone_from(&self.revolution);
+        runtime.line_correction.clone_from(&self.line_correction);
         runtime.trim.updates = self.trim_updates;
         runtime.trim.calls = self.trim_calls;
         runtime.trim.history.truncate(self.trim_records);
@@ -157,6 +164,12 @@ pub(crate) struct LastEvaluation {
     /// at: the rotor's own, or (computed flapping) the blade's own flap angle and rate as its
     /// coning and coning rate (none for a disk).
     pub blade_controls: Vec<Controls>,
+    /// Buffers of one blade for the filtered lifting-line correction: span stations \[m],
+    /// chords \[m], bound circulations \[m²/s] and the correction \[m/s] (none for a disk).
+    pub stations: Vec<Real>,
+    pub chords: Vec<Real>,
+    pub circulation: Vec<Vector3>,
+    pub induction: Vec<Vector3>,
     /// The multi-blade flapping and rates [rad, rad/s] at the middle of the step of an
     /// actuator line with computed flapping, which its loads are taken at (none otherwise).
     pub line_flapping: Option<(Flapping, [Real; 3])>,

@@ -83,6 +83,10 @@ struct SavedRotor {
     /// (absent: none yet).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     trim_average: Option<RevolutionAverage>,
+    /// An actuator line's filtered lifting-line correction of each element's velocity
+    /// \[m/s] (absent: none yet, or no correction).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    line_correction: Option<Vec<[Real; 3]>>,
 }
 
 /// What makes a rotor the same rotor: a state restores only onto its own configuration.
@@ -318,6 +322,8 @@ impl SavedRotor {
                     .collect()
             }),
             trim_average: (runtime.revolution.time > 0.0).then(|| runtime.revolution.clone()),
+            line_correction: (!runtime.line_correction.is_empty())
+                .then(|| runtime.line_correction.iter().map(|&v| v.into()).collect()),
         }
     }
 
@@ -373,6 +379,15 @@ impl SavedRotor {
                 self.identity.blades
             ));
         }
+        let line_correction: Vec<Vector3> = (self.line_correction.iter().flatten())
+            .map(|&v| Vector3::from(v))
+            .collect();
+        if line_correction
+            .iter()
+            .any(|v| !v.iter().all(|x| x.is_finite()))
+        {
+            return Err("line_correction is not finite".into());
+        }
         let revolution = self.trim_average.clone().unwrap_or_default();
         if !revolution.is_finite() {
             return Err("trim_average is not finite".into());
@@ -414,6 +429,7 @@ impl SavedRotor {
                 .map(|[angle, rate]| BladeFlap { angle, rate })
                 .collect(),
             revolution,
+            line_correction,
         })
     }
 }

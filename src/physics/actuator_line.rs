@@ -147,6 +147,11 @@ impl BladeKernel {
         }
     }
 
+    /// The kernel's width ε \[m].
+    pub fn width(&self) -> Real {
+        1.0 / self.inv_width2.sqrt()
+    }
+
     /// The span of elements within reach of a cell with A = `a` \[m²] and B = `b` \[m²]
     /// ([`CellSpan`]), `None` if there is none: its first element, count, first weight and
     /// ratio.
@@ -196,6 +201,75 @@ impl BladeKernel {
             g *= self.ratio_step;
         }
     }
+}
+
+/// The filtered lifting-line correction's optimal kernel width, in chords (Martínez-Tossas and
+/// Meneveau 2019).
+pub const OPTIMAL_WIDTH_CHORDS: Real = 0.25;
+
+/// The sum −(1/4π) Σ_e ΔΓ_e k_i(d)/d at each of one blade's elements: elements at the span
+/// stations `stations` \[m] (equal spans `span` \[m]) with bound circulations `circulation`
+/// (vectors along each element's lift \[m²/s]), vortices of strength ΔΓ_e = Γ_e − Γ_e−1
+/// trailing from the element edges s_e (Γ = 0 beyond root and tip), d = r_i − s_e, and the
+/// regularisation `kernel(i, d)` (`docs/theory/actuator-line.md` eq. 6).
+fn trailing(
+    (stations, span): (&[Real], Real),
+    circulation: &[Vector3],
+    kernel: impl Fn(usize, Real) -> Real,
+    out: &mut [Vector3],
+) {
+    let n = stations.len();
+    let root_edge = stations[0] - 0.5 * span;
+    for (i, w) in out.iter_mut().enumerate().take(n) {
+        let mut sum = Vector3::zeros();
+        for e in 0..=n {
+            let inner = if e > 0 {
+                circulation[e - 1]
+            } else {
+                Vector3::zeros()
+            };
+            let outer = if e < n {
+                circulation[e]
+            } else {
+                Vector3::zeros()
+            };
+            let d = stations[i] - (root_edge + e as Real * span);
+            sum += (outer - inner) * (kernel(i, d) / d);
+        }
+        *w = sum * (-1.0 / (4.0 * PI));
+    }
+}
+
+/// The velocity \[m/s] the trailing vorticity of one blade induces at each of its elements
+/// with the vortices regularised by a Gaussian of width `width` \[m] ([`trailing`]): the
+/// lifting line's induction as a flow resolving that kernel sees it.
+pub fn trailing_induction(
+    (stations, span): (&[Real], Real),
+    circulation: &[Vector3],
+    width: Real,
+    out: &mut [Vector3],
+) {
+    let kernel = |_: usize, d: Real| 1.0 - (-d * d / (width * width)).exp();
+    trailing((stations, span), circulation, kernel, out);
+}
+
+/// The filtered lifting-line correction \[m/s] at each element of one blade: the induction of
+/// its trailing vorticity regularised at the optimal width ε_opt,i = 0.25 c_i (`chords` \[m])
+/// less that at the force kernel's width max(ε, ε_opt,i), which is what the flow holds
+/// (Martínez-Tossas and Meneveau 2019).
+pub fn correction_velocities(
+    (stations, span): (&[Real], Real),
+    circulation: &[Vector3],
+    (epsilon, chords): (Real, &[Real]),
+    out: &mut [Vector3],
+) {
+    let kernel = |i: usize, d: Real| {
+        let optimal = OPTIMAL_WIDTH_CHORDS * chords[i];
+        let flow = epsilon.max(optimal);
+        let d2 = d * d;
+        (-d2 / (flow * flow)).exp() - (-d2 / (optimal * optimal)).exp()
+    };
+    trailing((stations, span), circulation, kernel, out);
 }
 
 /// Adds element `element`'s force `force` \[N] on the blade, whose root loads the blade's
@@ -264,6 +338,38 @@ mod tests {
         assert_eq!((first, count, ratio), (0, 1, 1.0));
         assert!((weight - kernel_weight(0.01, width)).abs() < 1e-15);
         assert_eq!(single.span(0.2, 0.0), None);
+    }
+
+    #[test]
+    fn a_constant_circulation_induces_the_horseshoe_vortex_s_downwash() {
+        // Γ constant from 0 to b along the span, lift along +z: two trailing vortices at the
+        // ends, w(s) = −(Γ/4π)(1/s + 1/(b − s)) along z for a sharp line; a Gaussian core of
+        // width ε multiplies each by 1 − exp(−d²/ε²).
+        let (n, b, gamma) = (20, 2.0, 3.0);
+        let span = b / n as Real;
+        let stations: Vec<Real> = (0..n).map(|j| (j as Real + 0.5) * span).collect();
+        let circulation = vec![Vector3::new(0.0, 0.0, gamma); n];
+        let mut w = vec![Vector3::zeros(); n];
+        for width in [1e-9, 0.3] {
+            trailing_induction((&stations, span), &circulation, width, &mut w);
+            for (s, w) in stations.iter().zip(&w) {
+                let core = |d: Real| 1.0 - (-d * d / (width * width)).exp();
+                let exact = -gamma / (4.0 * PI) * (core(*s) / s + core(b - s) / (b - s));
+                assert!((w.z - exact).abs() < 1e-13, "{s}: {} vs {exact}", w.z);
+                assert_eq!((w.x, w.y), (0.0, 0.0));
+            }
+        }
+        // The correction is the sharp core's induction less the wide one's: more downwash.
+        let chords = vec![0.04; n];
+        let mut du = vec![Vector3::zeros(); n];
+        correction_velocities((&stations, span), &circulation, (0.3, &chords), &mut du);
+        let mut sharp = vec![Vector3::zeros(); n];
+        trailing_induction((&stations, span), &circulation, 0.01, &mut sharp);
+        trailing_induction((&stations, span), &circulation, 0.3, &mut w);
+        for i in 0..n {
+            assert!((du[i].z - (sharp[i].z - w[i].z)).abs() < 1e-12, "{i}");
+            assert!(du[i].z < 0.0);
+        }
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! blade has, the width of the force kernel and whether the tip-loss model applies. The
 //! elements' placement and kernel are [`crate::physics::actuator_line`].
 
-use crate::config::{LineConfig, LineVelocity};
+use crate::config::{LineConfig, LineCorrection, LineVelocity};
 use crate::util::math::Real;
 
 /// A rotor's actuator-line settings.
@@ -17,6 +17,8 @@ pub struct LineSettings {
     pub velocity: LineVelocity,
     /// Apply the rotor's tip-loss model to the elements.
     pub tip_loss: bool,
+    /// The filtered lifting-line correction's relaxation from step to step, if it applies.
+    pub correction: Option<Real>,
 }
 
 impl LineSettings {
@@ -27,6 +29,8 @@ impl LineSettings {
             epsilon: config.epsilon,
             velocity: config.velocity,
             tip_loss: config.tip_loss,
+            correction: (config.correction == LineCorrection::Filtered)
+                .then_some(config.correction_relaxation),
         }
     }
 
@@ -59,6 +63,7 @@ mod tests {
             epsilon: None,
             velocity: LineVelocity::Cell,
             tip_loss: false,
+            correction: None,
         };
         let elements: Vec<_> = (0..4).map(|j| line.element(j, (0.2, 1.0))).collect();
         assert_eq!(elements[0], (0.30000000000000004, 0.2));

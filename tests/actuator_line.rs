@@ -749,3 +749,77 @@ fn the_filtered_correction_settles_on_the_downwash_its_own_loads_induce() {
     assert!(tip < -0.5 && du.iter().all(|w| *w >= tip), "{du:?}");
     assert!(du[0] > 0.0, "{du:?}");
 }
+
+#[test]
+fn hinged_lines_trim_to_thrust_and_flapping_targets_as_the_disk_does() {
+    // CT and β1c = β1s = 0 on the frozen edgewise flow: the disk's steady controller solves
+    // pitch and flapping together; the lines' blades flap on their own, and their controller,
+    // once per revolution on the averages, steps the pitch with the joint Jacobian of the
+    // trim and the flap equations (with the flapping frozen the cyclic would not move β1c,
+    // β1s at all). Both land on the same angles.
+    let dir = scratch("actuator_line_flap_trim");
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 40, 120, 1, 0.05);
+    let n = volumes.len();
+    let velocity = uniform([8.0, 0.0, -3.0], n);
+    let extra = json!({
+        "flapping": {"model": "hinged", "lock_number": 6.0, "hinge_offset": 0.04,
+                     "spring": 400.0},
+        "trim": {"mode": "full", "relaxation": 1.0, "tolerance": 1e-10,
+                 "update_frequency": 1,
+                 "target": {"ct": 0.005, "beta_1c_deg": 0.0, "beta_1s_deg": 0.0}}
+    });
+    let pitch = |m: &Model| {
+        let p = m.rotor_state(0).unwrap().pitch;
+        [p.collective, p.cyclic_cos, p.cyclic_sin].map(f64::to_degrees)
+    };
+    let mut disk_rotor = rotor(&dir, None);
+    patch(&mut disk_rotor, extra.clone());
+    let mut disk = model(&config(vec![disk_rotor]), &dir);
+    disk.set_cells(&centres, &volumes).unwrap();
+    let mut source = vec![0.0; 3 * n];
+    for _ in 0..80 {
+        disk.compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+    }
+    let trimmed = pitch(&disk);
+    let f = disk.rotor_state(0).unwrap().flapping;
+    assert!(f.cos.abs() < 1e-9 && f.sin.abs() < 1e-9, "{f:?}");
+    let mut line_rotor = rotor(&dir, Some(json!({"points": 40, "tip_loss": true})));
+    patch(&mut line_rotor, extra);
+    let mut lines = model(&config(vec![line_rotor]), &dir);
+    lines.set_cells(&centres, &volumes).unwrap();
+    for _ in 0..13 {
+        revolution_average(&mut lines, &velocity, 180);
+    }
+    // The last revolution: the blades' multi-blade flapping averages to the targets.
+    let (mut cos, mut sin) = (0.0, 0.0);
+    let dt = std::f64::consts::TAU / OMEGA / 180.0;
+    for _ in 0..180 {
+        lines.advance(dt).unwrap();
+        lines
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+        let f = lines.rotor_state(0).unwrap().flapping;
+        (cos, sin) = (cos + f.cos / 180.0, sin + f.sin / 180.0);
+    }
+    let flown = pitch(&lines);
+    let history: Vec<_> = lines
+        .trim_history(0)
+        .unwrap()
+        .iter()
+        .map(|r| (r.ct, r.status))
+        .collect();
+    println!("disk {trimmed:?}; lines {flown:?}; history {history:?}");
+    for k in 0..3 {
+        assert!(
+            (flown[k] - trimmed[k]).abs() < 5e-3,
+            "θ{k}: lines {} vs disk {}",
+            flown[k],
+            trimmed[k]
+        );
+    }
+    let ct = lines.trim_history(0).unwrap().last().unwrap().ct;
+    assert!((ct - 0.005).abs() < 1e-7, "{ct}");
+    println!("lines' flapping over the last revolution: β1c {cos:e}, β1s {sin:e} rad");
+    assert!(cos.abs() < 1e-4 && sin.abs() < 1e-4, "{cos} {sin}");
+}

@@ -32,7 +32,7 @@ use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::{Controls, HubRates, Rates};
 use crate::physics::table_disk;
 use crate::physics::trim::{self, Trim};
-use crate::rotor::{Loading, Rotor, TrimMode};
+use crate::rotor::{Loading, Rotor, TrimMode, TrimSettings};
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Real};
 
@@ -625,7 +625,9 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         let reference = pass.reference;
         // The aerodynamic torque driving the rotor is minus the torque the shaft must supply.
         let aero_now = match is_line {
-            true => -line::loads_at(physics, &controls, last, reference).torque,
+            true => {
+                -line::loads_at(physics, (&controls, &controls.flapping), last, reference).torque
+            }
             false => {
                 -pass
                     .global_loads(rotor, frame, &controls, scratch.summaries[i].sums)
@@ -635,7 +637,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         let aero = |speed: Real| {
             let c = Controls { speed, ..controls };
             if is_line {
-                return Some(-line::loads_at(physics, &c, last, reference).torque);
+                return Some(-line::loads_at(physics, (&c, &c.flapping), last, reference).torque);
             }
             let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
             Some(-pass.global_loads(rotor, frame, &c, sums).torque)
@@ -715,10 +717,18 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                     pass.global_loads(rotor, frame, &runtime.controls, scratch.summaries[i].sums);
                 trim::outputs(&settings, &loads)
             };
-            let next = trim.update(runtime.controls, current, |c| {
+            let in_time = pass.in_time;
+            let evaluate = |c: &Controls| {
                 let sums = pass.evaluate((rotor, disk), last, c, false).sums;
                 trim::outputs(&settings, &pass.global_loads(rotor, frame, c, sums))
-            });
+            };
+            let next = match in_time {
+                true => {
+                    let flap = rotor.flap_settings().model;
+                    trim.update_in_time(flap, runtime.controls, current, evaluate)
+                }
+                false => trim.update(runtime.controls, current, evaluate),
+            };
             runtime.trim = trim;
             runtime.controls = next;
             if let Some(e) = pass.failure.take() {
@@ -734,16 +744,23 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     /// average; after a whole revolution its controller updates on the averages.
     fn average_line(&mut self, i: usize, dt: Real) {
         let runtime = &mut self.runtimes[i];
-        let settings = runtime.trim.settings;
-        if settings.mode == TrimMode::None {
+        if runtime.trim.settings.mode == TrimMode::None {
             return;
         }
         let (rotor, frame) = (&self.rotors[i], self.disks[i].frame());
+        // The joint system of the trim and the flap equations (Trim::update_in_time).
+        let flap = rotor.flap_settings().model;
+        let settings = TrimSettings {
+            flap,
+            ..runtime.trim.settings
+        };
         let (last, controls) = (&self.last[i], runtime.controls);
         let physics = (rotor, frame, self.pass.flow.fluid);
         let reference = self.pass.reference;
-        let outputs =
-            |c: &Controls| trim::outputs(&settings, &line::loads_at(physics, c, last, reference));
+        let outputs = |c: &Controls| {
+            let loads = line::loads_at(physics, (c, &controls.flapping), last, reference);
+            trim::outputs(&settings, &loads)
+        };
         let now = outputs(&controls);
         runtime
             .revolution
@@ -754,7 +771,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         let next = {
             let (mean, mut trials) = runtime.revolution.averages();
-            runtime.trim.update(controls, mean, |_| {
+            runtime.trim.update_in_time(flap, controls, mean, |_| {
                 trials.next().expect("one average per trial control")
             })
         };

@@ -481,11 +481,12 @@ pub(super) fn step_flapping(
 
 /// The loads of `rotor`'s line (its disk at `frame`) with its elements evaluated again on the
 /// flows they read this step, each blade as `last.blade_controls` say but with the pitch and
-/// speed of `controls` (a trim controller's trial), at the step's middle; `reference` the
-/// reference density if the host passed none.
+/// speed of `controls` and its flapping moved by `controls`' less `flown` (a trim
+/// controller's trial: a multi-blade change Δβ moves blade k by Δβ(ψ_k) and its rate by
+/// Ω dΔβ/dψ), at the step's middle; `reference` the reference density if the host passed none.
 pub(super) fn loads_at(
     (rotor, frame, fluid): (&Rotor, &DiskFrame, &Fluid),
-    controls: &Controls,
+    (controls, flown): (&Controls, &Flapping),
     last: &LastEvaluation,
     reference: Option<Real>,
 ) -> RotorLoads {
@@ -495,13 +496,27 @@ pub(super) fn loads_at(
         .flap_settings()
         .is_computed()
         .then_some(rotor.flap.hinge_offset);
+    let moved = Flapping::from_array(
+        [0, 1, 2].map(|k| controls.flapping.to_array()[k] - flown.to_array()[k]),
+    );
+    let own_blades = rotor.flap_settings().model == FlapModel::Hinged;
     let mut sums = PartialSums::default();
     for (k, blade) in last.blade_controls.iter().enumerate() {
-        let c = Controls {
+        let mut c = Controls {
             pitch: controls.pitch,
             speed: controls.speed,
             ..*blade
         };
+        let root = &last.element_cells[k * points];
+        if own_blades {
+            let (cos, sin) = (root.cos_psi, root.sin_psi);
+            c.flapping.coning += moved.at(cos, sin);
+            c.rates.flap[0] += controls.speed * moved.slope(cos, sin);
+        } else {
+            c.flapping = Flapping::from_array(
+                [0, 1, 2].map(|i| blade.flapping.to_array()[i] + moved.to_array()[i]),
+            );
+        }
         for e in k * points..(k + 1) * points {
             let (el, (u, rho)) = (&last.element_cells[e], last.element_flows[e]);
             let result = cell_source(rotor, normal, fluid, &c, el, u, rho, false);
@@ -515,9 +530,9 @@ pub(super) fn loads_at(
             );
         }
     }
-    let (flapping, flap) = last
-        .line_flapping
-        .unwrap_or((controls.flapping, controls.rates.flap));
+    let (middle, flap) = last.line_flapping.unwrap_or((*flown, controls.rates.flap));
+    let flapping =
+        Flapping::from_array([0, 1, 2].map(|i| middle.to_array()[i] + moved.to_array()[i]));
     let at = LoadsAt {
         flapping: &flapping,
         rates: &Rates {

@@ -227,6 +227,30 @@ impl Trim {
     }
 }
 
+impl Trim {
+    /// One update in time from `controls` (as [`Trim::update`]) of a rotor whose blades
+    /// follow their own flap equations (`flap`, hinged or gimbal): the Jacobian is the joint
+    /// system's — the trim rows and the flap equation's residual rows, on the pitch (or speed)
+    /// and the flapping — so that the pitch step carries the blades' steady response to it
+    /// (for flapping targets, the only response there is); the step's flapping is dropped, the
+    /// blades keep `controls`' flapping. With prescribed flapping it is [`Trim::update`].
+    pub fn update_in_time(
+        &mut self,
+        flap: FlapModel,
+        controls: Controls,
+        current: Outputs,
+        outputs: impl FnMut(&Controls) -> Outputs,
+    ) -> Controls {
+        let kept = std::mem::replace(&mut self.settings.flap, flap);
+        let next = self.update(controls, current, outputs);
+        self.settings.flap = kept;
+        Controls {
+            flapping: controls.flapping,
+            ..next
+        }
+    }
+}
+
 impl TrimRecord {
     /// The record of update `iteration` with the outputs before it, the angles still unset.
     fn before(iteration: u32, current: &Outputs, residual: Real, flap_residual: Real) -> Self {

@@ -241,8 +241,9 @@ fn trailing(
 }
 
 /// The velocity \[m/s] the trailing vorticity of one blade induces at each of its elements
-/// with the vortices regularised by a Gaussian of width `width` \[m] ([`trailing`]): the
-/// lifting line's induction as a flow resolving that kernel sees it.
+/// with the vortices regularised by a Gaussian of width `width` \[m], eq. 6 of
+/// `docs/theory/actuator-line.md`: the lifting line's induction as a flow resolving that
+/// kernel sees it.
 pub fn trailing_induction(
     (stations, span): (&[Real], Real),
     circulation: &[Vector3],

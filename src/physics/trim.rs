@@ -337,7 +337,7 @@ fn central_jacobian(
 }
 
 /// An actuator line's trim outputs integrated in time since its last update, at the controls
-/// flown and at each [`trial`] control: its controller updates on their averages over a
+/// flown and at each trial control of its Jacobian: its controller updates on their averages over a
 /// revolution (`docs/theory/actuator-line.md`).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -346,7 +346,8 @@ pub struct RevolutionAverage {
     pub time: Real,
     /// ∫ outputs dt at the controls flown.
     pub outputs: Outputs,
-    /// ∫ outputs dt at each trial control, in [`trial`] order.
+    /// ∫ outputs dt at each trial control, in the order the Jacobian takes them (each
+    /// active control nudged up, then down).
     pub trials: Vec<Outputs>,
 }
 

@@ -249,17 +249,16 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
     // Each element's force over the cells its kernel touches on this rank, normalised by its
     // global Σw.
     let points = line.points;
+    last.scaled_forces.clear();
+    let scaled = (last.element_forces.iter().enumerate()).map(|(e, f)| f / sums[SUMS * e]);
+    last.scaled_forces.extend(scaled);
     for (k, spans) in last.spans.iter().enumerate() {
         let (_, kernel, _) = &last.kernels[k];
-        let elements = k * points..(k + 1) * points;
-        let forces = &last.element_forces[elements.clone()];
-        let totals = &sums[SUMS * elements.start..SUMS * elements.end];
+        let forces = &last.scaled_forces[k * points..(k + 1) * points];
         for s in spans {
             let mut force = Vector3::zeros();
             let span = (s.first as usize, s.count as usize, s.weight, s.ratio);
-            kernel.for_each_weight(span, |j, w| {
-                force += forces[j] * (w / totals[SUMS * j]);
-            });
+            kernel.for_each_weight(span, |j, w| force += forces[j] * w);
             let c = s.cell as usize;
             if !last.marked[c] {
                 last.marked[c] = true;

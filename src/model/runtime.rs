@@ -144,8 +144,10 @@ pub(crate) struct LastEvaluation {
     pub positions: Vec<Point3>,
     /// An actuator line's elements as the blade element evaluates them (none for a disk).
     pub element_cells: Vec<DiskCell>,
-    /// An actuator line's element forces on the blades \[N] (none for a disk).
+    /// An actuator line's element forces on the blades \[N] (none for a disk), and each over
+    /// its kernel's global Σw, as it is spread.
     pub element_forces: Vec<Vector3>,
+    pub scaled_forces: Vec<Vector3>,
     /// Per blade of an actuator line, the cells its force kernels touch on this rank with
     /// their weights, and its kernels: the elements' spacing Δ \[m], the force kernel and the
     /// velocity reading's where it is narrower (none for a disk).

@@ -542,7 +542,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                 return Err(step_failed(rotor, pending, failure));
             }
             scratch.summaries[i] = line::evaluate((rotor, disk), flow, last, sums)?;
-            line::update_correction(physics, runtime, last);
+            line::update_correction((rotor, disk, flow.fluid), runtime, last);
             let turned = runtime.azimuth + pending * runtime.controls.speed;
             runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
         }

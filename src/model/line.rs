@@ -26,10 +26,10 @@ use crate::rotor::Rotor;
 use crate::rotor::{FlapModel, Flapping, Fluid};
 use crate::util::error::{Error, Result};
 use crate::util::math::{vector_at, Real, Vector3};
+use rayon::prelude::*;
 
 type Vector2 = nalgebra::Vector2<Real>;
 type Vector4 = nalgebra::Vector4<Real>;
-use rayon::prelude::*;
 
 /// Kernel sums per element: the force kernel's Σw, then the velocity reading's Σw·u (3),
 /// Σw·ρ and Σw.
@@ -65,7 +65,6 @@ pub(super) fn gather<D: Fn(usize) -> Real + Sync>(
     let (points, blades) = (line.points, rotor.blades() as usize);
     let count = points * blades;
     last.elements.resize(count, Default::default());
-    last.positions.resize(count, Default::default());
     last.element_forces.resize(count, Vector3::zeros());
     // The forces of the cells this buffer's last spreading wrote go back to zero: the other
     // cells in reach are zero already.
@@ -416,15 +415,13 @@ pub(super) fn step_flapping(
                     rate: end[1],
                 };
             }
-            let middle: Vec<BladeFlap> = (last.blade_controls.iter())
-                .map(|c| BladeFlap {
-                    angle: c.flapping.coning,
-                    rate: c.rates.flap[0],
-                })
-                .collect();
-            last.line_flapping = Some(blade_flap::multi_blade(&middle, |k| azimuth(k, psi), omega));
-            let (flapping, rates) =
-                blade_flap::multi_blade(&runtime.blade_flaps, |k| azimuth(k, end_psi), omega);
+            let middle = (last.blade_controls.iter()).map(|c| BladeFlap {
+                angle: c.flapping.coning,
+                rate: c.rates.flap[0],
+            });
+            last.line_flapping = Some(blade_flap::multi_blade(middle, |k| azimuth(k, psi), omega));
+            let end = runtime.blade_flaps.iter().copied();
+            let (flapping, rates) = blade_flap::multi_blade(end, |k| azimuth(k, end_psi), omega);
             runtime.controls.flapping = flapping;
             runtime.controls.rates.flap = rates;
         }
@@ -495,9 +492,7 @@ pub(super) fn loads_at(
         .flap_settings()
         .is_computed()
         .then_some(rotor.flap.hinge_offset);
-    let moved = Flapping::from_array(
-        [0, 1, 2].map(|k| controls.flapping.to_array()[k] - flown.to_array()[k]),
-    );
+    let moved = controls.flapping - *flown;
     let own_blades = rotor.flap_settings().model == FlapModel::Hinged;
     let mut sums = PartialSums::default();
     for (k, blade) in last.blade_controls.iter().enumerate() {
@@ -512,9 +507,7 @@ pub(super) fn loads_at(
             c.flapping.coning += moved.at(cos, sin);
             c.rates.flap[0] += controls.speed * moved.slope(cos, sin);
         } else {
-            c.flapping = Flapping::from_array(
-                [0, 1, 2].map(|i| blade.flapping.to_array()[i] + moved.to_array()[i]),
-            );
+            c.flapping = blade.flapping + moved;
         }
         for e in k * points..(k + 1) * points {
             let (el, (u, rho)) = (&last.element_cells[e], last.element_flows[e]);
@@ -530,8 +523,7 @@ pub(super) fn loads_at(
         }
     }
     let (middle, flap) = last.line_flapping.unwrap_or((*flown, controls.rates.flap));
-    let flapping =
-        Flapping::from_array([0, 1, 2].map(|i| middle.to_array()[i] + moved.to_array()[i]));
+    let flapping = middle + moved;
     let at = LoadsAt {
         flapping: &flapping,
         rates: &Rates {
@@ -554,13 +546,13 @@ pub(super) fn apply_correction(runtime: &RotorRuntime, last: &mut LastEvaluation
     }
 }
 
-/// The filtered lifting-line correction of `rotor`'s elements for the next step (its disk at
-/// `frame`), from this step's element loads in `last`, relaxed into `runtime`'s by the line's
+/// The filtered lifting-line correction of `rotor`'s elements for the next step (on `disk`),
+/// from this step's element loads in `last`, relaxed into `runtime`'s by the line's
 /// relaxation f: du ← du + f (du_step − du). Each element's bound circulation is
 /// Γ = L′/(ρW) along its lift, L′ = dT′ cos φ + dQ′ sin φ, W the speed it meets. Nothing
 /// without the correction.
 pub(super) fn update_correction(
-    (rotor, frame, fluid): (&Rotor, &DiskFrame, &Fluid),
+    (rotor, disk, fluid): (&Rotor, &Disk, &Fluid),
     runtime: &mut RotorRuntime,
     last: &mut LastEvaluation,
 ) {
@@ -569,7 +561,11 @@ pub(super) fn update_correction(
         return;
     };
     let (points, count) = (line.points, element_count(rotor));
-    let epsilon = last.kernels.first().map_or(0.0, |k| k.1.width());
+    let frame = disk.frame();
+    let epsilon = disk
+        .line()
+        .expect("a line rotor's disk has its line cells")
+        .epsilon();
     runtime.line_correction.resize(count, Vector3::zeros());
     let span = line
         .element(0, (rotor.blade.root_radius, rotor.tip_radius()))

@@ -124,10 +124,11 @@ pub struct CellSpan {
 pub struct BladeKernel {
     /// C = |Δ|² \[m²].
     step2: Real,
-    /// 1/ε² \[1/m²].
+    /// ε \[m] and 1/ε² \[1/m²].
+    width: Real,
     inv_width2: Real,
     /// q = exp(−2C/ε²).
-    pub ratio_step: Real,
+    ratio_step: Real,
     reach2: Real,
     points: usize,
 }
@@ -140,16 +141,12 @@ impl BladeKernel {
         let inv_width2 = 1.0 / (width * width);
         BladeKernel {
             step2,
+            width,
             inv_width2,
             ratio_step: (-2.0 * step2 * inv_width2).exp(),
             reach2: reach * reach,
             points,
         }
-    }
-
-    /// The kernel's width ε \[m].
-    pub fn width(&self) -> Real {
-        1.0 / self.inv_width2.sqrt()
     }
 
     /// The span of elements within reach of a cell with A = `a` \[m²] and B = `b` \[m²]
@@ -178,7 +175,7 @@ impl BladeKernel {
             return None;
         }
         let d2 = a - 2.0 * lo * b + lo * lo * c;
-        let weight = (-d2 * self.inv_width2).exp();
+        let weight = kernel_weight(d2, self.width);
         let ratio = match hi > lo {
             true => (-(c * (2.0 * lo + 1.0) - 2.0 * b) * self.inv_width2).exp(),
             false => 1.0,

@@ -8,14 +8,10 @@
 //! differences at the predictor y_n + ½dt f(y_n), to 1e-13 (angles in rad, rates over Ω).
 
 use crate::physics::flap::FLAP_LIMIT;
-use crate::physics::flap_dynamics::StepFailure;
+use crate::physics::flap_dynamics::{StepFailure, ITERATIONS, TOLERANCE};
 use crate::rotor::blade::Flapping;
 use crate::util::math::Real;
 
-/// Newton corrections below this (angles [rad], rates over Ω) end the step.
-const TOLERANCE: Real = 1e-13;
-/// Most Newton iterations of a step.
-const ITERATIONS: usize = 50;
 /// Step of the Jacobian's central differences [rad] (rates: times Ω).
 const PERTURBATION: Real = 1e-6;
 
@@ -53,7 +49,7 @@ impl BladeFlap {
 /// β cos ψ and β sin ψ); for two blades the least-squares solution of least size (the
 /// teetering mode along the blades' azimuth), for one its coning.
 pub fn multi_blade(
-    blades: &[BladeFlap],
+    blades: impl ExactSizeIterator<Item = BladeFlap>,
     azimuth: impl Fn(usize) -> (Real, Real),
     omega: Real,
 ) -> (Flapping, [Real; 3]) {
@@ -64,7 +60,7 @@ pub fn multi_blade(
         _ => 2.0 / n,
     };
     let (mut angle, mut rate) = ([0.0; 3], [0.0; 3]);
-    for (k, b) in blades.iter().enumerate() {
+    for (k, b) in blades.enumerate() {
         let (cos, sin) = azimuth(k);
         let weights = [1.0 / n, cyclic * cos, cyclic * sin];
         for i in 0..3 {
@@ -145,7 +141,7 @@ mod tests {
             let each: Vec<_> = (0..blades)
                 .map(|k| BladeFlap::of(&flapping, &rates, azimuth(k), omega))
                 .collect();
-            let (back, back_rates) = multi_blade(&each, azimuth, omega);
+            let (back, back_rates) = multi_blade(each.into_iter(), azimuth, omega);
             for (a, b) in back.to_array().iter().zip(flapping.to_array()) {
                 assert!((a - b).abs() < 1e-15, "{blades} blades: {a} vs {b}");
             }
@@ -164,7 +160,7 @@ mod tests {
                 rate: 0.0,
             },
         ];
-        let (f, _) = multi_blade(&two, |k| (1.0 - 2.0 * k as Real, 0.0), 0.0);
+        let (f, _) = multi_blade(two.into_iter(), |k| (1.0 - 2.0 * k as Real, 0.0), 0.0);
         assert!((f.coning - 0.05).abs() < 1e-15 && (f.cos - 0.02).abs() < 1e-15);
     }
 

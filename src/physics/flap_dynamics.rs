@@ -17,10 +17,11 @@ use crate::util::math::Real;
 
 /// The SDIRK coefficient γ = 1 − 1/√2.
 const GAMMA: Real = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
-/// Newton corrections below this (angles [rad], rates over Ω) end a stage.
-const TOLERANCE: Real = 1e-13;
-/// Most Newton iterations per stage.
-const ITERATIONS: usize = 50;
+/// Newton corrections below this (angles [rad], rates over Ω) end a stage (here and in an
+/// actuator line's blade steps, [`crate::physics::blade_flap`]).
+pub(crate) const TOLERANCE: Real = 1e-13;
+/// Most Newton iterations per stage (or per blade step).
+pub(crate) const ITERATIONS: usize = 50;
 /// Step of the Jacobian's central differences [rad] (rates: times Ω).
 const PERTURBATION: Real = 1e-5;
 

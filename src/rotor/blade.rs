@@ -161,3 +161,29 @@ impl Flapping {
         }
     }
 }
+
+impl std::ops::Add for Flapping {
+    type Output = Flapping;
+
+    /// The angles added harmonic by harmonic.
+    fn add(self, other: Flapping) -> Flapping {
+        Flapping {
+            coning: self.coning + other.coning,
+            cos: self.cos + other.cos,
+            sin: self.sin + other.sin,
+        }
+    }
+}
+
+impl std::ops::Sub for Flapping {
+    type Output = Flapping;
+
+    /// The angles less `other`'s, harmonic by harmonic.
+    fn sub(self, other: Flapping) -> Flapping {
+        Flapping {
+            coning: self.coning - other.coning,
+            cos: self.cos - other.cos,
+            sin: self.sin - other.sin,
+        }
+    }
+}

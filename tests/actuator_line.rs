@@ -823,3 +823,26 @@ fn hinged_lines_trim_to_thrust_and_flapping_targets_as_the_disk_does() {
     println!("lines' flapping over the last revolution: β1c {cos:e}, β1s {sin:e} rad");
     assert!(cos.abs() < 1e-4 && sin.abs() < 1e-4, "{cos} {sin}");
 }
+
+#[test]
+fn a_bad_correction_relaxation_names_its_key() {
+    let dir = scratch("actuator_line_bad_relaxation");
+    for bad in [0.0, 1.5] {
+        let line = json!({"points": 10, "correction": "filtered", "correction_relaxation": bad});
+        let text = config(vec![rotor(&dir, Some(line))]);
+        let e = Model::from_json(&text, &dir, Some(1))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("line.correction_relaxation") && e.contains("(0, 1]"),
+            "{e}"
+        );
+    }
+    let unknown = json!({"points": 10, "correction": "sharp"});
+    let e = Model::from_json(&config(vec![rotor(&dir, Some(unknown))]), &dir, Some(1))
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(e.contains("sharp") && e.contains("filtered"), "{e}");
+}

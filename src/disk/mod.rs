@@ -6,6 +6,7 @@
 
 use std::f64::consts::TAU;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 pub mod line;
@@ -240,9 +241,11 @@ impl Disk {
                 let mut list = list.clone();
                 list.sort_unstable();
                 list.dedup();
-                disk.slab_cells(rotor, &hosts, list)
+                disk.slab_cells(rotor, &hosts, list.into_par_iter())
             }
-            Selection::Slab(_) => disk.slab_cells(rotor, &hosts, 0..hosts.locatable),
+            Selection::Slab(_) => {
+                disk.slab_cells(rotor, &hosts, (0..hosts.locatable).into_par_iter())
+            }
         };
         // Every selection gives its cells in ascending order: this rank's come first.
         debug_assert!(cells.windows(2).all(|w| w[0].cell < w[1].cell));
@@ -321,20 +324,21 @@ impl Disk {
         &self,
         rotor: &Rotor,
         hosts: &HostCells,
-        candidates: impl IntoIterator<Item = usize>,
+        candidates: impl IndexedParallelIterator<Item = usize>,
     ) -> Vec<DiskCell> {
         let thickness = rotor.thickness();
-        let mut cells = Vec::new();
-        for cell in candidates {
-            let x = hosts.centre(cell);
-            let pos = self.frame.position(&x);
-            if pos.h.abs() > 0.5 * thickness || !rotor.blade.carries_load(pos.r) || pos.r <= 0.0 {
-                continue;
-            }
-            let volume = hosts.volumes[cell];
-            cells.push(self.cell(rotor, cell, &x, volume, volume / thickness));
-        }
-        cells
+        candidates
+            .filter_map(|cell| {
+                let x = hosts.centre(cell);
+                let pos = self.frame.position(&x);
+                if pos.h.abs() > 0.5 * thickness || !rotor.blade.carries_load(pos.r) || pos.r <= 0.0
+                {
+                    return None;
+                }
+                let volume = hosts.volumes[cell];
+                Some(self.cell(rotor, cell, &x, volume, volume / thickness))
+            })
+            .collect()
     }
 
     /// Checks a disk's (global) coverage against its policy: nothing, a warning, or an error.

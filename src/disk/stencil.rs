@@ -134,7 +134,7 @@ impl<'a> Neighbourhood<'a> {
                 continue;
             }
             let plane = near.in_plane(&x);
-            if plane.0.hypot(plane.1) > radius {
+            if (plane.0 * plane.0 + plane.1 * plane.1).sqrt() > radius {
                 continue;
             }
             let candidate = Candidate {
@@ -176,7 +176,8 @@ impl<'a> Neighbourhood<'a> {
         for a in ka - 1..=ka + 1 {
             for b in kb - 1..=kb + 1 {
                 for cand in self.buckets.get(&(a, b)).into_iter().flatten() {
-                    let off = (cand.plane.0 - own.0).hypot(cand.plane.1 - own.1);
+                    let (da, db) = (cand.plane.0 - own.0, cand.plane.1 - own.1);
+                    let off = (da * da + db * db).sqrt();
                     if (off <= 0.5 * h || cand.cell == i) && cand.distance.abs() <= reach {
                         out.push(cand);
                     }

@@ -80,26 +80,22 @@ impl CellGeometry {
             ))
             .in_call("set_cell_boxes"));
         }
-        let n = min.len() / 3;
-        let mut bounds = Vec::with_capacity(n);
-        for i in 0..n {
-            let b = [
-                min[3 * i],
-                min[3 * i + 1],
-                min[3 * i + 2],
-                max[3 * i],
-                max[3 * i + 1],
-                max[3 * i + 2],
-            ];
-            if !b.iter().all(|v| v.is_finite()) || (0..3).any(|k| b[k + 3] <= b[k]) {
-                return Err(Error::input(format!(
-                    "cell {i} has min {:?} and max {:?}; each max must exceed its min, all finite",
-                    &b[..3],
-                    &b[3..]
-                ))
-                .in_call("set_cell_boxes"));
-            }
-            bounds.push(b);
+        // Built in parallel: the first touch of this memory (48 bytes a cell) is part of the cost.
+        let bounds: Vec<[Real; 6]> = min
+            .par_chunks_exact(3)
+            .zip(max.par_chunks_exact(3))
+            .map(|(lo, hi)| [lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]])
+            .collect();
+        let valid =
+            |b: &[Real; 6]| b.iter().all(|v| v.is_finite()) && (0..3).all(|k| b[k + 3] > b[k]);
+        if let Some(i) = bounds.par_iter().position_first(|b| !valid(b)) {
+            let b = &bounds[i];
+            return Err(Error::input(format!(
+                "cell {i} has min {:?} and max {:?}; each max must exceed its min, all finite",
+                &b[..3],
+                &b[3..]
+            ))
+            .in_call("set_cell_boxes"));
         }
         Ok(CellGeometry::build(Shapes::Boxes, bounds))
     }
@@ -194,26 +190,32 @@ impl CellGeometry {
 
     fn build_with_leaves(shapes: Shapes, bounds: Vec<[Real; 6]>, max_leaves: usize) -> Self {
         let n = bounds.len();
-        let (mut lo, mut hi) = ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]);
-        for b in &bounds {
-            for k in 0..3 {
-                lo[k] = lo[k].min(b[k] + b[k + 3]);
-                hi[k] = hi[k].max(b[k] + b[k + 3]);
-            }
-        }
-        let mut keyed: Vec<(u64, u32)> = bounds
+        let centre = |b: &[Real; 6]| -> [Real; 3] { std::array::from_fn(|k| b[k] + b[k + 3]) };
+        let (lo, hi) = bounds.par_iter().map(|b| (centre(b), centre(b))).reduce(
+            || ([Real::INFINITY; 3], [Real::NEG_INFINITY; 3]),
+            |(lo, hi), (l, h)| {
+                (
+                    std::array::from_fn(|k| lo[k].min(l[k])),
+                    std::array::from_fn(|k| hi[k].max(h[k])),
+                )
+            },
+        );
+        // Sorted as one u64 each: the Morton key of the centre (10 bits per axis, 2³⁰ positions)
+        // above the cell index (unique, so the unstable sort is deterministic).
+        let mut keyed: Vec<u64> = bounds
             .par_iter()
             .enumerate()
             .map(|(i, b)| {
+                let c = centre(b);
                 let q = |k: usize| {
                     let span = (hi[k] - lo[k]).max(Real::MIN_POSITIVE);
-                    (((b[k] + b[k + 3] - lo[k]) / span) * 1_048_575.0) as u64
+                    (((c[k] - lo[k]) / span) * 1023.0) as u64
                 };
-                (morton(q(0), q(1), q(2)), i as u32)
+                morton(q(0), q(1), q(2)) << 32 | i as u64
             })
             .collect();
         keyed.par_sort_unstable();
-        let order: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        let order: Vec<u32> = keyed.par_iter().map(|&k| k as u32).collect();
         let cluster = n.div_ceil(max_leaves).next_power_of_two().max(MIN_CLUSTER);
         let leaves: Vec<Aabb> = order
             .par_chunks(cluster)
@@ -285,20 +287,23 @@ impl CellGeometry {
             let (mn, mx) = (node.mins(), node.maxs());
             touches(&[mn.x, mn.y, mn.z, mx.x, mx.y, mx.z])
         };
-        let mut candidates: Vec<usize> = Vec::new();
-        if !self.is_empty() {
-            for leaf in self.bvh.leaves(node_touches) {
+        // The BVH gives the clusters near the disk; their cells are tested in parallel.
+        let leaves: Vec<u32> = match self.is_empty() {
+            true => Vec::new(),
+            false => self.bvh.leaves(node_touches).collect(),
+        };
+        let mut candidates: Vec<usize> = leaves
+            .par_iter()
+            .flat_map_iter(|&leaf| {
                 let start = leaf as usize * self.cluster;
                 let end = (start + self.cluster).min(self.order.len());
-                candidates.extend(
-                    self.order[start..end]
-                        .iter()
-                        .map(|&i| i as usize)
-                        .filter(|&i| touches(&self.bounds[i])),
-                );
-            }
-        }
-        candidates.sort_unstable();
+                self.order[start..end]
+                    .iter()
+                    .map(|&i| i as usize)
+                    .filter(|&i| touches(&self.bounds[i]))
+            })
+            .collect();
+        candidates.par_sort_unstable();
         candidates
             .par_iter()
             .map_init(Vec::new, |segments, &cell| {
@@ -371,14 +376,14 @@ impl CellGeometry {
 }
 
 /// Interleaves the low 21 bits of three integers.
+/// The 30-bit Morton key of three 10-bit coordinates (bits interleaved x, y, z from the lowest).
 fn morton(x: u64, y: u64, z: u64) -> u64 {
     fn spread(mut v: u64) -> u64 {
-        v &= 0x1f_ffff;
-        v = (v | v << 32) & 0x1f_0000_0000_ffff;
-        v = (v | v << 16) & 0x1f_0000_ff00_00ff;
-        v = (v | v << 8) & 0x100f_00f0_0f00_f00f;
-        v = (v | v << 4) & 0x10c3_0c30_c30c_30c3;
-        v = (v | v << 2) & 0x1249_2492_4924_9249;
+        v &= 0x3ff;
+        v = (v | v << 16) & 0x0300_00ff;
+        v = (v | v << 8) & 0x0300_f00f;
+        v = (v | v << 4) & 0x030c_30c3;
+        v = (v | v << 2) & 0x0924_9249;
         v
     }
     spread(x) | spread(y) << 1 | spread(z) << 2

@@ -84,7 +84,7 @@ impl DiskFrame {
         let a = self.x_axis.dot(&d);
         let b = self.y_axis.dot(&d);
         DiskPosition {
-            r: a.hypot(b),
+            r: (a * a + b * b).sqrt(),
             psi: (self.sense.sign() * b).atan2(a),
             h: self.normal.dot(&d),
         }

@@ -69,6 +69,62 @@ fn linear_in_alpha_mach_and_log_reynolds() {
 }
 
 #[test]
+fn the_slopes_are_those_of_the_interpolant_above_each_angle() {
+    let a = grid_airfoil();
+    let per_rad = 180.0 / std::f64::consts::PI;
+    // Between the nodes 1° and 4° at Re = 1e5, M = 0: Cl = 0.1 α[deg], so ∂Cl/∂α = 0.1/deg.
+    let (_, [dcl, _]) = a.sample(2.5f64.to_radians(), 1e5, 0.0);
+    assert!((dcl - 0.1 * per_rad).abs() < 1e-12, "{dcl}");
+    // Blended in Mach and ln Re like the values: at M 0.6, Re 1e6 the factor is 1.6 × 1.1.
+    let (_, [dcl, _]) = a.sample(2.5f64.to_radians(), 1e6, 0.6);
+    assert!((dcl - 0.1 * 1.6 * 1.1 * per_rad).abs() < 1e-11, "{dcl}");
+    // Everywhere (the shipped NACA 0012 too) a forward difference inside the interval.
+    let naca = vbm::airfoil::format::load(
+        std::path::Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/airfoils/naca0012.json"
+        )),
+        None,
+    )
+    .unwrap();
+    for foil in [&a, &naca] {
+        for k in 0..400 {
+            let alpha = (-30.0 + 0.1503 * k as f64).to_radians();
+            let (re, mach) = (2e5 + 1e4 * k as f64, 0.001 * k as f64);
+            let (c, slope) = foil.sample(alpha, re, mach);
+            let h = 1e-7;
+            let up = foil.lookup(alpha + h, re, mach);
+            for (got, numeric) in slope.iter().zip([(up.cl - c.cl) / h, (up.cd - c.cd) / h]) {
+                // Round-off of the difference: 1e-16 × |C| / h ≤ 1e-8.
+                assert!(
+                    (got - numeric).abs() < 1e-6 * got.abs() + 1e-8,
+                    "{} at α {alpha} rad: slope {got} vs {numeric}",
+                    foil.name()
+                );
+            }
+        }
+    }
+    // Zero where α is clamped (a table that ends at ±20°).
+    let curve = |value: Vec<f64>| Curve {
+        reynolds: None,
+        mach: None,
+        alpha_deg: vec![-20.0, 20.0],
+        value,
+    };
+    let (cl, cd) = (curve(vec![-2.0, 2.0]), curve(vec![0.01, 0.01]));
+    let short = Airfoil::new(
+        "short",
+        vec![cl],
+        vec![cd],
+        Vec::new(),
+        Provenance::default(),
+    )
+    .unwrap();
+    assert_eq!(short.sample(0.5, 1e6, 0.1).1, [0.0, 0.0]);
+    assert!((short.sample(0.1, 1e6, 0.1).1[0] - 0.1 * per_rad).abs() < 1e-12);
+}
+
+#[test]
 fn periodic_wrap_at_plus_minus_180() {
     let a = grid_airfoil();
     for alpha in [-179.0, -100.0, -3.0, 0.5, 7.0, 150.0, 179.9] {

@@ -91,9 +91,10 @@ fn a_reduction_that_fails_inside_a_trim_update_changes_nothing() {
         counts.push(through.reductions.load(Ordering::SeqCst));
     }
     // Call 4 (index 3) updates the trim: its reductions are the bad-input flags, the current
-    // loads, 2 × 3 Jacobian columns and the final totals. Fail the fourth: a Jacobian column.
-    assert_eq!(counts[4] - counts[3], 9, "{counts:?}");
-    let fail_at = counts[3] + 4;
+    // loads with their three pitch tangents (the Jacobian) in one, and the final totals. Fail
+    // the second: the loads and the Jacobian.
+    assert_eq!(counts[4] - counts[3], 3, "{counts:?}");
+    let fail_at = counts[3] + 2;
     let mut faulty = case("faults_reduce_faulty", Some(fail_at));
     for source in &sources[..3] {
         assert_eq!(&faulty.call().unwrap(), source);
@@ -103,7 +104,7 @@ fn a_reduction_that_fails_inside_a_trim_update_changes_nothing() {
     assert_eq!(e.kind(), vbm::ErrorKind::System);
     assert!(
         e.to_string()
-            .contains("the host's reduction (the sum across ranks) of 17 values failed: MPI_Allreduce returned 15 at reduction"),
+            .contains("the host's reduction (the sum across ranks) of 68 values failed: MPI_Allreduce returned 15 at reduction"),
         "{e}"
     );
     assert_eq!(

@@ -529,3 +529,104 @@ fn frozen_flow_trim_in_a_host_loop_reaches_the_target() {
         h.iter().map(|r| r.residual).collect::<Vec<_>>()
     );
 }
+
+/// One full-trim update from `start` on the frozen edgewise flow of `velocity`: the step the
+/// controller took (its Jacobian from the evaluation's pitch tangents), and the step a Newton
+/// update with the central-difference Jacobian (±`delta` rad, by the public API) would take.
+fn trim_step_against_central_differences(
+    dir: &Path,
+    foil: &str,
+    delta: f64,
+) -> ([f64; 3], [f64; 3]) {
+    let target = [0.004, 2e-5, -3e-5];
+    let mut rotor = rotor_json(foil, 0.1);
+    patch(
+        &mut rotor,
+        json!({"pitch": {"collective_deg": 7.0, "cyclic_cos_deg": 1.0, "cyclic_sin_deg": -1.5},
+               "tip_loss": {"model": "prandtl"}}),
+    );
+    let mut trimmed = rotor.clone();
+    patch(
+        &mut trimmed,
+        json!({"trim": {"mode": "full", "target": {"ct": target[0], "cmx": target[1], "cmy": target[2]},
+               "update_frequency": 1, "relaxation": 1.0, "max_step_deg": 30.0}}),
+    );
+    let (centres, volumes) = polar_mesh(0.2, 1.0, 24, 72, 1, 0.1);
+    let velocity: Vec<f64> = centres
+        .chunks(3)
+        .flat_map(|x| [12.0 + 0.5 * x[1], 0.0, -2.5 - 0.6 * x[0]])
+        .collect();
+    let mut source = vec![0.0; centres.len()];
+    let mut plain = Model::from_json(&config(vec![rotor]), dir, Some(2)).unwrap();
+    plain.set_cells(&centres, &volumes).unwrap();
+    let start = plain.rotor_state(0).unwrap().pitch;
+    let mut outputs = |p: [f64; 3]| {
+        let pitch = vbm::rotor::Pitch {
+            collective: p[0],
+            cyclic_cos: p[1],
+            cyclic_sin: p[2],
+        };
+        plain.set_rotor_pitch(0, pitch).unwrap();
+        plain
+            .compute_sources(&velocity, None, &mut source, None)
+            .unwrap();
+        let l = plain.rotor_state(0).unwrap().loads;
+        [l.ct, l.cmx, l.cmy]
+    };
+    let x0 = [start.collective, start.cyclic_cos, start.cyclic_sin];
+    let g0 = outputs(x0);
+    let mut jacobian = nalgebra::Matrix3::zeros();
+    for j in 0..3 {
+        let (mut up, mut down) = (x0, x0);
+        up[j] += delta;
+        down[j] -= delta;
+        let (gu, gd) = (outputs(up), outputs(down));
+        for i in 0..3 {
+            jacobian[(i, j)] = (gu[i] - gd[i]) / (2.0 * delta);
+        }
+    }
+    let residual = nalgebra::Vector3::from_fn(|i, _| target[i] - g0[i]);
+    let expected = jacobian.lu().solve(&residual).unwrap();
+
+    let mut m = Model::from_json(&config(vec![trimmed]), dir, Some(2)).unwrap();
+    m.set_cells(&centres, &volumes).unwrap();
+    m.compute_sources(&velocity, None, &mut source, None)
+        .unwrap();
+    let p = m.rotor_state(0).unwrap().pitch;
+    let taken = [
+        p.collective - x0[0],
+        p.cyclic_cos - x0[1],
+        p.cyclic_sin - x0[2],
+    ];
+    (taken, [expected[0], expected[1], expected[2]])
+}
+
+#[test]
+fn the_trim_jacobian_from_the_pitch_tangents_is_the_central_difference_one() {
+    let dir = scratch("trim_tangents");
+    // A table linear in α (constant Cd): the loads are linear in the pitch at a frozen flow,
+    // so central differences are exact and the two steps agree to round-off.
+    let linear = linear_airfoil(&dir, "lin", A, 0.01);
+    let (taken, expected) = trim_step_against_central_differences(&dir, &linear, 1e-4);
+    let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(scale > 1e-3, "a real step: {expected:?}");
+    for k in 0..3 {
+        assert!(
+            (taken[k] - expected[k]).abs() < 1e-9 * scale,
+            "linear table, angle {k}: step {taken:?} vs central differences {expected:?}"
+        );
+    }
+    // The shipped NACA 0012 (over α, Re and Mach): piecewise linear in α, so the tangents are
+    // the slopes of the intervals the cells sit in; central differences over ±1e-5 rad cross
+    // a node at a few cells only.
+    let naca = Path::new(env!("CARGO_MANIFEST_DIR")).join("airfoils/naca0012.json");
+    let (taken, expected) =
+        trim_step_against_central_differences(&dir, naca.to_str().unwrap(), 1e-5);
+    let scale = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    for k in 0..3 {
+        assert!(
+            (taken[k] - expected[k]).abs() < 1e-3 * scale,
+            "NACA 0012, angle {k}: step {taken:?} vs central differences {expected:?}"
+        );
+    }
+}

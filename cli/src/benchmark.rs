@@ -11,7 +11,8 @@ use std::time::{Duration, Instant};
 
 use crate::Result;
 use vbm::airfoil::{format, Airfoil};
-use vbm::math::Real;
+use vbm::math::{Real, Vector3};
+use vbm::physics::record::DiskRecord;
 use vbm::Model;
 use vbm_case::case_file::Case;
 use vbm_case::flow::Coupled;
@@ -535,6 +536,44 @@ impl DiskCase {
         }))
     }
 
+    /// The median time of the bandwidth reference on one thread: every disk cell read whole,
+    /// its velocity gathered, a force and a record written per cell, and the dense sources
+    /// zeroed and scattered, as a `compute_sources` call does, with a few flops in place of
+    /// the blade element.
+    fn reference_time(&mut self, settings: &Settings) -> Result<Duration> {
+        let model = self.model(settings, Control::Off, Some(1))?;
+        let cells = model.disk(0).expect("one rotor").cells();
+        let mut forces = vec![Vector3::zeros(); cells.len()];
+        let mut records = vec![DiskRecord::default(); cells.len()];
+        let (velocity, source) = (&self.velocity, &mut self.source);
+        Ok(median_time(settings.budget, 3, || {
+            source.fill(0.0);
+            for ((cell, force), record) in cells.iter().zip(&mut forces).zip(&mut records) {
+                let at = 3 * cell.cell;
+                let u = Vector3::new(velocity[at], velocity[at + 1], velocity[at + 2]);
+                let dt = cell.chord * (u.dot(&cell.radial) + cell.twist + cell.airfoils.2);
+                let dq = cell.r * u.dot(&cell.tangential) + cell.cos_psi * cell.sin_psi;
+                let f = (cell.offset * dt - cell.tangential * dq) * cell.share;
+                *force = f;
+                *record = DiskRecord {
+                    cell: cell.cell + cell.slot + cell.airfoils.0,
+                    r: cell.r,
+                    psi: cell.psi,
+                    dt,
+                    dq,
+                    area: cell.area,
+                    share: cell.share,
+                    loss_factor: cell.radial_loss,
+                    ..DiskRecord::default()
+                };
+                for k in 0..3 {
+                    source[at + k] -= f[k] * cell.inv_volume;
+                }
+            }
+            black_box((&forces, &records));
+        }))
+    }
+
     /// The median time of one time step of the hinged rotor: `advance` by 1 ms, then
     /// `compute_sources` (which integrates the flap equations), on all worker threads.
     fn time_step(&mut self, settings: &Settings) -> Result<Duration> {
@@ -571,8 +610,26 @@ fn sources(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<V
     if threads > 1 {
         counts.push(threads);
     }
+    // The same arrays streamed by a loop of a few flops per cell, on one thread: what memory
+    // alone would cost the 1-thread evaluation.
+    let reference = disk.reference_time(settings)?;
     for count in counts {
         let time = disk.time(settings, Control::Off, Some(count))?;
+        if count == 1 {
+            let per_cell = time.as_secs_f64() / n as f64;
+            let per_reference = reference.as_secs_f64() / n as f64;
+            rows.push(Row {
+                what: "bandwidth reference: the evaluation's arrays (disk cells, velocity, forces, records, sources) streamed with a few flops per cell, 1 thread".into(),
+                size: format!("{} disk cells", thousands(n)),
+                time: seconds(reference),
+                rate: format!(
+                    "{:.1} ns per cell; the evaluation {:.1} ns = {:.1} × this",
+                    per_reference * 1e9,
+                    per_cell * 1e9,
+                    per_cell / per_reference
+                ),
+            });
+        }
         let rate = n as f64 / time.as_secs_f64();
         if count == 1 {
             single = rate;

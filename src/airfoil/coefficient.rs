@@ -136,6 +136,13 @@ impl CoefficientTable {
         (value, clamped)
     }
 
+    /// As [`CoefficientTable::lookup`], with the slope ∂/∂α of the interpolant [1/deg].
+    #[inline]
+    pub fn sample(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> (f64, f64, Clamped) {
+        let (sample, clamped) = self.grid.sample(alpha_deg, mach, ln_reynolds);
+        (sample.value[0], sample.slope[0], clamped)
+    }
+
     /// The smallest tabulated value over all curves.
     pub fn min_value(&self) -> f64 {
         self.grid.min_value()[0]

@@ -40,6 +40,27 @@ impl Compressibility {
             }
         }
     }
+
+    /// ∂(corrected Cl)/∂Cl at `cl` and Mach `mach`: the factor a lift slope is corrected by.
+    #[inline]
+    pub fn slope(self, cl: f64, mach: f64) -> f64 {
+        let m = mach.clamp(0.0, MAX_CORRECTED_MACH);
+        let beta = (1.0 - m * m).sqrt();
+        match self {
+            Compressibility::None => 1.0,
+            Compressibility::PrandtlGlauert => 1.0 / beta,
+            Compressibility::KarmanTsien => {
+                let k = m * m / (2.0 * (1.0 + beta));
+                let x = 0.5 * k * cl;
+                let held = x.abs() > 0.5 * beta;
+                let x = x.clamp(-0.5 * beta, 0.5 * beta);
+                let d = beta * beta - x * x;
+                // d/dCl of Cl β/d, with x = kCl/2 unless it is held.
+                let dx = if held { 0.0 } else { 0.5 * k };
+                beta / d + cl * beta * 2.0 * x * dx / (d * d)
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -75,5 +96,26 @@ mod tests {
             Compressibility::PrandtlGlauert.correct(0.8, 2.0),
             Compressibility::PrandtlGlauert.correct(0.8, MAX_CORRECTED_MACH)
         );
+    }
+
+    #[test]
+    fn the_slopes_are_the_derivatives_of_the_corrections() {
+        let h = 1e-6;
+        for model in [
+            Compressibility::None,
+            Compressibility::PrandtlGlauert,
+            Compressibility::KarmanTsien,
+        ] {
+            // Attached lift at M 0.5, and a Cl the Kármán–Tsien form holds at M 0.95.
+            for (cl, mach) in [(0.8, 0.5), (-0.3, 0.7), (20.0, 0.95)] {
+                let numeric =
+                    (model.correct(cl + h, mach) - model.correct(cl - h, mach)) / (2.0 * h);
+                let exact = model.slope(cl, mach);
+                assert!(
+                    (exact - numeric).abs() < 1e-7 * numeric.abs().max(1.0),
+                    "{model:?} at Cl {cl}, M {mach}: {exact} vs {numeric}"
+                );
+            }
+        }
     }
 }

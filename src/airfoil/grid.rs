@@ -175,6 +175,15 @@ impl<const N: usize> Grid<N> {
     /// the Reynolds number `ln_reynolds`, with the inputs that were clamped.
     #[inline]
     pub fn lookup(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> ([f64; N], Clamped) {
+        let (sample, clamped) = self.sample(alpha_deg, mach, ln_reynolds);
+        (sample.value, clamped)
+    }
+
+    /// As [`Grid::lookup`] with the slopes ∂/∂α of the interpolant [1/deg] (one-sided at a
+    /// node: the interval above it; zero where α was clamped). The slope is the derivative of
+    /// the same piecewise-linear function the values come from; unused, it compiles away.
+    #[inline(always)]
+    pub fn sample(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> (Sample<N>, Clamped) {
         let alpha = wrap_degrees(alpha_deg);
         let mut clamped = Clamped::NONE;
         let (lower, t_re) = if self.levels.len() == 1 {
@@ -190,20 +199,20 @@ impl<const N: usize> Grid<N> {
             }
             (i, t)
         };
-        let value = match &self.layout {
+        let sample = match &self.layout {
             Layout::Lattice(lattice) => {
-                let (k, t_alpha) = lattice.locate(alpha, &mut clamped);
+                let (k, t_alpha, per_deg) = lattice.locate(alpha, &mut clamped);
                 blend_pair(t_re, |j| {
                     let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                    blend_pair(t_mach, |m| lattice.value(i + m, k, t_alpha))
+                    blend_pair(t_mach, |m| lattice.sample(i + m, k, t_alpha, per_deg))
                 })
             }
             Layout::Curves(curves) => blend_pair(t_re, |j| {
                 let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                blend_pair(t_mach, |m| curves.value(i + m, alpha, &mut clamped))
+                blend_pair(t_mach, |m| curves.sample(i + m, alpha, &mut clamped))
             }),
         };
-        (value, clamped)
+        (sample, clamped)
     }
 
     /// The first of the two curves of Reynolds level `level` around `mach`, and the weight of
@@ -283,35 +292,43 @@ impl<const N: usize> Lattice<N> {
         })
     }
 
-    /// The lattice interval of `alpha` [deg] and the weight of its upper end. At the last point
-    /// the weight is 1, so that point's values come back exactly.
+    /// The lattice interval of `alpha` [deg], the weight of its upper end and 1/(its width)
+    /// [1/deg] (0 where α is clamped). At the last point the weight is 1, so that point's
+    /// values come back exactly.
     #[inline(always)]
-    fn locate(&self, alpha: f64, clamped: &mut Clamped) -> (usize, f64) {
+    fn locate(&self, alpha: f64, clamped: &mut Clamped) -> (usize, f64, f64) {
         let xs = &self.alpha_deg;
         let last = xs.len() - 1;
         if alpha <= xs[0] || alpha >= xs[last] {
-            if !self.periodic && (alpha < xs[0] || alpha > xs[last]) {
+            let outside = alpha < xs[0] || alpha > xs[last];
+            if !self.periodic && outside {
                 *clamped |= Clamped::ALPHA;
             }
-            return if alpha <= xs[0] {
-                (0, 0.0)
-            } else {
-                (last - 1, 1.0)
+            let k = if alpha <= xs[0] { 0 } else { last - 1 };
+            let per_deg = match outside && !self.periodic {
+                true => 0.0,
+                false => 1.0 / (xs[k + 1] - xs[k]),
             };
+            return (k, if alpha <= xs[0] { 0.0 } else { 1.0 }, per_deg);
         }
         let mut k = (((alpha - self.alpha_lo) * self.inv_step) as usize).min(last - 1);
         // Rounding can land one point off.
         k -= (k > 0 && xs[k] > alpha) as usize;
         k += (k + 1 < last && xs[k + 1] <= alpha) as usize;
-        (k, (alpha - xs[k]) / (xs[k + 1] - xs[k]))
+        let per_deg = 1.0 / (xs[k + 1] - xs[k]);
+        (k, (alpha - xs[k]) * per_deg, per_deg)
     }
 
-    /// The values of curve `curve` at weight `t` in lattice interval `k`.
+    /// The values of curve `curve` at weight `t` in lattice interval `k` (1/width `per_deg`),
+    /// with their slopes.
     #[inline(always)]
-    fn value(&self, curve: usize, k: usize, t: f64) -> [f64; N] {
+    fn sample(&self, curve: usize, k: usize, t: f64, per_deg: f64) -> Sample<N> {
         let lo = &self.values[k * self.curve_count + curve];
         let hi = &self.values[(k + 1) * self.curve_count + curve];
-        std::array::from_fn(|n| (1.0 - t) * lo[n] + t * hi[n])
+        Sample {
+            value: std::array::from_fn(|n| (1.0 - t) * lo[n] + t * hi[n]),
+            slope: std::array::from_fn(|n| (hi[n] - lo[n]) * per_deg),
+        }
     }
 }
 
@@ -373,20 +390,32 @@ impl<const N: usize> Curves<N> {
         }));
     }
 
-    /// The values of curve `curve` at `alpha` [deg].
+    /// The values of curve `curve` at `alpha` [deg], with their slopes.
     #[inline(always)]
-    fn value(&self, curve: usize, alpha: f64, clamped: &mut Clamped) -> [f64; N] {
+    fn sample(&self, curve: usize, alpha: f64, clamped: &mut Clamped) -> Sample<N> {
         let c = &self.index[curve];
         let nodes = &self.nodes[c.start as usize..(c.start + c.len) as usize];
         let (first, last) = (nodes[0].alpha_deg, nodes[nodes.len() - 1].alpha_deg);
         if alpha <= first || alpha >= last {
-            if !c.periodic && (alpha < first || alpha > last) {
+            let outside = alpha < first || alpha > last;
+            if !c.periodic && outside {
                 *clamped |= Clamped::ALPHA;
             }
-            return if alpha <= first {
-                nodes[0].value
-            } else {
-                nodes[nodes.len() - 1].value
+            // The end node and the interval next to it (a one-node curve is flat).
+            let (end, n0, n1) = match alpha <= first {
+                true => (&nodes[0], &nodes[0], &nodes[1.min(nodes.len() - 1)]),
+                false => {
+                    let below = &nodes[nodes.len().saturating_sub(2)];
+                    (&nodes[nodes.len() - 1], below, &nodes[nodes.len() - 1])
+                }
+            };
+            let per_deg = match outside && !c.periodic {
+                true => 0.0,
+                false => n0.inv_spacing,
+            };
+            return Sample {
+                value: end.value,
+                slope: std::array::from_fn(|n| (n1.value[n] - n0.value[n]) * per_deg),
             };
         }
         let last_interval = nodes.len() - 2;
@@ -404,7 +433,10 @@ impl<const N: usize> Curves<N> {
         let (n0, n1) = (&nodes[i], &nodes[i + 1]);
         // t = 0 exactly at a node; the last node was returned above, so values at nodes are exact.
         let t = (alpha - n0.alpha_deg) * n0.inv_spacing;
-        std::array::from_fn(|n| (1.0 - t) * n0.value[n] + t * n1.value[n])
+        Sample {
+            value: std::array::from_fn(|n| (1.0 - t) * n0.value[n] + t * n1.value[n]),
+            slope: std::array::from_fn(|n| (n1.value[n] - n0.value[n]) * n0.inv_spacing),
+        }
     }
 }
 
@@ -415,16 +447,35 @@ fn min_spacing(alpha_deg: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// N interpolated values with their slopes ∂/∂α [1/deg].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Sample<const N: usize> {
+    /// The values.
+    pub value: [f64; N],
+    /// Their slopes in α [1/deg].
+    pub slope: [f64; N],
+}
+
+impl<const N: usize> Sample<N> {
+    /// (1 − t)·a + t·b, values and slopes alike.
+    #[inline(always)]
+    fn lerp(a: &Self, b: &Self, t: f64) -> Self {
+        Sample {
+            value: std::array::from_fn(|n| (1.0 - t) * a.value[n] + t * b.value[n]),
+            slope: std::array::from_fn(|n| (1.0 - t) * a.slope[n] + t * b.slope[n]),
+        }
+    }
+}
+
 /// (1 − t)·f(0) + t·f(1), evaluating only the terms with a non-zero weight.
 #[inline(always)]
-fn blend_pair<const N: usize>(t: f64, mut f: impl FnMut(usize) -> [f64; N]) -> [f64; N] {
+fn blend_pair<const N: usize>(t: f64, mut f: impl FnMut(usize) -> Sample<N>) -> Sample<N> {
     if t == 0.0 {
         f(0)
     } else if t == 1.0 {
         f(1)
     } else {
-        let (a, b) = (f(0), f(1));
-        std::array::from_fn(|n| (1.0 - t) * a[n] + t * b[n])
+        Sample::lerp(&f(0), &f(1), t)
     }
 }
 

@@ -165,19 +165,40 @@ impl Airfoil {
     /// As [`Airfoil::lookup`] with the angle of attack in degrees.
     #[inline]
     pub fn lookup_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
+        self.sample_deg(alpha_deg, reynolds, mach).0
+    }
+
+    /// As [`Airfoil::lookup`], with the slopes ∂Cl/∂α and ∂Cd/∂α of the interpolant [1/rad]
+    /// (one-sided at a tabulated angle: the interval above it; zero where α was clamped).
+    #[inline]
+    pub fn sample(&self, alpha: f64, reynolds: f64, mach: f64) -> (SectionCoefficients, [f64; 2]) {
+        let (c, [cl, cd]) = self.sample_deg(alpha.to_degrees(), reynolds, mach);
+        let per_rad = 180.0 / std::f64::consts::PI;
+        (c, [cl * per_rad, cd * per_rad])
+    }
+
+    /// The coefficients at `alpha_deg` \[deg] and their slopes [1/deg].
+    #[inline(always)]
+    fn sample_deg(
+        &self,
+        alpha_deg: f64,
+        reynolds: f64,
+        mach: f64,
+    ) -> (SectionCoefficients, [f64; 2]) {
         let ln_re = reynolds.max(f64::MIN_POSITIVE).ln();
-        let (cl, cd, clamped) = match &self.fused {
+        let (cl, cd, slope, clamped) = match &self.fused {
             Some(fused) => {
-                let ([cl, cd], clamped) = fused.lookup(alpha_deg, mach, ln_re);
-                (cl, cd, clamped)
+                let (sample, clamped) = fused.sample(alpha_deg, mach, ln_re);
+                let [cl, cd] = sample.value;
+                (cl, cd, sample.slope, clamped)
             }
             None => {
-                let (cl, c1) = self.cl.lookup(alpha_deg, mach, ln_re);
-                let (cd, c2) = self.cd.lookup(alpha_deg, mach, ln_re);
-                (cl, cd, c1 | c2)
+                let (cl, dcl, c1) = self.cl.sample(alpha_deg, mach, ln_re);
+                let (cd, dcd, c2) = self.cd.sample(alpha_deg, mach, ln_re);
+                (cl, cd, [dcl, dcd], c1 | c2)
             }
         };
-        SectionCoefficients { cl, cd, clamped }
+        (SectionCoefficients { cl, cd, clamped }, slope)
     }
 
     /// Quarter-chord moment coefficient at `alpha_deg` \[deg], `reynolds`, `mach` (0 where the

@@ -66,6 +66,11 @@ fn line_offsets(rotors: &[Rotor]) -> impl Iterator<Item = (usize, usize)> + '_ {
 /// Host cells per parallel work item when the sources are written.
 const SOURCE_BLOCK: usize = 8192;
 
+/// Step \[rad] along a pitch tangent of the sums at which the trim's loads are differenced:
+/// they are affine in the sums, so any step gives the derivative; this one keeps round-off
+/// small beside the outputs.
+const TANGENT_STEP: Real = 1e-3;
+
 impl Model {
     /// Evaluates every rotor at the host's `velocity` (3n values [m/s]) and `density` (n
     /// values [kg/m³], or `None` for the configuration's density), and writes the momentum
@@ -506,6 +511,12 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                         ..Summary::default()
                     }
                 }
+                // A trim update due after this evaluation takes its pitch columns from it.
+                None if runtime.trim.due_next() && trim::moves_pitch(&runtime.trim.settings) => {
+                    let controls = &runtime.controls;
+                    self.pass
+                        .evaluate_with_tangents(rotor, last, controls, self.implicit)
+                }
                 None => self
                     .pass
                     .evaluate(rotor, last, &runtime.controls, self.implicit),
@@ -712,11 +723,39 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let mut trim = std::mem::replace(&mut runtime.trim, Trim::new(settings));
             let frame = disk.frame();
             let pass = &mut self.pass;
-            let current = {
-                let loads =
-                    pass.global_loads(rotor, frame, &runtime.controls, scratch.summaries[i].sums);
-                trim::outputs(&settings, &loads)
+            let controls = runtime.controls;
+            // The pitch columns of the Jacobian come with the loads, from the sums' tangents
+            // (evaluated with them in stage 1 when this update was due, else here), in the
+            // same reduction.
+            let summary = &mut scratch.summaries[i];
+            if trim::moves_pitch(&settings) && summary.pitch_tangents.is_none() {
+                *summary =
+                    pass.evaluate_with_tangents((rotor, disk), last, &controls, self.implicit);
+            }
+            let mut sums = [summary.sums; 4];
+            if let Some(tangents) = summary.pitch_tangents {
+                sums[1..].copy_from_slice(&tangents);
+            }
+            let reduced = if summary.pitch_tangents.is_some() {
+                4
+            } else {
+                1
             };
+            pass.reduce(&mut sums[..reduced], &mut scratch.buffer);
+            let outputs_of = |pass: &Pass<_>, sums: &PartialSums| {
+                trim::outputs(&settings, &pass.loads(rotor, frame, &controls, sums))
+            };
+            let current = outputs_of(pass, &sums[0]);
+            // The loads are affine in the sums at a frozen flow: a difference along a tangent
+            // is its derivative (to round-off, for any step).
+            let exact: [Option<trim::Outputs>; 3] = std::array::from_fn(|column| {
+                (reduced == 4).then(|| {
+                    let along = |h: Real| outputs_of(pass, &sums[0].along(&sums[1 + column], h));
+                    let (up, down) = (along(TANGENT_STEP), along(-TANGENT_STEP));
+                    std::array::from_fn(|k| (up[k] - down[k]) / (2.0 * TANGENT_STEP))
+                })
+            });
+            let derivatives = |column: usize| exact.get(column).copied().flatten();
             let in_time = pass.in_time;
             let evaluate = |c: &Controls| {
                 let sums = pass.evaluate((rotor, disk), last, c, false).sums;
@@ -725,9 +764,9 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let next = match in_time {
                 true => {
                     let flap = rotor.flap_settings().model;
-                    trim.update_in_time(flap, runtime.controls, current, evaluate)
+                    trim.update_in_time(flap, controls, current, derivatives, evaluate)
                 }
-                false => trim.update(runtime.controls, current, evaluate),
+                false => trim.update(controls, current, derivatives, evaluate),
             };
             runtime.trim = trim;
             runtime.controls = next;
@@ -771,9 +810,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         let next = {
             let (mean, mut trials) = runtime.revolution.averages();
-            runtime.trim.update_in_time(flap, controls, mean, |_| {
-                trials.next().expect("one average per trial control")
-            })
+            runtime.trim.update_in_time(
+                flap,
+                controls,
+                mean,
+                |_| None,
+                |_| trials.next().expect("one average per trial control"),
+            )
         };
         runtime.controls.pitch = next.pitch;
         runtime.controls.speed = next.speed;

@@ -4,12 +4,12 @@
 
 use rayon::prelude::*;
 
-use super::reduction::{sum_one, Reduced, Reducer};
+use super::reduction::{sum_all, sum_one, Reduced, Reducer};
 use super::runtime::LastEvaluation;
 use crate::airfoil::ClampCounts;
 use crate::disk::{stencil, Disk, DiskCell};
 use crate::geometry::DiskFrame;
-use crate::physics::blade_element::cell_source;
+use crate::physics::blade_element::{cell_source, cell_source_with_slope};
 use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
@@ -32,6 +32,8 @@ pub(crate) struct Summary {
     pub bad_input: Option<usize>,
     /// Index (into the disk) of the first cell whose result is not finite.
     pub non_finite: Option<usize>,
+    /// The sums' tangents ∂/∂θ0, ∂/∂θ1c, ∂/∂θ1s at the frozen flow, if asked for.
+    pub pitch_tangents: Option<[PartialSums; 3]>,
 }
 
 /// How the host's arrays are laid out.
@@ -101,6 +103,28 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
     /// count). The implicit coefficient only if `implicit`.
     pub fn evaluate(
         &mut self,
+        rotor: (&Rotor, &Disk),
+        out: &mut LastEvaluation,
+        controls: &Controls,
+        implicit: bool,
+    ) -> Summary {
+        self.evaluate_chunks::<false>(rotor, out, controls, implicit)
+    }
+
+    /// As [`Pass::evaluate`], with the tangents of the sums in the pitch controls in the
+    /// same pass (each cell's α-slope times 1, cos ψ, sin ψ): the trim's Jacobian columns.
+    pub fn evaluate_with_tangents(
+        &mut self,
+        rotor: (&Rotor, &Disk),
+        out: &mut LastEvaluation,
+        controls: &Controls,
+        implicit: bool,
+    ) -> Summary {
+        self.evaluate_chunks::<true>(rotor, out, controls, implicit)
+    }
+
+    fn evaluate_chunks<const TANGENTS: bool>(
+        &mut self,
         (rotor, disk): (&Rotor, &Disk),
         out: &mut LastEvaluation,
         controls: &Controls,
@@ -123,16 +147,30 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
                 .map(|(k, (((forces, coefficients), records), cells))| {
                     let first = k * CHUNK;
                     let out = (forces, coefficients, records);
-                    evaluate_chunk((rotor, disk), flow, controls, implicit, (first, cells), out)
+                    let cells = (first, cells);
+                    evaluate_chunk::<D, TANGENTS>(
+                        (rotor, disk),
+                        flow,
+                        controls,
+                        implicit,
+                        cells,
+                        out,
+                    )
                 })
                 .collect_into_vec(&mut self.chunks)
         });
-        let mut total = Summary::default();
+        let mut total = Summary {
+            pitch_tangents: TANGENTS.then(Default::default),
+            ..Summary::default()
+        };
         for chunk in &self.chunks {
             total.sums.merge(&chunk.sums);
             total.clamps.merge(&chunk.clamps);
             total.bad_input = total.bad_input.or(chunk.bad_input);
             total.non_finite = total.non_finite.or(chunk.non_finite);
+            if let (Some(total), Some(chunk)) = (&mut total.pitch_tangents, &chunk.pitch_tangents) {
+                total.iter_mut().zip(chunk).for_each(|(t, c)| t.merge(c));
+            }
         }
         total
     }
@@ -147,12 +185,35 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
         controls: &Controls,
         mut sums: PartialSums,
     ) -> RotorLoads {
+        self.reduce(std::slice::from_mut(&mut sums), &mut Vec::new());
+        self.loads(rotor, frame, controls, &sums)
+    }
+
+    /// Sums `sums` over the ranks in one reduction (`buffer` its scratch); NaN once a
+    /// reduction of the call has failed.
+    pub fn reduce(&mut self, sums: &mut [PartialSums], buffer: &mut Vec<Real>) {
         if self.failure.is_none() {
-            self.failure = sum_one(&mut sums, self.reducer).err();
+            self.failure = match &mut *sums {
+                [one] => sum_one(one, self.reducer),
+                many => sum_all(many, self.reducer, buffer),
+            }
+            .err();
         }
         if self.failure.is_some() {
-            sums.unpack(&[Real::NAN; PartialSums::LEN]);
+            for s in sums.iter_mut() {
+                s.unpack(&[Real::NAN; PartialSums::LEN]);
+            }
         }
+    }
+
+    /// The loads of `rotor` (its disk at `frame`) at `controls` from globally summed `sums`.
+    pub fn loads(
+        &self,
+        rotor: &Rotor,
+        frame: &DiskFrame,
+        controls: &Controls,
+        sums: &PartialSums,
+    ) -> RotorLoads {
         let at = LoadsAt {
             flapping: &controls.flapping,
             rates: &controls.rates,
@@ -160,13 +221,13 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
             advance_speed: None,
             in_time: self.in_time,
         };
-        loads::finish(rotor, frame, &at, &sums, self.reference)
+        loads::finish(rotor, frame, &at, sums, self.reference)
     }
 }
 
 /// Evaluates the disk cells `cells` (the first is disk cell `first`) into the chunk's buffers
 /// `out` (forces, implicit coefficients, records), and sums this rank's cells.
-fn evaluate_chunk<D: Fn(usize) -> Real + Sync>(
+fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
     controls: &Controls,
@@ -178,7 +239,10 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync>(
     let owned = disk.owned_cells().len();
     let hinge_offset = rotor.flap.is_computed().then_some(rotor.flap.hinge_offset);
     let columns = disk.columns();
-    let mut summary = Summary::default();
+    let mut summary = Summary {
+        pitch_tangents: TANGENTS.then(Default::default),
+        ..Summary::default()
+    };
     for (i, cell) in cells.iter().enumerate() {
         let k = first + i;
         let at = flow.layout.index(cell);
@@ -194,7 +258,12 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync>(
             summary.bad_input = summary.bad_input.or(Some(k));
             continue;
         }
-        let result = cell_source(rotor, normal, flow.fluid, controls, cell, u, rho, implicit);
+        let result = match TANGENTS {
+            true => {
+                cell_source_with_slope(rotor, normal, flow.fluid, controls, cell, u, rho, implicit)
+            }
+            false => cell_source(rotor, normal, flow.fluid, controls, cell, u, rho, implicit),
+        };
         let finite = result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
         if !finite && summary.non_finite.is_none() {
             summary.non_finite = Some(k);
@@ -208,6 +277,18 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync>(
                 (rho, -u.dot(&normal)),
             );
             summary.clamps.record(result.clamped);
+            if let Some(tangents) = &mut summary.pitch_tangents {
+                let slope = &result.alpha_slope;
+                // ∂α/∂θ0 = 1, ∂α/∂θ1c = cos ψ, ∂α/∂θ1s = sin ψ.
+                for (t, w) in tangents.iter_mut().zip([1.0, cell.cos_psi, cell.sin_psi]) {
+                    t.add_loads(
+                        cell,
+                        &(slope.force * w),
+                        (slope.dt * w, slope.dq * w),
+                        hinge_offset,
+                    );
+                }
+            }
         }
         forces[i] = result.force;
         coefficients[i] = result.implicit;

@@ -33,6 +33,21 @@ pub struct CellResult {
     pub record: DiskRecord,
     /// Inputs clamped in the airfoil lookups.
     pub clamped: Clamped,
+    /// ∂/∂α of the force and the loads per unit span at the same flow; zero unless requested.
+    pub alpha_slope: AlphaSlope,
+}
+
+/// How a cell's force and loads per unit span change with its angle of attack at a frozen
+/// flow: with α = θ0 + θ1c cos ψ + θ1s sin ψ + …, the tangents of the pitch controls are
+/// these times 1, cos ψ and sin ψ (`docs/theory/trim.md`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AlphaSlope {
+    /// ∂F_cell/∂α \[N/rad].
+    pub force: Vector3,
+    /// ∂dT'/∂α [N/(m·rad)].
+    pub dt: Real,
+    /// ∂dQ'/∂α [N/(m·rad)].
+    pub dq: Real,
 }
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
@@ -41,6 +56,38 @@ pub struct CellResult {
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn cell_source(
+    rotor: &Rotor,
+    normal: Vector3,
+    fluid: &Fluid,
+    controls: &Controls,
+    cell: &DiskCell,
+    u: Vector3,
+    rho: Real,
+    implicit: bool,
+) -> CellResult {
+    element::<false>(rotor, normal, fluid, controls, cell, u, rho, implicit)
+}
+
+/// As [`cell_source`], with the result's [`AlphaSlope`].
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn cell_source_with_slope(
+    rotor: &Rotor,
+    normal: Vector3,
+    fluid: &Fluid,
+    controls: &Controls,
+    cell: &DiskCell,
+    u: Vector3,
+    rho: Real,
+    implicit: bool,
+) -> CellResult {
+    element::<true>(rotor, normal, fluid, controls, cell, u, rho, implicit)
+}
+
+/// The blade element of one disk cell; its α-slope only if `SLOPE`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn element<const SLOPE: bool>(
     rotor: &Rotor,
     normal: Vector3,
     fluid: &Fluid,
@@ -72,15 +119,36 @@ pub(crate) fn cell_source(
     let mach = triangle.speed_mr / fluid.speed_of_sound;
     let reynolds = rho * triangle.speed_mr * cell.chord / fluid.viscosity;
 
-    let section = section_coefficients(rotor, cell, alpha, reynolds, mach);
+    let (section, slopes) = section_coefficients(rotor, cell, alpha, reynolds, mach);
     let loss = loss_factor(rotor, cell, triangle.sin_phi);
     let (cl, cd) = lift_and_drag(rotor, cell, &section, loss);
     let q = 0.5 * rho * triangle.speed2 * cell.chord;
     let (lift, drag) = (q * cl, q * cd);
-    let dt = lift * triangle.cos_phi - drag * triangle.sin_phi;
-    let dq = lift * triangle.sin_phi + drag * triangle.cos_phi;
+    let (sin_phi, cos_phi) = (triangle.sin_phi, triangle.cos_phi);
+    let dt = lift * cos_phi - drag * sin_phi;
+    let dq = lift * sin_phi + drag * cos_phi;
     let share = cell.share;
     let force = (blade.normal * dt - cell.tangential * dq) * share;
+    let alpha_slope = if SLOPE {
+        // Cl·F and Cd (·F where asked) move with α; Cd held at the tables' floor does not.
+        let dcl = q * loss * slopes[0];
+        let drag_loss = if rotor.loss_on_drag { loss } else { 1.0 };
+        let floored = cd > section.cd * drag_loss;
+        let dcd = if floored {
+            0.0
+        } else {
+            q * drag_loss * slopes[1]
+        };
+        let ddt = dcl * cos_phi - dcd * sin_phi;
+        let ddq = dcl * sin_phi + dcd * cos_phi;
+        AlphaSlope {
+            force: (blade.normal * ddt - cell.tangential * ddq) * share,
+            dt: ddt,
+            dq: ddq,
+        }
+    } else {
+        AlphaSlope::default()
+    };
     let implicit = if implicit {
         let at = (alpha, reynolds, mach);
         implicit_coefficient(
@@ -116,6 +184,7 @@ pub(crate) fn cell_source(
             share,
         },
         clamped: section.clamped,
+        alpha_slope,
     }
 }
 
@@ -284,8 +353,12 @@ fn implicit_coefficient(
     (cl, cd, loss): (Real, Real, Real),
     cos_beta: Real,
 ) -> Real {
-    let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach).cl;
-    let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach).cl;
+    let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach)
+        .0
+        .cl;
+    let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach)
+        .0
+        .cl;
     let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
     let VelocityTriangle {
         u_t, u_p, speed, ..
@@ -361,6 +434,7 @@ fn prescribed_source(
             ..DiskRecord::default()
         },
         clamped: Clamped::NONE,
+        alpha_slope: AlphaSlope::default(),
     }
 }
 
@@ -377,15 +451,16 @@ fn interpolate(xs: &[Real], values: &[Real], x: Real) -> Real {
     (1.0 - t) * values[i] + t * values[i + 1]
 }
 
-/// Cl and Cd of the cell's section, blended between its two airfoils by span weight.
-#[inline]
+/// Cl and Cd of the cell's section, blended between its two airfoils by span weight, with
+/// their slopes ∂Cl/∂α and ∂Cd/∂α [1/rad] (compiled away where they are not used).
+#[inline(always)]
 fn section_coefficients(
     rotor: &Rotor,
     cell: &DiskCell,
     alpha: Real,
     reynolds: Real,
     mach: Real,
-) -> SectionCoefficients {
+) -> (SectionCoefficients, [Real; 2]) {
     let (a, b, w) = cell.airfoils;
     // A turbine's sections are mirrored: its tables read α' = −α (= φ − θ, the wind-energy
     // convention) and their lift turns the rotor (`docs/theory/blade-element.md`).
@@ -395,13 +470,18 @@ fn section_coefficients(
         (1.0, alpha)
     };
     let lookup = |k: usize| {
-        let mut c = rotor.airfoils[k].lookup(alpha, reynolds, mach);
-        c.cl = sign * rotor.compressibility[k].correct(c.cl, mach);
-        c
+        let (mut c, [dcl, dcd]) = rotor.airfoils[k].sample(alpha, reynolds, mach);
+        let correction = rotor.compressibility[k];
+        // Cl = sign·K(Cl'(sign·α)) and Cd = Cd'(sign·α): the signs cancel in ∂Cl/∂α.
+        let slopes = [correction.slope(c.cl, mach) * dcl, sign * dcd];
+        c.cl = sign * correction.correct(c.cl, mach);
+        (c, slopes)
     };
     let inner = lookup(a);
     if a == b || w == 0.0 {
         return inner;
     }
-    SectionCoefficients::blend(&inner, &lookup(b), w)
+    let outer = lookup(b);
+    let slopes = std::array::from_fn(|n| (1.0 - w) * inner.1[n] + w * outer.1[n]);
+    (SectionCoefficients::blend(&inner.0, &outer.0, w), slopes)
 }

@@ -152,6 +152,23 @@ impl PartialSums {
         hinge_offset: Option<Real>,
         (rho, inflow): (Real, Real),
     ) {
+        self.add_loads(cell, force, (dt, dq), hinge_offset);
+        self.density_area += rho * cell.area;
+        self.area += cell.area;
+        self.cells += 1.0;
+        self.inflow_area += inflow * cell.area;
+    }
+
+    /// Adds one disk cell's loads only (force, moment, torque, the flap sums): what a
+    /// tangent of the sums (their change with a control at a frozen flow) is made of.
+    #[inline]
+    pub fn add_loads(
+        &mut self,
+        cell: &DiskCell,
+        force: &Vector3,
+        (dt, dq): (Real, Real),
+        hinge_offset: Option<Real>,
+    ) {
         if let Some(offset) = hinge_offset {
             let shear = dt * cell.share;
             let moment = (cell.r - offset) * shear;
@@ -164,10 +181,20 @@ impl PartialSums {
         self.force += force;
         self.moment += cell.offset.cross(force);
         self.torque += dq * cell.r * cell.share;
-        self.density_area += rho * cell.area;
-        self.area += cell.area;
-        self.cells += 1.0;
-        self.inflow_area += inflow * cell.area;
+    }
+
+    /// These sums plus `scale` times the tangent `tangent` (whose density, area and cell
+    /// terms are zero).
+    pub fn along(&self, tangent: &PartialSums, scale: Real) -> PartialSums {
+        let mut out = *self;
+        out.force += tangent.force * scale;
+        out.moment += tangent.moment * scale;
+        out.torque += tangent.torque * scale;
+        for k in 0..3 {
+            out.flap_moment[k] += tangent.flap_moment[k] * scale;
+            out.flap_shear[k] += tangent.flap_shear[k] * scale;
+        }
+        out
     }
 
     /// Adds another set of sums.

@@ -160,6 +160,12 @@ impl Trim {
         self.is_active() && self.calls % u64::from(self.settings.update_frequency.max(1)) == 0
     }
 
+    /// True if [`Trim::due`] will be true at the next count: the coming evaluation can carry
+    /// the update's tangents.
+    pub fn due_next(&self) -> bool {
+        self.is_active() && (self.calls + 1) % u64::from(self.settings.update_frequency.max(1)) == 0
+    }
+
     /// Appends an update to the history.
     fn record(&mut self, record: TrimRecord) {
         self.updates += 1;
@@ -182,12 +188,15 @@ impl Trim {
     }
 
     /// One update from `controls`, where the outputs are `current` and `outputs(c)` gives them
-    /// at other controls (for the Jacobian). Returns the new controls (the same if the update
-    /// failed) and records the update.
+    /// at other controls (for the Jacobian); `derivative(column)` gives ∂outputs/∂x_column
+    /// where it is known (the pitch angles' columns from the evaluation's tangents), else
+    /// `None` and that column is taken by central differences. Returns the new controls (the
+    /// same if the update failed) and records the update.
     pub fn update(
         &mut self,
         controls: Controls,
         current: Outputs,
+        derivative: impl FnMut(usize) -> Option<Outputs>,
         outputs: impl FnMut(&Controls) -> Outputs,
     ) -> Controls {
         let s = self.settings;
@@ -217,7 +226,7 @@ impl Trim {
         } else if residual <= s.tolerance && flap_residual <= s.tolerance {
             (controls, TrimStatus::Converged)
         } else {
-            match central_jacobian(&s, &active, &controls, outputs) {
+            match jacobian(&s, &active, &controls, derivative, outputs) {
                 Some(jacobian) => newton_step(&s, &active, &controls, &jacobian, &residuals),
                 None => (controls, TrimStatus::Failed),
             }
@@ -239,10 +248,11 @@ impl Trim {
         flap: FlapModel,
         controls: Controls,
         current: Outputs,
+        derivative: impl FnMut(usize) -> Option<Outputs>,
         outputs: impl FnMut(&Controls) -> Outputs,
     ) -> Controls {
         let kept = std::mem::replace(&mut self.settings.flap, flap);
-        let next = self.update(controls, current, outputs);
+        let next = self.update(controls, current, derivative, outputs);
         self.settings.flap = kept;
         Controls {
             flapping: controls.flapping,
@@ -313,17 +323,27 @@ pub(crate) fn trial(s: &TrimSettings, controls: &Controls, index: usize) -> Opti
     Some(controls.with_values(x))
 }
 
-/// The Jacobian of the `active` outputs by central differences from the outputs at each
-/// [`trial`] control in order, by columns: `[col][row]` = ∂g_row/∂x_col. `None` if any
-/// output was not finite.
-fn central_jacobian(
+/// The Jacobian of the `active` outputs by columns, `[col][row]` = ∂g_row/∂x_col: a column
+/// `derivative` knows as it is, the others by central differences from the outputs at each
+/// [`trial`] control in order. `None` if any output was not finite.
+fn jacobian(
     s: &TrimSettings,
     active: &[Unknown],
     controls: &Controls,
+    mut derivative: impl FnMut(usize) -> Option<Outputs>,
     mut outputs: impl FnMut(&Controls) -> Outputs,
 ) -> Option<Vec<[Real; 6]>> {
     let mut jacobian = vec![[0.0; 6]; active.len()];
     for (j, column) in jacobian.iter_mut().enumerate() {
+        if let Some(exact) = derivative(active[j].column) {
+            if !exact.iter().all(|c| c.is_finite()) {
+                return None;
+            }
+            for (row, v) in active.iter().enumerate() {
+                column[row] = exact[v.row];
+            }
+            continue;
+        }
         let up = outputs(&trial(s, controls, 2 * j).expect("an active control"));
         let down = outputs(&trial(s, controls, 2 * j + 1).expect("an active control"));
         if !(up.iter().chain(&down).all(|c| c.is_finite())) {
@@ -449,6 +469,12 @@ fn newton_step(
     (controls.with_values(clamped), status)
 }
 
+/// True if the controller moves a pitch angle (θ0, θ1c or θ1s): its Jacobian has columns
+/// that the evaluation's tangents give.
+pub(crate) fn moves_pitch(settings: &TrimSettings) -> bool {
+    unknowns_of(settings).any(|u| u.column < 3)
+}
+
 /// What the controller moves (indices into
 /// [`Controls`](crate::physics::motion::Controls)' values) and the output rows each
 /// drives: the collective or the rotor speed to the first target, the cyclics to the
@@ -567,7 +593,7 @@ mod tests {
         });
         let g = outputs_of(c);
         let p = trim
-            .update(at(Pitch::default()), g(&at(Pitch::default())), &g)
+            .update(at(Pitch::default()), g(&at(Pitch::default())), |_| None, &g)
             .pitch;
         let r = c(&p);
         assert!(
@@ -575,7 +601,7 @@ mod tests {
             "{r:?}"
         );
         assert_eq!(trim.history[0].status, TrimStatus::Converging);
-        let _ = trim.update(at(p), g(&at(p)), &g);
+        let _ = trim.update(at(p), g(&at(p)), |_| None, &g);
         assert_eq!(trim.latest().1, TrimStatus::Converged);
     }
 
@@ -589,7 +615,7 @@ mod tests {
         });
         let g = outputs_of(c);
         let p = trim
-            .update(at(Pitch::default()), g(&at(Pitch::default())), &g)
+            .update(at(Pitch::default()), g(&at(Pitch::default())), |_| None, &g)
             .pitch;
         assert_eq!(trim.history[0].status, TrimStatus::Damped);
         assert!(p.collective.is_finite() && p.cyclic_cos == 0.0 && p.cyclic_sin == 0.0);
@@ -607,7 +633,7 @@ mod tests {
         };
         let mut trim = Trim::new(settings(TrimMode::Thrust));
         let nan = [f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0, f64::NAN, 0.0, 0.0];
-        let p = trim.update(at(start), nan, |_| nan).pitch;
+        let p = trim.update(at(start), nan, |_| None, |_| nan).pitch;
         assert_eq!(p, start);
         assert_eq!(trim.latest().1, TrimStatus::Failed);
     }
@@ -621,7 +647,7 @@ mod tests {
         let mut p = Pitch::default();
         for _ in 0..40 {
             let g = outputs_of(c);
-            p = trim.update(at(p), g(&at(p)), &g).pitch;
+            p = trim.update(at(p), g(&at(p)), |_| None, &g).pitch;
             assert!(p.collective <= 0.5 && p.collective.is_finite());
         }
         assert_eq!(trim.history[0].status, TrimStatus::Limited);

@@ -456,7 +456,12 @@ impl Standalone {
                 all_done = false;
                 let (controls, settings) = (self.controls(index), trim.settings);
                 let current = self.outputs_at(index, &settings, &controls);
-                let next = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                let next = trim.update(
+                    controls,
+                    current,
+                    |_| None,
+                    |c| self.outputs_at(index, &settings, c),
+                );
                 trim.keep_latest();
                 self.set_controls(index, &next)?;
             }
@@ -471,7 +476,12 @@ impl Standalone {
             if trim.is_active() && trim.latest().1 != TrimStatus::Converged {
                 let (controls, settings) = (self.controls(index), trim.settings);
                 let current = self.outputs_at(index, &settings, &controls);
-                let _ = trim.update(controls, current, |c| self.outputs_at(index, &settings, c));
+                let _ = trim.update(
+                    controls,
+                    current,
+                    |_| None,
+                    |c| self.outputs_at(index, &settings, c),
+                );
                 trim.keep_latest();
                 self.set_controls(index, &controls)?;
             }

@@ -136,10 +136,16 @@ impl CoefficientTable {
         (value, clamped)
     }
 
-    /// As [`CoefficientTable::lookup`], with the slope ∂/∂α of the interpolant [1/deg].
+    /// As [`CoefficientTable::lookup`], with the slope ∂/∂α of the interpolant [1/deg] if
+    /// `SLOPE` (else 0).
     #[inline]
-    pub fn sample(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> (f64, f64, Clamped) {
-        let (sample, clamped) = self.grid.sample(alpha_deg, mach, ln_reynolds);
+    pub fn sample<const SLOPE: bool>(
+        &self,
+        alpha_deg: f64,
+        mach: f64,
+        ln_reynolds: f64,
+    ) -> (f64, f64, Clamped) {
+        let (sample, clamped) = self.grid.sample::<SLOPE>(alpha_deg, mach, ln_reynolds);
         (sample.value[0], sample.slope[0], clamped)
     }
 

@@ -175,15 +175,20 @@ impl<const N: usize> Grid<N> {
     /// the Reynolds number `ln_reynolds`, with the inputs that were clamped.
     #[inline]
     pub fn lookup(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> ([f64; N], Clamped) {
-        let (sample, clamped) = self.sample(alpha_deg, mach, ln_reynolds);
+        let (sample, clamped) = self.sample::<false>(alpha_deg, mach, ln_reynolds);
         (sample.value, clamped)
     }
 
-    /// As [`Grid::lookup`] with the slopes ∂/∂α of the interpolant [1/deg] (one-sided at a
-    /// node: the interval above it; zero where α was clamped). The slope is the derivative of
-    /// the same piecewise-linear function the values come from; unused, it compiles away.
+    /// As [`Grid::lookup`] with, if `SLOPE` (else zeros), the slopes ∂/∂α of the interpolant
+    /// [1/deg] (one-sided at a node: the interval above it; zero where α was clamped): the
+    /// derivative of the same piecewise-linear function the values come from.
     #[inline(always)]
-    pub fn sample(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> (Sample<N>, Clamped) {
+    pub fn sample<const SLOPE: bool>(
+        &self,
+        alpha_deg: f64,
+        mach: f64,
+        ln_reynolds: f64,
+    ) -> (Sample<N>, Clamped) {
         let alpha = wrap_degrees(alpha_deg);
         let mut clamped = Clamped::NONE;
         let (lower, t_re) = if self.levels.len() == 1 {
@@ -204,12 +209,16 @@ impl<const N: usize> Grid<N> {
                 let (k, t_alpha, per_deg) = lattice.locate(alpha, &mut clamped);
                 blend_pair(t_re, |j| {
                     let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                    blend_pair(t_mach, |m| lattice.sample(i + m, k, t_alpha, per_deg))
+                    blend_pair(t_mach, |m| {
+                        lattice.sample::<SLOPE>(i + m, k, t_alpha, per_deg)
+                    })
                 })
             }
             Layout::Curves(curves) => blend_pair(t_re, |j| {
                 let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                blend_pair(t_mach, |m| curves.sample(i + m, alpha, &mut clamped))
+                blend_pair(t_mach, |m| {
+                    curves.sample::<SLOPE>(i + m, alpha, &mut clamped)
+                })
             }),
         };
         (sample, clamped)
@@ -315,19 +324,19 @@ impl<const N: usize> Lattice<N> {
         // Rounding can land one point off.
         k -= (k > 0 && xs[k] > alpha) as usize;
         k += (k + 1 < last && xs[k + 1] <= alpha) as usize;
-        let per_deg = 1.0 / (xs[k + 1] - xs[k]);
-        (k, (alpha - xs[k]) * per_deg, per_deg)
+        let width = xs[k + 1] - xs[k];
+        (k, (alpha - xs[k]) / width, 1.0 / width)
     }
 
     /// The values of curve `curve` at weight `t` in lattice interval `k` (1/width `per_deg`),
     /// with their slopes.
     #[inline(always)]
-    fn sample(&self, curve: usize, k: usize, t: f64, per_deg: f64) -> Sample<N> {
+    fn sample<const SLOPE: bool>(&self, curve: usize, k: usize, t: f64, per_deg: f64) -> Sample<N> {
         let lo = &self.values[k * self.curve_count + curve];
         let hi = &self.values[(k + 1) * self.curve_count + curve];
         Sample {
             value: std::array::from_fn(|n| (1.0 - t) * lo[n] + t * hi[n]),
-            slope: std::array::from_fn(|n| (hi[n] - lo[n]) * per_deg),
+            slope: std::array::from_fn(|n| slope::<SLOPE>(lo[n], hi[n], per_deg)),
         }
     }
 }
@@ -392,7 +401,12 @@ impl<const N: usize> Curves<N> {
 
     /// The values of curve `curve` at `alpha` [deg], with their slopes.
     #[inline(always)]
-    fn sample(&self, curve: usize, alpha: f64, clamped: &mut Clamped) -> Sample<N> {
+    fn sample<const SLOPE: bool>(
+        &self,
+        curve: usize,
+        alpha: f64,
+        clamped: &mut Clamped,
+    ) -> Sample<N> {
         let c = &self.index[curve];
         let nodes = &self.nodes[c.start as usize..(c.start + c.len) as usize];
         let (first, last) = (nodes[0].alpha_deg, nodes[nodes.len() - 1].alpha_deg);
@@ -415,7 +429,7 @@ impl<const N: usize> Curves<N> {
             };
             return Sample {
                 value: end.value,
-                slope: std::array::from_fn(|n| (n1.value[n] - n0.value[n]) * per_deg),
+                slope: std::array::from_fn(|n| slope::<SLOPE>(n0.value[n], n1.value[n], per_deg)),
             };
         }
         let last_interval = nodes.len() - 2;
@@ -435,7 +449,9 @@ impl<const N: usize> Curves<N> {
         let t = (alpha - n0.alpha_deg) * n0.inv_spacing;
         Sample {
             value: std::array::from_fn(|n| (1.0 - t) * n0.value[n] + t * n1.value[n]),
-            slope: std::array::from_fn(|n| (n1.value[n] - n0.value[n]) * n0.inv_spacing),
+            slope: std::array::from_fn(|n| {
+                slope::<SLOPE>(n0.value[n], n1.value[n], n0.inv_spacing)
+            }),
         }
     }
 }
@@ -464,6 +480,16 @@ impl<const N: usize> Sample<N> {
             value: std::array::from_fn(|n| (1.0 - t) * a.value[n] + t * b.value[n]),
             slope: std::array::from_fn(|n| (1.0 - t) * a.slope[n] + t * b.slope[n]),
         }
+    }
+}
+
+/// The slope (`hi` − `lo`)·`per_deg` of an interval if `SLOPE`, else 0.
+#[inline(always)]
+fn slope<const SLOPE: bool>(lo: f64, hi: f64, per_deg: f64) -> f64 {
+    if SLOPE {
+        (hi - lo) * per_deg
+    } else {
+        0.0
     }
 }
 

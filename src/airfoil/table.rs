@@ -165,21 +165,22 @@ impl Airfoil {
     /// As [`Airfoil::lookup`] with the angle of attack in degrees.
     #[inline]
     pub fn lookup_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
-        self.sample_deg(alpha_deg, reynolds, mach).0
+        self.sample_deg::<false>(alpha_deg, reynolds, mach).0
     }
 
     /// As [`Airfoil::lookup`], with the slopes ∂Cl/∂α and ∂Cd/∂α of the interpolant [1/rad]
     /// (one-sided at a tabulated angle: the interval above it; zero where α was clamped).
     #[inline]
     pub fn sample(&self, alpha: f64, reynolds: f64, mach: f64) -> (SectionCoefficients, [f64; 2]) {
-        let (c, [cl, cd]) = self.sample_deg(alpha.to_degrees(), reynolds, mach);
+        let (c, [cl, cd]) = self.sample_deg::<true>(alpha.to_degrees(), reynolds, mach);
         let per_rad = 180.0 / std::f64::consts::PI;
         (c, [cl * per_rad, cd * per_rad])
     }
 
-    /// The coefficients at `alpha_deg` \[deg] and their slopes [1/deg].
+    /// The coefficients at `alpha_deg` \[deg] and, if `SLOPE` (else zeros), their slopes
+    /// [1/deg].
     #[inline(always)]
-    fn sample_deg(
+    fn sample_deg<const SLOPE: bool>(
         &self,
         alpha_deg: f64,
         reynolds: f64,
@@ -188,13 +189,13 @@ impl Airfoil {
         let ln_re = reynolds.max(f64::MIN_POSITIVE).ln();
         let (cl, cd, slope, clamped) = match &self.fused {
             Some(fused) => {
-                let (sample, clamped) = fused.sample(alpha_deg, mach, ln_re);
+                let (sample, clamped) = fused.sample::<SLOPE>(alpha_deg, mach, ln_re);
                 let [cl, cd] = sample.value;
                 (cl, cd, sample.slope, clamped)
             }
             None => {
-                let (cl, dcl, c1) = self.cl.sample(alpha_deg, mach, ln_re);
-                let (cd, dcd, c2) = self.cd.sample(alpha_deg, mach, ln_re);
+                let (cl, dcl, c1) = self.cl.sample::<SLOPE>(alpha_deg, mach, ln_re);
+                let (cd, dcd, c2) = self.cd.sample::<SLOPE>(alpha_deg, mach, ln_re);
                 (cl, cd, [dcl, dcd], c1 | c2)
             }
         };

@@ -119,7 +119,7 @@ fn element<const SLOPE: bool>(
     let mach = triangle.speed_mr / fluid.speed_of_sound;
     let reynolds = rho * triangle.speed_mr * cell.chord / fluid.viscosity;
 
-    let (section, slopes) = section_coefficients(rotor, cell, alpha, reynolds, mach);
+    let (section, slopes) = section_coefficients::<SLOPE>(rotor, cell, alpha, reynolds, mach);
     let loss = loss_factor(rotor, cell, triangle.sin_phi);
     let (cl, cd) = lift_and_drag(rotor, cell, &section, loss);
     let q = 0.5 * rho * triangle.speed2 * cell.chord;
@@ -353,10 +353,10 @@ fn implicit_coefficient(
     (cl, cd, loss): (Real, Real, Real),
     cos_beta: Real,
 ) -> Real {
-    let up = section_coefficients(rotor, cell, alpha + SLOPE_STEP, reynolds, mach)
+    let up = section_coefficients::<false>(rotor, cell, alpha + SLOPE_STEP, reynolds, mach)
         .0
         .cl;
-    let down = section_coefficients(rotor, cell, alpha - SLOPE_STEP, reynolds, mach)
+    let down = section_coefficients::<false>(rotor, cell, alpha - SLOPE_STEP, reynolds, mach)
         .0
         .cl;
     let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
@@ -452,9 +452,9 @@ fn interpolate(xs: &[Real], values: &[Real], x: Real) -> Real {
 }
 
 /// Cl and Cd of the cell's section, blended between its two airfoils by span weight, with
-/// their slopes ∂Cl/∂α and ∂Cd/∂α [1/rad] (compiled away where they are not used).
+/// their slopes ∂Cl/∂α and ∂Cd/∂α [1/rad] if `SLOPE` (else zero).
 #[inline(always)]
-fn section_coefficients(
+fn section_coefficients<const SLOPE: bool>(
     rotor: &Rotor,
     cell: &DiskCell,
     alpha: Real,
@@ -470,10 +470,14 @@ fn section_coefficients(
         (1.0, alpha)
     };
     let lookup = |k: usize| {
-        let (mut c, [dcl, dcd]) = rotor.airfoils[k].sample(alpha, reynolds, mach);
         let correction = rotor.compressibility[k];
-        // Cl = sign·K(Cl'(sign·α)) and Cd = Cd'(sign·α): the signs cancel in ∂Cl/∂α.
-        let slopes = [correction.slope(c.cl, mach) * dcl, sign * dcd];
+        let (mut c, slopes) = if SLOPE {
+            let (c, [dcl, dcd]) = rotor.airfoils[k].sample(alpha, reynolds, mach);
+            // Cl = sign·K(Cl'(sign·α)) and Cd = Cd'(sign·α): the signs cancel in ∂Cl/∂α.
+            (c, [correction.slope(c.cl, mach) * dcl, sign * dcd])
+        } else {
+            (rotor.airfoils[k].lookup(alpha, reynolds, mach), [0.0; 2])
+        };
         c.cl = sign * correction.correct(c.cl, mach);
         (c, slopes)
     };

@@ -68,7 +68,34 @@ pub fn root_loss_factor(r: Real, root: Real, blades: u32, tuning: Real, sin_phi:
     prandtl(f)
 }
 
+/// (2/π) arccos(e^(−f)). Where x = e^(−f) < 10⁻³ (most of an inboard span), as
+/// 1 − (2/π) arcsin x from the series x + x³/6 + 3x⁵/40 + 5x⁷/112, within 0.03 x⁹ < 10⁻²⁸ of
+/// it, which saves the arccos.
 #[inline]
 fn prandtl(f: Real) -> Real {
-    FRAC_2_PI * (-f).exp().clamp(0.0, 1.0).acos()
+    let x = (-f).exp().clamp(0.0, 1.0);
+    if x < 1e-3 {
+        let z = x * x;
+        let arcsin = x * (1.0 + z * (1.0 / 6.0 + z * (3.0 / 40.0 + z * (5.0 / 112.0))));
+        return 1.0 - FRAC_2_PI * arcsin;
+    }
+    FRAC_2_PI * x.acos()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_prandtl_factor_is_two_over_pi_arccos_of_e_to_the_minus_f() {
+        // Across the switch to the series at e^(−f) = 10⁻³ (f ≈ 6.9) and far beyond it.
+        for k in 0..=2000 {
+            let f = 0.01 * k as Real;
+            let direct = FRAC_2_PI * (-f).exp().acos();
+            let got = prandtl(f);
+            assert!((got - direct).abs() <= 2.3e-16, "f {f}: {got} vs {direct}");
+        }
+        assert_eq!(prandtl(0.0), 0.0);
+        assert_eq!(prandtl(800.0), 1.0);
+    }
 }

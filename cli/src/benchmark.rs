@@ -704,11 +704,17 @@ fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<
     let n = disk.cells();
     let plain = disk.time(settings, Control::Off, None)?;
     let kinds = [
-        (Control::Trim, "full trim (3 angles)"),
-        (Control::Flapping, "hinged flapping (β0, β1c, β1s)"),
+        (
+            Control::Trim,
+            "full trim (3 angles), Jacobian from the pass's tangents",
+        ),
+        (
+            Control::Flapping,
+            "hinged flapping (β0, β1c, β1s), central-difference Jacobian",
+        ),
         (
             Control::TrimAndFlapping,
-            "trim to CT and zero flapping of a hinged rotor (6 angles)",
+            "trim to CT and zero flapping of a hinged rotor (6 angles): pitch columns from the tangents, flapping columns by central differences",
         ),
     ];
     let mut rows = Vec::new();
@@ -724,9 +730,7 @@ fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<
     for (control, what) in kinds {
         let update = disk.time(settings, control, None)?.saturating_sub(plain);
         rows.push(Row {
-            what: format!(
-                "controller update: {what}, central-difference Jacobian, {threads} threads"
-            ),
+            what: format!("controller update: {what}, {threads} threads"),
             size: format!("{} disk cells", thousands(n)),
             time: seconds(update),
             rate: format!("{:.1} source evaluations", ratio(update, plain)),

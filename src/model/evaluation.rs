@@ -9,7 +9,7 @@ use super::runtime::LastEvaluation;
 use crate::airfoil::ClampCounts;
 use crate::disk::{stencil, Disk, DiskCell};
 use crate::geometry::DiskFrame;
-use crate::physics::blade_element::{cell_source, cell_source_with_slope};
+use crate::physics::blade_element::cell_source;
 use crate::physics::loads::{self, LoadsAt, PartialSums, RotorLoads};
 use crate::physics::motion::Controls;
 use crate::physics::record::DiskRecord;
@@ -258,12 +258,9 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
             summary.bad_input = summary.bad_input.or(Some(k));
             continue;
         }
-        let result = match TANGENTS {
-            true => {
-                cell_source_with_slope(rotor, normal, flow.fluid, controls, cell, u, rho, implicit)
-            }
-            false => cell_source(rotor, normal, flow.fluid, controls, cell, u, rho, implicit),
-        };
+        let fluid = flow.fluid;
+        let result =
+            cell_source::<TANGENTS>(rotor, normal, fluid, controls, cell, u, rho, implicit);
         let finite = result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
         if !finite && summary.non_finite.is_none() {
             summary.non_finite = Some(k);

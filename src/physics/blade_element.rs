@@ -52,42 +52,11 @@ pub struct AlphaSlope {
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
 /// density `rho` [kg/m³] with blade pitch and flapping `controls`; the implicit coefficient
-/// only if `implicit`. The steps are those of `docs/theory/blade-element.md` (eqs. 1–9).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn cell_source(
-    rotor: &Rotor,
-    normal: Vector3,
-    fluid: &Fluid,
-    controls: &Controls,
-    cell: &DiskCell,
-    u: Vector3,
-    rho: Real,
-    implicit: bool,
-) -> CellResult {
-    element::<false>(rotor, normal, fluid, controls, cell, u, rho, implicit)
-}
-
-/// As [`cell_source`], with the result's [`AlphaSlope`].
-#[inline]
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn cell_source_with_slope(
-    rotor: &Rotor,
-    normal: Vector3,
-    fluid: &Fluid,
-    controls: &Controls,
-    cell: &DiskCell,
-    u: Vector3,
-    rho: Real,
-    implicit: bool,
-) -> CellResult {
-    element::<true>(rotor, normal, fluid, controls, cell, u, rho, implicit)
-}
-
-/// The blade element of one disk cell; its α-slope only if `SLOPE`.
+/// only if `implicit`, the result's [`AlphaSlope`] only if `SLOPE`. The steps are those of
+/// `docs/theory/blade-element.md` (eqs. 1–9).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn element<const SLOPE: bool>(
+pub(crate) fn cell_source<const SLOPE: bool>(
     rotor: &Rotor,
     normal: Vector3,
     fluid: &Fluid,

@@ -1,11 +1,18 @@
 #!/usr/bin/env python3
 """Writes an OpenFOAM v1912 simpleFoam + rotorDisk case of examples/propeller.json on the grid
-the built-in solver uses for it (the axes `vbm grid examples/propeller.json` prints), for a by-hand
-time-to-solution comparison. Usage: propeller_case.py CASE_DIR; then run.sh in CASE_DIR."""
-import json, math, os, subprocess, sys
+the built-in solver uses for it (the axes `vbm grid examples/propeller.json` prints), and with
+--run times both to their residual controls and prints the time-to-solution ratios.
+
+Usage: propeller_case.py CASE_DIR [--run]
+  --run: blockMesh and topoSet, then simpleFoam on 1 process and on 2 MPI ranks, and
+         `vbm run examples/propeller.json` (the built-in solver on all its threads); prints
+         each wall time, iteration count and simpleFoam's time over vbm's. Needs Debian's
+         `openfoam` package (simpleFoam on the PATH) and mpirun."""
+import json, math, os, shutil, subprocess, sys, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 case_dir = sys.argv[1]
+run = "--run" in sys.argv[2:]
 prop = json.load(open(os.path.join(ROOT, "examples/propeller.json")))
 rotor = prop["rotors"][0]
 R = rotor["tip_radius"]
@@ -148,3 +155,55 @@ propeller
 }}
 """)
 print(f"{case_dir}: {dims} = {dims[0]*dims[1]*dims[2]} cells, h = {h}, nu = {nu:.5g}")
+write("system/decomposeParDict", "dictionary", "decomposeParDict", """
+numberOfSubdomains 2; method simple; simpleCoeffs { n (2 1 1); delta 0.001; }
+""")
+
+if not run:
+    sys.exit(0)
+
+
+def timed(command, cwd, log):
+    """Runs `command` in `cwd` with its output in `log`; its wall time [s]."""
+    start = time.perf_counter()
+    with open(os.path.join(cwd, log), "w") as out:
+        subprocess.run(command, cwd=cwd, check=True, stdout=out, stderr=subprocess.STDOUT)
+    return time.perf_counter() - start
+
+
+def foam_iterations(cwd, log):
+    """The last SIMPLE iteration simpleFoam logged ("Time = N")."""
+    times = [line.split("=")[1] for line in open(os.path.join(cwd, log)) if line.startswith("Time = ")]
+    return int(float(times[-1])) if times else 0
+
+
+def foam(*command):
+    """`command` in OpenFOAM's environment (Debian's etc/bashrc, unless one is set up)."""
+    bashrc = os.environ.get("FOAM_BASHRC", "/usr/share/openfoam/etc/bashrc")
+    setup = "" if "WM_PROJECT_DIR" in os.environ else f". {bashrc} > /dev/null 2>&1; "
+    return ["bash", "-c", setup + 'exec "$@"', "foam", *command]
+
+
+mpirun = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-np", "2"]
+timed(foam("blockMesh"), case_dir, "log.blockMesh")
+timed(foam("topoSet"), case_dir, "log.topoSet")
+timed(foam("decomposePar", "-force"), case_dir, "log.decomposePar")
+foam_serial = timed(foam("simpleFoam"), case_dir, "log.simpleFoam")
+foam_parallel = timed(foam(*mpirun, "simpleFoam", "-parallel"), case_dir,
+                      "log.simpleFoam.parallel")
+target = os.environ.get("CARGO_TARGET_DIR", os.path.join(ROOT, "target"))
+subprocess.run(["cargo", "build", "--release", "--quiet", "-p", "vbm-cli"], cwd=ROOT, check=True)
+vbm_dir = os.path.join(case_dir, "vbm")
+shutil.rmtree(vbm_dir, ignore_errors=True)
+vbm = timed([os.path.join(target, "release", "vbm"), "run", "--quiet",
+             os.path.join(ROOT, "examples/propeller.json"), "-o", vbm_dir], case_dir, "log.vbm")
+summary = json.load(open(os.path.join(vbm_dir, "summary.json")))
+vbm_iterations = summary.get("run", {}).get("iterations")
+print("| solver | iterations | wall time | time-to-solution ratio |")
+print("| --- | --- | --- | --- |")
+print(f"| vbm built-in, all threads | {vbm_iterations} | {vbm:.1f} s | 1 |")
+print(f"| simpleFoam + rotorDisk, 1 process | {foam_iterations(case_dir, 'log.simpleFoam')} | "
+      f"{foam_serial:.1f} s | {foam_serial / vbm:.2f} |")
+print(f"| simpleFoam + rotorDisk, 2 MPI ranks | "
+      f"{foam_iterations(case_dir, 'log.simpleFoam.parallel')} | {foam_parallel:.1f} s | "
+      f"{foam_parallel / vbm:.2f} |")

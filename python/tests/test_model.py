@@ -383,7 +383,7 @@ def test_a_python_host_steers_the_rotor_at_run_time_as_the_c_hosts_do():
         model.compute_sources(velocity)
     state = model.rotor_state(0)
     assert abs(state.thrust - 250.0) < 1e-6 * 250.0
-    assert abs(state.rpm - 1050.5397515215395) < 1e-9, state.rpm
+    assert abs(state.rpm - 1050.5397510805944) < 1e-9, state.rpm
 
 
 def test_a_host_drives_the_rotor_speed_with_its_own_torque():

@@ -159,13 +159,15 @@ fn sdirk(
     let newton = (Matrix6::identity() - jacobian * h)
         .try_inverse()
         .ok_or(StepFailure::NotConverged)?;
-    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y).
+    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y). Once a correction is below
+    // the tolerance, Y is accepted without evaluating f there: the stage equation gives
+    // f(Y) = (Y − base)/h to the Newton residual (Hairer & Wanner 1996, IV.8), which saves
+    // one rotor evaluation per stage.
     let mut stage = |base: Vector6| -> Result<(Vector6, Vector6), StepFailure> {
         let (mut y, mut fy) = (y0, f0);
         for _ in 0..limit {
             let correction = newton * (base + fy * h - y);
             y += correction;
-            fy = f(&y)?;
             if !y.iter().all(|v| v.is_finite()) {
                 return Err(StepFailure::NotFinite);
             }
@@ -173,8 +175,9 @@ fn sdirk(
                 return Err(StepFailure::TooLarge);
             }
             if correction.component_div(&scale).amax() < TOLERANCE {
-                return Ok((y, fy));
+                return Ok((y, (y - base) / h));
             }
+            fy = f(&y)?;
         }
         Err(StepFailure::NotConverged)
     };

@@ -200,10 +200,19 @@ fn v_cycle(levels: &mut [Level], coarse_factor: &[Real]) {
         &mut level.scratch,
     );
     let coarse = &mut rest[0];
-    coarse.rhs.fill(0.0);
-    for ((&p, b), ax) in level.parent.iter().zip(&level.rhs).zip(&level.scratch) {
-        coarse.rhs[p as usize] += b - ax;
-    }
+    let (fine_dims, rhs, ax) = (level.dims, &level.rhs, &level.scratch);
+    let coarse_nx = coarse.dims[0];
+    coarse
+        .rhs
+        .par_chunks_mut(coarse_nx)
+        .enumerate()
+        .with_min_len(MIN_LEN / coarse_nx + 1)
+        .for_each(|(row, out)| {
+            for (i, out) in out.iter_mut().enumerate() {
+                *out = 0.0;
+                for_children(fine_dims, coarse.dims, [i, row], |c| *out += rhs[c] - ax[c]);
+            }
+        });
     v_cycle(rest, coarse_factor);
     let correction = &rest[0].solution;
     level
@@ -348,19 +357,60 @@ fn discretise(grid: &Grid, sides: [[Side; 2]; 3], weights: &[Vec<Real>; 3], leve
 
 /// The coarse operator: half the sum of the fine operator over each pair of aggregates.
 fn aggregate(fine: &Level, coarse: &mut Level) {
-    coarse.coefficients.fill([0.0; 6]);
-    coarse.diagonal.fill(0.0);
-    for (c, (coef, &diag)) in fine.coefficients.iter().zip(&fine.diagonal).enumerate() {
-        let parent = fine.parent[c] as usize;
-        coarse.diagonal[parent] += 0.5 * diag;
-        for (m, &a) in coef.iter().enumerate() {
-            if a == 0.0 {
-                continue;
+    let (fine_dims, coarse_dims) = (fine.dims, coarse.dims);
+    let coarse_nx = coarse_dims[0];
+    coarse
+        .coefficients
+        .par_chunks_mut(coarse_nx)
+        .zip(coarse.diagonal.par_chunks_mut(coarse_nx))
+        .enumerate()
+        .with_min_len(MIN_LEN / coarse_nx + 1)
+        .for_each(|(row, (coefficients, diagonal))| {
+            for (i, (coef, diag)) in coefficients.iter_mut().zip(diagonal).enumerate() {
+                let parent = i + row * coarse_nx;
+                *coef = [0.0; 6];
+                *diag = 0.0;
+                for_children(fine_dims, coarse_dims, [i, row], |c| {
+                    *diag += 0.5 * fine.diagonal[c];
+                    for (m, &a) in fine.coefficients[c].iter().enumerate() {
+                        if a == 0.0 {
+                            continue;
+                        }
+                        if fine.parent[neighbour(fine_dims, c, m)] as usize == parent {
+                            *diag -= 0.5 * a;
+                        } else {
+                            coef[m] += 0.5 * a;
+                        }
+                    }
+                });
             }
-            if fine.parent[neighbour(fine.dims, c, m)] as usize == parent {
-                coarse.diagonal[parent] -= 0.5 * a;
-            } else {
-                coarse.coefficients[parent][m] += 0.5 * a;
+        });
+}
+
+/// Calls `visit` with each fine cell of the coarse cell `i` of coarse row `row` (rows along
+/// x, row = j + ny k), in the fine cells' order: along every axis a coarse cell holds fine
+/// cells 2I and 2I + 1, and the last one also an odd last fine cell.
+#[inline(always)]
+fn for_children(
+    fine: [usize; 3],
+    coarse: [usize; 3],
+    [i, row]: [usize; 2],
+    mut visit: impl FnMut(usize),
+) {
+    let range = |index: usize, a: usize| {
+        let end = if index + 1 == coarse[a] {
+            fine[a]
+        } else {
+            2 * index + 2
+        };
+        2 * index..end
+    };
+    let (j, k) = (row % coarse[1], row / coarse[1]);
+    for fk in range(k, 2) {
+        for fj in range(j, 1) {
+            let first = fine[0] * (fj + fine[1] * fk);
+            for fi in range(i, 0) {
+                visit(first + fi);
             }
         }
     }

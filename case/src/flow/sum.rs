@@ -11,15 +11,23 @@ use vbm::math::Real;
 
 /// How many blocks a sum is cut into: enough for the threads of a large machine.
 const BLOCKS: usize = 256;
+/// Fewest terms per parallel task: blocks of a short range are summed together on one
+/// thread (the same blocks, so the same bits), where a task per block would cost more in
+/// scheduling than the sum.
+const MIN_TERMS_PER_TASK: usize = 8192;
 
 /// Σ over `0..n` of `term(i)`, the same on any thread count.
 pub fn ordered_sum(n: usize, term: impl Fn(usize) -> Real + Sync) -> Real {
     let mut partial = [0.0; BLOCKS];
     let size = n.div_ceil(BLOCKS).max(1);
-    partial.par_iter_mut().enumerate().for_each(|(b, out)| {
-        let range: Range<usize> = (b * size).min(n)..((b + 1) * size).min(n);
-        *out = range.map(&term).sum();
-    });
+    partial
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(MIN_TERMS_PER_TASK.div_ceil(size))
+        .for_each(|(b, out)| {
+            let range: Range<usize> = (b * size).min(n)..((b + 1) * size).min(n);
+            *out = range.map(&term).sum();
+        });
     partial.iter().sum()
 }
 

@@ -159,12 +159,12 @@ fn sdirk(
     let newton = (Matrix6::identity() - jacobian * h)
         .try_inverse()
         .ok_or(StepFailure::NotConverged)?;
-    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y). Once a correction is below
-    // the tolerance, Y is accepted without evaluating f there: the stage equation gives
-    // f(Y) = (Y − base)/h to the Newton residual (Hairer & Wanner 1996, IV.8), which saves
-    // one rotor evaluation per stage.
+    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y). Y is accepted once the error
+    // left in it is below the tolerance, and f is not evaluated there: the stage equation gives
+    // f(Y) = (Y − base)/h to the Newton residual (Hairer & Wanner 1996, IV.8).
     let mut stage = |base: Vector6| -> Result<(Vector6, Vector6), StepFailure> {
         let (mut y, mut fy) = (y0, f0);
+        let mut previous = None;
         for _ in 0..limit {
             let correction = newton * (base + fy * h - y);
             y += correction;
@@ -174,9 +174,11 @@ fn sdirk(
             if y.iter().take(3).any(|b| b.abs() > FLAP_LIMIT) {
                 return Err(StepFailure::TooLarge);
             }
-            if correction.component_div(&scale).amax() < TOLERANCE {
+            let size = correction.component_div(&scale).amax();
+            if error_left(size, previous) < TOLERANCE {
                 return Ok((y, (y - base) / h));
             }
+            previous = Some(size);
             fy = f(&y)?;
         }
         Err(StepFailure::NotConverged)
@@ -184,6 +186,21 @@ fn sdirk(
     let (_, f1) = stage(y0)?;
     let (y2, _) = stage(y0 + f1 * ((1.0 - GAMMA) * dt))?;
     Ok(y2)
+}
+
+/// The error left in a Newton iterate after a correction of scaled size `size`, the previous
+/// one `previous` (none on the first): the correction itself on the first iteration, then
+/// θ/(1 − θ) × `size` with θ = `size`/`previous` the observed contraction (Hairer & Wanner
+/// 1996, IV.8); infinite while the iteration does not contract.
+fn error_left(size: Real, previous: Option<Real>) -> Real {
+    match previous {
+        None => size,
+        Some(previous) if size < previous => {
+            let theta = size / previous;
+            theta / (1.0 - theta) * size
+        }
+        Some(_) => Real::INFINITY,
+    }
 }
 
 #[cfg(test)]
@@ -278,6 +295,56 @@ mod tests {
         let (sin10, cos10) = (10.0 as Real).sin_cos();
         assert!((c - exact * cos10).abs() < 1e-6, "{c} vs {}", exact * cos10);
         assert!((d - exact * sin10).abs() < 1e-6, "{d} vs {}", exact * sin10);
+    }
+
+    #[test]
+    fn a_stage_stops_once_the_error_left_is_below_the_tolerance() {
+        assert_eq!(error_left(1e-6, None), 1e-6);
+        let left = error_left(1e-9, Some(1e-6));
+        assert!((left - 1e-12 / 0.999).abs() < 1e-24, "{left}");
+        assert_eq!(error_left(2e-6, Some(1e-6)), Real::INFINITY);
+        // A blade with a cubic aerodynamic stiffness, so Newton does not end in one iteration:
+        // the step on a stale Jacobian (kept from a step elsewhere) and the step on a fresh one
+        // stop at the same state to the tolerance, the stale one after fewer evaluations than
+        // a fresh Jacobian costs.
+        let (settings, _) = linear_blade();
+        let hub = HubRates::default();
+        let calls = std::cell::Cell::new(0);
+        let mut cubic = |s: &FlapState| {
+            calls.set(calls.get() + 1);
+            let b = s.flapping.to_array();
+            Some(FlapMoments {
+                moment: std::array::from_fn(|k| -10.0 * s.rates[k] - 2e4 * b[k].powi(3)),
+                shear: [0.0; 3],
+            })
+        };
+        let start = FlapState {
+            flapping: Flapping::from_array([0.05, 0.02, -0.03]),
+            rates: [0.1, -0.2, 0.3],
+        };
+        let elsewhere = FlapState {
+            flapping: Flapping::from_array([0.04, 0.025, -0.02]),
+            ..start
+        };
+        let mut kept = None;
+        step(
+            &settings,
+            (10.0, &hub),
+            1e-3,
+            elsewhere,
+            &mut kept,
+            &mut cubic,
+        )
+        .unwrap();
+        calls.set(0);
+        let stale = step(&settings, (10.0, &hub), 1e-3, start, &mut kept, &mut cubic).unwrap();
+        let stale_calls = calls.get();
+        let fresh = step(&settings, (10.0, &hub), 1e-3, start, &mut None, &mut cubic).unwrap();
+        let (a, b) = (stale.to_vector(), fresh.to_vector());
+        let scale = Vector6::new(1.0, 1.0, 1.0, 10.0, 10.0, 10.0);
+        let apart = (a - b).component_div(&scale).amax();
+        assert!(apart < 1e-12, "{apart}");
+        assert!((3..=5).contains(&stale_calls), "{stale_calls} evaluations");
     }
 
     #[test]

@@ -511,15 +511,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
                         ..Summary::default()
                     }
                 }
-                // A trim update due after this evaluation takes its pitch columns from it.
-                None if runtime.trim.due_next() && trim::moves_pitch(&runtime.trim.settings) => {
-                    let controls = &runtime.controls;
-                    self.pass
-                        .evaluate_with_tangents(rotor, last, controls, self.implicit)
-                }
-                None => self
-                    .pass
-                    .evaluate(rotor, last, &runtime.controls, self.implicit),
+                None => evaluate_before_update(
+                    &mut self.pass,
+                    (rotor, last),
+                    &runtime.controls,
+                    self.implicit,
+                    &runtime.trim,
+                ),
             };
             let bad = summary.bad_input.is_some() || summary.non_finite.is_some();
             scratch.flags[i] = bad as u8 as Real;
@@ -589,9 +587,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             if let Some(next) = next {
                 self.runtimes[i].controls = next;
                 let rotor = (&self.rotors[i], &self.disks[i]);
-                scratch.summaries[i] =
-                    self.pass
-                        .evaluate(rotor, &mut self.last[i], &next, self.implicit);
+                scratch.summaries[i] = evaluate_before_update(
+                    &mut self.pass,
+                    (rotor, &mut self.last[i]),
+                    &next,
+                    self.implicit,
+                    &self.runtimes[i].trim,
+                );
             }
         }
         for i in 0..self.rotors.len() {
@@ -663,7 +665,13 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             runtime.azimuth = turned.rem_euclid(std::f64::consts::TAU);
             return Ok(());
         }
-        scratch.summaries[i] = pass.evaluate((rotor, disk), last, &runtime.controls, self.implicit);
+        scratch.summaries[i] = evaluate_before_update(
+            pass,
+            ((rotor, disk), last),
+            &runtime.controls,
+            self.implicit,
+            &runtime.trim,
+        );
         Ok(())
     }
 
@@ -919,4 +927,21 @@ fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
         "rotor \"{}\": the flap equations failed over a time step of {dt} s ({why}); nothing changed: take a smaller time step",
         rotor.name
     ))
+}
+
+/// A disk rotor's evaluation at `controls`, with the pitch tangents of its sums when a trim
+/// update that moves pitch is due after it: the update takes its pitch columns from them
+/// (`docs/theory/trim.md` eq. 6) instead of evaluating the rotor once more.
+fn evaluate_before_update<D: Fn(usize) -> Real + Sync>(
+    pass: &mut Pass<'_, D>,
+    (rotor, last): ((&Rotor, &Disk), &mut LastEvaluation),
+    controls: &Controls,
+    implicit: bool,
+    trim: &Trim,
+) -> Summary {
+    if trim.due_next() && trim::moves_pitch(&trim.settings) {
+        pass.evaluate_with_tangents(rotor, last, controls, implicit)
+    } else {
+        pass.evaluate(rotor, last, controls, implicit)
+    }
 }

@@ -8,7 +8,7 @@
 //! differences at the predictor y_n + ½dt f(y_n), to 1e-13 (angles in rad, rates over Ω).
 
 use crate::physics::flap::FLAP_LIMIT;
-use crate::physics::flap_dynamics::{StepFailure, ITERATIONS, TOLERANCE};
+use crate::physics::flap_dynamics::{error_left, StepFailure, ITERATIONS, TOLERANCE};
 use crate::rotor::blade::Flapping;
 use crate::util::math::Real;
 
@@ -105,6 +105,7 @@ pub fn midpoint<const N: usize>(
     let newton = (Matrix::<N>::identity() - jacobian * h)
         .try_inverse()
         .ok_or(StepFailure::NotConverged)?;
+    let mut previous = None;
     for _ in 0..ITERATIONS {
         let correction = newton * (start + f(&y)? * h - y);
         y += correction;
@@ -114,9 +115,11 @@ pub fn midpoint<const N: usize>(
         if y.iter().take(N / 2).any(|b| b.abs() > FLAP_LIMIT) {
             return Err(StepFailure::TooLarge);
         }
-        if correction.component_div(&scale).amax() < TOLERANCE {
+        let size = correction.component_div(&scale).amax();
+        if error_left(size, previous) < TOLERANCE {
             return Ok(y);
         }
+        previous = Some(size);
     }
     Err(StepFailure::NotConverged)
 }

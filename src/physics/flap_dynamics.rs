@@ -17,8 +17,9 @@ use crate::util::math::Real;
 
 /// The SDIRK coefficient γ = 1 − 1/√2.
 const GAMMA: Real = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
-/// Newton corrections below this (angles [rad], rates over Ω) end a stage (here and in an
-/// actuator line's blade steps, [`crate::physics::blade_flap`]).
+/// A Newton iterate whose estimated error ([`error_left`]; angles [rad], rates over Ω) is
+/// below this ends a stage (here and in an actuator line's blade steps,
+/// [`crate::physics::blade_flap`]).
 pub(crate) const TOLERANCE: Real = 1e-13;
 /// Most Newton iterations per stage (or per blade step).
 pub(crate) const ITERATIONS: usize = 50;
@@ -192,7 +193,7 @@ fn sdirk(
 /// one `previous` (none on the first): the correction itself on the first iteration, then
 /// θ/(1 − θ) × `size` with θ = `size`/`previous` the observed contraction (Hairer & Wanner
 /// 1996, IV.8); infinite while the iteration does not contract.
-fn error_left(size: Real, previous: Option<Real>) -> Real {
+pub(crate) fn error_left(size: Real, previous: Option<Real>) -> Real {
     match previous {
         None => size,
         Some(previous) if size < previous => {

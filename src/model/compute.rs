@@ -568,7 +568,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         }
         let mut stepped = Vec::with_capacity(self.rotors.len());
         for i in 0..self.rotors.len() {
-            let step = self.step_rotor(i, pending);
+            let step = self.step_rotor(i, pending, scratch.summaries[i].sums);
             if let Some(e) = self.pass.failure.take() {
                 return Err(e);
             }
@@ -675,10 +675,15 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         Ok(())
     }
 
-    /// Rotor `i`'s flap equations over `dt` \[s] from its current state: its controls at the
-    /// end (`None` for prescribed flapping), or why the step failed. Keeps the step's Jacobian
-    /// for the next.
-    fn step_rotor(&mut self, i: usize, dt: Real) -> Result<Option<Controls>, StepFailure> {
+    /// Rotor `i`'s flap equations over `dt` \[s] from its current state, where stage 1 left
+    /// this rank's `sums`: its controls at the end (`None` for prescribed flapping), or why the
+    /// step failed. Keeps the step's Jacobian for the next.
+    fn step_rotor(
+        &mut self,
+        i: usize,
+        dt: Real,
+        sums: PartialSums,
+    ) -> Result<Option<Controls>, StepFailure> {
         let (rotor, disk) = (&self.rotors[i], &self.disks[i]);
         let flap = rotor.flap_settings();
         // An actuator line's blades step with its evaluation.
@@ -701,6 +706,8 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         };
         let hub = HubRates::of(&controls.rates, frame);
         let pass = &mut self.pass;
+        let at_start = flap_moments(pass.global_loads(rotor, frame, &controls, sums))
+            .ok_or(StepFailure::NotFinite)?;
         let moments = |state: &FlapState| {
             let c = at(state);
             let sums = pass.evaluate((rotor, disk), last, &c, false).sums;
@@ -708,7 +715,7 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
         };
         let spin = (controls.speed, &hub);
         let kept = &mut runtime.flap_jacobian;
-        let end = flap_dynamics::step(flap, spin, dt, start, kept, moments)?;
+        let end = flap_dynamics::step(flap, spin, dt, (start, at_start), kept, moments)?;
         Ok(Some(at(&end)))
     }
 

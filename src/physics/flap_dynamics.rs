@@ -88,14 +88,15 @@ const STALE_ITERATIONS: usize = 8;
 
 /// One step of `dt` \[s] from `start` of a rotor with blade motion `settings`, turning at
 /// `omega` [rad/s] on a hub turning at `hub`; `moments(state)` gives one blade's aerodynamic
-/// flap moments at a state (`None` if they are not finite). `kept` is the Jacobian of the
+/// flap moments at a state (`None` if they are not finite), and `at_start` are those at
+/// `start` (the caller's evaluation of the rotor on this flow). `kept` is the Jacobian of the
 /// rotor's last step (`None`: compute one); it holds this step's afterwards (`None` after a
 /// failure). Returns the state at the end.
 pub fn step(
     settings: &FlapSettings,
     (omega, hub): (Real, &HubRates),
     dt: Real,
-    start: FlapState,
+    (start, at_start): (FlapState, FlapMoments),
     kept: &mut Option<Jacobian>,
     mut moments: impl FnMut(&FlapState) -> Option<FlapMoments>,
 ) -> Result<FlapState, StepFailure> {
@@ -104,20 +105,24 @@ pub fn step(
         FlapModel::Gimbal => &[1, 2, 4, 5],
         _ => &[0, 1, 2, 3, 4, 5],
     };
-    let mut f = |y: &Vector6| -> Result<Vector6, StepFailure> {
+    // f(y) with the aerodynamic moments m at y.
+    let slope = |y: &Vector6, m: &FlapMoments| -> Vector6 {
         let state = FlapState::from_vector(y);
-        let m = moments(&state).ok_or(StepFailure::NotFinite)?;
-        let a = settings.accelerations((&state.flapping, &state.rates), &m, omega, hub);
+        let a = settings.accelerations((&state.flapping, &state.rates), m, omega, hub);
         let full = Vector6::new(y[3], y[4], y[5], a[0], a[1], a[2]);
         let mut masked = Vector6::zeros();
         for &i in active {
             masked[i] = full[i];
         }
-        Ok(masked)
+        masked
+    };
+    let mut f = |y: &Vector6| -> Result<Vector6, StepFailure> {
+        let m = moments(&FlapState::from_vector(y)).ok_or(StepFailure::NotFinite)?;
+        Ok(slope(y, &m))
     };
     let scale = Vector6::new(1.0, 1.0, 1.0, omega, omega, omega);
     let y0 = start.to_vector();
-    let f0 = f(&y0)?;
+    let f0 = slope(&y0, &at_start);
     let mut stale = kept.take();
     loop {
         let (jacobian, limit) = match stale.take() {
@@ -208,6 +213,19 @@ pub(crate) fn error_left(size: Real, previous: Option<Real>) -> Real {
 mod tests {
     use super::*;
 
+    /// [`step`] from `start` with the moments there evaluated first (as the model's stage 1 does).
+    fn step_from(
+        settings: &FlapSettings,
+        spin: (Real, &HubRates),
+        dt: Real,
+        start: FlapState,
+        kept: &mut Option<Jacobian>,
+        moments: &mut impl FnMut(&FlapState) -> Option<FlapMoments>,
+    ) -> Result<FlapState, StepFailure> {
+        let at_start = moments(&start).ok_or(StepFailure::NotFinite)?;
+        step(settings, spin, dt, (start, at_start), kept, moments)
+    }
+
     /// A centrally hinged blade with linear aerodynamic damping and stiffness,
     /// M = −c β̇ of the blade (per harmonic), for which f is linear: Newton's first iteration
     /// solves each stage.
@@ -240,7 +258,7 @@ mod tests {
         let hub = HubRates::default();
         // The equilibrium of the linear blade is β = 0: it stays there bitwise.
         let rest = FlapState::default();
-        let kept = step(&settings, (10.0, &hub), 0.05, rest, &mut None, &mut moments).unwrap();
+        let kept = step_from(&settings, (10.0, &hub), 0.05, rest, &mut None, &mut moments).unwrap();
         assert_eq!(kept, rest);
         // A coning disturbance: Iβ0'' = −(Ω²I + K)β0 − cβ0' is a damped oscillator,
         // β0(t) = e^{−ζt}(cos ωd t + ζ/ωd sin ωd t) with ζ = c/(2I), ωd² = k/I − ζ².
@@ -258,7 +276,7 @@ mod tests {
             let dt = 1.0 / steps as Real;
             let (mut s, mut kept) = (start, None);
             for _ in 0..steps {
-                s = step(&settings, (10.0, &hub), dt, s, &mut kept, &mut moments).unwrap();
+                s = step_from(&settings, (10.0, &hub), dt, s, &mut kept, &mut moments).unwrap();
             }
             (s.flapping.coning - exact).abs()
         };
@@ -282,7 +300,7 @@ mod tests {
         };
         let mut kept = None;
         for _ in 0..400 {
-            s = step(
+            s = step_from(
                 &settings,
                 (10.0, &hub),
                 1.0 / 400.0,
@@ -328,7 +346,7 @@ mod tests {
             ..start
         };
         let mut kept = None;
-        step(
+        step_from(
             &settings,
             (10.0, &hub),
             1e-3,
@@ -337,15 +355,36 @@ mod tests {
             &mut cubic,
         )
         .unwrap();
+        let at_start = cubic(&start).unwrap();
         calls.set(0);
-        let stale = step(&settings, (10.0, &hub), 1e-3, start, &mut kept, &mut cubic).unwrap();
+        let spin = (10.0, &hub);
+        let stale = step(
+            &settings,
+            spin,
+            1e-3,
+            (start, at_start),
+            &mut kept,
+            &mut cubic,
+        )
+        .unwrap();
         let stale_calls = calls.get();
-        let fresh = step(&settings, (10.0, &hub), 1e-3, start, &mut None, &mut cubic).unwrap();
+        calls.set(0);
+        let fresh = step(
+            &settings,
+            spin,
+            1e-3,
+            (start, at_start),
+            &mut None,
+            &mut cubic,
+        )
+        .unwrap();
+        let fresh_calls = calls.get();
         let (a, b) = (stale.to_vector(), fresh.to_vector());
         let scale = Vector6::new(1.0, 1.0, 1.0, 10.0, 10.0, 10.0);
         let apart = (a - b).component_div(&scale).amax();
         assert!(apart < 1e-12, "{apart}");
-        assert!((3..=5).contains(&stale_calls), "{stale_calls} evaluations");
+        assert!((2..=4).contains(&stale_calls), "{stale_calls} evaluations");
+        assert!(fresh_calls >= 12 + 2, "{fresh_calls} evaluations");
     }
 
     #[test]
@@ -360,7 +399,7 @@ mod tests {
             },
             ..FlapState::default()
         };
-        let s = step(
+        let s = step_from(
             &settings,
             (10.0, &HubRates::default()),
             100.0,
@@ -378,11 +417,16 @@ mod tests {
     #[test]
     fn moments_that_are_not_finite_fail_the_step() {
         let (settings, _) = linear_blade();
+        // Finite at the start, not at the first trial state.
+        let at_start = FlapMoments {
+            moment: [1.0, 0.0, 0.0],
+            shear: [0.0; 3],
+        };
         let failed = step(
             &settings,
             (10.0, &HubRates::default()),
             0.01,
-            FlapState::default(),
+            (FlapState::default(), at_start),
             &mut None,
             |_| None,
         );

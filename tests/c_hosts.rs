@@ -583,7 +583,7 @@ fn mpi_host_gives_the_same_totals_trim_and_sources_on_1_2_and_3_ranks_through_fa
                 "{key}: {a} (1 rank) vs {b}\n{output}"
             );
         }
-        // The time history, step by step (the flap equations' Newton iterations see sums
+        // The time history, step by step (the flap equations' steps see sums
         // in another order: round-off, 1e-10 of the angles).
         let numbers = |o: &str| -> Vec<Vec<f64>> {
             o.lines()

@@ -721,7 +721,7 @@ fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<
     let step = disk.time_step(settings)?;
     rows.push(Row {
         what: format!(
-            "time step: hinged flap equations over dt = 1 ms (two-stage SDIRK, kept Jacobian) and the sources, {threads} threads"
+            "time step: hinged flap equations over dt = 1 ms (two-stage Rosenbrock, kept Jacobian) and the sources, {threads} threads"
         ),
         size: format!("{} disk cells", thousands(n)),
         time: seconds(step),

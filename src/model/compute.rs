@@ -928,6 +928,7 @@ fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
     let why = match failure {
         StepFailure::NotFinite => "the aerodynamic moments were not finite at a trial state",
         StepFailure::NotConverged => "Newton's iterations did not converge",
+        StepFailure::Singular => "the step's linear system was singular",
         StepFailure::TooLarge => "a flap angle passed 30°",
     };
     Error::diverged(format!(

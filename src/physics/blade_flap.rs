@@ -8,9 +8,15 @@
 //! differences at the predictor y_n + ½dt f(y_n), to 1e-13 (angles in rad, rates over Ω).
 
 use crate::physics::flap::FLAP_LIMIT;
-use crate::physics::flap_dynamics::{error_left, StepFailure, ITERATIONS, TOLERANCE};
+use crate::physics::flap_dynamics::StepFailure;
 use crate::rotor::blade::Flapping;
 use crate::util::math::Real;
+
+/// A Newton iterate whose estimated error ([`error_left`]; angles [rad], rates over Ω) is
+/// below this ends a blade step.
+const TOLERANCE: Real = 1e-13;
+/// Most Newton iterations per blade step.
+const ITERATIONS: usize = 50;
 
 /// Step of the Jacobian's central differences [rad] (rates: times Ω).
 const PERTURBATION: Real = 1e-6;
@@ -124,9 +130,32 @@ pub fn midpoint<const N: usize>(
     Err(StepFailure::NotConverged)
 }
 
+/// The error left in a Newton iterate after a correction of scaled size `size`, the previous
+/// one `previous` (none on the first): the correction itself on the first iteration, then
+/// θ/(1 − θ) × `size` with θ = `size`/`previous` the observed contraction (Hairer & Wanner
+/// 1996, IV.8); infinite while the iteration does not contract.
+fn error_left(size: Real, previous: Option<Real>) -> Real {
+    match previous {
+        None => size,
+        Some(previous) if size < previous => {
+            let theta = size / previous;
+            theta / (1.0 - theta) * size
+        }
+        Some(_) => Real::INFINITY,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_error_left_follows_the_observed_contraction() {
+        assert_eq!(error_left(1e-6, None), 1e-6);
+        let left = error_left(1e-9, Some(1e-6));
+        assert!((left - 1e-12 / 0.999).abs() < 1e-24, "{left}");
+        assert_eq!(error_left(2e-6, Some(1e-6)), Real::INFINITY);
+    }
 
     #[test]
     fn multi_blade_coordinates_go_to_the_blades_and_back() {

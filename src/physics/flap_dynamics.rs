@@ -3,11 +3,12 @@
 //!
 //! y' = f(y) = (β̇, β̈(β, β̇)), β̈ from [`FlapSettings::accelerations`] with the aerodynamic
 //! moments of the rotor evaluated at y (they depend on β̇ through the flap velocity). The step
-//! is the two-stage SDIRK scheme with γ = 1 − 1/√2 (Alexander 1977): L-stable, stiffly
-//! accurate, second order, so the strong aerodynamic damping of the flap modes (γ_Lock Ω/16)
-//! never limits dt. Each stage is solved by simplified Newton iterations on a Jacobian of f
-//! (central differences; the previous step's while it serves), to 1e-13 rad. A steady state (f = 0, the harmonic
-//! balance of `docs/theory/flapping.md` eq. 4) is a fixed point of the step, whatever dt.
+//! is the two-stage Rosenbrock scheme ROS2 (Verwer et al. 1999) with γ = 1 − 1/√2: second order
+//! whatever Jacobian it is given (a W-method), and with the exact one L-stable, so the strong
+//! aerodynamic damping of the flap modes (γ_Lock Ω/16) never limits dt. It solves two linear
+//! systems and evaluates the rotor once per step, on a central-difference Jacobian of f kept
+//! from the rotor's previous steps while it predicts f well. A steady state (f = 0, the
+//! harmonic balance of `docs/theory/flapping.md` eq. 4) is a fixed point of the step, whatever dt.
 
 use crate::physics::flap::{FlapMoments, FLAP_LIMIT};
 use crate::physics::motion::HubRates;
@@ -15,16 +16,18 @@ use crate::rotor::blade::Flapping;
 use crate::rotor::{FlapModel, FlapSettings};
 use crate::util::math::Real;
 
-/// The SDIRK coefficient γ = 1 − 1/√2.
+/// The scheme's coefficient γ = 1 − 1/√2 (its stability function is then that of the
+/// two-stage L-stable SDIRK scheme of Alexander 1977).
 const GAMMA: Real = 1.0 - std::f64::consts::FRAC_1_SQRT_2;
-/// A Newton iterate whose estimated error ([`error_left`]; angles [rad], rates over Ω) is
-/// below this ends a stage (here and in an actuator line's blade steps,
-/// [`crate::physics::blade_flap`]).
-pub(crate) const TOLERANCE: Real = 1e-13;
-/// Most Newton iterations per stage (or per blade step).
-pub(crate) const ITERATIONS: usize = 50;
 /// Step of the Jacobian's central differences [rad] (rates: times Ω).
 const PERTURBATION: Real = 1e-5;
+/// A kept Jacobian is rebuilt (and the step taken again) once the contraction that simplified
+/// Newton iterations on it would show, estimated from its error in f at the second stage
+/// ([`rosenbrock`]), passes this: at 0.05 such iterations would need about 8 steps to 1e-13.
+const STALE_CONTRACTION: Real = 0.05;
+/// Below this scaled move [rad] of the second stage from the start, its error in f is round-off
+/// and says nothing about the Jacobian.
+const MOVE_FLOOR: Real = 1e-12;
 
 /// A rotor's blade motion in multi-blade coordinates.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -58,15 +61,18 @@ impl FlapState {
 pub enum StepFailure {
     /// The aerodynamic moments were not finite at a trial state.
     NotFinite,
-    /// Newton's iterations did not converge in a stage.
+    /// Newton's iterations did not converge (an actuator line's blade step).
     NotConverged,
+    /// The step's linear system I − γ dt ∂f/∂y was singular.
+    Singular,
     /// A flap angle passed [`FLAP_LIMIT`].
     TooLarge,
 }
 
-/// The Jacobian ∂f/∂y of a rotor's last step, kept for its next one: simplified Newton
-/// converges on a slightly stale Jacobian, and a stage that does not converge within
-/// 8 iterations recomputes it (12 rotor evaluations saved per step).
+/// The Jacobian ∂f/∂y of a rotor's last step, kept for its next one: the scheme is second
+/// order on any Jacobian and stable on a slightly stale one, and a step whose second stage
+/// shows it too far off (`docs/theory/time.md` eq. 2a) rebuilds it (12 rotor evaluations
+/// saved per step).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Jacobian(Matrix6);
 
@@ -82,9 +88,6 @@ impl Jacobian {
             .then(|| Jacobian(Matrix6::from_column_slice(values)))
     }
 }
-
-/// Newton iterations a stage may take on a kept Jacobian before it is recomputed.
-const STALE_ITERATIONS: usize = 8;
 
 /// One step of `dt` \[s] from `start` of a rotor with blade motion `settings`, turning at
 /// `omega` [rad/s] on a hub turning at `hub`; `moments(state)` gives one blade's aerodynamic
@@ -125,8 +128,8 @@ pub fn step(
     let f0 = slope(&y0, &at_start);
     let mut stale = kept.take();
     loop {
-        let (jacobian, limit) = match stale.take() {
-            Some(Jacobian(j)) => (j, STALE_ITERATIONS),
+        let (jacobian, rebuilt) = match stale.take() {
+            Some(Jacobian(j)) => (j, false),
             None => {
                 // By central differences on the active entries, at the start.
                 let mut j = Matrix6::zeros();
@@ -137,76 +140,59 @@ pub fn step(
                     down[k] -= delta;
                     j.set_column(k, &((f(&up)? - f(&down)?) / (2.0 * delta)));
                 }
-                (j, ITERATIONS)
+                (j, true)
             }
         };
-        match sdirk(&mut f, (y0, f0), dt, &jacobian, (scale, limit)) {
-            Ok(end) => {
-                *kept = Some(Jacobian(jacobian));
-                return Ok(FlapState::from_vector(&end));
-            }
-            // A kept Jacobian too far off: once more with a fresh one.
-            Err(StepFailure::NotConverged) if limit == STALE_ITERATIONS => continue,
-            Err(failure) => return Err(failure),
+        let (end, contraction) = rosenbrock(&mut f, (y0, f0), dt, &jacobian, scale)?;
+        // A kept Jacobian too far off: once more with a fresh one.
+        if !rebuilt && contraction > STALE_CONTRACTION {
+            continue;
         }
+        *kept = Some(Jacobian(jacobian));
+        return Ok(FlapState::from_vector(&end));
     }
 }
 
-/// The two SDIRK stages from y0 (where f is f0) over `dt` with simplified Newton on
-/// `jacobian`, each within `limit` iterations; the state at the end.
-fn sdirk(
+/// The two stages of ROS2 from y0 (where f is f0) over `dt` on `jacobian` A:
+///
+/// (I − γ dt A) k1 = f(y0),  (I − γ dt A) k2 = f(y0 + dt k1) − 2 k1,  y1 = y0 + dt (3 k1 + k2)/2.
+///
+/// Returns y1 and how far A is off: the contraction γ dt |f(Y) − f0 − A (Y − y0)| / |Y − y0|
+/// that simplified Newton iterations on A would show along Y − y0, Y = y0 + dt k1 (norms
+/// scaled by `scale`; zero if Y has not moved).
+fn rosenbrock(
     f: &mut impl FnMut(&Vector6) -> Result<Vector6, StepFailure>,
     (y0, f0): (Vector6, Vector6),
     dt: Real,
     jacobian: &Matrix6,
-    (scale, limit): (Vector6, usize),
-) -> Result<Vector6, StepFailure> {
+    scale: Vector6,
+) -> Result<(Vector6, Real), StepFailure> {
     let h = GAMMA * dt;
-    let newton = (Matrix6::identity() - jacobian * h)
+    let solve = (Matrix6::identity() - jacobian * h)
         .try_inverse()
-        .ok_or(StepFailure::NotConverged)?;
-    // Solves Y = base + h f(Y) from Y = y0; returns Y and f(Y). Y is accepted once the error
-    // left in it is below the tolerance, and f is not evaluated there: the stage equation gives
-    // f(Y) = (Y − base)/h to the Newton residual (Hairer & Wanner 1996, IV.8).
-    let mut stage = |base: Vector6| -> Result<(Vector6, Vector6), StepFailure> {
-        let (mut y, mut fy) = (y0, f0);
-        let mut previous = None;
-        for _ in 0..limit {
-            let correction = newton * (base + fy * h - y);
-            y += correction;
-            if !y.iter().all(|v| v.is_finite()) {
-                return Err(StepFailure::NotFinite);
-            }
-            if y.iter().take(3).any(|b| b.abs() > FLAP_LIMIT) {
-                return Err(StepFailure::TooLarge);
-            }
-            let size = correction.component_div(&scale).amax();
-            if error_left(size, previous) < TOLERANCE {
-                return Ok((y, (y - base) / h));
-            }
-            previous = Some(size);
-            fy = f(&y)?;
-        }
-        Err(StepFailure::NotConverged)
-    };
-    let (_, f1) = stage(y0)?;
-    let (y2, _) = stage(y0 + f1 * ((1.0 - GAMMA) * dt))?;
-    Ok(y2)
+        .ok_or(StepFailure::Singular)?;
+    let k1 = solve * f0;
+    let stage = checked(y0 + k1 * dt)?;
+    let f_stage = f(&stage)?;
+    let k2 = solve * (f_stage - k1 * 2.0);
+    let end = checked(y0 + (k1 * 3.0 + k2) * (0.5 * dt))?;
+    let moved = (stage - y0).component_div(&scale).amax();
+    let off = ((f_stage - f0 - jacobian * (stage - y0)) * h)
+        .component_div(&scale)
+        .amax();
+    let contraction = if moved > MOVE_FLOOR { off / moved } else { 0.0 };
+    Ok((end, contraction))
 }
 
-/// The error left in a Newton iterate after a correction of scaled size `size`, the previous
-/// one `previous` (none on the first): the correction itself on the first iteration, then
-/// θ/(1 − θ) × `size` with θ = `size`/`previous` the observed contraction (Hairer & Wanner
-/// 1996, IV.8); infinite while the iteration does not contract.
-pub(crate) fn error_left(size: Real, previous: Option<Real>) -> Real {
-    match previous {
-        None => size,
-        Some(previous) if size < previous => {
-            let theta = size / previous;
-            theta / (1.0 - theta) * size
-        }
-        Some(_) => Real::INFINITY,
+/// `y` if it is finite and its flap angles within [`FLAP_LIMIT`].
+fn checked(y: Vector6) -> Result<Vector6, StepFailure> {
+    if !y.iter().all(|v| v.is_finite()) {
+        return Err(StepFailure::NotFinite);
     }
+    if y.iter().take(3).any(|b| b.abs() > FLAP_LIMIT) {
+        return Err(StepFailure::TooLarge);
+    }
+    Ok(y)
 }
 
 #[cfg(test)]
@@ -316,27 +302,26 @@ mod tests {
         assert!((d - exact * sin10).abs() < 1e-6, "{d} vs {}", exact * sin10);
     }
 
-    #[test]
-    fn a_stage_stops_once_the_error_left_is_below_the_tolerance() {
-        assert_eq!(error_left(1e-6, None), 1e-6);
-        let left = error_left(1e-9, Some(1e-6));
-        assert!((left - 1e-12 / 0.999).abs() < 1e-24, "{left}");
-        assert_eq!(error_left(2e-6, Some(1e-6)), Real::INFINITY);
-        // A blade with a cubic aerodynamic stiffness, so Newton does not end in one iteration:
-        // the step on a stale Jacobian (kept from a step elsewhere) and the step on a fresh one
-        // stop at the same state to the tolerance, the stale one after fewer evaluations than
-        // a fresh Jacobian costs.
-        let (settings, _) = linear_blade();
-        let hub = HubRates::default();
-        let calls = std::cell::Cell::new(0);
-        let mut cubic = |s: &FlapState| {
+    /// A blade with a cubic aerodynamic stiffness, so f is not linear, counting its calls.
+    fn cubic_blade(
+        calls: &std::cell::Cell<usize>,
+    ) -> impl FnMut(&FlapState) -> Option<FlapMoments> + '_ {
+        move |s: &FlapState| {
             calls.set(calls.get() + 1);
             let b = s.flapping.to_array();
             Some(FlapMoments {
                 moment: std::array::from_fn(|k| -10.0 * s.rates[k] - 2e4 * b[k].powi(3)),
                 shear: [0.0; 3],
             })
-        };
+        }
+    }
+
+    #[test]
+    fn a_step_is_the_rosenbrock_formula_and_costs_one_evaluation_on_a_kept_jacobian() {
+        let (settings, _) = linear_blade();
+        let hub = HubRates::default();
+        let calls = std::cell::Cell::new(0);
+        let mut cubic = cubic_blade(&calls);
         let start = FlapState {
             flapping: Flapping::from_array([0.05, 0.02, -0.03]),
             rates: [0.1, -0.2, 0.3],
@@ -345,46 +330,140 @@ mod tests {
             flapping: Flapping::from_array([0.04, 0.025, -0.02]),
             ..start
         };
+        let (spin, dt) = ((10.0, &hub), 1e-3);
         let mut kept = None;
-        step_from(
-            &settings,
-            (10.0, &hub),
-            1e-3,
-            elsewhere,
-            &mut kept,
-            &mut cubic,
-        )
-        .unwrap();
+        step_from(&settings, spin, dt, elsewhere, &mut kept, &mut cubic).unwrap();
+        let Some(Jacobian(a)) = kept else {
+            panic!("no Jacobian kept")
+        };
         let at_start = cubic(&start).unwrap();
         calls.set(0);
-        let spin = (10.0, &hub);
-        let stale = step(
+        let end = step(
             &settings,
             spin,
-            1e-3,
+            dt,
             (start, at_start),
             &mut kept,
             &mut cubic,
         )
         .unwrap();
-        let stale_calls = calls.get();
+        assert_eq!(calls.get(), 1);
+        assert_eq!(kept, Some(Jacobian(a)));
+        // The same step written out: the stages' linear systems on the kept Jacobian.
+        let f = |y: &Vector6, m: &FlapMoments| {
+            let s = FlapState::from_vector(y);
+            let acc = settings.accelerations((&s.flapping, &s.rates), m, 10.0, &hub);
+            Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2])
+        };
+        let y0 = start.to_vector();
+        let w = Matrix6::identity() - a * (GAMMA * dt);
+        let k1 = w.lu().solve(&f(&y0, &at_start)).unwrap();
+        let y = y0 + k1 * dt;
+        let k2 = w
+            .lu()
+            .solve(&(f(&y, &cubic(&FlapState::from_vector(&y)).unwrap()) - 2.0 * k1));
+        let expected = y0 + (1.5 * k1 + 0.5 * k2.unwrap()) * dt;
+        let apart = (end.to_vector() - expected).amax();
+        assert!(apart < 1e-15, "{apart}");
+
+        // A kept Jacobian far off (zero) at a step long enough for it to matter (γ dt |f'|
+        // about 0.2) is rebuilt by central differences (12 calls) and the step taken again:
+        // the result is the fresh Jacobian's step. At 1 ms it would serve (about 0.004).
+        kept = Some(Jacobian(Matrix6::zeros()));
         calls.set(0);
+        let dt = 0.05;
+        let again = step(
+            &settings,
+            spin,
+            dt,
+            (start, at_start),
+            &mut kept,
+            &mut cubic,
+        )
+        .unwrap();
+        assert_eq!(calls.get(), 1 + 12 + 1);
         let fresh = step(
             &settings,
             spin,
-            1e-3,
+            dt,
             (start, at_start),
             &mut None,
             &mut cubic,
         )
         .unwrap();
-        let fresh_calls = calls.get();
-        let (a, b) = (stale.to_vector(), fresh.to_vector());
+        assert_eq!(again, fresh);
+        assert_ne!(kept, Some(Jacobian(Matrix6::zeros())));
+    }
+
+    #[test]
+    fn a_step_stays_second_order_on_a_wrong_jacobian() {
+        // W-method: the scheme is second order whatever its matrix. The linear blade's coning
+        // oscillator stepped on 0.7 × its Jacobian, against the closed form of the first test.
+        let (settings, mut moments) = linear_blade();
+        let hub = HubRates::default();
+        let start = FlapState {
+            flapping: Flapping {
+                coning: 0.01,
+                ..Flapping::default()
+            },
+            ..FlapState::default()
+        };
+        let mut exact_jacobian = None;
+        step_from(
+            &settings,
+            (10.0, &hub),
+            1e-3,
+            start,
+            &mut exact_jacobian,
+            &mut moments,
+        )
+        .unwrap();
+        let Some(Jacobian(j)) = exact_jacobian else {
+            panic!("no Jacobian kept")
+        };
+        let (zeta, k_over_i): (Real, Real) = (10.0 / 4.0, (100.0 * 2.0 + 50.0) / 2.0);
+        let wd = (k_over_i - zeta * zeta).sqrt();
+        let exact = 0.01 * (-zeta).exp() * (wd.cos() + zeta / wd * wd.sin());
         let scale = Vector6::new(1.0, 1.0, 1.0, 10.0, 10.0, 10.0);
-        let apart = (a - b).component_div(&scale).amax();
-        assert!(apart < 1e-12, "{apart}");
-        assert!((2..=4).contains(&stale_calls), "{stale_calls} evaluations");
-        assert!(fresh_calls >= 12 + 2, "{fresh_calls} evaluations");
+        let mut error = |wrong: Real, steps: usize| {
+            let dt = 1.0 / steps as Real;
+            let mut y = start.to_vector();
+            let mut f = |y: &Vector6| {
+                let s = FlapState::from_vector(y);
+                let m = moments(&s).unwrap();
+                let acc = settings.accelerations((&s.flapping, &s.rates), &m, 10.0, &hub);
+                Ok(Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2]))
+            };
+            for _ in 0..steps {
+                let f0 = f(&y).unwrap();
+                y = rosenbrock(&mut f, (y, f0), dt, &(j * wrong), scale)
+                    .unwrap()
+                    .0;
+            }
+            (y[0] - exact).abs()
+        };
+        for wrong in [1.0, 0.7] {
+            let (coarse, fine) = (error(wrong, 50), error(wrong, 100));
+            let order = (coarse / fine).log2();
+            assert!(
+                (1.9..2.2).contains(&order),
+                "{wrong}: order {order}: {coarse} {fine}"
+            );
+        }
+        // And the wrong Jacobian shows: the contraction estimate is 0 on the exact one (f is
+        // linear) and about γ dt |0.3 f'| on the wrong one, past the limit at dt = 0.1.
+        let mut f = |y: &Vector6| {
+            let s = FlapState::from_vector(y);
+            let acc =
+                settings.accelerations((&s.flapping, &s.rates), &moments(&s).unwrap(), 10.0, &hub);
+            Ok(Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2]))
+        };
+        let y0 = start.to_vector();
+        let f0 = f(&y0).unwrap();
+        let (_, exact_off) = rosenbrock(&mut f, (y0, f0), 0.1, &j, scale).unwrap();
+        let (_, wrong_off) = rosenbrock(&mut f, (y0, f0), 0.1, &(j * 0.7), scale).unwrap();
+        assert!(exact_off < 1e-9, "{exact_off}");
+        assert!(wrong_off > STALE_CONTRACTION, "{wrong_off}");
     }
 
     #[test]

@@ -710,11 +710,11 @@ fn trim(settings: &Settings, disk: &mut DiskCase, threads: usize) -> Result<Vec<
         ),
         (
             Control::Flapping,
-            "hinged flapping (β0, β1c, β1s), central-difference Jacobian",
+            "hinged flapping (β0, β1c, β1s), Jacobian from the pass's tangents",
         ),
         (
             Control::TrimAndFlapping,
-            "trim to CT and zero flapping of a hinged rotor (6 angles): pitch columns from the tangents, flapping columns by central differences",
+            "trim to CT and zero flapping of a hinged rotor (6 angles), Jacobian from the pass's tangents",
         ),
     ];
     let mut rows = Vec::new();

@@ -70,6 +70,9 @@ const SOURCE_BLOCK: usize = 8192;
 /// they are affine in the sums, so any step gives the derivative; this one keeps round-off
 /// small beside the outputs.
 const TANGENT_STEP: Real = 1e-3;
+/// The step [rad] of the difference along a flapping tangent, which also moves the angle
+/// where the loads take it: small, for the loads are not affine in the flapping.
+const FLAP_TANGENT_STEP: Real = 1e-6;
 
 impl Model {
     /// Evaluates every rotor at the host's `velocity` (3n values [m/s]) and `density` (n
@@ -739,35 +742,53 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
             let frame = disk.frame();
             let pass = &mut self.pass;
             let controls = runtime.controls;
-            // The pitch columns of the Jacobian come with the loads, from the sums' tangents
-            // (evaluated with them in stage 1 when this update was due, else here), in the
-            // same reduction.
+            // The pitch and flapping columns of the Jacobian come with the loads, from the
+            // sums' tangents (evaluated with them in stage 1 when this update was due, else
+            // here), in the same reduction.
             let summary = &mut scratch.summaries[i];
-            if trim::moves_pitch(&settings) && summary.pitch_tangents.is_none() {
-                *summary =
-                    pass.evaluate_with_tangents((rotor, disk), last, &controls, self.implicit);
+            let flapping = trim::moves_flapping(&settings);
+            let missing = (trim::moves_pitch(&settings) && summary.pitch_tangents.is_none())
+                || (flapping && summary.flap_tangents.is_none());
+            if missing {
+                let modes = (self.implicit, flapping);
+                *summary = pass.evaluate_with_tangents((rotor, disk), last, &controls, modes);
             }
-            let mut sums = [summary.sums; 4];
+            let mut sums = [summary.sums; 7];
+            let mut reduced = 1;
             if let Some(tangents) = summary.pitch_tangents {
-                sums[1..].copy_from_slice(&tangents);
+                sums[1..4].copy_from_slice(&tangents);
+                reduced = 4;
             }
-            let reduced = if summary.pitch_tangents.is_some() {
-                4
-            } else {
-                1
-            };
+            if let (Some(tangents), 4) = (summary.flap_tangents, reduced) {
+                sums[4..7].copy_from_slice(&tangents);
+                reduced = 7;
+            }
             pass.reduce(&mut sums[..reduced], &mut scratch.buffer);
-            let outputs_of = |pass: &Pass<_>, sums: &PartialSums| {
-                trim::outputs(&settings, &pass.loads(rotor, frame, &controls, sums))
+            let outputs_of = |pass: &Pass<_>, controls: &Controls, sums: &PartialSums| {
+                trim::outputs(&settings, &pass.loads(rotor, frame, controls, sums))
             };
-            let current = outputs_of(pass, &sums[0]);
-            // The loads are affine in the sums at a frozen flow: a difference along a tangent
-            // is its derivative (to round-off, for any step).
-            let exact: [Option<trim::Outputs>; 3] = std::array::from_fn(|column| {
-                (reduced == 4).then(|| {
-                    let along = |h: Real| outputs_of(pass, &sums[0].along(&sums[1 + column], h));
-                    let (up, down) = (along(TANGENT_STEP), along(-TANGENT_STEP));
-                    std::array::from_fn(|k| (up[k] - down[k]) / (2.0 * TANGENT_STEP))
+            let current = outputs_of(pass, &controls, &sums[0]);
+            // The loads are affine in the sums at frozen controls: a difference along a pitch
+            // tangent is its derivative (to round-off, for any step). The flapping also enters
+            // the loads themselves (the harmonic balance, the hub loads), so its difference
+            // moves the angle with the sums, over a small step.
+            let exact: [Option<trim::Outputs>; 6] = std::array::from_fn(|column| {
+                (column < reduced - 1).then(|| {
+                    let step = if column < 3 {
+                        TANGENT_STEP
+                    } else {
+                        FLAP_TANGENT_STEP
+                    };
+                    let along = |h: Real| {
+                        let mut x = controls.to_array();
+                        if column >= 3 {
+                            x[column] += h;
+                        }
+                        let at = controls.with_values(x);
+                        outputs_of(pass, &at, &sums[0].along(&sums[1 + column], h))
+                    };
+                    let (up, down) = (along(step), along(-step));
+                    std::array::from_fn(|k| (up[k] - down[k]) / (2.0 * step))
                 })
             });
             let derivatives = |column: usize| exact.get(column).copied().flatten();
@@ -937,9 +958,9 @@ fn step_failed(rotor: &Rotor, dt: Real, failure: StepFailure) -> Error {
     ))
 }
 
-/// A disk rotor's evaluation at `controls`, with the pitch tangents of its sums when a trim
-/// update that moves pitch is due after it: the update takes its pitch columns from them
-/// (`docs/theory/trim.md` eq. 6) instead of evaluating the rotor once more.
+/// A disk rotor's evaluation at `controls`, with the tangents of its sums when a trim update
+/// that moves pitch or flapping is due after it: the update takes those Jacobian columns from
+/// them (`docs/theory/trim.md` eqs. 6–7) instead of evaluating the rotor more.
 fn evaluate_before_update<D: Fn(usize) -> Real + Sync>(
     pass: &mut Pass<'_, D>,
     (rotor, last): ((&Rotor, &Disk), &mut LastEvaluation),
@@ -947,8 +968,10 @@ fn evaluate_before_update<D: Fn(usize) -> Real + Sync>(
     implicit: bool,
     trim: &Trim,
 ) -> Summary {
-    if trim.due_next() && trim::moves_pitch(&trim.settings) {
-        pass.evaluate_with_tangents(rotor, last, controls, implicit)
+    let settings = &trim.settings;
+    let flapping = trim::moves_flapping(settings);
+    if trim.due_next() && (trim::moves_pitch(settings) || flapping) {
+        pass.evaluate_with_tangents(rotor, last, controls, (implicit, flapping))
     } else {
         pass.evaluate(rotor, last, controls, implicit)
     }

@@ -34,6 +34,8 @@ pub(crate) struct Summary {
     pub non_finite: Option<usize>,
     /// The sums' tangents ∂/∂θ0, ∂/∂θ1c, ∂/∂θ1s at the frozen flow, if asked for.
     pub pitch_tangents: Option<[PartialSums; 3]>,
+    /// The sums' tangents ∂/∂β0, ∂/∂β1c, ∂/∂β1s at the frozen flow, if asked for.
+    pub flap_tangents: Option<[PartialSums; 3]>,
 }
 
 /// How the host's arrays are laid out.
@@ -108,22 +110,26 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
         controls: &Controls,
         implicit: bool,
     ) -> Summary {
-        self.evaluate_chunks::<false>(rotor, out, controls, implicit)
+        self.evaluate_chunks::<false, false>(rotor, out, controls, implicit)
     }
 
     /// As [`Pass::evaluate`], with the tangents of the sums in the pitch controls in the
-    /// same pass (each cell's α-slope times 1, cos ψ, sin ψ): the trim's Jacobian columns.
+    /// same pass (each cell's α-slope times 1, cos ψ, sin ψ) and, if `flapping`, in the
+    /// flapping angles (each cell's flap slopes): the trim's Jacobian columns.
     pub fn evaluate_with_tangents(
         &mut self,
         rotor: (&Rotor, &Disk),
         out: &mut LastEvaluation,
         controls: &Controls,
-        implicit: bool,
+        (implicit, flapping): (bool, bool),
     ) -> Summary {
-        self.evaluate_chunks::<true>(rotor, out, controls, implicit)
+        match flapping {
+            true => self.evaluate_chunks::<true, true>(rotor, out, controls, implicit),
+            false => self.evaluate_chunks::<true, false>(rotor, out, controls, implicit),
+        }
     }
 
-    fn evaluate_chunks<const TANGENTS: bool>(
+    fn evaluate_chunks<const TANGENTS: bool, const FLAP: bool>(
         &mut self,
         (rotor, disk): (&Rotor, &Disk),
         out: &mut LastEvaluation,
@@ -148,7 +154,7 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
                     let first = k * CHUNK;
                     let out = (forces, coefficients, records);
                     let cells = (first, cells);
-                    evaluate_chunk::<D, TANGENTS>(
+                    evaluate_chunk::<D, TANGENTS, FLAP>(
                         (rotor, disk),
                         flow,
                         controls,
@@ -161,6 +167,7 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
         });
         let mut total = Summary {
             pitch_tangents: TANGENTS.then(Default::default),
+            flap_tangents: FLAP.then(Default::default),
             ..Summary::default()
         };
         for chunk in &self.chunks {
@@ -169,6 +176,9 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
             total.bad_input = total.bad_input.or(chunk.bad_input);
             total.non_finite = total.non_finite.or(chunk.non_finite);
             if let (Some(total), Some(chunk)) = (&mut total.pitch_tangents, &chunk.pitch_tangents) {
+                total.iter_mut().zip(chunk).for_each(|(t, c)| t.merge(c));
+            }
+            if let (Some(total), Some(chunk)) = (&mut total.flap_tangents, &chunk.flap_tangents) {
                 total.iter_mut().zip(chunk).for_each(|(t, c)| t.merge(c));
             }
         }
@@ -227,7 +237,7 @@ impl<D: Fn(usize) -> Real + Sync> Pass<'_, D> {
 
 /// Evaluates the disk cells `cells` (the first is disk cell `first`) into the chunk's buffers
 /// `out` (forces, implicit coefficients, records), and sums this rank's cells.
-fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
+fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool, const FLAP: bool>(
     (rotor, disk): (&Rotor, &Disk),
     flow: &Flow<'_, D>,
     controls: &Controls,
@@ -241,6 +251,7 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
     let columns = disk.columns();
     let mut summary = Summary {
         pitch_tangents: TANGENTS.then(Default::default),
+        flap_tangents: FLAP.then(Default::default),
         ..Summary::default()
     };
     for (i, cell) in cells.iter().enumerate() {
@@ -260,7 +271,7 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
         }
         let fluid = flow.fluid;
         let result =
-            cell_source::<TANGENTS>(rotor, normal, fluid, controls, cell, u, rho, implicit);
+            cell_source::<TANGENTS, FLAP>(rotor, normal, fluid, controls, cell, u, rho, implicit);
         let finite = result.force.iter().all(|v| v.is_finite()) && result.implicit.is_finite();
         if !finite && summary.non_finite.is_none() {
             summary.non_finite = Some(k);
@@ -286,10 +297,108 @@ fn evaluate_chunk<D: Fn(usize) -> Real + Sync, const TANGENTS: bool>(
                     );
                 }
             }
+            if let Some(tangents) = &mut summary.flap_tangents {
+                for (t, slope) in tangents.iter_mut().zip(&result.flap_slopes) {
+                    t.add_loads(cell, &slope.force, (slope.dt, slope.dq), hinge_offset);
+                }
+            }
         }
         forces[i] = result.force;
         coefficients[i] = result.implicit;
         records[i] = result.record;
     }
     summary
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+    use crate::physics::blade_element::CellResult;
+    use crate::rotor::blade::Flapping;
+
+    #[test]
+    fn the_flap_slopes_are_the_derivatives_of_the_cell_loads_in_the_flapping() {
+        // A hinged rotor with δ3, Prandtl's loss factor (which moves with φ) and the shipped
+        // NACA 23012 over α, Re and Mach, in an edgewise flow with a radial component.
+        let text = r#"{"fluid": {"density": 1.225, "viscosity": 1.81e-5, "speed_of_sound": 340.3},
+          "rotors": [{"name": "hinged", "centre": [0, 0, 0], "tip_radius": 5.0,
+            "root_radius": 1.0, "thickness": 0.3, "blades": 4, "rpm": 350, "rotation": "ccw",
+            "blade": {"stations": [
+              {"r_over_R": 0.2, "chord": 0.35, "twist_deg": 4.0, "airfoil": "a"},
+              {"r_over_R": 1.0, "chord": 0.35, "twist_deg": -4.0, "airfoil": "a"}]},
+            "airfoils": {"a": "airfoils/naca23012.json"},
+            "pitch": {"collective_deg": 7.0, "cyclic_cos_deg": 1.0, "cyclic_sin_deg": -2.0},
+            "tip_loss": {"model": "prandtl"},
+            "flapping": {"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0,
+                         "delta3_deg": 20.0}}]}"#;
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let mut model = Model::from_json(text, dir, Some(1)).unwrap();
+        let (mut centres, mut volumes) = (Vec::new(), Vec::new());
+        for i in 0..40 {
+            for j in 0..40 {
+                let (x, y) = (
+                    -5.0 + 0.25 * (i as Real + 0.5),
+                    -5.0 + 0.25 * (j as Real + 0.5),
+                );
+                centres.extend([x, y, 0.0]);
+                volumes.push(0.25 * 0.25 * 0.3);
+            }
+        }
+        model.set_cells(&centres, &volumes).unwrap();
+        let (rotor, disk) = (&model.rotors()[0], model.disk(0).unwrap());
+        let state = model.rotor_state(0).unwrap();
+        let controls = Controls {
+            pitch: state.pitch,
+            flapping: Flapping::from_array([0.05, 0.02, -0.03]),
+            speed: state.speed,
+            ..Controls::default()
+        };
+        let fluid = model.fluid();
+        let normal = disk.frame().normal;
+        let flow = |c: &DiskCell| {
+            let x = c.offset;
+            Vector3::new(40.0 + 2.0 * x.y, 1.5 - 0.5 * x.x, -6.0 - 0.8 * x.x)
+        };
+        let delta = 1e-7;
+        let mut checked = 0;
+        for cell in disk.cells() {
+            let u = flow(cell);
+            let at = |c: &Controls| {
+                cell_source::<false, false>(rotor, normal, &fluid, c, cell, u, 1.2, false)
+            };
+            let exact =
+                cell_source::<true, true>(rotor, normal, &fluid, &controls, cell, u, 1.2, false);
+            for k in 0..3 {
+                let moved = |h: Real| {
+                    let mut x = controls.to_array();
+                    x[3 + k] += h;
+                    at(&controls.with_values(x))
+                };
+                let (up, down) = (moved(delta), moved(-delta));
+                let difference = |f: fn(&CellResult) -> Real| (f(&up) - f(&down)) / (2.0 * delta);
+                let slope = &exact.flap_slopes[k];
+                let scale = slope.dt.abs().max(slope.dq.abs()).max(1.0);
+                let pairs = [
+                    (slope.dt, difference(|r| r.record.dt)),
+                    (slope.dq, difference(|r| r.record.dq)),
+                    (slope.force.x, difference(|r| r.force.x)),
+                    (slope.force.y, difference(|r| r.force.y)),
+                    (slope.force.z, difference(|r| r.force.z)),
+                ];
+                for (n, (a, b)) in pairs.into_iter().enumerate() {
+                    let force_scale = if n < 2 { scale } else { scale * cell.share };
+                    assert!(
+                        (a - b).abs() <= 1e-6 * force_scale,
+                        "cell {} (r {:.3}, ψ {:.3}), β{k}, entry {n}: {a} vs {b}",
+                        cell.cell,
+                        cell.r,
+                        cell.psi
+                    );
+                }
+            }
+            checked += 1;
+        }
+        assert!(checked > 500, "{checked} cells");
+    }
 }

@@ -217,8 +217,9 @@ pub(super) fn evaluate<D: Fn(usize) -> Real + Sync>(
         for e in k * line.points..(k + 1) * line.points {
             let el = last.element_cells[e];
             let (u, rho) = last.element_flows[e];
-            let result =
-                cell_source::<false>(rotor, normal, flow.fluid, &controls, &el, u, rho, false);
+            let result = cell_source::<false, false>(
+                rotor, normal, flow.fluid, &controls, &el, u, rho, false,
+            );
             if !result.force.iter().all(|v| v.is_finite()) {
                 return Err(Error::input(format!(
                     "rotor \"{}\": the force of the actuator-line element of blade {k} at r = {:.4} m is not finite (velocity {:?}); nothing was written",
@@ -351,7 +352,7 @@ fn blade_moment(
     for e in elements {
         let el = &last.element_cells[e];
         let (u, rho) = last.element_flows[e];
-        let result = cell_source::<false>(rotor, normal, fluid, controls, el, u, rho, false);
+        let result = cell_source::<false, false>(rotor, normal, fluid, controls, el, u, rho, false);
         moment += (el.r - hinge) * result.record.dt * el.share;
     }
     moment
@@ -512,7 +513,7 @@ pub(super) fn loads_at(
         }
         for e in k * points..(k + 1) * points {
             let (el, (u, rho)) = (&last.element_cells[e], last.element_flows[e]);
-            let result = cell_source::<false>(rotor, normal, fluid, &c, el, u, rho, false);
+            let result = cell_source::<false, false>(rotor, normal, fluid, &c, el, u, rho, false);
             let (dt, dq) = (result.record.dt, result.record.dq);
             sums.add_cell(
                 el,

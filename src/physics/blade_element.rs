@@ -34,29 +34,45 @@ pub struct CellResult {
     /// Inputs clamped in the airfoil lookups.
     pub clamped: Clamped,
     /// ∂/∂α of the force and the loads per unit span at the same flow; zero unless requested.
-    pub alpha_slope: AlphaSlope,
+    /// With α = θ0 + θ1c cos ψ + θ1s sin ψ + …, the tangents of the pitch controls are these
+    /// times 1, cos ψ and sin ψ (`docs/theory/trim.md`).
+    pub alpha_slope: LoadSlope,
+    /// ∂/∂β0, ∂/∂β1c, ∂/∂β1s of the force and the loads per unit span at the same flow (the
+    /// flap angle and the flap velocity Ω dβ/dψ both move); zero unless requested.
+    pub flap_slopes: [LoadSlope; 3],
 }
 
-/// How a cell's force and loads per unit span change with its angle of attack at a frozen
-/// flow: with α = θ0 + θ1c cos ψ + θ1s sin ψ + …, the tangents of the pitch controls are
-/// these times 1, cos ψ and sin ψ (`docs/theory/trim.md`).
+/// How a cell's force and loads per unit span change with one control at a frozen flow.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct AlphaSlope {
-    /// ∂F_cell/∂α \[N/rad].
+pub struct LoadSlope {
+    /// ∂F_cell/∂x \[N per unit of x].
     pub force: Vector3,
-    /// ∂dT'/∂α [N/(m·rad)].
+    /// ∂dT'/∂x [N/m per unit of x].
     pub dt: Real,
-    /// ∂dQ'/∂α [N/(m·rad)].
+    /// ∂dQ'/∂x [N/m per unit of x].
     pub dq: Real,
+}
+
+impl LoadSlope {
+    /// `self` times `w` plus `other` times `v`.
+    #[inline]
+    fn combine(&self, w: Real, other: &LoadSlope, v: Real) -> LoadSlope {
+        LoadSlope {
+            force: self.force * w + other.force * v,
+            dt: self.dt * w + other.dt * v,
+            dq: self.dq * w + other.dq * v,
+        }
+    }
 }
 
 /// The source of one disk cell of `rotor` (disk normal `normal`) at velocity `u` [m/s] and
 /// density `rho` [kg/m³] with blade pitch and flapping `controls`; the implicit coefficient
-/// only if `implicit`, the result's [`AlphaSlope`] only if `SLOPE`. The steps are those of
-/// `docs/theory/blade-element.md` (eqs. 1–9).
+/// only if `implicit`, the result's α-slope only if `SLOPE`, its flap slopes only if `FLAP`
+/// (which needs `SLOPE`).
+/// The steps are those of `docs/theory/blade-element.md` (eqs. 1–9).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn cell_source<const SLOPE: bool>(
+pub(crate) fn cell_source<const SLOPE: bool, const FLAP: bool>(
     rotor: &Rotor,
     normal: Vector3,
     fluid: &Fluid,
@@ -98,25 +114,44 @@ pub(crate) fn cell_source<const SLOPE: bool>(
     let dq = lift * sin_phi + drag * cos_phi;
     let share = cell.share;
     let force = (blade.normal * dt - cell.tangential * dq) * share;
+    // Cd held at the tables' floor does not move with anything.
+    let drag_loss = if rotor.loss_on_drag { loss } else { 1.0 };
+    let floored = cd > section.cd * drag_loss;
     let alpha_slope = if SLOPE {
-        // Cl·F and Cd (·F where asked) move with α; Cd held at the tables' floor does not.
-        let dcl = q * loss * slopes[0];
-        let drag_loss = if rotor.loss_on_drag { loss } else { 1.0 };
-        let floored = cd > section.cd * drag_loss;
-        let dcd = if floored {
-            0.0
-        } else {
-            q * drag_loss * slopes[1]
-        };
-        let ddt = dcl * cos_phi - dcd * sin_phi;
-        let ddq = dcl * sin_phi + dcd * cos_phi;
-        AlphaSlope {
-            force: (blade.normal * ddt - cell.tangential * ddq) * share,
-            dt: ddt,
-            dq: ddq,
-        }
+        alpha_slope(
+            cell,
+            &blade,
+            &triangle,
+            (q, loss, drag_loss, floored),
+            slopes,
+        )
     } else {
-        AlphaSlope::default()
+        LoadSlope::default()
+    };
+    let flap_slopes = if FLAP {
+        let element = Element {
+            triangle: &triangle,
+            at: (alpha, reynolds, mach),
+            section: (section.cl, section.cd, slopes),
+            loss,
+            floored,
+            effective: (cl, cd),
+            q,
+            rho,
+        };
+        let flow = (normal, u_r, u_n);
+        flap_slopes(
+            rotor,
+            controls,
+            cell,
+            flow,
+            &blade,
+            &element,
+            &alpha_slope,
+            dt,
+        )
+    } else {
+        [LoadSlope::default(); 3]
     };
     let implicit = if implicit {
         let at = (alpha, reynolds, mach);
@@ -154,7 +189,150 @@ pub(crate) fn cell_source<const SLOPE: bool>(
         },
         clamped: section.clamped,
         alpha_slope,
+        flap_slopes,
     }
+}
+
+/// ∂/∂α of a cell's force and loads per unit span (`docs/theory/trim.md` eq. 6): Cl·F and
+/// Cd (·F_D) move with α, a Cd held at the tables' floor does not. `factors` are ½ρU²c, F, F_D
+/// and whether Cd is floored, `slopes` the section's ∂Cl/∂α and ∂Cd/∂α [1/rad].
+fn alpha_slope(
+    cell: &DiskCell,
+    blade: &FlappedBlade,
+    triangle: &VelocityTriangle,
+    (q, loss, drag_loss, floored): (Real, Real, Real, bool),
+    [cl_alpha, cd_alpha]: [Real; 2],
+) -> LoadSlope {
+    let dcl = q * loss * cl_alpha;
+    let dcd = if floored {
+        0.0
+    } else {
+        q * drag_loss * cd_alpha
+    };
+    let (sin_phi, cos_phi) = (triangle.sin_phi, triangle.cos_phi);
+    let ddt = dcl * cos_phi - dcd * sin_phi;
+    let ddq = dcl * sin_phi + dcd * cos_phi;
+    LoadSlope {
+        force: (blade.normal * ddt - cell.tangential * ddq) * cell.share,
+        dt: ddt,
+        dq: ddq,
+    }
+}
+
+/// A blade element's state that its flap slopes are taken from.
+struct Element<'a> {
+    triangle: &'a VelocityTriangle,
+    /// α \[rad], Re, M.
+    at: (Real, Real, Real),
+    /// The section's Cl and Cd before the loss factor, with their α-slopes [1/rad].
+    section: (Real, Real, [Real; 2]),
+    /// The loss factor F.
+    loss: Real,
+    /// Cd is held at the tables' floor.
+    floored: bool,
+    /// Cl and Cd after the loss factor and the floor.
+    effective: (Real, Real),
+    /// The dynamic pressure times the chord ½ρU²c [N/m].
+    q: Real,
+    /// Density [kg/m³].
+    rho: Real,
+}
+
+/// Relative step of the speed in the section's central difference along it (Mach and
+/// Reynolds numbers move together), and absolute step of sin φ in the loss factor's.
+const SPEED_STEP: Real = 1e-6;
+const SIN_PHI_STEP: Real = 1e-7;
+
+/// ∂/∂β0, ∂/∂β1c, ∂/∂β1s of a cell's force and loads per unit span (its thrust per unit span
+/// `dt` [N/m]) at a frozen flow (`docs/theory/trim.md` eq. 7). The local flap angle β moves the blade normal,
+/// the air's velocity along it and the δ3 pitch; the flap velocity w = (r − eR)Ω dβ/dψ moves
+/// U_P; both act through U_P on φ, α, the speed (so Mach and Reynolds numbers: a central
+/// difference of the section along the speed), the loss factor and the dynamic pressure.
+/// `flow` holds the disk normal and the air's radial and normal components [m/s].
+#[allow(clippy::too_many_arguments)]
+fn flap_slopes(
+    rotor: &Rotor,
+    controls: &Controls,
+    cell: &DiskCell,
+    (normal, u_r, u_n): (Vector3, Real, Real),
+    blade: &FlappedBlade,
+    element: &Element<'_>,
+    alpha_slope: &LoadSlope,
+    dt: Real,
+) -> [LoadSlope; 3] {
+    let t = element.triangle;
+    if t.speed <= 0.0 {
+        return [LoadSlope::default(); 3];
+    }
+    let (alpha, reynolds, mach) = element.at;
+    let (cl, cd, [cl_alpha, cd_alpha]) = element.section;
+    let (cl_effective, cd_effective) = element.effective;
+    let (q, loss) = (element.q, element.loss);
+    let (lift, drag) = (q * cl_effective, q * cd_effective);
+    // d/dU_P at a fixed pitch, U_T and radial component.
+    let d_phi = t.u_t / t.speed2;
+    let d_sin = t.cos_phi * t.cos_phi / t.speed;
+    let d_cos = -t.sin_phi * t.cos_phi / t.speed;
+    let d_speed_mr = if t.speed_mr > 0.0 {
+        t.u_p / t.speed_mr
+    } else {
+        0.0
+    };
+    let along_speed =
+        |f: Real| section_coefficients::<false>(rotor, cell, alpha, reynolds * f, mach * f).0;
+    let (faster, slower) = (along_speed(1.0 + SPEED_STEP), along_speed(1.0 - SPEED_STEP));
+    let per_speed = d_speed_mr / (2.0 * SPEED_STEP * t.speed_mr.max(Real::MIN_POSITIVE));
+    let d_cl_section = -cl_alpha * d_phi + (faster.cl - slower.cl) * per_speed;
+    let d_cd_section = -cd_alpha * d_phi + (faster.cd - slower.cd) * per_speed;
+    let d_loss = if cell.radial_loss.is_nan() {
+        let at = |sin_phi: Real| loss_factor(rotor, cell, sin_phi);
+        let (up, down) = (at(t.sin_phi + SIN_PHI_STEP), at(t.sin_phi - SIN_PHI_STEP));
+        (up - down) / (2.0 * SIN_PHI_STEP) * d_sin
+    } else {
+        0.0
+    };
+    let d_cl = d_cl_section * loss + cl * d_loss;
+    let d_cd = match (element.floored, rotor.loss_on_drag) {
+        (true, _) => 0.0,
+        (false, true) => d_cd_section * loss + cd * d_loss,
+        (false, false) => d_cd_section,
+    };
+    let d_q = element.rho * cell.chord * t.u_p;
+    let d_lift = d_q * cl_effective + q * d_cl;
+    let d_drag = d_q * cd_effective + q * d_cd;
+    let by_up_dt = d_lift * t.cos_phi + lift * d_cos - d_drag * t.sin_phi - drag * d_sin;
+    let by_up_dq = d_lift * t.sin_phi + lift * d_sin + d_drag * t.cos_phi + drag * d_cos;
+    let share = cell.share;
+    // The flap velocity w: U_P = w − u_nb.
+    let by_velocity = LoadSlope {
+        force: (blade.normal * by_up_dt - cell.tangential * by_up_dq) * share,
+        dt: by_up_dt,
+        dq: by_up_dq,
+    };
+    // The local flap angle: U_P moves by sin β u_n + cos β u_r, the pitch by −tan δ3, the
+    // blade normal by −sin β n − cos β r̂.
+    let (sb, cb) = (blade.sin_beta, blade.cos_beta);
+    let d_up = sb * u_n + cb * u_r;
+    let d_theta = -rotor.flap.tan_delta3;
+    let by_angle_dt = by_up_dt * d_up + alpha_slope.dt * d_theta;
+    let by_angle_dq = by_up_dq * d_up + alpha_slope.dq * d_theta;
+    let d_normal = -(normal * sb + cell.radial * cb);
+    let by_angle = LoadSlope {
+        force: (d_normal * dt + blade.normal * by_angle_dt - cell.tangential * by_angle_dq) * share,
+        dt: by_angle_dt,
+        dq: by_angle_dq,
+    };
+    // β = β0 + β1c cos ψ + β1s sin ψ, w = (r − eR)Ω(β1s cos ψ − β1c sin ψ) + rates.
+    let arm = match rotor.flap.velocity {
+        true => (cell.r - rotor.flap.hinge_offset) * controls.speed,
+        false => 0.0,
+    };
+    let (c, s) = (cell.cos_psi, cell.sin_psi);
+    [
+        by_angle,
+        by_angle.combine(c, &by_velocity, -arm * s),
+        by_angle.combine(s, &by_velocity, arm * c),
+    ]
 }
 
 /// The air's velocity relative to the blade element: a turning hub moves the element at
@@ -175,7 +353,8 @@ struct FlappedBlade {
     normal: Vector3,
     /// The air's velocity along n_b [m/s].
     u_n: Real,
-    /// cos β.
+    /// sin β and cos β.
+    sin_beta: Real,
     cos_beta: Real,
     /// The flap angle β \[rad].
     beta: Real,
@@ -200,6 +379,7 @@ fn flapped_blade(
         return FlappedBlade {
             normal,
             u_n,
+            sin_beta: 0.0,
             cos_beta: 1.0,
             beta: 0.0,
             flap_velocity: 0.0,
@@ -220,6 +400,7 @@ fn flapped_blade(
     FlappedBlade {
         normal: normal * cb - cell.radial * sb,
         u_n: cb * u_n - sb * u_r,
+        sin_beta: sb,
         cos_beta: cb,
         beta,
         flap_velocity: rate,
@@ -403,7 +584,8 @@ fn prescribed_source(
             ..DiskRecord::default()
         },
         clamped: Clamped::NONE,
-        alpha_slope: AlphaSlope::default(),
+        alpha_slope: LoadSlope::default(),
+        flap_slopes: [LoadSlope::default(); 3],
     }
 }
 

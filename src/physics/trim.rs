@@ -475,6 +475,11 @@ pub(crate) fn moves_pitch(settings: &TrimSettings) -> bool {
     unknowns_of(settings).any(|u| u.column < 3)
 }
 
+/// True if the controller solves for flapping angles (hinged or gimballed blades).
+pub(crate) fn moves_flapping(settings: &TrimSettings) -> bool {
+    unknowns_of(settings).any(|u| (3..6).contains(&u.column))
+}
+
 /// What the controller moves (indices into
 /// [`Controls`](crate::physics::motion::Controls)' values) and the output rows each
 /// drives: the collective or the rotor speed to the first target, the cyclics to the

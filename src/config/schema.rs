@@ -866,7 +866,8 @@ pub struct TrimConfig {
     /// Relaxation ω of each step, 0 < ω ≤ 1. Default 0.8.
     #[serde(default = "default_relaxation")]
     pub relaxation: f64,
-    /// Perturbation δ of the central-difference Jacobian \[deg] (> 0). Default 0.1.
+    /// Perturbation δ of the Jacobian columns taken by central differences (the rotor speed;
+    /// every column of an actuator line) \[deg] (> 0). Default 0.1.
     #[serde(default = "default_perturbation")]
     pub perturbation_deg: f64,
     /// Largest change of any angle per update \[deg] (> 0). Default 2.

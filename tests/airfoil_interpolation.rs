@@ -36,6 +36,12 @@ fn grid_airfoil() -> Airfoil {
     Airfoil::new("grid", cl, cd, Vec::new(), Provenance::default()).unwrap()
 }
 
+/// The shipped NACA 0012 (XFOIL, 4 Re × 5 Mach).
+fn naca0012() -> Airfoil {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/airfoils/naca0012.json");
+    vbm::airfoil::format::load(std::path::Path::new(path), None).unwrap()
+}
+
 #[test]
 fn exact_at_every_node() {
     let a = grid_airfoil();
@@ -79,14 +85,7 @@ fn the_slopes_are_those_of_the_interpolant_above_each_angle() {
     let (_, [dcl, _]) = a.sample(2.5f64.to_radians(), 1e6, 0.6);
     assert!((dcl - 0.1 * 1.6 * 1.1 * per_rad).abs() < 1e-11, "{dcl}");
     // Everywhere (the shipped NACA 0012 too) a forward difference inside the interval.
-    let naca = vbm::airfoil::format::load(
-        std::path::Path::new(concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/airfoils/naca0012.json"
-        )),
-        None,
-    )
-    .unwrap();
+    let naca = naca0012();
     for foil in [&a, &naca] {
         for k in 0..400 {
             let alpha = (-30.0 + 0.1503 * k as f64).to_radians();
@@ -122,6 +121,55 @@ fn the_slopes_are_those_of_the_interpolant_above_each_angle() {
     .unwrap();
     assert_eq!(short.sample(0.5, 1e6, 0.1).1, [0.0, 0.0]);
     assert!((short.sample(0.1, 1e6, 0.1).1[0] - 0.1 * per_rad).abs() < 1e-12);
+}
+
+#[test]
+fn the_flow_slopes_are_those_of_the_interpolant_in_mach_and_log_reynolds() {
+    let a = grid_airfoil();
+    // Cl = 0.1 α (1 + M)(1 + 0.1 log10(Re/1e5)) at the nodes, linear in M and ln Re between:
+    // at α = 4°, Re = 1e6, M = 0.6: ∂Cl/∂M = 0.4 × 1.1, ∂Cl/∂ln Re = 0.4 × 1.6 × 0.2/ln 100.
+    let (_, _, flow) = a.sample_with_flow(4f64.to_radians(), 1e6, 0.6);
+    assert!((flow.mach[0] - 0.4 * 1.1).abs() < 1e-12, "{flow:?}");
+    let by_ln_re = 0.4 * 1.6 * 0.2 / 100f64.ln();
+    assert!((flow.ln_reynolds[0] - by_ln_re).abs() < 1e-12, "{flow:?}");
+    // Cd is the same at every level: no derivative. Outside the Mach range: none either.
+    assert_eq!([flow.mach[1], flow.ln_reynolds[1]], [0.0, 0.0]);
+    assert_eq!(a.sample_with_flow(0.1, 1e6, 0.9).2.mach, [0.0, 0.0]);
+    // The values and α-slopes are those of `sample`; everywhere (the shipped NACA 0012 too)
+    // the flow slopes are forward differences inside the intervals (off the tabulated Mach
+    // and Reynolds numbers, where they are the interval's below).
+    let naca = naca0012();
+    for foil in [&a, &naca] {
+        for k in 0..400 {
+            let alpha = (-30.0 + 0.1503 * k as f64).to_radians();
+            let (re, mach) = (2e5 + 1e4 * k as f64, 0.001 * k as f64);
+            let (re, mach) = (re * 1.00037, mach + 1.3e-5);
+            let (c, slope, flow) = foil.sample_with_flow(alpha, re, mach);
+            assert_eq!((c, slope), foil.sample(alpha, re, mach));
+            let h = 1e-7;
+            let faster = foil.lookup(alpha, re, mach + h);
+            let larger = foil.lookup(alpha, re * h.exp(), mach);
+            let numeric = [
+                (faster.cl - c.cl) / h,
+                (faster.cd - c.cd) / h,
+                (larger.cl - c.cl) / h,
+                (larger.cd - c.cd) / h,
+            ];
+            let got = [
+                flow.mach[0],
+                flow.mach[1],
+                flow.ln_reynolds[0],
+                flow.ln_reynolds[1],
+            ];
+            for (got, numeric) in got.iter().zip(numeric) {
+                assert!(
+                    (got - numeric).abs() < 1e-6 * got.abs() + 1e-8,
+                    "{} at α {alpha} rad, Re {re}, M {mach}: {got} vs {numeric}",
+                    foil.name()
+                );
+            }
+        }
+    }
 }
 
 #[test]

@@ -137,16 +137,19 @@ impl CoefficientTable {
     }
 
     /// As [`CoefficientTable::lookup`], with the slope ∂/∂α of the interpolant [1/deg] if
-    /// `SLOPE` (else 0).
+    /// `SLOPE` (else 0) and, if `FLOW` (else zeros), its derivatives ∂/∂M and ∂/∂ln Re.
     #[inline]
-    pub fn sample<const SLOPE: bool>(
+    pub fn sample<const SLOPE: bool, const FLOW: bool>(
         &self,
         alpha_deg: f64,
         mach: f64,
         ln_reynolds: f64,
-    ) -> (f64, f64, Clamped) {
-        let (sample, clamped) = self.grid.sample::<SLOPE>(alpha_deg, mach, ln_reynolds);
-        (sample.value[0], sample.slope[0], clamped)
+    ) -> (f64, f64, [f64; 2], Clamped) {
+        let (s, clamped) = self
+            .grid
+            .sample::<SLOPE, FLOW>(alpha_deg, mach, ln_reynolds);
+        let flow = [s.by_mach[0], s.by_ln_reynolds[0]];
+        (s.value[0], s.slope[0], flow, clamped)
     }
 
     /// The smallest tabulated value over all curves.

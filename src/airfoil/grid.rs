@@ -175,15 +175,17 @@ impl<const N: usize> Grid<N> {
     /// the Reynolds number `ln_reynolds`, with the inputs that were clamped.
     #[inline]
     pub fn lookup(&self, alpha_deg: f64, mach: f64, ln_reynolds: f64) -> ([f64; N], Clamped) {
-        let (sample, clamped) = self.sample::<false>(alpha_deg, mach, ln_reynolds);
+        let (sample, clamped) = self.sample::<false, false>(alpha_deg, mach, ln_reynolds);
         (sample.value, clamped)
     }
 
     /// As [`Grid::lookup`] with, if `SLOPE` (else zeros), the slopes ∂/∂α of the interpolant
     /// [1/deg] (one-sided at a node: the interval above it; zero where α was clamped): the
-    /// derivative of the same piecewise-linear function the values come from.
+    /// derivative of the same piecewise-linear function the values come from. If `FLOW`,
+    /// likewise its derivatives along the Mach number and ln Re (the interval below at a
+    /// tabulated one; zero along a clamped or single-valued axis).
     #[inline(always)]
-    pub fn sample<const SLOPE: bool>(
+    pub fn sample<const SLOPE: bool, const FLOW: bool>(
         &self,
         alpha_deg: f64,
         mach: f64,
@@ -191,32 +193,31 @@ impl<const N: usize> Grid<N> {
     ) -> (Sample<N>, Clamped) {
         let alpha = wrap_degrees(alpha_deg);
         let mut clamped = Clamped::NONE;
-        let (lower, t_re) = if self.levels.len() == 1 {
-            (0, 0.0)
+        let (lower, t_re, re_rate) = if self.levels.len() == 1 {
+            (0, 0.0, 0.0)
         } else {
-            let (i, t, out) = bracket(
-                self.levels.len(),
-                |i| self.levels[i].ln_reynolds,
-                ln_reynolds,
-            );
+            let ln_re = |i: usize| self.levels[i].ln_reynolds;
+            let (i, t, out) = bracket(self.levels.len(), ln_re, ln_reynolds);
             if out {
                 clamped |= Clamped::REYNOLDS;
             }
-            (i, t)
+            (i, t, rate(out, ln_re(i), ln_re(i + 1)))
         };
+        let by_mach = |s: &mut Sample<N>, d: [f64; N]| s.by_mach = d;
+        let by_ln_re = |s: &mut Sample<N>, d: [f64; N]| s.by_ln_reynolds = d;
         let sample = match &self.layout {
             Layout::Lattice(lattice) => {
                 let (k, t_alpha, per_deg) = lattice.locate(alpha, &mut clamped);
-                blend_pair(t_re, |j| {
-                    let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                    blend_pair(t_mach, |m| {
+                blend_along::<N, FLOW>((t_re, re_rate), by_ln_re, |j| {
+                    let (i, t_mach, rate) = self.mach_bracket(lower + j, mach, &mut clamped);
+                    blend_along::<N, FLOW>((t_mach, rate), by_mach, |m| {
                         lattice.sample::<SLOPE>(i + m, k, t_alpha, per_deg)
                     })
                 })
             }
-            Layout::Curves(curves) => blend_pair(t_re, |j| {
-                let (i, t_mach) = self.mach_bracket(lower + j, mach, &mut clamped);
-                blend_pair(t_mach, |m| {
+            Layout::Curves(curves) => blend_along::<N, FLOW>((t_re, re_rate), by_ln_re, |j| {
+                let (i, t_mach, rate) = self.mach_bracket(lower + j, mach, &mut clamped);
+                blend_along::<N, FLOW>((t_mach, rate), by_mach, |m| {
                     curves.sample::<SLOPE>(i + m, alpha, &mut clamped)
                 })
             }),
@@ -224,20 +225,24 @@ impl<const N: usize> Grid<N> {
         (sample, clamped)
     }
 
-    /// The first of the two curves of Reynolds level `level` around `mach`, and the weight of
-    /// the second.
+    /// The first of the two curves of Reynolds level `level` around `mach`, the weight of the
+    /// second and the weight's rate per unit Mach (0 where the Mach number is clamped).
     #[inline(always)]
-    fn mach_bracket(&self, level: usize, mach: f64, clamped: &mut Clamped) -> (usize, f64) {
+    fn mach_bracket(&self, level: usize, mach: f64, clamped: &mut Clamped) -> (usize, f64, f64) {
         let level = &self.levels[level];
         if !self.has_mach {
-            return (level.first, 0.0);
+            return (level.first, 0.0, 0.0);
         }
         let machs = &self.machs[level.first..level.first + level.count];
         let (i, t, out) = bracket(machs.len(), |i| machs[i], mach);
         if out {
             *clamped |= Clamped::MACH;
         }
-        (level.first + i, t)
+        let rate = match machs.len() {
+            1 => 0.0,
+            _ => rate(out, machs[i], machs[i + 1]),
+        };
+        (level.first + i, t, rate)
     }
 
     /// The smallest tabulated value of each of the N coefficients.
@@ -334,10 +339,10 @@ impl<const N: usize> Lattice<N> {
     fn sample<const SLOPE: bool>(&self, curve: usize, k: usize, t: f64, per_deg: f64) -> Sample<N> {
         let lo = &self.values[k * self.curve_count + curve];
         let hi = &self.values[(k + 1) * self.curve_count + curve];
-        Sample {
-            value: std::array::from_fn(|n| (1.0 - t) * lo[n] + t * hi[n]),
-            slope: std::array::from_fn(|n| slope::<SLOPE>(lo[n], hi[n], per_deg)),
-        }
+        Sample::of_curve(
+            std::array::from_fn(|n| (1.0 - t) * lo[n] + t * hi[n]),
+            std::array::from_fn(|n| slope::<SLOPE>(lo[n], hi[n], per_deg)),
+        )
     }
 }
 
@@ -427,10 +432,10 @@ impl<const N: usize> Curves<N> {
                 true => 0.0,
                 false => n0.inv_spacing,
             };
-            return Sample {
-                value: end.value,
-                slope: std::array::from_fn(|n| slope::<SLOPE>(n0.value[n], n1.value[n], per_deg)),
-            };
+            return Sample::of_curve(
+                end.value,
+                std::array::from_fn(|n| slope::<SLOPE>(n0.value[n], n1.value[n], per_deg)),
+            );
         }
         let last_interval = nodes.len() - 2;
         let k =
@@ -447,12 +452,10 @@ impl<const N: usize> Curves<N> {
         let (n0, n1) = (&nodes[i], &nodes[i + 1]);
         // t = 0 exactly at a node; the last node was returned above, so values at nodes are exact.
         let t = (alpha - n0.alpha_deg) * n0.inv_spacing;
-        Sample {
-            value: std::array::from_fn(|n| (1.0 - t) * n0.value[n] + t * n1.value[n]),
-            slope: std::array::from_fn(|n| {
-                slope::<SLOPE>(n0.value[n], n1.value[n], n0.inv_spacing)
-            }),
-        }
+        Sample::of_curve(
+            std::array::from_fn(|n| (1.0 - t) * n0.value[n] + t * n1.value[n]),
+            std::array::from_fn(|n| slope::<SLOPE>(n0.value[n], n1.value[n], n0.inv_spacing)),
+        )
     }
 }
 
@@ -463,22 +466,43 @@ fn min_spacing(alpha_deg: &[f64]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// N interpolated values with their slopes ∂/∂α [1/deg].
+/// N interpolated values with their slopes ∂/∂α [1/deg] and their derivatives along the
+/// Mach number and ln Re.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Sample<const N: usize> {
     /// The values.
     pub value: [f64; N],
     /// Their slopes in α [1/deg].
     pub slope: [f64; N],
+    /// ∂/∂M.
+    pub by_mach: [f64; N],
+    /// ∂/∂ln Re.
+    pub by_ln_reynolds: [f64; N],
 }
 
 impl<const N: usize> Sample<N> {
-    /// (1 − t)·a + t·b, values and slopes alike.
+    /// Values and α-slopes of one curve (which has no Mach or Reynolds extent).
     #[inline(always)]
-    fn lerp(a: &Self, b: &Self, t: f64) -> Self {
+    fn of_curve(value: [f64; N], slope: [f64; N]) -> Self {
         Sample {
-            value: std::array::from_fn(|n| (1.0 - t) * a.value[n] + t * b.value[n]),
-            slope: std::array::from_fn(|n| (1.0 - t) * a.slope[n] + t * b.slope[n]),
+            value,
+            slope,
+            by_mach: [0.0; N],
+            by_ln_reynolds: [0.0; N],
+        }
+    }
+
+    /// (1 − t)·a + t·b, values and slopes alike (and, if `FLOW`, the flow derivatives; else
+    /// they stay zero).
+    #[inline(always)]
+    fn lerp<const FLOW: bool>(a: &Self, b: &Self, t: f64) -> Self {
+        let mix = |x: &[f64; N], y: &[f64; N]| std::array::from_fn(|n| (1.0 - t) * x[n] + t * y[n]);
+        let flow = |x: &[f64; N], y: &[f64; N]| if FLOW { mix(x, y) } else { [0.0; N] };
+        Sample {
+            value: mix(&a.value, &b.value),
+            slope: mix(&a.slope, &b.slope),
+            by_mach: flow(&a.by_mach, &b.by_mach),
+            by_ln_reynolds: flow(&a.by_ln_reynolds, &b.by_ln_reynolds),
         }
     }
 }
@@ -495,13 +519,46 @@ fn slope<const SLOPE: bool>(lo: f64, hi: f64, per_deg: f64) -> f64 {
 
 /// (1 − t)·f(0) + t·f(1), evaluating only the terms with a non-zero weight.
 #[inline(always)]
-fn blend_pair<const N: usize>(t: f64, mut f: impl FnMut(usize) -> Sample<N>) -> Sample<N> {
+fn blend_pair<const N: usize, const FLOW: bool>(
+    t: f64,
+    mut f: impl FnMut(usize) -> Sample<N>,
+) -> Sample<N> {
     if t == 0.0 {
         f(0)
     } else if t == 1.0 {
         f(1)
     } else {
-        Sample::lerp(&f(0), &f(1), t)
+        Sample::lerp::<FLOW>(&f(0), &f(1), t)
+    }
+}
+
+/// As [`blend_pair`] over an axis at (weight t, its rate per unit of the axis); if `FLOW` and
+/// the rate is not zero, with the derivative (f(1) − f(0))·rate along the axis put by `put`.
+#[inline(always)]
+fn blend_along<const N: usize, const FLOW: bool>(
+    (t, rate): (f64, f64),
+    put: impl Fn(&mut Sample<N>, [f64; N]),
+    mut f: impl FnMut(usize) -> Sample<N>,
+) -> Sample<N> {
+    if !FLOW || rate == 0.0 {
+        return blend_pair::<N, FLOW>(t, f);
+    }
+    let (a, b) = (f(0), f(1));
+    let mut out = Sample::lerp::<true>(&a, &b, t);
+    put(
+        &mut out,
+        std::array::from_fn(|n| (b.value[n] - a.value[n]) * rate),
+    );
+    out
+}
+
+/// The rate 1/(hi − lo) of a bracket's weight, 0 if the input was `out` of the range.
+#[inline(always)]
+fn rate(out: bool, lo: f64, hi: f64) -> f64 {
+    if out {
+        0.0
+    } else {
+        1.0 / (hi - lo)
     }
 }
 

@@ -11,4 +11,4 @@ mod table;
 
 pub use coefficient::{describe_point, wrap_degrees, Clamped, CoefficientTable, Curve, CurveView};
 pub use summary::{summarize, CurveSummary};
-pub use table::{Airfoil, ClampCounts, Provenance, SectionCoefficients, TableOrigin};
+pub use table::{Airfoil, ClampCounts, FlowSlopes, Provenance, SectionCoefficients, TableOrigin};

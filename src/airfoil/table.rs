@@ -165,41 +165,73 @@ impl Airfoil {
     /// As [`Airfoil::lookup`] with the angle of attack in degrees.
     #[inline]
     pub fn lookup_deg(&self, alpha_deg: f64, reynolds: f64, mach: f64) -> SectionCoefficients {
-        self.sample_deg::<false>(alpha_deg, reynolds, mach).0
+        self.sample_deg::<false, false>(alpha_deg, reynolds, mach).0
     }
 
     /// As [`Airfoil::lookup`], with the slopes ∂Cl/∂α and ∂Cd/∂α of the interpolant [1/rad]
     /// (one-sided at a tabulated angle: the interval above it; zero where α was clamped).
     #[inline]
     pub fn sample(&self, alpha: f64, reynolds: f64, mach: f64) -> (SectionCoefficients, [f64; 2]) {
-        let (c, [cl, cd]) = self.sample_deg::<true>(alpha.to_degrees(), reynolds, mach);
-        let per_rad = 180.0 / std::f64::consts::PI;
-        (c, [cl * per_rad, cd * per_rad])
+        let (c, slopes) = self.sample_deg::<true, false>(alpha.to_degrees(), reynolds, mach);
+        (c, slopes.alpha_per_rad())
+    }
+
+    /// As [`Airfoil::sample`], with also the derivatives of the interpolant along the flow
+    /// ([`FlowSlopes`]).
+    #[inline]
+    pub fn sample_with_flow(
+        &self,
+        alpha: f64,
+        reynolds: f64,
+        mach: f64,
+    ) -> (SectionCoefficients, [f64; 2], FlowSlopes) {
+        let (c, slopes) = self.sample_deg::<true, true>(alpha.to_degrees(), reynolds, mach);
+        (c, slopes.alpha_per_rad(), slopes.flow)
     }
 
     /// The coefficients at `alpha_deg` \[deg] and, if `SLOPE` (else zeros), their slopes
-    /// [1/deg].
+    /// [1/deg]; if `FLOW` (else zeros), their derivatives along the flow.
     #[inline(always)]
-    fn sample_deg<const SLOPE: bool>(
+    fn sample_deg<const SLOPE: bool, const FLOW: bool>(
         &self,
         alpha_deg: f64,
         reynolds: f64,
         mach: f64,
-    ) -> (SectionCoefficients, [f64; 2]) {
+    ) -> (SectionCoefficients, Slopes) {
         let ln_re = reynolds.max(f64::MIN_POSITIVE).ln();
-        let (cl, cd, slope, clamped) = match &self.fused {
+        let (cl, cd, slopes, clamped) = match &self.fused {
             Some(fused) => {
-                let (sample, clamped) = fused.sample::<SLOPE>(alpha_deg, mach, ln_re);
-                let [cl, cd] = sample.value;
-                (cl, cd, sample.slope, clamped)
+                let (s, clamped) = fused.sample::<SLOPE, FLOW>(alpha_deg, mach, ln_re);
+                let [cl, cd] = s.value;
+                let flow = FlowSlopes {
+                    mach: s.by_mach,
+                    ln_reynolds: s.by_ln_reynolds,
+                };
+                (
+                    cl,
+                    cd,
+                    Slopes {
+                        alpha_deg: s.slope,
+                        flow,
+                    },
+                    clamped,
+                )
             }
             None => {
-                let (cl, dcl, c1) = self.cl.sample::<SLOPE>(alpha_deg, mach, ln_re);
-                let (cd, dcd, c2) = self.cd.sample::<SLOPE>(alpha_deg, mach, ln_re);
-                (cl, cd, [dcl, dcd], c1 | c2)
+                let (cl, dcl, [lm, lr], c1) = self.cl.sample::<SLOPE, FLOW>(alpha_deg, mach, ln_re);
+                let (cd, dcd, [dm, dr], c2) = self.cd.sample::<SLOPE, FLOW>(alpha_deg, mach, ln_re);
+                let flow = FlowSlopes {
+                    mach: [lm, dm],
+                    ln_reynolds: [lr, dr],
+                };
+                let slopes = Slopes {
+                    alpha_deg: [dcl, dcd],
+                    flow,
+                };
+                (cl, cd, slopes, c1 | c2)
             }
         };
-        (SectionCoefficients { cl, cd, clamped }, slope)
+        (SectionCoefficients { cl, cd, clamped }, slopes)
     }
 
     /// Quarter-chord moment coefficient at `alpha_deg` \[deg], `reynolds`, `mach` (0 where the
@@ -254,6 +286,30 @@ impl Airfoil {
             own(&self.cd),
             self.cm.as_ref().map(own).unwrap_or_default(),
         ]
+    }
+}
+
+/// How Cl and Cd of a table's interpolant change along the flow at a fixed α: ∂/∂M and
+/// ∂/∂ln Re (zero along an axis the table does not have or where the input was clamped).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FlowSlopes {
+    /// ∂Cl/∂M and ∂Cd/∂M.
+    pub mach: [f64; 2],
+    /// ∂Cl/∂ln Re and ∂Cd/∂ln Re.
+    pub ln_reynolds: [f64; 2],
+}
+
+/// The derivatives of one sample: in α [1/deg] and along the flow.
+struct Slopes {
+    alpha_deg: [f64; 2],
+    flow: FlowSlopes,
+}
+
+impl Slopes {
+    /// ∂Cl/∂α and ∂Cd/∂α [1/rad].
+    fn alpha_per_rad(&self) -> [f64; 2] {
+        let per_rad = 180.0 / std::f64::consts::PI;
+        self.alpha_deg.map(|s| s * per_rad)
     }
 }
 

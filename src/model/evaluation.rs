@@ -319,21 +319,48 @@ mod tests {
 
     #[test]
     fn the_flap_slopes_are_the_derivatives_of_the_cell_loads_in_the_flapping() {
-        // A hinged rotor with δ3, Prandtl's loss factor (which moves with φ) and the shipped
-        // NACA 23012 over α, Re and Mach, in an edgewise flow with a radial component.
+        // A hinged rotor with δ3, Prandtl's loss factor (which moves with φ) in an edgewise
+        // flow with a radial component: on the shipped NACA 23012 over α, Re and Mach, and on
+        // a table without a Mach axis under the Kármán–Tsien correction (its own Mach term).
+        let manifest = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let naca = manifest.join("airfoils/naca23012.json");
+        flap_slopes_against_central_differences(naca.to_str().unwrap(), "none");
+        let dir = std::env::temp_dir().join(format!("vbm-flap-slopes-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let single = dir.join("single.json");
+        let table = r#"{"format": "vbm-airfoil", "version": 1, "name": "single",
+            "provenance": {"source": "test table"},
+            "tables": [{"cl": [[-180, 0], [-20, -1.2], [-5, -0.45], [0, 0.05], [4, 0.5],
+                               [8, 0.92], [12, 1.25], [20, 1.1], [180, 0]],
+                        "cd": [[-180, 0.05], [-10, 0.02], [0, 0.008], [6, 0.011],
+                               [12, 0.03], [180, 0.05]]}]}"#;
+        std::fs::write(&single, table).unwrap();
+        flap_slopes_against_central_differences(single.to_str().unwrap(), "karman-tsien");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn flap_slopes_against_central_differences(airfoil: &str, compressibility: &str) {
         let text = r#"{"fluid": {"density": 1.225, "viscosity": 1.81e-5, "speed_of_sound": 340.3},
           "rotors": [{"name": "hinged", "centre": [0, 0, 0], "tip_radius": 5.0,
             "root_radius": 1.0, "thickness": 0.3, "blades": 4, "rpm": 350, "rotation": "ccw",
             "blade": {"stations": [
               {"r_over_R": 0.2, "chord": 0.35, "twist_deg": 4.0, "airfoil": "a"},
               {"r_over_R": 1.0, "chord": 0.35, "twist_deg": -4.0, "airfoil": "a"}]},
-            "airfoils": {"a": "airfoils/naca23012.json"},
+            "airfoils": {"a": "AIRFOIL"}, "compressibility": "CORRECTION",
             "pitch": {"collective_deg": 7.0, "cyclic_cos_deg": 1.0, "cyclic_sin_deg": -2.0},
             "tip_loss": {"model": "prandtl"},
             "flapping": {"model": "hinged", "hinge_offset": 0.04, "lock_number": 8.0,
                          "delta3_deg": 20.0}}]}"#;
+        let text = text
+            .replace("AIRFOIL", airfoil)
+            .replace("CORRECTION", compressibility);
         let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-        let mut model = Model::from_json(text, dir, Some(1)).unwrap();
+        let mut model = Model::from_json(&text, dir, Some(1)).unwrap();
+        let corrected = compressibility != "none";
+        assert_eq!(
+            model.rotors()[0].compressibility[0] != Default::default(),
+            corrected
+        );
         let (mut centres, mut volumes) = (Vec::new(), Vec::new());
         for i in 0..40 {
             for j in 0..40 {
@@ -390,7 +417,7 @@ mod tests {
                     let force_scale = if n < 2 { scale } else { scale * cell.share };
                     assert!(
                         (a - b).abs() <= 1e-6 * force_scale,
-                        "cell {} (r {:.3}, ψ {:.3}), β{k}, entry {n}: {a} vs {b}",
+                        "{airfoil}: cell {} (r {:.3}, ψ {:.3}), β{k}, entry {n}: {a} vs {b}",
                         cell.cell,
                         cell.r,
                         cell.psi

@@ -104,7 +104,8 @@ pub(crate) fn cell_source<const SLOPE: bool, const FLAP: bool>(
     let mach = triangle.speed_mr / fluid.speed_of_sound;
     let reynolds = rho * triangle.speed_mr * cell.chord / fluid.viscosity;
 
-    let (section, slopes) = section_coefficients::<SLOPE>(rotor, cell, alpha, reynolds, mach);
+    let (section, slopes, along_speed) =
+        section_coefficients::<SLOPE, FLAP>(rotor, cell, alpha, reynolds, mach);
     let loss = loss_factor(rotor, cell, triangle.sin_phi);
     let (cl, cd) = lift_and_drag(rotor, cell, &section, loss);
     let q = 0.5 * rho * triangle.speed2 * cell.chord;
@@ -118,21 +119,16 @@ pub(crate) fn cell_source<const SLOPE: bool, const FLAP: bool>(
     let drag_loss = if rotor.loss_on_drag { loss } else { 1.0 };
     let floored = cd > section.cd * drag_loss;
     let alpha_slope = if SLOPE {
-        alpha_slope(
-            cell,
-            &blade,
-            &triangle,
-            (q, loss, drag_loss, floored),
-            slopes,
-        )
+        let factors = (q, loss, drag_loss, floored);
+        alpha_slope(cell, &blade, &triangle, factors, slopes)
     } else {
         LoadSlope::default()
     };
     let flap_slopes = if FLAP {
         let element = Element {
             triangle: &triangle,
-            at: (alpha, reynolds, mach),
             section: (section.cl, section.cd, slopes),
+            along_speed,
             loss,
             floored,
             effective: (cl, cd),
@@ -222,10 +218,10 @@ fn alpha_slope(
 /// A blade element's state that its flap slopes are taken from.
 struct Element<'a> {
     triangle: &'a VelocityTriangle,
-    /// α \[rad], Re, M.
-    at: (Real, Real, Real),
     /// The section's Cl and Cd before the loss factor, with their α-slopes [1/rad].
     section: (Real, Real, [Real; 2]),
+    /// The section's d/d ln U of Cl and Cd at a fixed α (Mach and Reynolds numbers ∝ U).
+    along_speed: [Real; 2],
     /// The loss factor F.
     loss: Real,
     /// Cd is held at the tables' floor.
@@ -238,9 +234,7 @@ struct Element<'a> {
     rho: Real,
 }
 
-/// Relative step of the speed in the section's central difference along it (Mach and
-/// Reynolds numbers move together), and absolute step of sin φ in the loss factor's.
-const SPEED_STEP: Real = 1e-6;
+/// Step of sin φ in the loss factor's central difference.
 const SIN_PHI_STEP: Real = 1e-7;
 
 /// ∂/∂β0, ∂/∂β1c, ∂/∂β1s of a cell's force and loads per unit span (its thrust per unit span
@@ -264,7 +258,6 @@ fn flap_slopes(
     if t.speed <= 0.0 {
         return [LoadSlope::default(); 3];
     }
-    let (alpha, reynolds, mach) = element.at;
     let (cl, cd, [cl_alpha, cd_alpha]) = element.section;
     let (cl_effective, cd_effective) = element.effective;
     let (q, loss) = (element.q, element.loss);
@@ -273,17 +266,15 @@ fn flap_slopes(
     let d_phi = t.u_t / t.speed2;
     let d_sin = t.cos_phi * t.cos_phi / t.speed;
     let d_cos = -t.sin_phi * t.cos_phi / t.speed;
-    let d_speed_mr = if t.speed_mr > 0.0 {
-        t.u_p / t.speed_mr
+    // d ln U/dU_P for the speed of the Mach and Reynolds numbers.
+    let per_speed = if t.speed_mr > 0.0 {
+        t.u_p / (t.speed_mr * t.speed_mr)
     } else {
         0.0
     };
-    let along_speed =
-        |f: Real| section_coefficients::<false>(rotor, cell, alpha, reynolds * f, mach * f).0;
-    let (faster, slower) = (along_speed(1.0 + SPEED_STEP), along_speed(1.0 - SPEED_STEP));
-    let per_speed = d_speed_mr / (2.0 * SPEED_STEP * t.speed_mr.max(Real::MIN_POSITIVE));
-    let d_cl_section = -cl_alpha * d_phi + (faster.cl - slower.cl) * per_speed;
-    let d_cd_section = -cd_alpha * d_phi + (faster.cd - slower.cd) * per_speed;
+    let [cl_speed, cd_speed] = element.along_speed;
+    let d_cl_section = -cl_alpha * d_phi + cl_speed * per_speed;
+    let d_cd_section = -cd_alpha * d_phi + cd_speed * per_speed;
     let d_loss = if cell.radial_loss.is_nan() {
         let at = |sin_phi: Real| loss_factor(rotor, cell, sin_phi);
         let (up, down) = (at(t.sin_phi + SIN_PHI_STEP), at(t.sin_phi - SIN_PHI_STEP));
@@ -503,12 +494,13 @@ fn implicit_coefficient(
     (cl, cd, loss): (Real, Real, Real),
     cos_beta: Real,
 ) -> Real {
-    let up = section_coefficients::<false>(rotor, cell, alpha + SLOPE_STEP, reynolds, mach)
+    let up = section_coefficients::<false, false>(rotor, cell, alpha + SLOPE_STEP, reynolds, mach)
         .0
         .cl;
-    let down = section_coefficients::<false>(rotor, cell, alpha - SLOPE_STEP, reynolds, mach)
-        .0
-        .cl;
+    let down =
+        section_coefficients::<false, false>(rotor, cell, alpha - SLOPE_STEP, reynolds, mach)
+            .0
+            .cl;
     let slope = (loss * (up - down) / (2.0 * SLOPE_STEP)).max(0.0);
     let VelocityTriangle {
         u_t, u_p, speed, ..
@@ -603,15 +595,17 @@ fn interpolate(xs: &[Real], values: &[Real], x: Real) -> Real {
 }
 
 /// Cl and Cd of the cell's section, blended between its two airfoils by span weight, with
-/// their slopes ∂Cl/∂α and ∂Cd/∂α [1/rad] if `SLOPE` (else zero).
+/// their slopes ∂Cl/∂α and ∂Cd/∂α [1/rad] if `SLOPE` (else zero) and, if `FLOW` (else zero),
+/// their derivatives along the log of the speed at a fixed α, d/d ln U = M ∂/∂M + ∂/∂ln Re
+/// (both numbers grow with the speed; the compressibility correction's own Mach term included).
 #[inline(always)]
-fn section_coefficients<const SLOPE: bool>(
+fn section_coefficients<const SLOPE: bool, const FLOW: bool>(
     rotor: &Rotor,
     cell: &DiskCell,
     alpha: Real,
     reynolds: Real,
     mach: Real,
-) -> (SectionCoefficients, [Real; 2]) {
+) -> (SectionCoefficients, [Real; 2], [Real; 2]) {
     let (a, b, w) = cell.airfoils;
     // A turbine's sections are mirrored: its tables read α' = −α (= φ − θ, the wind-energy
     // convention) and their lift turns the rotor (`docs/theory/blade-element.md`).
@@ -622,21 +616,49 @@ fn section_coefficients<const SLOPE: bool>(
     };
     let lookup = |k: usize| {
         let correction = rotor.compressibility[k];
-        let (mut c, slopes) = if SLOPE {
-            let (c, [dcl, dcd]) = rotor.airfoils[k].sample(alpha, reynolds, mach);
-            // Cl = sign·K(Cl'(sign·α)) and Cd = Cd'(sign·α): the signs cancel in ∂Cl/∂α.
-            (c, [correction.slope(c.cl, mach) * dcl, sign * dcd])
-        } else {
-            (rotor.airfoils[k].lookup(alpha, reynolds, mach), [0.0; 2])
+        let airfoil = &rotor.airfoils[k];
+        let (mut c, slopes, along) = match (SLOPE, FLOW) {
+            (_, true) => {
+                let (c, [dcl, dcd], flow) = airfoil.sample_with_flow(alpha, reynolds, mach);
+                let factor = correction.slope(c.cl, mach);
+                let by_ln_speed = |n: usize| mach * flow.mach[n] + flow.ln_reynolds[n];
+                let step = MACH_STEP * mach.max(1.0);
+                let by_mach = (correction.correct(c.cl, mach + step)
+                    - correction.correct(c.cl, mach - step))
+                    / (2.0 * step);
+                let along = [
+                    sign * (factor * by_ln_speed(0) + by_mach * mach),
+                    by_ln_speed(1),
+                ];
+                (c, [factor * dcl, sign * dcd], along)
+            }
+            (true, false) => {
+                let (c, [dcl, dcd]) = airfoil.sample(alpha, reynolds, mach);
+                // Cl = sign·K(Cl'(sign·α)) and Cd = Cd'(sign·α): the signs cancel in ∂Cl/∂α.
+                (
+                    c,
+                    [correction.slope(c.cl, mach) * dcl, sign * dcd],
+                    [0.0; 2],
+                )
+            }
+            (false, false) => (airfoil.lookup(alpha, reynolds, mach), [0.0; 2], [0.0; 2]),
         };
         c.cl = sign * correction.correct(c.cl, mach);
-        (c, slopes)
+        (c, slopes, along)
     };
     let inner = lookup(a);
     if a == b || w == 0.0 {
         return inner;
     }
     let outer = lookup(b);
-    let slopes = std::array::from_fn(|n| (1.0 - w) * inner.1[n] + w * outer.1[n]);
-    (SectionCoefficients::blend(&inner.0, &outer.0, w), slopes)
+    let mix = |x: &[Real; 2], y: &[Real; 2]| std::array::from_fn(|n| (1.0 - w) * x[n] + w * y[n]);
+    let coefficients = SectionCoefficients::blend(&inner.0, &outer.0, w);
+    (
+        coefficients,
+        mix(&inner.1, &outer.1),
+        mix(&inner.2, &outer.2),
+    )
 }
+
+/// Step of the compressibility correction's central difference in the Mach number.
+const MACH_STEP: Real = 1e-6;

@@ -237,12 +237,13 @@ struct Element<'a> {
 /// Step of sin φ in the loss factor's central difference.
 const SIN_PHI_STEP: Real = 1e-7;
 
-/// ∂/∂β0, ∂/∂β1c, ∂/∂β1s of a cell's force and loads per unit span (its thrust per unit span
-/// `dt` [N/m]) at a frozen flow (`docs/theory/trim.md` eq. 7). The local flap angle β moves the blade normal,
-/// the air's velocity along it and the δ3 pitch; the flap velocity w = (r − eR)Ω dβ/dψ moves
-/// U_P; both act through U_P on φ, α, the speed (so Mach and Reynolds numbers: a central
-/// difference of the section along the speed), the loss factor and the dynamic pressure.
-/// `flow` holds the disk normal and the air's radial and normal components [m/s].
+/// ∂/∂β0, ∂/∂β1c, ∂/∂β1s of a cell's force and loads per unit span (its thrust per unit
+/// span `dt` [N/m]) at a frozen flow (`docs/theory/trim.md` eq. 7). The local flap angle β
+/// moves the blade normal, the air's velocity along it and the δ3 pitch; the flap velocity
+/// w = (r − eR)Ω dβ/dψ moves U_P; both act through U_P on φ, α, the speed (so the Mach and
+/// Reynolds numbers: the section's derivative along the speed), the loss factor and the
+/// dynamic pressure. `flow` holds the disk normal and the air's radial and normal
+/// components [m/s].
 #[allow(clippy::too_many_arguments)]
 fn flap_slopes(
     rotor: &Rotor,

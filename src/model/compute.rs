@@ -922,15 +922,15 @@ impl<D: Fn(usize) -> Real + Sync> Call<'_, D> {
     }
 }
 
-/// An actuator line's blade 0 azimuth \[rad] at the middle of the `pending` step \[s], where
-/// its elements read the flow and place their forces (the time staggering of
-/// `docs/theory/actuator-line.md`).
 /// True if stage 2 steps disk rotor `rotor` in time (its flap equations or its drive) and
 /// evaluates it again.
 fn steps_in_time(rotor: &Rotor) -> bool {
     rotor.flap_settings().is_computed() || rotor.drive().is_some()
 }
 
+/// An actuator line's blade 0 azimuth \[rad] at the middle of the `pending` step \[s], where
+/// its elements read the flow and place their forces (the time staggering of
+/// `docs/theory/actuator-line.md`).
 fn middle_azimuth(runtime: &RotorRuntime, pending: Real) -> Real {
     runtime.azimuth + 0.5 * pending * runtime.controls.speed
 }

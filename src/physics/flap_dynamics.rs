@@ -302,6 +302,14 @@ mod tests {
         assert!((d - exact * sin10).abs() < 1e-6, "{d} vs {}", exact * sin10);
     }
 
+    /// f(y) of a hinged blade at Ω = 10 rad/s on a still hub, with the moments `m` at y.
+    fn slope_of(settings: &FlapSettings, y: &Vector6, m: &FlapMoments) -> Vector6 {
+        let s = FlapState::from_vector(y);
+        let hub = HubRates::default();
+        let acc = settings.accelerations((&s.flapping, &s.rates), m, 10.0, &hub);
+        Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2])
+    }
+
     /// A blade with a cubic aerodynamic stiffness, so f is not linear, counting its calls.
     fn cubic_blade(
         calls: &std::cell::Cell<usize>,
@@ -337,31 +345,26 @@ mod tests {
             panic!("no Jacobian kept")
         };
         let at_start = cubic(&start).unwrap();
+        // A step of `dt` from `start` on the Jacobian `kept` holds.
+        let mut from_start = |dt: Real, kept: &mut Option<Jacobian>| {
+            step(&settings, spin, dt, (start, at_start), kept, &mut cubic).unwrap()
+        };
         calls.set(0);
-        let end = step(
-            &settings,
-            spin,
-            dt,
-            (start, at_start),
-            &mut kept,
-            &mut cubic,
-        )
-        .unwrap();
+        let end = from_start(dt, &mut kept);
         assert_eq!(calls.get(), 1);
         assert_eq!(kept, Some(Jacobian(a)));
         // The same step written out: the stages' linear systems on the kept Jacobian.
-        let f = |y: &Vector6, m: &FlapMoments| {
-            let s = FlapState::from_vector(y);
-            let acc = settings.accelerations((&s.flapping, &s.rates), m, 10.0, &hub);
-            Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2])
-        };
+        let f = |y: &Vector6, m: &FlapMoments| slope_of(&settings, y, m);
         let y0 = start.to_vector();
         let w = Matrix6::identity() - a * (GAMMA * dt);
         let k1 = w.lu().solve(&f(&y0, &at_start)).unwrap();
         let y = y0 + k1 * dt;
-        let k2 = w
-            .lu()
-            .solve(&(f(&y, &cubic(&FlapState::from_vector(&y)).unwrap()) - 2.0 * k1));
+        let k2 = w.lu().solve(
+            &(f(
+                &y,
+                &cubic_blade(&calls)(&FlapState::from_vector(&y)).unwrap(),
+            ) - 2.0 * k1),
+        );
         let expected = y0 + (1.5 * k1 + 0.5 * k2.unwrap()) * dt;
         let apart = (end.to_vector() - expected).amax();
         assert!(apart < 1e-15, "{apart}");
@@ -371,26 +374,9 @@ mod tests {
         // the result is the fresh Jacobian's step. At 1 ms it would serve (about 0.004).
         kept = Some(Jacobian(Matrix6::zeros()));
         calls.set(0);
-        let dt = 0.05;
-        let again = step(
-            &settings,
-            spin,
-            dt,
-            (start, at_start),
-            &mut kept,
-            &mut cubic,
-        )
-        .unwrap();
+        let again = from_start(0.05, &mut kept);
         assert_eq!(calls.get(), 1 + 12 + 1);
-        let fresh = step(
-            &settings,
-            spin,
-            dt,
-            (start, at_start),
-            &mut None,
-            &mut cubic,
-        )
-        .unwrap();
+        let fresh = from_start(0.05, &mut None);
         assert_eq!(again, fresh);
         assert_ne!(kept, Some(Jacobian(Matrix6::zeros())));
     }
@@ -429,10 +415,8 @@ mod tests {
             let dt = 1.0 / steps as Real;
             let mut y = start.to_vector();
             let mut f = |y: &Vector6| {
-                let s = FlapState::from_vector(y);
-                let m = moments(&s).unwrap();
-                let acc = settings.accelerations((&s.flapping, &s.rates), &m, 10.0, &hub);
-                Ok(Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2]))
+                let m = moments(&FlapState::from_vector(y)).unwrap();
+                Ok(slope_of(&settings, y, &m))
             };
             for _ in 0..steps {
                 let f0 = f(&y).unwrap();
@@ -453,10 +437,8 @@ mod tests {
         // And the wrong Jacobian shows: the contraction estimate is 0 on the exact one (f is
         // linear) and about γ dt |0.3 f'| on the wrong one, past the limit at dt = 0.1.
         let mut f = |y: &Vector6| {
-            let s = FlapState::from_vector(y);
-            let acc =
-                settings.accelerations((&s.flapping, &s.rates), &moments(&s).unwrap(), 10.0, &hub);
-            Ok(Vector6::new(y[3], y[4], y[5], acc[0], acc[1], acc[2]))
+            let m = moments(&FlapState::from_vector(y)).unwrap();
+            Ok(slope_of(&settings, y, &m))
         };
         let y0 = start.to_vector();
         let f0 = f(&y0).unwrap();
